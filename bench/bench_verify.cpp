@@ -1,6 +1,9 @@
-// Speed of the verification path (issue 5 targets): the whole train passing over
-// the default 300 m flexible section at Mevergnies with the site's unevenness,
-// and the ground response at four receivers (5, 10, 20, 40 m).
+// Speed of the verification path (issue 5 targets), as `railvib verify` runs it
+// (timedomain/verification.hpp): the screening of the case (with a fresh Screening
+// object, its Green's function table from the disk cache after the first
+// repetition), the whole train passing over the default 300 m flexible section at
+// Mevergnies with the site's unevenness, and the ground response at four receivers
+// (5, 10, 20, 40 m).
 //   Thalys at 150 km/h: target < 60 s;  Eurostar at 150 km/h: target < 120 s.
 // One iteration per repetition, three repetitions: read the median.
 //
@@ -9,8 +12,7 @@
 
 #include "railvib/core/units.hpp"
 #include "railvib/io/preset_loader.hpp"
-#include "railvib/timedomain/ground_response.hpp"
-#include "railvib/timedomain/train_track_run.hpp"
+#include "railvib/timedomain/verification.hpp"
 
 using namespace railvib;
 
@@ -18,15 +20,16 @@ namespace {
 void RunVerification(benchmark::State& state, const char* vehicle_name, double speed_kmh) {
   const auto site = io::LoadSite("mevergnies");
   const auto vehicle = io::LoadVehicle(vehicle_name);
-  const std::vector<double> distances{5.0, 10.0, 20.0, 40.0};
+  timedomain::VerificationCase c;
+  c.speed = units::KmhToMps(speed_kmh);
+  c.distances = {5.0, 10.0, 20.0, 40.0};
   double steps = 0.0, td_seconds = 0.0;
   for (auto _ : state) {
-    const auto run = timedomain::RunTrainTrack(site, vehicle, units::KmhToMps(speed_kmh),
-                                               timedomain::Excitation::kFull, 1);
-    const auto ground = timedomain::ComputeGroundResponse(site, run, distances);
-    benchmark::DoNotOptimize(ground.receivers.front().indicators.ppv);
-    steps = static_cast<double>(run.num_steps);
-    td_seconds = run.wall_time_s;
+    const screening::Screening screen(site);
+    const auto v = timedomain::RunVerification(screen, vehicle, c);
+    benchmark::DoNotOptimize(v.receivers.front().ppv_ratio);
+    steps = static_cast<double>(v.run.num_steps);
+    td_seconds = v.run.wall_time_s;
   }
   state.counters["steps"] = steps;
   state.counters["time_domain_s"] = td_seconds;

@@ -1,6 +1,9 @@
 #include "cli_common.hpp"
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
@@ -118,6 +121,22 @@ std::pair<int, int> ParseShard(const std::string& text) {
 
 std::string CaseHeader(const io::VehicleParams& v, const io::SiteParams& s) {
   return "vehicle '" + v.name + "' (" + v.description + ")\nsite '" + s.name + "' (" + s.description + ")";
+}
+
+ProgressBar::ProgressBar(std::string label, bool enabled)
+    : label_(std::move(label)), enabled_(enabled && isatty(2) != 0), start_(std::chrono::steady_clock::now()) {}
+
+void ProgressBar::operator()(double fraction) {
+  if (!enabled_) return;
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  if (elapsed < 1.0 && fraction < 1.0) return;
+  constexpr int kWidth = 40;
+  const int filled = static_cast<int>(fraction * kWidth);
+  const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+  std::fprintf(stderr, "\r%s [%-*s] %3.0f%%  %5.1f s elapsed, ~%4.0f s left ", label_.c_str(), kWidth,
+               std::string(static_cast<std::size_t>(filled), '#').c_str(), 100.0 * fraction, elapsed, eta);
+  if (fraction >= 1.0) std::fprintf(stderr, "\n");
+  std::fflush(stderr);
 }
 
 }  // namespace railvib::cli

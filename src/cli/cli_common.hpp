@@ -1,6 +1,7 @@
 // Options and helpers shared by the subcommands.
 #pragma once
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,20 @@ void PrepareOutputDir(const std::string& dir, bool force);
 
 /// Parses "i/N" (0 <= i < N). @throws ConfigError.
 std::pair<int, int> ParseShard(const std::string& text);
+
+/// A progress bar on stderr for long runs: drawn only when enabled (not --quiet),
+/// stderr is a terminal, and the run has taken more than a second; the line ends
+/// when the fraction reaches 1.
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, bool enabled);
+  void operator()(double fraction);
+
+ private:
+  std::string label_;
+  bool enabled_;
+  std::chrono::steady_clock::time_point start_;
+};
 
 /// One line naming the resolved vehicle and site, for the head of a report.
 std::string CaseHeader(const io::VehicleParams& v, const io::SiteParams& s);

@@ -12,9 +12,15 @@
 // differences), on one cached Screening object, so each evaluation re-runs only
 // the vehicle part. Prints the before/after table and Ceres' BriefReport; with
 // --out writes the tuned preset (loads with `railvib preset check`), the table as
-// CSV, the full Ceres report and before/after one-third octave spectra plots.
+// CSV, the full Ceres report and before/after one-third octave spectra plots. With
+// --verify the initial and the tuned vehicle also go through the time-domain
+// verification (timedomain/verification.hpp) at every speed, and the table gains
+// both paths' PPV/N before and after, with a verdict on the improvement.
+//
+//   railvib tune --vehicle thalys --params k1,d1 --verify --out tuned
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -30,6 +36,7 @@
 #include "railvib/io/plot.hpp"
 #include "railvib/io/toml_archive.hpp"
 #include "railvib/optimisation/vehicle_tuning.hpp"
+#include "railvib/timedomain/verification.hpp"
 
 namespace railvib::cli {
 namespace {
@@ -59,6 +66,8 @@ struct TuneOptions {
   bool force = false;
   bool json = false;
   bool verbose = false;
+  bool verify = false;
+  bool quiet = false;
 };
 
 
@@ -134,6 +143,55 @@ void PlotSpectra(const std::vector<screening::ScreeningResult>& before,
   }
   fig.panel_height_px = 340;
   io::RenderFigure(fig, std::filesystem::path(dir) / "spectra_before_after.png");
+}
+
+// --verify: the initial and the tuned vehicle through the time-domain verification
+// (timedomain/verification.hpp) at every tuning speed, with the first seed; PPV/N of
+// both paths per (speed, distance), speed-major like the objective's terms.
+struct Confirmation {
+  std::vector<double> td_before, td_after, scr_before, scr_after;  // PPV/N [m/s/N]
+  int loss_of_contact_before = 0, loss_of_contact_after = 0;
+  double td_change = 0.0, scr_change = 0.0;  // relative change of sum w (PPV/N)^2 [-]
+  double seconds = 0.0;                      // wall time of the runs [s]
+  bool confirmed() const { return td_change < 0.0; }
+};
+
+double WeightedSquares(const std::vector<double>& q, const std::vector<double>& w) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < q.size(); ++i) sum += (w.empty() ? 1.0 : w[i]) * q[i] * q[i];
+  return sum;
+}
+
+Confirmation ConfirmInTimeDomain(const screening::Screening& screen, const opt::TuningResult& res,
+                                 const opt::TuningSetup& setup, bool progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Confirmation c;
+  timedomain::VerificationCase vc;
+  vc.distances = setup.distances;
+  vc.excitation = setup.excitation;
+  vc.seed = setup.seeds.front();
+  const std::size_t runs = 2 * setup.speeds.size();
+  std::size_t k = 0;
+  for (double speed : setup.speeds)
+    for (int which = 0; which < 2; ++which) {
+      char label[96];
+      std::snprintf(label, sizeof label, "verify %s, %.0f km/h (%zu/%zu)", which == 0 ? "before" : "after",
+                    units::MpsToKmh(speed), ++k, runs);
+      ProgressBar bar(label, progress);
+      vc.speed = speed;
+      vc.train_track.progress = [&bar](double f) { bar(f); };
+      const auto ver = timedomain::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
+      for (const auto& w : ver.warnings) std::cerr << "warning: " << label << ": " << w << "\n";
+      for (std::size_t d = 0; d < setup.distances.size(); ++d) {
+        (which == 0 ? c.td_before : c.td_after).push_back(ver.ground.receivers[d].ppv_per_axle_load);
+        (which == 0 ? c.scr_before : c.scr_after).push_back(ver.screening.receivers[d].ppv_per_axle_load);
+      }
+      (which == 0 ? c.loss_of_contact_before : c.loss_of_contact_after) += ver.run.total_loss_of_contact_events;
+    }
+  c.td_change = WeightedSquares(c.td_after, setup.weights) / WeightedSquares(c.td_before, setup.weights) - 1.0;
+  c.scr_change = WeightedSquares(c.scr_after, setup.weights) / WeightedSquares(c.scr_before, setup.weights) - 1.0;
+  c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return c;
 }
 
 void RunTune(const TuneOptions& o) {
@@ -233,6 +291,25 @@ void RunTune(const TuneOptions& o) {
     }
   rows.push_back({"objective", "cost 1/2 sum r^2 (with penalties)", "-", r.initial_cost, r.final_cost});
 
+  std::optional<Confirmation> conf;
+  if (o.verify) {
+    conf = ConfirmInTimeDomain(screen, res, setup, !o.quiet);
+    for (std::size_t s = 0; s < setup.speeds.size(); ++s)
+      for (std::size_t d = 0; d < num_d; ++d) {
+        const std::size_t i = s * num_d + d;
+        char q[112];
+        std::snprintf(q, sizeof q, "PPV/N time domain at %.0f km/h, %g m", units::MpsToKmh(setup.speeds[s]),
+                      setup.distances[d]);
+        rows.push_back({"verify", q, "m/s/N", conf->td_before[i], conf->td_after[i]});
+        std::snprintf(q, sizeof q, "PPV/N screening (seed %llu) at %.0f km/h, %g m",
+                      static_cast<unsigned long long>(setup.seeds.front()), units::MpsToKmh(setup.speeds[s]),
+                      setup.distances[d]);
+        rows.push_back({"verify", q, "m/s/N", conf->scr_before[i], conf->scr_after[i]});
+      }
+    rows.push_back({"verify", "loss-of-contact events (time domain)", "-",
+                    static_cast<double>(conf->loss_of_contact_before), static_cast<double>(conf->loss_of_contact_after)});
+  }
+
   if (!o.out.empty()) {
     namespace fs = std::filesystem;
     auto tuned = res.tuned_vehicle;
@@ -256,6 +333,14 @@ void RunTune(const TuneOptions& o) {
     j.Field("class", opt::VehicleClassName(vclass)).Field("scope", o.scope).Field("indicator", o.indicator);
     j.Key("evaluations").Integer(res.num_objective_evaluations).Key("iterations").Integer(r.num_iterations);
     j.FieldBool("converged", r.converged).Field("seconds", seconds).Field("ceres", r.brief_report);
+    if (conf)
+      j.Key("verification")
+          .BeginObject()
+          .Field("time_domain_change_of_sum_w_ppv_per_axle_load_squared", conf->td_change)
+          .Field("screening_change_of_sum_w_ppv_per_axle_load_squared", conf->scr_change)
+          .FieldBool("confirmed", conf->confirmed())
+          .Field("seconds", conf->seconds)
+          .EndObject();
     j.Key("rows").BeginArray();
     for (const auto& row : rows)
       j.BeginObject()
@@ -298,6 +383,12 @@ void RunTune(const TuneOptions& o) {
                                                 r.final_residuals[i]);
   std::printf("\n%s\n%d objective evaluations (each: %zu speeds x %zu seeds screening re-evaluations), %.1f s\n",
               r.brief_report.c_str(), res.num_objective_evaluations, setup.speeds.size(), setup.seeds.size(), seconds);
+  if (conf)
+    std::printf("time domain (seed %llu, %zu runs, %.1f s): sum w (PPV/N)^2 %+.1f%% after tuning (screening, same "
+                "seed: %+.1f%%): the improvement is %s\n",
+                static_cast<unsigned long long>(setup.seeds.front()), 2 * setup.speeds.size(), conf->seconds,
+                100.0 * conf->td_change, 100.0 * conf->scr_change,
+                conf->confirmed() ? "confirmed" : "NOT confirmed in the time domain");
   if (!o.out.empty())
     std::printf("wrote %s/ (tuned_%s.toml, before_after.csv, ceres_report.txt, spectra_before_after.png)\n",
                 o.out.c_str(), vehicle.name.c_str());
@@ -345,6 +436,11 @@ void RegisterTune(CLI::App& app) {
   cmd->add_flag("--force", o.force, "allow --out to overwrite an existing, non-empty directory");
   cmd->add_flag("--json", o.json, "print JSON instead of the table");
   cmd->add_flag("--verbose", o.verbose, "Ceres progress per iteration");
+  cmd->add_flag("--verify", o.verify,
+                "confirm in the time domain: run the initial and the tuned vehicle through `railvib verify` (full\n"
+                "nonlinear run, default settings, first seed) at every speed and report both paths' PPV/N\n"
+                "(about a minute per run for a whole train)");
+  cmd->add_flag("--quiet,-q", o.quiet, "no progress bar for --verify");
   cmd->callback([] { RunTune(o); });
 }
 

@@ -4,14 +4,17 @@
 // and prints them side by side: PPV of each, the PPV ratio (time domain over
 // screening), the one-third octave band level differences 2-80 Hz (10 log10 of
 // the band energy ratio, which does not depend on the record lengths), the
-// loss-of-contact count and the energy check.
+// loss-of-contact count and the energy check (timedomain/verification.hpp).
+// With --out: summary.csv (PPV, PPV/N, ratio per receiver; `railvib fit` reads it),
+// bands.csv, time_histories.csv and screening_time_histories.csv (ground velocity),
+// spectra.csv, contact_forces.csv (every wheel, and the rail deflection at x = 0),
+// ballast_forces.csv (every sleeper of the flexible section) and, with --plot, both
+// paths' time histories and spectra on one figure each.
 //
 //   railvib verify                                          # Thalys at Mevergnies, 150 km/h, 10 and 20 m
 //   railvib verify --vehicle eurostar --speed 250 --distances 10,20,40 --out ver --plot
 //   railvib verify --flexible-length 120 --elements-per-bay 2 --dt 5e-4 --quiet --json
 //   railvib verify --excitation axle-loads                  # moving constant loads only
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,17 +24,14 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "railvib/core/bands.hpp"
 #include "railvib/core/error.hpp"
-#include "railvib/core/fft.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/atomic_file.hpp"
 #include "railvib/io/csv.hpp"
 #include "railvib/io/json.hpp"
 #include "railvib/io/plot.hpp"
 #include "railvib/screening/screening.hpp"
-#include "railvib/timedomain/ground_response.hpp"
-#include "railvib/timedomain/train_track_run.hpp"
+#include "railvib/timedomain/verification.hpp"
 
 namespace railvib::cli {
 namespace {
@@ -50,41 +50,31 @@ struct VerifyOptions {
   bool plot = false;
   bool quiet = false;
   bool force = false;
+  bool no_ballast_forces = false;
 };
-
-// A progress bar on stderr, shown only on a terminal, not with --quiet, and only
-// once the run has taken more than a second.
-class ProgressBar {
- public:
-  explicit ProgressBar(bool enabled) : enabled_(enabled && isatty(2) != 0), start_(std::chrono::steady_clock::now()) {}
-  void operator()(double fraction) {
-    if (!enabled_) return;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    if (elapsed < 1.0 && fraction < 1.0) return;
-    constexpr int kWidth = 40;
-    const int filled = static_cast<int>(fraction * kWidth);
-    const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-    std::fprintf(stderr, "\rtime domain [%-*s] %3.0f%%  %5.1f s elapsed, ~%4.0f s left ", kWidth,
-                 std::string(static_cast<std::size_t>(filled), '#').c_str(), 100.0 * fraction, elapsed, eta);
-    if (fraction >= 1.0) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-    shown_ = true;
-  }
-
- private:
-  bool enabled_;
-  bool shown_ = false;
-  std::chrono::steady_clock::time_point start_;
-};
-
-Vec BandEnergiesOf(const Vec& v, double dt, const std::vector<bands::ThirdOctaveBand>& b) {
-  return bands::BandEnergies(fft::ForwardFft(v, dt), b);
-}
 
 std::string Fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
+}
+
+// ballast_forces.csv: the one-rail ballast force (Eq. 5) at every sleeper of the
+// flexible section (not the transitions), one row per record, one column per sleeper
+// named by its position x [m] along the track (x = 0: the receivers' foot point).
+void WriteBallastForces(const timedomain::TrainTrackResult& run, const std::filesystem::path& path) {
+  const double half = 0.5 * run.flexible_length * (1.0 + 1e-9);
+  std::vector<std::size_t> sleepers;
+  std::vector<std::string> cols{"time_s"};
+  for (std::size_t j = 0; j < run.sleeper_x.size(); ++j)
+    if (std::abs(run.sleeper_x[j]) <= half) {
+      sleepers.push_back(j);
+      cols.push_back("ballast_force_x" + Fmt("%.6g", run.sleeper_x[j]) + "m_N");
+    }
+  io::WriteNumericCsv(path, cols, run.num_records(), [&](std::size_t i, std::size_t c) {
+    return c == 0 ? run.record_time(i)
+                  : run.ballast_force(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(sleepers[c - 1]));
+  });
 }
 
 void RunVerify(const VerifyOptions& o) {
@@ -100,68 +90,39 @@ void RunVerify(const VerifyOptions& o) {
   const double speed = units::KmhToMps(o.speed_kmh);
   if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
 
-  // ---- screening ----
   const screening::ScreeningSettings scr_settings{};
   const screening::Screening screen(site, scr_settings);
-  screening::ScreeningCase sc;
-  sc.speed = speed;
-  sc.distances = distances;
-  sc.excitation = excitation;
-  sc.seed = o.seed;
-  const auto t_scr0 = std::chrono::steady_clock::now();
-  const auto scr = screen.Run(vehicle, sc);
-  const double scr_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_scr0).count();
-  for (const auto& w : scr.warnings) std::cerr << "warning: screening: " << w << "\n";
-
-  // ---- time domain ----
-  timedomain::TrainTrackSettings ts;
+  timedomain::VerificationCase vc;
+  vc.speed = speed;
+  vc.distances = distances;
+  vc.excitation = excitation;
+  vc.seed = o.seed;
+  auto& ts = vc.train_track;
   if (o.flexible_length > 0.0) ts.flexible_length = o.flexible_length;
   ts.dt = o.dt;
   ts.elements_per_bay = o.elements_per_bay;
-  ts.max_freq_hz = scr_settings.max_freq_hz;
-  ProgressBar bar(!o.quiet);
+  ProgressBar bar("time domain", !o.quiet);
   ts.progress = [&bar](double f) { bar(f); };
-  const auto run = timedomain::RunTrainTrack(site, vehicle, speed, excitation, o.seed, ts);
-  for (const auto& w : run.warnings) std::cerr << "warning: " << w << "\n";
-  timedomain::GroundSettings gs;
-  gs.max_freq_hz = scr_settings.max_freq_hz;
-  gs.max_distance_m = scr_settings.max_distance_m;
-  gs.taper_fraction = scr_settings.taper_fraction;
-  gs.df_hz = scr.df;
-  const auto t_g0 = std::chrono::steady_clock::now();
-  const auto ground = timedomain::ComputeGroundResponse(site, run, distances, gs);
-  const double ground_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_g0).count();
-  for (const auto& w : ground.warnings) std::cerr << "warning: " << w << "\n";
-
-  // ---- comparison ----
-  const auto cmp_bands = bands::ThirdOctaveBands(2.0, 80.0);
-  std::vector<Vec> db_diff;
-  std::vector<Vec> e_td, e_scr;
-  for (std::size_t r = 0; r < distances.size(); ++r) {
-    e_td.push_back(BandEnergiesOf(ground.receivers[r].velocity, ground.dt, cmp_bands));
-    e_scr.push_back(BandEnergiesOf(scr.receivers[r].velocity, scr.dt, cmp_bands));
-    Vec d(static_cast<Eigen::Index>(cmp_bands.size()));
-    for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
-      const double a = e_td.back()(static_cast<Eigen::Index>(b)), s = e_scr.back()(static_cast<Eigen::Index>(b));
-      d(static_cast<Eigen::Index>(b)) = (a > 0.0 && s > 0.0) ? 10.0 * std::log10(a / s) : std::nan("");
-    }
-    db_diff.push_back(d);
-  }
-  auto ppv_ratio = [&](std::size_t r) {
-    return ground.receivers[r].indicators.ppv / scr.receivers[r].indicators.ppv;
-  };
+  const auto v = timedomain::RunVerification(screen, vehicle, vc);
+  for (const auto& w : v.warnings) std::cerr << "warning: " << w << "\n";
+  const auto& scr = v.screening;
+  const auto& run = v.run;
+  const auto& ground = v.ground;
+  const auto& cmp_bands = v.comparison_bands;
+  const double scr_time = v.screening_wall_time_s, ground_time = v.ground_wall_time_s;
+  auto ppv_ratio = [&](std::size_t r) { return v.receivers[r].ppv_ratio; };
 
   // ---- files ----
   if (!o.out.empty()) {
     namespace fs = std::filesystem;
     const fs::path dir(o.out);
-    io::CsvTable summary({"distance_m", "ppv_m_per_s", "ppv_per_axle_load_m_per_s_per_N", "screening_ppv_m_per_s",
+    io::CsvTable summary({"vehicle", "speed_m_per_s", "distance_m", "ppv_m_per_s", "ppv_per_axle_load_m_per_s_per_N", "screening_ppv_m_per_s",
                           "ppv_ratio", "rms_m_per_s", "screening_rms_m_per_s", "kb_fmax_m_per_s",
                           "screening_kb_fmax_m_per_s"});
     for (std::size_t r = 0; r < distances.size(); ++r) {
       const auto& g = ground.receivers[r];
       const auto& s = scr.receivers[r];
-      summary.AddRow({distances[r], g.indicators.ppv, g.ppv_per_axle_load, s.indicators.ppv, ppv_ratio(r),
+      summary.AddRow({vehicle.name, speed, distances[r], g.indicators.ppv, g.ppv_per_axle_load, s.indicators.ppv, ppv_ratio(r),
                       g.indicators.rms, s.indicators.rms, g.indicators.kb_fmax, s.indicators.kb_fmax});
     }
     summary.Write(dir / "summary.csv");
@@ -170,8 +131,10 @@ void RunVerify(const VerifyOptions& o) {
     for (std::size_t r = 0; r < distances.size(); ++r)
       for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
         const auto i = static_cast<Eigen::Index>(b);
-        const double d = db_diff[r](i);
-        bt.AddRow({distances[r], cmp_bands[b].center_hz, cmp_bands[b].label, e_td[r](i), e_scr[r](i),
+        const auto& rc = v.receivers[r];
+        const double d = rc.level_difference_db(i);
+        bt.AddRow({distances[r], cmp_bands[b].center_hz, cmp_bands[b].label, rc.band_energy(i),
+                   rc.screening_band_energy(i),
                    std::isfinite(d) ? io::CsvTable::Cell{d} : io::CsvTable::Cell{std::string("")}});
       }
     bt.Write(dir / "bands.csv");
@@ -205,6 +168,7 @@ void RunVerify(const VerifyOptions& o) {
       }
       cf.Write(dir / "contact_forces.csv");
     }
+    if (!o.no_ballast_forces) WriteBallastForces(run, dir / "ballast_forces.csv");
     {
       std::vector<std::string> cols{"freq_hz"};
       for (double d : distances) {
@@ -303,8 +267,8 @@ void RunVerify(const VerifyOptions& o) {
         .EndObject();
     j.Key("receivers").BeginArray();
     for (std::size_t r = 0; r < distances.size(); ++r) {
-      std::vector<double> bd;
-      for (Eigen::Index b = 0; b < db_diff[r].size(); ++b) bd.push_back(std::isfinite(db_diff[r](b)) ? db_diff[r](b) : 0.0);
+      const auto& ld = v.receivers[r].level_difference_db;
+      const std::vector<double> bd(ld.data(), ld.data() + ld.size());
       std::vector<double> centres;
       for (const auto& b : cmp_bands) centres.push_back(b.center_hz);
       j.BeginObject()
@@ -315,7 +279,7 @@ void RunVerify(const VerifyOptions& o) {
           .Field("screening_ppv_per_axle_load_m_per_s_per_N", scr.receivers[r].ppv_per_axle_load)
           .Field("ppv_ratio", ppv_ratio(r))
           .Field("band_center_hz", centres)
-          .Field("band_level_difference_db", bd)
+          .FieldOrNull("band_level_difference_db", bd)
           .EndObject();
     }
     j.EndArray().EndObject();
@@ -341,7 +305,11 @@ void RunVerify(const VerifyOptions& o) {
   std::printf("\n");
   for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
     std::printf("%10s", cmp_bands[b].label.c_str());
-    for (std::size_t r = 0; r < distances.size(); ++r) std::printf(" %9.2f", db_diff[r](static_cast<Eigen::Index>(b)));
+    for (std::size_t r = 0; r < distances.size(); ++r) {
+      const double d = v.receivers[r].level_difference_db(static_cast<Eigen::Index>(b));
+      if (std::isfinite(d)) std::printf(" %9.2f", d);
+      else std::printf(" %9s", "-");
+    }
     std::printf("\n");
   }
   std::printf("\nloss of contact: %d events (contact force %.1f .. %.1f kN on the FE section; static %.1f kN)\n",
@@ -353,7 +321,7 @@ void RunVerify(const VerifyOptions& o) {
               en.relative_residual);
   if (!o.out.empty())
     std::cout << "\nwrote " << o.out << "/ (summary.csv, bands.csv, time_histories.csv, screening_time_histories.csv, "
-              << "spectra.csv, contact_forces.csv" << (o.plot ? ", time_histories.png, spectra.png" : "") << ")\n";
+              << "spectra.csv, contact_forces.csv" << (o.no_ballast_forces ? "" : ", ballast_forces.csv") << (o.plot ? ", time_histories.png, spectra.png" : "") << ")\n";
 }
 
 }  // namespace
@@ -382,6 +350,9 @@ void RegisterVerify(CLI::App& app) {
   cmd->add_option("--elements-per-bay", o.elements_per_bay, "rail elements per sleeper bay (default: the site's)");
   cmd->add_option("--out,-o", o.out, "output directory for CSV files (and plots)");
   cmd->add_flag("--force", o.force, "allow --out to overwrite an existing, non-empty directory");
+  cmd->add_flag("--no-ballast-forces", o.no_ballast_forces,
+               "do not write ballast_forces.csv (the one-rail ballast force at every sleeper of the flexible\n"
+               "section and every record: tens of MB for a whole train)");
   cmd->add_flag("--json", o.json, "print a JSON summary on stdout instead of the table");
   cmd->add_flag("--plot", o.plot, "write time_histories.png and spectra.png into --out");
   cmd->add_flag("--quiet,-q", o.quiet, "no progress bar");

@@ -13,8 +13,7 @@
 #include "railvib/core/units.hpp"
 #include "railvib/optimisation/attenuation_fit.hpp"
 #include "railvib/screening/screening.hpp"
-#include "railvib/timedomain/ground_response.hpp"
-#include "railvib/timedomain/train_track_run.hpp"
+#include "railvib/timedomain/verification.hpp"
 #include "validate_case.hpp"
 
 namespace railvib::cli::validate {
@@ -529,7 +528,7 @@ void RunVerification(CaseContext& c) {
   const double flex = c.Number("flexible_length_m", 0.0);
   const screening::ScreeningSettings ss{};
   const screening::Screening screen(site, ss);
-  const auto cmp = bands::ThirdOctaveBands(2.0, 80.0);
+  const auto cmp = bands::ThirdOctaveBands(timedomain::kComparisonLowestBandHz, timedomain::kComparisonHighestBandHz);
   io::CsvTable bcsv({"vehicle", "speed_kmh", "distance_m", "band_center_hz", "band_label_hz", "level_difference_db"});
   io::CsvTable scsv({"vehicle", "speed_kmh", "distance_m", "ppv_time_domain_m_per_s", "ppv_screening_m_per_s",
                      "ppv_ratio", "max_abs_band_db", "worst_band_hz", "loss_of_contact_events", "wall_time_s"});
@@ -543,52 +542,40 @@ void RunVerification(CaseContext& c) {
     p.x_axis = {"one-third octave band centre frequency [Hz]", true, 2.0, 80.0};
     p.y_axis = {"time domain - screening [dB]", false, {}, {}};
     for (double kmh : speeds) {
-      screening::ScreeningCase sc;
-      sc.speed = units::KmhToMps(kmh);
-      sc.distances = dist;
-      sc.excitation = excitation;
-      sc.seed = seed;
-      const auto scr = screen.Run(v, sc);
-      timedomain::TrainTrackSettings ts;
-      if (flex > 0.0) ts.flexible_length = flex;
-      ts.max_freq_hz = ss.max_freq_hz;
+      timedomain::VerificationCase vc;
+      vc.speed = units::KmhToMps(kmh);
+      vc.distances = dist;
+      vc.excitation = excitation;
+      vc.seed = seed;
+      if (flex > 0.0) vc.train_track.flexible_length = flex;
       const auto t0 = std::chrono::steady_clock::now();
-      const auto run = timedomain::RunTrainTrack(site, v, sc.speed, excitation, seed, ts);
-      timedomain::GroundSettings gs;
-      gs.max_freq_hz = ss.max_freq_hz;
-      gs.max_distance_m = ss.max_distance_m;
-      gs.taper_fraction = ss.taper_fraction;
-      gs.df_hz = scr.df;
-      const auto ground = timedomain::ComputeGroundResponse(site, run, dist, gs);
+      const auto ver = timedomain::RunVerification(screen, v, vc);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const auto& run = ver.run;
       for (const auto& w : run.warnings) c.Note("warning (" + v.name + ", " + Fmt("%g", kmh) + " km/h): " + w);
       for (std::size_t r = 0; r < dist.size(); ++r) {
-        const Vec ea = bands::BandEnergies(fft::ForwardFft(ground.receivers[r].velocity, ground.dt), cmp);
-        const Vec es = bands::BandEnergies(fft::ForwardFft(scr.receivers[r].velocity, scr.dt), cmp);
-        double worst = 0.0, worst_f = std::nan(""), lo_err = 0.0, hi_err = 0.0;
+        const auto& rc = ver.receivers[r];
+        const double worst = rc.max_abs_level_difference_db, worst_f = rc.worst_band_hz;
+        double lo_err = 0.0, hi_err = 0.0;
         io::PlotSeries s{Fmt("%g km/h, ", kmh) + Fmt("%g m", dist[r]), {}, {}, io::PlotStyle::kLinesPoints};
         for (std::size_t b = 0; b < cmp.size(); ++b) {
-          const auto i = static_cast<Eigen::Index>(b);
-          const double db = (ea(i) > 0 && es(i) > 0) ? Db(ea(i) / es(i)) : std::nan("");
+          const double db = rc.level_difference_db(static_cast<Eigen::Index>(b));
           bcsv.AddRow({v.name, kmh, dist[r], cmp[b].center_hz, cmp[b].label,
                        std::isfinite(db) ? io::CsvTable::Cell{db} : io::CsvTable::Cell{std::string("")}});
           if (!std::isfinite(db)) continue;
           s.x.push_back(cmp[b].center_hz);
           s.y.push_back(db);
-          if (std::abs(db) > worst) {
-            worst = std::abs(db);
-            worst_f = cmp[b].center_hz;
-          }
           if (cmp[b].nominal_hz < 10.0) lo_err = std::max(lo_err, std::abs(db));
           else hi_err = std::max(hi_err, std::abs(db));
         }
         p.series.push_back(s);
-        const double ratio = ground.receivers[r].indicators.ppv / scr.receivers[r].indicators.ppv;
+        const double ratio = rc.ppv_ratio;
         const std::string key = v.name + "." + Fmt("%g", kmh) + "kmh." + Fmt("%g", dist[r]) + "m";
         c.AddMetric(key + ".max_abs_band_db", worst, "dB",
                     "max |time domain - screening| over the 2-80 Hz bands (worst at " + Fmt("%.3g", worst_f) + " Hz)");
         c.AddMetric(key + ".ppv_ratio", ratio, "-", "PPV time domain / screening");
-        scsv.AddRow({v.name, kmh, dist[r], ground.receivers[r].indicators.ppv, scr.receivers[r].indicators.ppv, ratio,
+        scsv.AddRow({v.name, kmh, dist[r], ver.ground.receivers[r].indicators.ppv,
+                     ver.screening.receivers[r].indicators.ppv, ratio,
                      worst, worst_f, static_cast<double>(run.total_loss_of_contact_events), wall});
         if (worst > 1.5 || std::abs(ratio - 1.0) > 0.15) {
           std::string why;

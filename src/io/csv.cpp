@@ -22,6 +22,13 @@ void CsvTable::AddRow(std::vector<Cell> row) {
 }
 
 namespace {
+// Shortest round-trip form, integers without a trailing ".0".
+std::string CsvNumber(double v) {
+  std::string s = FormatDouble(v);
+  if (s.ends_with(".0")) s.resize(s.size() - 2);
+  return s;
+}
+
 std::string Escape(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string out = "\"";
@@ -38,9 +45,7 @@ std::string CsvTable::ToString() const {
     for (std::size_t i = 0; i < row.size(); ++i) {
       if (i) out << ",";
       if (const double* d = std::get_if<double>(&row[i])) {
-        std::string s = FormatDouble(*d);
-        if (s.ends_with(".0")) s.resize(s.size() - 2);
-        out << s;
+        out << CsvNumber(*d);
       } else {
         out << Escape(std::get<std::string>(row[i]));
       }
@@ -51,6 +56,23 @@ std::string CsvTable::ToString() const {
 }
 
 void CsvTable::Write(const std::filesystem::path& path) const { WriteFileAtomic(path, ToString()); }
+
+void WriteNumericCsv(const std::filesystem::path& path, const std::vector<std::string>& columns,
+                     std::size_t num_rows, const std::function<double(std::size_t, std::size_t)>& value) {
+  std::string out;
+  for (std::size_t j = 0; j < columns.size(); ++j) (out += j ? "," : "") += columns[j];
+  out += "\n";
+  out.reserve(out.size() + num_rows * columns.size() * 14);
+  for (std::size_t i = 0; i < num_rows; ++i) {
+    for (std::size_t j = 0; j < columns.size(); ++j) {
+      const double v = value(i, j);
+      if (!std::isfinite(v)) throw NumericalError("non-finite value in output column '" + columns[j] + "'");
+      (out += j ? "," : "") += CsvNumber(v);
+    }
+    out += '\n';
+  }
+  WriteFileAtomic(path, out);
+}
 
 std::size_t CsvData::Column(const std::string& name) const {
   for (std::size_t i = 0; i < columns.size(); ++i)

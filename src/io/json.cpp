@@ -8,6 +8,12 @@
 
 namespace railvib::io {
 
+// Appended piecewise: `"\n" + std::string(n, ' ')` trips GCC 12's -Wrestrict false positive.
+void JsonWriter::NewLine() {
+  out_ += '\n';
+  out_.append(static_cast<std::size_t>(2 * depth_), ' ');
+}
+
 void JsonWriter::Separator() {
   if (after_key_) {
     after_key_ = false;
@@ -15,7 +21,7 @@ void JsonWriter::Separator() {
   }
   if (!first_.back()) out_ += ",";
   first_.back() = false;
-  if (depth_ > 0) out_ += "\n" + std::string(2 * depth_, ' ');
+  if (depth_ > 0) NewLine();
 }
 
 JsonWriter& JsonWriter::BeginObject() {
@@ -29,7 +35,7 @@ JsonWriter& JsonWriter::EndObject() {
   --depth_;
   const bool empty = first_.back();
   first_.pop_back();
-  if (!empty) out_ += "\n" + std::string(2 * depth_, ' ');
+  if (!empty) NewLine();
   out_ += "}";
   return *this;
 }
@@ -44,7 +50,7 @@ JsonWriter& JsonWriter::EndArray() {
   --depth_;
   const bool empty = first_.back();
   first_.pop_back();
-  if (!empty) out_ += "\n" + std::string(2 * depth_, ' ');
+  if (!empty) NewLine();
   out_ += "]";
   return *this;
 }
@@ -97,6 +103,18 @@ JsonWriter& JsonWriter::String(std::string_view s) {
   out_ += Quoted(s);
   return *this;
 }
+JsonWriter& JsonWriter::Null() {
+  Separator();
+  out_ += "null";
+  return *this;
+}
+
+JsonWriter& JsonWriter::FieldOrNull(std::string_view k, const std::vector<double>& v) {
+  Key(k).BeginArray();
+  for (double x : v) std::isfinite(x) ? Number(x) : Null();
+  return EndArray();
+}
+
 JsonWriter& JsonWriter::Field(std::string_view k, const std::vector<double>& v) {
   Key(k).BeginArray();
   for (double x : v) Number(x);

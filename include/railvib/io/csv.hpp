@@ -3,7 +3,9 @@
 // shortest round-trip form. Files are written atomically (io/atomic_file.hpp).
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -28,6 +30,14 @@ class CsvTable {
   std::vector<std::string> columns_;
   std::vector<std::vector<Cell>> rows_;
 };
+
+/// A numeric table of `num_rows` rows written straight from value(row, column), for
+/// large outputs (e.g. the ballast force at every sleeper and every record) that a
+/// CsvTable of variant cells would hold twice. Same format and atomic write as
+/// CsvTable::Write. @throws NumericalError on a non-finite value (naming its column),
+/// std::runtime_error naming the path.
+void WriteNumericCsv(const std::filesystem::path& path, const std::vector<std::string>& columns,
+                     std::size_t num_rows, const std::function<double(std::size_t, std::size_t)>& value);
 
 /// A CSV file read as text cells: a header row and data rows. Quoted cells
 /// ("a,b", "say ""hi""") are unquoted; blank lines and lines starting with '#'

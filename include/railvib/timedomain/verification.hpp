@@ -1,0 +1,74 @@
+// One verification case (DESIGN.md "The verification path"; issue 5): the full
+// nonlinear time-domain run of a train (timedomain/train_track_run.hpp) and its
+// ground response (timedomain/ground_response.hpp), and the screening
+// (screening/screening.hpp) of the same vehicle, site, speed, receivers,
+// excitation and unevenness seed, compared receiver by receiver:
+//   - PPV ratio, time domain over screening;
+//   - per one-third octave band 2-80 Hz the level difference 10 log10(E_td / E_scr)
+//     of the band energies E = integral of |V(f)|^2 over the band. Energies, not
+//     record rms values, because the two paths' records differ in length (the
+//     screening's period against the run plus its soil ringing), and the energy of a
+//     transient does not depend on the record length once the record holds it.
+// The time-domain ground response uses the screening's frequency step, band limit
+// and soil-sum truncation (max distance, taper), so both paths share one Green's
+// function table and differ only in the vehicle/track model.
+//
+// This is the one place that sets up that comparison: `railvib verify`, `railvib
+// tune --verify` and the validation report all call it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "railvib/core/bands.hpp"
+#include "railvib/core/types.hpp"
+#include "railvib/screening/screening.hpp"
+#include "railvib/timedomain/ground_response.hpp"
+#include "railvib/timedomain/train_track_run.hpp"
+
+namespace railvib::timedomain {
+
+/// Lowest and highest one-third octave band centres of the comparison (issue 5) [Hz].
+inline constexpr double kComparisonLowestBandHz = 2.0;
+inline constexpr double kComparisonHighestBandHz = 80.0;
+
+struct VerificationCase {
+  double speed = 0.0;                        ///< v [m/s]
+  std::vector<double> distances{10.0, 20.0};  ///< receivers d [m] from the track centre line
+  Excitation excitation = Excitation::kFull;
+  std::uint64_t seed = 1;                    ///< unevenness realisation, the same for both paths
+  /// Settings of the time-domain run; its max_freq_hz is replaced by the screening's.
+  TrainTrackSettings train_track{};
+};
+
+struct ReceiverComparison {
+  double distance = 0.0;               ///< d [m]
+  double ppv_ratio = 0.0;              ///< PPV time domain / PPV screening [-]
+  Vec band_energy;                     ///< time domain, per comparison band [(m/s)^2 s]
+  Vec screening_band_energy;           ///< screening, per comparison band [(m/s)^2 s]
+  /// 10 log10(band_energy / screening_band_energy) [dB]; NaN where either is 0.
+  Vec level_difference_db;
+  double max_abs_level_difference_db = 0.0;  ///< over the finite bands [dB]
+  double worst_band_hz = 0.0;          ///< centre of the band where it occurs [Hz]; 0 if none
+};
+
+struct VerificationResult {
+  screening::ScreeningResult screening;
+  TrainTrackResult run;
+  GroundResult ground;
+  std::vector<bands::ThirdOctaveBand> comparison_bands;  ///< 2-80 Hz
+  std::vector<ReceiverComparison> receivers;             ///< one per distance, in order
+  double screening_wall_time_s = 0.0;
+  double ground_wall_time_s = 0.0;     ///< the ground response (the run's own is run.wall_time_s)
+  /// Every warning of the three computations, each prefixed with its source.
+  std::vector<std::string> warnings;
+};
+
+/// Runs both paths for `vehicle` (validated) on `screen`'s site and compares them.
+/// @throws ConfigError (bad case or settings); NumericalError (divergence, Newton
+/// failure or an energy-balance violation of the time-domain run).
+VerificationResult RunVerification(const screening::Screening& screen, const vehicle::VehicleParams& vehicle,
+                                   const VerificationCase& c);
+
+}  // namespace railvib::timedomain
