@@ -8,34 +8,11 @@
 
 #include "railvib/core/complex_fft.hpp"
 #include "railvib/core/error.hpp"
+#include "railvib/core/parallel.hpp"
 #include "railvib/core/units.hpp"
 
 namespace railvib::screening::internal {
 namespace {
-
-template <class F>
-void ParallelFor(int n, int num_threads, F&& body) {
-  const int nt = std::max(1, std::min(num_threads, n));
-  if (nt == 1) {
-    for (int i = 0; i < n; ++i) body(i);
-    return;
-  }
-  std::atomic<int> next{0};
-  std::vector<std::thread> pool;
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  for (int t = 0; t < nt; ++t)
-    pool.emplace_back([&] {
-      try {
-        for (int i = next++; i < n; i = next++) body(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-      }
-    });
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
-}
 
 double ZoneStep(double l) { return units::kTwoPi / l / kKappaSamples; }
 

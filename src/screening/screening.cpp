@@ -11,6 +11,7 @@
 #include "railvib/contact/hertz.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/fft.hpp"
+#include "railvib/core/parallel.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/screening/track_receptance.hpp"
 #include "railvib/track/floquet_bay.hpp"
@@ -240,13 +241,46 @@ struct LineResponse {
   }
 };
 
-Complex WindowDot(const internal::Window& w, const Complex* psi, const LineResponse& r) {
-  const long lo = std::max(w.begin, -r.n_max);
-  const long hi = std::min(w.begin + w.length - 1, r.n_max);
-  Complex acc(0.0, 0.0);
-  const Complex* rv = r.values.data() + r.n_max;
-  for (long n = lo; n <= hi; ++n) acc += rv[n] * psi[n - w.begin];
-  return acc;
+// The innermost loops of a screening (bins x window per receiver), written on the
+// real and imaginary parts (std::complex<double> is layout-compatible with
+// double[2]): std::complex's operator* carries an Annex G NaN/inf recovery branch
+// that keeps a plain loop scalar and serial (4x slower, measured). The sum order
+// differs from a plain loop only by round-off.
+
+// sum_i a_i b_i over m terms, with two accumulator pairs.
+Complex DotSpan(const Complex* ac, const Complex* bc, long m) {
+  const auto* a = reinterpret_cast<const double*>(ac);
+  const auto* b = reinterpret_cast<const double*>(bc);
+  double re0 = 0.0, im0 = 0.0, re1 = 0.0, im1 = 0.0;
+  long i = 0;
+  for (; i + 1 < m; i += 2) {
+    const double ar0 = a[2 * i], ai0 = a[2 * i + 1], br0 = b[2 * i], bi0 = b[2 * i + 1];
+    const double ar1 = a[2 * i + 2], ai1 = a[2 * i + 3], br1 = b[2 * i + 2], bi1 = b[2 * i + 3];
+    re0 += ar0 * br0 - ai0 * bi0;
+    im0 += ar0 * bi0 + ai0 * br0;
+    re1 += ar1 * br1 - ai1 * bi1;
+    im1 += ar1 * bi1 + ai1 * br1;
+  }
+  if (i < m) {
+    const double ar = a[2 * i], ai = a[2 * i + 1], br = b[2 * i], bi = b[2 * i + 1];
+    re0 += ar * br - ai * bi;
+    im0 += ar * bi + ai * br;
+  }
+  return {re0 + re1, im0 + im1};
+}
+
+// Line amplitudes c[n] for lines n = lo .. hi (c points at n = lo).
+struct LineSpan {
+  long lo = 0, hi = -1;
+  const Complex* c = nullptr;
+};
+
+// sum_n Psi_n c_n over the lines both the window and the span hold.
+Complex WindowDot(const internal::Window& w, const Complex* psi, const LineSpan& line) {
+  const long lo = std::max(w.begin, line.lo);
+  const long hi = std::min(w.begin + w.length - 1, line.hi);
+  if (hi < lo) return {0.0, 0.0};
+  return DotSpan(line.c + (lo - line.lo), psi + (lo - w.begin), hi - lo + 1);
 }
 
 // comb(k) += amplitude * exp(-i 2 pi k df delay) for all k, by a complex
@@ -261,10 +295,6 @@ void AddComb(CVec& comb, double amplitude, double delay, double df) {
   }
 }
 
-Complex WindowAt(const internal::Window& w, const Complex* psi, long n) {
-  const long off = n - w.begin;
-  return off >= 0 && off < w.length ? psi[off] : Complex(0.0, 0.0);
-}
 
 }  // namespace
 
@@ -439,66 +469,66 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   for (const auto& b : bands::ThirdOctaveBands(1.0, 1000.0))
     if (b.center_hz <= st.max_freq_hz * (1.0 + 1e-9)) res.bands.push_back(b);
   const std::size_t one_sided = fft::NumOneSidedBins(static_cast<std::size_t>(num_samples));
+  // Bin by bin, spread over the threads: each receiver's (and each track spectrum's)
+  // value is the static comb times Psi at n = 0 plus, per source, its axle comb times
+  // the dot product of its line amplitudes with the Psi window. (Summing the sources'
+  // amplitudes first is no gain: the union of the receivers' windows at a bin is
+  // about twice one window.)
+  std::vector<LineSpan> source_lines;
+  for (const WheelSource& s : sources)
+    source_lines.push_back({-s.lines.n_max, s.lines.n_max, s.lines.values.data()});
+  auto value_at = [&](int k, const internal::Window& w, const Complex* psi) {
+    Complex value = w.begin <= 0 && 0 < w.begin + w.length ? comb_static(k) * psi[-w.begin] : Complex(0.0, 0.0);
+    for (std::size_t s = 0; s < sources.size(); ++s) value += sources[s].comb(k) * WindowDot(w, psi, source_lines[s]);
+    return value;
+  };
+  std::vector<CVec> spectra(receivers.size(), CVec::Zero(static_cast<Eigen::Index>(one_sided)));
+  if (c.track_spectra) {
+    res.rail_deflection = CVec::Zero(bins);
+    res.ballast_force = CVec::Zero(bins);
+  }
+  // Tasks: each receiver (and the track spectra, if asked for) over one of
+  // kBinChunks contiguous bin ranges, spread over the threads. Receiver-major order
+  // streams each receiver's Psi windows once (measured 1.2x faster than bin-major);
+  // the chunks balance the threads when the receivers do not divide evenly.
+  constexpr int kBinChunks = 4;
+  const int num_units = static_cast<int>(receivers.size()) + (c.track_spectra ? 1 : 0);
+  ParallelFor(num_units * kBinChunks, im.num_threads, [&](int task) {
+    const auto unit = static_cast<std::size_t>(task / kBinChunks);
+    const int chunk = task % kBinChunks;
+    const int k_begin = bins * chunk / kBinChunks, k_end = bins * (chunk + 1) / kBinChunks;
+    if (unit < receivers.size()) {
+      const auto& tr = *receivers[unit];
+      for (int k = std::max(k_begin, 1); k < k_end; ++k) {
+        const internal::Window& w = tr.windows[k];
+        const Complex to_t0 = std::exp(Complex(0.0, units::kTwoPi * res.freq_hz[k] * res.t0));
+        spectra[unit](k) = value_at(k, w, tr.values.data() + w.offset) * to_t0;
+      }
+      return;
+    }
+    for (int k = k_begin; k < k_end; ++k) {  // track spectra at the sleeper at x = 0 (paper Fig. 8)
+      const internal::Window full{sp.first_line[k], N, 0};
+      res.rail_deflection(k) = value_at(k, full, sp.phi_rail[k].data());
+      res.ballast_force(k) = value_at(k, full, sp.phi_ballast[k].data());
+    }
+  });
+  // Then the receivers' time histories and indicators, one receiver per thread.
   res.receivers.resize(receivers.size());
-  auto receiver_job = [&](std::size_t r) {
-    const ReceiverTransfer& tr = *receivers[r];
+  ParallelFor(static_cast<int>(receivers.size()), im.num_threads, [&](int r) {
     fft::OneSidedSpectrum spec;
-    spec.values = CVec::Zero(static_cast<Eigen::Index>(one_sided));
+    spec.values = std::move(spectra[static_cast<std::size_t>(r)]);
     spec.num_samples = static_cast<std::size_t>(num_samples);
     spec.dt = sp.dt;
-    for (int k = 1; k < bins; ++k) {
-      const internal::Window& w = tr.windows[k];
-      const Complex* psi = tr.values.data() + w.offset;
-      Complex value = comb_static(k) * WindowAt(w, psi, 0);
-      for (const WheelSource& s : sources) value += s.comb(k) * WindowDot(w, psi, s.lines);
-      const double omega = units::kTwoPi * res.freq_hz[k];
-      spec.values(k) = value * std::exp(Complex(0.0, omega * res.t0));
-    }
     ReceiverResult rr;
-    rr.distance = tr.distance;
+    rr.distance = receivers[static_cast<std::size_t>(r)]->distance;
     rr.spectrum = spec.values.head(bins);
     rr.velocity = fft::InverseFft(spec);
     if (!rr.velocity.allFinite()) throw NumericalError("screening produced a non-finite ground velocity");
     rr.indicators = indicators::ComputeVibrationIndicators(rr.velocity, sp.dt);
     rr.ppv_per_axle_load = rr.indicators.ppv / res.axle_load;
     rr.band_rms = bands::BandRms(spec, res.bands);
-    res.receivers[r] = std::move(rr);
-  };
-  // Receivers are independent: spread them over the threads.
-  {
-    const std::size_t nt = std::min<std::size_t>(static_cast<std::size_t>(im.num_threads), receivers.size());
-    std::vector<std::thread> pool;
-    std::vector<std::exception_ptr> errors(nt);
-    for (std::size_t t = 0; t < nt; ++t)
-      pool.emplace_back([&, t] {
-        try {
-          for (std::size_t r = t; r < receivers.size(); r += nt) receiver_job(r);
-        } catch (...) {
-          errors[t] = std::current_exception();
-        }
-      });
-    for (auto& th : pool) th.join();
-    for (auto& e : errors)
-      if (e) std::rethrow_exception(e);
-  }
-
-  // ---- track spectra at the sleeper at x = 0 (paper Fig. 8)
-  if (c.track_spectra) {
-    res.rail_deflection = CVec::Zero(bins);
-    res.ballast_force = CVec::Zero(bins);
-    for (int k = 0; k < bins; ++k) {
-      const internal::Window full{sp.first_line[k], N, 0};
-      const Complex* pr = sp.phi_rail[k].data();
-      const Complex* pb = sp.phi_ballast[k].data();
-      Complex r = comb_static(k) * WindowAt(full, pr, 0), b = comb_static(k) * WindowAt(full, pb, 0);
-      for (const WheelSource& s : sources) {
-        r += s.comb(k) * WindowDot(full, pr, s.lines);
-        b += s.comb(k) * WindowDot(full, pb, s.lines);
-      }
-      res.rail_deflection(k) = r;
-      res.ballast_force(k) = b;
-    }
-  }
+    res.receivers[static_cast<std::size_t>(r)] = std::move(rr);
+  });
   return res;
 }
 
