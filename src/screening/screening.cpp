@@ -369,19 +369,14 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   for (double d : c.distances) receivers.push_back(&im.Receiver(sp, d));
 
   // ---- passage spectrum and frequencies (Eqs. 6-9)
-  {
-    std::vector<double> pos, load;
-    for (const auto& a : axles) {
-      pos.push_back(a.position);
-      load.push_back(a.static_load);
-    }
-    res.passage_spectrum = AxleCombSpectrum(pos, load, v, Eigen::Map<const Vec>(res.freq_hz.data(), bins));
-    res.passage = ComputePassageFrequencies(v, vehicle.nominal.axle_spacing, vehicle.nominal.bogie_distance,
-                                            vehicle.nominal.carriage_length, tp.support.sleeper_spacing);
-  }
-  // Static comb of the one-rail wheel loads P_k = N_k / 2.
+  // Static comb of the one-rail wheel loads P_k = N_k / 2; the passage spectrum
+  // sum_k N_k e^{-i omega t_k} (AxleCombSpectrum) is twice it on this uniform grid,
+  // evaluated by the comb's rotation recurrence rather than one exp per axle and bin.
   CVec comb_static = CVec::Zero(bins);
   for (const auto& a : axles) AddComb(comb_static, 0.5 * a.static_load, a.position / v, sp.df);
+  res.passage_spectrum = 2.0 * comb_static;
+  res.passage = ComputePassageFrequencies(v, vehicle.nominal.axle_spacing, vehicle.nominal.bogie_distance,
+                                          vehicle.nominal.carriage_length, tp.support.sleeper_spacing);
 
   // ---- dynamic contact forces, folded onto the N wavenumber offsets
   struct WheelSource {
@@ -428,28 +423,41 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
       const auto& m = bogie.mass_matrix();
       const auto& cm = bogie.damping_matrix();
       const auto& km = bogie.stiffness_matrix();
-      for (const auto& [n, h] : lines) {
-        const double phi = n * sp.dphi;
-        const double omega = v * phi;
-        Eigen::Matrix<Complex, 5, 5> dv = km.cast<Complex>() + Complex(0.0, omega) * cm.cast<Complex>() - omega * omega * m.cast<Complex>();
-        Eigen::Matrix<Complex, 5, 2> e = Eigen::Matrix<Complex, 5, 2>::Zero();
-        e(w1, 0) = 1.0;
-        e(w2, 1) = 1.0;
-        const Eigen::Matrix<Complex, 5, 2> x = dv.partialPivLu().solve(e);
-        Eigen::Matrix2cd cv;
-        cv << x(w1, 0), x(w1, 1), x(w2, 0), x(w2, 1);
-        Eigen::Matrix2cd total = cv + ct.At(omega / units::kTwoPi);
-        total(0, 0) += 1.0 / k_h;
-        total(1, 1) += 1.0 / k_h;
-        const Eigen::Matrix2cd a = total.inverse();
-        // Unevenness at the wheels relative to each wheel's own position:
-        // front sees h e^{-i phi a_f}, rear h e^{-i phi (a_f + L_a)}.
-        const Complex rear_phase = std::exp(Complex(0.0, -phi * g.axle_spacing));
-        const Complex half = 0.5 * h;  // positive-frequency component of Re(h e^{i Omega t})
-        const Complex g_front = -(a(0, 0) + a(0, 1) * rear_phase) * half;
-        const Complex g_rear = -(a(1, 0) / rear_phase + a(1, 1)) * half;
+      // Each line's dynamic wheel forces: a 5x5 solve per line, spread over the threads.
+      std::vector<std::pair<Complex, Complex>> line_forces(lines.size());  // (front, rear)
+      constexpr int kLinesPerTask = 128;
+      const int num_lines = static_cast<int>(lines.size());
+      ParallelFor((num_lines + kLinesPerTask - 1) / kLinesPerTask, im.num_threads, [&](int task) {
+        for (int i = task * kLinesPerTask; i < std::min(num_lines, (task + 1) * kLinesPerTask); ++i) {
+          const auto [n, h] = lines[static_cast<std::size_t>(i)];
+          const double phi = n * sp.dphi;
+          const double omega = v * phi;
+          const Eigen::Matrix<Complex, 5, 5> dv =
+              km.cast<Complex>() + Complex(0.0, omega) * cm.cast<Complex>() - omega * omega * m.cast<Complex>();
+          Eigen::Matrix<Complex, 5, 2> e = Eigen::Matrix<Complex, 5, 2>::Zero();
+          e(w1, 0) = 1.0;
+          e(w2, 1) = 1.0;
+          const Eigen::Matrix<Complex, 5, 2> x = dv.partialPivLu().solve(e);
+          Eigen::Matrix2cd cv;
+          cv << x(w1, 0), x(w1, 1), x(w2, 0), x(w2, 1);
+          Eigen::Matrix2cd total = cv + ct.At(omega / units::kTwoPi);
+          total(0, 0) += 1.0 / k_h;
+          total(1, 1) += 1.0 / k_h;
+          const Eigen::Matrix2cd a = total.inverse();
+          // Unevenness at the wheels relative to each wheel's own position:
+          // front sees h e^{-i phi a_f}, rear h e^{-i phi (a_f + L_a)}.
+          const Complex rear_phase = std::exp(Complex(0.0, -phi * g.axle_spacing));
+          const Complex half = 0.5 * h;  // positive-frequency component of Re(h e^{i Omega t})
+          line_forces[static_cast<std::size_t>(i)] = {-(a(0, 0) + a(0, 1) * rear_phase) * half,
+                                                      -(a(1, 0) / rear_phase + a(1, 1)) * half};
+        }
+      });
+      for (std::size_t i = 0; i < lines.size(); ++i) {
+        const long n = lines[i].first;
+        const auto& [g_front, g_rear] = line_forces[i];
         front.lines.Add(n, g_front);
         rear.lines.Add(n, g_rear);
+        const double omega = v * (n * sp.dphi);
         if (&g == &groups.front() && omega <= units::kTwoPi * st.max_freq_hz) {
           res.contact_line_freq_hz.push_back(omega / units::kTwoPi);
           res.contact_line_amplitude_N.push_back(2.0 * std::abs(g_front));
