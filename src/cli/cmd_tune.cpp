@@ -384,11 +384,11 @@ void RunTune(const TuneOptions& o) {
   std::printf("\n%s\n%d objective evaluations (each: %zu speeds x %zu seeds screening re-evaluations), %.1f s\n",
               r.brief_report.c_str(), res.num_objective_evaluations, setup.speeds.size(), setup.seeds.size(), seconds);
   if (conf)
-    std::printf("time domain (seed %llu, %zu runs, %.1f s): sum w (PPV/N)^2 %+.1f%% after tuning (screening, same "
-                "seed: %+.1f%%): the improvement is %s\n",
+    std::printf("time domain (seed %llu, %zu runs, %.1f s): sum w (PPV/N)^2 changes by %+.1f%% after tuning "
+                "(screening, same seed and PPV: %+.1f%%; the tuning objective: %+.1f%%): the improvement is %s\n",
                 static_cast<unsigned long long>(setup.seeds.front()), 2 * setup.speeds.size(), conf->seconds,
-                100.0 * conf->td_change, 100.0 * conf->scr_change,
-                conf->confirmed() ? "confirmed" : "NOT confirmed in the time domain");
+                100.0 * conf->td_change, 100.0 * conf->scr_change, 100.0 * (r.final_cost / r.initial_cost - 1.0),
+                conf->confirmed() ? "confirmed in the time domain" : "NOT confirmed in the time domain");
   if (!o.out.empty())
     std::printf("wrote %s/ (tuned_%s.toml, before_after.csv, ceres_report.txt, spectra_before_after.png)\n",
                 o.out.c_str(), vehicle.name.c_str());
