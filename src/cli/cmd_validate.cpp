@@ -15,6 +15,11 @@
 // A check with gating = false is reported (PASS/FAIL) but does not fail the
 // case: the paper's qualitative observations that our model need not share.
 // Exit status 1 if any gating check fails or a case errors.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -23,7 +28,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <algorithm>
 #include <map>
 #include <sstream>
 
@@ -125,6 +129,23 @@ Runner FindRunner(const std::string& name) {
 }  // namespace validate
 
 namespace {
+
+// An exclusive advisory lock (flock) on a file, held for the object's lifetime.
+// Without it (a file system that refuses locks) the index update goes on unlocked.
+class IndexLock {
+ public:
+  explicit IndexLock(const std::filesystem::path& path) : fd_(::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644)) {
+    if (fd_ >= 0) ::flock(fd_, LOCK_EX);
+  }
+  ~IndexLock() {
+    if (fd_ >= 0) ::close(fd_);  // closing releases the lock
+  }
+  IndexLock(const IndexLock&) = delete;
+  IndexLock& operator=(const IndexLock&) = delete;
+
+ private:
+  int fd_;
+};
 
 struct CheckResult {
   std::string metric, kind, criterion, reason, unit;
@@ -382,7 +403,10 @@ void RegisterValidate(CLI::App& app) {
     std::vector<CaseSummary> sums;
     for (const auto& c : cases) sums.push_back(RunCase(c, out_root, o.quick, git));
 
-    // index.md: the cases of this run merged with those already in the index.
+    // index.md: the cases of this run merged with those already in the index, under an
+    // exclusive lock, so that cases run concurrently (ctest -j) do not lose each
+    // other's rows between the read and the atomic write.
+    const IndexLock lock(out_root / ".index.lock");
     std::map<std::string, std::string> rows;
     const fs::path index = out_root / "index.md";
     if (fs::exists(index)) {
