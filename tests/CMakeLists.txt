@@ -1,6 +1,6 @@
 # One Catch2 executable per subsystem folder tests/unit/<subsystem>/test_*.cpp,
 # registered test by test with catch_discover_tests. Oracles (closed-form
-# solutions) live in tests/oracles/ with their own tests.
+# solutions) live in include/railvib/oracles/ with their own tests.
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 

@@ -1,4 +1,4 @@
-// Validation runner: the closed-form oracles of tests/oracles/ as figures.
+// Validation runner: the closed-form oracles of include/railvib/oracles/ as figures.
 //  - moving load on a Winkler beam (Fryba 1972) vs the Floquet track bay with
 //    dense supports;
 //  - Lamb's problem (Pekeris 1955) vs the inverse FFT of the half-space G;
@@ -9,10 +9,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "../../tests/oracles/boussinesq.hpp"
-#include "../../tests/oracles/lamb_pekeris.hpp"
-#include "../../tests/oracles/moving_load_winkler.hpp"
-#include "../../tests/oracles/sdof_oscillator.hpp"
+#include "railvib/oracles/boussinesq.hpp"
+#include "railvib/oracles/lamb_pekeris.hpp"
+#include "railvib/oracles/moving_load_winkler.hpp"
+#include "railvib/oracles/sdof_oscillator.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/soil/greens_function.hpp"
 #include "railvib/soil/time_response.hpp"

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "oracles/moving_load_winkler.hpp"
+#include "railvib/oracles/moving_load_winkler.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/track/floquet_bay.hpp"
 
