@@ -312,6 +312,9 @@ void RunVerify(const VerifyOptions& o) {
     }
     std::printf("\n");
   }
+  bool any_floor = false;
+  for (const auto& rc : v.receivers) any_floor = any_floor || !rc.level_difference_db.allFinite();
+  if (any_floor) std::printf("(-: the band is at the screening's numerical floor, no level to compare)\n");
   std::printf("\nloss of contact: %d events (contact force %.1f .. %.1f kN on the FE section; static %.1f kN)\n",
               run.total_loss_of_contact_events, run.min_contact_force / 1e3, run.max_contact_force / 1e3,
               run.axle_load / 2e3);

@@ -1,5 +1,6 @@
 #include "railvib/timedomain/verification.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -60,10 +61,15 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
     rc.band_energy = BandEnergiesOf(td.velocity, out.ground.dt, cb);
     rc.screening_band_energy = BandEnergiesOf(scr.velocity, out.screening.dt, cb);
     rc.level_difference_db.resize(static_cast<Eigen::Index>(cb.size()));
+    // The screening drops |Psi| below kernel_tolerance of its peak, so band energies
+    // below kernel_tolerance^2 of the largest band are at its numerical floor (e.g. the
+    // bands above ~10 Hz of moving constant loads): no level difference there.
+    const double floor = ss.kernel_tolerance * ss.kernel_tolerance *
+                         std::max(rc.band_energy.maxCoeff(), rc.screening_band_energy.maxCoeff());
     for (std::size_t b = 0; b < cb.size(); ++b) {
       const auto i = static_cast<Eigen::Index>(b);
       const double a = rc.band_energy(i), s = rc.screening_band_energy(i);
-      const double db = (a > 0.0 && s > 0.0) ? 10.0 * std::log10(a / s) : std::nan("");
+      const double db = (a > floor && s > floor) ? 10.0 * std::log10(a / s) : std::nan("");
       rc.level_difference_db(i) = db;
       if (std::isfinite(db) && std::abs(db) > rc.max_abs_level_difference_db) {
         rc.max_abs_level_difference_db = std::abs(db);

@@ -8,7 +8,9 @@
 //     of the band energies E = integral of |V(f)|^2 over the band. Energies, not
 //     record rms values, because the two paths' records differ in length (the
 //     screening's period against the run plus its soil ringing), and the energy of a
-//     transient does not depend on the record length once the record holds it.
+//     transient does not depend on the record length once the record holds it. Bands
+//     at the screening's numerical floor (energy below kernel_tolerance^2 of the
+//     largest band: the kernel truncation) get no level difference (NaN).
 // The time-domain ground response uses the screening's frequency step, band limit
 // and soil-sum truncation (max distance, taper), so both paths share one Green's
 // function table and differ only in the vehicle/track model.
@@ -47,7 +49,8 @@ struct ReceiverComparison {
   double ppv_ratio = 0.0;              ///< PPV time domain / PPV screening [-]
   Vec band_energy;                     ///< time domain, per comparison band [(m/s)^2 s]
   Vec screening_band_energy;           ///< screening, per comparison band [(m/s)^2 s]
-  /// 10 log10(band_energy / screening_band_energy) [dB]; NaN where either is 0.
+  /// 10 log10(band_energy / screening_band_energy) [dB]; NaN where either is at the
+  /// screening's numerical floor (below kernel_tolerance^2 of the largest band energy).
   Vec level_difference_db;
   double max_abs_level_difference_db = 0.0;  ///< over the finite bands [dB]
   double worst_band_hz = 0.0;          ///< centre of the band where it occurs [Hz]; 0 if none

@@ -11,8 +11,7 @@
 #include "railvib/core/fft.hpp"
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/screening/screening.hpp"
-#include "railvib/timedomain/ground_response.hpp"
-#include "railvib/timedomain/train_track_run.hpp"
+#include "railvib/timedomain/verification.hpp"
 
 using namespace railvib;
 using Catch::Matchers::WithinAbs;
@@ -34,31 +33,17 @@ screening::ScreeningSettings ScreenSettings() {
   return s;
 }
 
-struct Pair {
-  screening::ScreeningResult scr;
-  timedomain::GroundResult td;
-  timedomain::TrainTrackResult run;
-};
-
-Pair RunBoth(const site::SiteParams& site, screening::Excitation e) {
-  const auto veh = OneBogie();
+// Both paths through timedomain::RunVerification, the comparison `railvib verify` runs.
+timedomain::VerificationResult RunBoth(const site::SiteParams& site, screening::Excitation e) {
   const screening::Screening screen(site, ScreenSettings());
-  screening::ScreeningCase c;
+  timedomain::VerificationCase c;
   c.speed = kSpeed;
   c.distances = kDistances;
   c.excitation = e;
   c.seed = 3;
-  Pair p;
-  p.scr = screen.Run(veh, c);
-  timedomain::TrainTrackSettings ts;
-  ts.flexible_length = 2.0 * kMaxDistance + 4.0;  // covers the soil sum of both receivers
-  ts.transition_length = 9.0;
-  p.run = timedomain::RunTrainTrack(site, veh, kSpeed, e, 3, ts);
-  timedomain::GroundSettings gs;
-  gs.max_distance_m = kMaxDistance;
-  gs.df_hz = p.scr.df;
-  p.td = timedomain::ComputeGroundResponse(site, p.run, kDistances, gs);
-  return p;
+  c.train_track.flexible_length = 2.0 * kMaxDistance + 4.0;  // covers the soil sum of both receivers
+  c.train_track.transition_length = 9.0;
+  return timedomain::RunVerification(screen, OneBogie(), c);
 }
 
 Vec Energies(const Vec& v, double dt, const std::vector<bands::ThirdOctaveBand>& b) {
@@ -78,10 +63,10 @@ TEST_CASE("Verify vs screening: moving constant axle loads agree in PPV and band
     // time domain on a finite FE section with Newmark at 2.5e-4 s: period error
     // (omega dt)^2/12 < 1e-3 at 80 Hz). Measured: 4e-4; PPV within 0.5 % (dimensionless).
     constexpr double kPpvTolerance = 0.005;
-    const double ratio = p.td.receivers[r].indicators.ppv / p.scr.receivers[r].indicators.ppv;
+    const double ratio = p.ground.receivers[r].indicators.ppv / p.screening.receivers[r].indicators.ppv;
     CHECK_THAT(ratio, WithinAbs(1.0, kPpvTolerance));
-    const Vec et = Energies(p.td.receivers[r].velocity, p.td.dt, b);
-    const Vec es = Energies(p.scr.receivers[r].velocity, p.scr.dt, b);
+    const Vec et = Energies(p.ground.receivers[r].velocity, p.ground.dt, b);
+    const Vec es = Energies(p.screening.receivers[r].velocity, p.screening.dt, b);
     // Band levels within 0.1 dB (measured: < 0.013 dB) where the band holds at least
     // 1e-4 of the largest band energy (weaker bands are dominated by the two paths'
     // different record edges) [dB].
@@ -109,10 +94,10 @@ TEST_CASE("Verify vs screening: with a small unevenness the nonlinear run reduce
   const auto b = bands::ThirdOctaveBands(10.0, 80.0);
   for (std::size_t r = 0; r < kDistances.size(); ++r) {
     INFO("d = " << kDistances[r] << " m");
-    const Vec dt_td = full.td.receivers[r].velocity - smooth.td.receivers[r].velocity;
-    const Vec dt_scr = full.scr.receivers[r].velocity - smooth.scr.receivers[r].velocity;
-    const Vec et = Energies(dt_td, full.td.dt, b);
-    const Vec es = Energies(dt_scr, full.scr.dt, b);
+    const Vec dt_td = full.ground.receivers[r].velocity - smooth.ground.receivers[r].velocity;
+    const Vec dt_scr = full.screening.receivers[r].velocity - smooth.screening.receivers[r].velocity;
+    const Vec et = Energies(dt_td, full.ground.dt, b);
+    const Vec es = Energies(dt_scr, full.screening.dt, b);
     // The screening's moving dynamic load is the fixed-point receptance at midspan
     // (its documented approximation), the time domain's the exact moving contact, and
     // the Hertz law is linear only to ~1 %: band levels of the unevenness response
@@ -124,5 +109,46 @@ TEST_CASE("Verify vs screening: with a small unevenness the nonlinear run reduce
       INFO("band " << b[k].label << " Hz");
       CHECK_THAT(Db(et(i), es(i)), WithinAbs(0.0, kLinearBandToleranceDb));
     }
+  }
+}
+
+TEST_CASE("RunVerification: PPV ratios and band level differences are those of its two paths",
+          "[timedomain][screening][verification]") {
+  const auto site = io::LoadSite("mevergnies");
+  const auto v = RunBoth(site, screening::Excitation::kAxleLoads);
+  REQUIRE(v.receivers.size() == kDistances.size());
+  REQUIRE(v.comparison_bands.size() == 17);  // 2, 2.5, ..., 80 Hz
+  CHECK(v.comparison_bands.front().nominal_hz == 2.0);
+  CHECK(v.comparison_bands.back().nominal_hz == 80.0);
+  const double tol = ScreenSettings().kernel_tolerance;
+  for (std::size_t r = 0; r < kDistances.size(); ++r) {
+    INFO("d = " << kDistances[r] << " m");
+    const auto& rc = v.receivers[r];
+    CHECK(rc.distance == kDistances[r]);
+    CHECK(rc.ppv_ratio == v.ground.receivers[r].indicators.ppv / v.screening.receivers[r].indicators.ppv);
+    const Vec et = Energies(v.ground.receivers[r].velocity, v.ground.dt, v.comparison_bands);
+    const Vec es = Energies(v.screening.receivers[r].velocity, v.screening.dt, v.comparison_bands);
+    const double floor = tol * tol * std::max(et.maxCoeff(), es.maxCoeff());
+    double worst = 0.0;
+    int at_floor = 0;
+    for (Eigen::Index b = 0; b < et.size(); ++b) {
+      INFO("band " << v.comparison_bands[static_cast<std::size_t>(b)].label << " Hz");
+      CHECK(rc.band_energy(b) == et(b));
+      CHECK(rc.screening_band_energy(b) == es(b));
+      if (et(b) > floor && es(b) > floor) {
+        CHECK(rc.level_difference_db(b) == Db(et(b), es(b)));
+        worst = std::max(worst, std::abs(rc.level_difference_db(b)));
+      } else {
+        CHECK(std::isnan(rc.level_difference_db(b)));
+        ++at_floor;
+      }
+    }
+    CHECK(rc.max_abs_level_difference_db == worst);
+    // Moving constant loads put almost nothing above ~10 Hz at these distances: the
+    // screening's kernel truncation leaves those bands at its floor (measured: the
+    // upper bands at both distances), and the comparison must not turn them into
+    // hundreds of dB.
+    CHECK(at_floor > 0);
+    CHECK(std::isfinite(rc.level_difference_db(0)));
   }
 }
