@@ -19,8 +19,11 @@ void WriteFileAtomic(const std::filesystem::path& path, std::string_view content
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) throw std::runtime_error("cannot create directory '" + parent.string() + "': " + ec.message());
-  const fs::path tmp =
-      parent / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()));
+  std::string tmp_name = ".";  // built piecewise: "." + std::string trips GCC 12's -Wrestrict false positive
+  tmp_name += path.filename().string();
+  tmp_name += ".tmp.";
+  tmp_name += std::to_string(::getpid());
+  const fs::path tmp = parent / tmp_name;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");

@@ -91,7 +91,7 @@ struct Wheel {
   double compliance = 0.0;
   double h = 0.0;
   int vdof = 0;                 // DOF in the stacked vehicle vector (5 b + dof)
-  Eigen::Matrix<double, 5, 1> inv_col;  // A_vehicle^{-1} e_vdof within its bogie block
+  Eigen::Matrix<double, 5, 1> inv_col = Eigen::Matrix<double, 5, 1>::Zero();  // A_vehicle^{-1} e_vdof in its bogie block
 };
 
 struct Bogie {

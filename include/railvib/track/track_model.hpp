@@ -27,8 +27,8 @@ namespace railvib::track {
 /// Where a point on the rail sits in the mesh: its element's 4 DOFs and the
 /// Hermite weights, so w(x) = sum weights[k] * q[dofs[k]].
 struct RailPoint {
-  int dofs[4];
-  Eigen::Vector4d weights;
+  int dofs[4]{};
+  Eigen::Vector4d weights = Eigen::Vector4d::Zero();
 };
 
 class TrackModel {
