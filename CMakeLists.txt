@@ -37,6 +37,9 @@ railvib_add_layer(core DIRS core
 railvib_add_layer(physics DIRS vehicle track contact unevenness soil site
   PUBLIC_DEPS railvib_core)
 railvib_add_layer(screening DIRS screening PUBLIC_DEPS railvib_physics)
+# `#pragma omp simd` in the screening's inner loops (vectorised reductions); the
+# flag enables only those pragmas, no OpenMP runtime or threads.
+target_compile_options(railvib_screening PRIVATE -fopenmp-simd)
 railvib_add_layer(timedomain DIRS timedomain PUBLIC_DEPS railvib_screening)
 railvib_add_layer(optimisation DIRS optimisation PUBLIC_DEPS railvib_timedomain Ceres::ceres)
 railvib_add_layer(io DIRS io PUBLIC_DEPS railvib_optimisation PRIVATE_DEPS tomlplusplus::tomlplusplus)

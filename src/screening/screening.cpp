@@ -247,26 +247,20 @@ struct LineResponse {
 // that keeps a plain loop scalar and serial (4x slower, measured). The sum order
 // differs from a plain loop only by round-off.
 
-// sum_i a_i b_i over m terms, with two accumulator pairs.
+// sum_i a_i b_i over m terms. The pragma lets the compiler keep the real and
+// imaginary sums in vector lanes (a reassociation of the sums: round-off only); it
+// needs -fopenmp-simd, which enables no OpenMP runtime (CMakeLists.txt).
 Complex DotSpan(const Complex* ac, const Complex* bc, long m) {
   const auto* a = reinterpret_cast<const double*>(ac);
   const auto* b = reinterpret_cast<const double*>(bc);
-  double re0 = 0.0, im0 = 0.0, re1 = 0.0, im1 = 0.0;
-  long i = 0;
-  for (; i + 1 < m; i += 2) {
-    const double ar0 = a[2 * i], ai0 = a[2 * i + 1], br0 = b[2 * i], bi0 = b[2 * i + 1];
-    const double ar1 = a[2 * i + 2], ai1 = a[2 * i + 3], br1 = b[2 * i + 2], bi1 = b[2 * i + 3];
-    re0 += ar0 * br0 - ai0 * bi0;
-    im0 += ar0 * bi0 + ai0 * br0;
-    re1 += ar1 * br1 - ai1 * bi1;
-    im1 += ar1 * bi1 + ai1 * br1;
-  }
-  if (i < m) {
+  double re = 0.0, im = 0.0;
+#pragma omp simd reduction(+ : re, im)
+  for (long i = 0; i < m; ++i) {
     const double ar = a[2 * i], ai = a[2 * i + 1], br = b[2 * i], bi = b[2 * i + 1];
-    re0 += ar * br - ai * bi;
-    im0 += ar * bi + ai * br;
+    re += ar * br - ai * bi;
+    im += ar * bi + ai * br;
   }
-  return {re0 + re1, im0 + im1};
+  return {re, im};
 }
 
 // Line amplitudes c[n] for lines n = lo .. hi (c points at n = lo).
