@@ -132,7 +132,7 @@ ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::Green
       while (hi > lo && std::abs(p(hi)) < floor) --hi;
       w.begin = s.first_line[k] + lo;
       w.length = hi - lo + 1;
-      for (int i = lo; i <= hi; ++i) out.values.push_back(p(i));
+      for (int i = lo; i <= hi; ++i) out.values.emplace_back(p(i));
     }
     out.windows[k] = w;
   }

@@ -37,7 +37,11 @@ struct Window {
 struct ReceiverTransfer {
   double distance = 0.0;
   std::vector<Window> windows;   ///< one per frequency bin
-  std::vector<Complex> values;   ///< Psi_n = i omega Phi(kappa_n) W_n over each window, concatenated
+  /// Psi_n = i omega Phi(kappa_n) W_n over each window, concatenated, in single
+  /// precision: the receiver sums stream these (~13 MB per receiver in double, more
+  /// than the cache holds for four), and float's relative rounding, 6e-8, is far
+  /// below the kernel_tolerance (1e-5) at which the windows already cut Psi.
+  std::vector<std::complex<float>> values;
 };
 
 struct SpeedTransfer {

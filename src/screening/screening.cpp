@@ -250,17 +250,40 @@ struct LineResponse {
 // sum_i a_i b_i over m terms. The pragma lets the compiler keep the real and
 // imaginary sums in vector lanes (a reassociation of the sums: round-off only); it
 // needs -fopenmp-simd, which enables no OpenMP runtime (CMakeLists.txt).
-Complex DotSpan(const Complex* ac, const Complex* bc, long m) {
+template <class T>
+Complex DotSpan(const Complex* ac, const std::complex<T>* bc, long m) {
   const auto* a = reinterpret_cast<const double*>(ac);
-  const auto* b = reinterpret_cast<const double*>(bc);
+  const auto* b = reinterpret_cast<const T*>(bc);
   double re = 0.0, im = 0.0;
 #pragma omp simd reduction(+ : re, im)
   for (long i = 0; i < m; ++i) {
-    const double ar = a[2 * i], ai = a[2 * i + 1], br = b[2 * i], bi = b[2 * i + 1];
+    const double ar = a[2 * i], ai = a[2 * i + 1];
+    const double br = static_cast<double>(b[2 * i]), bi = static_cast<double>(b[2 * i + 1]);
     re += ar * br - ai * bi;
     im += ar * bi + ai * br;
   }
   return {re, im};
+}
+
+// sum_i a_i b_i and sum_i a_i c_i in one pass over a: Psi windows do not fit in the
+// cache for four receivers (~13 MB each), so the receiver sums are bound by reading
+// them, and a source pair should read them once.
+template <class T>
+std::pair<Complex, Complex> DotSpan2(const std::complex<T>* ac, const Complex* bc, const Complex* cc, long m) {
+  const auto* a = reinterpret_cast<const T*>(ac);
+  const auto* b = reinterpret_cast<const double*>(bc);
+  const auto* c = reinterpret_cast<const double*>(cc);
+  double re1 = 0.0, im1 = 0.0, re2 = 0.0, im2 = 0.0;
+#pragma omp simd reduction(+ : re1, im1, re2, im2)
+  for (long i = 0; i < m; ++i) {
+    const double ar = static_cast<double>(a[2 * i]), ai = static_cast<double>(a[2 * i + 1]);
+    const double br = b[2 * i], bi = b[2 * i + 1], cr = c[2 * i], ci = c[2 * i + 1];
+    re1 += ar * br - ai * bi;
+    im1 += ar * bi + ai * br;
+    re2 += ar * cr - ai * ci;
+    im2 += ar * ci + ai * cr;
+  }
+  return {{re1, im1}, {re2, im2}};
 }
 
 // Line amplitudes c[n] for lines n = lo .. hi (c points at n = lo).
@@ -270,11 +293,22 @@ struct LineSpan {
 };
 
 // sum_n Psi_n c_n over the lines both the window and the span hold.
-Complex WindowDot(const internal::Window& w, const Complex* psi, const LineSpan& line) {
+template <class T>
+Complex WindowDot(const internal::Window& w, const std::complex<T>* psi, const LineSpan& line) {
   const long lo = std::max(w.begin, line.lo);
   const long hi = std::min(w.begin + w.length - 1, line.hi);
   if (hi < lo) return {0.0, 0.0};
   return DotSpan(line.c + (lo - line.lo), psi + (lo - w.begin), hi - lo + 1);
+}
+
+// WindowDot for two line spans over the same lines, reading the window once.
+template <class T>
+std::pair<Complex, Complex> WindowDot2(const internal::Window& w, const std::complex<T>* psi, const LineSpan& line1,
+                                       const LineSpan& line2) {
+  const long lo = std::max(w.begin, line1.lo);
+  const long hi = std::min(w.begin + w.length - 1, line1.hi);
+  if (hi < lo) return {};
+  return DotSpan2(psi + (lo - w.begin), line1.c + (lo - line1.lo), line2.c + (lo - line2.lo), hi - lo + 1);
 }
 
 // comb(k) += amplitude * exp(-i 2 pi k df delay) for all k, by a complex
@@ -477,11 +511,18 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   // amplitudes first is no gain: the union of the receivers' windows at a bin is
   // about twice one window.)
   std::vector<LineSpan> source_lines;
-  for (const WheelSource& s : sources)
+  for (const WheelSource& s : sources) {
+    RAILVIB_DEMAND(s.lines.n_max == sources.front().lines.n_max, "wheel sources on different line grids");
     source_lines.push_back({-s.lines.n_max, s.lines.n_max, s.lines.values.data()});
-  auto value_at = [&](int k, const internal::Window& w, const Complex* psi) {
-    Complex value = w.begin <= 0 && 0 < w.begin + w.length ? comb_static(k) * psi[-w.begin] : Complex(0.0, 0.0);
-    for (std::size_t s = 0; s < sources.size(); ++s) value += sources[s].comb(k) * WindowDot(w, psi, source_lines[s]);
+  }
+  auto value_at = [&](int k, const internal::Window& w, const auto* psi) {
+    Complex value = w.begin <= 0 && 0 < w.begin + w.length ? comb_static(k) * Complex(psi[-w.begin]) : Complex(0.0, 0.0);
+    std::size_t s = 0;
+    for (; s + 1 < sources.size(); s += 2) {  // a bogie group's front and rear wheels: same lines
+      const auto [d1, d2] = WindowDot2(w, psi, source_lines[s], source_lines[s + 1]);
+      value += sources[s].comb(k) * d1 + sources[s + 1].comb(k) * d2;
+    }
+    if (s < sources.size()) value += sources[s].comb(k) * WindowDot(w, psi, source_lines[s]);
     return value;
   };
   std::vector<CVec> spectra(receivers.size(), CVec::Zero(static_cast<Eigen::Index>(one_sided)));
