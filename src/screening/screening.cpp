@@ -445,12 +445,6 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
       WheelSource front{CVec::Zero(bins), {}}, rear{CVec::Zero(bins), {}};
       front.lines.Resize(n_max);
       rear.lines.Resize(n_max);
-      using vehicle::BogieDof;
-      using vehicle::Index;
-      const int w1 = Index(BogieDof::kWheel1), w2 = Index(BogieDof::kWheel2);
-      const auto& m = bogie.mass_matrix();
-      const auto& cm = bogie.damping_matrix();
-      const auto& km = bogie.stiffness_matrix();
       // Each line's dynamic wheel forces: a 5x5 solve per line, spread over the threads.
       std::vector<std::pair<Complex, Complex>> line_forces(lines.size());  // (front, rear)
       constexpr int kLinesPerTask = 128;
@@ -460,15 +454,7 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
           const auto [n, h] = lines[static_cast<std::size_t>(i)];
           const double phi = n * sp.dphi;
           const double omega = v * phi;
-          const Eigen::Matrix<Complex, 5, 5> dv =
-              km.cast<Complex>() + Complex(0.0, omega) * cm.cast<Complex>() - omega * omega * m.cast<Complex>();
-          Eigen::Matrix<Complex, 5, 2> e = Eigen::Matrix<Complex, 5, 2>::Zero();
-          e(w1, 0) = 1.0;
-          e(w2, 1) = 1.0;
-          const Eigen::Matrix<Complex, 5, 2> x = dv.partialPivLu().solve(e);
-          Eigen::Matrix2cd cv;
-          cv << x(w1, 0), x(w1, 1), x(w2, 0), x(w2, 1);
-          Eigen::Matrix2cd total = cv + ct.At(omega / units::kTwoPi);
+          Eigen::Matrix2cd total = bogie.WheelReceptance(omega) + ct.At(omega / units::kTwoPi);
           total(0, 0) += 1.0 / k_h;
           total(1, 1) += 1.0 / k_h;
           const Eigen::Matrix2cd a = total.inverse();

@@ -1,5 +1,7 @@
 #include "railvib/vehicle/bogie_model.hpp"
 
+#include <complex>
+
 #include "railvib/contact/hertz.hpp"
 #include "railvib/core/units.hpp"
 
@@ -42,6 +44,30 @@ BogieModel::BogieModel(const BogieTypeParams& type, double axle_spacing)
 }
 
 double BogieModel::static_wheel_load() const { return 0.5 * StaticAxleLoad(type_); }
+
+Eigen::Matrix2cd BogieModel::WheelReceptance(double omega) const {
+  using Complex = std::complex<double>;
+  static_assert(Index(BogieDof::kWheel1) == 3 && Index(BogieDof::kWheel2) == 4, "the wheels are the last two DOFs");
+  const Eigen::Matrix<Complex, 5, 5> d = stiffness_.cast<Complex>() + Complex(0.0, omega) * damping_.cast<Complex>() -
+                                         omega * omega * mass_.cast<Complex>();
+  const Eigen::Matrix3cd dbb = d.topLeftCorner<3, 3>();
+  // |det D_bb| against the scale of its entries cubed: below 1e-12, D_bb is singular
+  // to working precision.
+  const double scale = dbb.cwiseAbs().maxCoeff();
+  Eigen::Matrix3cd dbb_inv;
+  bool invertible = false;
+  dbb.computeInverseWithCheck(dbb_inv, invertible, 1e-12 * scale * scale * scale);
+  if (invertible) {
+    const Eigen::Matrix2cd schur =
+        d.bottomRightCorner<2, 2>() - d.bottomLeftCorner<2, 3>() * (dbb_inv * d.topRightCorner<3, 2>());
+    return schur.inverse();
+  }
+  Eigen::Matrix<Complex, 5, 2> e = Eigen::Matrix<Complex, 5, 2>::Zero();
+  e(3, 0) = 1.0;
+  e(4, 1) = 1.0;
+  const Eigen::Matrix<Complex, 5, 2> x = d.partialPivLu().solve(e);
+  return x.bottomRows<2>();
+}
 
 const char* BogieModel::DofName(int i) {
   static const char* kNames[] = {"car_body", "bogie", "bogie_pitch", "wheel_1", "wheel_2"};

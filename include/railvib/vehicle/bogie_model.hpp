@@ -44,6 +44,16 @@ class BogieModel {
   double static_wheel_load() const;
   const BogieTypeParams& params() const { return type_; }
 
+  /// The vehicle's receptance at its two wheels (wheel 1, wheel 2), (D^-1)_ww of the
+  /// dynamic stiffness D = K + i omega C - omega^2 M, at angular frequency omega
+  /// [rad/s] > 0 [m/N]: the Schur complement on the body DOFs b (car body, bogie
+  /// bounce and pitch), (D_ww - D_wb D_bb^-1 D_bw)^-1, three times faster than a
+  /// 5x5 LU (the screening calls it once per unevenness line). D_bb, the bodies on
+  /// clamped wheels, is regular for omega > 0 when the suspension is damped; where it
+  /// is numerically singular (an undamped suspension at a clamped-wheel resonance)
+  /// the 5x5 LU solves instead.
+  Eigen::Matrix2cd WheelReceptance(double omega) const;
+
   /// Human-readable DOF names, for reports.
   static const char* DofName(int i);
 

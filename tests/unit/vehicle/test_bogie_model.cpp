@@ -124,3 +124,53 @@ TEST_CASE("Built-in vehicles: axle loads of Table 1 and modes all labelled", "[v
     CHECK_THAT(vehicle::StaticAxleLoad(v.bogie_types.front()), WithinRel(n, kTable1Rounding));
   }
 }
+
+namespace {
+// (D^-1)_ww by a dense 5x5 solve, the definition WheelReceptance must reproduce.
+Eigen::Matrix2cd DenseWheelReceptance(const vehicle::BogieModel& b, double omega) {
+  using Complex = std::complex<double>;
+  const Eigen::Matrix<Complex, 5, 5> d = b.stiffness_matrix().cast<Complex>() +
+                                         Complex(0.0, omega) * b.damping_matrix().cast<Complex>() -
+                                         omega * omega * b.mass_matrix().cast<Complex>();
+  return d.fullPivLu().inverse().bottomRightCorner<2, 2>();
+}
+// Both are exact up to round-off on a matrix whose condition number here is below
+// ~1e8 (masses of 1e3-1e4 kg against stiffnesses of 1e6 N/m over 0.1-100 Hz): 1e-8
+// relative to the largest entry (dimensionless).
+constexpr double kReceptanceTolerance = 1e-8;
+}  // namespace
+
+TEST_CASE("Wheel receptance by the Schur complement equals the dense solve, damped and undamped",
+          "[vehicle][receptance]") {
+  const vehicle::BogieModel damped(Thalys(), 3.0);
+  for (double f_hz : {0.1, 0.8, 1.7, 5.0, 13.9, 42.0, 100.0}) {
+    INFO("f = " << f_hz << " Hz");
+    const double omega = units::kTwoPi * f_hz;
+    const Eigen::Matrix2cd got = damped.WheelReceptance(omega), want = DenseWheelReceptance(damped, omega);
+    CHECK((got - want).cwiseAbs().maxCoeff() <= kReceptanceTolerance * want.cwiseAbs().maxCoeff());
+    // Reciprocity: the receptance matrix of a symmetric system is symmetric.
+    CHECK(std::abs(got(0, 1) - got(1, 0)) <= kReceptanceTolerance * want.cwiseAbs().maxCoeff());
+  }
+  // Undamped, at a resonance of the bodies on clamped wheels, D_bb is singular: the
+  // Schur complement does not exist there and the LU fallback must give (D^-1)_ww.
+  auto t = Thalys();
+  t.primary_damping = 0.0;
+  t.secondary_damping = 0.0;
+  const vehicle::BogieModel undamped(t, 3.0);
+  const Eigen::Matrix3d kbb = undamped.stiffness_matrix().topLeftCorner<3, 3>();
+  const Eigen::Matrix3d mbb = undamped.mass_matrix().topLeftCorner<3, 3>();
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::Matrix3d> clamped(kbb, mbb);
+  REQUIRE(clamped.info() == Eigen::Success);
+  for (int i = 0; i < 3; ++i) {
+    const double omega = std::sqrt(clamped.eigenvalues()(i));
+    INFO("clamped-wheel resonance " << omega / units::kTwoPi << " Hz");
+    // D_bb is singular there to working precision, so this exercises the fallback
+    // (WheelReceptance's test: |det D_bb| < 1e-12 max|D_bb|^3).
+    const Eigen::Matrix3d dbb = kbb - omega * omega * mbb;
+    const double scale = dbb.cwiseAbs().maxCoeff();
+    CHECK(std::abs(dbb.determinant()) < 1e-12 * scale * scale * scale);
+    const Eigen::Matrix2cd got = undamped.WheelReceptance(omega), want = DenseWheelReceptance(undamped, omega);
+    REQUIRE(got.allFinite());
+    CHECK((got - want).cwiseAbs().maxCoeff() <= kReceptanceTolerance * want.cwiseAbs().maxCoeff());
+  }
+}
