@@ -29,6 +29,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "railvib/core/error.hpp"
+#include "railvib/core/parallel.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/atomic_file.hpp"
 #include "railvib/io/csv.hpp"
@@ -162,32 +163,41 @@ double WeightedSquares(const std::vector<double>& q, const std::vector<double>& 
   return sum;
 }
 
+// The before and after runs of a speed are independent and single-threaded: they
+// run side by side on two threads (the Screening object serialises its own use).
 Confirmation ConfirmInTimeDomain(const screening::Screening& screen, const opt::TuningResult& res,
                                  const opt::TuningSetup& setup, bool progress) {
   const auto t0 = std::chrono::steady_clock::now();
   Confirmation c;
-  timedomain::VerificationCase vc;
-  vc.distances = setup.distances;
-  vc.excitation = setup.excitation;
-  vc.seed = setup.seeds.front();
-  const std::size_t runs = 2 * setup.speeds.size();
-  std::size_t k = 0;
-  for (double speed : setup.speeds)
-    for (int which = 0; which < 2; ++which) {
-      char label[96];
-      std::snprintf(label, sizeof label, "verify %s, %.0f km/h (%zu/%zu)", which == 0 ? "before" : "after",
-                    units::MpsToKmh(speed), ++k, runs);
-      ProgressBar bar(label, progress);
+  for (std::size_t k = 0; k < setup.speeds.size(); ++k) {
+    const double speed = setup.speeds[k];
+    char label[96];
+    std::snprintf(label, sizeof label, "verify before and after, %.0f km/h (%zu/%zu)", units::MpsToKmh(speed), k + 1,
+                  setup.speeds.size());
+    ProgressBar bar(label, progress);
+    std::vector<timedomain::VerificationResult> runs(2);
+    ParallelFor(2, 2, [&](int which) {
+      timedomain::VerificationCase vc;
       vc.speed = speed;
-      vc.train_track.progress = [&bar](double f) { bar(f); };
-      const auto ver = timedomain::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
-      for (const auto& w : ver.warnings) std::cerr << "warning: " << label << ": " << w << "\n";
+      vc.distances = setup.distances;
+      vc.excitation = setup.excitation;
+      vc.seed = setup.seeds.front();
+      if (which == 0) vc.train_track.progress = [&bar](double f) { bar(f); };  // one bar for the pair
+      runs[static_cast<std::size_t>(which)] =
+          timedomain::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
+    });
+    for (int which = 0; which < 2; ++which) {
+      const auto& ver = runs[static_cast<std::size_t>(which)];
+      for (const auto& w : ver.warnings)
+        std::cerr << "warning: verify " << (which == 0 ? "before" : "after") << ", "
+                  << io::FormatDouble(units::MpsToKmh(speed)) << " km/h: " << w << "\n";
       for (std::size_t d = 0; d < setup.distances.size(); ++d) {
         (which == 0 ? c.td_before : c.td_after).push_back(ver.ground.receivers[d].ppv_per_axle_load);
         (which == 0 ? c.scr_before : c.scr_after).push_back(ver.screening.receivers[d].ppv_per_axle_load);
       }
       (which == 0 ? c.loss_of_contact_before : c.loss_of_contact_after) += ver.run.total_loss_of_contact_events;
     }
+  }
   c.td_change = WeightedSquares(c.td_after, setup.weights) / WeightedSquares(c.td_before, setup.weights) - 1.0;
   c.scr_change = WeightedSquares(c.scr_after, setup.weights) / WeightedSquares(c.scr_before, setup.weights) - 1.0;
   c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -439,7 +449,7 @@ void RegisterTune(CLI::App& app) {
   cmd->add_flag("--verify", o.verify,
                 "confirm in the time domain: run the initial and the tuned vehicle through `railvib verify` (full\n"
                 "nonlinear run, default settings, first seed) at every speed and report both paths' PPV/N\n"
-                "(about a minute per run for a whole train)");
+                "(the before and after runs of a speed in parallel: about a minute per speed for a whole train)");
   cmd->add_flag("--quiet,-q", o.quiet, "no progress bar for --verify");
   cmd->callback([] { RunTune(o); });
 }

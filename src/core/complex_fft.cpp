@@ -6,19 +6,15 @@
 #include <mutex>
 #include <utility>
 
+#include "fftw_planner.hpp"
 #include "railvib/core/error.hpp"
 
 namespace railvib::fft {
 namespace {
 
-std::mutex& PlanMutex() {
-  static std::mutex m;
-  return m;
-}
-
 fftw_plan PlanFor(std::size_t n, Direction d) {
   static std::map<std::pair<std::size_t, int>, fftw_plan> plans;
-  std::lock_guard<std::mutex> lock(PlanMutex());
+  std::lock_guard<std::mutex> lock(internal::FftwPlannerMutex());  // the map and FFTW's planner
   const auto key = std::make_pair(n, static_cast<int>(d));
   auto it = plans.find(key);
   if (it != plans.end()) return it->second;

@@ -9,6 +9,7 @@
 
 #include <fftw3.h>
 
+#include "fftw_planner.hpp"
 #include "railvib/core/error.hpp"
 
 namespace railvib::fft {
@@ -28,7 +29,7 @@ struct PlanPair {
 class PlanCache {
  public:
   const PlanPair& Get(std::size_t n) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(internal::FftwPlannerMutex());  // the map and FFTW's planner
     auto it = plans_.find(n);
     if (it != plans_.end()) return *it->second;
     auto pair = std::make_unique<PlanPair>();
@@ -50,7 +51,6 @@ class PlanCache {
   }
 
  private:
-  std::mutex mutex_;
   std::map<std::size_t, std::unique_ptr<PlanPair>> plans_;
 };
 
