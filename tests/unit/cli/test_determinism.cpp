@@ -16,11 +16,7 @@
 #include "cli_runner.hpp"
 
 namespace fs = std::filesystem;
-using railvib::test::Contains;
-using railvib::test::HasNonFinite;
-using railvib::test::ReadFile;
-using railvib::test::Run;
-using railvib::test::TempDir;
+using namespace railvib::test;  // TempDir, Run, ReadFile, Contains, HasNonFinite
 
 TEST_CASE("screen --json is byte-identical for the same inputs and seed", "[cli][determinism]") {
   const TempDir tmp;
