@@ -1,10 +1,7 @@
 #include "moving_load_transfer.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <mutex>
-#include <thread>
 
 #include "railvib/core/complex_fft.hpp"
 #include "railvib/core/error.hpp"

@@ -2,7 +2,6 @@
 #include "railvib/soil/greens_table.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -12,6 +11,7 @@
 #include <thread>
 
 #include "railvib/core/error.hpp"
+#include "railvib/core/parallel.hpp"
 #include "railvib/soil/greens_cache.hpp"
 
 namespace railvib::soil {
@@ -259,37 +259,20 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
   }
   for (std::size_t k = 0; k < nf; k += stride) exact.push_back(k);
   if (exact.back() != nf - 1) exact.push_back(nf - 1);
-  std::atomic<std::size_t> next{0};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&] {
-    try {
-      for (std::size_t e = next++; e < exact.size(); e = next++) {
-        const std::size_t k = exact[e];
-        const double omega = 2.0 * std::numbers::pi * grid.freq_hz(k);
-        const std::span<Complex> out(d->samples.data() + d->offset[k], d->count[k]);
-        g.EvaluateUniform(omega, grid.r_min_m, d->dr[k], out);
-        for (std::size_t i = 0; i < out.size(); ++i) {
-          const double r = grid.r_min_m + static_cast<double>(i) * d->dr[k];
-          out[i] *= r * std::polar(1.0, d->phase_rate[k] * r);
-          if (!std::isfinite(out[i].real()) || !std::isfinite(out[i].imag()))
-            throw NumericalError("Green's function is not finite at r = " + std::to_string(r) +
-                                 " m, f = " + std::to_string(grid.freq_hz(k)) + " Hz");
-        }
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(error_mutex);
-      if (!error) error = std::current_exception();
-      next = exact.size();
-    }
-  };
   if (num_threads == 0) num_threads = std::max(1u, std::thread::hardware_concurrency());
-  num_threads = static_cast<unsigned>(std::min<std::size_t>(num_threads, exact.size()));
-  std::vector<std::thread> threads;
-  for (unsigned t = 1; t < num_threads; ++t) threads.emplace_back(worker);
-  worker();
-  for (auto& t : threads) t.join();
-  if (error) std::rethrow_exception(error);
+  ParallelFor(static_cast<int>(exact.size()), static_cast<int>(num_threads), [&](int e) {
+    const std::size_t k = exact[static_cast<std::size_t>(e)];
+    const double omega = 2.0 * std::numbers::pi * grid.freq_hz(k);
+    const std::span<Complex> out(d->samples.data() + d->offset[k], d->count[k]);
+    g.EvaluateUniform(omega, grid.r_min_m, d->dr[k], out);
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      const double r = grid.r_min_m + static_cast<double>(i) * d->dr[k];
+      out[i] *= r * std::polar(1.0, d->phase_rate[k] * r);
+      if (!std::isfinite(out[i].real()) || !std::isfinite(out[i].imag()))
+        throw NumericalError("Green's function is not finite at r = " + std::to_string(r) +
+                             " m, f = " + std::to_string(grid.freq_hz(k)) + " Hz");
+    }
+  });
   // The other frequencies: 4-point Lagrange in f (nodes: the integrated frequencies around
   // k, non-uniform at the end) of A(r) = r G e^{i Re(k_R) r}, each A at its own phase rate.
   for (std::size_t e = 0; e + 1 < exact.size(); ++e) {
