@@ -6,10 +6,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "railvib/core/error.hpp"
 #include "railvib/io/atomic_file.hpp"
+#include "railvib/io/toml_archive.hpp"
 
 namespace railvib::cli {
 
@@ -65,17 +67,10 @@ std::vector<double> ParsePositiveList(const std::string& option, const std::stri
   std::stringstream in(text);
   std::string item;
   while (std::getline(in, item, ',')) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(v))
-      throw ConfigError(option + " '" + text + "': '" + item + "' is not a number");
-    if (!(v > 0.0)) throw ConfigError(option + " '" + text + "': values must be > 0, got " + item);
-    out.push_back(v);
+    const std::optional<double> v = io::ParseFiniteDouble(item);
+    if (!v) throw ConfigError(option + " '" + text + "': '" + item + "' is not a number");
+    if (!(*v > 0.0)) throw ConfigError(option + " '" + text + "': values must be > 0, got " + item);
+    out.push_back(*v);
   }
   if (out.empty()) throw ConfigError(option + ": expected a comma-separated list of positive numbers");
   return out;

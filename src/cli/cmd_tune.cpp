@@ -71,18 +71,10 @@ struct TuneOptions {
   bool quiet = false;
 };
 
-
 double ParseNumber(const std::string& option, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
-    throw ConfigError(option + ": '" + text + "' is not a number");
-  return v;
+  const std::optional<double> v = io::ParseFiniteDouble(text);
+  if (!v) throw ConfigError(option + ": '" + text + "' is not a number");
+  return *v;
 }
 
 std::pair<double, double> ParseRange(const std::string& option, const std::string& text) {

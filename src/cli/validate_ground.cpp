@@ -528,7 +528,6 @@ void RunVerification(CaseContext& c) {
   const double flex = c.Number("flexible_length_m", 0.0);
   const screening::ScreeningSettings ss{};
   const screening::Screening screen(site, ss);
-  const auto cmp = bands::ThirdOctaveBands(timedomain::kComparisonLowestBandHz, timedomain::kComparisonHighestBandHz);
   io::CsvTable bcsv({"vehicle", "speed_kmh", "distance_m", "band_center_hz", "band_label_hz", "level_difference_db"});
   io::CsvTable scsv({"vehicle", "speed_kmh", "distance_m", "ppv_time_domain_m_per_s", "ppv_screening_m_per_s",
                      "ppv_ratio", "max_abs_band_db", "worst_band_hz", "loss_of_contact_events", "wall_time_s"});
@@ -558,6 +557,7 @@ void RunVerification(CaseContext& c) {
         const double worst = rc.max_abs_level_difference_db, worst_f = rc.worst_band_hz;
         double lo_err = 0.0, hi_err = 0.0;
         io::PlotSeries s{Fmt("%g km/h, ", kmh) + Fmt("%g m", dist[r]), {}, {}, io::PlotStyle::kLinesPoints};
+        const auto& cmp = ver.comparison_bands;
         for (std::size_t b = 0; b < cmp.size(); ++b) {
           const double db = rc.level_difference_db(static_cast<Eigen::Index>(b));
           bcsv.AddRow({v.name, kmh, dist[r], cmp[b].center_hz, cmp[b].label,

@@ -88,17 +88,11 @@ bool CsvData::HasColumn(const std::string& name) const {
 
 double CsvData::Number(std::size_t row, std::size_t column) const {
   const std::string& text = rows.at(row).at(column);
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
+  const std::optional<double> v = ParseFiniteDouble(text);
+  if (!v)
     throw ConfigError(source + ": data row " + std::to_string(row + 1) + ", column '" + columns.at(column) +
                       "': '" + text + "' is not a finite number");
-  return v;
+  return *v;
 }
 
 CsvData ParseCsv(std::string_view text, const std::string& source) {

@@ -520,6 +520,9 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   // kBinChunks contiguous bin ranges, spread over the threads. Receiver-major order
   // streams each receiver's Psi windows once (measured 1.2x faster than bin-major);
   // the chunks balance the threads when the receivers do not divide evenly.
+  // The time-origin shift exp(i omega_k t0), the same for every receiver.
+  CVec to_t0(bins);
+  for (int k = 0; k < bins; ++k) to_t0(k) = std::exp(Complex(0.0, units::kTwoPi * res.freq_hz[k] * res.t0));
   constexpr int kBinChunks = 4;
   const int num_units = static_cast<int>(receivers.size()) + (c.track_spectra ? 1 : 0);
   ParallelFor(num_units * kBinChunks, im.num_threads, [&](int task) {
@@ -530,8 +533,7 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
       const auto& tr = *receivers[unit];
       for (int k = std::max(k_begin, 1); k < k_end; ++k) {
         const internal::Window& w = tr.windows[k];
-        const Complex to_t0 = std::exp(Complex(0.0, units::kTwoPi * res.freq_hz[k] * res.t0));
-        spectra[unit](k) = value_at(k, w, tr.values.data() + w.offset) * to_t0;
+        spectra[unit](k) = value_at(k, w, tr.values.data() + w.offset) * to_t0(k);
       }
       return;
     }

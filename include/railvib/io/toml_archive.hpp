@@ -11,6 +11,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -181,5 +182,10 @@ std::string UnitFromKey(std::string_view key);
 
 /// Formats a double so that it reads back exactly (shortest round-trip form).
 std::string FormatDouble(double v);
+
+/// Reads a whole string as one finite number (std::stod syntax, nothing left over);
+/// nullopt otherwise. For command-line values and CSV cells, whose callers name the
+/// option, file, row or column in their error.
+std::optional<double> ParseFiniteDouble(const std::string& text);
 
 }  // namespace railvib::io

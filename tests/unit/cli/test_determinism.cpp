@@ -13,7 +13,7 @@
 #include <fstream>
 #include <string>
 
-#include "cli_runner.hpp"
+#include "support/cli_runner.hpp"
 
 namespace fs = std::filesystem;
 using namespace railvib::test;  // TempDir, Run, ReadFile, Contains, HasNonFinite

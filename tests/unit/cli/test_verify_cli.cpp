@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "cli_runner.hpp"
+#include "support/cli_runner.hpp"
 
 namespace fs = std::filesystem;
 using namespace railvib::test;  // TempDir, Run, ReadFile, Contains, HasNonFinite

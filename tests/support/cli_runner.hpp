@@ -24,6 +24,7 @@ struct Run {
   int exit_code;
   std::string out;  // stdout
   std::string err;  // stderr
+  std::string output() const { return out + err; }  // both, for a message wherever it went
 };
 
 inline std::string ReadFile(const fs::path& p) {
