@@ -11,6 +11,12 @@
 //  - BesselK0K1(x), real x > 0: K0 and K1 by the trapezoidal rule on
 //    K_n(x) = ∫_0^∞ exp(-x cosh t) cosh(n t) dt (A&S 9.6.24), step 0.1: the rule
 //    converges like exp(-pi^2 / step), so the error is below 1e-15 relative.
+//  - ScaledBesselK0K1(x), real x > 0: e^x K0(x) and x e^x K1(x), the fast form for the
+//    mixed-domain transfer (greens_split.cpp): both are smooth in t = ln x, so they are
+//    tabulated once (by BesselK0K1) at kScaledKStep in t over [kScaledKMinX, kScaledKMaxX]
+//    and read by 4-point Lagrange interpolation (error ~ step^4/24 * max|f''''| ~ 1e-10
+//    relative, tested against std::cyl_bessel_k); below the table the leading series
+//    (A&S 9.6.13), above it Hankel's expansion (A&S 9.7.2) to the x^-6 term.
 #pragma once
 
 #include <cmath>
@@ -147,5 +153,12 @@ inline void BesselK0K1(double x, double& k0, double& k1) {
   k0 = kStep * s0;
   k1 = kStep * s1;
 }
+
+inline constexpr double kScaledKMinX = 1e-6;   ///< [-]
+inline constexpr double kScaledKMaxX = 60.0;   ///< [-]
+inline constexpr double kScaledKStep = 0.005;  ///< table step in ln x [-]
+
+/// e^x K0(x) and x e^x K1(x) for real x > 0 (see the file comment for the accuracy).
+void ScaledBesselK0K1(double x, double& ek0, double& xek1);
 
 }  // namespace railvib::soil::internal

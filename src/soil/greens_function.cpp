@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <functional>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include "bessel.hpp"
 #include "layered_kernel.hpp"
 #include "railvib/core/error.hpp"
+#include "railvib/soil/greens_split.hpp"
 
 namespace railvib::soil {
 namespace {
@@ -55,40 +57,6 @@ GaussRule MakeGaussRule(int n) {
 struct Panel {
   double a, b;
   int sing;
-};
-
-/// Per-frequency analytic part: subtraction functions and their Hankel transforms.
-struct Subtraction {
-  Complex c_inf{};  ///< (1 - nu)/mu* of the top material [m^2/N]
-  Complex c2{};     ///< b + a^2/2 [rad^2/m^2]
-  double a{};       ///< Re k_S of the top material [rad/m]
-  bool pole = false;
-  Complex kr{}, residue{};  ///< Rayleigh pole and residue of g there
-
-  Complex AtK(double k) const {
-    const double q = k * k + a * a;
-    const double inv_sqrt = 1.0 / std::sqrt(q);
-    Complex s = c_inf * inv_sqrt * (1.0 + c2 / q);
-    if (pole) {
-      const Complex kr2 = kr * kr;
-      const Complex num = (kr2 + a * a) * (kr2 + a * a);
-      s += 2.0 * kr * residue * num / ((k * k - kr2) * q * q);
-    }
-    return s;
-  }
-  /// ∫_0^∞ s(k) J0(k r) k dk.
-  Complex Transform(double r) const {
-    const double e = std::exp(-a * r);
-    Complex t = c_inf * e * (1.0 / r + c2 / a);
-    if (pole) {
-      double k0, k1;
-      internal::BesselK0K1(a * r, k0, k1);
-      const Complex h2 = internal::HankelH0Second(kr * r);
-      t += 2.0 * kr * residue *
-           (Complex(0.0, -0.5 * kPi) * h2 - k0 - (kr * kr + a * a) * r * k1 / (2.0 * a));
-    }
-    return t;
-  }
 };
 
 /// Nodes k_j and coefficients c_j = w_j k_j h(k_j) of the remainder integral.
@@ -159,7 +127,7 @@ struct GreensFunction::Impl {
     const ComplexMaterial& top() const { return layers.empty() ? half_space : layers.front().m; }
     double max_ks_re = 0.0;
     double min_ks_abs = 0.0;  ///< smallest |k_S| of all materials [rad/m]
-    Subtraction sub;
+    GreensSplit sub;
   };
 
   Frequency MakeFrequency(double omega) const {
@@ -180,18 +148,28 @@ struct GreensFunction::Impl {
     // g = (1-nu)/(mu* k) (1 + b/k^2 + O(k^-4)), b = k_S^2 [-g2/2 + (1-g2)/4 + 1/(2(1-g2))]
     // (expansion of g in 1/k^2; checked numerically in test_greens_function.cpp).
     const Complex b = ks2 * (-0.5 * g2 + 0.25 * (1.0 - g2) + 0.5 / (1.0 - g2));
+    f.sub.omega = omega;
     f.sub.c_inf = (1.0 - nu) / top.mu;
     f.sub.a = top.ks.real();
     f.sub.c2 = b + 0.5 * f.sub.a * f.sub.a;
     if (soil.layers.empty()) {
       const ComplexMaterial& m = f.half_space;
-      f.sub.pole = true;
-      f.sub.kr = rayleigh_ratio * m.ks;
-      const Complex k = f.sub.kr, k2 = k * k;
+      const Complex k = rayleigh_ratio * m.ks, k2 = k * k;
       const Complex nu_p = std::sqrt(k2 - m.kp * m.kp), nu_s = std::sqrt(k2 - ks2);
       const Complex dprime = 8.0 * k * nu_p * nu_s + 4.0 * k2 * k * (nu_s / nu_p + nu_p / nu_s) -
                              8.0 * k * (2.0 * k2 - ks2);
-      f.sub.residue = ks2 * nu_p / (m.mu * dprime);
+      if (omega > 0.0) f.sub.poles.push_back({k, ks2 * nu_p / (m.mu * dprime)});
+    } else {
+      // The deep half-space's static field beyond the layers (greens_split.hpp): D, a_d,
+      // e = 1/H, and c2 corrected for the k^-3 tail D (e^2 - a_d^2) / (2 k^3) of that term.
+      double depth = 0.0;
+      for (const auto& l : soil.layers) depth += l.thickness;
+      const ComplexMaterial& hs = f.half_space;
+      f.sub.c_deep = (1.0 - hs.poisson_ratio) / hs.mu - f.sub.c_inf;
+      f.sub.a_deep = hs.ks.real();
+      f.sub.e_deep = 1.0 / depth;
+      f.sub.c2 -= 0.5 * (f.sub.c_deep / f.sub.c_inf) *
+                  (f.sub.e_deep * f.sub.e_deep - f.sub.a_deep * f.sub.a_deep);
     }
     return f;
   }
@@ -313,7 +291,8 @@ struct GreensFunction::Impl {
       singular.push_back(s);
       if (s > 0.0 && s < cutoff) bp.push_back(s);
     }
-    if (f.sub.pole && f.sub.kr.real() < cutoff) bp.push_back(f.sub.kr.real());
+    for (const GreensPole& p : f.sub.poles)
+      if (p.wavenumber.real() < cutoff) bp.push_back(p.wavenumber.real());
     std::sort(bp.begin(), bp.end());
     bp.erase(std::unique(bp.begin(), bp.end()), bp.end());
     auto is_singular = [&](double x) {
@@ -512,8 +491,87 @@ Complex GreensFunction::operator()(double r, double omega) const {
   return out;
 }
 
-void GreensFunction::Evaluate(double omega, std::span<const double> r,
-                              std::span<Complex> out) const {
+GreensSplit GreensFunction::Split(double omega) const {
+  CheckOmega(omega);
+  if (omega == 0.0 && !layered()) {  // Boussinesq: the static term alone
+    GreensSplit s;
+    s.c_inf = (1.0 - impl_->soil.half_space.poisson_ratio) / ShearModulus(impl_->soil.half_space);
+    return s;
+  }
+  return impl_->MakeFrequency(impl_->EffectiveOmega(omega)).sub;
+}
+
+Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const {
+  CheckOmega(omega);
+  if (!(y > 0.0) || !std::isfinite(y)) CheckDistance(y);
+  if (omega == 0.0 && !layered()) return 0.0;  // Boussinesq: the split is all of g
+  const Impl& im = *impl_;
+  const auto f = im.MakeFrequency(im.EffectiveOmega(omega));
+  kx = std::abs(kx);
+  // Largest wavenumber at which the soil still carries a wave (the slowest material's
+  // Rayleigh wavenumber and the poles): beyond it the integrand decays like
+  // e^{-sqrt(k_x^2 - k_w^2) y}.
+  double k_w = im.rayleigh_ratio * f.max_ks_re;
+  for (const GreensPole& p : f.sub.poles) k_w = std::max(k_w, p.wavenumber.real());
+  constexpr double kEvanescentExponent = 40.0;  // e^{-40} = 4e-18 of the static scale
+  if (kx > k_w && std::sqrt(kx * kx - k_w * k_w) * y > kEvanescentExponent) return 0.0;
+  auto h_at = [&](double q) { return im.Remainder(std::sqrt(kx * kx + q * q), f); };
+  // Breakpoints: the half-space's branch points (square-root type in q too).
+  std::vector<std::pair<double, bool>> bp = {{0.0, false}};  // (q, singular)
+  for (double kc : {f.half_space.kp.real(), f.half_space.ks.real()})
+    if (kc > kx) bp.push_back({std::sqrt(kc * kc - kx * kx), true});
+  // Q: where h has decayed (h = O(k^-5) beyond a few k_S), and Q y >= 30 so that the
+  // integration-by-parts tail is asymptotic.
+  double q_max = std::max(12.0 * std::max(kx, f.max_ks_re), 30.0 / y);
+  if (!f.layers.empty()) {
+    double h_min = f.layers.front().thickness;
+    for (const auto& l : f.layers) h_min = std::min(h_min, l.thickness);
+    q_max = std::max(q_max, 10.0 / h_min);
+  }
+  q_max = std::max(q_max, bp.back().first * 1.5);
+  bp.push_back({q_max, false});
+  std::sort(bp.begin(), bp.end());
+  const double tol = im.opt.rel_tol * std::abs(f.sub.c_inf);
+  const double max_width = kPi / y;
+  Complex sum = 0.0;
+  std::vector<double> k_nodes, w_nodes;
+  // Integrates h(sqrt(kx^2+q^2)) cos(q y) over a panel (nodes of Impl::PanelNodes in q).
+  auto panel = [&](const Panel& p) {
+    k_nodes.clear();
+    w_nodes.clear();
+    im.PanelNodes(p, k_nodes, w_nodes);
+    Complex v = 0.0;
+    for (std::size_t i = 0; i < k_nodes.size(); ++i) v += w_nodes[i] * h_at(k_nodes[i]) * std::cos(k_nodes[i] * y);
+    return v;
+  };
+  std::function<Complex(const Panel&, Complex, int)> refine = [&](const Panel& p, Complex whole, int depth) {
+    const auto [l, r] = Impl::Split(p);
+    const Complex a = panel(l), b = panel(r);
+    if (std::abs(a + b - whole) <= tol * (p.b - p.a) / q_max || depth >= im.opt.max_bisections) return a + b;
+    return refine(l, a, depth + 1) + refine(r, b, depth + 1);
+  };
+  for (std::size_t i = 0; i + 1 < bp.size(); ++i) {
+    const double a = bp[i].first, b = bp[i + 1].first;
+    if (!(b > a)) continue;
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a) / max_width)));
+    for (int j = 0; j < n; ++j) {
+      Panel p{a + (b - a) * j / n, j == n - 1 ? b : a + (b - a) * (j + 1) / n, 0};
+      if (j == 0 && bp[i].second) p.sing = -1;
+      if (j == n - 1 && bp[i + 1].second) p.sing = +1;
+      sum += refine(p, panel(p), 0);
+    }
+  }
+  // Tail beyond Q by two integrations by parts: -h(Q) sin(Qy)/y - h'(Q) cos(Qy)/y^2
+  // (h' by central difference; h = O(q^-5) makes the next term O(Q^-7)).
+  constexpr double kStep = 1e-4;
+  const Complex h_q = h_at(q_max);
+  const Complex dh = (h_at(q_max * (1.0 + kStep)) - h_at(q_max * (1.0 - kStep))) / (2.0 * kStep * q_max);
+  sum += -h_q * std::sin(q_max * y) / y - dh * std::cos(q_max * y) / (y * y);
+  return sum / kPi;
+}
+
+void GreensFunction::Evaluate(double omega, std::span<const double> r, std::span<Complex> out,
+                              GreensPart part) const {
   RAILVIB_DEMAND(out.size() == r.size(), "Evaluate: output size must equal the number of distances");
   CheckOmega(omega);
   if (r.empty()) return;
@@ -521,7 +579,9 @@ void GreensFunction::Evaluate(double omega, std::span<const double> r,
   if (omega == 0.0 && !layered()) {
     const auto f = impl_->MakeFrequency(0.0);
     for (std::size_t i = 0; i < r.size(); ++i)
-      out[i] = (1.0 - impl_->soil.half_space.poisson_ratio) / (kTwoPi * f.half_space.mu * r[i]);
+      out[i] = part == GreensPart::kRemainder
+                   ? Complex(0.0, 0.0)
+                   : (1.0 - impl_->soil.half_space.poisson_ratio) / (kTwoPi * f.half_space.mu * r[i]);
     return;
   }
   const auto f = impl_->MakeFrequency(impl_->EffectiveOmega(omega));
@@ -529,14 +589,15 @@ void GreensFunction::Evaluate(double omega, std::span<const double> r,
   const auto set = impl_->MakePanelSet(f, *mn, *mx);
   const Plan plan = impl_->MakePlan(f, set, *mn, *mx);
   for (std::size_t i = 0; i < r.size(); ++i) {
-    Complex sum = f.sub.Transform(r[i]) + plan.Tail(r[i]);
+    Complex sum = plan.Tail(r[i]);
     for (std::size_t j = 0; j < plan.k.size(); ++j) sum += plan.c[j] * internal::BesselJ0(plan.k[j] * r[i]);
     out[i] = sum / kTwoPi;
+    if (part == GreensPart::kFull) out[i] += f.sub.RealSpace(r[i]);
   }
 }
 
-void GreensFunction::EvaluateUniform(double omega, double r0, double dr,
-                                     std::span<Complex> out) const {
+void GreensFunction::EvaluateUniform(double omega, double r0, double dr, std::span<Complex> out,
+                                     GreensPart part) const {
   CheckOmega(omega);
   const std::size_t n = out.size();
   if (n == 0) return;
@@ -545,8 +606,10 @@ void GreensFunction::EvaluateUniform(double omega, double r0, double dr,
   if (omega == 0.0 && !layered()) {
     const auto f = impl_->MakeFrequency(0.0);
     for (std::size_t i = 0; i < n; ++i)
-      out[i] = (1.0 - impl_->soil.half_space.poisson_ratio) /
-               (kTwoPi * f.half_space.mu * (r0 + static_cast<double>(i) * dr));
+      out[i] = part == GreensPart::kRemainder
+                   ? Complex(0.0, 0.0)
+                   : (1.0 - impl_->soil.half_space.poisson_ratio) /
+                         (kTwoPi * f.half_space.mu * (r0 + static_cast<double>(i) * dr));
     return;
   }
   const auto f = impl_->MakeFrequency(impl_->EffectiveOmega(omega));
@@ -589,7 +652,7 @@ void GreensFunction::EvaluateUniform(double omega, double r0, double dr,
       }
       const double kt = internal::kAsymptoticThreshold / r;
       while (split > 0 && plan.k[split - 1] >= kt) --split;
-      Complex sum = f.sub.Transform(r) + plan.Tail(r);
+      Complex sum = plan.Tail(r);
       const Eigen::Index s = static_cast<Eigen::Index>(split);
       if (s > 0) {
         // Series part (k r < 12), Horner in t = (k r)^2 on the whole segment.
@@ -640,6 +703,7 @@ void GreensFunction::EvaluateUniform(double omega, double r0, double dr,
         }
       }
       out[i] = sum / kTwoPi;
+      if (part == GreensPart::kFull) out[i] += f.sub.RealSpace(r);
     }
   }
 }

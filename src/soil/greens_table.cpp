@@ -22,15 +22,15 @@ struct GreensTable::Data {
   std::uint64_t key{};
   std::string key_text;
   // Per frequency: distance step, sample count, offset into `samples`, phase rate Re k_R.
-  std::vector<double> dr;
+  std::vector<double> dr, r_max;
   std::vector<std::uint64_t> count, offset;
   std::vector<double> phase_rate;
-  std::vector<Complex> samples;  ///< A(r_i) = r_i G(r_i) e^{+i phase_rate r_i}
+  std::vector<Complex> samples;  ///< A(r_i) = r_i G(r_i) e^{+i phase_rate r_i} (remainder: G_h(r_i) e^{...})
 };
 
 namespace {
 
-constexpr std::uint32_t kFormatVersion = 2;
+constexpr std::uint32_t kFormatVersion = 3;
 constexpr char kMagic[8] = {'R', 'V', 'G', 'R', 'E', 'E', 'N', 'S'};
 
 std::uint64_t Fnv1a(const void* data, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
@@ -69,7 +69,8 @@ std::string KeyText(const SoilParams& s, const GreensGridSpec& g, const GreensOp
   t << ";layers=" << s.layers.size();
   for (const auto& l : s.layers) mat(l);
   t << ";grid=" << g.df_hz << "," << g.num_freqs << "," << g.r_min_m << "," << g.r_max_m << ","
-    << g.points_per_wavelength << "," << g.max_spacing_m << "," << g.frequency_stride;
+    << g.points_per_wavelength << "," << g.max_spacing_m << "," << g.frequency_stride << ",part="
+    << (g.part == GreensPart::kFull ? "full" : "remainder") << "," << g.reach_wavelengths << "," << g.r_cap_m;
   t << ";method=" << o.rel_tol << "," << o.gauss_points << "," << o.periods_per_panel << ","
     << o.min_cutoff_over_ks << "," << o.max_cutoff_over_ks << "," << o.max_bisections << ","
     << o.max_panels << ","
@@ -91,6 +92,9 @@ void ValidateGrid(const GreensGridSpec& g) {
   if (!(g.max_spacing_m > 0.0)) fail("max_spacing_m", g.max_spacing_m, "(0, inf)");
   if (g.frequency_stride < 1 || g.frequency_stride > 8)
     fail("frequency_stride", static_cast<double>(g.frequency_stride), "[1, 8]");
+  if (!(g.reach_wavelengths >= 0.0) || !std::isfinite(g.reach_wavelengths))
+    fail("reach_wavelengths", g.reach_wavelengths, "[0, inf)");
+  if (!(g.r_cap_m >= g.r_max_m) || !std::isfinite(g.r_cap_m)) fail("r_cap_m", g.r_cap_m, "[r_max_m, inf)");
 }
 
 /// Slowest material: its Rayleigh wavenumber sets the distance step and the phase rate.
@@ -128,6 +132,7 @@ std::vector<char> Serialise(const GreensTable::Data& d) {
   Put(b, static_cast<std::uint64_t>(d.dr.size()));
   Put(b, static_cast<std::uint64_t>(d.samples.size()));
   PutArray(b, d.dr);
+  PutArray(b, d.r_max);
   PutArray(b, d.count);
   PutArray(b, d.offset);
   PutArray(b, d.phase_rate);
@@ -178,13 +183,16 @@ std::shared_ptr<GreensTable::Data> Deserialise(const std::vector<char>& b, const
   const auto nf = r.Get<std::uint64_t>(), ns = r.Get<std::uint64_t>();
   if (!r.ok || nf != grid.num_freqs) return nullptr;
   r.GetArray(d->dr, nf);
+  r.GetArray(d->r_max, nf);
   r.GetArray(d->count, nf);
   r.GetArray(d->offset, nf);
   r.GetArray(d->phase_rate, nf);
   r.GetArray(d->samples, ns);
   if (!r.ok || r.pos + 8 != b.size()) return nullptr;
   for (std::size_t k = 0; k < nf; ++k)
-    if (d->count[k] < 4 || d->offset[k] + d->count[k] > ns || !(d->dr[k] > 0.0)) return nullptr;
+    if (d->count[k] < 4 || d->offset[k] + d->count[k] > ns || !(d->dr[k] > 0.0) ||
+        !(d->r_max[k] >= grid.r_max_m))
+      return nullptr;
   d->grid = grid;
   d->key = key;
   d->key_text = key_text;
@@ -217,6 +225,7 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
   d->grid = grid;
   const std::size_t nf = grid.num_freqs;
   d->dr.resize(nf);
+  d->r_max.resize(nf);
   d->count.resize(nf);
   d->offset.resize(nf);
   d->phase_rate.resize(nf);
@@ -224,11 +233,20 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
   const double ppw = grid.points_per_wavelength * (soil.layers.empty() ? 1.0 : 2.0);
   const double c_r = std::sqrt(ShearModulus(slow) / slow.density) /
                      RayleighSlownessRatio(slow.poisson_ratio);
+  const double c_s_max = [&] {
+    double c = std::sqrt(ShearModulus(soil.half_space) / soil.half_space.density);
+    for (const auto& l : soil.layers) c = std::max(c, std::sqrt(ShearModulus(l) / l.density));
+    return c;
+  }();
   std::uint64_t total = 0;
   for (std::size_t k = 0; k < nf; ++k) {
     const double f = grid.freq_hz(k);
+    double r_max = grid.r_max_m;
+    if (grid.reach_wavelengths > 0.0)
+      r_max = f > 0.0 ? std::clamp(grid.reach_wavelengths * c_s_max / f, grid.r_max_m, grid.r_cap_m) : grid.r_max_m;
+    d->r_max[k] = r_max;
     const double dr = f > 0.0 ? std::min(grid.max_spacing_m, c_r / f / ppw) : grid.max_spacing_m;
-    const auto n = static_cast<std::uint64_t>(std::ceil((grid.r_max_m - grid.r_min_m) / dr)) + 1;
+    const auto n = static_cast<std::uint64_t>(std::ceil((r_max - grid.r_min_m) / dr)) + 1;
     d->count[k] = std::max<std::uint64_t>(n, 4);
     d->dr[k] = dr;
     d->offset[k] = total;
@@ -249,7 +267,8 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
   // interpolation (their far-field wavenumber is not the phase reference).
   constexpr double kMaxBeatPhase = 0.3;  // [rad]
   std::size_t stride = 1;
-  if (soil.layers.empty() && nf >= 4 * grid.frequency_stride) {
+  if (soil.layers.empty() && grid.reach_wavelengths == 0.0 && grid.part == GreensPart::kFull &&
+      nf >= 4 * grid.frequency_stride) {
     const double c_p = std::sqrt((ShearModulus(slow) * 2.0 * (1.0 - slow.poisson_ratio) /
                                   (1.0 - 2.0 * slow.poisson_ratio)) / slow.density);
     const double beat_per_hz = 2.0 * std::numbers::pi * grid.r_max_m * (1.0 / c_r - 1.0 / c_p);
@@ -264,10 +283,10 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
     const std::size_t k = exact[static_cast<std::size_t>(e)];
     const double omega = 2.0 * std::numbers::pi * grid.freq_hz(k);
     const std::span<Complex> out(d->samples.data() + d->offset[k], d->count[k]);
-    g.EvaluateUniform(omega, grid.r_min_m, d->dr[k], out);
+    g.EvaluateUniform(omega, grid.r_min_m, d->dr[k], out, grid.part);
     for (std::size_t i = 0; i < out.size(); ++i) {
       const double r = grid.r_min_m + static_cast<double>(i) * d->dr[k];
-      out[i] *= r * std::polar(1.0, d->phase_rate[k] * r);
+      out[i] *= (grid.part == GreensPart::kFull ? r : 1.0) * std::polar(1.0, d->phase_rate[k] * r);
       if (!std::isfinite(out[i].real()) || !std::isfinite(out[i].imag()))
         throw NumericalError("Green's function is not finite at r = " + std::to_string(r) +
                              " m, f = " + std::to_string(grid.freq_hz(k)) + " Hz");
@@ -309,10 +328,10 @@ std::map<std::string, std::shared_ptr<const GreensTable::Data>>& MemoryCache() {
   return cache;
 }
 
-[[noreturn]] void ThrowOutOfRange(double r, const GreensGridSpec& g) {
+[[noreturn]] void ThrowOutOfRange(double r, const GreensGridSpec& g, double r_max) {
   std::ostringstream s;
   s << "Green's table distance r = " << r << " m is outside the tabulated range [" << g.r_min_m
-    << ", " << g.r_max_m << "] m";
+    << ", " << r_max << "] m";
   throw ConfigError(s.str());
 }
 
@@ -362,6 +381,7 @@ GreensTable::GreensTable(const SoilParams& soil, const GreensGridSpec& grid,
 }
 
 std::size_t GreensTable::num_freqs() const { return data_->grid.num_freqs; }
+double GreensTable::r_max(std::size_t k) const { return data_->r_max.at(k); }
 double GreensTable::freq_hz(std::size_t k) const { return data_->grid.freq_hz(k); }
 const GreensGridSpec& GreensTable::grid() const { return data_->grid; }
 std::uint64_t GreensTable::key() const { return data_->key; }
@@ -387,9 +407,11 @@ void GreensTable::Evaluate(std::size_t freq_index, std::span<const double> r,
   const auto n = static_cast<std::ptrdiff_t>(d.count[freq_index]);
   const Complex* a = d.samples.data() + d.offset[freq_index];
   const double rate = d.phase_rate[freq_index];
+  const double r_max = d.r_max[freq_index];
+  const bool full = d.grid.part == GreensPart::kFull;
   for (std::size_t m = 0; m < r.size(); ++m) {
     const double x = r[m];
-    if (!(x >= d.grid.r_min_m && x <= d.grid.r_max_m)) ThrowOutOfRange(x, d.grid);
+    if (!(x >= d.grid.r_min_m && x <= r_max)) ThrowOutOfRange(x, d.grid, r_max);
     const double s = (x - r0) * inv_dr;
     // Stencil i-1 .. i+2 around s, kept inside the table.
     const auto i = std::clamp<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(s), 1, n - 3);
@@ -397,7 +419,7 @@ void GreensTable::Evaluate(std::size_t freq_index, std::span<const double> r,
     double w[4];
     LagrangeWeights(t, w);
     const Complex av = w[0] * a[i - 1] + w[1] * a[i] + w[2] * a[i + 1] + w[3] * a[i + 2];
-    out[m] = av * std::polar(1.0 / x, -rate * x);
+    out[m] = av * std::polar(full ? 1.0 / x : 1.0, -rate * x);
   }
 }
 

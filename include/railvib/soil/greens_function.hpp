@@ -25,16 +25,13 @@
 //   constants, and for omega -> 0 G -> (1 - nu)/(2 pi mu r) (Boussinesq 1885).
 //
 // Method (wavenumber integration on the real axis with analytic subtractions):
-//   g = s1 + s2 + p + h, where
-//     s1 = C (k^2 + a^2)^{-1/2}           -> (1/2pi) C e^{-a r} / r,
-//     s2 = C c2 (k^2 + a^2)^{-3/2}        -> (1/2pi) C c2 e^{-a r} / a,
-//        (C = (1 - nu)/mu*, a = Re k_S, c2 = b + a^2/2, so that h = O(k^-5); Gradshteyn &
-//        Ryzhik 6.565.4)
-//     p  = Rayleigh pole (homogeneous only): 2 k_R rho_R (k_R^2 + a^2)^2 /
-//          ((k^2 - k_R^2)(k^2 + a^2)^2) with rho_R = k_S^2 nu_P / (mu* D'(k_R)) the residue
-//          of g at k_R = k_S c_S/c_R, -> (1/2pi) 2 k_R rho_R [-(i pi/2) H0^(2)(k_R r) - K0(a r)
-//          - (k_R^2 + a^2) r K1(a r)/(2a)] (G&R 6.532.4 and its a-derivative; exact also for
-//          zero damping, where the pole sits on the real axis);
+//   g = s + h with the closed-form split s of greens_split.hpp: the static terms
+//   C [(k^2 + a^2)^{-1/2} + c2 (k^2 + a^2)^{-3/2}] (C = (1 - nu)/mu*, a = Re k_S, c2 such
+//   that h = O(k^-5)), for a layered soil the deep half-space's static term, and the
+//   Rayleigh pole of a half-space (rho_R = k_S^2 nu_P / (mu* D'(k_R)) the residue of g at
+//   k_R = k_S c_S/c_R; exact also for zero damping, where the pole sits on the real
+//   axis). Its transform GreensSplit::RealSpace is added in closed form (or left out:
+//   GreensPart::kRemainder);
 //   the remainder h (bounded; square-root branch points at k_P, k_S) is integrated
 //   numerically up to a cutoff K:
 //     - Gauss-Legendre panels (gauss_points nodes) with breakpoints at Re k_P, Re k_S,
@@ -50,8 +47,8 @@
 //       <= rel_tol * scale at the smallest distance.
 //   The uniform-grid path splits the distances into blocks with their own K and panel
 //   width, and recurs e^{i k r} along r (J0 by its Hankel expansion for k r >= 12).
-//   For layered soils there is no pole subtraction: the (dispersive) poles are resolved by
-//   the adaptive bisection, which needs material damping > 0 (checked).
+//   For layered soils the (dispersive) surface-wave poles are not subtracted here: they are
+//   resolved by the adaptive bisection, which needs material damping > 0 (checked).
 //   Error: the absolute error of G is about rel_tol * scale / (2 pi); with the defaults
 //   it is below 1e-5 (|G| + G_static(r)) over 0.5-150 m and 0.05-150 Hz for the
 //   Mevergnies soil (test_greens_function.cpp pins this against a reference with
@@ -70,6 +67,7 @@
 #include <vector>
 
 #include "railvib/core/types.hpp"
+#include "railvib/soil/greens_split.hpp"
 #include "railvib/soil/soil_params.hpp"
 
 namespace railvib::soil {
@@ -105,6 +103,10 @@ ComplexMaterial MakeComplexMaterial(const SoilLayerParams& layer, const std::str
 /// g2 = c_S^2 / c_P^2 = (1 - 2 nu) / (2 (1 - nu)) (Rayleigh 1885), found by bisection.
 double RayleighSlownessRatio(double poisson_ratio);
 
+/// Which part of G an evaluation returns: all of it, or the transform of the remainder
+/// h = g - s of the closed-form split (greens_split.hpp), G_h = G - GreensSplit::RealSpace.
+enum class GreensPart { kFull, kRemainder };
+
 class GreensFunction {
  public:
   /// @throws ConfigError if the soil is invalid (Validate) or layered without damping.
@@ -118,11 +120,29 @@ class GreensFunction {
 
   /// G at many distances and one frequency; `out` has r.size() entries. One wavenumber
   /// plan serves all r (panel width set by max r, cutoff by min r).
-  void Evaluate(double omega, std::span<const double> r, std::span<Complex> out) const;
+  void Evaluate(double omega, std::span<const double> r, std::span<Complex> out,
+                GreensPart part = GreensPart::kFull) const;
 
   /// G at r_i = r0 + i dr, i = 0 .. out.size()-1 (the table's fast path: rows are split
   /// into blocks with their own plan, and e^{i k r} is recurred along r).
-  void EvaluateUniform(double omega, double r0, double dr, std::span<Complex> out) const;
+  void EvaluateUniform(double omega, double r0, double dr, std::span<Complex> out,
+                       GreensPart part = GreensPart::kFull) const;
+
+  /// The closed-form split of the kernel at omega (greens_split.hpp); at omega = 0 for a
+  /// layered soil, the split at omega_static_hz (as the evaluations use).
+  GreensSplit Split(double omega) const;
+
+  /// The remainder's mixed-domain transform G~_h(k_x, y) = (1/pi) int_0^inf h(sqrt(k_x^2 +
+  /// q^2)) cos(q y) dq [m^2/N] (G~ = GreensSplit::Mixed + G~_h), by Gauss-Legendre panels
+  /// in q (width <= pi/y, square-root maps at the branch points q_c = sqrt(Re k_c^2 -
+  /// k_x^2) of the half-space, adaptive bisection to an absolute error rel_tol |C|), up to
+  /// Q = max(12 max(|k_x|, Re k_S), 30/y) (and 10/h_min for layers) with a two-term
+  /// integration-by-parts tail. Exactly 0 where it is below e^{-40} of the static scale
+  /// (evanescent: sqrt(k_x^2 - k_w^2) y > 40, k_w the largest wavenumber of the soil).
+  /// Beyond the shear wavenumber (the moving constant load's k_x = omega/v) its integrand
+  /// is smooth, whereas a real-space sum of G_h cancels to a few per mille of its terms.
+  /// @param y > 0 [m]; omega > 0 [rad/s].
+  Complex MixedRemainder(double kx, double y, double omega) const;
 
   /// Kernel g(k, omega) [m^3/N] at real wavenumber k [rad/m] >= 0.
   Complex Kernel(double k, double omega) const;

@@ -17,6 +17,14 @@
 // (cubic) Lagrange interpolation of A. With the defaults the interpolation error is below
 // about 1e-4 |G| (tested in test_greens_table.cpp).
 //
+// Parts and reach. The table holds G itself (part kFull), or the remainder G_h of the
+// closed-form split (kRemainder, greens_split.hpp: G = GreensSplit::RealSpace + G_h),
+// which is what the ground transfer sums over the sleepers. G_h extends over about a
+// shear wavelength and then decays like the surface body waves (r^-2), so its rows can
+// reach reach_wavelengths lambda_S(f) (beyond r_max_m at low frequency); tables with a
+// reach or a remainder integrate every frequency (stride 1). G_h is bounded at r -> 0, so
+// a remainder table stores A(r) = G_h(r) e^{+i Re(k_R) r} (no factor r).
+//
 // Build and caching. Frequencies are computed in parallel on `num_threads` std::threads
 // (an atomic counter hands out frequency indices; every entry depends only on its own
 // frequency, so the result is bitwise independent of the thread count). A built table is
@@ -51,6 +59,13 @@ struct GreensGridSpec {
   /// Integrate every `frequency_stride`-th frequency (and the last one); the others are
   /// 4-point Lagrange interpolated in frequency of the phase-removed A(r) [-] >= 1.
   std::size_t frequency_stride = 2;
+  /// The part of G tabulated: all of it, or the remainder G_h of the closed-form split
+  /// (greens_split.hpp), whose reach grows with the wavelength.
+  GreensPart part = GreensPart::kFull;
+  /// Row k extends to r_max(f_k) = min(r_cap_m, max(r_max_m, reach_wavelengths lambda_S(f_k))),
+  /// lambda_S = c_S / f of the stiffest material; 0: r_max_m at every frequency [-] >= 0.
+  double reach_wavelengths = 0.0;
+  double r_cap_m = 20000.0;          ///< largest tabulated distance at any frequency [m]
 
   double freq_hz(std::size_t k) const { return static_cast<double>(k) * df_hz; }
 };
@@ -73,13 +88,16 @@ class GreensTable {
   GreensTable(const SoilParams& soil, const GreensGridSpec& grid, const GreensOptions& method = {},
               const GreensTableOptions& options = {});
 
-  /// G(r, f_k) [m/N]. @pre r_min_m <= r <= r_max_m, k < num_freqs (else ConfigError).
+  /// G(r, f_k) [m/N] (or its remainder, grid().part). @pre r_min_m <= r <= r_max(k),
+  /// k < num_freqs (else ConfigError).
   Complex operator()(double r, std::size_t freq_index) const;
 
   /// out[i] = G(r[i], f_k) for all i; no allocation. @pre out.size() == r.size().
   void Evaluate(std::size_t freq_index, std::span<const double> r, std::span<Complex> out) const;
 
   std::size_t num_freqs() const;
+  /// Largest tabulated distance at frequency index k [m].
+  double r_max(std::size_t k) const;
   double freq_hz(std::size_t k) const;
   const GreensGridSpec& grid() const;
   /// 64-bit key of (soil, grid, method tolerances, format version) used by the caches.

@@ -1,0 +1,226 @@
+// The ground transfer of a track; see ground_transfer.hpp.
+#include "railvib/soil/ground_transfer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "railvib/core/complex_fft.hpp"
+#include "railvib/core/error.hpp"
+#include "railvib/soil/greens_function.hpp"
+
+namespace railvib::soil {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+// Aliases m != 0 of the Poisson sum are kept while e^{-(|kappa_m| - k_w) y} exceeds
+// e^{-kAliasExponent} = 1e-16: below round-off of the m = 0 term.
+constexpr double kAliasExponent = 36.8;
+// Smallest remainder-table distance [m]: below any receiver offset (>= 1 m).
+constexpr double kTableMinDistance = 0.5;
+
+void CheckSettings(const GroundTransferSettings& s, const TrackFootprint& t, double df, std::size_t n) {
+  auto fail = [](const char* field, double v, const char* range) {
+    std::ostringstream m;
+    m << "ground transfer: '" << field << "' = " << v << " is outside the allowed range " << range;
+    throw ConfigError(m.str());
+  };
+  if (!(s.remainder_reach_m > 0.0) || !std::isfinite(s.remainder_reach_m))
+    fail("remainder_reach_m", s.remainder_reach_m, "(0, inf) m");
+  if (!(s.remainder_reach_wavelengths >= 0.0) || !std::isfinite(s.remainder_reach_wavelengths))
+    fail("remainder_reach_wavelengths", s.remainder_reach_wavelengths, "[0, inf)");
+  if (!(s.taper_fraction >= 0.0 && s.taper_fraction < 1.0)) fail("taper_fraction", s.taper_fraction, "[0, 1)");
+  if (!(s.points_per_wavelength >= 4.0)) fail("points_per_wavelength", s.points_per_wavelength, "[4, inf)");
+  if (!(t.sleeper_spacing > 0.0)) fail("sleeper_spacing", t.sleeper_spacing, "(0, inf) m");
+  if (!(t.track_gauge >= 0.0)) fail("track_gauge", t.track_gauge, "[0, inf) m");
+  if (!(df > 0.0) || !std::isfinite(df)) fail("df_hz", df, "(0, inf) Hz");
+  if (n < 2) fail("num_freqs", static_cast<double>(n), "[2, inf)");
+}
+
+}  // namespace
+
+double MinReceiverDistance(const TrackFootprint& track) { return 0.5 * track.track_gauge + 1.0; }
+
+struct GroundTransfer::Impl {
+  TrackFootprint track;
+  GroundTransferSettings settings;
+  double df = 0.0;
+  std::vector<GreensSplit> splits;
+  std::vector<double> wave_re;  ///< largest real wavenumber of the split's terms, per bin [rad/m]
+  std::unique_ptr<GreensTable> table;
+  std::unique_ptr<GreensFunction> greens;
+
+  double Taper(double r, double reach) const {
+    const double r_taper = (1.0 - settings.taper_fraction) * reach;
+    if (r <= r_taper) return 1.0;
+    if (r >= reach) return 0.0;
+    return 0.5 * (1.0 + std::cos(kPi * (r - r_taper) / (reach - r_taper)));
+  }
+
+  void CheckCall(std::size_t k, double d) const {
+    RAILVIB_DEMAND(k >= 1 && k < splits.size(), "ground transfer: frequency index outside 1 .. num_freqs-1");
+    if (!(d >= MinReceiverDistance(track)) || !std::isfinite(d)) {
+      std::ostringstream m;
+      m << "ground transfer: receiver distance " << d << " m is below the smallest allowed, "
+        << MinReceiverDistance(track) << " m (1 m beyond the outer rail seat)";
+      throw ConfigError(m.str());
+    }
+  }
+
+  /// (1/L) sum_m [T(kappa_m, y+) + T(kappa_m, y-)] over the aliases kappa_m = kappa +
+  /// 2 pi m / L that are not negligible, for a mixed-domain term T.
+  template <class Term>
+  Complex AliasSum(std::size_t k, double kappa, double y_near, double y_far, const Term& t) const {
+    const double l = track.sleeper_spacing, step = 2.0 * kPi / l;
+    Complex sum = t(kappa, y_near) + t(kappa, y_far);
+    const double limit = wave_re[k] + kAliasExponent / y_near;  // |kappa_m| beyond: negligible
+    for (int m = 1;; ++m) {
+      const double kp = kappa + m * step, km = kappa - m * step;
+      const bool use_p = std::abs(kp) < limit, use_m = std::abs(km) < limit;
+      if (!use_p && !use_m) break;
+      if (use_p) sum += t(kp, y_near) + t(kp, y_far);
+      if (use_m) sum += t(km, y_near) + t(km, y_far);
+    }
+    return sum / l;
+  }
+  /// The closed-form part of W.
+  Complex Analytic(std::size_t k, double kappa, double y_near, double y_far) const {
+    const GreensSplit& s = splits[k];
+    return AliasSum(k, kappa, y_near, y_far, [&](double kx, double y) { return s.Mixed(kx, y); });
+  }
+
+  /// Rail-seat distances within the remainder's reach: (sleeper index j, r, taper weight).
+  struct Seat {
+    long j;
+    double r, w;
+  };
+  std::vector<Seat> SeatsInReach(std::size_t k, double d) const {
+    const double reach = table->r_max(k), l = track.sleeper_spacing;
+    std::vector<Seat> seats;
+    for (double y : {d - 0.5 * track.track_gauge, d + 0.5 * track.track_gauge}) {
+      if (y >= reach) continue;
+      const long jmax = static_cast<long>(std::floor(std::sqrt(reach * reach - y * y) / l));
+      for (long j = -jmax; j <= jmax; ++j) {
+        const double r = std::hypot(static_cast<double>(j) * l, y);
+        const double w = Taper(r, reach);
+        if (w > 0.0) seats.push_back({j, r, w});
+      }
+    }
+    return seats;
+  }
+
+  void RemainderAt(std::size_t k, const std::vector<Seat>& seats, std::vector<Complex>& g) const {
+    std::vector<double> radii(seats.size());
+    for (std::size_t i = 0; i < seats.size(); ++i) radii[i] = seats[i].r;
+    g.resize(seats.size());
+    table->Evaluate(k, radii, g);
+  }
+};
+
+GroundTransfer::GroundTransfer(const SoilParams& soil, const TrackFootprint& track, double df_hz,
+                               std::size_t num_freqs, const GroundTransferSettings& settings,
+                               const GreensTableOptions& table_options)
+    : impl_(std::make_unique<Impl>()) {
+  Validate(soil);
+  CheckSettings(settings, track, df_hz, num_freqs);
+  Impl& im = *impl_;
+  im.track = track;
+  im.settings = settings;
+  im.df = df_hz;
+  im.greens = std::make_unique<GreensFunction>(soil);
+  const GreensFunction& g = *im.greens;
+  im.splits.resize(num_freqs);
+  im.wave_re.resize(num_freqs);
+  for (std::size_t k = 0; k < num_freqs; ++k) {
+    im.splits[k] = g.Split(2.0 * kPi * df_hz * static_cast<double>(k));
+    double w = std::max(im.splits[k].a, im.splits[k].a_deep);
+    for (const GreensPole& p : im.splits[k].poles) w = std::max(w, p.wavenumber.real());
+    im.wave_re[k] = w;
+  }
+  GreensGridSpec grid;
+  grid.df_hz = df_hz;
+  grid.num_freqs = num_freqs;
+  grid.r_min_m = kTableMinDistance;
+  grid.r_max_m = settings.remainder_reach_m;
+  grid.reach_wavelengths = settings.remainder_reach_wavelengths;
+  grid.points_per_wavelength = settings.points_per_wavelength;
+  grid.max_spacing_m = 1e9;  // G_h is smooth on the wavelength scale at every distance
+  grid.frequency_stride = 1;
+  grid.part = GreensPart::kRemainder;
+  im.table = std::make_unique<GreensTable>(soil, grid, GreensOptions{}, table_options);
+}
+
+GroundTransfer::~GroundTransfer() = default;
+GroundTransfer::GroundTransfer(GroundTransfer&&) noexcept = default;
+GroundTransfer& GroundTransfer::operator=(GroundTransfer&&) noexcept = default;
+
+std::size_t GroundTransfer::num_freqs() const { return impl_->splits.size(); }
+double GroundTransfer::df_hz() const { return impl_->df; }
+const TrackFootprint& GroundTransfer::track() const { return impl_->track; }
+const GroundTransferSettings& GroundTransfer::settings() const { return impl_->settings; }
+const GreensSplit& GroundTransfer::split(std::size_t k) const { return impl_->splits.at(k); }
+double GroundTransfer::remainder_reach(std::size_t k) const { return impl_->table->r_max(k); }
+const GreensTable& GroundTransfer::remainder_table() const { return *impl_->table; }
+
+void GroundTransfer::FloquetRing(std::size_t k, double d, double kappa0, std::span<Complex> out) const {
+  const Impl& im = *impl_;
+  im.CheckCall(k, d);
+  const auto n = static_cast<long>(out.size());
+  if (n == 0) return;
+  const double l = im.track.sleeper_spacing;
+  const std::vector<Impl::Seat> seats = im.SeatsInReach(k, d);
+  std::vector<Complex> g;
+  im.RemainderAt(k, seats, g);
+  CVec ring = CVec::Zero(n);
+  for (std::size_t i = 0; i < seats.size(); ++i) {
+    const long j = seats[i].j;
+    ring(((j % n) + n) % n) += seats[i].w * g[i] * std::polar(1.0, -kappa0 * static_cast<double>(j) * l);
+  }
+  fft::ComplexDft(ring, fft::Direction::kBackward);  // sum_j s_j e^{+2 pi i i' j / n}
+  const double dkappa = 2.0 * kPi / (static_cast<double>(n) * l);
+  const double y_near = d - 0.5 * im.track.track_gauge, y_far = d + 0.5 * im.track.track_gauge;
+  for (long i = 0; i < n; ++i)
+    out[static_cast<std::size_t>(i)] = ring(i) + im.Analytic(k, kappa0 - static_cast<double>(i) * dkappa, y_near, y_far);
+}
+
+Complex GroundTransfer::Floquet(std::size_t k, double d, double kappa) const {
+  const Impl& im = *impl_;
+  im.CheckCall(k, d);
+  const double omega = 2.0 * kPi * im.df * static_cast<double>(k);
+  const double y_near = d - 0.5 * im.track.track_gauge, y_far = d + 0.5 * im.track.track_gauge;
+  const Complex remainder = im.AliasSum(k, kappa, y_near, y_far, [&](double kx, double y) {
+    return im.greens->MixedRemainder(kx, y, omega);
+  });
+  return im.Analytic(k, kappa, y_near, y_far) + remainder;
+}
+
+void GroundTransfer::SleeperGreens(std::size_t k, double d, std::span<const double> x,
+                                   std::span<Complex> out) const {
+  const Impl& im = *impl_;
+  im.CheckCall(k, d);
+  RAILVIB_DEMAND(out.size() == x.size(), "SleeperGreens: out.size() != x.size()");
+  const GreensSplit& s = im.splits[k];
+  const double reach = im.table->r_max(k);
+  std::vector<double> radii;
+  std::vector<std::size_t> index;
+  std::vector<double> weight;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    out[i] = 0.0;
+    for (double y : {d - 0.5 * im.track.track_gauge, d + 0.5 * im.track.track_gauge}) {
+      const double r = std::hypot(x[i], y);
+      out[i] += s.RealSpace(r);
+      const double w = im.Taper(r, reach);
+      if (w > 0.0) {
+        radii.push_back(r);
+        index.push_back(i);
+        weight.push_back(w);
+      }
+    }
+  }
+  std::vector<Complex> g(radii.size());
+  im.table->Evaluate(k, radii, g);
+  for (std::size_t m = 0; m < radii.size(); ++m) out[index[m]] += weight[m] * g[m];
+}
+
+}  // namespace railvib::soil
