@@ -49,8 +49,9 @@ struct Study {
     screen = std::make_unique<screening::Screening>(site, s);
     seed = static_cast<std::uint64_t>(c.Number("seed", 1.0));
     c.Note("Screening settings: max_freq_hz = " + Fmt("%g", s.max_freq_hz) + " Hz, sample_rate_hz = " +
-           Fmt("%g", s.sample_rate_hz) + " Hz, max_distance_m = " + Fmt("%g", s.max_distance_m) +
-           " m, parametric (sleeper-passage) excitation " + (s.parametric_excitation ? "on" : "off") +
+           Fmt("%g", s.sample_rate_hz) + " Hz, record lead max(" + Fmt("%g", s.record_lead_m) + " m, " +
+           Fmt("%g", s.record_lead_per_distance) + " x farthest receiver), ground transfer over the infinite track" +
+           ", parametric (sleeper-passage) excitation " + (s.parametric_excitation ? "on" : "off") +
            "; unevenness seed " + std::to_string(seed) + ".");
   }
   screening::ScreeningResult Run(const io::VehicleParams& v, double kmh, Excitation e, std::vector<double> d,

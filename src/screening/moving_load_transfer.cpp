@@ -64,69 +64,39 @@ void BuildTrackTransfer(const track::FloquetBay& bay, SpeedTransfer& s, int num_
   });
 }
 
-ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::GreensTable& greens,
-                                       const track::TrackParams& track, const ScreeningSettings& settings,
-                                       double distance, int num_threads) {
+ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::GroundTransfer& ground,
+                                       double kernel_tolerance, double distance, int num_threads) {
   const int n = s.period_bays;
-  const double l = track.support.sleeper_spacing;
-  const double half_gauge = 0.5 * track.track_gauge;
-  const double r_max = settings.max_distance_m;
-  const double r_taper = (1.0 - settings.taper_fraction) * r_max;
-  // Sleepers j with a rail seat within r_max: |x_j| <= sqrt(r_max^2 - (d - g/2)^2).
-  const double near = std::abs(distance - half_gauge);
-  const int j_max = static_cast<int>(std::floor(std::sqrt(std::max(0.0, r_max * r_max - near * near)) / l));
-  RAILVIB_DEMAND(2 * j_max + 1 <= n, "sleeper sum longer than the profile period");
-  std::vector<double> radii, weights;
-  std::vector<int> index;
-  auto taper = [&](double r) {
-    if (r <= r_taper) return 1.0;
-    if (r >= r_max) return 0.0;
-    return 0.5 * (1.0 + std::cos(units::kPi * (r - r_taper) / (r_max - r_taper)));
-  };
-  for (int j = -j_max; j <= j_max; ++j) {
-    const double x = j * l;
-    for (double y : {distance - half_gauge, distance + half_gauge}) {
-      const double r = std::hypot(x, y);
-      const double w = taper(r);
-      if (w <= 0.0) continue;
-      radii.push_back(r);
-      weights.push_back(w);
-      index.push_back(j);
-    }
-  }
   ReceiverTransfer out;
   out.distance = distance;
   out.windows.resize(s.num_bins);
+  out.static_spectrum = CVec::Zero(s.num_bins);
   std::vector<CVec> psi(s.num_bins);
+  // Most bins share the smallest reach of the remainder sum: their seats once.
+  const soil::GroundTransfer::Seats seats = ground.SeatsWithin(distance, ground.settings().remainder_reach_m);
   ParallelFor(s.num_bins, num_threads, [&](int k) {
+    if (k == 0) return;  // V(0) = 0: the velocity of a steady state has no mean
     const double omega = units::kTwoPi * k * s.df;
-    std::vector<Complex> g(radii.size());
-    greens.Evaluate(static_cast<std::size_t>(k), radii, g);
-    CVec seq = CVec::Zero(n);
-    for (std::size_t i = 0; i < radii.size(); ++i) {
-      const int j = index[i];
-      seq((j + n) % n) += weights[i] * g[i] * std::exp(Complex(0.0, -omega * j * l / s.speed));
-    }
-    fft::ComplexDft(seq, fft::Direction::kBackward);  // W_n = sum_j s_j e^{+2 pi i n j / N}
-    CVec p(n);
     const long first = s.first_line[k];
-    for (int i = 0; i < n; ++i) {
-      const long line = first + i;
-      p(i) = Complex(0.0, omega) * s.phi_ballast[k](i) * seq(static_cast<int>(((line % n) + n) % n));
-    }
-    psi[k] = std::move(p);
+    CVec w(n);
+    ground.FloquetRing(static_cast<std::size_t>(k), distance, omega / s.speed - static_cast<double>(first) * s.dphi,
+                       std::span<Complex>(w.data(), static_cast<std::size_t>(n)), &seats);
+    // The moving constant loads' line n = 0 (kappa = omega/v): the accurate single-kappa form.
+    const long i0 = -first;
+    if (i0 >= 0 && i0 < n) w(i0) = ground.Floquet(static_cast<std::size_t>(k), distance, omega / s.speed);
+    psi[k] = Complex(0.0, omega) * s.phi_ballast[k].cwiseProduct(w);
   });
   // Windows: the smallest range holding every |Psi| above the tolerance.
   for (int k = 0; k < s.num_bins; ++k) {
     const CVec& p = psi[k];
     Window w;
     w.offset = out.values.size();
-    const double peak = p.size() ? p.cwiseAbs().maxCoeff() : 0.0;
+    const double peak = p.size() ? p.cwiseAbs2().maxCoeff() : 0.0;  // squared magnitudes: no hypot
     if (peak > 0.0) {
-      const double floor = settings.kernel_tolerance * peak;
+      const double floor = kernel_tolerance * kernel_tolerance * peak;
       int lo = 0, hi = static_cast<int>(p.size()) - 1;
-      while (lo < hi && std::abs(p(lo)) < floor) ++lo;
-      while (hi > lo && std::abs(p(hi)) < floor) --hi;
+      while (lo < hi && std::norm(p(lo)) < floor) ++lo;
+      while (hi > lo && std::norm(p(hi)) < floor) --hi;
       w.begin = s.first_line[k] + lo;
       w.length = hi - lo + 1;
       for (int i = lo; i <= hi; ++i) out.values.emplace_back(p(i));

@@ -12,8 +12,10 @@
 //
 // Phi(kappa, omega) is tabulated per frequency on kKappaSamples points over
 // the zone and interpolated by cubic (Catmull-Rom) splines (relative error
-// below 1e-4, tested). The sleeper sum W_n(omega) is N-periodic in n and comes
-// from one FFT over the sleepers.
+// below 1e-4, tested). The sleeper sum W_n(omega) over the infinite track
+// and its ground transfer come from soil::GroundTransfer (the ring of N bays: one FFT
+// over the sleepers for all lines; the constant-load line n = 0 by its own wavenumber
+// integral, see ground_transfer.hpp).
 #pragma once
 
 #include <deque>
@@ -22,7 +24,7 @@
 
 #include "railvib/core/types.hpp"
 #include "railvib/screening/screening.hpp"
-#include "railvib/soil/greens_table.hpp"
+#include "railvib/soil/ground_transfer.hpp"
 #include "railvib/track/floquet_bay.hpp"
 
 namespace railvib::screening::internal {
@@ -42,6 +44,14 @@ struct ReceiverTransfer {
   /// than the cache holds for four), and float's relative rounding, 6e-8, is far
   /// below the kernel_tolerance (1e-5) at which the windows already cut Psi.
   std::vector<std::complex<float>> values;
+  /// The static moving-load reference (soil/static_moving_load.hpp) at this receiver per
+  /// unit one-rail wheel load: U_B(omega_k, y+) + U_B(omega_k, y-) [m s/N] ...
+  CVec static_spectrum;
+  /// ... and its velocity shapes g(t_i - a/v) for the axles of the last train screened
+  /// (static_delays a/v [s]), one column per axle [m/s/N]; rebuilt when the delays change.
+  std::vector<double> static_delays;
+  double static_t0 = 0.0;  ///< [s] time of the shapes' first sample
+  Mat static_shapes;
 };
 
 struct SpeedTransfer {
@@ -60,10 +70,9 @@ struct SpeedTransfer {
 /// Fills first_line and phi_* for a speed.
 void BuildTrackTransfer(const track::FloquetBay& bay, SpeedTransfer& s, int num_threads);
 
-/// The receiver at `distance` (sum over sleepers by FFT, then Psi windows).
-ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::GreensTable& greens,
-                                       const track::TrackParams& track, const ScreeningSettings& settings,
-                                       double distance, int num_threads);
+/// The receiver at `distance` (W over the infinite track, then Psi windows).
+ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::GroundTransfer& ground,
+                                       double kernel_tolerance, double distance, int num_threads);
 
 /// Cubic interpolation of Phi over the zone, exposed for tests: samples at
 /// kappa_m = -pi/L + (m - 1) dk, m = 0 .. kKappaSamples + 2.

@@ -14,6 +14,8 @@
 #include "railvib/core/parallel.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/screening/track_receptance.hpp"
+#include "railvib/soil/greens_function.hpp"
+#include "railvib/soil/static_moving_load.hpp"
 #include "railvib/track/floquet_bay.hpp"
 #include "railvib/unevenness/profile.hpp"
 #include "railvib/vehicle/bogie_model.hpp"
@@ -41,9 +43,12 @@ Excitation ParseExcitation(const std::string& name) {
 
 namespace {
 
-// Record: the time window covers the train and the sleepers that reach the
-// receivers (max_distance_m on either side) plus this margin [s].
+// Record: the time window covers the train and the lead distance on either side
+// (ScreeningSettings) plus this margin [s].
 constexpr double kRecordMargin = 1.0;
+// Speed limits relative to the slowest Rayleigh speed of the soil (screening.hpp).
+constexpr double kWarnRayleighFraction = 0.5;
+constexpr double kRefuseRayleighFraction = 1.0;
 // Resolution of the cached track receptance at the contact points [Hz]: the
 // damped track's receptance is smooth at this scale (linear interpolation error
 // below 1e-4 relative, test_screening.cpp).
@@ -55,11 +60,6 @@ constexpr int kParametricHarmonics = 4;
 // Default number of bays in the profile period when the rail is perfect.
 constexpr int kDefaultPeriodBays = 1024;
 
-int NextPowerOfTwo(double x) {
-  int n = 1;
-  while (n < x) n *= 2;
-  return n;
-}
 
 struct ContactTable {  // C_t(f) at two midspan points L_a apart
   double step_hz = kContactTableStep;
@@ -89,7 +89,7 @@ struct Screening::Impl {
   int period_bays;
   mutable std::mutex mutex;
   mutable std::map<std::pair<double, int>, std::unique_ptr<SpeedTransfer>> speeds;
-  mutable std::map<std::pair<double, int>, std::unique_ptr<soil::GreensTable>> greens;  // (df, bins)
+  mutable std::map<std::pair<double, int>, std::unique_ptr<soil::GroundTransfer>> ground;  // (df, bins)
   mutable std::map<double, ContactTable> contact_tables;  // by wheelbase
   mutable std::unique_ptr<TrackReceptance> track_receptance;
   mutable std::vector<Complex> parametric_alpha;  // alpha_p, p = 0..harmonics
@@ -112,12 +112,6 @@ struct Screening::Impl {
           << 1024 * l << " m = 1024 x " << l << " m)";
         throw ConfigError(m.str());
       }
-    }
-    if (period_bays * l < 2.0 * settings.max_distance_m + l) {
-      std::ostringstream m;
-      m << "key 'unevenness.profile_period_m' = " << period_bays * l << " must exceed twice the screening's "
-        << "sleeper reach (2 x " << settings.max_distance_m << " m)";
-      throw ConfigError(m.str());
     }
     if (!(settings.sample_rate_hz > 2.0 * settings.max_freq_hz))
       throw ConfigError("screening: sample rate must exceed twice the highest frequency");
@@ -167,19 +161,16 @@ struct Screening::Impl {
     return parametric_alpha;
   }
 
-  const soil::GreensTable& Greens(double df, int bins) const {
+  const soil::GroundTransfer& Ground(double df, int bins) const {
     auto key = std::make_pair(df, bins);
-    auto it = greens.find(key);
-    if (it != greens.end()) return *it->second;
-    soil::GreensGridSpec grid;
-    grid.df_hz = df;
-    grid.num_freqs = static_cast<std::size_t>(bins);
-    grid.r_min_m = 0.5;
-    grid.r_max_m = settings.max_distance_m;
+    auto it = ground.find(key);
+    if (it != ground.end()) return *it->second;
     soil::GreensTableOptions opt;
     opt.num_threads = static_cast<unsigned>(num_threads);
-    auto t = std::make_unique<soil::GreensTable>(site.soil, grid, soil::GreensOptions{}, opt);
-    return *(greens[key] = std::move(t));
+    const soil::TrackFootprint footprint{site.track.support.sleeper_spacing, site.track.track_gauge};
+    auto t = std::make_unique<soil::GroundTransfer>(site.soil, footprint, df, static_cast<std::size_t>(bins),
+                                                    settings.ground, opt);
+    return *(ground[key] = std::move(t));
   }
 
   SpeedTransfer& Speed(double v, int num_samples) const {
@@ -198,12 +189,36 @@ struct Screening::Impl {
     return *(speeds[key] = std::move(s));
   }
 
-  const ReceiverTransfer& Receiver(SpeedTransfer& s, double d) const {
-    for (const auto& r : s.receivers)
+  ReceiverTransfer& Receiver(SpeedTransfer& s, double d) const {
+    for (auto& r : s.receivers)
       if (r.distance == d) return r;
-    const soil::GreensTable& g = Greens(s.df, s.num_bins);
-    s.receivers.push_back(internal::BuildReceiverTransfer(s, g, site.track, settings, d, num_threads));
+    const soil::GroundTransfer& g = Ground(s.df, s.num_bins);
+    ReceiverTransfer rt = internal::BuildReceiverTransfer(s, g, settings.kernel_tolerance, d, num_threads);
+    const soil::StaticMovingLoad qs(site.soil);
+    const double y_near = d - 0.5 * site.track.track_gauge, y_far = d + 0.5 * site.track.track_gauge;
+    for (int k = 1; k < s.num_bins; ++k) {
+      const double omega = units::kTwoPi * k * s.df;
+      rt.static_spectrum(k) = qs.DisplacementSpectrum(s.speed, y_near, omega) + qs.DisplacementSpectrum(s.speed, y_far, omega);
+    }
+    s.receivers.push_back(std::move(rt));
     return s.receivers.back();
+  }
+
+  // The static reference's velocity shapes of each axle at each receiver sample (kept
+  // with the receiver while the train's axle delays stay the same).
+  void StaticShapes(ReceiverTransfer& r, const std::vector<double>& delays, double v, int num_samples, double dt,
+                    double t0) const {
+    if (r.static_delays == delays && r.static_shapes.rows() == num_samples && r.static_t0 == t0) return;
+    const soil::StaticMovingLoad qs(site.soil);
+    const double y_near = r.distance - 0.5 * site.track.track_gauge, y_far = r.distance + 0.5 * site.track.track_gauge;
+    r.static_shapes.resize(num_samples, static_cast<Eigen::Index>(delays.size()));
+    for (std::size_t a = 0; a < delays.size(); ++a)
+      for (int i = 0; i < num_samples; ++i) {
+        const double tau = t0 + i * dt - delays[a];
+        r.static_shapes(i, static_cast<Eigen::Index>(a)) = qs.Velocity(v, y_near, tau) + qs.Velocity(v, y_far, tau);
+      }
+    r.static_delays = delays;
+    r.static_t0 = t0;
   }
 };
 
@@ -221,6 +236,16 @@ double SlowestShearSpeed(const soil::SoilParams& s) {
   auto cs = [](const soil::SoilLayerParams& m) { return std::sqrt(soil::ShearModulus(m) / m.density); };
   double c = cs(s.half_space);
   for (const auto& l : s.layers) c = std::min(c, cs(l));
+  return c;
+}
+
+// Slowest Rayleigh speed of the soil's materials [m/s].
+double SlowestRayleighSpeed(const soil::SoilParams& s) {
+  auto cr = [](const soil::SoilLayerParams& m) {
+    return std::sqrt(soil::ShearModulus(m) / m.density) / soil::RayleighSlownessRatio(m.poisson_ratio);
+  };
+  double c = cr(s.half_space);
+  for (const auto& l : s.layers) c = std::min(c, cr(l));
   return c;
 }
 
@@ -341,14 +366,14 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
       << ", " << units::MpsToKmh(kMaxSpeed) << "] km/h";
     throw ConfigError(m.str());
   }
-  const double d_min = 0.5 * tp.track_gauge + 1.0;
-  const double d_max = 0.8 * st.max_distance_m;
-  if (c.distances.empty()) throw ConfigError("--distances: give at least one receiver distance");
+  const double d_min = soil::MinReceiverDistance({tp.support.sleeper_spacing, tp.track_gauge});
+  const double d_max = kMaxReceiverDistance;
+  if (c.distances.empty()) throw ConfigError("ScreeningCase.distances: give at least one receiver distance");
   for (double d : c.distances)
     if (!(d >= d_min) || !(d <= d_max)) {
       std::ostringstream m;
       m << "receiver distance " << d << " m is outside the allowed range [" << d_min << ", " << d_max
-        << "] m (from the track centre line; the upper limit is 0.8 x the screening's sleeper reach)";
+        << "] m (from the track centre line; at least 1 m beyond the outer rail seat)";
       throw ConfigError(m.str());
     }
 
@@ -356,11 +381,21 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   res.speed = v;
   res.excitation = c.excitation;
   const double c_s = SlowestShearSpeed(im.site.soil);
-  if (v > 0.7 * 0.92 * c_s) {
+  const double c_r = SlowestRayleighSpeed(im.site.soil);
+  if (v >= kRefuseRayleighFraction * c_r) {
     std::ostringstream m;
-    m << "speed " << units::MpsToKmh(v) << " km/h is close to the soil's Rayleigh wave speed (about "
-      << units::MpsToKmh(0.92 * c_s) << " km/h): critical-speed effects dominate and the linear screening is "
-      << "less reliable";
+    m << "speed " << units::MpsToKmh(v) << " km/h reaches the soil's Rayleigh wave speed ("
+      << units::MpsToKmh(c_r) << " km/h): there is no subsonic steady state, and the decoupled track/soil model "
+      << "(a frequency-independent foundation under the track) does not hold; screen speeds below "
+      << units::MpsToKmh(kWarnRayleighFraction * c_r) << " km/h on this site";
+    throw ConfigError(m.str());
+  }
+  if (v > kWarnRayleighFraction * c_r) {
+    std::ostringstream m;
+    m << "speed " << units::MpsToKmh(v) << " km/h is " << std::lround(100.0 * v / c_r)
+      << " % of the soil's Rayleigh wave speed (" << units::MpsToKmh(c_r)
+      << " km/h): the soil amplifies the quasi-static field, which the track's foundation model does not feel; "
+      << "the linear screening holds below " << units::MpsToKmh(kWarnRayleighFraction * c_r) << " km/h here";
     res.warnings.push_back(m.str());
   }
 
@@ -383,18 +418,32 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   for (const auto& a : axles) res.axle_load = std::max(res.axle_load, a.static_load);
 
   // ---- record and cached transfers
+  const double d_far = *std::max_element(c.distances.begin(), c.distances.end());
+  const double lead = std::max(st.record_lead_m, st.record_lead_per_distance * d_far);
+  // The record: a fast FFT size (2^a 3^b 5^c 7^d) at least as long as the passage plus
+  // the lead on both sides; the rounding is shared between the two ends.
+  const double record_needed = (train_length + 2.0 * lead) / v + 2.0 * kRecordMargin;
   const int num_samples =
-      NextPowerOfTwo(((train_length + 2.0 * st.max_distance_m) / v + 2.0 * kRecordMargin) * st.sample_rate_hz);
+      static_cast<int>(fft::GoodFftSize(static_cast<std::size_t>(std::ceil(record_needed * st.sample_rate_hz))));
   SpeedTransfer& sp = im.Speed(v, num_samples);
   const int N = sp.period_bays;
   const int bins = sp.num_bins;
   res.dt = sp.dt;
   res.df = sp.df;
-  res.t0 = -(st.max_distance_m / v + kRecordMargin);
+  res.t0 = -(lead / v + kRecordMargin) - 0.5 * (num_samples / st.sample_rate_hz - record_needed);
   res.freq_hz.resize(bins);
   for (int k = 0; k < bins; ++k) res.freq_hz[k] = k * sp.df;
-  std::vector<const ReceiverTransfer*> receivers;
+  std::vector<ReceiverTransfer*> receivers;
   for (double d : c.distances) receivers.push_back(&im.Receiver(sp, d));
+  // The static field of the axle loads (one-rail wheel loads N/2 at each rail seat),
+  // taken out of the spectra before the inverse FFT and added back sample by sample.
+  std::vector<double> static_delays;
+  Vec wheel_loads(static_cast<Eigen::Index>(axles.size()));
+  for (std::size_t a = 0; a < axles.size(); ++a) {
+    static_delays.push_back(axles[a].position / v);
+    wheel_loads(static_cast<Eigen::Index>(a)) = 0.5 * axles[a].static_load;
+  }
+  for (ReceiverTransfer* r : receivers) im.StaticShapes(*r, static_delays, v, num_samples, sp.dt, res.t0);
 
   // ---- passage spectrum and frequencies (Eqs. 6-9)
   // Static comb of the one-rail wheel loads P_k = N_k / 2; the passage spectrum
@@ -550,10 +599,14 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
     spec.values = std::move(spectra[static_cast<std::size_t>(r)]);
     spec.num_samples = static_cast<std::size_t>(num_samples);
     spec.dt = sp.dt;
+    const ReceiverTransfer& tr = *receivers[static_cast<std::size_t>(r)];
     ReceiverResult rr;
-    rr.distance = receivers[static_cast<std::size_t>(r)]->distance;
+    rr.distance = tr.distance;
     rr.spectrum = spec.values.head(bins);
-    rr.velocity = fft::InverseFft(spec);
+    fft::OneSidedSpectrum rest = spec;
+    for (int k = 1; k < bins; ++k)
+      rest.values(k) -= Complex(0.0, units::kTwoPi * res.freq_hz[k]) * comb_static(k) * tr.static_spectrum(k) * to_t0(k);
+    rr.velocity = fft::InverseFft(rest) + tr.static_shapes * wheel_loads;
     if (!rr.velocity.allFinite()) throw NumericalError("screening produced a non-finite ground velocity");
     rr.indicators = indicators::ComputeVibrationIndicators(rr.velocity, sp.dt);
     rr.ppv_per_axle_load = rr.indicators.ppv / res.axle_load;

@@ -547,7 +547,8 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
   std::function<Complex(const Panel&, Complex, int)> refine = [&](const Panel& p, Complex whole, int depth) {
     const auto [l, r] = Impl::Split(p);
     const Complex a = panel(l), b = panel(r);
-    if (std::abs(a + b - whole) <= tol * (p.b - p.a) / q_max || depth >= im.opt.max_bisections) return a + b;
+    const double err_tol = tol * (p.b - p.a) / q_max;
+    if (std::norm(a + b - whole) <= err_tol * err_tol || depth >= im.opt.max_bisections) return a + b;
     return refine(l, a, depth + 1) + refine(r, b, depth + 1);
   };
   for (std::size_t i = 0; i + 1 < bp.size(); ++i) {

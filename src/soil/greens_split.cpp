@@ -68,7 +68,10 @@ Complex GreensSplit::Mixed(double kx, double y) const {
     for (const GreensPole& p : poles) {
       const Complex kp2 = p.wavenumber * p.wavenumber;
       const Complex c = std::sqrt(Complex(kx * kx, 0.0) - kp2);  // principal: Re c >= 0
-      const Complex p_c = 0.5 * kPi * std::exp(-c * y) / c;
+      // P(c) = (pi/2) e^{-c y} / c, written out (no library complex exp and division).
+      const double mag = 0.5 * kPi * std::exp(-c.real() * y) / std::norm(c);
+      const double ph = -c.imag() * y;
+      const Complex p_c = mag * Complex(std::cos(ph), std::sin(ph)) * std::conj(c);
       sum += 2.0 * p.wavenumber * p.residue * (p_c - p_b - (kp2 + a * a) * p3_b);
     }
   }

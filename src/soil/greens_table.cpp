@@ -257,7 +257,8 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
   for (std::size_t k = 0; k < nf; ++k) {
     const double omega = 2.0 * std::numbers::pi * grid.freq_hz(k);
     const double kS = MakeComplexMaterial(slow, soil.damping_model, omega).ks.real();
-    d->phase_rate[k] = RayleighSlownessRatio(slow.poisson_ratio) * kS;
+    // The remainder has no Rayleigh wave (its body waves run at k_S and k_P): sampled as it is.
+    d->phase_rate[k] = grid.part == GreensPart::kFull ? RayleighSlownessRatio(slow.poisson_ratio) * kS : 0.0;
   }
   // Integrated frequencies: every stride-th and the last one.
   std::vector<std::size_t> exact;
@@ -419,7 +420,7 @@ void GreensTable::Evaluate(std::size_t freq_index, std::span<const double> r,
     double w[4];
     LagrangeWeights(t, w);
     const Complex av = w[0] * a[i - 1] + w[1] * a[i] + w[2] * a[i + 1] + w[3] * a[i + 2];
-    out[m] = av * std::polar(full ? 1.0 / x : 1.0, -rate * x);
+    out[m] = full ? av * std::polar(1.0 / x, -rate * x) : av;
   }
 }
 

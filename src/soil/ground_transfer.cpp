@@ -32,6 +32,7 @@ void CheckSettings(const GroundTransferSettings& s, const TrackFootprint& t, dou
     fail("remainder_reach_wavelengths", s.remainder_reach_wavelengths, "[0, inf)");
   if (!(s.taper_fraction >= 0.0 && s.taper_fraction < 1.0)) fail("taper_fraction", s.taper_fraction, "[0, 1)");
   if (!(s.points_per_wavelength >= 4.0)) fail("points_per_wavelength", s.points_per_wavelength, "[4, inf)");
+  if (!(s.ring_cut_exponent > 0.0)) fail("ring_cut_exponent", s.ring_cut_exponent, "(0, inf)");
   if (!(t.sleeper_spacing > 0.0)) fail("sleeper_spacing", t.sleeper_spacing, "(0, inf) m");
   if (!(t.track_gauge >= 0.0)) fail("track_gauge", t.track_gauge, "[0, inf) m");
   if (!(df > 0.0) || !std::isfinite(df)) fail("df_hz", df, "(0, inf) Hz");
@@ -84,38 +85,14 @@ struct GroundTransfer::Impl {
     }
     return sum / l;
   }
-  /// The closed-form part of W.
-  Complex Analytic(std::size_t k, double kappa, double y_near, double y_far) const {
+  /// The closed-form part of W; exactly 0 where every term is below e^{-cut_exponent}.
+  Complex Analytic(std::size_t k, double kappa, double y_near, double y_far, double cut_exponent = kAliasExponent) const {
     const GreensSplit& s = splits[k];
+    if (std::abs(kappa) > wave_re[k] + cut_exponent / y_near && std::abs(kappa) < kPi / track.sleeper_spacing)
+      return 0.0;
     return AliasSum(k, kappa, y_near, y_far, [&](double kx, double y) { return s.Mixed(kx, y); });
   }
 
-  /// Rail-seat distances within the remainder's reach: (sleeper index j, r, taper weight).
-  struct Seat {
-    long j;
-    double r, w;
-  };
-  std::vector<Seat> SeatsInReach(std::size_t k, double d) const {
-    const double reach = table->r_max(k), l = track.sleeper_spacing;
-    std::vector<Seat> seats;
-    for (double y : {d - 0.5 * track.track_gauge, d + 0.5 * track.track_gauge}) {
-      if (y >= reach) continue;
-      const long jmax = static_cast<long>(std::floor(std::sqrt(reach * reach - y * y) / l));
-      for (long j = -jmax; j <= jmax; ++j) {
-        const double r = std::hypot(static_cast<double>(j) * l, y);
-        const double w = Taper(r, reach);
-        if (w > 0.0) seats.push_back({j, r, w});
-      }
-    }
-    return seats;
-  }
-
-  void RemainderAt(std::size_t k, const std::vector<Seat>& seats, std::vector<Complex>& g) const {
-    std::vector<double> radii(seats.size());
-    for (std::size_t i = 0; i < seats.size(); ++i) radii[i] = seats[i].r;
-    g.resize(seats.size());
-    table->Evaluate(k, radii, g);
-  }
 };
 
 GroundTransfer::GroundTransfer(const SoilParams& soil, const TrackFootprint& track, double df_hz,
@@ -163,25 +140,57 @@ const GreensSplit& GroundTransfer::split(std::size_t k) const { return impl_->sp
 double GroundTransfer::remainder_reach(std::size_t k) const { return impl_->table->r_max(k); }
 const GreensTable& GroundTransfer::remainder_table() const { return *impl_->table; }
 
-void GroundTransfer::FloquetRing(std::size_t k, double d, double kappa0, std::span<Complex> out) const {
+GroundTransfer::Seats GroundTransfer::SeatsWithin(double d, double reach) const {
+  const Impl& im = *impl_;
+  const double l = im.track.sleeper_spacing;
+  Seats seats;
+  seats.distance = d;
+  seats.reach = reach;
+  for (double y : {d - 0.5 * im.track.track_gauge, d + 0.5 * im.track.track_gauge}) {
+    if (y >= reach) continue;
+    const long jmax = static_cast<long>(std::floor(std::sqrt(reach * reach - y * y) / l));
+    for (long j = -jmax; j <= jmax; ++j) {
+      const double r = std::hypot(static_cast<double>(j) * l, y);
+      const double w = im.Taper(r, reach);
+      if (w <= 0.0) continue;
+      seats.j.push_back(j);
+      seats.r.push_back(r);
+      seats.w.push_back(w);
+    }
+  }
+  return seats;
+}
+
+void GroundTransfer::FloquetRing(std::size_t k, double d, double kappa0, std::span<Complex> out,
+                                 const Seats* cached) const {
   const Impl& im = *impl_;
   im.CheckCall(k, d);
   const auto n = static_cast<long>(out.size());
   if (n == 0) return;
   const double l = im.track.sleeper_spacing;
-  const std::vector<Impl::Seat> seats = im.SeatsInReach(k, d);
-  std::vector<Complex> g;
-  im.RemainderAt(k, seats, g);
+  const double reach = im.table->r_max(k);
+  Seats local;
+  if (!cached || cached->distance != d || cached->reach != reach) local = SeatsWithin(d, reach);
+  const Seats& seats = (!cached || cached->distance != d || cached->reach != reach) ? local : *cached;
+  std::vector<Complex> g(seats.r.size());
+  im.table->Evaluate(k, seats.r, g);
   CVec ring = CVec::Zero(n);
-  for (std::size_t i = 0; i < seats.size(); ++i) {
-    const long j = seats[i].j;
-    ring(((j % n) + n) % n) += seats[i].w * g[i] * std::polar(1.0, -kappa0 * static_cast<double>(j) * l);
+  // e^{-i kappa_0 j L} by rotation along runs of consecutive j (round-off ~ J eps).
+  const Complex step = std::polar(1.0, -kappa0 * l);
+  Complex phase(0.0, 0.0);
+  long last_j = 0;
+  for (std::size_t i = 0; i < seats.j.size(); ++i) {
+    const long j = seats.j[i];
+    phase = (i > 0 && j == last_j + 1) ? phase * step : std::polar(1.0, -kappa0 * static_cast<double>(j) * l);
+    last_j = j;
+    ring(((j % n) + n) % n) += seats.w[i] * g[i] * phase;
   }
   fft::ComplexDft(ring, fft::Direction::kBackward);  // sum_j s_j e^{+2 pi i i' j / n}
   const double dkappa = 2.0 * kPi / (static_cast<double>(n) * l);
   const double y_near = d - 0.5 * im.track.track_gauge, y_far = d + 0.5 * im.track.track_gauge;
   for (long i = 0; i < n; ++i)
-    out[static_cast<std::size_t>(i)] = ring(i) + im.Analytic(k, kappa0 - static_cast<double>(i) * dkappa, y_near, y_far);
+    out[static_cast<std::size_t>(i)] =
+        ring(i) + im.Analytic(k, kappa0 - static_cast<double>(i) * dkappa, y_near, y_far, im.settings.ring_cut_exponent);
 }
 
 Complex GroundTransfer::Floquet(std::size_t k, double d, double kappa) const {

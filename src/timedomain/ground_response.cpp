@@ -4,147 +4,182 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <thread>
 
 #include "railvib/core/error.hpp"
 #include "railvib/core/fft.hpp"
-#include "railvib/soil/greens_table.hpp"
+#include "railvib/core/parallel.hpp"
+#include "railvib/soil/static_moving_load.hpp"
+#include "railvib/track/floquet_bay.hpp"
 
 namespace railvib::timedomain {
 
 namespace {
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
 std::string Num(double v) {
   std::ostringstream s;
   s << v;
   return s.str();
 }
-}  // namespace
 
-GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrackResult& run,
-                                   const std::vector<double>& distances, const GroundSettings& gs) {
-  if (distances.empty()) throw ConfigError("ground response: no receiver distances");
-  for (double d : distances)
-    if (!(d > 0.0)) throw ConfigError("ground response: distances must be > 0 m, got " + Num(d));
-  if (!(gs.max_freq_hz > 0.0) || !(gs.max_distance_m > 0.0) || gs.taper_fraction < 0.0 || gs.taper_fraction >= 1.0)
-    throw ConfigError("ground response: bad settings (max frequency, distance or taper fraction)");
-  const std::size_t num_records = run.num_records();
-  if (num_records < 2) throw ConfigError("ground response: the run recorded fewer than 2 samples");
+/// Cosine window of the run's dynamic forces over the flexible section [-].
+double SectionWeight(double x, double half_length, double taper) {
+  const double inner = half_length - taper;
+  const double ax = std::abs(x);
+  if (ax <= inner) return 1.0;
+  if (ax >= half_length) return 0.0;
+  return 0.5 * (1.0 + std::cos(std::numbers::pi * (ax - inner) / taper));
+}
 
-  GroundResult out;
-  out.dt = run.record_dt;
-  out.t0 = run.t_start;
-  const auto n_min = num_records + static_cast<std::size_t>(std::ceil(gs.padding_time / run.record_dt));
-  std::size_t n = 0;
+/// Frequency grid of the output: n samples at the record interval, df = 1/(n dt).
+std::size_t ChooseSize(const TrainTrackResult& run, const GroundSettings& gs, std::size_t lead_samples, double& df) {
+  const std::size_t n_min = lead_samples + run.num_records() +
+                            static_cast<std::size_t>(std::ceil(gs.padding_time / run.record_dt));
   if (gs.df_hz > 0.0) {
     const double len = 1.0 / (gs.df_hz * run.record_dt);
     const auto nn = static_cast<std::size_t>(std::llround(len));
     if (nn >= n_min && std::abs(len - static_cast<double>(nn)) < 1e-6 * len) {
-      n = nn;
-      out.df = gs.df_hz;
+      df = gs.df_hz;
+      return nn;
     }
   }
-  if (n == 0) {
-    n = fft::GoodFftSize(n_min);
-    out.df = 1.0 / (static_cast<double>(n) * run.record_dt);
-  }
-  const std::size_t bins = std::min(fft::NumOneSidedBins(n), static_cast<std::size_t>(std::floor(gs.max_freq_hz / out.df)) + 1);
+  const std::size_t n = fft::GoodFftSize(n_min);
+  df = 1.0 / (static_cast<double>(n) * run.record_dt);
+  return n;
+}
+
+}  // namespace
+
+GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrackResult& run,
+                                   const std::vector<double>& distances, const GroundSettings& gs) {
+  const soil::TrackFootprint footprint{site.track.support.sleeper_spacing, site.track.track_gauge};
+  if (distances.empty()) throw ConfigError("ground response: no receiver distances");
+  for (double d : distances)
+    if (!(d >= soil::MinReceiverDistance(footprint)))
+      throw ConfigError("ground response: distance " + Num(d) + " m is below the smallest allowed, " +
+                        Num(soil::MinReceiverDistance(footprint)) + " m");
+  if (!(gs.max_freq_hz > 0.0) || !(gs.lead_time >= 0.0) || !(gs.padding_time >= 0.0) || !(gs.window_taper_m > 0.0))
+    throw ConfigError("ground response: max_freq_hz and window_taper_m must be > 0, lead_time and padding_time >= 0");
+  const std::size_t num_records = run.num_records();
+  if (num_records < 2) throw ConfigError("ground response: the run recorded fewer than 2 samples");
+  const double v = run.speed;
+
+  GroundResult out;
+  out.dt = run.record_dt;
+  const auto lead_samples = static_cast<std::size_t>(std::ceil(gs.lead_time / run.record_dt));
+  out.t0 = run.t_start - static_cast<double>(lead_samples) * run.record_dt;
+  const std::size_t n = ChooseSize(run, gs, lead_samples, out.df);
+  const std::size_t bins =
+      std::min(fft::NumOneSidedBins(n), static_cast<std::size_t>(std::floor(gs.max_freq_hz / out.df)) + 1);
+  if (bins < 2) throw ConfigError("ground response: max_freq_hz leaves no frequency above 0");
   out.freq_hz.resize(bins);
   for (std::size_t k = 0; k < bins; ++k) out.freq_hz[k] = static_cast<double>(k) * out.df;
   out.bands = bands::ThirdOctaveBands(1.0, 100.0);
+  const auto nb = static_cast<Eigen::Index>(bins);
+  auto omega = [&](std::size_t k) { return kTwoPi * out.freq_hz[k]; };
+  CVec to_t0(nb);  // e^{i omega t0}: spectra with time origin t = 0 -> record origin t0
+  for (std::size_t k = 0; k < bins; ++k) to_t0(static_cast<Eigen::Index>(k)) = std::polar(1.0, omega(k) * out.t0);
 
-  // Rail seats within reach of any receiver.
-  const double half_gauge = 0.5 * site.track.track_gauge;
-  const double r_max = gs.max_distance_m;
-  const double r_taper = (1.0 - gs.taper_fraction) * r_max;
-  auto taper = [&](double r) {
-    if (r <= r_taper) return 1.0;
-    if (r >= r_max) return 0.0;
-    return 0.5 * (1.0 + std::cos(std::numbers::pi * (r - r_taper) / (r_max - r_taper)));
-  };
-  const int num_sleepers = static_cast<int>(run.sleeper_x.size());
-  std::vector<char> used(num_sleepers, 0);
-  double x_needed = 0.0;
-  for (double d : distances) {
-    const double near = std::abs(d - half_gauge);
-    x_needed = std::max(x_needed, std::sqrt(std::max(0.0, r_max * r_max - near * near)));
-    for (int s = 0; s < num_sleepers; ++s)
-      if (std::hypot(run.sleeper_x[s], near) < r_max) used[s] = 1;
+  // ---- the steady quasi-static part: comb of the static wheel loads and Phi(omega/v)
+  track::TrackParams tp = site.track;
+  tp.elements_per_bay = run.elements_per_bay;
+  const track::FloquetBay bay(tp);
+  CVec comb = CVec::Zero(nb), phi = CVec::Zero(nb);
+  for (std::size_t k = 1; k < bins; ++k) {
+    const auto i = static_cast<Eigen::Index>(k);
+    for (std::size_t w = 0; w < run.wheel_offset.size(); ++w)
+      comb(i) += run.static_wheel_load[w] * std::polar(1.0, -omega(k) * run.wheel_offset[w] / v);
+    phi(i) = bay.Solve(omega(k) / v, omega(k), v).ballast_force;
   }
-  const double x_flex = 0.5 * run.flexible_length;
-  if (x_flex + 1e-6 < x_needed)
-    out.warnings.push_back("the flexible section covers |x| <= " + Num(x_flex) + " m, but the soil sum reaches |x| = " +
-                           Num(x_needed) + " m (max distance " + Num(r_max) +
-                           " m): sleepers beyond it are in the transition zone or missing; use a flexible length of " +
-                           Num(2.0 * std::ceil(x_needed)) + " m to match the screening");
 
-  // Sleeper force spectra, boxcar-corrected.
-  std::vector<std::complex<double>> h_box(bins);
-  const double dt = run.dt;
+  // ---- the run's dynamic part at the sleepers of the flexible section
+  const double half = 0.5 * run.flexible_length;
+  const double taper = std::min(gs.window_taper_m, half);
+  std::vector<int> sleepers;
+  std::vector<double> xs, weights;
+  for (int s = 0; s < static_cast<int>(run.sleeper_x.size()); ++s) {
+    const double w = SectionWeight(run.sleeper_x[s], half, taper);
+    if (w <= 0.0) continue;
+    sleepers.push_back(s);
+    xs.push_back(run.sleeper_x[s]);
+    weights.push_back(w);
+  }
+  // Boxcar of the recording: H(f) = (1/D) sum_m e^{-i 2 pi f m dt}.
+  CVec h_box(nb);
   const auto d_box = static_cast<int>(run.decimation);
   for (std::size_t k = 0; k < bins; ++k) {
     Complex acc(0.0, 0.0);
-    for (int m = 0; m < d_box; ++m) acc += std::exp(Complex(0.0, -2.0 * std::numbers::pi * out.freq_hz[k] * m * dt));
-    h_box[k] = acc / static_cast<double>(d_box);
+    for (int m = 0; m < d_box; ++m) acc += std::polar(1.0, -omega(k) * m * run.dt);
+    h_box(static_cast<Eigen::Index>(k)) = acc / static_cast<double>(d_box);
   }
-  std::vector<int> sleepers;
-  for (int s = 0; s < num_sleepers; ++s)
-    if (used[s]) sleepers.push_back(s);
-  std::vector<CVec> force_spec(sleepers.size());
-  Vec series = Vec::Zero(static_cast<Eigen::Index>(n));
-  for (std::size_t i = 0; i < sleepers.size(); ++i) {
-    series.setZero();
-    series.head(static_cast<Eigen::Index>(num_records)) = run.ballast_force.col(sleepers[i]);
+  std::vector<CVec> dforce(sleepers.size());  // w_s dF_s(f_k), record origin t0
+  ParallelFor(static_cast<int>(sleepers.size()), static_cast<int>(gs.num_threads ? gs.num_threads : 2), [&](int i) {
+    Vec series = Vec::Zero(static_cast<Eigen::Index>(n));
+    series.segment(static_cast<Eigen::Index>(lead_samples), static_cast<Eigen::Index>(num_records)) =
+        run.ballast_force.col(sleepers[static_cast<std::size_t>(i)]);
     const auto spec = fft::ForwardFft(series, run.record_dt);
-    force_spec[i] = spec.values.head(static_cast<Eigen::Index>(bins));
-    for (std::size_t k = 0; k < bins; ++k) force_spec[i](static_cast<Eigen::Index>(k)) /= h_box[k];
-  }
+    CVec f = spec.values.head(nb).cwiseQuotient(h_box);
+    const double x = xs[static_cast<std::size_t>(i)];
+    for (std::size_t k = 0; k < bins; ++k) {
+      const auto j = static_cast<Eigen::Index>(k);
+      f(j) -= comb(j) * phi(j) * std::polar(1.0, -omega(k) * x / v) * to_t0(j);
+    }
+    dforce[static_cast<std::size_t>(i)] = weights[static_cast<std::size_t>(i)] * f;
+  });
 
-  soil::GreensGridSpec grid;
-  grid.df_hz = out.df;
-  grid.num_freqs = bins;
-  grid.r_min_m = 0.5;
-  grid.r_max_m = r_max;
-  soil::GreensTableOptions opt;
-  opt.num_threads = gs.num_threads;
-  const soil::GreensTable greens(site.soil, grid, soil::GreensOptions{}, opt);
+  soil::GreensTableOptions topt;
+  topt.num_threads = gs.num_threads;
+  const soil::GroundTransfer ground(site.soil, footprint, out.df, bins, gs.ground, topt);
+  const soil::StaticMovingLoad qs(site.soil);
+  const int threads = static_cast<int>(gs.num_threads ? gs.num_threads : std::max(1u, std::thread::hardware_concurrency()));
 
   for (double d : distances) {
-    std::vector<double> radii;
-    std::vector<double> weights;
-    std::vector<int> which;
-    for (std::size_t i = 0; i < sleepers.size(); ++i) {
-      const double x = run.sleeper_x[sleepers[i]];
-      for (double y : {d - half_gauge, d + half_gauge}) {
-        const double r = std::max(grid.r_min_m, std::hypot(x, y));
-        const double w = taper(r);
-        if (w <= 0.0) continue;
-        radii.push_back(r);
-        weights.push_back(w);
-        which.push_back(static_cast<int>(i));
-      }
-    }
+    const double y_near = d - 0.5 * footprint.track_gauge, y_far = d + 0.5 * footprint.track_gauge;
+    CVec full = CVec::Zero(nb), dyn = CVec::Zero(nb), rest = CVec::Zero(nb);
+    ParallelFor(static_cast<int>(bins) - 1, threads, [&](int km1) {
+      const std::size_t k = static_cast<std::size_t>(km1) + 1;
+      const auto j = static_cast<Eigen::Index>(k);
+      std::vector<Complex> g(xs.size());
+      ground.SleeperGreens(k, d, xs, g);
+      Complex acc(0.0, 0.0);
+      for (std::size_t s = 0; s < xs.size(); ++s) acc += dforce[s](j) * g[s];
+      const Complex iw(0.0, omega(k));
+      const Complex quasi = comb(j) * phi(j) * ground.Floquet(k, d, omega(k) / v) * to_t0(j);
+      const Complex reference = comb(j) *
+                                (qs.DisplacementSpectrum(v, y_near, omega(k)) + qs.DisplacementSpectrum(v, y_far, omega(k))) *
+                                to_t0(j);
+      dyn(j) = iw * acc;
+      full(j) = iw * (acc + quasi);
+      rest(j) = iw * (acc + quasi - reference);
+    });
     fft::OneSidedSpectrum v_spec;
     v_spec.num_samples = n;
     v_spec.dt = run.record_dt;
     v_spec.values = CVec::Zero(static_cast<Eigen::Index>(fft::NumOneSidedBins(n)));
-    std::vector<Complex> g(radii.size());
-    for (std::size_t k = 1; k < bins; ++k) {
-      greens.Evaluate(k, radii, g);
-      Complex acc(0.0, 0.0);
-      for (std::size_t m = 0; m < radii.size(); ++m) acc += weights[m] * g[m] * force_spec[which[m]](static_cast<Eigen::Index>(k));
-      v_spec.values(static_cast<Eigen::Index>(k)) = Complex(0.0, 2.0 * std::numbers::pi * out.freq_hz[k]) * acc;
-    }
+    v_spec.values.head(nb) = rest;
     GroundReceiver rec;
     rec.distance = d;
     rec.velocity = fft::InverseFft(v_spec);
-    rec.spectrum.resize(static_cast<Eigen::Index>(bins));
-    for (std::size_t k = 0; k < bins; ++k)
-      rec.spectrum(static_cast<Eigen::Index>(k)) =
-          v_spec.values(static_cast<Eigen::Index>(k)) * std::exp(Complex(0.0, -2.0 * std::numbers::pi * out.freq_hz[k] * out.t0));
+    for (std::size_t i = 0; i < static_cast<std::size_t>(rec.velocity.size()); ++i) {
+      const double t = out.time_s(i);
+      for (std::size_t w = 0; w < run.wheel_offset.size(); ++w) {
+        const double tau = t - run.wheel_offset[w] / v;
+        rec.velocity(static_cast<Eigen::Index>(i)) +=
+            run.static_wheel_load[w] * (qs.Velocity(v, y_near, tau) + qs.Velocity(v, y_far, tau));
+      }
+    }
     if (!rec.velocity.allFinite()) throw NumericalError("ground response: non-finite velocity at d = " + Num(d) + " m");
+    v_spec.values.head(nb) = full;
+    rec.spectrum = full.cwiseQuotient(to_t0);
     rec.indicators = indicators::ComputeVibrationIndicators(rec.velocity, out.dt);
     rec.ppv_per_axle_load = rec.indicators.ppv / run.axle_load;
     rec.band_rms = bands::BandRms(v_spec, out.bands);
     rec.band_energy = bands::BandEnergies(v_spec, out.bands);
+    fft::OneSidedSpectrum d_spec = v_spec;
+    d_spec.values.head(nb) = dyn;
+    const double e_full = rec.band_energy.sum(), e_dyn = bands::BandEnergies(d_spec, out.bands).sum();
+    rec.dynamic_energy_share = e_full > 0.0 ? e_dyn / e_full : 0.0;
     out.receivers.push_back(std::move(rec));
   }
   return out;

@@ -42,9 +42,11 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
 
   GroundSettings gs;
   gs.max_freq_hz = ss.max_freq_hz;
-  gs.max_distance_m = ss.max_distance_m;
-  gs.taper_fraction = ss.taper_fraction;
+  gs.ground = ss.ground;
   gs.df_hz = out.screening.df;
+  // Start the ground record where the screening's starts (the quasi-static field of the
+  // approaching train is in closed form there), so that both time histories cover the same window.
+  gs.lead_time = std::max(0.0, out.run.t_start - out.screening.t0);
   const auto t_ground = std::chrono::steady_clock::now();
   out.ground = ComputeGroundResponse(site, out.run, c.distances, gs);
   out.ground_wall_time_s = SecondsSince(t_ground);

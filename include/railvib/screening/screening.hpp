@@ -20,9 +20,11 @@
 //     seats (y = +-gauge/2), so the receiver velocity is
 //     V(omega) = i omega Phi(kappa, omega) W(kappa, omega), with
 //     W(kappa, omega) = sum_j exp(-i kappa x_j) [G(r_j+, omega) + G(r_j-, omega)]
-//     over the sleepers within max_distance_m of the receiver (tapered), computed
-//     for all kappa of the unevenness lines at once by one FFT over the sleepers
-//     (the profile period is a whole number of sleeper bays).
+//     over every sleeper of the infinite track: soil/ground_transfer.hpp, exact by
+//     Poisson summation into wavenumbers for the long-range parts (no cut at a
+//     distance); the moving constant loads' kappa = omega/v by the remainder's own
+//     wavenumber integral, the dynamic lines' kappa all at once by one FFT over the
+//     sleepers (the profile period is a whole number of sleeper bays).
 //  3. Dynamic loads. Each unevenness line (Eq. 4, wavenumber phi_n, Omega_n =
 //     v phi_n) excites every bogie; the contact forces follow from the
 //     track-coupled receptances (C_v + C_t + C_H) g = -h, with the vehicle
@@ -36,7 +38,17 @@
 //     separable: V_dyn(omega) = sum_w S_w(omega) sum_n c_n Gamma_w(Omega_n)
 //     Psi(kappa_n, omega), with S_w the axle comb of wheel w of the bogies.
 //  4. Indicators from the inverse FFT: PPV (Eq. 10), PPV/N, one-third octave
-//     bands, rms, 1-s running rms and VdB, KB_Fmax.
+//     bands, rms, 1-s running rms and VdB, KB_Fmax. The record is periodic in time, so
+//     the static field of the axle loads (soil/static_moving_load.hpp), whose velocity
+//     decays only like 1/t^2, is taken out of the spectrum before the inverse FFT and
+//     added back in closed form at each sample: no wrap-around of the quasi-static
+//     tail into the record.
+//
+// Speed range. Below 0.5 c_R (c_R the slowest material's Rayleigh speed) the soil's
+// dynamic amplification of the quasi-static field is moderate; the track's foundation
+// (frequency-independent, [Kouroussis2015] ref. [28]) does not feel it, so beyond that
+// the results carry a warning, and from c_R on (no subsonic steady state; the
+// decoupled track/soil model does not hold) the screening refuses the speed.
 //
 // Caching. Everything that depends only on the site, the speed and the
 // distances (Floquet tables, sleeper sums W, the transfer Psi, the track
@@ -55,6 +67,7 @@
 #include "railvib/core/types.hpp"
 #include "railvib/screening/passage_spectrum.hpp"
 #include "railvib/site/site_params.hpp"
+#include "railvib/soil/ground_transfer.hpp"
 #include "railvib/vehicle/vehicle_params.hpp"
 
 namespace railvib::screening {
@@ -73,12 +86,19 @@ Excitation ParseExcitation(const std::string& name);
 struct ScreeningSettings {
   double max_freq_hz = 100.0;        ///< highest frequency of the ground response [Hz]
   double sample_rate_hz = 256.0;     ///< time histories' sampling rate [Hz] (> 2 max_freq_hz)
-  double max_distance_m = 150.0;     ///< sleeper-receiver distance beyond which G is dropped [m]
-  double taper_fraction = 0.2;       ///< cosine taper over this outer fraction of max_distance_m [-]
+  /// The record starts when the nose is record_lead_m, or record_lead_per_distance times
+  /// the farthest receiver's distance, before x = 0 (the larger), and ends as long after
+  /// the tail has passed [m].
+  double record_lead_m = 150.0;
+  double record_lead_per_distance = 3.0;  ///< [-]
   double kernel_tolerance = 1e-5;    ///< |Psi| below this fraction of its maximum is dropped [-]
   bool parametric_excitation = true; ///< include the sleeper-passage excitation (smooth, full)
+  soil::GroundTransferSettings ground{};  ///< the remainder sum of the ground transfer
   int num_threads = 0;               ///< 0: hardware concurrency
 };
+
+/// Farthest receiver distance the screening accepts [m].
+inline constexpr double kMaxReceiverDistance = 300.0;
 
 /// One screening case.
 struct ScreeningCase {

@@ -23,7 +23,8 @@
 // shear wavelength and then decays like the surface body waves (r^-2), so its rows can
 // reach reach_wavelengths lambda_S(f) (beyond r_max_m at low frequency); tables with a
 // reach or a remainder integrate every frequency (stride 1). G_h is bounded at r -> 0, so
-// a remainder table stores A(r) = G_h(r) e^{+i Re(k_R) r} (no factor r).
+// a remainder table stores A(r) = G_h(r) itself (no factor r, and no Rayleigh phase to
+// take out: its far field is the body waves at k_S and k_P).
 //
 // Build and caching. Frequencies are computed in parallel on `num_threads` std::threads
 // (an atomic counter hands out frequency indices; every entry depends only on its own

@@ -60,6 +60,10 @@ struct GroundTransferSettings {
   double remainder_reach_wavelengths = 3.0;  ///< reach of G_h in shear wavelengths [-] >= 0
   double taper_fraction = 0.2;               ///< cosine taper over this outer fraction of the reach [-] in [0, 1)
   double points_per_wavelength = 12.0;       ///< G_h table samples per Rayleigh wavelength [-] >= 4
+  /// FloquetRing drops the closed-form terms at |kappa| > k_w + ring_cut_exponent / y+
+  /// (below e^{-ring_cut_exponent} of their value at the soil's waves; e^{-16} = 1e-7,
+  /// below the screening's kernel tolerance 1e-5) [-] > 0.
+  double ring_cut_exponent = 16.0;
 };
 
 /// Where the track loads the soil: sleeper spacing and the rail seats' distance.
@@ -81,10 +85,21 @@ class GroundTransfer {
   GroundTransfer(GroundTransfer&&) noexcept;
   GroundTransfer& operator=(GroundTransfer&&) noexcept;
 
+  /// The rail seats within `reach` of a receiver at distance d: sleeper index, distance
+  /// and taper weight, for FloquetRing to reuse over the bins that share a reach.
+  struct Seats {
+    double distance = 0.0, reach = 0.0;  ///< [m]
+    std::vector<long> j;
+    std::vector<double> r, w;
+  };
+  Seats SeatsWithin(double d, double reach) const;
+
   /// out[i] = W(kappa_0 - i 2 pi/(n L)) at f_k for i = 0 .. n-1 (n = out.size()): the
   /// displacement at the receiver at distance d per unit Floquet sleeper load [m/N].
+  /// `seats` (optional) is used if it was made for d and this bin's reach.
   /// @pre 1 <= k < num_freqs, d >= MinReceiverDistance.
-  void FloquetRing(std::size_t k, double d, double kappa0, std::span<Complex> out) const;
+  void FloquetRing(std::size_t k, double d, double kappa0, std::span<Complex> out,
+                   const Seats* seats = nullptr) const;
   /// W(kappa) at f_k, one wavenumber, with the remainder by its wavenumber integral [m/N].
   Complex Floquet(std::size_t k, double d, double kappa) const;
   /// out[s] = G(r_s+) + G(r_s-) at f_k for a unit load at both rail seats of a sleeper at

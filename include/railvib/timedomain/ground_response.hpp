@@ -1,21 +1,37 @@
-// Ground vibration of the verification path ([Kouroussis2015] section 2.4,
-// DESIGN.md "The verification path"): the ballast forces of a train/track run
-// (timedomain/train_track_run.hpp) are passed to the surface Green's functions of
-// the soil (soil/greens_table.hpp, the screening's) by FFT convolution.
+// Ground vibration of the verification path ([Kouroussis2015] section 2.4, DESIGN.md
+// "The verification path"): the ballast forces of a train/track run
+// (timedomain/train_track_run.hpp) through the ground transfer that the screening uses
+// (soil/ground_transfer.hpp).
 //
-// For receiver j at distance d from the track centre line (foot point x = 0), each
-// sleeper's one-rail ballast force F_s(t) acts on the soil at both rail seats
-// (x_s, y = +-gauge/2) (DESIGN.md: the sleeper puts twice the one-rail force into
-// the ground), so
-//   V_j(f) = i 2 pi f sum_s F_s(f) [w(r_s+) G(r_s+, f) + w(r_s-) G(r_s-, f)],
-// r_s+- = sqrt(x_s^2 + (d -+ gauge/2)^2), with the screening's truncation: w = 1 for
-// r <= (1 - taper_fraction) r_max, a half-cosine taper to 0 at r = r_max
-// (screening/screening.hpp, ScreeningSettings). F_s(f) is the FFT (core/fft.hpp
-// convention) of the recorded series, zero-padded, divided by the transfer function
-// H(f) = (1/D) sum_{m=0}^{D-1} exp(-i 2 pi f m dt) of the boxcar the run records
-// with (D steps of dt per record). Frequencies above max_freq_hz are dropped (the
-// screening's band limit), and v_z(t) is the inverse FFT: samples t_i = t0 + i dt
-// with t0 the run's t_start, over the record plus the padding (the soil's ringing).
+// The run's FE track is finite: beyond its flexible section the train rides a rigid
+// rail and loads no sleeper. A receiver far from the track feels the train's static
+// loads from hundreds of metres away (the quasi-static field falls off like 1/r and its
+// sum along the line diverges logarithmically as f -> 0), so the run's own forces cannot
+// make the far field. The ground input is therefore split into
+//   - the steady quasi-static part: the train's static wheel loads moving at v on the
+//     infinite periodic track, F^qs_j(omega) = S(omega) Phi(omega/v, omega) e^{-i omega x_j/v}
+//     (S = sum_k P_k e^{-i omega a_k/v} the comb of the one-rail static wheel loads,
+//     Phi the Floquet ballast force of track/floquet_bay.hpp for the run's rail mesh),
+//     through GroundTransfer::Floquet over every sleeper of the infinite line; and
+//   - the run's dynamic part, dF_s = F_s - F^qs_s at the sleepers of the flexible
+//     section (vehicle dynamics, unevenness, sleeper passage, the nonlinear contact and
+//     the mismatch of the time-domain quasi-static response with the Floquet one),
+//     weighted by w_s = 1 inside the section and a cosine taper to 0 over the last
+//     window_taper_m at each end (so the entry into the section leaves no spike),
+//     through GroundTransfer::SleeperGreens.
+// V_j(f) = i 2 pi f { sum_s w_s dF_s(f) [G(r_s+) + G(r_s-)] + S Phi W(omega/v) }.
+// The dynamic loads outside the flexible section are not in the run; at receivers that
+// see the section under a small angle that is a limitation of the finite section, which
+// the screening (infinite track) does not have.
+//
+// F_s(f) is the FFT (core/fft.hpp convention) of the recorded series, zero-padded,
+// divided by the transfer function H(f) = (1/D) sum_{m=0}^{D-1} exp(-i 2 pi f m dt) of the
+// boxcar the run records with (D steps of dt per record). Frequencies above max_freq_hz
+// are dropped (the screening's band limit). As in the screening, the static field of the
+// wheel loads (soil/static_moving_load.hpp) is taken out of the spectrum before the
+// inverse FFT and added back at each sample, so the quasi-static 1/t^2 tail does not
+// wrap round the periodic record. Samples t_i = t0 + i dt cover lead_time before the
+// run's first record, the record and padding_time after it.
 #pragma once
 
 #include <string>
@@ -25,19 +41,21 @@
 #include "railvib/core/indicators.hpp"
 #include "railvib/core/types.hpp"
 #include "railvib/site/site_params.hpp"
+#include "railvib/soil/ground_transfer.hpp"
 #include "railvib/timedomain/train_track_run.hpp"
 
 namespace railvib::timedomain {
 
 struct GroundSettings {
   double max_freq_hz = 100.0;      ///< highest frequency kept [Hz]
-  double max_distance_m = 150.0;   ///< sleeper-receiver distance beyond which G is dropped [m]
-  double taper_fraction = 0.2;     ///< cosine taper over this outer fraction of max_distance_m [-]
   double padding_time = 2.0;       ///< zeros appended to the record [s]
-  /// Frequency step to use [Hz] (e.g. the screening's, to share its Green's table);
-  /// 0, or a record 1/df too short or not a whole number of samples: chosen here.
+  double lead_time = 0.0;          ///< time before the run's first record covered by the output [s] >= 0
+  double window_taper_m = 20.0;    ///< taper of the run's dynamic forces inside each end of the flexible section [m]
+  /// Frequency step to use [Hz] (e.g. the screening's, to share its tables); 0, or a
+  /// record 1/df too short or not a whole number of samples: chosen here.
   double df_hz = 0.0;
-  unsigned num_threads = 0;        ///< Green's table build; 0: hardware concurrency
+  soil::GroundTransferSettings ground{};  ///< the ground transfer's remainder sum
+  unsigned num_threads = 0;        ///< 0: hardware concurrency
 };
 
 struct GroundReceiver {
@@ -48,6 +66,9 @@ struct GroundReceiver {
   double ppv_per_axle_load = 0.0;        ///< PPV / N [m/s/N]
   Vec band_rms;                          ///< one-third octave band rms over the record [m/s]
   Vec band_energy;                       ///< band energies [(m/s)^2 s]
+  /// Share of the run's dynamic sleeper forces dF in the band energy 1-100 Hz [-]
+  /// (0: the quasi-static field alone).
+  double dynamic_energy_share = 0.0;
 };
 
 struct GroundResult {
@@ -61,7 +82,7 @@ struct GroundResult {
   double time_s(std::size_t i) const { return t0 + static_cast<double>(i) * dt; }
 };
 
-/// Receiver velocities for a run. @param distances d [m] > 0.
+/// Receiver velocities for a run. @param distances d [m] >= soil::MinReceiverDistance.
 /// @throws ConfigError on bad distances or settings.
 GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrackResult& run,
                                    const std::vector<double>& distances, const GroundSettings& settings = {});

@@ -11,9 +11,12 @@
 //     transient does not depend on the record length once the record holds it. Bands
 //     at the screening's numerical floor (energy below kernel_tolerance^2 of the
 //     largest band: the kernel truncation) get no level difference (NaN).
-// The time-domain ground response uses the screening's frequency step, band limit
-// and soil-sum truncation (max distance, taper), so both paths share one Green's
-// function table and differ only in the vehicle/track model.
+// The time-domain ground response uses the screening's frequency step, band limit and
+// ground transfer (soil/ground_transfer.hpp), so both paths share one ground component
+// and differ only in the vehicle/track model. Their quasi-static far fields are the same
+// computation (the finite FE section is continued by the steady Floquet loads,
+// ground_response.hpp): the independent check of that part is the moving-load oracle
+// (tests/unit/soil/test_ground_transfer.cpp), not this comparison.
 //
 // This is the one place that sets up that comparison: `railvib verify`, `railvib
 // tune --verify` and the validation report all call it.
