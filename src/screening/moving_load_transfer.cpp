@@ -45,6 +45,8 @@ void BuildTrackTransfer(const track::FloquetBay& bay, SpeedTransfer& s, int num_
   s.first_line.assign(s.num_bins, 0);
   s.phi_ballast.assign(s.num_bins, CVec());
   s.phi_rail.assign(s.num_bins, CVec());
+  s.phi_static_ballast = CVec::Zero(s.num_bins);
+  s.phi_static_rail = CVec::Zero(s.num_bins);
   ParallelFor(s.num_bins, num_threads, [&](int k) {
     const double omega = units::kTwoPi * k * s.df;
     const ZoneSamples z = SampleZone(bay, omega, s.speed);
@@ -61,16 +63,22 @@ void BuildTrackTransfer(const track::FloquetBay& bay, SpeedTransfer& s, int num_
     }
     s.phi_ballast[k] = std::move(b);
     s.phi_rail[k] = std::move(r);
+    const track::FloquetResponse q = bay.Solve(omega / s.speed, omega, s.speed);
+    s.phi_static_ballast(k) = q.ballast_force;
+    s.phi_static_rail(k) = q.rail_at_sleeper;
   });
 }
 
 ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::GroundTransfer& ground,
-                                       double kernel_tolerance, double distance, int num_threads) {
+                                       double kernel_tolerance, double distance,
+                                       const std::optional<soil::TrackSection>& section, int num_threads) {
   const int n = s.period_bays;
   ReceiverTransfer out;
   out.distance = distance;
+  out.section = section;
   out.windows.resize(s.num_bins);
   out.static_spectrum = CVec::Zero(s.num_bins);
+  out.psi_static = CVec::Zero(s.num_bins);
   std::vector<CVec> psi(s.num_bins);
   // Most bins share the smallest reach of the remainder sum: their seats once.
   const soil::GroundTransfer::Seats seats = ground.SeatsWithin(distance, ground.settings().remainder_reach_m);
@@ -79,12 +87,17 @@ ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::Groun
     const double omega = units::kTwoPi * k * s.df;
     const long first = s.first_line[k];
     CVec w(n);
-    ground.FloquetRing(static_cast<std::size_t>(k), distance, omega / s.speed - static_cast<double>(first) * s.dphi,
-                       std::span<Complex>(w.data(), static_cast<std::size_t>(n)), &seats);
-    // The moving constant loads' line n = 0 (kappa = omega/v): the accurate single-kappa form.
-    const long i0 = -first;
-    if (i0 >= 0 && i0 < n) w(i0) = ground.Floquet(static_cast<std::size_t>(k), distance, omega / s.speed);
+    const double kappa0 = omega / s.speed - static_cast<double>(first) * s.dphi;
+    const std::span<Complex> ws(w.data(), static_cast<std::size_t>(n));
+    if (section)
+      ground.SectionRing(static_cast<std::size_t>(k), distance, kappa0, *section, ws);
+    else
+      ground.FloquetRing(static_cast<std::size_t>(k), distance, kappa0, ws, &seats);
     psi[k] = Complex(0.0, omega) * s.phi_ballast[k].cwiseProduct(w);
+    // The moving constant loads' line n = 0 (kappa = omega/v) at every bin, by the
+    // transfer's accurate single-kappa form.
+    out.psi_static(k) = Complex(0.0, omega) * s.phi_static_ballast(k) *
+                        ground.Floquet(static_cast<std::size_t>(k), distance, omega / s.speed);
   });
   // Windows: the smallest range holding every |Psi| above the tolerance.
   for (int k = 0; k < s.num_bins; ++k) {

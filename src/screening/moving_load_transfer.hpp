@@ -20,6 +20,7 @@
 
 #include <deque>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "railvib/core/types.hpp"
@@ -38,12 +39,15 @@ struct Window {
 
 struct ReceiverTransfer {
   double distance = 0.0;
+  std::optional<soil::TrackSection> section;  ///< the dynamic lines' finite section, if any
   std::vector<Window> windows;   ///< one per frequency bin
   /// Psi_n = i omega Phi(kappa_n) W_n over each window, concatenated, in single
   /// precision: the receiver sums stream these (~13 MB per receiver in double, more
   /// than the cache holds for four), and float's relative rounding, 6e-8, is far
   /// below the kernel_tolerance (1e-5) at which the windows already cut Psi.
   std::vector<std::complex<float>> values;
+  /// Psi of the moving constant load's line n = 0 at every bin, i omega Phi W(omega/v) [m/s N^-1 ...]
+  CVec psi_static;
   /// The static moving-load reference (soil/static_moving_load.hpp) at this receiver per
   /// unit one-rail wheel load: U_B(omega_k, y+) + U_B(omega_k, y-) [m s/N] ...
   CVec static_spectrum;
@@ -64,6 +68,10 @@ struct SpeedTransfer {
   std::vector<long> first_line;  ///< [k] -> n_c - N/2, the first line index of the principal zone
   std::vector<CVec> phi_ballast; ///< [k] -> Phi over the principal zone (length N)
   std::vector<CVec> phi_rail;    ///< [k] -> rail deflection above sleeper 0, same lines
+  /// The moving constant load's line n = 0 at every bin, solved at kappa = omega_k/v itself
+  /// (outside the principal zone above v/(2L), where the zone tables do not hold it; the
+  /// sleepers' discreteness still gives it a ground response through the transfer's aliases).
+  CVec phi_static_ballast, phi_static_rail;
   std::deque<ReceiverTransfer> receivers;  // deque: references stay valid as receivers are added
 };
 
@@ -72,7 +80,8 @@ void BuildTrackTransfer(const track::FloquetBay& bay, SpeedTransfer& s, int num_
 
 /// The receiver at `distance` (W over the infinite track, then Psi windows).
 ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::GroundTransfer& ground,
-                                       double kernel_tolerance, double distance, int num_threads);
+                                       double kernel_tolerance, double distance,
+                                       const std::optional<soil::TrackSection>& section, int num_threads);
 
 /// Cubic interpolation of Phi over the zone, exposed for tests: samples at
 /// kappa_m = -pi/L + (m - 1) dk, m = 0 .. kKappaSamples + 2.

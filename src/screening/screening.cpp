@@ -189,11 +189,11 @@ struct Screening::Impl {
     return *(speeds[key] = std::move(s));
   }
 
-  ReceiverTransfer& Receiver(SpeedTransfer& s, double d) const {
+  ReceiverTransfer& Receiver(SpeedTransfer& s, double d, const std::optional<soil::TrackSection>& section) const {
     for (auto& r : s.receivers)
-      if (r.distance == d) return r;
+      if (r.distance == d && r.section == section) return r;
     const soil::GroundTransfer& g = Ground(s.df, s.num_bins);
-    ReceiverTransfer rt = internal::BuildReceiverTransfer(s, g, settings.kernel_tolerance, d, num_threads);
+    ReceiverTransfer rt = internal::BuildReceiverTransfer(s, g, settings.kernel_tolerance, d, section, num_threads);
     const soil::StaticMovingLoad qs(site.soil);
     const double y_near = d - 0.5 * site.track.track_gauge, y_far = d + 0.5 * site.track.track_gauge;
     for (int k = 1; k < s.num_bins; ++k) {
@@ -420,21 +420,30 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   // ---- record and cached transfers
   const double d_far = *std::max_element(c.distances.begin(), c.distances.end());
   const double lead = std::max(st.record_lead_m, st.record_lead_per_distance * d_far);
-  // The record: a fast FFT size (2^a 3^b 5^c 7^d) at least as long as the passage plus
-  // the lead on both sides; the rounding is shared between the two ends.
-  const double record_needed = (train_length + 2.0 * lead) / v + 2.0 * kRecordMargin;
-  const int num_samples =
-      static_cast<int>(fft::GoodFftSize(static_cast<std::size_t>(std::ceil(record_needed * st.sample_rate_hz))));
+  // The record: the passage plus the lead on both sides (and the case's span), on a fast
+  // FFT size that is a multiple of kRecordSizeQuantum (2^a 3^b 5^c 7^d times 32: the
+  // verification's record interval 1/(8 f_max) then fits the same frequency step); the
+  // rounding is shared between the two ends.
+  double t_begin = -(lead / v + kRecordMargin), t_end = (train_length + lead) / v + kRecordMargin;
+  if (c.record_span) {
+    t_begin = std::min(t_begin, c.record_span->first);
+    t_end = std::max(t_end, c.record_span->second);
+  }
+  const double record_needed = t_end - t_begin;
+  constexpr std::size_t kRecordSizeQuantum = 32;
+  const int num_samples = static_cast<int>(
+      kRecordSizeQuantum *
+      fft::GoodFftSize(static_cast<std::size_t>(std::ceil(record_needed * st.sample_rate_hz / kRecordSizeQuantum))));
   SpeedTransfer& sp = im.Speed(v, num_samples);
   const int N = sp.period_bays;
   const int bins = sp.num_bins;
   res.dt = sp.dt;
   res.df = sp.df;
-  res.t0 = -(lead / v + kRecordMargin) - 0.5 * (num_samples / st.sample_rate_hz - record_needed);
+  res.t0 = t_begin - 0.5 * (num_samples / st.sample_rate_hz - record_needed);
   res.freq_hz.resize(bins);
   for (int k = 0; k < bins; ++k) res.freq_hz[k] = k * sp.df;
   std::vector<ReceiverTransfer*> receivers;
-  for (double d : c.distances) receivers.push_back(&im.Receiver(sp, d));
+  for (double d : c.distances) receivers.push_back(&im.Receiver(sp, d, c.dynamic_section));
   // The static field of the axle loads (one-rail wheel loads N/2 at each rail seat),
   // taken out of the spectra before the inverse FFT and added back sample by sample.
   std::vector<double> static_delays;
@@ -550,8 +559,11 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
     RAILVIB_DEMAND(s.lines.n_max == sources.front().lines.n_max, "wheel sources on different line grids");
     source_lines.push_back({-s.lines.n_max, s.lines.n_max, s.lines.values.data()});
   }
+  // value_at: the dynamic sources' sum over a window (line n = 0, the constant loads,
+  // carries no dynamic amplitude: LineResponse keeps n >= 1); the static comb's term
+  // is added by the callers from the n = 0 line of every bin.
   auto value_at = [&](int k, const internal::Window& w, const auto* psi) {
-    Complex value = w.begin <= 0 && 0 < w.begin + w.length ? comb_static(k) * Complex(psi[-w.begin]) : Complex(0.0, 0.0);
+    Complex value(0.0, 0.0);
     std::size_t s = 0;
     for (; s + 1 < sources.size(); s += 2) {  // a bogie group's front and rear wheels: same lines
       const auto [d1, d2] = WindowDot2(w, psi, source_lines[s], source_lines[s + 1]);
@@ -582,14 +594,14 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
       const auto& tr = *receivers[unit];
       for (int k = std::max(k_begin, 1); k < k_end; ++k) {
         const internal::Window& w = tr.windows[k];
-        spectra[unit](k) = value_at(k, w, tr.values.data() + w.offset) * to_t0(k);
+        spectra[unit](k) = (comb_static(k) * tr.psi_static(k) + value_at(k, w, tr.values.data() + w.offset)) * to_t0(k);
       }
       return;
     }
     for (int k = k_begin; k < k_end; ++k) {  // track spectra at the sleeper at x = 0 (paper Fig. 8)
       const internal::Window full{sp.first_line[k], N, 0};
-      res.rail_deflection(k) = value_at(k, full, sp.phi_rail[k].data());
-      res.ballast_force(k) = value_at(k, full, sp.phi_ballast[k].data());
+      res.rail_deflection(k) = comb_static(k) * sp.phi_static_rail(k) + value_at(k, full, sp.phi_rail[k].data());
+      res.ballast_force(k) = comb_static(k) * sp.phi_static_ballast(k) + value_at(k, full, sp.phi_ballast[k].data());
     }
   });
   // Then the receivers' time histories and indicators, one receiver per thread.

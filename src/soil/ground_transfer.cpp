@@ -43,6 +43,14 @@ void CheckSettings(const GroundTransferSettings& s, const TrackFootprint& t, dou
 
 double MinReceiverDistance(const TrackFootprint& track) { return 0.5 * track.track_gauge + 1.0; }
 
+double TrackSection::Weight(double x) const {
+  const double end = half_length - clearance, inner = end - taper;
+  const double ax = std::abs(x);
+  if (ax <= inner) return 1.0;
+  if (ax >= end) return 0.0;
+  return 0.5 * (1.0 + std::cos(kPi * (ax - inner) / taper));
+}
+
 struct GroundTransfer::Impl {
   TrackFootprint track;
   GroundTransferSettings settings;
@@ -191,6 +199,36 @@ void GroundTransfer::FloquetRing(std::size_t k, double d, double kappa0, std::sp
   for (long i = 0; i < n; ++i)
     out[static_cast<std::size_t>(i)] =
         ring(i) + im.Analytic(k, kappa0 - static_cast<double>(i) * dkappa, y_near, y_far, im.settings.ring_cut_exponent);
+}
+
+void GroundTransfer::SectionRing(std::size_t k, double d, double kappa0, const TrackSection& section,
+                                 std::span<Complex> out) const {
+  const Impl& im = *impl_;
+  im.CheckCall(k, d);
+  if (!(section.half_length > section.clearance + section.taper) || !(section.taper > 0.0) ||
+      !(section.clearance >= 0.0))
+    throw ConfigError("ground transfer: a track section needs half_length > clearance + taper, taper > 0, clearance >= 0");
+  const auto n = static_cast<long>(out.size());
+  if (n == 0) return;
+  const double l = im.track.sleeper_spacing;
+  const long jmax = static_cast<long>(std::floor((section.half_length - section.clearance) / l));
+  std::vector<double> x;
+  std::vector<long> js;
+  std::vector<double> w;
+  for (long j = -jmax; j <= jmax; ++j) {
+    const double wj = section.Weight(static_cast<double>(j) * l);
+    if (wj <= 0.0) continue;
+    x.push_back(static_cast<double>(j) * l);
+    js.push_back(j);
+    w.push_back(wj);
+  }
+  std::vector<Complex> g(x.size());
+  SleeperGreens(k, d, x, g);
+  CVec ring = CVec::Zero(n);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    ring(((js[i] % n) + n) % n) += w[i] * g[i] * std::polar(1.0, -kappa0 * x[i]);
+  fft::ComplexDft(ring, fft::Direction::kBackward);
+  for (long i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = ring(i);
 }
 
 Complex GroundTransfer::Floquet(std::size_t k, double d, double kappa) const {

@@ -23,14 +23,6 @@ std::string Num(double v) {
   return s.str();
 }
 
-/// Cosine window of the run's dynamic forces over the flexible section [-].
-double SectionWeight(double x, double half_length, double taper) {
-  const double inner = half_length - taper;
-  const double ax = std::abs(x);
-  if (ax <= inner) return 1.0;
-  if (ax >= half_length) return 0.0;
-  return 0.5 * (1.0 + std::cos(std::numbers::pi * (ax - inner) / taper));
-}
 
 /// Frequency grid of the output: n samples at the record interval, df = 1/(n dt).
 std::size_t ChooseSize(const TrainTrackResult& run, const GroundSettings& gs, std::size_t lead_samples, double& df) {
@@ -51,6 +43,18 @@ std::size_t ChooseSize(const TrainTrackResult& run, const GroundSettings& gs, st
 
 }  // namespace
 
+soil::TrackSection DynamicSection(const TrainTrackResult& run, const GroundSettings& gs) {
+  soil::TrackSection s;
+  s.half_length = 0.5 * run.flexible_length;
+  s.clearance = gs.window_clearance_m;
+  s.taper = gs.window_taper_m;
+  if (!(s.half_length > s.clearance + s.taper))
+    throw ConfigError("ground response: the flexible section (" + Num(run.flexible_length) +
+                      " m) is shorter than twice window_clearance_m + window_taper_m (" +
+                      Num(2.0 * (s.clearance + s.taper)) + " m)");
+  return s;
+}
+
 GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrackResult& run,
                                    const std::vector<double>& distances, const GroundSettings& gs) {
   const soil::TrackFootprint footprint{site.track.support.sleeper_spacing, site.track.track_gauge};
@@ -59,8 +63,10 @@ GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrac
     if (!(d >= soil::MinReceiverDistance(footprint)))
       throw ConfigError("ground response: distance " + Num(d) + " m is below the smallest allowed, " +
                         Num(soil::MinReceiverDistance(footprint)) + " m");
-  if (!(gs.max_freq_hz > 0.0) || !(gs.lead_time >= 0.0) || !(gs.padding_time >= 0.0) || !(gs.window_taper_m > 0.0))
-    throw ConfigError("ground response: max_freq_hz and window_taper_m must be > 0, lead_time and padding_time >= 0");
+  if (!(gs.max_freq_hz > 0.0) || !(gs.lead_time >= 0.0) || !(gs.padding_time >= 0.0) || !(gs.window_taper_m > 0.0) ||
+      !(gs.window_clearance_m >= 0.0))
+    throw ConfigError("ground response: max_freq_hz and window_taper_m must be > 0, lead_time, padding_time and "
+                      "window_clearance_m >= 0");
   const std::size_t num_records = run.num_records();
   if (num_records < 2) throw ConfigError("ground response: the run recorded fewer than 2 samples");
   const double v = run.speed;
@@ -94,12 +100,11 @@ GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrac
   }
 
   // ---- the run's dynamic part at the sleepers of the flexible section
-  const double half = 0.5 * run.flexible_length;
-  const double taper = std::min(gs.window_taper_m, half);
+  const soil::TrackSection section = DynamicSection(run, gs);
   std::vector<int> sleepers;
   std::vector<double> xs, weights;
   for (int s = 0; s < static_cast<int>(run.sleeper_x.size()); ++s) {
-    const double w = SectionWeight(run.sleeper_x[s], half, taper);
+    const double w = section.Weight(run.sleeper_x[s]);
     if (w <= 0.0) continue;
     sleepers.push_back(s);
     xs.push_back(run.sleeper_x[s]);

@@ -13,8 +13,15 @@ double SecondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-Vec BandEnergiesOf(const Vec& velocity, double dt, const std::vector<bands::ThirdOctaveBand>& b) {
-  return bands::BandEnergies(fft::ForwardFft(velocity, dt), b);
+// Band energies from a path's exact spectrum V(f_k) (not from an FFT of its finite record:
+// the quasi-static field's 1/t^2 tail outlasts any record, and its cut ends would leak
+// into the weak bands). Both paths share the frequency grid f_k = k df.
+Vec BandEnergiesOf(const CVec& spectrum, double df, const std::vector<bands::ThirdOctaveBand>& b) {
+  fft::OneSidedSpectrum s;
+  s.values = spectrum;
+  s.num_samples = 2 * static_cast<std::size_t>(spectrum.size());  // every bin is an interior one (weight 2)
+  s.dt = 1.0 / (static_cast<double>(s.num_samples) * df);
+  return bands::BandEnergies(s, b);
 }
 }  // namespace
 
@@ -24,17 +31,8 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   const auto& site = screen.site();
   VerificationResult out;
 
-  screening::ScreeningCase sc;
-  sc.speed = c.speed;
-  sc.distances = c.distances;
-  sc.excitation = c.excitation;
-  sc.seed = c.seed;
-  sc.track_spectra = false;
-  const auto t_scr = std::chrono::steady_clock::now();
-  out.screening = screen.Run(vehicle, sc);
-  out.screening_wall_time_s = SecondsSince(t_scr);
-  for (const auto& w : out.screening.warnings) out.warnings.push_back("screening: " + w);
-
+  // The time domain first: the screenings' records then cover its span (and the ground
+  // response uses their frequency step, so that the two paths share one grid).
   TrainTrackSettings ts = c.train_track;
   ts.max_freq_hz = ss.max_freq_hz;
   out.run = RunTrainTrack(site, vehicle, c.speed, c.excitation, c.seed, ts);
@@ -43,6 +41,22 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   GroundSettings gs;
   gs.max_freq_hz = ss.max_freq_hz;
   gs.ground = ss.ground;
+
+  screening::ScreeningCase sc;
+  sc.speed = c.speed;
+  sc.distances = c.distances;
+  sc.excitation = c.excitation;
+  sc.seed = c.seed;
+  sc.track_spectra = false;
+  sc.record_span = std::make_pair(out.run.t_start, out.run.record_time(out.run.num_records() - 1) + gs.padding_time);
+  const auto t_scr = std::chrono::steady_clock::now();
+  out.screening = screen.Run(vehicle, sc);
+  // The like-for-like screening: its dynamic loads over the run's section only.
+  sc.dynamic_section = DynamicSection(out.run, gs);
+  out.screening_section = screen.Run(vehicle, sc);
+  out.screening_wall_time_s = SecondsSince(t_scr);
+  for (const auto& w : out.screening.warnings) out.warnings.push_back("screening: " + w);
+
   gs.df_hz = out.screening.df;
   // Start the ground record where the screening's starts (the quasi-static field of the
   // approaching train is in closed form there), so that both time histories cover the same window.
@@ -51,23 +65,27 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   out.ground = ComputeGroundResponse(site, out.run, c.distances, gs);
   out.ground_wall_time_s = SecondsSince(t_ground);
   for (const auto& w : out.ground.warnings) out.warnings.push_back("ground: " + w);
+  if (std::abs(out.ground.df - out.screening.df) > 1e-9 * out.screening.df)
+    out.warnings.push_back("ground: the time domain's record interval does not fit the screening's frequency step (" +
+                           std::to_string(out.ground.df) + " Hz against " + std::to_string(out.screening.df) +
+                           " Hz): band energies are compared on two grids");
 
   out.comparison_bands = bands::ThirdOctaveBands(kComparisonLowestBandHz, kComparisonHighestBandHz);
   const auto& cb = out.comparison_bands;
   for (std::size_t r = 0; r < c.distances.size(); ++r) {
     const auto& td = out.ground.receivers[r];
-    const auto& scr = out.screening.receivers[r];
+    const auto& scr = out.screening_section.receivers[r];
     ReceiverComparison rc;
     rc.distance = c.distances[r];
     rc.ppv_ratio = td.indicators.ppv / scr.indicators.ppv;
-    rc.band_energy = BandEnergiesOf(td.velocity, out.ground.dt, cb);
-    rc.screening_band_energy = BandEnergiesOf(scr.velocity, out.screening.dt, cb);
+    rc.section_ppv_ratio = scr.indicators.ppv / out.screening.receivers[r].indicators.ppv;
+    rc.band_energy = BandEnergiesOf(td.spectrum, out.ground.df, cb);
+    rc.screening_band_energy = BandEnergiesOf(scr.spectrum, out.screening_section.df, cb);
     rc.level_difference_db.resize(static_cast<Eigen::Index>(cb.size()));
-    // The screening drops |Psi| below kernel_tolerance of its peak, so band energies
-    // below kernel_tolerance^2 of the largest band are at its numerical floor (e.g. the
-    // bands above ~10 Hz of moving constant loads): no level difference there.
-    const double floor = ss.kernel_tolerance * ss.kernel_tolerance *
-                         std::max(rc.band_energy.maxCoeff(), rc.screening_band_energy.maxCoeff());
+    // Bands more than 60 dB below the largest hold nothing a comparison can score: there
+    // the constant loads' field is evanescent (e^{-2 omega d/v}) and what is left is the
+    // screening's kernel truncation and the run's numerical noise.
+    const double floor = kComparisonFloor * std::max(rc.band_energy.maxCoeff(), rc.screening_band_energy.maxCoeff());
     for (std::size_t b = 0; b < cb.size(); ++b) {
       const auto i = static_cast<Eigen::Index>(b);
       const double a = rc.band_energy(i), s = rc.screening_band_energy(i);

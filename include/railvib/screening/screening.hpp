@@ -59,6 +59,8 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -90,7 +92,7 @@ struct ScreeningSettings {
   /// the farthest receiver's distance, before x = 0 (the larger), and ends as long after
   /// the tail has passed [m].
   double record_lead_m = 150.0;
-  double record_lead_per_distance = 3.0;  ///< [-]
+  double record_lead_per_distance = 6.0;  ///< [-]
   double kernel_tolerance = 1e-5;    ///< |Psi| below this fraction of its maximum is dropped [-]
   bool parametric_excitation = true; ///< include the sleeper-passage excitation (smooth, full)
   soil::GroundTransferSettings ground{};  ///< the remainder sum of the ground transfer
@@ -107,6 +109,13 @@ struct ScreeningCase {
   Excitation excitation = Excitation::kFull;
   std::uint64_t seed = 1;                ///< unevenness realisation
   bool track_spectra = true;             ///< also compute rail deflection and ballast force spectra
+  /// The dynamic loads' ground transfer over this finite section only, as the
+  /// time-domain verification's FE section carries them (the constant loads' line stays on
+  /// the infinite track, as the verification continues it); unset: the infinite track.
+  std::optional<soil::TrackSection> dynamic_section{};
+  /// The record covers at least [first, second] [s] (the verification asks for its run's
+  /// span, so that both paths share one frequency grid); unset: the passage and the lead.
+  std::optional<std::pair<double, double>> record_span{};
 };
 
 struct ReceiverResult {

@@ -75,6 +75,17 @@ struct TrackFootprint {
 /// Smallest receiver distance from the track centre line: 1 m beyond the outer rail seat [m].
 double MinReceiverDistance(const TrackFootprint& track);
 
+/// A finite loaded section of the track, |x| <= half_length: the sleepers' weight is 1 up
+/// to half_length - clearance - taper, falls by a half cosine to 0 at half_length -
+/// clearance, and is 0 beyond (the time-domain run's flexible section, away from its ends).
+struct TrackSection {
+  double half_length = 0.0;  ///< [m] > clearance + taper
+  double clearance = 10.0;   ///< [m] >= 0
+  double taper = 20.0;       ///< [m] > 0
+  double Weight(double x) const;
+  bool operator==(const TrackSection&) const = default;
+};
+
 class GroundTransfer {
  public:
   /// Builds the splits and the remainder table (or takes it from the caches) for
@@ -100,6 +111,10 @@ class GroundTransfer {
   /// @pre 1 <= k < num_freqs, d >= MinReceiverDistance.
   void FloquetRing(std::size_t k, double d, double kappa0, std::span<Complex> out,
                    const Seats* seats = nullptr) const;
+  /// The same sum over the sleepers of a finite section only, weighted by
+  /// section.Weight(x_j), with the full G (SleeperGreens) [m/N].
+  void SectionRing(std::size_t k, double d, double kappa0, const TrackSection& section,
+                   std::span<Complex> out) const;
   /// W(kappa) at f_k, one wavenumber, with the remainder by its wavenumber integral [m/N].
   Complex Floquet(std::size_t k, double d, double kappa) const;
   /// out[s] = G(r_s+) + G(r_s-) at f_k for a unit load at both rail seats of a sleeper at

@@ -16,9 +16,10 @@
 //   - the run's dynamic part, dF_s = F_s - F^qs_s at the sleepers of the flexible
 //     section (vehicle dynamics, unevenness, sleeper passage, the nonlinear contact and
 //     the mismatch of the time-domain quasi-static response with the Floquet one),
-//     weighted by w_s = 1 inside the section and a cosine taper to 0 over the last
-//     window_taper_m at each end (so the entry into the section leaves no spike),
-//     through GroundTransfer::SleeperGreens.
+//     weighted by w_s = 1 inside the section and a cosine taper to 0 ending
+//     window_clearance_m before each end (soil::TrackSection: the entry into the section
+//     leaves no spike, and the ringing ends are left out), through
+//     GroundTransfer::SleeperGreens.
 // V_j(f) = i 2 pi f { sum_s w_s dF_s(f) [G(r_s+) + G(r_s-)] + S Phi W(omega/v) }.
 // The dynamic loads outside the flexible section are not in the run; at receivers that
 // see the section under a small angle that is a limitation of the finite section, which
@@ -50,7 +51,11 @@ struct GroundSettings {
   double max_freq_hz = 100.0;      ///< highest frequency kept [Hz]
   double padding_time = 2.0;       ///< zeros appended to the record [s]
   double lead_time = 0.0;          ///< time before the run's first record covered by the output [s] >= 0
-  double window_taper_m = 20.0;    ///< taper of the run's dynamic forces inside each end of the flexible section [m]
+  /// The run's dynamic forces enter with weight 1 up to window_clearance_m + window_taper_m
+  /// before each end of the flexible section, a cosine to 0 over window_taper_m, and 0 in
+  /// the last window_clearance_m (the ends ring when the loads enter) [m].
+  double window_taper_m = 20.0;
+  double window_clearance_m = 10.0;
   /// Frequency step to use [Hz] (e.g. the screening's, to share its tables); 0, or a
   /// record 1/df too short or not a whole number of samples: chosen here.
   double df_hz = 0.0;
@@ -81,6 +86,10 @@ struct GroundResult {
   std::vector<std::string> warnings;
   double time_s(std::size_t i) const { return t0 + static_cast<double>(i) * dt; }
 };
+
+/// The section over which the run's dynamic forces enter (for the screening to match).
+/// @throws ConfigError if the flexible section is too short for the window.
+soil::TrackSection DynamicSection(const TrainTrackResult& run, const GroundSettings& settings);
 
 /// Receiver velocities for a run. @param distances d [m] >= soil::MinReceiverDistance.
 /// @throws ConfigError on bad distances or settings.

@@ -2,15 +2,22 @@
 // nonlinear time-domain run of a train (timedomain/train_track_run.hpp) and its
 // ground response (timedomain/ground_response.hpp), and the screening
 // (screening/screening.hpp) of the same vehicle, site, speed, receivers,
-// excitation and unevenness seed, compared receiver by receiver:
+// excitation and unevenness seed. The time domain's dynamic loads exist only on its
+// finite FE section, so the comparison is made with a screening whose dynamic loads
+// are summed over that same section (ScreeningCase::dynamic_section; the constant
+// loads' field is on the infinite track in both): like for like, it tests the
+// vehicle/track dynamics. The screening on the infinite track (what `railvib screen`
+// gives) is reported beside it, and section_ppv_ratio says what the finite section
+// leaves out. Compared receiver by receiver:
 //   - PPV ratio, time domain over screening;
 //   - per one-third octave band 2-80 Hz the level difference 10 log10(E_td / E_scr)
-//     of the band energies E = integral of |V(f)|^2 over the band. Energies, not
-//     record rms values, because the two paths' records differ in length (the
-//     screening's period against the run plus its soil ringing), and the energy of a
-//     transient does not depend on the record length once the record holds it. Bands
-//     at the screening's numerical floor (energy below kernel_tolerance^2 of the
-//     largest band: the kernel truncation) get no level difference (NaN).
+//     of the band energies E = integral of |V(f)|^2 over the band, from each path's
+//     spectrum on their shared grid f_k = k df: energies, not record rms values, since
+//     the records differ in length, and from the spectra, not from an FFT of the
+//     records, since the quasi-static field's slow 1/t^2 tail outlasts a record. Bands
+//     more than 60 dB below the largest band of either path (kComparisonFloor) get no
+//     level difference (NaN): the constant loads' field is evanescent there and what is
+//     left is numerical noise of either path.
 // The time-domain ground response uses the screening's frequency step, band limit and
 // ground transfer (soil/ground_transfer.hpp), so both paths share one ground component
 // and differ only in the vehicle/track model. Their quasi-static far fields are the same
@@ -37,6 +44,8 @@ namespace railvib::timedomain {
 /// Lowest and highest one-third octave band centres of the comparison (issue 5) [Hz].
 inline constexpr double kComparisonLowestBandHz = 2.0;
 inline constexpr double kComparisonHighestBandHz = 80.0;
+/// Band energies below this fraction of the largest band (-60 dB) are not compared [-].
+inline constexpr double kComparisonFloor = 1e-6;
 
 struct VerificationCase {
   double speed = 0.0;                        ///< v [m/s]
@@ -49,18 +58,22 @@ struct VerificationCase {
 
 struct ReceiverComparison {
   double distance = 0.0;               ///< d [m]
-  double ppv_ratio = 0.0;              ///< PPV time domain / PPV screening [-]
+  double ppv_ratio = 0.0;              ///< PPV time domain / PPV screening on the section [-]
+  /// PPV of the screening on the run's section / on the infinite track [-]: the share of
+  /// the dynamic field that the finite section carries.
+  double section_ppv_ratio = 0.0;
   Vec band_energy;                     ///< time domain, per comparison band [(m/s)^2 s]
   Vec screening_band_energy;           ///< screening, per comparison band [(m/s)^2 s]
-  /// 10 log10(band_energy / screening_band_energy) [dB]; NaN where either is at the
-  /// screening's numerical floor (below kernel_tolerance^2 of the largest band energy).
+  /// 10 log10(band_energy / screening_band_energy) [dB]; NaN where either is below
+  /// kComparisonFloor of the largest band energy.
   Vec level_difference_db;
   double max_abs_level_difference_db = 0.0;  ///< over the finite bands [dB]
   double worst_band_hz = 0.0;          ///< centre of the band where it occurs [Hz]; 0 if none
 };
 
 struct VerificationResult {
-  screening::ScreeningResult screening;
+  screening::ScreeningResult screening;          ///< on the infinite track
+  screening::ScreeningResult screening_section;  ///< dynamic loads on the run's section (the comparison's)
   TrainTrackResult run;
   GroundResult ground;
   std::vector<bands::ThirdOctaveBand> comparison_bands;  ///< 2-80 Hz

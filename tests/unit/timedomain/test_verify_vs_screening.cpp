@@ -1,8 +1,9 @@
 // The verification path against the screening (the frequency-domain linear
 // model): the moving constant loads, and the response to a small unevenness,
 // where the nonlinear time-domain model must reduce to the linear one.
-// A one-bogie train and an 80 m soil sum (max_distance 40 m) keep the runs short;
-// both paths use the same truncation and the same Green's table.
+// A one-bogie train and an 84 m flexible section keep the runs short; both paths use
+// the same ground transfer over the infinite track (the time domain continues its
+// section by the steady quasi-static loads, timedomain/ground_response.hpp).
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -17,7 +18,7 @@ using namespace railvib;
 using Catch::Matchers::WithinAbs;
 
 namespace {
-constexpr double kMaxDistance = 40.0;
+constexpr double kFlexibleLength = 84.0;  // [m]
 constexpr double kSpeed = 41.67;  // 150 km/h
 const std::vector<double> kDistances{10.0, 20.0};
 
@@ -27,11 +28,7 @@ vehicle::VehicleParams OneBogie() {
   return v;
 }
 
-screening::ScreeningSettings ScreenSettings() {
-  screening::ScreeningSettings s;
-  s.max_distance_m = kMaxDistance;
-  return s;
-}
+screening::ScreeningSettings ScreenSettings() { return {}; }
 
 // Both paths through timedomain::RunVerification, the comparison `railvib verify` runs.
 timedomain::VerificationResult RunBoth(const site::SiteParams& site, screening::Excitation e) {
@@ -41,13 +38,19 @@ timedomain::VerificationResult RunBoth(const site::SiteParams& site, screening::
   c.distances = kDistances;
   c.excitation = e;
   c.seed = 3;
-  c.train_track.flexible_length = 2.0 * kMaxDistance + 4.0;  // covers the soil sum of both receivers
+  c.train_track.flexible_length = kFlexibleLength;
   c.train_track.transition_length = 9.0;
   return timedomain::RunVerification(screen, OneBogie(), c);
 }
 
-Vec Energies(const Vec& v, double dt, const std::vector<bands::ThirdOctaveBand>& b) {
-  return bands::BandEnergies(fft::ForwardFft(v, dt), b);
+// Band energies of a spectrum V(f_k) on f_k = k df (both paths share the grid; the
+// records' FFT would add the leakage of the quasi-static tail's cut ends).
+Vec Energies(const CVec& spectrum, double df, const std::vector<bands::ThirdOctaveBand>& b) {
+  fft::OneSidedSpectrum s;
+  s.values = spectrum;
+  s.num_samples = 2 * static_cast<std::size_t>(spectrum.size());
+  s.dt = 1.0 / (static_cast<double>(s.num_samples) * df);
+  return bands::BandEnergies(s, b);
 }
 double Db(double a, double b) { return 10.0 * std::log10(a / b); }
 }  // namespace
@@ -63,10 +66,10 @@ TEST_CASE("Verify vs screening: moving constant axle loads agree in PPV and band
     // time domain on a finite FE section with Newmark at 2.5e-4 s: period error
     // (omega dt)^2/12 < 1e-3 at 80 Hz). Measured: 4e-4; PPV within 0.5 % (dimensionless).
     constexpr double kPpvTolerance = 0.005;
-    const double ratio = p.ground.receivers[r].indicators.ppv / p.screening.receivers[r].indicators.ppv;
+    const double ratio = p.ground.receivers[r].indicators.ppv / p.screening_section.receivers[r].indicators.ppv;
     CHECK_THAT(ratio, WithinAbs(1.0, kPpvTolerance));
-    const Vec et = Energies(p.ground.receivers[r].velocity, p.ground.dt, b);
-    const Vec es = Energies(p.screening.receivers[r].velocity, p.screening.dt, b);
+    const Vec et = Energies(p.ground.receivers[r].spectrum, p.ground.df, b);
+    const Vec es = Energies(p.screening_section.receivers[r].spectrum, p.screening_section.df, b);
     // Band levels within 0.1 dB (measured: < 0.013 dB) where the band holds at least
     // 1e-4 of the largest band energy (weaker bands are dominated by the two paths'
     // different record edges) [dB].
@@ -94,10 +97,10 @@ TEST_CASE("Verify vs screening: with a small unevenness the nonlinear run reduce
   const auto b = bands::ThirdOctaveBands(10.0, 80.0);
   for (std::size_t r = 0; r < kDistances.size(); ++r) {
     INFO("d = " << kDistances[r] << " m");
-    const Vec dt_td = full.ground.receivers[r].velocity - smooth.ground.receivers[r].velocity;
-    const Vec dt_scr = full.screening.receivers[r].velocity - smooth.screening.receivers[r].velocity;
-    const Vec et = Energies(dt_td, full.ground.dt, b);
-    const Vec es = Energies(dt_scr, full.screening.dt, b);
+    const CVec dt_td = full.ground.receivers[r].spectrum - smooth.ground.receivers[r].spectrum;
+    const CVec dt_scr = full.screening_section.receivers[r].spectrum - smooth.screening_section.receivers[r].spectrum;
+    const Vec et = Energies(dt_td, full.ground.df, b);
+    const Vec es = Energies(dt_scr, full.screening_section.df, b);
     // The screening's moving dynamic load is the fixed-point receptance at midspan
     // (its documented approximation), the time domain's the exact moving contact, and
     // the Hertz law is linear only to ~1 %: band levels of the unevenness response
@@ -120,15 +123,15 @@ TEST_CASE("RunVerification: PPV ratios and band level differences are those of i
   REQUIRE(v.comparison_bands.size() == 17);  // 2, 2.5, ..., 80 Hz
   CHECK(v.comparison_bands.front().nominal_hz == 2.0);
   CHECK(v.comparison_bands.back().nominal_hz == 80.0);
-  const double tol = ScreenSettings().kernel_tolerance;
+  const double floor_fraction = timedomain::kComparisonFloor;
   for (std::size_t r = 0; r < kDistances.size(); ++r) {
     INFO("d = " << kDistances[r] << " m");
     const auto& rc = v.receivers[r];
     CHECK(rc.distance == kDistances[r]);
-    CHECK(rc.ppv_ratio == v.ground.receivers[r].indicators.ppv / v.screening.receivers[r].indicators.ppv);
-    const Vec et = Energies(v.ground.receivers[r].velocity, v.ground.dt, v.comparison_bands);
-    const Vec es = Energies(v.screening.receivers[r].velocity, v.screening.dt, v.comparison_bands);
-    const double floor = tol * tol * std::max(et.maxCoeff(), es.maxCoeff());
+    CHECK(rc.ppv_ratio == v.ground.receivers[r].indicators.ppv / v.screening_section.receivers[r].indicators.ppv);
+    const Vec et = Energies(v.ground.receivers[r].spectrum, v.ground.df, v.comparison_bands);
+    const Vec es = Energies(v.screening_section.receivers[r].spectrum, v.screening_section.df, v.comparison_bands);
+    const double floor = floor_fraction * std::max(et.maxCoeff(), es.maxCoeff());
     double worst = 0.0;
     int at_floor = 0;
     for (Eigen::Index b = 0; b < et.size(); ++b) {
@@ -144,11 +147,13 @@ TEST_CASE("RunVerification: PPV ratios and band level differences are those of i
       }
     }
     CHECK(rc.max_abs_level_difference_db == worst);
-    // Moving constant loads put almost nothing above ~10 Hz at these distances: the
-    // screening's kernel truncation leaves those bands at its floor (measured: the
-    // upper bands at both distances), and the comparison must not turn them into
-    // hundreds of dB.
-    CHECK(at_floor > 0);
+    // Moving constant loads put little above ~10 Hz at these distances, but the
+    // constant-load line is resolved at every bin (with the sleepers' alias at f_s):
+    // every band the comparison scores stays within a few dB, none is at hundreds
+    // (measured: at most 0.1 dB at 10 m and 20 m) [dB].
+    constexpr double kMaxScoredDifferenceDb = 3.0;
+    CHECK(rc.max_abs_level_difference_db < kMaxScoredDifferenceDb);
+    CHECK(at_floor < static_cast<int>(et.size()));
     CHECK(std::isfinite(rc.level_difference_db(0)));
   }
 }
