@@ -17,6 +17,9 @@ void WriteFileAtomic(const std::filesystem::path& path, std::string_view content
   namespace fs = std::filesystem;
   const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw ConfigError("'" + path.string() + "' is a directory; give a file name such as '" +
+                      (path / "out.csv").string() + "'");
   fs::create_directories(parent, ec);
   if (ec) throw std::runtime_error("cannot create directory '" + parent.string() + "': " + ec.message());
   std::string tmp_name = ".";  // built piecewise: "." + std::string trips GCC 12's -Wrestrict false positive

@@ -2,6 +2,7 @@
 
 #include "toml_document_impl.hpp"
 
+#include <cctype>
 #include <filesystem>
 
 #include "railvib/core/error.hpp"
@@ -33,25 +34,71 @@ void TakeKind(TomlDocument& doc, PresetKind expected) {
   root.erase("kind");
 }
 
+// The key path of an override "key = value", trimmed.
+std::string OverrideKey(const std::string& assignment) {
+  std::string key = assignment.substr(0, assignment.find('='));
+  while (!key.empty() && key.back() == ' ') key.pop_back();
+  while (!key.empty() && key.front() == ' ') key.erase(0, 1);
+  return key;
+}
+
+// The override whose key the message names as 'key' (a read or validation error
+// caused by an override's value), or nullptr.
+const std::string* OverrideNamedIn(const std::string& message, const std::vector<std::string>& overrides) {
+  for (const auto& o : overrides)
+    if (message.find("'" + OverrideKey(o) + "'") != std::string::npos) return &o;
+  return nullptr;
+}
+
 template <class T>
 T ParseAs(PresetKind kind, const std::string& text, const std::string& display,
           const std::vector<std::string>& overrides) {
   TomlDocument doc(text, display);
   TakeKind(doc, kind);
-  for (const auto& o : overrides) doc.Set(o);
+  for (const auto& o : overrides) {
+    try {
+      doc.Set(o);
+    } catch (const ConfigError& e) {
+      throw OverrideError(kind, display, o, e.what());
+    }
+  }
   T p{};
-  TomlReader reader(doc);
-  Serialize(reader, p);
-  reader.Finish();
   try {
+    TomlReader reader(doc);
+    Serialize(reader, p);
+    reader.Finish();
     Validate(p);
+  } catch (const OverrideError&) {
+    throw;
   } catch (const ConfigError& e) {
-    throw ConfigError(display + ": " + e.what());
+    // A value an override put in: name the override. The reader's messages start
+    // with the source already; Validate's do not.
+    const std::string what = e.what();
+    if (what.rfind(display + ":", 0) == 0) {
+      if (const std::string* o = OverrideNamedIn(what, overrides)) {
+        // "<display>[:<line>]: <reason>": an overridden value has no line of its own.
+        std::size_t at = display.size() + 1;
+        while (at < what.size() && std::isdigit(static_cast<unsigned char>(what[at]))) ++at;
+        if (at < what.size() && what[at] == ':') ++at;
+        while (at < what.size() && what[at] == ' ') ++at;
+        throw OverrideError(kind, display, *o, what.substr(at));
+      }
+      throw;
+    }
+    if (const std::string* o = OverrideNamedIn(what, overrides)) throw OverrideError(kind, display, *o, what);
+    throw ConfigError(display + ": " + what);
   }
   return p;
 }
 
 }  // namespace
+
+OverrideError::OverrideError(PresetKind k, std::string p, std::string a, std::string r)
+    : ConfigError(p + ": override '" + a + "': " + r),
+      kind(k),
+      preset(std::move(p)),
+      assignment(std::move(a)),
+      reason(std::move(r)) {}
 
 std::vector<std::string> BuiltinNames(PresetKind kind) {
   std::vector<std::string> out;

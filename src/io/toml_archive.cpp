@@ -182,8 +182,7 @@ const std::string& TomlDocument::source() const { return impl_->source; }
 void TomlDocument::Set(std::string_view assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0)
-    throw ConfigError("--set '" + std::string(assignment) + "': expected key=value, e.g. "
-                      "--set bogie_types[0].primary_stiffness_N_per_m=1.5e6");
+    throw ConfigError("expected key=value, e.g. bogie_types[0].primary_stiffness_N_per_m=1.5e6");
   auto trim = [](std::string_view s) {
     while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
     while (!s.empty() && s.back() == ' ') s.remove_suffix(1);
@@ -205,30 +204,33 @@ void TomlDocument::Set(std::string_view assignment) {
     if (auto br = seg.find('['); br != std::string::npos) {
       const auto close = seg.find(']', br);
       if (close == std::string::npos)
-        throw ConfigError("--set '" + path + "': unbalanced '[' in the key");
-      index = std::stoi(seg.substr(br + 1, close - br - 1));
+        throw ConfigError("unbalanced '[' in the key '" + path + "'");
+      const std::string digits = seg.substr(br + 1, close - br - 1);
+      const auto [end, err] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
+      if (digits.empty() || err != std::errc() || end != digits.data() + digits.size() || index < 0)
+        throw ConfigError("index [" + digits + "] of '" + seg.substr(0, br) + "' is not a non-negative integer");
       seg = seg.substr(0, br);
     }
     toml::table* t = node->as_table();
     if (!t || !t->contains(seg))
-      throw ConfigError("--set '" + path + "': key '" + seg + "' does not exist in " +
-                        impl_->source + " (see `railvib preset dump` for the keys)");
+      throw ConfigError("key '" + seg + "' does not exist in " + impl_->source +
+                        " (see `railvib preset dump` for the keys)");
     parent = t;
     last_key = seg;
     node = t->get(seg);
     if (index >= 0) {
       toml::array* arr = node->as_array();
       if (!arr || index >= static_cast<int>(arr->size()))
-        throw ConfigError("--set '" + path + "': index [" + std::to_string(index) +
-                          "] is out of range for '" + seg + "'");
+        throw ConfigError("index [" + std::to_string(index) + "] is outside the allowed range [0, " +
+                          std::to_string(arr ? static_cast<int>(arr->size()) - 1 : -1) + "] of '" + seg + "'");
       if (dot == path.size())
-        throw ConfigError("--set '" + path + "': cannot replace a whole array element");
+        throw ConfigError("cannot replace a whole array element; name one of its keys");
       node = arr->get(static_cast<std::size_t>(index));
       parent = nullptr;
     }
     pos = dot + 1;
   }
-  if (!parent) throw ConfigError("--set '" + path + "': not a value key");
+  if (!parent) throw ConfigError("'" + path + "' is not a value key");
 
   toml::table parsed;
   bool is_toml = true;
@@ -251,8 +253,8 @@ void TomlDocument::Set(std::string_view assignment) {
       parent->insert_or_assign(last_key, nv->as_floating_point()->get());
     } else {
       if (old->type() != nv->type())
-        throw ConfigError("--set '" + path + "': value '" + value_text + "' is " + TypeName(*nv) +
-                          " but the key expects " + TypeName(*old));
+        throw ConfigError("value '" + value_text + "' is " + TypeName(*nv) + " but the key expects " +
+                          TypeName(*old));
       parent->insert_or_assign(last_key, *nv);
     }
   }

@@ -9,7 +9,8 @@
 namespace railvib::io {
 
 /// Writes `content` to `path` atomically (temp file + rename). Creates the
-/// parent directory if needed. @throws std::runtime_error naming the path.
+/// parent directory if needed. @throws ConfigError if `path` is a directory,
+/// std::runtime_error naming the path if the write fails.
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view content);
 
 /// Reads a whole text file. @throws ConfigError naming the path if unreadable.

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "railvib/core/error.hpp"
+
 #include "railvib/site/site_params.hpp"
 #include "railvib/vehicle/vehicle_params.hpp"
 
@@ -24,10 +26,25 @@ struct PresetSource {
   std::string display;  ///< path, or "built-in preset 'thalys' (presets/vehicles/thalys.toml)"
 };
 
+/// An override ("key=value") that does not apply to a preset: an unknown key, a value
+/// of the wrong type, or a value outside the key's allowed range. The message is
+/// "<preset>: override '<assignment>': <reason>"; the fields let a caller name its own
+/// option for it (the CLI's --set-vehicle and --set-site).
+class OverrideError : public ConfigError {
+ public:
+  OverrideError(PresetKind kind, std::string preset, std::string assignment, std::string reason);
+  PresetKind kind;
+  std::string preset;      ///< display name of the preset (PresetSource::display)
+  std::string assignment;  ///< the override as given, "key=value"
+  std::string reason;      ///< what is wrong: names the key, the value and the allowed range
+};
+
 /// Resolves a name or a path. @throws ConfigError listing the built-in names.
 PresetSource ResolvePreset(PresetKind kind, const std::string& name_or_path);
 
-/// @param overrides "key=value" assignments applied before reading (--set).
+/// @param overrides "key=value" assignments applied before reading.
+/// @throws OverrideError for an override that does not apply (see above), ConfigError
+/// for anything else wrong with the preset.
 VehicleParams LoadVehicle(const std::string& name_or_path, const std::vector<std::string>& overrides = {});
 SiteParams LoadSite(const std::string& name_or_path, const std::vector<std::string>& overrides = {});
 

@@ -32,7 +32,8 @@ class TomlDocument {
 
   /// Applies an override "a.b[2].c=value" (value in TOML syntax; a bare word is
   /// taken as a string). The key path must already exist in the document, so a
-  /// typo fails here. @throws ConfigError.
+  /// typo fails here. @throws ConfigError with the reason only (the key, the value,
+  /// the allowed range); the caller names the override and the preset.
   void Set(std::string_view assignment);
 
   const std::string& source() const;
