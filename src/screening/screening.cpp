@@ -61,6 +61,11 @@ int NextPowerOfTwo(double x) {
   return n;
 }
 
+// Samples of the record: the train and +-max_distance_m at speed v, plus margins.
+int RecordSamples(double train_length, double v, const ScreeningSettings& st) {
+  return NextPowerOfTwo(((train_length + 2.0 * st.max_distance_m) / v + 2.0 * kRecordMargin) * st.sample_rate_hz);
+}
+
 struct ContactTable {  // C_t(f) at two midspan points L_a apart
   double step_hz = kContactTableStep;
   std::vector<Eigen::Matrix2cd> values;
@@ -207,6 +212,29 @@ struct Screening::Impl {
   }
 };
 
+double MinReceiverDistance(const track::TrackParams& track) { return 0.5 * track.track_gauge + 1.0; }
+double MaxReceiverDistance(const ScreeningSettings& settings) { return 0.8 * settings.max_distance_m; }
+
+void CheckCase(const site::SiteParams& site, const ScreeningSettings& st, const ScreeningCase& c) {
+  const double v = c.speed;
+  if (!(v >= kMinSpeed) || !(v <= kMaxSpeed)) {
+    std::ostringstream m;
+    m << "speed " << units::MpsToKmh(v) << " km/h is outside the allowed range [" << units::MpsToKmh(kMinSpeed)
+      << ", " << units::MpsToKmh(kMaxSpeed) << "] km/h";
+    throw ConfigError(m.str());
+  }
+  const double d_min = MinReceiverDistance(site.track);
+  const double d_max = MaxReceiverDistance(st);
+  if (c.distances.empty()) throw ConfigError("distances: give at least one receiver distance");
+  for (double d : c.distances)
+    if (!(d >= d_min) || !(d <= d_max)) {
+      std::ostringstream m;
+      m << "receiver distance " << d << " m is outside the allowed range [" << d_min << ", " << d_max
+        << "] m (from the track centre line; the upper limit is 0.8 x the screening's sleeper reach)";
+      throw ConfigError(m.str());
+    }
+}
+
 Screening::Screening(const site::SiteParams& site, ScreeningSettings settings)
     : impl_(std::make_unique<Impl>(site, settings)) {}
 Screening::~Screening() = default;
@@ -332,25 +360,7 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   const ScreeningSettings& st = im.settings;
   const track::TrackParams& tp = im.site.track;
   const double v = c.speed;
-  // The record covers the train and +-max_distance_m at speed v, so its length
-  // grows as 1/v; below 18 km/h it passes 2^16 samples at the default rate.
-  constexpr double kMinSpeed = 5.0, kMaxSpeed = 150.0;  // [m/s] (18 and 540 km/h)
-  if (!(v >= kMinSpeed) || !(v <= kMaxSpeed)) {
-    std::ostringstream m;
-    m << "speed " << units::MpsToKmh(v) << " km/h is outside the allowed range [" << units::MpsToKmh(kMinSpeed)
-      << ", " << units::MpsToKmh(kMaxSpeed) << "] km/h";
-    throw ConfigError(m.str());
-  }
-  const double d_min = 0.5 * tp.track_gauge + 1.0;
-  const double d_max = 0.8 * st.max_distance_m;
-  if (c.distances.empty()) throw ConfigError("--distances: give at least one receiver distance");
-  for (double d : c.distances)
-    if (!(d >= d_min) || !(d <= d_max)) {
-      std::ostringstream m;
-      m << "receiver distance " << d << " m is outside the allowed range [" << d_min << ", " << d_max
-        << "] m (from the track centre line; the upper limit is 0.8 x the screening's sleeper reach)";
-      throw ConfigError(m.str());
-    }
+  CheckCase(im.site, st, c);
 
   ScreeningResult res;
   res.speed = v;
@@ -383,8 +393,7 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   for (const auto& a : axles) res.axle_load = std::max(res.axle_load, a.static_load);
 
   // ---- record and cached transfers
-  const int num_samples =
-      NextPowerOfTwo(((train_length + 2.0 * st.max_distance_m) / v + 2.0 * kRecordMargin) * st.sample_rate_hz);
+  const int num_samples = RecordSamples(train_length, v, st);
   SpeedTransfer& sp = im.Speed(v, num_samples);
   const int N = sp.period_bays;
   const int bins = sp.num_bins;
@@ -561,6 +570,38 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
     res.receivers[static_cast<std::size_t>(r)] = std::move(rr);
   });
   return res;
+}
+
+CostEstimate Screening::EstimateCost(const vehicle::VehicleParams& vehicle, const ScreeningCase& c) const {
+  const Impl& im = *impl_;
+  const ScreeningSettings& st = im.settings;
+  CheckCase(im.site, st, c);
+  double train_length = 0.0;
+  for (const auto& a : vehicle::Axles(vehicle)) train_length = std::max(train_length, a.position);
+  CostEstimate e;
+  e.num_samples = RecordSamples(train_length, c.speed, st);
+  const double df = st.sample_rate_hz / e.num_samples;
+  e.num_bins = std::min(e.num_samples / 2 + 1, static_cast<int>(std::floor(st.max_freq_hz / df)) + 1);
+  e.num_lines = im.period_bays;
+  e.num_receivers = c.distances.size();
+  const double bins_lines = static_cast<double>(e.num_bins) * e.num_lines;
+  // Bytes: the track transfer holds two double-precision complex values per bin and
+  // line (Phi of the ballast force and of the rail), each receiver at most one
+  // single-precision complex value per bin and line (its Psi windows); the Green's
+  // table about one complex value per bin and 0.25 m of distance (6 points per
+  // Rayleigh wavelength of 1.5 m at 100 Hz on a soft soil).
+  constexpr double kTrackBytesPerBinLine = 2 * 16.0, kReceiverBytesPerBinLine = 8.0;
+  constexpr double kGreensSpacing = 0.25;  // [m]
+  const double greens = 16.0 * e.num_bins * (st.max_distance_m / kGreensSpacing);
+  e.cache_bytes = kTrackBytesPerBinLine * bins_lines +
+                  kReceiverBytesPerBinLine * bins_lines * static_cast<double>(e.num_receivers) + greens;
+  // Seconds on one core, calibrated on the Thalys at 150 km/h (1601 bins x 1024
+  // lines): about 0.2 s per receiver transfer and 0.3 s for the track transfer, which
+  // scale with bins x lines. The Green's table (built once per site and record length,
+  // then read from the disk cache) is not included.
+  constexpr double kReceiverSecondsPerBinLine = 1.2e-7, kTrackSecondsPerBinLine = 1.8e-7;
+  e.seconds = bins_lines * (kTrackSecondsPerBinLine + kReceiverSecondsPerBinLine * static_cast<double>(e.num_receivers));
+  return e;
 }
 
 }  // namespace railvib::screening

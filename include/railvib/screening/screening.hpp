@@ -55,6 +55,7 @@
 #include "railvib/core/types.hpp"
 #include "railvib/screening/passage_spectrum.hpp"
 #include "railvib/site/site_params.hpp"
+#include "railvib/track/track_params.hpp"
 #include "railvib/vehicle/vehicle_params.hpp"
 
 namespace railvib::screening {
@@ -79,6 +80,17 @@ struct ScreeningSettings {
   bool parametric_excitation = true; ///< include the sleeper-passage excitation (smooth, full)
   int num_threads = 0;               ///< 0: hardware concurrency
 };
+
+/// Speeds the screening accepts [m/s] (18 and 540 km/h). The record covers the train
+/// and the soil sum at speed v, so its length grows as 1/v: below 18 km/h it passes
+/// 2^16 samples at the default rate.
+inline constexpr double kMinSpeed = 5.0;
+inline constexpr double kMaxSpeed = 150.0;
+
+/// Smallest receiver distance from the track centre line [m]: 1 m outside the rail seat.
+double MinReceiverDistance(const track::TrackParams& track);
+/// Largest receiver distance [m]: 0.8 x the screening's sleeper reach (max_distance_m).
+double MaxReceiverDistance(const ScreeningSettings& settings);
 
 /// One screening case.
 struct ScreeningCase {
@@ -119,6 +131,25 @@ struct ScreeningResult {
   double time_s(std::size_t i) const { return t0 + static_cast<double>(i) * dt; }
 };
 
+/// Checks a case against the site and the settings before anything is computed: the
+/// speed in [kMinSpeed, kMaxSpeed], at least one distance, each in
+/// [MinReceiverDistance, MaxReceiverDistance]. Screening::Run calls it too.
+/// @throws ConfigError naming the field (speed, distances), the value and the range.
+void CheckCase(const site::SiteParams& site, const ScreeningSettings& settings, const ScreeningCase& c);
+
+/// What Screening::Run of a case costs, estimated before it runs. Run caches, per
+/// speed and record length, the track transfer (2 bins x lines complex values) and
+/// per receiver its transfer (at most bins x lines single-precision complex values),
+/// plus one Green's table per record length; those caches dominate the memory.
+struct CostEstimate {
+  int num_samples = 0;         ///< time samples of the record (a power of two)
+  int num_bins = 0;            ///< frequency bins 0 .. max_freq_hz
+  int num_lines = 0;           ///< wavenumber lines per bin (the profile period in sleeper bays)
+  std::size_t num_receivers = 0;
+  double cache_bytes = 0.0;    ///< the caches this (speed, record length) adds, an upper bound [B]
+  double seconds = 0.0;        ///< wall time of a first run on one core, rough (calibrated) [s]
+};
+
 class Screening {
  public:
   /// @pre site validated. Builds nothing yet; site/speed caches fill on first Run.
@@ -132,6 +163,11 @@ class Screening {
   /// same speed and distances re-evaluates only the vehicle part.
   /// @throws ConfigError (bad case), NumericalError.
   ScreeningResult Run(const vehicle::VehicleParams& vehicle, const ScreeningCase& c) const;
+
+  /// The cost of a first Run of `c` (nothing cached), without computing anything.
+  /// Runs of the same speed and record length share the caches (CostEstimate).
+  /// @throws ConfigError as CheckCase.
+  CostEstimate EstimateCost(const vehicle::VehicleParams& vehicle, const ScreeningCase& c) const;
 
   const site::SiteParams& site() const;
   const ScreeningSettings& settings() const;
