@@ -149,17 +149,57 @@ double DefaultTimeStep(const vehicle::VehicleParams& vehicle, double max_freq_hz
   return RoundDownNice(1.0 / (20.0 * f));
 }
 
+double MaxTimeStep(const vehicle::VehicleParams& vehicle, double max_freq_hz, Excitation excitation) {
+  const double f = excitation == Excitation::kAxleLoads ? max_freq_hz
+                                                        : std::max(max_freq_hz, WheelContactFrequency(vehicle));
+  return 1.0 / (10.0 * f);
+}
+
+void CheckTrainTrackSettings(const vehicle::VehicleParams& vehicle, double speed, Excitation excitation,
+                             const TrainTrackSettings& s) {
+  auto fail = [](const std::string& field, double value, const std::string& range) {
+    throw ConfigError("train/track settings: " + field + " = " + Num(value) + " is outside the allowed range " + range);
+  };
+  if (!(speed > 0.0) || !std::isfinite(speed)) fail("speed [m/s]", speed, "(0, inf)");
+  if (!(s.flexible_length > 0.0) || !std::isfinite(s.flexible_length)) fail("flexible_length [m]", s.flexible_length, "(0, inf)");
+  if (!(s.transition_length >= 0.0) || !std::isfinite(s.transition_length))
+    fail("transition_length [m]", s.transition_length, "[0, inf)");
+  if (!(s.transition_scale >= 1.0) || !std::isfinite(s.transition_scale)) fail("transition_scale", s.transition_scale, "[1, inf)");
+  if (!(s.max_freq_hz > 0.0) || !std::isfinite(s.max_freq_hz)) fail("max_freq_hz [Hz]", s.max_freq_hz, "(0, inf)");
+  if (s.elements_per_bay < 0 || s.elements_per_bay > 32)
+    fail("elements_per_bay", s.elements_per_bay, "[1, 32] (0: the site's)");
+  if (s.max_newton_iterations < 1) fail("max_newton_iterations", s.max_newton_iterations, "[1, inf)");
+  if (!(s.max_mean_newton_fraction > 0.0 && s.max_mean_newton_fraction <= 1.0))
+    fail("max_mean_newton_fraction", s.max_mean_newton_fraction, "(0, 1]");
+  if (!(s.statistics_clearance >= 0.0)) fail("statistics_clearance [m]", s.statistics_clearance, "[0, inf)");
+  if (!(s.statistics_settling_time >= 0.0)) fail("statistics_settling_time [s]", s.statistics_settling_time, "[0, inf)");
+  const double dt_max = MaxTimeStep(vehicle, s.max_freq_hz, excitation);
+  if (!(s.dt >= 0.0) || !(s.dt <= dt_max)) {
+    std::ostringstream m;
+    m << "train/track settings: dt = " << s.dt << " s is outside the allowed range (0, " << dt_max
+      << "] s (0: the default, " << DefaultTimeStep(vehicle, s.max_freq_hz) << " s): ten steps per period of the "
+      << (excitation == Excitation::kAxleLoads ? "highest frequency " + Num(s.max_freq_hz)
+                                               : "wheel-on-contact-spring frequency " + Num(WheelContactFrequency(vehicle)))
+      << " Hz at least (Newmark's period error and the contact Newton grow beyond it)";
+    throw ConfigError(m.str());
+  }
+  if (s.record_rate_hz != 0.0) {
+    const double dt = s.dt > 0.0 ? s.dt : DefaultTimeStep(vehicle, s.max_freq_hz);
+    const double lo = 2.5 * s.max_freq_hz, hi = 1.0 / dt;
+    if (!(s.record_rate_hz >= lo) || !(s.record_rate_hz <= hi * (1.0 + 1e-12))) {
+      std::ostringstream m;
+      m << "train/track settings: record_rate_hz = " << s.record_rate_hz << " Hz is outside the allowed range ["
+        << lo << ", " << hi << "] Hz (2.5 x the highest frequency " << s.max_freq_hz
+        << " Hz, and at most one record per time step of " << dt << " s; 0: the default)";
+      throw ConfigError(m.str());
+    }
+  }
+}
+
 TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::VehicleParams& vehicle, double speed,
                                Excitation excitation, std::uint64_t seed, const TrainTrackSettings& s) {
   const auto wall_start = std::chrono::steady_clock::now();
-  if (!(speed > 0.0) || !std::isfinite(speed)) throw ConfigError("speed must be > 0 m/s, got " + Num(speed));
-  if (!(s.flexible_length > 0.0)) throw ConfigError("flexible length must be > 0 m, got " + Num(s.flexible_length));
-  if (!(s.transition_length >= 0.0)) throw ConfigError("transition length must be >= 0 m");
-  if (!(s.transition_scale >= 1.0)) throw ConfigError("transition scale must be >= 1");
-  if (!(s.max_freq_hz > 0.0)) throw ConfigError("max frequency must be > 0 Hz");
-  if (s.dt < 0.0 || !std::isfinite(s.dt)) throw ConfigError("--dt must be > 0 s, got " + Num(s.dt));
-  if (s.elements_per_bay < 0 || s.elements_per_bay > 32)
-    throw ConfigError("--elements-per-bay must be in [1, 32], got " + std::to_string(s.elements_per_bay));
+  CheckTrainTrackSettings(vehicle, speed, excitation, s);
 
   TrainTrackResult r;
   r.speed = speed;
@@ -170,17 +210,8 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
   r.flexible_length = s.flexible_length;
   r.transition_length = s.transition_length;
 
-  // ---- time step and recording ----
-  const double f_contact = WheelContactFrequency(vehicle);
+  // ---- time step and recording (CheckTrainTrackSettings bounds both) ----
   r.dt = s.dt > 0.0 ? s.dt : DefaultTimeStep(vehicle, s.max_freq_hz);
-  if (s.dt > 0.0) {
-    if (s.dt > 1.0 / (10.0 * s.max_freq_hz))
-      r.warnings.push_back("time step " + Num(s.dt) + " s is coarse for " + Num(s.max_freq_hz) +
-                           " Hz (advised <= " + Num(1.0 / (20.0 * s.max_freq_hz)) + " s)");
-    if (excitation != Excitation::kAxleLoads && s.dt > 1.0 / (10.0 * f_contact))
-      r.warnings.push_back("time step " + Num(s.dt) + " s is coarse for the wheel-on-contact-spring frequency " +
-                           Num(f_contact) + " Hz (advised <= " + Num(1.0 / (20.0 * f_contact)) + " s)");
-  }
   if (tp.elements_per_bay < 2)
     r.warnings.push_back("1 element per sleeper bay misrepresents the rail between sleepers (advised >= 4)");
   const double record_rate = s.record_rate_hz > 0.0 ? s.record_rate_hz : 8.0 * s.max_freq_hz;
@@ -188,6 +219,12 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
   r.record_dt = r.dt * static_cast<double>(r.decimation);
   if (r.record_dt > 1.0 / (2.5 * s.max_freq_hz))
     r.warnings.push_back("recording interval " + Num(r.record_dt) + " s is coarse for " + Num(s.max_freq_hz) + " Hz");
+  // ---- the part of the flexible section the contact statistics cover ----
+  const double clearance = std::max(s.statistics_clearance, speed * s.statistics_settling_time);
+  r.statistics_half_length = 0.5 * s.flexible_length - clearance;
+  if (r.statistics_half_length <= 0.0)
+    r.warnings.push_back("the flexible section (" + Num(s.flexible_length) + " m) is not longer than twice the "
+                         "statistics clearance (" + Num(clearance) + " m): no contact force statistics on it");
 
   // ---- track section ----
   const double bay = tp.support.sleeper_spacing;
@@ -447,10 +484,12 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
   }
   r.static_contact_force.resize(wheels.size());
   r.static_rail_under_wheel.resize(wheels.size());
+  r.static_wheel_position.resize(wheels.size());
   r.static_compression.resize(wheels.size());
   for (std::size_t k = 0; k < wheels.size(); ++k) {
     r.static_contact_force(k) = wheels[k].force;
     r.static_rail_under_wheel(k) = rail_w(wheels[k], q_static);
+    r.static_wheel_position(k) = speed * r.t_start - wheels[k].offset;
     r.static_compression(k) = wheels[k].bogie >= 0 ? wheels[k].delta : 0.0;
   }
   r.bogie_static_state = z_static;
@@ -532,9 +571,13 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
   std::vector<double> dforce(wheels.size(), 0.0);
   double newton_total = 0.0;
   int newton_max = 0;
-  r.min_contact_force = std::numeric_limits<double>::infinity();
-  r.max_contact_force = 0.0;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double flex_min = kInf, flex_max = -kInf, trans_min = kInf, trans_max = -kInf;
   const double force_tol = s.newton_tolerance * p_ref;
+  const double max_mean_newton = s.max_mean_newton_fraction * s.max_newton_iterations;
+  // Mean Newton iterations are checked once this many steps have run (the first steps
+  // after the static state may take a few more).
+  constexpr std::size_t kNewtonMeanMinSteps = 100;
 
   for (std::size_t n = 0; n < num_steps; ++n) {
     const double t1 = r.t_start + static_cast<double>(n + 1) * r.dt;
@@ -610,11 +653,18 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
       Wheel& w = wheels[k];
       if (w.bogie < 0) continue;
       const bool contact_now = w.force > 0.0;
-      if (w.in_contact && !contact_now) ++r.loss_of_contact_events[k];
+      const bool flexible = std::abs(speed * t1 - w.offset) <= r.statistics_half_length;
+      if (w.in_contact && !contact_now) {
+        ++r.loss_of_contact_events[k];
+        ++(flexible ? r.flexible_loss_of_contact_events : r.transition_loss_of_contact_events);
+      }
       w.in_contact = contact_now;
-      if (w.on_track) {
-        r.min_contact_force = std::min(r.min_contact_force, w.force);
-        r.max_contact_force = std::max(r.max_contact_force, w.force);
+      if (flexible) {
+        flex_min = std::min(flex_min, w.force);
+        flex_max = std::max(flex_max, w.force);
+      } else if (w.on_track) {
+        trans_min = std::min(trans_min, w.force);
+        trans_max = std::max(trans_max, w.force);
       }
     }
     for (int j = 0; j < num_sleepers; ++j) ballast_sum[j] += ballast(j);
@@ -638,15 +688,26 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
         throw NumericalError("divergence: displacement " + Num(std::max(qmax, zmax)) + " m exceeds " +
                              Num(s.divergence_displacement) + " m at t = " + Num(t1) + " s");
     }
-    if ((n + 1) % static_cast<std::size_t>(std::max(1, s.energy_check_interval)) == 0 || n + 1 == num_steps)
+    if ((n + 1) % static_cast<std::size_t>(std::max(1, s.energy_check_interval)) == 0 || n + 1 == num_steps) {
       energy_check(t1);
+      const double mean = newton_total / static_cast<double>(n + 1);
+      if (!bogies.empty() && n + 1 >= std::min(kNewtonMeanMinSteps, num_steps) && mean > max_mean_newton)
+        throw NumericalError("contact Newton near its limit: " + Num(mean) + " iterations per step on average by t = " +
+                             Num(t1) + " s, more than " + Num(s.max_mean_newton_fraction) + " of the maximum " +
+                             std::to_string(s.max_newton_iterations) + " (max_newton_iterations; a converged run "
+                             "takes about 2): the time step " + Num(r.dt) + " s is too coarse for these contacts");
+    }
     if (s.progress && ((n + 1) % 500 == 0 || n + 1 == num_steps))
       s.progress(static_cast<double>(n + 1) / static_cast<double>(num_steps));
   }
-  if (excitation == Excitation::kAxleLoads) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r.min_contact_force = flex_min <= flex_max ? flex_min : nan;
+  r.max_contact_force = flex_min <= flex_max ? flex_max : nan;
+  r.transition_min_contact_force = trans_min <= trans_max ? trans_min : nan;
+  r.transition_max_contact_force = trans_min <= trans_max ? trans_max : nan;
+  if (excitation == Excitation::kAxleLoads) {  // constant loads: the static wheel load everywhere
     r.min_contact_force = r.max_contact_force = p_ref;
-  } else if (!std::isfinite(r.min_contact_force)) {
-    r.min_contact_force = 0.0;
+    r.transition_min_contact_force = r.transition_max_contact_force = p_ref;
   }
   for (int e : r.loss_of_contact_events) r.total_loss_of_contact_events += e;
   for (std::size_t b = 0; b < bogies.size(); ++b) r.bogie_final_state.push_back(veh_int->q().segment<5>(5 * b));

@@ -30,13 +30,18 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   sc.excitation = c.excitation;
   sc.seed = c.seed;
   sc.track_spectra = false;
-  const auto t_scr = std::chrono::steady_clock::now();
-  out.screening = screen.Run(vehicle, sc);
-  out.screening_wall_time_s = SecondsSince(t_scr);
-  for (const auto& w : out.screening.warnings) out.warnings.push_back("screening: " + w);
-
   TrainTrackSettings ts = c.train_track;
   ts.max_freq_hz = ss.max_freq_hz;
+  // Both paths' inputs are checked before either runs (the screening takes seconds).
+  screening::CheckCase(site, ss, sc);
+  CheckTrainTrackSettings(vehicle, c.speed, c.excitation, ts);
+  if (c.compare) {
+    const auto t_scr = std::chrono::steady_clock::now();
+    out.screening = screen.Run(vehicle, sc);
+    out.screening_wall_time_s = SecondsSince(t_scr);
+    for (const auto& w : out.screening.warnings) out.warnings.push_back("screening: " + w);
+  }
+
   out.run = RunTrainTrack(site, vehicle, c.speed, c.excitation, c.seed, ts);
   for (const auto& w : out.run.warnings) out.warnings.push_back("time domain: " + w);
 
@@ -44,12 +49,13 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   gs.max_freq_hz = ss.max_freq_hz;
   gs.max_distance_m = ss.max_distance_m;
   gs.taper_fraction = ss.taper_fraction;
-  gs.df_hz = out.screening.df;
+  gs.df_hz = c.compare ? out.screening.df : 0.0;
   const auto t_ground = std::chrono::steady_clock::now();
   out.ground = ComputeGroundResponse(site, out.run, c.distances, gs);
   out.ground_wall_time_s = SecondsSince(t_ground);
   for (const auto& w : out.ground.warnings) out.warnings.push_back("ground: " + w);
 
+  if (!c.compare) return out;
   out.comparison_bands = bands::ThirdOctaveBands(kComparisonLowestBandHz, kComparisonHighestBandHz);
   const auto& cb = out.comparison_bands;
   for (std::size_t r = 0; r < c.distances.size(); ++r) {

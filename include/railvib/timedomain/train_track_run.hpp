@@ -42,12 +42,24 @@
 // what the repetition resolves; they are below 1e-4 for dt <= 1e-3 s).
 // Loss-of-contact events (a contact force dropping to zero) are counted per wheel.
 //
+// Statistics. The wheels ring where the flexible track meets the transitions (the
+// support stiffness changes by transition_scale over a few sleepers), so the contact
+// force range and the loss-of-contact events are reported over the flexible section
+// away from them, |x_k| <= L_flex / 2 - c with the clearance
+// c = max(statistics_clearance, v statistics_settling_time); what happens elsewhere on
+// the FE model (the transitions and the clearance next to them) and on the rigid rail
+// is reported separately.
+//
 // Excitation modes as the screening's: axle-loads (constant forces N/2 moving on the
 // rail, no vehicle), smooth (vehicle on a perfect rail: sleeper passage only), full
 // (vehicle and the site's unevenness).
 //
-// Safeguards. Divergence: any non-finite contact force or state, or a displacement
-// above divergence_displacement, stops the run with a NumericalError. Energy: the
+// Safeguards. Settings the method cannot support are refused before the run
+// (CheckTrainTrackSettings): a time step coarser than MaxTimeStep, a recording rate
+// below 2.5 max_freq_hz. Divergence: any non-finite contact force or state, or a
+// displacement above divergence_displacement, stops the run with a NumericalError, and
+// so does a contact Newton that needs, on average over the steps so far, more than
+// max_mean_newton_fraction of max_newton_iterations (checked with the energy). Energy: the
 // exact discrete balance of the trapezoidal rule (newmark.hpp), summed over the
 // track and every bogie, dT + dU + D = W_gravity + W_contact, is checked every
 // energy_check_interval steps and at the end, relative to the largest of its terms
@@ -85,7 +97,9 @@ struct TrainTrackSettings {
   int elements_per_bay = 0;           ///< N_n; 0: the site's
   double dt = 0.0;                    ///< time step [s]; 0: DefaultTimeStep
   double max_freq_hz = 100.0;         ///< highest frequency of interest [Hz]
-  double record_rate_hz = 0.0;        ///< recording rate [Hz]; 0: >= 8 max_freq_hz
+  /// Recording rate [Hz] in [2.5 max_freq_hz, 1/dt]; records every floor(1/(dt rate))
+  /// steps; 0: >= 8 max_freq_hz.
+  double record_rate_hz = 0.0;
   double lead_in_length = 20.0;       ///< nose this far before the FE section at the start [m]
   /// Each wheel's unevenness is faded in by a half cosine over this much travel from its
   /// start position (on the rigid lead-in), so that the run starts from a consistent
@@ -94,7 +108,15 @@ struct TrainTrackSettings {
   double run_out_time = 0.25;         ///< time simulated after the tail leaves the FE section [s]
   double max_duration = 0.0;          ///< stop after this simulated time [s]; 0: the whole passage
   double newton_tolerance = 1e-7;     ///< contact force change / static wheel load [-] (7 mN for a Thalys wheel)
-  int max_newton_iterations = 30;     ///< per step
+  int max_newton_iterations = 30;     ///< per step, >= 1
+  /// The run fails when the mean contact Newton iterations per step exceed this
+  /// fraction of max_newton_iterations (a converged run takes about 2) [-] in (0, 1].
+  double max_mean_newton_fraction = 0.5;
+  /// Contact statistics start this far inside the flexible section's ends [m] >= 0 ...
+  double statistics_clearance = 10.0;
+  /// ... or this long of travel after the wheel enters it, if longer [s] >= 0 (the
+  /// bogie bounce, about 4 Hz at 50 % damping, decays by e in 0.08 s).
+  double statistics_settling_time = 0.1;
   double energy_tolerance = 1e-6;     ///< relative energy-balance residual allowed [-]
   int energy_check_interval = 200;    ///< steps between energy checks
   double divergence_displacement = 0.05;  ///< |displacement| beyond this is divergence [m]
@@ -137,15 +159,26 @@ struct TrainTrackResult {
   /// contact_force(i, k): contact force of wheel k at record i [N] (point sample).
   Mat contact_force;
   Vec rail_deflection;                ///< rail deflection at x = 0, record i [m]
-  std::vector<int> loss_of_contact_events;  ///< per wheel
-  int total_loss_of_contact_events = 0;
-  double min_contact_force = 0.0;     ///< over all wheels and steps in the FE section [N]
+  std::vector<int> loss_of_contact_events;  ///< per wheel, anywhere
+  int total_loss_of_contact_events = 0;     ///< all wheels, anywhere
+  /// Half length of the flexible section's part the statistics cover, L_flex / 2 - c
+  /// (header: Statistics); <= 0: none [m].
+  double statistics_half_length = 0.0;
+  int flexible_loss_of_contact_events = 0;  ///< all wheels, |x| <= statistics_half_length
+  int transition_loss_of_contact_events = 0;  ///< the others: transitions, clearance, rigid rail
+  /// Contact force range over all wheels and steps with |x| <= statistics_half_length [N];
+  /// NaN if no wheel was there.
+  double min_contact_force = 0.0;
   double max_contact_force = 0.0;     ///< [N]
+  /// The range on the rest of the FE model: the transitions and the clearance [N]; NaN if none.
+  double transition_min_contact_force = 0.0;
+  double transition_max_contact_force = 0.0;  ///< [N]
   double max_newton_iterations_used = 0.0;
   double mean_newton_iterations = 0.0;
   int static_newton_iterations = 0;
   Vec static_rail_state;              ///< track DOFs at the static state [m]
   Vec static_contact_force;           ///< per wheel, static state [N]
+  Vec static_wheel_position;          ///< x_k of each wheel at the static state (t_start) [m]
   Vec static_rail_under_wheel;        ///< rail deflection under each wheel, static state [m]
   Vec static_compression;             ///< Hertz compression per wheel, static state [m]
   std::vector<Vec> bogie_static_state;  ///< z_c, z_b, theta_b, z_w1, z_w2 per bogie [m, rad]
@@ -167,9 +200,25 @@ double WheelContactFrequency(const vehicle::VehicleParams& vehicle);
 /// (2.5 x 10^n also allowed) [s].
 double DefaultTimeStep(const vehicle::VehicleParams& vehicle, double max_freq_hz);
 
+/// The coarsest time step a run accepts [s]: 1 / (10 f), f the higher of max_freq_hz and
+/// (unless the excitation is axle loads, which have no contact spring) the
+/// wheel-on-contact-spring frequency: ten steps per period of the stiffest mode the run
+/// must resolve. There Newmark's average acceleration lengthens periods by
+/// (omega dt)^2 / 12 = 3 %, and the contact Newton needs several times its usual two
+/// iterations; DefaultTimeStep takes twenty steps per period.
+double MaxTimeStep(const vehicle::VehicleParams& vehicle, double max_freq_hz, Excitation excitation);
+
+/// Checks the settings of a run before it starts (RunTrainTrack calls it too): lengths,
+/// scales and tolerances in range, dt in (0, MaxTimeStep] (0: the default), elements per
+/// bay in [1, 32] (0: the site's), the recording rate in [2.5 max_freq_hz, 1/dt] (0: the
+/// default). @throws ConfigError naming the field, the value and the allowed range.
+void CheckTrainTrackSettings(const vehicle::VehicleParams& vehicle, double speed, Excitation excitation,
+                             const TrainTrackSettings& settings);
+
 /// Runs the train over the track. @param speed v [m/s] > 0. @param seed unevenness.
-/// @throws ConfigError on bad settings; NumericalError on divergence, Newton failure
-/// or an energy-balance violation.
+/// @throws ConfigError on bad settings (CheckTrainTrackSettings); NumericalError on
+/// divergence, Newton failure (one step, or the mean near the maximum) or an
+/// energy-balance violation.
 TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::VehicleParams& vehicle,
                                double speed, Excitation excitation, std::uint64_t seed,
                                const TrainTrackSettings& settings = {});

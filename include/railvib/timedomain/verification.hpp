@@ -42,6 +42,9 @@ struct VerificationCase {
   std::uint64_t seed = 1;                    ///< unevenness realisation, the same for both paths
   /// Settings of the time-domain run; its max_freq_hz is replaced by the screening's.
   TrainTrackSettings train_track{};
+  /// false: the time domain only (the run and its ground response); no screening and
+  /// no comparison (VerificationResult::screening and receivers stay empty).
+  bool compare = true;
 };
 
 struct ReceiverComparison {
@@ -69,6 +72,7 @@ struct VerificationResult {
 };
 
 /// Runs both paths for `vehicle` (validated) on `screen`'s site and compares them.
+/// The case and the time-domain settings are checked before either path runs.
 /// @throws ConfigError (bad case or settings); NumericalError (divergence, Newton
 /// failure or an energy-balance violation of the time-domain run).
 VerificationResult RunVerification(const screening::Screening& screen, const vehicle::VehicleParams& vehicle,

@@ -139,10 +139,13 @@ TEST_CASE("Train/track: a large unevenness makes the wheels lose contact, and it
   auto s = ShortSection();
   const auto r = timedomain::RunTrainTrack(site, veh, 80.0, timedomain::Excitation::kFull, 7, s);
   CHECK(r.total_loss_of_contact_events > 0);
-  CHECK(r.min_contact_force == 0.0);
+  // Lost somewhere on the FE model: the flexible section or the transitions.
+  CHECK(std::min(r.min_contact_force, r.transition_min_contact_force) == 0.0);
   int sum = 0;
   for (int e : r.loss_of_contact_events) sum += e;
   CHECK(sum == r.total_loss_of_contact_events);
+  // Every event is counted once, on the flexible section or elsewhere.
+  CHECK(r.flexible_loss_of_contact_events + r.transition_loss_of_contact_events == r.total_loss_of_contact_events);
   // The energy safeguard still holds through the impacts.
   CHECK(r.energy.relative_residual < 1e-6);
 }
@@ -189,15 +192,82 @@ TEST_CASE("Train/track: divergence is detected and stops the run", "[timedomain]
                     Catch::Contains("divergence"));
 }
 
-TEST_CASE("Train/track: a coarse user time step is warned about", "[timedomain][settings]") {
+TEST_CASE("Train/track: a time step coarser than the method supports is refused", "[timedomain][settings]") {
   const auto site = io::LoadSite("mevergnies");
   const auto veh = OneBogie();
   auto s = ShortSection();
-  s.dt = 4e-3;
   s.max_duration = 0.02;
-  const auto r = timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s);
-  REQUIRE(!r.warnings.empty());
-  CHECK_THAT(r.warnings[0], Catch::Contains("coarse"));
-  // The default is fine for the Thalys: f_c ~ 190 Hz -> 2.5e-4 s.
+  // The Thalys: f_c ~ 190 Hz, so at least ten steps per period is dt <= 1/(10 f_c) ~ 5.2e-4 s,
+  // and the default takes twenty, rounded down: 2.5e-4 s.
+  const double dt_max = timedomain::MaxTimeStep(veh, 100.0, timedomain::Excitation::kSmooth);
+  CHECK_THAT(dt_max, WithinRel(1.0 / (10.0 * timedomain::WheelContactFrequency(veh)), 1e-12));
   CHECK_THAT(timedomain::DefaultTimeStep(veh, 100.0), WithinRel(2.5e-4, 1e-12));
+  s.dt = 4e-3;
+  CHECK_THROWS_AS(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s), ConfigError);
+  CHECK_THROWS_WITH(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s),
+                    Catch::Contains("dt = 0.004 s is outside the allowed range (0, "));
+  // Moving constant loads have no contact spring: only 10 steps per period of 100 Hz.
+  CHECK_THAT(timedomain::MaxTimeStep(veh, 100.0, timedomain::Excitation::kAxleLoads), WithinRel(1e-3, 1e-12));
+  // At the bound the run goes ahead.
+  s.dt = dt_max;
+  CHECK_NOTHROW(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s));
+}
+
+TEST_CASE("Train/track: a recording rate the ground response cannot use is refused", "[timedomain][settings]") {
+  const auto site = io::LoadSite("mevergnies");
+  const auto veh = OneBogie();
+  auto s = ShortSection();
+  s.record_rate_hz = 200.0;  // below 2.5 x 100 Hz
+  CHECK_THROWS_WITH(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s),
+                    Catch::Contains("record_rate_hz = 200 Hz is outside the allowed range [250, 4000] Hz"));
+  s.record_rate_hz = 8000.0;  // above one record per step of 2.5e-4 s
+  CHECK_THROWS_AS(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s), ConfigError);
+}
+
+TEST_CASE("Train/track: a contact Newton near its iteration limit stops the run", "[timedomain][safeguard]") {
+  const auto site = io::LoadSite("mevergnies");
+  const auto veh = OneBogie();
+  auto s = ShortSection();
+  s.max_duration = 0.2;
+  const auto ok = timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s);
+  // A converged run takes about two iterations per step (one correction and one
+  // check); the mean limit is half the maximum, 15 of 30.
+  CHECK(ok.mean_newton_iterations < 0.5 * s.max_newton_iterations);
+  // With the maximum at the most this run used, no step fails on its own, but the
+  // mean is above half the maximum: the run must stop and say why.
+  REQUIRE(ok.mean_newton_iterations > 0.5 * ok.max_newton_iterations_used);
+  s.max_newton_iterations = static_cast<int>(ok.max_newton_iterations_used);
+  CHECK_THROWS_AS(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s), NumericalError);
+  CHECK_THROWS_WITH(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s),
+                    Catch::Contains("contact Newton near its limit"));
+}
+
+TEST_CASE("Train/track: contact statistics cover the flexible section away from the transitions",
+          "[timedomain][contact]") {
+  const auto site = io::LoadSite("mevergnies");
+  const auto veh = OneBogie();
+  auto s = ShortSection();
+  s.flexible_length = 60.0;
+  const double speed = 41.67;
+  const auto r = timedomain::RunTrainTrack(site, veh, speed, timedomain::Excitation::kSmooth, 1, s);
+  // Clearance max(10 m, v 0.1 s) = 10 m from each end of the 60 m section.
+  CHECK_THAT(r.statistics_half_length, WithinAbs(20.0, 1e-12));
+  // The statistics are the extremes of the recorded forces of wheels inside |x| <= 20 m
+  // (records are a subset of the steps, so within them), and the transitions'
+  // extremes are wider: the wheels ring where the support stiffness changes.
+  double lo = 1e300, hi = -1e300;
+  for (std::size_t i = 0; i < r.num_records(); ++i)
+    for (std::size_t k = 0; k < r.wheel_offset.size(); ++k) {
+      const double x = speed * r.record_time(i) - r.wheel_offset[k];
+      if (std::abs(x) > r.statistics_half_length) continue;
+      lo = std::min(lo, r.contact_force(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)));
+      hi = std::max(hi, r.contact_force(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)));
+    }
+  CHECK(r.min_contact_force <= lo);
+  CHECK(r.max_contact_force >= hi);
+  CHECK(r.transition_max_contact_force - r.transition_min_contact_force >
+        r.max_contact_force - r.min_contact_force);
+  // The static state is written for every wheel: its position is v t_start - a_k.
+  REQUIRE(r.static_wheel_position.size() == static_cast<Eigen::Index>(r.wheel_offset.size()));
+  CHECK_THAT(r.static_wheel_position(0), WithinRel(speed * r.t_start - r.wheel_offset[0], 1e-12));
 }
