@@ -153,6 +153,19 @@ AttenuationFitResult FitAttenuation(const std::vector<double>& distances, const 
     throw ConfigError("attenuation fit: " + std::to_string(num) + " points for " + std::to_string(num_free) +
                       " free parameters; need at least " + std::to_string(num_free + 1) +
                       " (one degree of freedom for the residual variance)");
+  // Each free parameter needs a distance of its own (the design matrix columns 1,
+  // ln(d/d_ref), d - d_ref are independent only over that many distinct distances):
+  // checked here, before Ceres, whose covariance would fail on a singular design.
+  {
+    std::vector<double> distinct(distances);
+    std::sort(distinct.begin(), distinct.end());
+    distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+    if (static_cast<int>(distinct.size()) < num_free)
+      throw ConfigError("attenuation fit: " + std::to_string(distinct.size()) + " distinct distance" +
+                        (distinct.size() == 1 ? "" : "s") + " among the " + std::to_string(num) + " points; the " +
+                        AttenuationModelName(options.model) + " model's " + std::to_string(num_free) +
+                        " free parameters need at least " + std::to_string(num_free));
+  }
 
   // Starting point: the log-log straight line through the first and last points.
   const double d_ref = options.reference_distance;
@@ -186,6 +199,9 @@ AttenuationFitResult FitAttenuation(const std::vector<double>& distances, const 
   if (!fit_alpha) problem.SetParameterBlockConstant(&alpha);
 
   ceres::Solver::Options so;
+  // Ceres reports through the Summary; its own log would go to stderr before our message.
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = 200;
   so.function_tolerance = 1e-14;
@@ -283,5 +299,7 @@ AttenuationFitResult FitAttenuation(const std::vector<double>& distances, const 
   }
   return res;
 }
+
+void SilenceCeresLogging() { FLAGS_minloglevel = google::GLOG_FATAL; }
 
 }  // namespace railvib::optimisation

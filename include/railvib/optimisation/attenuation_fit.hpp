@@ -105,4 +105,10 @@ double StudentTQuantile(double p, double dof);
 /// P(T <= t) for `dof` degrees of freedom.
 double StudentTCdf(double t, double dof);
 
+/// Silences Ceres' internal log (glog: messages below FATAL, which otherwise reach
+/// stderr before its InitGoogleLogging, e.g. the covariance's rank-deficiency error).
+/// Every Ceres failure railvib can see is reported through its Summary or return
+/// value as an exception instead. Process-wide: the CLI calls it once at start.
+void SilenceCeresLogging();
+
 }  // namespace railvib::optimisation
