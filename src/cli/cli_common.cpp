@@ -1,8 +1,12 @@
 #include "cli_common.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <charconv>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -12,6 +16,9 @@
 #include "railvib/core/error.hpp"
 #include "railvib/io/atomic_file.hpp"
 #include "railvib/io/toml_archive.hpp"
+#include "railvib/screening/screening.hpp"
+#include "railvib/soil/greens_cache.hpp"
+#include "railvib/core/units.hpp"
 
 namespace railvib::cli {
 
@@ -21,7 +28,48 @@ std::string BuiltinList(io::PresetKind k) {
   for (const auto& n : io::BuiltinNames(k)) s += (s.empty() ? "" : ", ") + n;
   return s;
 }
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
 }  // namespace
+
+std::string FailureMessage(const CLI::App* app, const CLI::Error& e) {
+  // The command that failed: the deepest subcommand the parser had selected.
+  // (The top-level name is argv[0]: print the program's name, not the path it ran from.)
+  std::string command = app->get_name().empty() ? "railvib" : std::filesystem::path(app->get_name()).filename().string();
+  for (const CLI::App* a = app;;) {
+    const auto subs = a->get_subcommands();
+    if (subs.empty()) break;
+    a = subs.front();
+    command += " " + a->get_name();
+  }
+  return "error: " + std::string(e.what()) + "\nrun '" + command + " --help' for the options and their ranges\n";
+}
+
+std::string OverrideMessage(const io::OverrideError& e) {
+  const bool vehicle = e.kind == io::PresetKind::kVehicle;
+  return std::string(vehicle ? "--set-vehicle '" : "--set-site '") + e.assignment + "' (" +
+         (vehicle ? "vehicle " : "site ") + e.preset + "): " + e.reason;
+}
+
+std::string SpeedRangeHelp() {
+  return "[" + Num(units::MpsToKmh(screening::kMinSpeed)) + ", " + Num(units::MpsToKmh(screening::kMaxSpeed)) +
+         "] km/h";
+}
+
+std::string DistanceRangeHelp() {
+  track::TrackParams standard;
+  standard.track_gauge = 1.435;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "[gauge/2 + 1 m, %g m] (%.2f-%g m on standard gauge)",
+                screening::MaxReceiverDistance(screening::ScreeningSettings{}),
+                screening::MinReceiverDistance(standard),
+                screening::MaxReceiverDistance(screening::ScreeningSettings{}));
+  return buf;
+}
 
 void AddVehicleOption(CLI::App* cmd, CaseOptions& o) {
   cmd->add_option("--vehicle,-v", o.vehicle,
@@ -76,6 +124,20 @@ std::vector<double> ParsePositiveList(const std::string& option, const std::stri
   return out;
 }
 
+std::uint64_t ParseSeed(const std::string& option, const std::string& text) {
+  const std::string range = "[0, " + std::to_string(kMaxSeed) + "]";
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  // Digits only: from_chars would take neither '+' nor spaces, and a '-' must not wrap.
+  const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+  const auto [ptr, err] = std::from_chars(text.data(), end, v);
+  if (!digits || (err != std::errc() && err != std::errc::result_out_of_range))
+    throw ConfigError(option + " '" + text + "': expected a whole number in " + range);
+  if (err == std::errc::result_out_of_range || ptr != end || v > kMaxSeed)
+    throw ConfigError(option + " " + text + " is outside the allowed range " + range);
+  return v;
+}
+
 std::vector<std::string> SplitNonEmpty(const std::string& s, char sep) {
   std::vector<std::string> out;
   std::stringstream in(s);
@@ -93,6 +155,69 @@ void WriteOutput(const std::string& path, const std::string& content) {
   io::WriteFileAtomic(path, content);
 }
 
+namespace {
+// The nearest ancestor of `p` that exists ("." for a relative path with none).
+std::filesystem::path NearestExisting(std::filesystem::path p) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  p = fs::absolute(p, ec);
+  while (!p.empty() && !fs::exists(p, ec)) {
+    if (p == p.parent_path()) break;
+    p = p.parent_path();
+  }
+  return p;
+}
+
+void CheckWritableDir(const std::string& option, const std::string& value, const std::filesystem::path& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw ConfigError(option + " '" + value + "': '" + dir.string() + "' is not a directory");
+  if (::access(dir.c_str(), W_OK | X_OK) != 0)
+    throw ConfigError(option + " '" + value + "': cannot write into '" + dir.string() + "' (" +
+                      std::strerror(errno) + ")");
+}
+}  // namespace
+
+void CheckOutputFile(const std::string& option, const std::string& path, bool allow_stdout) {
+  namespace fs = std::filesystem;
+  if (path == "-") {
+    if (!allow_stdout) throw ConfigError(option + " '-': this output cannot go to stdout; give a file name");
+    return;
+  }
+  std::error_code ec;
+  if (path.empty()) throw ConfigError(option + ": give a file name");
+  if (fs::is_directory(path, ec))
+    throw ConfigError(option + " '" + path + "' is a directory; give a file name such as '" +
+                      (fs::path(path) / "out.csv").string() + "'");
+  const fs::path parent = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : fs::path(".");
+  if (!fs::exists(parent, ec))
+    throw ConfigError(option + " '" + path + "': the directory '" + parent.string() + "' does not exist");
+  CheckWritableDir(option, path, parent);
+}
+
+void AddPlotOption(CLI::App* cmd, PlotOption& p, const std::string& what) {
+  p.opt = cmd->add_option("--plot", p.value,
+                          "write " + what + " as a PNG next to --out FILE (FILE with the extension .png); "
+                          "the old form --plot FIGURE.png|svg is deprecated")
+              ->expected(0, 1);
+}
+
+std::string PlotOption::FigurePath(const std::string& out) const {
+  namespace fs = std::filesystem;
+  if (opt == nullptr || opt->count() == 0) return {};
+  if (!value.empty()) {  // the old form: --plot FILE
+    std::cerr << "note: --plot FILE is deprecated: --plot with --out FILE writes FILE's .png next to it\n";
+    CheckOutputFile("--plot", value, false);
+    return value;
+  }
+  if (out.empty() || out == "-")
+    throw ConfigError("--plot writes its figure next to --out FILE (FILE with the extension .png): give --out FILE");
+  const std::string png = fs::path(out).replace_extension(".png").string();
+  CheckOutputFile("--plot", png, false);
+  return png;
+}
+
 void PrepareOutputDir(const std::string& dir, bool force) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -100,9 +225,70 @@ void PrepareOutputDir(const std::string& dir, bool force) {
     if (!fs::is_directory(dir, ec)) throw ConfigError("--out '" + dir + "' exists and is not a directory");
     if (!fs::is_empty(dir, ec) && !force)
       throw ConfigError("--out '" + dir + "' already holds files; add --force to overwrite them");
+    CheckWritableDir("--out", dir, dir);
+    return;
   }
+  CheckWritableDir("--out", dir, NearestExisting(dir));
+}
+
+OutputDir::OutputDir(std::string dir, bool force) : dir_(std::move(dir)) {
+  if (!dir_.empty()) PrepareOutputDir(dir_, force);
+}
+
+void OutputDir::Create() {
+  namespace fs = std::filesystem;
+  if (dir_.empty() || !created_.empty()) return;
+  std::error_code ec;
+  // The topmost directory this call creates: the child of the nearest existing ancestor.
+  const fs::path target = fs::absolute(dir_, ec);
+  const fs::path existing = NearestExisting(target);
+  if (existing != target) {
+    fs::path top = existing;
+    auto it = target.begin();
+    for (auto e = existing.begin(); e != existing.end() && it != target.end(); ++e) ++it;
+    if (it != target.end()) top /= *it;
+    fs::create_directories(target, ec);
+    if (ec) throw std::runtime_error("--out '" + dir_ + "': cannot create the directory: " + ec.message());
+    created_ = top.string();
+  }
+}
+
+OutputDir::~OutputDir() {
+  if (committed_ || created_.empty()) return;
+  std::error_code ec;
+  std::filesystem::remove_all(created_, ec);  // a failed run leaves no directory behind
+}
+
+void WarnIfCacheUnwritable() {
+  static bool checked = false;
+  if (checked) return;
+  checked = true;
+  const std::string dir = soil::DefaultGreensCacheDir();
+  if (dir.empty()) {
+    std::cerr << "warning: no Green's function cache directory (none of RAILVIB_CACHE_DIR, XDG_CACHE_HOME, HOME is "
+                 "set): every run rebuilds its tables (seconds each); set RAILVIB_CACHE_DIR to a writable directory\n";
+    return;
+  }
+  namespace fs = std::filesystem;
+  std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec) throw ConfigError("--out '" + dir + "': cannot create the directory: " + ec.message());
+  std::string why;
+  if (ec) {
+    why = ec.message();
+  } else {
+    // A probe file, as the cache writes its tables (soil/greens_cache.cpp): create, then remove.
+    const std::string probe = (fs::path(dir) / (".write-probe." + std::to_string(::getpid()))).string();
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+    if (fd < 0) {
+      why = std::strerror(errno);
+    } else {
+      ::close(fd);
+      ::unlink(probe.c_str());
+    }
+  }
+  if (!why.empty())
+    std::cerr << "warning: the Green's function cache directory '" << dir << "' cannot be written (" << why
+              << "): every run rebuilds its tables (seconds each); set RAILVIB_CACHE_DIR to a writable directory\n";
 }
 
 std::pair<int, int> ParseShard(const std::string& text) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,28 @@
 #include "railvib/io/preset_loader.hpp"
 
 namespace railvib::cli {
+
+/// The exit codes of every command: the one place they are defined (README "Exit
+/// codes"; main.cpp maps exceptions onto them, STYLE.md section 8).
+enum ExitCode : int {
+  kExitOk = 0,          ///< done as asked
+  kExitRunFailure = 1,  ///< a run-time failure: a computation that failed or did not converge
+                        ///< (NumericalError), a file that could not be written, an internal error
+  kExitUsage = 2,       ///< a usage or input error: an option, value, preset, case or file that is
+                        ///< wrong (ConfigError, io::OverrideError, command-line parse errors)
+};
+
+/// The command-line parser's failure message: the error on one line and, on the
+/// next, a hint to run `--help` of the command that failed (instead of the whole help).
+std::string FailureMessage(const CLI::App* app, const CLI::Error& e);
+
+/// The message of an override error, naming the option that carried it
+/// (--set-vehicle or --set-site), the preset and the reason.
+std::string OverrideMessage(const io::OverrideError& e);
+
+/// The allowed ranges that --help states (the screening's; screening.hpp).
+std::string SpeedRangeHelp();     ///< "[18, 540] km/h"
+std::string DistanceRangeHelp();  ///< "[gauge/2 + 1 m, 120 m] (1.72-120 m on standard gauge)"
 
 /// --vehicle, --site and their --set overrides.
 struct CaseOptions {
@@ -33,15 +56,70 @@ FrequencyGrid ParseFrequencyGrid(const std::string& option, const std::string& t
 /// Comma-separated positive numbers, e.g. "5,10,20". @throws ConfigError.
 std::vector<double> ParsePositiveList(const std::string& option, const std::string& text);
 
+/// The largest seed accepted (2^63 - 1: seeds go into JSON as signed 64-bit integers).
+inline constexpr std::uint64_t kMaxSeed = 9223372036854775807ULL;
+
+/// An unevenness seed: a decimal integer in [0, kMaxSeed]; a sign, a fraction or a
+/// value out of range is an error, not wrapped or clamped. @throws ConfigError naming
+/// the option, the value and the range.
+std::uint64_t ParseSeed(const std::string& option, const std::string& text);
+
 /// Splits at `sep`, dropping empty items ("a,,b" -> {"a", "b"}).
 std::vector<std::string> SplitNonEmpty(const std::string& s, char sep);
 
 /// Writes `content` to `path` atomically, or to stdout if path is "-".
 void WriteOutput(const std::string& path, const std::string& content);
 
-/// Creates the output directory, refusing to reuse a non-empty one unless
-/// `force`. @throws ConfigError.
+/// Checks an output file option (--out FILE, --plot FILE) before any computation:
+/// "-" (stdout, if `allow_stdout`) or a path that is not a directory and whose parent
+/// directory exists and can be written. @throws ConfigError naming the option.
+void CheckOutputFile(const std::string& option, const std::string& path, bool allow_stdout = true);
+
+/// --plot of the commands whose --out is a file (receptance, fit): a flag that writes a
+/// PNG figure next to --out FILE, FILE with the extension .png; the old spelling
+/// `--plot FIGURE.png|svg`, which names the figure itself, still works (deprecated).
+struct PlotOption {
+  std::string value;                 ///< the old form's file name, or empty
+  const CLI::Option* opt = nullptr;
+  /// The figure to write, or empty if --plot is not given; checked like an output
+  /// file. @throws ConfigError (--plot without --out FILE, a directory, ...).
+  std::string FigurePath(const std::string& out) const;
+};
+void AddPlotOption(CLI::App* cmd, PlotOption& p, const std::string& what);
+
+/// Checks --out DIR before any computation: not a file, not a non-empty directory
+/// unless `force`, and creatable (its nearest existing ancestor is a writable
+/// directory). Does not create it: the first file written does (io::WriteFileAtomic),
+/// so a run that fails before writing leaves nothing behind. @throws ConfigError.
 void PrepareOutputDir(const std::string& dir, bool force);
+
+/// --out DIR of a command that computes first and writes last: checked at
+/// construction (PrepareOutputDir), created by Create() just before the first file is
+/// written, and removed again, with whatever was written into it, if the command
+/// fails before Commit() and this object created it. An empty `dir` (no --out) makes
+/// every call a no-op.
+class OutputDir {
+ public:
+  OutputDir(std::string dir, bool force);
+  ~OutputDir();
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
+
+  void Create();
+  void Commit() { committed_ = true; }
+  bool empty() const { return dir_.empty(); }
+  const std::string& path() const { return dir_; }
+
+ private:
+  std::string dir_;
+  std::string created_;  ///< the topmost directory Create() made (to remove on failure), or empty
+  bool committed_ = false;
+};
+
+/// Warns once per process on stderr if the Green's function cache directory
+/// (soil/greens_cache.hpp) cannot be written: every run then rebuilds its tables
+/// (seconds instead of milliseconds). Names the directory and RAILVIB_CACHE_DIR.
+void WarnIfCacheUnwritable();
 
 /// Parses "i/N" (0 <= i < N). @throws ConfigError.
 std::pair<int, int> ParseShard(const std::string& text);

@@ -2,7 +2,7 @@
 // one fit per group (optimisation/attenuation_fit.hpp; Ceres, in log space).
 //
 //   railvib fit --in study/summary.csv                      # railvib screen output
-//   railvib fit --in measured.csv --group-column train --model bornitz --loss huber --plot fit.png
+//   railvib fit --in measured.csv --group-column train --model bornitz --loss huber --out fit.csv --plot
 //   railvib fit --in study/summary.csv --y-column ppv_per_axle_load_m_per_s_per_N --json
 //
 // Input: one row per (group, receiver); `railvib screen` summary.csv and `railvib
@@ -45,7 +45,7 @@ struct FitOptions {
   std::string y_column{"ppv_m_per_s"};
   std::string group_column{kDefaultGroupColumn};
   bool group_given = false;
-  std::string plot;
+  PlotOption plot;
   bool json = false;
   std::string out;
 };
@@ -115,6 +115,8 @@ void RunFit(FitOptions o) {
                         "but A)");
     fo.fixed_exponent = o.n_fixed;
   }
+  if (!o.out.empty()) CheckOutputFile("--out", o.out, false);
+  const std::string figure = o.plot.FigurePath(o.out);
   const std::vector<Group> groups = ReadGroups(o);
   std::vector<optimisation::AttenuationFitResult> fits;
   for (const auto& g : groups) {
@@ -146,7 +148,7 @@ void RunFit(FitOptions o) {
     const std::filesystem::path out(o.out);
     resid.Write(out.parent_path() / (out.stem().string() + "_residuals.csv"));
   }
-  if (!o.plot.empty()) {
+  if (!figure.empty()) {
     io::Figure fig;
     fig.title = "attenuation fit (" + std::string(optimisation::AttenuationModelName(fo.model)) + ", log space): " +
                 std::filesystem::path(o.in).filename().string();
@@ -173,7 +175,7 @@ void RunFit(FitOptions o) {
       bottom.series.push_back({g.label, g.d, f.residuals, io::PlotStyle::kPoints, 1.5});
     }
     fig.panels = {top, bottom};
-    io::RenderFigure(fig, o.plot);
+    io::RenderFigure(fig, figure);
   }
   if (o.json) {
     io::JsonWriter j;
@@ -226,6 +228,7 @@ void RunFit(FitOptions o) {
                   f.residuals[i], f.weights[i]);
   }
   if (!o.out.empty()) std::printf("\nwrote %s (parameters) and its _residuals.csv\n", o.out.c_str());
+  if (!figure.empty()) std::printf("wrote %s\n", figure.c_str());
 }
 
 }  // namespace
@@ -254,7 +257,7 @@ void RegisterFit(CLI::App& app) {
                   "column(s) telling groups (trains) apart, comma-separated, \"\" for none; default: vehicle and, "
                   "if present, speed_m_per_s")
       ->each([](const std::string&) { o.group_given = true; });
-  cmd->add_option("--plot", o.plot, "log-log plot of data and fits (.png or .svg)");
+  AddPlotOption(cmd, o.plot, "a log-log plot of the data and fits");
   cmd->add_flag("--json", o.json, "print JSON instead of the table");
   cmd->add_option("--out", o.out, "write the parameters to FILE.csv and the residuals to FILE_residuals.csv");
   cmd->callback([] { RunFit(o); });

@@ -123,6 +123,9 @@ void RegisterGreens(CLI::App& app) {
     }
     if (!time && !o.time_out.empty())
       throw ConfigError("--time-out needs --impulse and/or --step");
+    if (!o.out.empty()) CheckOutputFile("--out", o.out);
+    if (!o.time_out.empty()) CheckOutputFile("--time-out", o.time_out);
+    if (time) WarnIfCacheUnwritable();  // the time responses use the cached Green's tables
     const auto site = io::LoadSite(o.c.site, o.c.set_site);
     const soil::GreensFunction g(site.soil);
 

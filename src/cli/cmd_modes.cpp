@@ -9,6 +9,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "railvib/core/error.hpp"
 #include "railvib/io/json.hpp"
 #include "railvib/screening/coupled_bogie.hpp"
 
@@ -38,6 +39,15 @@ void RegisterModes(CLI::App& app) {
     const screening::CoupledBogie coupled(
         bogie, vehicle::HertzCoefficient(vehicle.contact, bogie.params()), &track, x_front);
     const auto modes = coupled.Modes();
+    // A mode whose nonlinear eigen-iteration did not converge has no trustworthy
+    // frequency: a run-time failure (exit 1), not a table with a footnote.
+    std::string failed;
+    for (const auto& m : modes)
+      if (!m.converged) failed += std::string(failed.empty() ? "" : ", ") + screening::ModeLabelName(m.label);
+    if (!failed.empty())
+      throw NumericalError("the coupled-bogie eigen-solution did not converge for " + failed + " of vehicle '" +
+                           vehicle.name + "' (bogie type '" + vehicle::TypeOf(vehicle, placement).name +
+                           "'); check the suspension keys (`railvib preset dump " + o.c.vehicle + "`)");
 
     if (o.json) {
       io::JsonWriter j;
@@ -63,10 +73,9 @@ void RegisterModes(CLI::App& app) {
               << coupled.contact_stiffness() << " N/m at P = " << bogie.static_wheel_load() << " N per wheel\n\n";
     std::printf("%-24s %10s %14s   %s\n", "mode", "f0 [Hz]", "damping ratio", "kinetic energy share (c/b/pitch/hop+/hop-)");
     for (const auto& m : modes) {
-      std::printf("%-24s %10.2f %14.3f   %.2f/%.2f/%.2f/%.2f/%.2f%s%s\n", screening::ModeLabelName(m.label),
+      std::printf("%-24s %10.2f %14.3f   %.2f/%.2f/%.2f/%.2f/%.2f%s\n", screening::ModeLabelName(m.label),
                   m.f0_hz, m.damping_ratio, m.energy_share[0], m.energy_share[1], m.energy_share[2],
-                  m.energy_share[3], m.energy_share[4], m.overdamped ? "  (overdamped)" : "",
-                  m.converged ? "" : "  (NOT CONVERGED)");
+                  m.energy_share[3], m.energy_share[4], m.overdamped ? "  (overdamped)" : "");
     }
   });
 }

@@ -2,7 +2,7 @@
 // alone ([Kouroussis2015] Figs. 5-6).
 //
 //   railvib receptance                                  # Thalys at Mevergnies, 0-100 Hz
-//   railvib receptance --vehicle ice --f 0:200:0.5 --out ice_frf.csv --plot ice_frf.png
+//   railvib receptance --vehicle ice --f 0:200:0.5 --out ice_frf.csv --plot   # and ice_frf.png
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -20,7 +20,7 @@ void RegisterReceptance(CLI::App& app) {
     CaseOptions c;
     std::string freq = "0:100:0.2";
     std::string out;
-    std::string plot;
+    PlotOption plot;
   };
   static Options o;
   auto* cmd = app.add_subcommand(
@@ -32,9 +32,11 @@ void RegisterReceptance(CLI::App& app) {
   AddSiteOption(cmd, o.c);
   cmd->add_option("--f", o.freq, "frequencies min:max:step [Hz]")->capture_default_str();
   cmd->add_option("--out,-o", o.out, "write the curves to this CSV file ('-' for stdout)");
-  cmd->add_option("--plot", o.plot, "plot the curves to FILE.png or FILE.svg (gnuplot)");
+  AddPlotOption(cmd, o.plot, "the curves");
   cmd->callback([] {
     const FrequencyGrid grid = ParseFrequencyGrid("--f", o.freq);
+    if (!o.out.empty()) CheckOutputFile("--out", o.out);
+    const std::string figure = o.plot.FigurePath(o.out);
     const auto vehicle = io::LoadVehicle(o.c.vehicle, o.c.set_vehicle);
     const auto site = io::LoadSite(o.c.site, o.c.set_site);
     const screening::TrackReceptance track(site.track);
@@ -58,7 +60,7 @@ void RegisterReceptance(CLI::App& app) {
                   std::arg(curves.track_midspan(i))});
     }
     if (!o.out.empty()) WriteOutput(o.out, csv.ToString());
-    if (!o.plot.empty()) PlotReceptance(curves, vehicle.name, o.plot);
+    if (!figure.empty()) PlotReceptance(curves, vehicle.name, figure);
     if (o.out == "-") return;
 
     std::cout << CaseHeader(vehicle, site) << "\n"
@@ -76,9 +78,9 @@ void RegisterReceptance(CLI::App& app) {
     summary("bogie", curves.bogie);
     summary("rail above sleeper", curves.track_above_sleeper);
     summary("rail at midspan", curves.track_midspan);
-    if (o.out.empty()) std::cout << "\n(--out FILE.csv writes the curves, --plot FILE.png draws them)\n";
+    if (o.out.empty()) std::cout << "\n(--out FILE.csv writes the curves, --plot adds FILE.png)\n";
     else std::cout << "\nwrote " << o.out << "\n";
-    if (!o.plot.empty()) std::cout << "wrote " << o.plot << "\n";
+    if (!figure.empty()) std::cout << "wrote " << figure << "\n";
   });
 }
 

@@ -13,6 +13,8 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <set>
+#include <tuple>
 #include <sstream>
 
 #include "cli_common.hpp"
@@ -28,6 +30,10 @@
 namespace railvib::cli {
 namespace {
 
+// The memory a screen run may take by default [GB] (--max-memory-gb raises it): a
+// workstation's share for one run.
+constexpr double kDefaultMaxMemoryGb = 4.0;
+
 struct ScreenOptions {
   std::vector<std::string> vehicles{"thalys"};
   std::string site{"mevergnies"};
@@ -35,8 +41,9 @@ struct ScreenOptions {
   std::string speeds_kmh{"150"};
   std::string distances{"5,10,20,40"};
   std::string excitation{"full"};
-  std::int64_t seed = 1;  // signed, so that CLI11 rejects negative values instead of wrapping
+  std::string seed{"1"};  // text, so that a sign or an out-of-range value is an error (ParseSeed)
   int realisations = 1;
+  double max_memory_gb = kDefaultMaxMemoryGb;
   std::string out;
   bool force = false;
   bool json = false;
@@ -44,13 +51,28 @@ struct ScreenOptions {
   bool fit = false;
   std::string cases;
   std::string shard;
+  // The options that a case list replaces: given together with --cases, an error.
+  std::vector<const CLI::Option*> case_options;
 };
 
+// Above these, the estimate is printed on stderr before the run starts.
+constexpr double kNoteMemoryBytes = 1e9;
+constexpr double kNoteSeconds = 10.0;
+// Memory of the output tables per cell (a CsvTable cell and its text) [B], and the
+// bytes per cell of the CSV files.
+constexpr double kTableBytesPerCell = 64.0;
+constexpr double kFileBytesPerCell = 24.0;
+// The process without the screening's caches: code, presets, FFT plans [B].
+constexpr double kProcessBytes = 64e6;
 
 // Cases from the command line (vehicles x speeds) or from --cases FILE.csv.
 std::vector<CaseSpec> BuildCases(const ScreenOptions& o) {
   std::vector<CaseSpec> cases;
   if (!o.cases.empty()) {
+    for (const CLI::Option* opt : o.case_options)
+      if (opt->count() > 0)
+        throw ConfigError(opt->get_name() + " cannot be combined with --cases " + o.cases +
+                          ": the case list gives every case's vehicle, site, speed and overrides");
     const io::CsvData csv = io::ReadCsv(o.cases);
     const std::size_t cv = csv.Column("vehicle"), cs = csv.Column("site"), cp = csv.Column("speed_m_per_s");
     const bool has_set = csv.HasColumn("overrides");
@@ -75,6 +97,8 @@ std::vector<CaseSpec> BuildCases(const ScreenOptions& o) {
     if (cases.empty()) throw ConfigError(o.cases + ": no cases");
     return cases;
   }
+  if (!o.shard.empty())
+    throw ConfigError("--shard " + o.shard + " selects cases of a case list: give --cases FILE.csv");
   const std::vector<double> speeds = ParsePositiveList("--speed", o.speeds_kmh);
   int index = 0;
   for (const auto& v : o.vehicles)
@@ -91,6 +115,118 @@ std::vector<CaseSpec> BuildCases(const ScreenOptions& o) {
   return cases;
 }
 
+std::string Join(const std::vector<std::string>& items) {
+  std::string s;
+  for (const auto& i : items) s += "|" + i;
+  return s;
+}
+
+// Every preset, override, speed and distance of the cases, resolved and checked
+// before anything is computed (a bad last case must not fail after the first ones
+// ran): the vehicles and the screenings (one per site and site overrides) the run uses.
+struct ResolvedCases {
+  std::map<std::string, io::VehicleParams> vehicles;                    // by name + overrides
+  std::map<std::string, std::unique_ptr<screening::Screening>> screens;  // by site + overrides
+  static std::string VehicleKey(const CaseSpec& c) { return c.vehicle + Join(c.set_vehicle); }
+  static std::string SiteKey(const CaseSpec& c) { return c.site + Join(c.set_site); }
+};
+
+ResolvedCases ResolveCases(const ScreenOptions& o, const std::vector<CaseSpec>& cases,
+                           const std::vector<double>& distances, screening::Excitation excitation) {
+  ResolvedCases rc;
+  for (const CaseSpec& c : cases) {
+    // Where a case comes from, for messages: the case list row, or the command line.
+    const std::string where =
+        o.cases.empty() ? std::string() : o.cases + ": data row " + std::to_string(c.index + 1) + ": ";
+    try {
+      const std::string vk = ResolvedCases::VehicleKey(c);
+      if (!rc.vehicles.count(vk)) rc.vehicles.emplace(vk, io::LoadVehicle(c.vehicle, c.set_vehicle));
+      auto& screen = rc.screens[ResolvedCases::SiteKey(c)];
+      if (!screen) screen = std::make_unique<screening::Screening>(io::LoadSite(c.site, c.set_site));
+      screening::ScreeningCase sc;
+      sc.speed = c.speed;
+      sc.distances = distances;
+      sc.excitation = excitation;
+      screening::CheckCase(screen->site(), screen->settings(), sc);
+    } catch (const io::OverrideError& e) {
+      if (o.cases.empty()) throw;
+      throw ConfigError(where + "override '" + std::string(e.kind == io::PresetKind::kVehicle ? "vehicle:" : "site:") +
+                        e.assignment + "' (" + e.preset + "): " + e.reason);
+    } catch (const ConfigError& e) {
+      if (o.cases.empty()) throw;
+      throw ConfigError(where + e.what());
+    }
+  }
+  return rc;
+}
+
+std::string Fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::string Gb(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f GB", bytes / 1e9);
+  return buf;
+}
+
+// The memory and time of the whole run, estimated before it starts: the screening
+// caches of every distinct (site, speed, record length) stay until the end, plus the
+// output tables. Refused beyond --max-memory-gb.
+struct RunEstimate {
+  double memory_bytes = 0.0;
+  double seconds = 0.0;
+  double file_bytes = 0.0;  // --out: the CSV files
+  std::string detail;       // "N cases, R receivers, up to B bins x L lines"
+};
+
+RunEstimate EstimateRun(const ScreenOptions& o, const ResolvedCases& rc, const std::vector<CaseSpec>& cases,
+                        const std::vector<double>& distances, screening::Excitation excitation) {
+  RunEstimate e;
+  e.memory_bytes = kProcessBytes;
+  std::set<std::tuple<std::string, double, int>> cached;
+  int max_bins = 0, lines = 0;
+  for (const CaseSpec& c : cases) {
+    screening::ScreeningCase sc;
+    sc.speed = c.speed;
+    sc.distances = distances;
+    sc.excitation = excitation;
+    const auto& screen = *rc.screens.at(ResolvedCases::SiteKey(c));
+    const auto ce = screen.EstimateCost(rc.vehicles.at(ResolvedCases::VehicleKey(c)), sc);
+    if (cached.emplace(ResolvedCases::SiteKey(c), c.speed, ce.num_samples).second) {
+      e.memory_bytes += ce.cache_bytes;
+      e.seconds += ce.seconds;
+    }
+    max_bins = std::max(max_bins, ce.num_bins);
+    lines = std::max(lines, ce.num_lines);
+    // Output tables: time histories and spectra of every receiver.
+    const double cells = static_cast<double>(distances.size()) * (ce.num_samples + 2.0 * ce.num_bins);
+    if (!o.out.empty()) {
+      e.memory_bytes += kTableBytesPerCell * cells;
+      e.file_bytes += kFileBytesPerCell * cells;
+    }
+  }
+  e.detail = std::to_string(cases.size()) + " case" + (cases.size() == 1 ? "" : "s") + ", " +
+             std::to_string(distances.size()) + " receiver" + (distances.size() == 1 ? "" : "s") + ", up to " +
+             std::to_string(max_bins) + " frequency bins x " + std::to_string(lines) + " wavenumber lines";
+  return e;
+}
+
+void CheckResources(const ScreenOptions& o, const RunEstimate& e) {
+  if (!(o.max_memory_gb > 0.0) || !std::isfinite(o.max_memory_gb))
+    throw ConfigError("--max-memory-gb " + Fmt(o.max_memory_gb) + " is outside the allowed range (0, inf) GB");
+  char line[256];
+  std::snprintf(line, sizeof line, "estimate: %s: up to %s of memory, about %.0f s of CPU time%s", e.detail.c_str(),
+                Gb(e.memory_bytes).c_str(), e.seconds,
+                o.out.empty() ? "" : (", " + Gb(e.file_bytes) + " of CSV files").c_str());
+  if (e.memory_bytes > o.max_memory_gb * 1e9)
+    throw ConfigError(std::string(line) + ", beyond the limit of " + Gb(o.max_memory_gb * 1e9) +
+                      " (--max-memory-gb): use fewer receivers, cases or speeds, or raise --max-memory-gb");
+  if (e.memory_bytes > kNoteMemoryBytes || e.seconds > kNoteSeconds) std::cerr << "note: " << line << "\n";
+}
+
 double Percentile(std::vector<double> x, double q) {
   std::sort(x.begin(), x.end());
   const double pos = q * (static_cast<double>(x.size()) - 1.0);
@@ -100,11 +236,19 @@ double Percentile(std::vector<double> x, double q) {
 }
 
 void RunScreen(const ScreenOptions& o) {
+  // Every option, preset and case is checked here, before any computation.
   if (o.realisations < 1 || o.realisations > 10000)
     throw ConfigError("--realisations " + std::to_string(o.realisations) + ": must be in [1, 10000]");
   if (o.plot && o.out.empty()) throw ConfigError("--plot writes its figures into --out DIR: give --out");
+  const std::uint64_t seed = ParseSeed("--seed", o.seed);
+  if (seed > kMaxSeed - static_cast<std::uint64_t>(o.realisations - 1))
+    throw ConfigError("--seed " + o.seed + " with --realisations " + std::to_string(o.realisations) +
+                      ": the seeds seed .. seed + realisations - 1 must stay in [0, " + std::to_string(kMaxSeed) + "]");
   const screening::Excitation excitation = screening::ParseExcitation(o.excitation);
   const std::vector<double> distances = ParsePositiveList("--distances", o.distances);
+  if (o.fit && distances.size() < 3)
+    throw ConfigError("--fit needs at least 3 --distances (2 parameters and 1 degree of freedom), got " +
+                      std::to_string(distances.size()));
   std::vector<CaseSpec> cases = BuildCases(o);
   if (!o.shard.empty()) {
     const auto [i, n] = ParseShard(o.shard);
@@ -113,24 +257,24 @@ void RunScreen(const ScreenOptions& o) {
       if (c.index % n == i) mine.push_back(c);
     cases = std::move(mine);
   }
-  if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
+  ResolvedCases resolved = ResolveCases(o, cases, distances, excitation);
+  const RunEstimate estimate = EstimateRun(o, resolved, cases, distances, excitation);
+  CheckResources(o, estimate);
+  OutputDir out_dir(o.out, o.force);
+  WarnIfCacheUnwritable();
 
-  std::map<std::string, std::unique_ptr<screening::Screening>> screens;  // by site + overrides
   std::vector<CaseOutcome> outcomes;
   for (const CaseSpec& c : cases) {
     CaseOutcome out;
     out.spec = c;
-    out.vehicle = io::LoadVehicle(c.vehicle, c.set_vehicle);
-    std::string key = c.site;
-    for (const auto& s : c.set_site) key += "|" + s;
-    auto& screen = screens[key];
-    if (!screen) screen = std::make_unique<screening::Screening>(io::LoadSite(c.site, c.set_site));
+    out.vehicle = resolved.vehicles.at(ResolvedCases::VehicleKey(c));
+    const auto& screen = resolved.screens.at(ResolvedCases::SiteKey(c));
     out.site = screen->site();
     screening::ScreeningCase sc;
     sc.speed = c.speed;
     sc.distances = distances;
     sc.excitation = excitation;
-    sc.seed = static_cast<std::uint64_t>(o.seed);
+    sc.seed = seed;
     out.result = screen->Run(out.vehicle, sc);
     for (const auto& w : out.result.warnings) std::cerr << "warning: " << w << "\n";
     // PPV statistics over realisations (seed, seed+1, ...).
@@ -140,7 +284,7 @@ void RunScreen(const ScreenOptions& o) {
     if (o.realisations > 1 && excitation == screening::Excitation::kFull) {
       sc.track_spectra = false;
       for (int k = 1; k < o.realisations; ++k) {
-        sc.seed = static_cast<std::uint64_t>(o.seed) + static_cast<std::uint64_t>(k);
+        sc.seed = seed + static_cast<std::uint64_t>(k);
         const auto more = screen->Run(out.vehicle, sc);
         for (std::size_t r = 0; r < distances.size(); ++r)
           out.ppv_samples[r].push_back(more.receivers[r].indicators.ppv);
@@ -160,9 +304,6 @@ void RunScreen(const ScreenOptions& o) {
 
   // --fit: PPV(d) = A (d/10 m)^-n per case, in log space (optimisation/attenuation_fit.hpp).
   if (o.fit) {
-    if (distances.size() < 3)
-      throw ConfigError("--fit needs at least 3 --distances (2 parameters and 1 degree of freedom), got " +
-                        std::to_string(distances.size()));
     optimisation::AttenuationFitOptions fo;
     fo.reference_distance = 10.0;
     for (auto& out : outcomes) {
@@ -175,9 +316,15 @@ void RunScreen(const ScreenOptions& o) {
   ReportSettings rs;
   rs.fit = o.fit;
   rs.excitation = o.excitation;
-  rs.seed = static_cast<std::uint64_t>(o.seed);
+  rs.seed = seed;
   rs.realisations = o.realisations;
-  if (!o.out.empty()) WriteScreenFiles(outcomes, rs, o.out, o.plot);
+  rs.estimated_memory_bytes = estimate.memory_bytes;
+  rs.estimated_cpu_seconds = estimate.seconds;
+  if (!out_dir.empty()) {
+    out_dir.Create();
+    WriteScreenFiles(outcomes, rs, o.out, o.plot);
+    out_dir.Commit();
+  }
   if (o.json) {
     std::cout << ScreenJson(outcomes, rs);
     return;
@@ -195,25 +342,34 @@ void RegisterScreen(CLI::App& app) {
       "screen",
       "screening (the main job): linearised frequency-domain vehicle/track/soil model; PPV, PPV/N,\n"
       "one-third octave spectra, rms, VdB and KB_F at the receivers, in milliseconds per case");
-  cmd->add_option("--vehicle,-v", o.vehicles,
-                  "vehicle presets (built-in names thalys, eurostar, ice, freight, or .toml paths), comma-separated")
-      ->delimiter(',')
-      ->capture_default_str();
-  cmd->add_option("--site,-s", o.site, "site preset (built-in name or .toml path)")->capture_default_str();
-  cmd->add_option("--set-vehicle", o.set_vehicle, "override a vehicle key, e.g. bogie_types[0].primary_stiffness_N_per_m=1.5e6");
-  cmd->add_option("--set-site", o.set_site, "override a site key, e.g. track.support.railpad_stiffness_N_per_m=200e6");
-  cmd->add_option("--speed", o.speeds_kmh, "train speeds [km/h], comma-separated")->capture_default_str();
-  cmd->add_option("--distances", o.distances, "receiver distances from the track centre line [m], comma-separated")
+  o.case_options.push_back(
+      cmd->add_option("--vehicle,-v", o.vehicles,
+                      "vehicle presets (built-in names thalys, eurostar, ice, freight, or .toml paths), comma-separated")
+          ->delimiter(',')
+          ->capture_default_str());
+  o.case_options.push_back(
+      cmd->add_option("--site,-s", o.site, "site preset (built-in name or .toml path)")->capture_default_str());
+  o.case_options.push_back(cmd->add_option(
+      "--set-vehicle", o.set_vehicle, "override a vehicle key, e.g. bogie_types[0].primary_stiffness_N_per_m=1.5e6"));
+  o.case_options.push_back(
+      cmd->add_option("--set-site", o.set_site, "override a site key, e.g. track.support.railpad_stiffness_N_per_m=200e6"));
+  o.case_options.push_back(
+      cmd->add_option("--speed", o.speeds_kmh, "train speeds [km/h] in " + SpeedRangeHelp() + ", comma-separated")
+          ->capture_default_str());
+  cmd->add_option("--distances", o.distances,
+                  "receiver distances from the track centre line [m] in " + DistanceRangeHelp() + ", comma-separated")
       ->capture_default_str();
   cmd->add_option("--excitation", o.excitation,
                   "axle-loads (moving constant loads), smooth (multibody on a perfect rail), full (with unevenness)")
       ->check(CLI::IsMember({"axle-loads", "smooth", "full"}))
       ->capture_default_str();
-  cmd->add_option("--seed", o.seed, "unevenness realisation seed, in [0, 2^63)")
-      ->check(CLI::Range(std::int64_t{0}, std::numeric_limits<std::int64_t>::max()))
+  cmd->add_option("--seed", o.seed, "unevenness realisation seed, in [0, " + std::to_string(kMaxSeed) + "]")
       ->capture_default_str();
   cmd->add_option("--realisations", o.realisations,
-                  "PPV statistics over this many realisations (seeds seed, seed+1, ...)")
+                  "PPV statistics over this many realisations (seeds seed, seed+1, ...), in [1, 10000]")
+      ->capture_default_str();
+  cmd->add_option("--max-memory-gb", o.max_memory_gb,
+                  "refuse a run whose estimated memory (printed on stderr when large) exceeds this [GB]")
       ->capture_default_str();
   cmd->add_option("--out,-o", o.out, "output directory for CSV files (and plots)");
   cmd->add_flag("--force", o.force, "allow --out to overwrite an existing, non-empty directory");
@@ -224,8 +380,8 @@ void RegisterScreen(CLI::App& app) {
                 "to the table, JSON and summary.csv");
   cmd->add_option("--cases", o.cases,
                   "case list CSV with columns vehicle,site,speed_m_per_s[,overrides] (overrides: "
-                  "'vehicle:key=value;site:key=value')");
-  cmd->add_option("--shard", o.shard, "run only cases with index % N == i, given as i/N (job arrays)");
+                  "'vehicle:key=value;site:key=value'); replaces --vehicle, --site, --speed and --set-*");
+  cmd->add_option("--shard", o.shard, "with --cases: run only cases with index % N == i, given as i/N (job arrays)");
   cmd->callback([] { RunScreen(o); });
 }
 

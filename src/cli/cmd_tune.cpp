@@ -2,7 +2,7 @@
 // "Optimisation (Ceres)"; the objective, constraints and decisions are documented
 // in optimisation/vehicle_tuning.hpp and optimisation/suspension_tuning.hpp).
 //
-//   railvib tune --vehicle thalys --site mevergnies --speeds 100,150 --distances 10,20
+//   railvib tune --vehicle thalys --site mevergnies --speed 100,150 --distances 10,20
 //   railvib tune --params k1,d1,k2,d2 --bounds k1=0.5e6:5e6,k2=0.3e6:2e6 --seeds 1,2,3 --out tuned
 //   railvib tune --vehicle freight --params k1,d1 --scope first --indicator ppv
 //
@@ -206,7 +206,7 @@ void RunTune(const TuneOptions& o) {
   if (o.scope != "all" && o.scope != "first")
     throw ConfigError("--scope '" + o.scope + "': accepted values are all, first");
   setup.scope = o.scope == "all" ? opt::BogieScope::kAll : opt::BogieScope::kFirst;
-  for (double v : ParsePositiveList("--speeds", o.speeds_kmh)) setup.speeds.push_back(units::KmhToMps(v));
+  for (double v : ParsePositiveList("--speed", o.speeds_kmh)) setup.speeds.push_back(units::KmhToMps(v));
   setup.distances = ParsePositiveList("--distances", o.distances);
   if (!o.weights.empty())
     for (const auto& w : SplitNonEmpty(o.weights, ',')) setup.weights.push_back(ParseNumber("--weights", w));
@@ -253,6 +253,7 @@ void RunTune(const TuneOptions& o) {
   lo.verbose = o.verbose;
 
   const auto t0 = std::chrono::steady_clock::now();
+  WarnIfCacheUnwritable();
   const screening::Screening screen(site);
   const screening::TrackReceptance track(site.track);
   const auto res = opt::TuneSuspension(screen, track, vehicle, setup, bounds, lo);
@@ -407,7 +408,9 @@ void RegisterTune(CLI::App& app) {
       "penalties (Ceres, log-parameters, central differences, one cached screening per site)");
   AddVehicleOption(cmd, o.c);
   AddSiteOption(cmd, o.c);
-  cmd->add_option("--speeds", o.speeds_kmh, "train speeds [km/h], comma-separated")->capture_default_str();
+  cmd->add_option("--speed", o.speeds_kmh, "train speeds [km/h] in " + SpeedRangeHelp() + ", comma-separated")
+      ->capture_default_str();
+  cmd->add_option("--speeds", o.speeds_kmh, "old spelling of --speed")->group("");  // hidden alias
   cmd->add_option("--distances", o.distances, "receiver distances [m], comma-separated")->capture_default_str();
   cmd->add_option("--params", o.params, "parameters to tune: k1,d1,k2,d2,m_w,m_b,I_b (comma-separated)")
       ->capture_default_str();

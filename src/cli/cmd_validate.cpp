@@ -381,6 +381,7 @@ void RegisterValidate(CLI::App& app) {
   cmd->add_option("--cases", o.cases_dir, "the validation directory (default: validation/ of the source tree)");
   cmd->add_flag("--quick", o.quick, "the quick (CI) subset: coarser grids; on-demand cases are skipped");
   cmd->callback([] {
+    WarnIfCacheUnwritable();
     const fs::path vdir = FindValidationDir(o.cases_dir);
     std::vector<fs::path> cases;
     if (o.which == "all") {

@@ -5,16 +5,22 @@
 // screening), the one-third octave band level differences 2-80 Hz (10 log10 of
 // the band energy ratio, which does not depend on the record lengths), the
 // loss-of-contact count and the energy check (timedomain/verification.hpp).
+// The contact force range and the loss-of-contact events are those on the flexible
+// section away from the transitions; the transitions' are reported separately
+// (train_track_run.hpp "Statistics").
 // With --out: summary.csv (PPV, PPV/N, ratio per receiver; `railvib fit` reads it),
 // bands.csv, time_histories.csv and screening_time_histories.csv (ground velocity),
 // spectra.csv, contact_forces.csv (every wheel, and the rail deflection at x = 0),
-// ballast_forces.csv (every sleeper of the flexible section) and, with --plot, both
-// paths' time histories and spectra on one figure each.
+// ballast_forces.csv (every sleeper of the flexible section), static_state.csv (every
+// wheel at the static equilibrium) and, with --plot, both paths' time histories and
+// spectra on one figure each. --no-compare runs the time domain alone (no screening:
+// no screening columns, bands.csv or screening_time_histories.csv).
 //
 //   railvib verify                                          # Thalys at Mevergnies, 150 km/h, 10 and 20 m
 //   railvib verify --vehicle eurostar --speed 250 --distances 10,20,40 --out ver --plot
 //   railvib verify --flexible-length 120 --elements-per-bay 2 --dt 5e-4 --quiet --json
 //   railvib verify --excitation axle-loads                  # moving constant loads only
+//   railvib verify --speed 18 --no-compare --record-rate 400 --out slow   # time domain only
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -41,16 +47,25 @@ struct VerifyOptions {
   double speed_kmh = 150.0;
   std::string distances{"10,20"};
   std::string excitation{"full"};
-  std::uint64_t seed = 1;
+  std::string seed{"1"};  // text: a sign or an out-of-range value is an error (ParseSeed)
+  // Numerical options: the run's defaults unless given (then checked, never ignored).
   double flexible_length = 0.0;
   double dt = 0.0;
   int elements_per_bay = 0;
+  double record_rate_hz = 0.0;
+  int max_newton_iterations = 0;
+  const CLI::Option* flexible_length_opt = nullptr;
+  const CLI::Option* dt_opt = nullptr;
+  const CLI::Option* elements_per_bay_opt = nullptr;
+  const CLI::Option* record_rate_opt = nullptr;
+  const CLI::Option* max_newton_opt = nullptr;
   std::string out;
   bool json = false;
   bool plot = false;
   bool quiet = false;
   bool force = false;
   bool no_ballast_forces = false;
+  bool no_compare = false;
 };
 
 std::string Fmt(const char* f, double v) {
@@ -77,18 +92,90 @@ void WriteBallastForces(const timedomain::TrainTrackResult& run, const std::file
   });
 }
 
+std::string Num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+bool Given(const CLI::Option* opt) { return opt != nullptr && opt->count() > 0; }
+
+// The numerical options, checked against their ranges (a given value is never
+// replaced by a default) and mapped onto the run's settings.
+timedomain::TrainTrackSettings TrainTrackSettingsOf(const VerifyOptions& o, const io::VehicleParams& vehicle,
+                                                    screening::Excitation excitation, double max_freq_hz) {
+  timedomain::TrainTrackSettings ts;
+  ts.max_freq_hz = max_freq_hz;
+  if (Given(o.flexible_length_opt)) {
+    if (!(o.flexible_length > 0.0) || !std::isfinite(o.flexible_length))
+      throw ConfigError("--flexible-length " + Num(o.flexible_length) + " m is outside the allowed range (0, inf) m");
+    ts.flexible_length = o.flexible_length;
+  }
+  if (Given(o.elements_per_bay_opt)) {
+    if (o.elements_per_bay < 1 || o.elements_per_bay > 32)
+      throw ConfigError("--elements-per-bay " + std::to_string(o.elements_per_bay) +
+                        " is outside the allowed range [1, 32]");
+    ts.elements_per_bay = o.elements_per_bay;
+  }
+  if (Given(o.dt_opt)) {
+    const double dt_max = timedomain::MaxTimeStep(vehicle, max_freq_hz, excitation);
+    if (!(o.dt > 0.0) || !(o.dt <= dt_max))
+      throw ConfigError("--dt " + Num(o.dt) + " s is outside the allowed range (0, " + Num(dt_max) + "] s for " +
+                        vehicle.name + ": at least ten steps per period of the " +
+                        (excitation == screening::Excitation::kAxleLoads
+                             ? "highest frequency, " + Num(max_freq_hz) + " Hz"
+                             : "wheel-on-contact-spring frequency, " +
+                                   Num(timedomain::WheelContactFrequency(vehicle)) + " Hz") +
+                        " (the default, " + Num(timedomain::DefaultTimeStep(vehicle, max_freq_hz)) + " s, takes twenty)");
+    ts.dt = o.dt;
+  }
+  if (Given(o.record_rate_opt)) {
+    const double dt = ts.dt > 0.0 ? ts.dt : timedomain::DefaultTimeStep(vehicle, max_freq_hz);
+    const double lo = 2.5 * max_freq_hz, hi = 1.0 / dt;
+    if (!(o.record_rate_hz >= lo) || !(o.record_rate_hz <= hi * (1.0 + 1e-12)))
+      throw ConfigError("--record-rate " + Num(o.record_rate_hz) + " Hz is outside the allowed range [" + Num(lo) +
+                        ", " + Num(hi) + "] Hz (2.5 x the highest frequency " + Num(max_freq_hz) +
+                        " Hz; at most one record per time step of " + Num(dt) + " s)");
+    ts.record_rate_hz = o.record_rate_hz;
+  }
+  if (Given(o.max_newton_opt)) {
+    if (o.max_newton_iterations < 1 || o.max_newton_iterations > 1000)
+      throw ConfigError("--max-newton-iterations " + std::to_string(o.max_newton_iterations) +
+                        " is outside the allowed range [1, 1000]");
+    ts.max_newton_iterations = o.max_newton_iterations;
+  }
+  return ts;
+}
+
+// static_state.csv: every wheel at the static equilibrium the run starts from.
+void WriteStaticState(const timedomain::TrainTrackResult& run, const std::filesystem::path& path) {
+  io::CsvTable t({"wheel", "offset_behind_nose_m", "position_x_m", "static_wheel_load_N", "contact_force_N",
+                  "rail_deflection_m", "hertz_compression_m"});
+  for (std::size_t k = 0; k < run.wheel_offset.size(); ++k) {
+    const auto i = static_cast<Eigen::Index>(k);
+    t.AddRow({static_cast<double>(k + 1), run.wheel_offset[k], run.static_wheel_position(i),
+              run.static_wheel_load[k], run.static_contact_force(i), run.static_rail_under_wheel(i),
+              run.static_compression(i)});
+  }
+  t.Write(path);
+}
+
+// A force range [N] as "a .. b kN", or "-" where no wheel was (NaN).
+std::string KnRange(double lo, double hi) {
+  if (!std::isfinite(lo) || !std::isfinite(hi)) return "-";
+  return Fmt("%.1f", lo / 1e3) + " .. " + Fmt("%.1f", hi / 1e3) + " kN";
+}
+
 void RunVerify(const VerifyOptions& o) {
-  if (!(o.speed_kmh > 0.0)) throw ConfigError("--speed must be > 0 km/h");
+  // Every option and preset is checked here, before any computation.
   if (o.plot && o.out.empty()) throw ConfigError("--plot writes its figures into --out DIR: give --out");
-  if (o.flexible_length < 0.0) throw ConfigError("--flexible-length must be > 0 m");
-  if (o.dt < 0.0) throw ConfigError("--dt must be > 0 s");
-  if (o.elements_per_bay < 0 || o.elements_per_bay > 32) throw ConfigError("--elements-per-bay must be in [1, 32]");
+  const std::uint64_t seed = ParseSeed("--seed", o.seed);
   const auto distances = ParsePositiveList("--distances", o.distances);
   const auto excitation = screening::ParseExcitation(o.excitation);
   const auto vehicle = io::LoadVehicle(o.c.vehicle, o.c.set_vehicle);
   const auto site = io::LoadSite(o.c.site, o.c.set_site);
   const double speed = units::KmhToMps(o.speed_kmh);
-  if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
+  const bool compare = !o.no_compare;
 
   const screening::ScreeningSettings scr_settings{};
   const screening::Screening screen(site, scr_settings);
@@ -96,11 +183,19 @@ void RunVerify(const VerifyOptions& o) {
   vc.speed = speed;
   vc.distances = distances;
   vc.excitation = excitation;
-  vc.seed = o.seed;
+  vc.seed = seed;
+  vc.compare = compare;
+  vc.train_track = TrainTrackSettingsOf(o, vehicle, excitation, scr_settings.max_freq_hz);
+  {
+    screening::ScreeningCase sc;
+    sc.speed = speed;
+    sc.distances = distances;
+    screening::CheckCase(site, scr_settings, sc);
+    timedomain::CheckTrainTrackSettings(vehicle, speed, excitation, vc.train_track);
+  }
+  OutputDir out_dir(o.out, o.force);
+  WarnIfCacheUnwritable();
   auto& ts = vc.train_track;
-  if (o.flexible_length > 0.0) ts.flexible_length = o.flexible_length;
-  ts.dt = o.dt;
-  ts.elements_per_bay = o.elements_per_bay;
   ProgressBar bar("time domain", !o.quiet);
   ts.progress = [&bar](double f) { bar(f); };
   const auto v = timedomain::RunVerification(screen, vehicle, vc);
@@ -113,31 +208,44 @@ void RunVerify(const VerifyOptions& o) {
   auto ppv_ratio = [&](std::size_t r) { return v.receivers[r].ppv_ratio; };
 
   // ---- files ----
-  if (!o.out.empty()) {
+  if (!out_dir.empty()) {
     namespace fs = std::filesystem;
+    out_dir.Create();
     const fs::path dir(o.out);
-    io::CsvTable summary({"vehicle", "speed_m_per_s", "distance_m", "ppv_m_per_s", "ppv_per_axle_load_m_per_s_per_N", "screening_ppv_m_per_s",
-                          "ppv_ratio", "rms_m_per_s", "screening_rms_m_per_s", "kb_fmax_m_per_s",
-                          "screening_kb_fmax_m_per_s"});
+    std::vector<std::string> summary_cols{"vehicle", "speed_m_per_s", "distance_m", "ppv_m_per_s",
+                                          "ppv_per_axle_load_m_per_s_per_N"};
+    if (compare) summary_cols.insert(summary_cols.end(), {"screening_ppv_m_per_s", "ppv_ratio"});
+    summary_cols.push_back("rms_m_per_s");
+    if (compare) summary_cols.push_back("screening_rms_m_per_s");
+    summary_cols.push_back("kb_fmax_m_per_s");
+    if (compare) summary_cols.push_back("screening_kb_fmax_m_per_s");
+    io::CsvTable summary(summary_cols);
     for (std::size_t r = 0; r < distances.size(); ++r) {
       const auto& g = ground.receivers[r];
-      const auto& s = scr.receivers[r];
-      summary.AddRow({vehicle.name, speed, distances[r], g.indicators.ppv, g.ppv_per_axle_load, s.indicators.ppv, ppv_ratio(r),
-                      g.indicators.rms, s.indicators.rms, g.indicators.kb_fmax, s.indicators.kb_fmax});
+      if (compare) {
+        const auto& s = scr.receivers[r];
+        summary.AddRow({vehicle.name, speed, distances[r], g.indicators.ppv, g.ppv_per_axle_load, s.indicators.ppv,
+                        ppv_ratio(r), g.indicators.rms, s.indicators.rms, g.indicators.kb_fmax, s.indicators.kb_fmax});
+      } else {
+        summary.AddRow({vehicle.name, speed, distances[r], g.indicators.ppv, g.ppv_per_axle_load, g.indicators.rms,
+                        g.indicators.kb_fmax});
+      }
     }
     summary.Write(dir / "summary.csv");
-    io::CsvTable bt({"distance_m", "band_center_hz", "band_label_hz", "energy_m2_per_s", "screening_energy_m2_per_s",
-                     "level_difference_db"});
-    for (std::size_t r = 0; r < distances.size(); ++r)
-      for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
-        const auto i = static_cast<Eigen::Index>(b);
-        const auto& rc = v.receivers[r];
-        const double d = rc.level_difference_db(i);
-        bt.AddRow({distances[r], cmp_bands[b].center_hz, cmp_bands[b].label, rc.band_energy(i),
-                   rc.screening_band_energy(i),
-                   std::isfinite(d) ? io::CsvTable::Cell{d} : io::CsvTable::Cell{std::string("")}});
-      }
-    bt.Write(dir / "bands.csv");
+    if (compare) {
+      io::CsvTable bt({"distance_m", "band_center_hz", "band_label_hz", "energy_m2_per_s", "screening_energy_m2_per_s",
+                       "level_difference_db"});
+      for (std::size_t r = 0; r < distances.size(); ++r)
+        for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
+          const auto i = static_cast<Eigen::Index>(b);
+          const auto& rc = v.receivers[r];
+          const double d = rc.level_difference_db(i);
+          bt.AddRow({distances[r], cmp_bands[b].center_hz, cmp_bands[b].label, rc.band_energy(i),
+                     rc.screening_band_energy(i),
+                     std::isfinite(d) ? io::CsvTable::Cell{d} : io::CsvTable::Cell{std::string("")}});
+        }
+      bt.Write(dir / "bands.csv");
+    }
     {
       std::vector<std::string> cols{"time_s"};
       for (double d : distances) cols.push_back("velocity_d" + Fmt("%g", d) + "m_m_per_s");
@@ -148,12 +256,14 @@ void RunVerify(const VerifyOptions& o) {
         th.AddRow(row);
       }
       th.Write(dir / "time_histories.csv");
-      for (std::size_t i = 0; i < static_cast<std::size_t>(scr.receivers[0].velocity.size()); ++i) {
-        std::vector<io::CsvTable::Cell> row{scr.time_s(i)};
-        for (const auto& s : scr.receivers) row.emplace_back(s.velocity(static_cast<Eigen::Index>(i)));
-        ths.AddRow(row);
+      if (compare) {
+        for (std::size_t i = 0; i < static_cast<std::size_t>(scr.receivers[0].velocity.size()); ++i) {
+          std::vector<io::CsvTable::Cell> row{scr.time_s(i)};
+          for (const auto& s : scr.receivers) row.emplace_back(s.velocity(static_cast<Eigen::Index>(i)));
+          ths.AddRow(row);
+        }
+        ths.Write(dir / "screening_time_histories.csv");
       }
-      ths.Write(dir / "screening_time_histories.csv");
     }
     {
       std::vector<std::string> cols{"time_s", "rail_deflection_x0_m"};
@@ -168,20 +278,22 @@ void RunVerify(const VerifyOptions& o) {
       }
       cf.Write(dir / "contact_forces.csv");
     }
+    WriteStaticState(run, dir / "static_state.csv");
     if (!o.no_ballast_forces) WriteBallastForces(run, dir / "ballast_forces.csv");
     {
       std::vector<std::string> cols{"freq_hz"};
       for (double d : distances) {
         cols.push_back("abs_velocity_d" + Fmt("%g", d) + "m_m_per_s_per_hz");
-        cols.push_back("screening_abs_velocity_d" + Fmt("%g", d) + "m_m_per_s_per_hz");
+        if (compare) cols.push_back("screening_abs_velocity_d" + Fmt("%g", d) + "m_m_per_s_per_hz");
       }
       io::CsvTable sp(cols);
       // The screening grid is the ground response's when df matches; else the nearest bin.
       for (std::size_t k = 0; k < ground.freq_hz.size(); ++k) {
         std::vector<io::CsvTable::Cell> row{ground.freq_hz[k]};
-        const auto ks = static_cast<Eigen::Index>(std::llround(ground.freq_hz[k] / scr.df));
+        const auto ks = compare ? static_cast<Eigen::Index>(std::llround(ground.freq_hz[k] / scr.df)) : 0;
         for (std::size_t r = 0; r < distances.size(); ++r) {
           row.emplace_back(std::abs(ground.receivers[r].spectrum(static_cast<Eigen::Index>(k))));
+          if (!compare) continue;
           const auto& ss = scr.receivers[r].spectrum;
           row.emplace_back(ks < ss.size() ? std::abs(ss(ks)) : 0.0);
         }
@@ -193,7 +305,7 @@ void RunVerify(const VerifyOptions& o) {
   if (o.plot) {
     io::Figure th;
     th.title = "verify: " + vehicle.name + " at " + Fmt("%g", o.speed_kmh) + " km/h, " + site.name +
-               " (time domain vs screening)";
+               (compare ? " (time domain vs screening)" : " (time domain)");
     io::Figure spf;
     spf.title = th.title;
     for (std::size_t r = 0; r < distances.size(); ++r) {
@@ -206,11 +318,14 @@ void RunVerify(const VerifyOptions& o) {
         a.x.push_back(ground.time_s(static_cast<std::size_t>(i)));
         a.y.push_back(units::MpsToMmps(ground.receivers[r].velocity(i)));
       }
-      for (Eigen::Index i = 0; i < scr.receivers[r].velocity.size(); ++i) {
-        b.x.push_back(scr.time_s(static_cast<std::size_t>(i)));
-        b.y.push_back(units::MpsToMmps(scr.receivers[r].velocity(i)));
+      p.series = {a};
+      if (compare) {
+        for (Eigen::Index i = 0; i < scr.receivers[r].velocity.size(); ++i) {
+          b.x.push_back(scr.time_s(static_cast<std::size_t>(i)));
+          b.y.push_back(units::MpsToMmps(scr.receivers[r].velocity(i)));
+        }
+        p.series.push_back(b);
       }
-      p.series = {a, b};
       th.panels.push_back(p);
       io::PlotPanel q;
       q.title = p.title;
@@ -225,18 +340,25 @@ void RunVerify(const VerifyOptions& o) {
         c.x.push_back(ground.freq_hz[k]);
         c.y.push_back(std::abs(ground.receivers[r].spectrum(static_cast<Eigen::Index>(k))));
       }
-      for (std::size_t k = 1; k < scr.freq_hz.size(); ++k) {
-        d.x.push_back(scr.freq_hz[k]);
-        d.y.push_back(std::abs(scr.receivers[r].spectrum(static_cast<Eigen::Index>(k))));
+      q.series = {c};
+      if (compare) {
+        for (std::size_t k = 1; k < scr.freq_hz.size(); ++k) {
+          d.x.push_back(scr.freq_hz[k]);
+          d.y.push_back(std::abs(scr.receivers[r].spectrum(static_cast<Eigen::Index>(k))));
+        }
+        q.series.push_back(d);
       }
-      q.series = {c, d};
       spf.panels.push_back(q);
     }
     io::RenderFigure(th, std::filesystem::path(o.out) / "time_histories.png");
     io::RenderFigure(spf, std::filesystem::path(o.out) / "spectra.png");
   }
+  out_dir.Commit();
 
   const auto& en = run.energy;
+  auto finite_or_null = [](io::JsonWriter& j, const char* key, double x) -> io::JsonWriter& {
+    return std::isfinite(x) ? j.Field(key, x) : j.Key(key).Null();
+  };
   if (o.json) {
     io::JsonWriter j;
     j.BeginObject()
@@ -244,16 +366,25 @@ void RunVerify(const VerifyOptions& o) {
         .Field("site", site.name)
         .Field("speed_m_per_s", speed)
         .Field("excitation", screening::ExcitationName(excitation))
-        .Key("seed").Integer(static_cast<long long>(o.seed))
+        .Key("seed").Integer(static_cast<long long>(seed))
+        .FieldBool("compared_with_screening", compare)
         .Field("axle_load_N", run.axle_load)
         .Field("dt_s", run.dt)
+        .Field("record_dt_s", run.record_dt)
         .Key("num_steps").Integer(static_cast<long long>(run.num_steps))
         .Field("flexible_length_m", run.flexible_length)
+        .Field("transition_length_m", run.transition_length)
         .Key("elements_per_bay").Integer(run.elements_per_bay)
-        .Key("loss_of_contact_events").Integer(run.total_loss_of_contact_events)
-        .Field("min_contact_force_N", run.min_contact_force)
-        .Field("max_contact_force_N", run.max_contact_force)
-        .Field("time_domain_wall_time_s", run.wall_time_s)
+        .Field("mean_newton_iterations", run.mean_newton_iterations)
+        .Field("max_newton_iterations_used", run.max_newton_iterations_used)
+        .Field("statistics_half_length_m", run.statistics_half_length)
+        .Key("loss_of_contact_events").Integer(run.flexible_loss_of_contact_events)
+        .Key("transition_loss_of_contact_events").Integer(run.transition_loss_of_contact_events);
+    finite_or_null(j, "min_contact_force_N", run.min_contact_force);
+    finite_or_null(j, "max_contact_force_N", run.max_contact_force);
+    finite_or_null(j, "transition_min_contact_force_N", run.transition_min_contact_force);
+    finite_or_null(j, "transition_max_contact_force_N", run.transition_max_contact_force);
+    j.Field("time_domain_wall_time_s", run.wall_time_s)
         .Field("ground_wall_time_s", ground_time)
         .Field("screening_wall_time_s", scr_time)
         .Key("energy").BeginObject()
@@ -265,22 +396,38 @@ void RunVerify(const VerifyOptions& o) {
         .Field("input_work_J", en.input_work)
         .Field("relative_residual", en.relative_residual)
         .EndObject();
+    j.Key("static_state").BeginArray();
+    for (std::size_t k = 0; k < run.wheel_offset.size(); ++k) {
+      const auto i = static_cast<Eigen::Index>(k);
+      j.BeginObject()
+          .Key("wheel").Integer(static_cast<long long>(k + 1))
+          .Field("offset_behind_nose_m", run.wheel_offset[k])
+          .Field("position_x_m", run.static_wheel_position(i))
+          .Field("static_wheel_load_N", run.static_wheel_load[k])
+          .Field("contact_force_N", run.static_contact_force(i))
+          .Field("rail_deflection_m", run.static_rail_under_wheel(i))
+          .Field("hertz_compression_m", run.static_compression(i))
+          .EndObject();
+    }
+    j.EndArray();
     j.Key("receivers").BeginArray();
     for (std::size_t r = 0; r < distances.size(); ++r) {
-      const auto& ld = v.receivers[r].level_difference_db;
-      const std::vector<double> bd(ld.data(), ld.data() + ld.size());
-      std::vector<double> centres;
-      for (const auto& b : cmp_bands) centres.push_back(b.center_hz);
       j.BeginObject()
           .Field("distance_m", distances[r])
           .Field("ppv_m_per_s", ground.receivers[r].indicators.ppv)
-          .Field("ppv_per_axle_load_m_per_s_per_N", ground.receivers[r].ppv_per_axle_load)
-          .Field("screening_ppv_m_per_s", scr.receivers[r].indicators.ppv)
-          .Field("screening_ppv_per_axle_load_m_per_s_per_N", scr.receivers[r].ppv_per_axle_load)
-          .Field("ppv_ratio", ppv_ratio(r))
-          .Field("band_center_hz", centres)
-          .FieldOrNull("band_level_difference_db", bd)
-          .EndObject();
+          .Field("ppv_per_axle_load_m_per_s_per_N", ground.receivers[r].ppv_per_axle_load);
+      if (compare) {
+        const auto& ld = v.receivers[r].level_difference_db;
+        const std::vector<double> bd(ld.data(), ld.data() + ld.size());
+        std::vector<double> centres;
+        for (const auto& b : cmp_bands) centres.push_back(b.center_hz);
+        j.Field("screening_ppv_m_per_s", scr.receivers[r].indicators.ppv)
+            .Field("screening_ppv_per_axle_load_m_per_s_per_N", scr.receivers[r].ppv_per_axle_load)
+            .Field("ppv_ratio", ppv_ratio(r))
+            .Field("band_center_hz", centres)
+            .FieldOrNull("band_level_difference_db", bd);
+      }
+      j.EndObject();
     }
     j.EndArray().EndObject();
     std::cout << j.str();
@@ -289,42 +436,57 @@ void RunVerify(const VerifyOptions& o) {
 
   std::cout << CaseHeader(vehicle, site) << "\n"
             << "verify: " << Fmt("%g", o.speed_kmh) << " km/h, excitation " << screening::ExcitationName(excitation)
-            << ", seed " << o.seed << "\n"
-            << "time domain: " << run.num_steps << " steps of " << Fmt("%g", run.dt) << " s, flexible section "
-            << Fmt("%g", run.flexible_length) << " m (+2 x " << Fmt("%g", run.transition_length)
-            << " m transitions), " << run.elements_per_bay << " elements per bay, Newton iterations/step "
-            << Fmt("%.2f", run.mean_newton_iterations) << " (max " << Fmt("%g", run.max_newton_iterations_used)
-            << "), " << Fmt("%.1f", run.wall_time_s)
-            << " s (+ ground " << Fmt("%.1f", ground_time) << " s); screening " << Fmt("%.2f", scr_time) << " s\n\n";
-  std::printf("%10s %14s %14s %10s %16s\n", "d [m]", "PPV TD [mm/s]", "PPV scr [mm/s]", "ratio", "PPV/N TD [m/s/N]");
-  for (std::size_t r = 0; r < distances.size(); ++r)
-    std::printf("%10g %14.4f %14.4f %10.3f %16.3e\n", distances[r], units::MpsToMmps(ground.receivers[r].indicators.ppv),
-                units::MpsToMmps(scr.receivers[r].indicators.ppv), ppv_ratio(r), ground.receivers[r].ppv_per_axle_load);
-  std::printf("\none-third octave band level difference, time domain - screening [dB]\n%10s", "band [Hz]");
-  for (double d : distances) std::printf(" %9s", (Fmt("%g", d) + " m").c_str());
-  std::printf("\n");
-  for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
-    std::printf("%10s", cmp_bands[b].label.c_str());
-    for (std::size_t r = 0; r < distances.size(); ++r) {
-      const double d = v.receivers[r].level_difference_db(static_cast<Eigen::Index>(b));
-      if (std::isfinite(d)) std::printf(" %9.2f", d);
-      else std::printf(" %9s", "-");
-    }
+            << ", seed " << seed << "\n"
+            << "time domain: " << run.num_steps << " steps of " << Fmt("%g", run.dt) << " s (records every "
+            << Fmt("%g", run.record_dt) << " s), flexible section " << Fmt("%g", run.flexible_length) << " m (+2 x "
+            << Fmt("%g", run.transition_length) << " m transitions), " << run.elements_per_bay
+            << " elements per bay, Newton iterations/step " << Fmt("%.2f", run.mean_newton_iterations) << " (max "
+            << Fmt("%g", run.max_newton_iterations_used) << "), " << Fmt("%.1f", run.wall_time_s) << " s (+ ground "
+            << Fmt("%.1f", ground_time) << " s)"
+            << (compare ? "; screening " + Fmt("%.2f", scr_time) + " s" : std::string("; no screening (--no-compare)"))
+            << "\n\n";
+  if (compare) {
+    std::printf("%10s %14s %14s %10s %16s\n", "d [m]", "PPV TD [mm/s]", "PPV scr [mm/s]", "ratio", "PPV/N TD [m/s/N]");
+    for (std::size_t r = 0; r < distances.size(); ++r)
+      std::printf("%10g %14.4f %14.4f %10.3f %16.3e\n", distances[r],
+                  units::MpsToMmps(ground.receivers[r].indicators.ppv), units::MpsToMmps(scr.receivers[r].indicators.ppv),
+                  ppv_ratio(r), ground.receivers[r].ppv_per_axle_load);
+    std::printf("\none-third octave band level difference, time domain - screening [dB]\n%10s", "band [Hz]");
+    for (double d : distances) std::printf(" %9s", (Fmt("%g", d) + " m").c_str());
     std::printf("\n");
+    for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
+      std::printf("%10s", cmp_bands[b].label.c_str());
+      for (std::size_t r = 0; r < distances.size(); ++r) {
+        const double d = v.receivers[r].level_difference_db(static_cast<Eigen::Index>(b));
+        if (std::isfinite(d)) std::printf(" %9.2f", d);
+        else std::printf(" %9s", "-");
+      }
+      std::printf("\n");
+    }
+    bool any_floor = false;
+    for (const auto& rc : v.receivers) any_floor = any_floor || !rc.level_difference_db.allFinite();
+    if (any_floor) std::printf("(-: the band is at the screening's numerical floor, no level to compare)\n");
+  } else {
+    std::printf("%10s %14s %16s\n", "d [m]", "PPV TD [mm/s]", "PPV/N TD [m/s/N]");
+    for (std::size_t r = 0; r < distances.size(); ++r)
+      std::printf("%10g %14.4f %16.3e\n", distances[r], units::MpsToMmps(ground.receivers[r].indicators.ppv),
+                  ground.receivers[r].ppv_per_axle_load);
   }
-  bool any_floor = false;
-  for (const auto& rc : v.receivers) any_floor = any_floor || !rc.level_difference_db.allFinite();
-  if (any_floor) std::printf("(-: the band is at the screening's numerical floor, no level to compare)\n");
-  std::printf("\nloss of contact: %d events (contact force %.1f .. %.1f kN on the FE section; static %.1f kN)\n",
-              run.total_loss_of_contact_events, run.min_contact_force / 1e3, run.max_contact_force / 1e3,
-              run.axle_load / 2e3);
+  std::printf("\nflexible section |x| <= %g m (away from the transitions): contact force %s, loss of contact %d "
+              "events; transitions: %s, %d events; static wheel load %.1f kN\n",
+              run.statistics_half_length, KnRange(run.min_contact_force, run.max_contact_force).c_str(),
+              run.flexible_loss_of_contact_events,
+              KnRange(run.transition_min_contact_force, run.transition_max_contact_force).c_str(),
+              run.transition_loss_of_contact_events, run.axle_load / 2e3);
   std::printf("energy: kinetic %.4g J, strain change %.4g J, dissipated %.4g J = gravity work %.4g J + contact work "
               "%.4g J (input through the moving contacts %.4g J); relative residual %.2e\n",
               en.kinetic, en.strain_change, en.dissipated, en.gravity_work, en.contact_work, en.input_work,
               en.relative_residual);
   if (!o.out.empty())
-    std::cout << "\nwrote " << o.out << "/ (summary.csv, bands.csv, time_histories.csv, screening_time_histories.csv, "
-              << "spectra.csv, contact_forces.csv" << (o.no_ballast_forces ? "" : ", ballast_forces.csv") << (o.plot ? ", time_histories.png, spectra.png" : "") << ")\n";
+    std::cout << "\nwrote " << o.out << "/ (summary.csv, " << (compare ? "bands.csv, " : "") << "time_histories.csv, "
+              << (compare ? "screening_time_histories.csv, " : "") << "spectra.csv, contact_forces.csv, static_state.csv"
+              << (o.no_ballast_forces ? "" : ", ballast_forces.csv")
+              << (o.plot ? ", time_histories.png, spectra.png" : "") << ")\n";
 }
 
 }  // namespace
@@ -338,19 +500,34 @@ void RegisterVerify(CLI::App& app) {
       "screening for the same case: PPV ratio and one-third octave level differences");
   AddVehicleOption(cmd, o.c);
   AddSiteOption(cmd, o.c);
-  cmd->add_option("--speed", o.speed_kmh, "train speed [km/h]")->capture_default_str();
-  cmd->add_option("--distances", o.distances, "receiver distances from the track centre line [m], comma-separated")
+  cmd->add_option("--speed", o.speed_kmh, "train speed [km/h] in " + SpeedRangeHelp())->capture_default_str();
+  cmd->add_option("--distances", o.distances,
+                  "receiver distances from the track centre line [m] in " + DistanceRangeHelp() + ", comma-separated")
       ->capture_default_str();
   cmd->add_option("--excitation", o.excitation,
                   "axle-loads (moving constant loads), smooth (perfect rail), full (with unevenness)")
       ->check(CLI::IsMember({"axle-loads", "smooth", "full"}))
       ->capture_default_str();
-  cmd->add_option("--seed", o.seed, "unevenness realisation seed (the same for both paths)")->capture_default_str();
-  cmd->add_option("--flexible-length", o.flexible_length,
-                  "length of the flexible FE track section centred on the receivers' foot point [m] "
-                  "(default 300: the screening's +-150 m soil sum)");
-  cmd->add_option("--dt", o.dt, "time step [s] (default: 1/20 of the higher of 100 Hz and the wheel-on-contact-spring frequency)");
-  cmd->add_option("--elements-per-bay", o.elements_per_bay, "rail elements per sleeper bay (default: the site's)");
+  cmd->add_option("--seed", o.seed,
+                  "unevenness realisation seed (the same for both paths), in [0, " + std::to_string(kMaxSeed) + "]")
+      ->capture_default_str();
+  o.flexible_length_opt = cmd->add_option("--flexible-length", o.flexible_length,
+                                          "length of the flexible FE track section centred on the receivers' foot "
+                                          "point [m] > 0 (default 300: the screening's +-150 m soil sum)");
+  o.dt_opt = cmd->add_option("--dt", o.dt,
+                             "time step [s] in (0, 1/(10 f)], f the higher of 100 Hz and the wheel-on-contact-spring "
+                             "frequency (default: 1/(20 f), rounded down)");
+  o.elements_per_bay_opt =
+      cmd->add_option("--elements-per-bay", o.elements_per_bay, "rail elements per sleeper bay in [1, 32] (default: the site's)");
+  o.record_rate_opt = cmd->add_option("--record-rate", o.record_rate_hz,
+                                      "recording rate of the contact and ballast forces [Hz] in [250, 1/dt] "
+                                      "(default 800; records every floor(1/(dt rate)) steps)");
+  o.max_newton_opt = cmd->add_option("--max-newton-iterations", o.max_newton_iterations,
+                                     "contact Newton iterations allowed per step, in [1, 1000] (default 30); the run "
+                                     "fails if the mean exceeds half of it");
+  cmd->add_flag("--no-compare", o.no_compare,
+                "the time domain only: skip the screening and the comparison (no screening columns, bands.csv or "
+                "screening_time_histories.csv)");
   cmd->add_option("--out,-o", o.out, "output directory for CSV files (and plots)");
   cmd->add_flag("--force", o.force, "allow --out to overwrite an existing, non-empty directory");
   cmd->add_flag("--no-ballast-forces", o.no_ballast_forces,

@@ -83,6 +83,11 @@ std::string ScreenJson(const std::vector<CaseOutcome>& cases, const ReportSettin
   io::JsonWriter j;
   j.BeginObject().Field("excitation", rs.excitation).Key("seed").Integer(static_cast<long long>(rs.seed));
   j.Key("realisations").Integer(rs.realisations);
+  j.Key("estimate")
+      .BeginObject()
+      .Field("memory_bytes_upper_bound", rs.estimated_memory_bytes)
+      .Field("cpu_seconds", rs.estimated_cpu_seconds)
+      .EndObject();
   j.Key("cases").BeginArray();
   for (const auto& c : cases) {
     const auto& p = c.result.passage;

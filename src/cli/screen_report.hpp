@@ -39,6 +39,8 @@ struct ReportSettings {
   std::uint64_t seed = 1;
   int realisations = 1;
   bool fit = false;  ///< --fit: report the attenuation exponent n per case
+  double estimated_memory_bytes = 0.0;  ///< the run's estimate before it started (upper bound) [B]
+  double estimated_cpu_seconds = 0.0;   ///< [s]
 };
 
 void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSettings& rs, std::ostream& out);
