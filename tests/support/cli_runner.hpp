@@ -9,9 +9,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,6 +26,7 @@ struct Run {
   int exit_code;
   std::string out;  // stdout
   std::string err;  // stderr
+  long peak_rss_kb = -1;  // RunCliMeasured: the run's peak resident memory [KiB]
   std::string output() const { return out + err; }  // both, for a message wherever it went
 };
 
@@ -52,12 +55,52 @@ class TempDir {
   TempDir& operator=(const TempDir&) = delete;
   const fs::path& path() const { return path_; }
 
-  Run RunCli(const std::string& args) const {
-    const fs::path out = path_ / "stdout.txt", err = path_ / "stderr.txt";
-    const std::string cmd = "RAILVIB_CACHE_DIR='" + (path_ / "cache").string() + "' '" RAILVIB_BINARY "' " + args +
-                            " > '" + out.string() + "' 2> '" + err.string() + "'";
-    const int status = std::system(cmd.c_str());
+  Run RunCli(const std::string& args) const { return RunCliWithEnv("", args); }
+
+  // `env`: extra "NAME='value'" assignments, after (so overriding) the private cache's.
+  Run RunCliWithEnv(const std::string& env, const std::string& args) const {
+    const int status = std::system(Command(env, args).c_str());
     REQUIRE(status != -1);
+    return Collect(status);
+  }
+
+  // RunCli, and the run's peak resident memory: measured in a child process of its own
+  // (getrusage of its children), so that no other run of this test process counts.
+  Run RunCliMeasured(const std::string& args) const {
+    int fds[2];
+    REQUIRE(::pipe(fds) == 0);
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      ::close(fds[0]);
+      long result[2] = {std::system(Command("", args).c_str()), -1};
+      struct rusage usage {};
+      if (::getrusage(RUSAGE_CHILDREN, &usage) == 0) result[1] = usage.ru_maxrss;
+      const ssize_t written = ::write(fds[1], result, sizeof result);
+      ::_exit(written == static_cast<ssize_t>(sizeof result) ? 0 : 1);
+    }
+    ::close(fds[1]);
+    long result[2] = {-1, -1};
+    const ssize_t got = ::read(fds[0], result, sizeof result);
+    ::close(fds[0]);
+    int child = 0;
+    ::waitpid(pid, &child, 0);
+    REQUIRE(got == static_cast<ssize_t>(sizeof result));
+    REQUIRE(result[0] != -1);
+    Run r = Collect(static_cast<int>(result[0]));
+    r.peak_rss_kb = result[1];
+    return r;
+  }
+
+ private:
+  std::string Command(const std::string& env, const std::string& args) const {
+    const fs::path out = path_ / "stdout.txt", err = path_ / "stderr.txt";
+    return "RAILVIB_CACHE_DIR='" + (path_ / "cache").string() + "' " + env + " '" RAILVIB_BINARY "' " + args +
+           " > '" + out.string() + "' 2> '" + err.string() + "'";
+  }
+
+  Run Collect(int status) const {
+    const fs::path out = path_ / "stdout.txt", err = path_ / "stderr.txt";
     // A signal (a crash, a sanitizer abort) is not an exit code: report it as 128 + signal.
     const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     Run r{code, ReadFile(out), ReadFile(err)};
@@ -66,11 +109,29 @@ class TempDir {
     return r;
   }
 
- private:
   fs::path path_;
 };
 
 inline bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// The first line of a text (a message's headline), without its newline.
+inline std::string FirstLine(const std::string& text) { return text.substr(0, text.find('\n')); }
+
+// Number of lines (newline-terminated, or a last one without).
+inline std::size_t NumLines(const std::string& text) {
+  std::size_t n = 0;
+  for (char c : text) n += c == '\n' ? 1 : 0;
+  return n + (!text.empty() && text.back() != '\n' ? 1 : 0);
+}
+
+inline bool StartsWith(const std::string& text, const std::string& prefix) { return text.rfind(prefix, 0) == 0; }
+
+// The entries of a directory (none if it does not exist).
+inline std::size_t NumEntries(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return 0;
+  return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+}
 
 // A JSON document with "nan" or "inf" is not JSON, and a screening that gives them is broken.
 inline bool HasNonFinite(const std::string& text) {
