@@ -595,11 +595,12 @@ CostEstimate Screening::EstimateCost(const vehicle::VehicleParams& vehicle, cons
   const double greens = 16.0 * e.num_bins * (st.max_distance_m / kGreensSpacing);
   e.cache_bytes = kTrackBytesPerBinLine * bins_lines +
                   kReceiverBytesPerBinLine * bins_lines * static_cast<double>(e.num_receivers) + greens;
-  // Seconds on one core, calibrated on the Thalys at 150 km/h (1601 bins x 1024
-  // lines): about 0.2 s per receiver transfer and 0.3 s for the track transfer, which
-  // scale with bins x lines. The Green's table (built once per site and record length,
-  // then read from the disk cache) is not included.
-  constexpr double kReceiverSecondsPerBinLine = 1.2e-7, kTrackSecondsPerBinLine = 1.8e-7;
+  // CPU seconds, calibrated on the Thalys at 150 km/h (1601 bins x 1024 lines, axle
+  // loads, 4 to 160 receivers; measured 1.3 s + 0.13 s per receiver of user time, and
+  // 7.6 MB per receiver against the 13 MB bound above): both parts scale with
+  // bins x lines. The Green's table (built once per site and record length, then read
+  // from the disk cache) is not included.
+  constexpr double kReceiverSecondsPerBinLine = 8e-8, kTrackSecondsPerBinLine = 4.5e-7;
   e.seconds = bins_lines * (kTrackSecondsPerBinLine + kReceiverSecondsPerBinLine * static_cast<double>(e.num_receivers));
   return e;
 }

@@ -147,7 +147,7 @@ struct CostEstimate {
   int num_lines = 0;           ///< wavenumber lines per bin (the profile period in sleeper bays)
   std::size_t num_receivers = 0;
   double cache_bytes = 0.0;    ///< the caches this (speed, record length) adds, an upper bound [B]
-  double seconds = 0.0;        ///< wall time of a first run on one core, rough (calibrated) [s]
+  double seconds = 0.0;        ///< CPU time of a first run, rough (calibrated on a 2024 workstation core) [s]
 };
 
 class Screening {
