@@ -695,7 +695,8 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
         throw NumericalError("contact Newton near its limit: " + Num(mean) + " iterations per step on average by t = " +
                              Num(t1) + " s, more than " + Num(s.max_mean_newton_fraction) + " of the maximum " +
                              std::to_string(s.max_newton_iterations) + " (max_newton_iterations; a converged run "
-                             "takes about 2): the time step " + Num(r.dt) + " s is too coarse for these contacts");
+                             "takes about 2): the time step " + Num(r.dt) + " s is too coarse for these contacts, "
+                             "or the maximum too small");
     }
     if (s.progress && ((n + 1) % 500 == 0 || n + 1 == num_steps))
       s.progress(static_cast<double>(n + 1) / static_cast<double>(num_steps));
