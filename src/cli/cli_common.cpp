@@ -156,7 +156,7 @@ void WriteOutput(const std::string& path, const std::string& content) {
 }
 
 namespace {
-// The nearest ancestor of `p` that exists ("." for a relative path with none).
+// The nearest existing ancestor of `p` (or `p` itself), as an absolute path.
 std::filesystem::path NearestExisting(std::filesystem::path p) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -190,10 +190,10 @@ void CheckOutputFile(const std::string& option, const std::string& path, bool al
   if (fs::is_directory(path, ec))
     throw ConfigError(option + " '" + path + "' is a directory; give a file name such as '" +
                       (fs::path(path) / "out.csv").string() + "'");
+  // The file's directory is created when it is written (io::WriteFileAtomic): its
+  // nearest existing ancestor must be a directory we can write into.
   const fs::path parent = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : fs::path(".");
-  if (!fs::exists(parent, ec))
-    throw ConfigError(option + " '" + path + "': the directory '" + parent.string() + "' does not exist");
-  CheckWritableDir(option, path, parent);
+  CheckWritableDir(option, path, NearestExisting(parent));
 }
 
 void AddPlotOption(CLI::App* cmd, PlotOption& p, const std::string& what) {

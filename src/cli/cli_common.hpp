@@ -71,8 +71,9 @@ std::vector<std::string> SplitNonEmpty(const std::string& s, char sep);
 void WriteOutput(const std::string& path, const std::string& content);
 
 /// Checks an output file option (--out FILE, --plot FILE) before any computation:
-/// "-" (stdout, if `allow_stdout`) or a path that is not a directory and whose parent
-/// directory exists and can be written. @throws ConfigError naming the option.
+/// "-" (stdout, if `allow_stdout`) or a path that is not a directory and whose
+/// directory exists and can be written, or can be created. @throws ConfigError naming
+/// the option.
 void CheckOutputFile(const std::string& option, const std::string& path, bool allow_stdout = true);
 
 /// --plot of the commands whose --out is a file (receptance, fit): a flag that writes a

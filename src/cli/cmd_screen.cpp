@@ -250,6 +250,9 @@ void RunScreen(const ScreenOptions& o) {
     throw ConfigError("--fit needs at least 3 --distances (2 parameters and 1 degree of freedom), got " +
                       std::to_string(distances.size()));
   std::vector<CaseSpec> cases = BuildCases(o);
+  // Every case of a list, not only this shard's: a bad row fails every task at once
+  // rather than one task hours later.
+  ResolvedCases resolved = ResolveCases(o, cases, distances, excitation);
   if (!o.shard.empty()) {
     const auto [i, n] = ParseShard(o.shard);
     std::vector<CaseSpec> mine;
@@ -257,7 +260,6 @@ void RunScreen(const ScreenOptions& o) {
       if (c.index % n == i) mine.push_back(c);
     cases = std::move(mine);
   }
-  ResolvedCases resolved = ResolveCases(o, cases, distances, excitation);
   const RunEstimate estimate = EstimateRun(o, resolved, cases, distances, excitation);
   CheckResources(o, estimate);
   OutputDir out_dir(o.out, o.force);

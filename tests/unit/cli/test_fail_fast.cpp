@@ -136,6 +136,9 @@ TEST_CASE("screen checks every preset before computing and leaves no --out behin
                           "ice,mevergnies,41.7,vehicle:bogie_types[0].no_such_key=1\n";
   CheckInputError(tmp, tmp.RunCli("screen --cases '" + cases.string() + "' --out '" + dir.string() + "'"),
                   "error: " + cases.string() + ": data row 2: override 'vehicle:bogie_types[0].no_such_key=1'", dir);
+  // Also in the shard that does not run that row: every task of a job array fails at once.
+  CheckInputError(tmp, tmp.RunCli("screen --cases '" + cases.string() + "' --shard 0/2 --out '" + dir.string() + "'"),
+                  "error: " + cases.string() + ": data row 2: override", dir);
 }
 
 TEST_CASE("a failed run removes the --out directory it created, a kept one stays", "[cli][fail-fast]") {
@@ -200,6 +203,12 @@ TEST_CASE("an output file option given a directory is an input error in every co
                   "error: --out '" + dir.string() + "' is a directory; give a file name");
   CheckInputError(tmp, tmp.RunCli("greens --r 10 --f 1:2:1 --out '" + dir.string() + "'"),
                   "error: --out '" + dir.string() + "' is a directory");
+  // A file in a directory still to be made is fine: writing it creates the directory.
+  const fs::path nested = tmp.path() / "new" / "frf.csv";
+  const Run ok = tmp.RunCli("receptance --f 1:5:1 --out '" + nested.string() + "'");
+  INFO(ok.err);
+  CHECK(ok.exit_code == 0);
+  CHECK(fs::exists(nested));
   // And the converse mistake of screen, a file for --out DIR: the same exit code.
   const fs::path file = tmp.path() / "afile";
   std::ofstream(file) << "x\n";
