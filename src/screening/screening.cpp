@@ -61,6 +61,34 @@ constexpr int kParametricHarmonics = 4;
 constexpr int kDefaultPeriodBays = 1024;
 
 
+
+// The record: the passage plus the lead on both sides (and the case's span), on a fast
+// FFT size that is a multiple of kRecordSizeQuantum (2^a 3^b 5^c 7^d times 32: the
+// verification's record interval 1/(8 f_max) then fits the same frequency step); the
+// rounding is shared between the two ends.
+struct RecordPlan {
+  int num_samples = 0;
+  double t0 = 0.0;  ///< time of the first sample [s]
+};
+RecordPlan PlanRecord(double train_length, const ScreeningSettings& st, const ScreeningCase& c) {
+  const double v = c.speed;
+  const double d_far = *std::max_element(c.distances.begin(), c.distances.end());
+  const double lead = std::max(st.record_lead_m, st.record_lead_per_distance * d_far);
+  double t_begin = -(lead / v + kRecordMargin), t_end = (train_length + lead) / v + kRecordMargin;
+  if (c.record_span) {
+    t_begin = std::min(t_begin, c.record_span->first);
+    t_end = std::max(t_end, c.record_span->second);
+  }
+  const double record_needed = t_end - t_begin;
+  constexpr std::size_t kRecordSizeQuantum = 32;
+  RecordPlan r;
+  r.num_samples = static_cast<int>(
+      kRecordSizeQuantum *
+      fft::GoodFftSize(static_cast<std::size_t>(std::ceil(record_needed * st.sample_rate_hz / kRecordSizeQuantum))));
+  r.t0 = t_begin - 0.5 * (r.num_samples / st.sample_rate_hz - record_needed);
+  return r;
+}
+
 struct ContactTable {  // C_t(f) at two midspan points L_a apart
   double step_hz = kContactTableStep;
   std::vector<Eigen::Matrix2cd> values;
@@ -222,6 +250,31 @@ struct Screening::Impl {
   }
 };
 
+double MinReceiverDistance(const track::TrackParams& track) {
+  return soil::MinReceiverDistance({track.support.sleeper_spacing, track.track_gauge});
+}
+double MaxReceiverDistance(const ScreeningSettings&) { return kMaxReceiverDistance; }
+
+void CheckCase(const site::SiteParams& site, const ScreeningSettings& st, const ScreeningCase& c) {
+  const double v = c.speed;
+  if (!(v >= kMinSpeed) || !(v <= kMaxSpeed)) {
+    std::ostringstream m;
+    m << "speed " << units::MpsToKmh(v) << " km/h is outside the allowed range [" << units::MpsToKmh(kMinSpeed)
+      << ", " << units::MpsToKmh(kMaxSpeed) << "] km/h";
+    throw ConfigError(m.str());
+  }
+  const double d_min = MinReceiverDistance(site.track);
+  const double d_max = MaxReceiverDistance(st);
+  if (c.distances.empty()) throw ConfigError("distances: give at least one receiver distance");
+  for (double d : c.distances)
+    if (!(d >= d_min) || !(d <= d_max)) {
+      std::ostringstream m;
+      m << "receiver distance " << d << " m is outside the allowed range [" << d_min << ", " << d_max
+        << "] m (from the track centre line; at least 1 m beyond the outer rail seat)";
+      throw ConfigError(m.str());
+    }
+}
+
 Screening::Screening(const site::SiteParams& site, ScreeningSettings settings)
     : impl_(std::make_unique<Impl>(site, settings)) {}
 Screening::~Screening() = default;
@@ -357,25 +410,7 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   const ScreeningSettings& st = im.settings;
   const track::TrackParams& tp = im.site.track;
   const double v = c.speed;
-  // The record covers the train and +-max_distance_m at speed v, so its length
-  // grows as 1/v; below 18 km/h it passes 2^16 samples at the default rate.
-  constexpr double kMinSpeed = 5.0, kMaxSpeed = 150.0;  // [m/s] (18 and 540 km/h)
-  if (!(v >= kMinSpeed) || !(v <= kMaxSpeed)) {
-    std::ostringstream m;
-    m << "speed " << units::MpsToKmh(v) << " km/h is outside the allowed range [" << units::MpsToKmh(kMinSpeed)
-      << ", " << units::MpsToKmh(kMaxSpeed) << "] km/h";
-    throw ConfigError(m.str());
-  }
-  const double d_min = soil::MinReceiverDistance({tp.support.sleeper_spacing, tp.track_gauge});
-  const double d_max = kMaxReceiverDistance;
-  if (c.distances.empty()) throw ConfigError("ScreeningCase.distances: give at least one receiver distance");
-  for (double d : c.distances)
-    if (!(d >= d_min) || !(d <= d_max)) {
-      std::ostringstream m;
-      m << "receiver distance " << d << " m is outside the allowed range [" << d_min << ", " << d_max
-        << "] m (from the track centre line; at least 1 m beyond the outer rail seat)";
-      throw ConfigError(m.str());
-    }
+  CheckCase(im.site, st, c);
 
   ScreeningResult res;
   res.speed = v;
@@ -418,28 +453,14 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   for (const auto& a : axles) res.axle_load = std::max(res.axle_load, a.static_load);
 
   // ---- record and cached transfers
-  const double d_far = *std::max_element(c.distances.begin(), c.distances.end());
-  const double lead = std::max(st.record_lead_m, st.record_lead_per_distance * d_far);
-  // The record: the passage plus the lead on both sides (and the case's span), on a fast
-  // FFT size that is a multiple of kRecordSizeQuantum (2^a 3^b 5^c 7^d times 32: the
-  // verification's record interval 1/(8 f_max) then fits the same frequency step); the
-  // rounding is shared between the two ends.
-  double t_begin = -(lead / v + kRecordMargin), t_end = (train_length + lead) / v + kRecordMargin;
-  if (c.record_span) {
-    t_begin = std::min(t_begin, c.record_span->first);
-    t_end = std::max(t_end, c.record_span->second);
-  }
-  const double record_needed = t_end - t_begin;
-  constexpr std::size_t kRecordSizeQuantum = 32;
-  const int num_samples = static_cast<int>(
-      kRecordSizeQuantum *
-      fft::GoodFftSize(static_cast<std::size_t>(std::ceil(record_needed * st.sample_rate_hz / kRecordSizeQuantum))));
+  const RecordPlan record = PlanRecord(train_length, st, c);
+  const int num_samples = record.num_samples;
   SpeedTransfer& sp = im.Speed(v, num_samples);
   const int N = sp.period_bays;
   const int bins = sp.num_bins;
   res.dt = sp.dt;
   res.df = sp.df;
-  res.t0 = t_begin - 0.5 * (num_samples / st.sample_rate_hz - record_needed);
+  res.t0 = record.t0;
   res.freq_hz.resize(bins);
   for (int k = 0; k < bins; ++k) res.freq_hz[k] = k * sp.df;
   std::vector<ReceiverTransfer*> receivers;
@@ -626,6 +647,40 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
     res.receivers[static_cast<std::size_t>(r)] = std::move(rr);
   });
   return res;
+}
+
+CostEstimate Screening::EstimateCost(const vehicle::VehicleParams& vehicle, const ScreeningCase& c) const {
+  const Impl& im = *impl_;
+  const ScreeningSettings& st = im.settings;
+  CheckCase(im.site, st, c);
+  double train_length = 0.0;
+  for (const auto& a : vehicle::Axles(vehicle)) train_length = std::max(train_length, a.position);
+  CostEstimate e;
+  e.num_samples = PlanRecord(train_length, st, c).num_samples;
+  const double df = st.sample_rate_hz / e.num_samples;
+  e.num_bins = std::min(e.num_samples / 2 + 1, static_cast<int>(std::floor(st.max_freq_hz / df)) + 1);
+  e.num_lines = im.period_bays;
+  e.num_receivers = c.distances.size();
+  const double bins_lines = static_cast<double>(e.num_bins) * e.num_lines;
+  // Bytes: the track transfer holds two double-precision complex values per bin and
+  // line (Phi of the ballast force and of the rail), each receiver at most one
+  // single-precision complex value per bin and line (its Psi windows); the ground
+  // transfer's remainder table about one complex value per bin and 0.14 m of distance
+  // over its smallest reach (12 points per Rayleigh wavelength of 1.6 m at 100 Hz on a
+  // soft soil).
+  constexpr double kTrackBytesPerBinLine = 2 * 16.0, kReceiverBytesPerBinLine = 8.0;
+  constexpr double kGreensSpacing = 0.14;  // [m]
+  const double greens = 16.0 * e.num_bins * (st.ground.remainder_reach_m / kGreensSpacing);
+  e.cache_bytes = kTrackBytesPerBinLine * bins_lines +
+                  kReceiverBytesPerBinLine * bins_lines * static_cast<double>(e.num_receivers) + greens;
+  // CPU seconds, calibrated on the Thalys at 150 km/h (1601 bins x 1024 lines, axle
+  // loads, 4 to 160 receivers; measured 1.3 s + 0.13 s per receiver of user time, and
+  // 7.6 MB per receiver against the 13 MB bound above): both parts scale with
+  // bins x lines. The Green's table (built once per site and record length, then read
+  // from the disk cache) is not included.
+  constexpr double kReceiverSecondsPerBinLine = 8e-8, kTrackSecondsPerBinLine = 4.5e-7;
+  e.seconds = bins_lines * (kTrackSecondsPerBinLine + kReceiverSecondsPerBinLine * static_cast<double>(e.num_receivers));
+  return e;
 }
 
 }  // namespace railvib::screening

@@ -48,10 +48,15 @@ soil::TrackSection DynamicSection(const TrainTrackResult& run, const GroundSetti
   s.half_length = 0.5 * run.flexible_length;
   s.clearance = gs.window_clearance_m;
   s.taper = gs.window_taper_m;
-  if (!(s.half_length > s.clearance + s.taper))
-    throw ConfigError("ground response: the flexible section (" + Num(run.flexible_length) +
-                      " m) is shorter than twice window_clearance_m + window_taper_m (" +
-                      Num(2.0 * (s.clearance + s.taper)) + " m)");
+  // A short section keeps the window's proportions: clearance and taper take at most
+  // kMaxWindowShare of the half length.
+  constexpr double kMaxWindowShare = 0.6;
+  const double used = s.clearance + s.taper;
+  if (used > kMaxWindowShare * s.half_length) {
+    const double scale = kMaxWindowShare * s.half_length / used;
+    s.clearance *= scale;
+    s.taper *= scale;
+  }
   return s;
 }
 

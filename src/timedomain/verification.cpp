@@ -31,45 +31,50 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   const auto& site = screen.site();
   VerificationResult out;
 
-  // The time domain first: the screenings' records then cover its span (and the ground
-  // response uses their frequency step, so that the two paths share one grid).
-  TrainTrackSettings ts = c.train_track;
-  ts.max_freq_hz = ss.max_freq_hz;
-  out.run = RunTrainTrack(site, vehicle, c.speed, c.excitation, c.seed, ts);
-  for (const auto& w : out.run.warnings) out.warnings.push_back("time domain: " + w);
-
-  GroundSettings gs;
-  gs.max_freq_hz = ss.max_freq_hz;
-  gs.ground = ss.ground;
-
   screening::ScreeningCase sc;
   sc.speed = c.speed;
   sc.distances = c.distances;
   sc.excitation = c.excitation;
   sc.seed = c.seed;
   sc.track_spectra = false;
-  sc.record_span = std::make_pair(out.run.t_start, out.run.record_time(out.run.num_records() - 1) + gs.padding_time);
-  const auto t_scr = std::chrono::steady_clock::now();
-  out.screening = screen.Run(vehicle, sc);
-  // The like-for-like screening: its dynamic loads over the run's section only.
-  sc.dynamic_section = DynamicSection(out.run, gs);
-  out.screening_section = screen.Run(vehicle, sc);
-  out.screening_wall_time_s = SecondsSince(t_scr);
-  for (const auto& w : out.screening.warnings) out.warnings.push_back("screening: " + w);
+  TrainTrackSettings ts = c.train_track;
+  ts.max_freq_hz = ss.max_freq_hz;
+  // Both paths' inputs are checked before either runs (each takes seconds).
+  screening::CheckCase(site, ss, sc);
+  CheckTrainTrackSettings(vehicle, c.speed, c.excitation, ts);
 
-  gs.df_hz = out.screening.df;
-  // Start the ground record where the screening's starts (the quasi-static field of the
-  // approaching train is in closed form there), so that both time histories cover the same window.
-  gs.lead_time = std::max(0.0, out.run.t_start - out.screening.t0);
+  // The time domain first: the screenings' records then cover its span (and the ground
+  // response uses their frequency step, so that the two paths share one grid).
+  out.run = RunTrainTrack(site, vehicle, c.speed, c.excitation, c.seed, ts);
+  for (const auto& w : out.run.warnings) out.warnings.push_back("time domain: " + w);
+
+  GroundSettings gs;
+  gs.max_freq_hz = ss.max_freq_hz;
+  gs.ground = ss.ground;
+  if (c.compare) {
+    sc.record_span = std::make_pair(out.run.t_start, out.run.record_time(out.run.num_records() - 1) + gs.padding_time);
+    const auto t_scr = std::chrono::steady_clock::now();
+    out.screening = screen.Run(vehicle, sc);
+    // The like-for-like screening: its dynamic loads over the run's section only.
+    sc.dynamic_section = DynamicSection(out.run, gs);
+    out.screening_section = screen.Run(vehicle, sc);
+    out.screening_wall_time_s = SecondsSince(t_scr);
+    for (const auto& w : out.screening.warnings) out.warnings.push_back("screening: " + w);
+    gs.df_hz = out.screening.df;
+    // Start the ground record where the screening's starts (the quasi-static field of the
+    // approaching train is in closed form there): both time histories cover one window.
+    gs.lead_time = std::max(0.0, out.run.t_start - out.screening.t0);
+  }
   const auto t_ground = std::chrono::steady_clock::now();
   out.ground = ComputeGroundResponse(site, out.run, c.distances, gs);
   out.ground_wall_time_s = SecondsSince(t_ground);
   for (const auto& w : out.ground.warnings) out.warnings.push_back("ground: " + w);
-  if (std::abs(out.ground.df - out.screening.df) > 1e-9 * out.screening.df)
+  if (c.compare && std::abs(out.ground.df - out.screening.df) > 1e-9 * out.screening.df)
     out.warnings.push_back("ground: the time domain's record interval does not fit the screening's frequency step (" +
                            std::to_string(out.ground.df) + " Hz against " + std::to_string(out.screening.df) +
                            " Hz): band energies are compared on two grids");
 
+  if (!c.compare) return out;
   out.comparison_bands = bands::ThirdOctaveBands(kComparisonLowestBandHz, kComparisonHighestBandHz);
   const auto& cb = out.comparison_bands;
   for (std::size_t r = 0; r < c.distances.size(); ++r) {

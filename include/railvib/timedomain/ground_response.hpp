@@ -87,8 +87,9 @@ struct GroundResult {
   double time_s(std::size_t i) const { return t0 + static_cast<double>(i) * dt; }
 };
 
-/// The section over which the run's dynamic forces enter (for the screening to match).
-/// @throws ConfigError if the flexible section is too short for the window.
+/// The section over which the run's dynamic forces enter (for the screening to match);
+/// on a section shorter than 2 (window_clearance_m + window_taper_m) / 0.6 both shrink in
+/// proportion to 60 % of the half length.
 soil::TrackSection DynamicSection(const TrainTrackResult& run, const GroundSettings& settings);
 
 /// Receiver velocities for a run. @param distances d [m] >= soil::MinReceiverDistance.
