@@ -2,6 +2,7 @@
 #include "railvib/soil/ground_transfer.hpp"
 
 #include <algorithm>
+#include <mutex>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -57,8 +58,29 @@ struct GroundTransfer::Impl {
   double df = 0.0;
   std::vector<GreensSplit> splits;
   std::vector<double> wave_re;  ///< largest real wavenumber of the split's terms, per bin [rad/m]
-  std::unique_ptr<GreensTable> table;
+  // The remainder table, built on first use (Floquet alone does not need it).
+  SoilParams soil;
+  GreensTableOptions table_options;
+  mutable std::once_flag table_once;
+  mutable std::unique_ptr<GreensTable> table_ptr;
   std::unique_ptr<GreensFunction> greens;
+
+  const GreensTable& Table() const {
+    std::call_once(table_once, [&] {
+      GreensGridSpec grid;
+      grid.df_hz = df;
+      grid.num_freqs = splits.size();
+      grid.r_min_m = kTableMinDistance;
+      grid.r_max_m = settings.remainder_reach_m;
+      grid.reach_wavelengths = settings.remainder_reach_wavelengths;
+      grid.points_per_wavelength = settings.points_per_wavelength;
+      grid.max_spacing_m = 1e9;  // G_h is smooth on the wavelength scale at every distance
+      grid.frequency_stride = 1;
+      grid.part = GreensPart::kRemainder;
+      table_ptr = std::make_unique<GreensTable>(soil, grid, GreensOptions{}, table_options);
+    });
+    return *table_ptr;
+  }
 
   double Taper(double r, double reach) const {
     const double r_taper = (1.0 - settings.taper_fraction) * reach;
@@ -123,17 +145,8 @@ GroundTransfer::GroundTransfer(const SoilParams& soil, const TrackFootprint& tra
     for (const GreensPole& p : im.splits[k].poles) w = std::max(w, p.wavenumber.real());
     im.wave_re[k] = w;
   }
-  GreensGridSpec grid;
-  grid.df_hz = df_hz;
-  grid.num_freqs = num_freqs;
-  grid.r_min_m = kTableMinDistance;
-  grid.r_max_m = settings.remainder_reach_m;
-  grid.reach_wavelengths = settings.remainder_reach_wavelengths;
-  grid.points_per_wavelength = settings.points_per_wavelength;
-  grid.max_spacing_m = 1e9;  // G_h is smooth on the wavelength scale at every distance
-  grid.frequency_stride = 1;
-  grid.part = GreensPart::kRemainder;
-  im.table = std::make_unique<GreensTable>(soil, grid, GreensOptions{}, table_options);
+  im.soil = soil;
+  im.table_options = table_options;
 }
 
 GroundTransfer::~GroundTransfer() = default;
@@ -145,8 +158,8 @@ double GroundTransfer::df_hz() const { return impl_->df; }
 const TrackFootprint& GroundTransfer::track() const { return impl_->track; }
 const GroundTransferSettings& GroundTransfer::settings() const { return impl_->settings; }
 const GreensSplit& GroundTransfer::split(std::size_t k) const { return impl_->splits.at(k); }
-double GroundTransfer::remainder_reach(std::size_t k) const { return impl_->table->r_max(k); }
-const GreensTable& GroundTransfer::remainder_table() const { return *impl_->table; }
+double GroundTransfer::remainder_reach(std::size_t k) const { return impl_->Table().r_max(k); }
+const GreensTable& GroundTransfer::remainder_table() const { return impl_->Table(); }
 
 GroundTransfer::Seats GroundTransfer::SeatsWithin(double d, double reach) const {
   const Impl& im = *impl_;
@@ -176,12 +189,12 @@ void GroundTransfer::FloquetRing(std::size_t k, double d, double kappa0, std::sp
   const auto n = static_cast<long>(out.size());
   if (n == 0) return;
   const double l = im.track.sleeper_spacing;
-  const double reach = im.table->r_max(k);
+  const double reach = im.Table().r_max(k);
   Seats local;
   if (!cached || cached->distance != d || cached->reach != reach) local = SeatsWithin(d, reach);
   const Seats& seats = (!cached || cached->distance != d || cached->reach != reach) ? local : *cached;
   std::vector<Complex> g(seats.r.size());
-  im.table->Evaluate(k, seats.r, g);
+  im.Table().Evaluate(k, seats.r, g);
   CVec ring = CVec::Zero(n);
   // e^{-i kappa_0 j L} by rotation along runs of consecutive j (round-off ~ J eps).
   const Complex step = std::polar(1.0, -kappa0 * l);
@@ -248,7 +261,7 @@ void GroundTransfer::SleeperGreens(std::size_t k, double d, std::span<const doub
   im.CheckCall(k, d);
   RAILVIB_DEMAND(out.size() == x.size(), "SleeperGreens: out.size() != x.size()");
   const GreensSplit& s = im.splits[k];
-  const double reach = im.table->r_max(k);
+  const double reach = im.Table().r_max(k);
   std::vector<double> radii;
   std::vector<std::size_t> index;
   std::vector<double> weight;
@@ -266,7 +279,7 @@ void GroundTransfer::SleeperGreens(std::size_t k, double d, std::span<const doub
     }
   }
   std::vector<Complex> g(radii.size());
-  im.table->Evaluate(k, radii, g);
+  im.Table().Evaluate(k, radii, g);
   for (std::size_t m = 0; m < radii.size(); ++m) out[index[m]] += weight[m] * g[m];
 }
 

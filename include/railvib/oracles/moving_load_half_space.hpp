@@ -35,8 +35,9 @@
 #include <complex>
 #include <functional>
 #include <numbers>
-#include <queue>
 #include <vector>
+
+#include "railvib/oracles/adaptive_quadrature.hpp"
 
 namespace railvib::oracles {
 
@@ -104,7 +105,7 @@ class MovingLoadHalfSpace {
     const double scale = std::abs(w.c_inf) * std::max(1.0, std::abs(closed) / std::abs(w.c_inf));
     C sum = 0.0;
     for (std::size_t i = 0; i + 1 < breaks.size(); ++i)
-      if (breaks[i + 1] > breaks[i]) sum += Adaptive(f, breaks[i], breaks[i + 1], tol_ * scale / breaks.size());
+      if (breaks[i + 1] > breaks[i]) sum += IntegrateAdaptive(f, breaks[i], breaks[i + 1], tol_ * scale / breaks.size());
     return closed + sum / std::numbers::pi;
   }
 
@@ -178,52 +179,6 @@ class MovingLoadHalfSpace {
     const double k2 = k * k;
     const C d = 4.0 * k2 * (kp2 * ks2 - k2 * (kp2 + ks2)) / (nup * nus + k2) + ks2 * (4.0 * k2 - ks2);
     return ks2 * nup / (w.mu * d);
-  }
-
-  /// Adaptive Gauss-Kronrod (7/15 points): bisects the worst interval until the summed
-  /// |K15 - G7| is below tol (absolute) or 2000 intervals.
-  static C Adaptive(const std::function<C(double)>& f, double a, double b, double tol) {
-    static constexpr double xk[8] = {0.991455371120812639, 0.949107912342758525, 0.864864423359769073,
-                                     0.741531185599394440, 0.586087235467691130, 0.405845151377397167,
-                                     0.207784955007898468, 0.0};
-    static constexpr double wk[8] = {0.022935322010529225, 0.063092092629978553, 0.104790010322250184,
-                                     0.140653259715525919, 0.169004726639267903, 0.190350578064785410,
-                                     0.204432940075298892, 0.209482141084727828};
-    static constexpr double wg[4] = {0.129484966168869693, 0.279705391489276668, 0.381830050505118945,
-                                     0.417959183673469388};
-    struct Piece {
-      double a, b;
-      C value;
-      double error;
-      bool operator<(const Piece& o) const { return error < o.error; }
-    };
-    auto rule = [&](double lo, double hi) {
-      const double c = 0.5 * (lo + hi), h = 0.5 * (hi - lo);
-      const C fc = f(c);
-      C k = wk[7] * fc, g = wg[3] * fc;
-      for (int i = 0; i < 7; ++i) {
-        const C s = f(c - h * xk[i]) + f(c + h * xk[i]);
-        k += wk[i] * s;
-        if (i % 2 == 1) g += wg[i / 2] * s;
-      }
-      return Piece{lo, hi, k * h, std::abs((k - g) * h)};
-    };
-    std::priority_queue<Piece> heap;
-    Piece first = rule(a, b);
-    C total = first.value;
-    double error = first.error;
-    heap.push(first);
-    for (int n = 1; error > tol && n < 2000; ++n) {
-      const Piece worst = heap.top();
-      heap.pop();
-      const double m = 0.5 * (worst.a + worst.b);
-      const Piece l = rule(worst.a, m), r = rule(m, worst.b);
-      total += l.value + r.value - worst.value;
-      error += l.error + r.error - worst.error;
-      heap.push(l);
-      heap.push(r);
-    }
-    return total;
   }
 
   HalfSpaceMaterial m_;
