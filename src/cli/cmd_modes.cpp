@@ -48,6 +48,8 @@ void RegisterModes(CLI::App& app) {
             .Field("f0_hz", m.f0_hz)
             .Field("damping_ratio", m.damping_ratio)
             .FieldBool("overdamped", m.overdamped)
+            .Field("kind", screening::ModeKindName(m.kind))
+            .Field("label_share", m.label_share)
             .Field("eigenvalue_re_per_s", m.eigenvalue.real())
             .Field("eigenvalue_im_per_s", m.eigenvalue.imag())
             .Field("energy_share", std::vector<double>(m.energy_share.begin(), m.energy_share.end()))
@@ -65,7 +67,8 @@ void RegisterModes(CLI::App& app) {
     for (const auto& m : modes) {
       std::printf("%-24s %10.2f %14.3f   %.2f/%.2f/%.2f/%.2f/%.2f%s%s\n", screening::ModeLabelName(m.label),
                   m.f0_hz, m.damping_ratio, m.energy_share[0], m.energy_share[1], m.energy_share[2],
-                  m.energy_share[3], m.energy_share[4], m.overdamped ? "  (overdamped)" : "",
+                  m.energy_share[3], m.energy_share[4],
+                  m.kind == screening::ModeKind::kOscillatory ? "" : (std::string("  (") + screening::ModeKindName(m.kind) + ")").c_str(),
                   m.converged ? "" : "  (NOT CONVERGED)");
     }
   });

@@ -20,9 +20,26 @@ constexpr int kN = vehicle::kNumBogieDofs;
 // (dimensionless): far below the 3 significant digits reported.
 constexpr double kModeTolerance = 1e-10;
 constexpr int kMaxModeIterations = 60;
+// Largest secant step relative to |s| (dimensionless).
+constexpr double kMaxRelativeStep = 0.25;
+// Imaginary part, relative to |lambda|, of the second start of a stalled real root.
+constexpr double kOffAxisStart = 0.05;
+// Real-axis search for a stalled overdamped pair: scan points, bisection steps
+// (2^-60 of a scan interval: round-off), and the largest fixed-point residual
+// |lambda_frozen(s) - s| / |s| that makes a sign change of det D(s) a root
+// (dimensionless; poles of K_w(s) give residuals of order 1).
+constexpr int kRealScanPoints = 48;
+constexpr int kBisections = 60;
+constexpr double kRealRootResidual = 1e-6;
 // An eigenvalue whose imaginary part is below this fraction of its modulus is
 // a real (overdamped) root (dimensionless).
 constexpr double kRealRootTolerance = 1e-7;
+// Two roots closer than this (relative to their modulus) are the same root
+// (dimensionless): 1e3 x the iteration's tolerance, far below any physical
+// splitting of two modes that the report could show (3 digits).
+constexpr double kSameRootTolerance = 1e-7;
+// ... and shapes whose modal assurance criterion exceeds this are the same shape.
+constexpr double kSameShapeMac = 0.5;
 
 }  // namespace
 
@@ -35,6 +52,15 @@ const char* ModeLabelName(ModeLabel l) {
     case ModeLabel::kAxleHopAntiPhase: return "axle hop in anti-phase";
     default: return "?";
   }
+}
+
+const char* ModeKindName(ModeKind k) {
+  switch (k) {
+    case ModeKind::kOscillatory: return "oscillatory";
+    case ModeKind::kOverdamped: return "overdamped";
+    case ModeKind::kCriticallyDamped: return "critically damped";
+  }
+  return "?";
 }
 
 CoupledBogie::CoupledBogie(const vehicle::BogieModel& bogie, double hertz_coefficient,
@@ -117,30 +143,116 @@ std::array<double, 5> EnergyShares(const vehicle::BogieModel& b, const BogieCVec
                              m(w1, w1) * std::norm(q(w1) + q(w2)) / 2.0,
                              m(w1, w1) * std::norm(q(w1) - q(w2)) / 2.0};
   const double total = std::accumulate(e.begin(), e.end(), 0.0);
+  if (!(total > 0.0)) return {0.2, 0.2, 0.2, 0.2, 0.2};  // a null shape carries no label preference
   for (double& x : e) x /= total;
   return e;
 }
 
+bool IsReal(Complex l) { return std::abs(l.imag()) <= kRealRootTolerance * std::abs(l); }
+
+// The root in the upper half-plane: the problem is real (K_w(conj s) = conj K_w(s)),
+// so conj(lambda) with the conjugate shape is a root whenever lambda is.
+Root Canonical(Root r) {
+  if (r.lambda.imag() < 0.0) {
+    r.lambda = std::conj(r.lambda);
+    r.shape = r.shape.conjugate();
+  }
+  if (IsReal(r.lambda)) r.lambda.imag(0.0);
+  return r;
+}
+
+bool SameRoot(Complex a, Complex b) { return std::abs(a - b) <= kSameRootTolerance * std::max(std::abs(a), std::abs(b)); }
+
+// One mode slot: an oscillatory pair (one root with Im > 0 stands for it) or two
+// real roots (an overdamped mode). Every slot gives exactly one mode.
+struct Slot {
+  Root a, b;          // b is used when `real_pair`
+  bool real_pair = false;
+  Root start_a, start_b;  // the frozen estimates, kept for the fall-back
+};
+
 }  // namespace
 
 std::vector<CoupledMode> CoupledBogie::Modes() const {
-  // 1. Start from the roots with the track frozen at its static stiffness.
+  // 1. Start from the roots with the track frozen at its static stiffness (a real
+  //    problem: conjugate pairs and real roots, up to round-off in the imaginary
+  //    parts, within kRealRootTolerance), and make five slots: one per
+  //    conjugate pair, and the real roots paired by the similarity of their energy
+  //    shares (greedy), so that coalescing and overdamped modes keep a slot.
   CVec values;
   CMat vectors;
   // DynamicStiffnessWith(0, K_w) is K + P^T K_w P.
+  // (The same complex solver as the refinement's, so that the shapes of nearly
+  // repeated roots, e.g. the two axle hops on stiff contact springs, come in the
+  // same basis as the refinement's and the MAC keeps them apart.)
   FrozenEigen(bogie_, DynamicStiffnessWith(0.0, WheelSupportStiffness(0.0)), values, vectors);
-  std::vector<Root> roots;
+  // Roots in the upper half-plane stand for their conjugate pair; so that pairs
+  // and reals add up to ten, as many roots count as complex above the axis as below
+  // (those with the smallest relative imaginary part count as real first).
+  std::vector<Eigen::Index> upper, lower;
   for (Eigen::Index i = 0; i < values.size(); ++i) {
-    const Complex l = values(i);
-    if (l.imag() < -kRealRootTolerance * std::abs(l)) continue;  // keep Im >= 0 (and reals)
-    roots.push_back({l, vectors.col(i), false});
+    if (IsReal(values(i))) continue;
+    (values(i).imag() > 0.0 ? upper : lower).push_back(i);
   }
+  auto by_relative_imag = [&](Eigen::Index a, Eigen::Index b) {
+    return std::abs(values(a).imag()) / std::abs(values(a)) > std::abs(values(b).imag()) / std::abs(values(b));
+  };
+  std::sort(upper.begin(), upper.end(), by_relative_imag);
+  std::sort(lower.begin(), lower.end(), by_relative_imag);
+  const std::size_t num_pairs = std::min(upper.size(), lower.size());
+  std::vector<Slot> slots;
+  std::vector<Root> reals;
+  for (Eigen::Index i = 0; i < values.size(); ++i) {
+    Complex l = values(i);
+    const bool pair_upper = std::find(upper.begin(), upper.begin() + num_pairs, i) != upper.begin() + num_pairs;
+    const bool pair_lower = std::find(lower.begin(), lower.begin() + num_pairs, i) != lower.begin() + num_pairs;
+    if (pair_lower) continue;  // the conjugate of a kept root
+    if (!pair_upper) l.imag(0.0);
+    const Root r{l, vectors.col(i), false};
+    if (pair_upper) {
+      Slot s;
+      s.a = s.start_a = r;
+      slots.push_back(s);
+    } else {
+      reals.push_back(r);
+    }
+  }
+  std::vector<bool> used(reals.size(), false);
+  for (std::size_t i = 0; i < reals.size(); ++i) {
+    if (used[i]) continue;
+    used[i] = true;
+    const auto ei = EnergyShares(bogie_, reals[i].shape);
+    std::size_t best = i;
+    double best_d = 1e300;
+    for (std::size_t j = i + 1; j < reals.size(); ++j) {
+      if (used[j]) continue;
+      const auto ej = EnergyShares(bogie_, reals[j].shape);
+      double d = 0.0;
+      for (int k = 0; k < 5; ++k) d += std::abs(ei[k] - ej[k]);
+      if (d < best_d) {
+        best_d = d;
+        best = j;
+      }
+    }
+    Slot s;
+    s.a = s.start_a = reals[i];
+    s.real_pair = true;
+    if (best != i) {
+      used[best] = true;
+      s.b = s.start_b = reals[best];
+    } else {
+      s.b = s.start_b = reals[i];  // cannot happen for a real 10x10 problem (reals come in even numbers)
+    }
+    slots.push_back(s);
+  }
+  RAILVIB_DEMAND(slots.size() == 5, "the frozen bogie problem must give five mode slots");
 
   // 2. Refine each root of the nonlinear problem: s = lambda_frozen(s).
   // The frozen problem's eigenvalue that continues a root: close to s and with
   // the same shape (MAC), so that close modes (the two axle hops) keep their identity.
   auto mac = [](const BogieCVector& a, const BogieCVector& b) {
-    return std::norm(a.dot(b)) / (a.squaredNorm() * b.squaredNorm());
+    const double den = a.squaredNorm() * b.squaredNorm();
+    return den > 0.0 ? std::norm(a.dot(b)) / den : 0.0;
   };
   auto nearest = [&](Complex s, const BogieCVector& reference, BogieCVector* shape) {
     const Eigen::Matrix2cd kw = WheelSupportStiffness(s);
@@ -161,12 +273,13 @@ std::vector<CoupledMode> CoupledBogie::Modes() const {
     if (shape) *shape = vec.col(best);
     return v(best);
   };
-  for (Root& r : roots) {
-    const BogieCVector reference = r.shape;
-    Complex s0 = r.lambda;
+  auto refine = [&](const Root& start) {
+    Root r = start;
+    const BogieCVector reference = start.shape;
+    Complex s0 = start.lambda;
     Complex g0 = nearest(s0, reference, nullptr) - s0;
     Complex s1 = s0 + g0;
-    for (int it = 0; it < kMaxModeIterations; ++it) {
+    for (int it = 0; it < kMaxModeIterations && std::isfinite(std::abs(s1)) && std::abs(s1) > 0.0; ++it) {
       const Complex g1 = nearest(s1, reference, nullptr) - s1;
       if (std::abs(g1) <= kModeTolerance * std::abs(s1)) {
         r.converged = true;
@@ -174,73 +287,164 @@ std::vector<CoupledMode> CoupledBogie::Modes() const {
       }
       const Complex denom = g1 - g0;
       Complex s2 = std::abs(denom) > 0.0 ? s1 - g1 * (s1 - s0) / denom : s1 + g1;
+      // A secant step longer than the fixed-point step or a fraction of |s| is
+      // cut back: a long step can land in another mode's basin (an axle hop at
+      // 85 Hz on the static track reaching a bogie mode at 7 Hz).
+      const double max_step = std::min(kMaxRelativeStep * std::abs(s1), std::max(std::abs(g1), 1e-300) * 4.0);
+      if (std::abs(s2 - s1) > max_step) s2 = s1 + (s2 - s1) * (max_step / std::abs(s2 - s1));
       s0 = s1;
       g0 = g1;
       s1 = s2;
     }
+    if (!std::isfinite(std::abs(s1)) || !(std::abs(s1) > 0.0)) return start;  // diverged: keep the estimate
     r.lambda = nearest(s1, reference, &r.shape);
-    if (std::abs(r.lambda.imag()) < kRealRootTolerance * std::abs(r.lambda)) r.lambda.imag(0.0);
-  }
-
-  // 3. Modes: complex roots are modes; real roots pair up into overdamped modes.
-  std::vector<CoupledMode> modes;
-  std::vector<Root> reals;
-  for (const Root& r : roots) {
-    if (r.lambda.imag() > 0.0) {
-      CoupledMode m;
-      m.eigenvalue = r.lambda;
-      m.f0_hz = std::abs(r.lambda) / units::kTwoPi;
-      m.damping_ratio = -r.lambda.real() / std::abs(r.lambda);
-      m.overdamped = false;
-      m.energy_share = EnergyShares(bogie_, r.shape);
-      m.converged = r.converged;
-      modes.push_back(m);
-    } else {
-      reals.push_back(r);
+    return Canonical(r);
+  };
+  // A real start whose iteration stalls: near a coalescence the two real roots may
+  // have become a complex pair with a small imaginary part, which an iteration on
+  // the real axis cannot reach (the frozen problem is real there); a second try
+  // starts off the axis (kOffAxisStart) and is kept if it converges.
+  auto refine_robust = [&](const Root& start) {
+    Root r = refine(start);
+    if (r.converged || start.lambda.imag() != 0.0) return r;
+    Root kicked = start;
+    kicked.lambda += Complex(0.0, kOffAxisStart * std::abs(start.lambda));
+    const Root r2 = refine(kicked);
+    return r2.converged ? r2 : r;
+  };
+  for (Slot& s : slots) {
+    s.a = refine_robust(s.start_a);
+    if (s.real_pair) {
+      s.b = refine_robust(s.start_b);
+      // Both roots of an overdamped pair left the real axis: it is an oscillatory
+      // mode now (the two starts reach lambda and its conjugate).
+      if (!IsReal(s.a.lambda) || !IsReal(s.b.lambda)) {
+        if (IsReal(s.a.lambda)) s.a = s.b;
+        s.real_pair = false;
+      }
+    } else if (IsReal(s.a.lambda)) {
+      // An oscillatory start reached the real axis: the mode is overdamped; its
+      // second real root continues from the conjugate start.
+      Root conj_start = s.start_a;
+      conj_start.lambda = std::conj(conj_start.lambda);
+      conj_start.shape = conj_start.shape.conjugate();
+      s.b = refine(conj_start);
+      if (!IsReal(s.b.lambda)) s.b = s.a;
+      s.real_pair = true;
     }
   }
-  // Pair real roots by the similarity of their energy shares (greedy).
-  std::vector<bool> used(reals.size(), false);
-  for (std::size_t a = 0; a < reals.size(); ++a) {
-    if (used[a]) continue;
-    const auto ea = EnergyShares(bogie_, reals[a].shape);
-    std::size_t best = a;
-    double best_d = 1e300;
-    for (std::size_t b = a + 1; b < reals.size(); ++b) {
-      if (used[b]) continue;
-      const auto eb = EnergyShares(bogie_, reals[b].shape);
-      double d = 0.0;
-      for (int k = 0; k < 5; ++k) d += std::abs(ea[k] - eb[k]);
-      if (d < best_d) {
-        best_d = d;
-        best = b;
+  // A real pair whose iterations stalled: near a coalescence the frozen problem has
+  // two close real eigenvalues and `nearest` may alternate between them. On the
+  // real axis D(s) is real, so the pair's roots are sign changes of det D(s) near
+  // the estimates: a scan (kRealScanPoints, log-spaced over [2 a, a / 2] around the
+  // estimates a) and bisection find them; a sign change is kept only if the
+  // fixed-point residual there is small (a pole of K_w(s) also changes the sign).
+  auto det_real = [&](double x) { return DynamicStiffness(Complex(x, 0.0)).partialPivLu().determinant().real(); };
+  auto residual = [&](Complex x, const BogieCVector& reference) {
+    return std::abs(nearest(x, reference, nullptr) - x) / std::abs(x);
+  };
+  for (Slot& sl : slots) {
+    if (!IsReal(sl.start_a.lambda) || (sl.a.converged && (!sl.real_pair || sl.b.converged))) continue;
+    const double ea = std::min(sl.a.lambda.real(), sl.b.lambda.real());
+    const double eb = std::max(sl.a.lambda.real(), sl.b.lambda.real());
+    if (!(eb < 0.0)) continue;
+    const double lo = 2.0 * ea, hi = 0.5 * eb;  // lo < hi < 0
+    std::vector<double> found;
+    double x0 = lo, f0 = det_real(x0);
+    for (int i = 1; i <= kRealScanPoints; ++i) {
+      const double x1 = lo * std::pow(hi / lo, static_cast<double>(i) / kRealScanPoints), f1 = det_real(x1);
+      if (std::isfinite(f0) && std::isfinite(f1) && (f0 < 0.0) != (f1 < 0.0)) {
+        double a = x0, b = x1, fa = f0;
+        for (int k = 0; k < kBisections; ++k) {
+          const double m = 0.5 * (a + b), fm = det_real(m);
+          if ((fm < 0.0) == (fa < 0.0)) {
+            a = m;
+            fa = fm;
+          } else {
+            b = m;
+          }
+        }
+        const double root = 0.5 * (a + b);
+        if (residual(root, sl.start_a.shape) <= kRealRootResidual) found.push_back(root);
+      }
+      x0 = x1;
+      f0 = f1;
+    }
+    if (found.empty()) continue;
+    auto closest = [&](double target, double exclude) {
+      double best = found.front(), d = 1e300;
+      for (double r : found)
+        if (r != exclude && std::abs(r - target) < d) {
+          d = std::abs(r - target);
+          best = r;
+        }
+      return best;
+    };
+    const double ra = closest(ea, std::nan("")), rb = found.size() > 1 ? closest(eb, ra) : ra;
+    sl.a.lambda = ra;
+    sl.b.lambda = rb;
+    nearest(ra, sl.start_a.shape, &sl.a.shape);
+    nearest(rb, sl.start_a.shape, &sl.b.shape);
+    sl.a.converged = sl.b.converged = true;
+    sl.real_pair = true;
+  }
+  // Two slots that reached the same root lost track of one mode: the slot whose
+  // shape moved further from its start falls back to its frozen estimate, flagged
+  // as not converged.
+  // (A repeated eigenvalue with distinct shapes, such as the two axle hops on
+  // very stiff contact springs, is two modes: the shapes must agree too.)
+  auto share_a_root = [&](const Slot& x, const Slot& y) {
+    for (const Root* rx : {&x.a, &x.b}) {
+      if (rx == &x.b && !x.real_pair) continue;
+      for (const Root* ry : {&y.a, &y.b}) {
+        if (ry == &y.b && !y.real_pair) continue;
+        if (SameRoot(rx->lambda, ry->lambda) && mac(rx->shape, ry->shape) > kSameShapeMac) return true;
       }
     }
-    used[a] = true;
-    CoupledMode m;
-    m.overdamped = true;
-    m.converged = reals[a].converged;
-    if (best != a) {
-      used[best] = true;
-      const double la = reals[a].lambda.real(), lb = reals[best].lambda.real();
-      const double w0 = std::sqrt(la * lb);
-      m.f0_hz = w0 / units::kTwoPi;
-      m.damping_ratio = -(la + lb) / (2.0 * w0);
-      m.eigenvalue = std::abs(la) < std::abs(lb) ? la : lb;
-      m.converged = m.converged && reals[best].converged;
-      const auto eb = EnergyShares(bogie_, reals[best].shape);
-      for (int k = 0; k < 5; ++k) m.energy_share[k] = 0.5 * (ea[k] + eb[k]);
-    } else {  // an unpaired real root: report it as a first-order mode
-      m.f0_hz = std::abs(reals[a].lambda) / units::kTwoPi;
-      m.damping_ratio = 1.0;
-      m.eigenvalue = reals[a].lambda;
-      m.energy_share = ea;
+    return false;
+  };
+  for (std::size_t i = 0; i < slots.size(); ++i)
+    for (std::size_t j = i + 1; j < slots.size(); ++j) {
+      if (!share_a_root(slots[i], slots[j])) continue;
+      Slot& worse = mac(slots[i].a.shape, slots[i].start_a.shape) < mac(slots[j].a.shape, slots[j].start_a.shape)
+                        ? slots[i]
+                        : slots[j];
+      worse.a = worse.start_a;
+      worse.b = worse.start_b;
+      worse.real_pair = IsReal(worse.start_a.lambda);
+      worse.a.converged = worse.b.converged = false;
     }
+
+  // 3. Modes: one per slot.
+  std::vector<CoupledMode> modes;
+  for (const Slot& s : slots) {
+    CoupledMode m;
+    if (!s.real_pair) {
+      m.kind = ModeKind::kOscillatory;
+      m.eigenvalue = s.a.lambda;
+      m.f0_hz = std::abs(s.a.lambda) / units::kTwoPi;
+      m.damping_ratio = -s.a.lambda.real() / std::abs(s.a.lambda);
+      m.energy_share = EnergyShares(bogie_, s.a.shape);
+      m.converged = s.a.converged;
+    } else {
+      const double la = s.a.lambda.real(), lb = s.b.lambda.real();
+      const bool coalesced = SameRoot(s.a.lambda, s.b.lambda);
+      m.kind = coalesced ? ModeKind::kCriticallyDamped : ModeKind::kOverdamped;
+      const double w0 = la * lb > 0.0 ? std::sqrt(la * lb) : std::max(std::abs(la), std::abs(lb));
+      m.f0_hz = w0 / units::kTwoPi;
+      m.damping_ratio = coalesced || !(la * lb > 0.0) ? 1.0 : -(la + lb) / (2.0 * w0);
+      m.eigenvalue = std::abs(la) < std::abs(lb) ? la : lb;
+      m.converged = s.a.converged && s.b.converged;
+      const auto ea = EnergyShares(bogie_, s.a.shape), eb = EnergyShares(bogie_, s.b.shape);
+      for (int k = 0; k < 5; ++k) m.energy_share[k] = coalesced ? ea[k] : 0.5 * (ea[k] + eb[k]);
+    }
+    m.overdamped = m.kind != ModeKind::kOscillatory;
     modes.push_back(m);
   }
-  RAILVIB_DEMAND(modes.size() == 5, "the coupled bogie must have five modes");
 
-  // 4. One label per mode, maximising the total energy share (5! permutations).
+  // 4. One label per mode, maximising the total energy share (5! permutations):
+  //    labels follow the shapes, not the frequency order, so modes that swap
+  //    order as parameters change keep their labels.
   std::array<int, 5> perm = {0, 1, 2, 3, 4}, best_perm = perm;
   double best_score = -1.0;
   do {
@@ -251,7 +455,10 @@ std::vector<CoupledMode> CoupledBogie::Modes() const {
       best_perm = perm;
     }
   } while (std::next_permutation(perm.begin(), perm.end()));
-  for (int i = 0; i < 5; ++i) modes[i].label = static_cast<ModeLabel>(best_perm[i]);
+  for (int i = 0; i < 5; ++i) {
+    modes[i].label = static_cast<ModeLabel>(best_perm[i]);
+    modes[i].label_share = modes[i].energy_share[best_perm[i]];
+  }
   std::sort(modes.begin(), modes.end(),
             [](const CoupledMode& a, const CoupledMode& b) { return a.label < b.label; });
   return modes;

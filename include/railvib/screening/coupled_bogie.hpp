@@ -12,12 +12,27 @@
 // secant iteration on s = lambda(s), where lambda(s) is the eigenvalue of the
 // linear problem with K_w frozen at s that is nearest s (kModeTolerance).
 //
+// Mode tracking. The five modes are five SLOTS made at the start, from the
+// problem with the track frozen at its static stiffness (real, so its ten roots
+// are conjugate pairs and real roots): one slot per conjugate pair, and the real
+// roots paired by the similarity of their energy shares. Each slot's roots are
+// refined and the slot always gives one mode, so that a parameter set anywhere in
+// a tuning box gives five modes:
+//  - a pair of real roots that leaves the real axis becomes an oscillatory mode;
+//  - an oscillatory root that reaches the real axis becomes an overdamped mode,
+//    its second real root refined from the conjugate start;
+//  - two real roots that coincide are a critically damped mode (coalesced);
+//  - two slots that reach the same root (one iteration jumped to another mode)
+//    keep the root for the slot whose shape stayed closer to its start; the other
+//    falls back to its frozen estimate with converged = false.
 // Modes are labelled from the kinetic energy of their shape q: shares of
 // m_c|z_c|^2, m_b|z_b|^2, I_b|theta|^2, m_w|z_1 + z_2|^2/2 (axle hop in phase)
 // and m_w|z_1 - z_2|^2/2 (anti-phase), assigned one label per mode so that the
-// total share is largest. An overdamped mode is a pair of real roots
-// (lambda_a, lambda_b): f0 = sqrt(lambda_a lambda_b)/2pi, zeta =
-// -(lambda_a + lambda_b) / (2 sqrt(lambda_a lambda_b)) >= 1.
+// total share is largest: labels follow the shapes, so modes that swap their
+// frequency order keep their labels (label_share says how clear the label is). An
+// overdamped mode is a pair of real roots (lambda_a, lambda_b): f0 =
+// sqrt(lambda_a lambda_b)/2pi, zeta = -(lambda_a + lambda_b) / (2 sqrt(lambda_a
+// lambda_b)) >= 1.
 #pragma once
 
 #include <array>
@@ -43,11 +58,21 @@ enum class ModeLabel : int {
 };
 const char* ModeLabelName(ModeLabel l);
 
+/// How the roots of a mode lie (header comment, "Mode tracking").
+enum class ModeKind : int {
+  kOscillatory = 0,   ///< a complex conjugate pair
+  kOverdamped,        ///< two distinct real roots
+  kCriticallyDamped   ///< two coalesced real roots (zeta = 1)
+};
+const char* ModeKindName(ModeKind k);  ///< "oscillatory" | "overdamped" | "critically damped"
+
 struct CoupledMode {
   ModeLabel label{};
+  ModeKind kind{};
+  double label_share{};    ///< energy share of the label's DOF group in this mode [-] (1: pure)
   double f0_hz{};          ///< undamped natural frequency |lambda| / 2pi [Hz]
   double damping_ratio{};  ///< zeta = -Re(lambda) / |lambda|, or the overdamped formula
-  bool overdamped{};
+  bool overdamped{};       ///< kind != kOscillatory
   Complex eigenvalue{};    ///< lambda [1/s] (Im >= 0); for overdamped, the slower root
   std::array<double, 5> energy_share{};  ///< kinetic energy shares, in ModeLabel order
   bool converged{};        ///< the nonlinear iteration met its tolerance
