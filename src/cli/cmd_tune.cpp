@@ -1,29 +1,35 @@
 // railvib tune: suspension tuning for low ground vibration (DESIGN.md
-// "Optimisation (Ceres)"; the objective, constraints and decisions are documented
-// in optimisation/vehicle_tuning.hpp and optimisation/suspension_tuning.hpp).
+// "Optimisation (Ceres)"; the objective, constraints, significance and decisions are
+// documented in optimisation/vehicle_tuning.hpp and optimisation/suspension_tuning.hpp,
+// the indicators in screening/receiver_levels.hpp).
 //
-//   railvib tune --vehicle thalys --site mevergnies --speeds 100,150 --distances 10,20
+//   railvib tune                                   # Thalys, k1,d1,k2,d2 against the 8-80 Hz band maximum
+//   railvib tune --vehicle freight --params k1,d1,m_w --distances 10,20 --verify --out tuned_freight
 //   railvib tune --params k1,d1,k2,d2 --bounds k1=0.5e6:5e6,k2=0.3e6:2e6 --seeds 1,2,3 --out tuned
-//   railvib tune --vehicle freight --params k1,d1 --scope first --indicator ppv
+//   railvib tune --vehicle freight --params k1,d1 --scope first --indicator kbf
 //
 // Minimises sum_sd w_sd (q_sd / q_sd,start)^2 + penalties, q the mean over the seeds
-// of the level indicator / N (default: p-norm surrogate of PPV), over the chosen
-// bogie parameters (log-parameters, bounds, Levenberg-Marquardt, central
-// differences), on one cached Screening object, so each evaluation re-runs only
-// the vehicle part. Prints the before/after table and Ceres' BriefReport; with
-// --out writes the tuned preset (loads with `railvib preset check`), the table as
-// CSV, the full Ceres report and before/after one-third octave spectra plots. With
-// --verify the initial and the tuned vehicle also go through the time-domain
-// verification (timedomain/verification.hpp) at every speed, and the table gains
-// both paths' PPV/N before and after, with a verdict on the improvement.
+// of the level indicator / N (default: band-max, the largest one-third octave band
+// 8-80 Hz, by its smooth surrogate), over the chosen bogie parameters
+// (log-parameters, bounds, Levenberg-Marquardt, central differences), on one cached
+// Screening object, so each evaluation re-runs only the vehicle part. Prints the
+// before/after table, the objective's elasticities at the start, the change with its
+// 95 % interval over the seeds (paired), whether the ride constraints hold and
+// whether Ceres converged. With --out writes the tuned preset (loads with `railvib
+// preset check`), the table as CSV, the full Ceres report and before/after
+// one-third octave spectra plots. With --verify the initial and the tuned vehicle
+// also go through the time-domain verification (timedomain/verification.hpp) at
+// every speed and SEED, and the same interval is reported for the time domain.
 //
-//   railvib tune --vehicle thalys --params k1,d1 --verify --out tuned
+// Exit status: 0 when the optimisation converged and the ride constraints hold at
+// the optimum (within kRideConstraintTolerance); 1 otherwise (the report and files
+// show what was reached; stderr says why); 2 for a usage or input error.
 #include <chrono>
 #include <cmath>
-#include <optional>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "cli_common.hpp"
@@ -38,6 +44,7 @@
 #include "railvib/io/toml_archive.hpp"
 #include "railvib/optimisation/vehicle_tuning.hpp"
 #include "railvib/timedomain/verification.hpp"
+#include "tuning_cli.hpp"
 
 namespace railvib::cli {
 namespace {
@@ -58,10 +65,10 @@ struct TuneOptions {
   double bogie_max_hz = std::nan("");
   double max_secondary_deflection = std::nan("");
   double penalty_weight = std::nan("");
-  std::string indicator{"pnorm"};
-  double pnorm = opt::kDefaultPNormExponent;
+  std::string indicator{"band-max"};
+  std::string bands{"8:80"};
   std::string excitation{"full"};
-  int max_iterations = 15;
+  int max_iterations = opt::LogLeastSquaresOptions{}.max_iterations;
   double step = opt::kDefaultLogStep;
   std::string out;
   bool force = false;
@@ -85,13 +92,22 @@ std::pair<double, double> ParseRange(const std::string& option, const std::strin
   return {lo, hi};
 }
 
-std::string Pct(double before, double after) {
+std::string Change(double before, double after, bool db) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%+.1f%%", 100.0 * (after - before) / before);
+  if (db) std::snprintf(buf, sizeof buf, "%+.2f dB", after - before);
+  else if (before != 0.0) std::snprintf(buf, sizeof buf, "%+.1f%%", 100.0 * (after - before) / before);
+  else buf[0] = '\0';
   return buf;
 }
 
-// One run per speed at the first seed, with spectra, for the before/after plots.
+std::string Term(const opt::TuningSetup& s, std::size_t i) {
+  const std::size_t nd = s.distances.size();
+  char q[64];
+  std::snprintf(q, sizeof q, "%.0f km/h, %g m", units::MpsToKmh(s.speeds[i / nd]), s.distances[i % nd]);
+  return q;
+}
+
+// One run per speed at the first seed, for the before/after spectra plots.
 std::vector<screening::ScreeningResult> RunsForPlots(const screening::Screening& screen,
                                                      const vehicle::VehicleParams& v, const opt::TuningSetup& s) {
   std::vector<screening::ScreeningResult> out;
@@ -107,25 +123,31 @@ std::vector<screening::ScreeningResult> RunsForPlots(const screening::Screening&
   return out;
 }
 
+// Before/after pass-by band levels (the levels band-max takes its maximum of), one
+// panel per distance, with the band range marked.
 void PlotSpectra(const std::vector<screening::ScreeningResult>& before,
-                 const std::vector<screening::ScreeningResult>& after, const opt::TuningSetup& s,
-                 const std::string& dir) {
+                 const std::vector<screening::ScreeningResult>& after, const vehicle::VehicleParams& v_before,
+                 const vehicle::VehicleParams& v_after, const opt::TuningSetup& s, const std::string& dir) {
   io::Figure fig;
-  fig.title = "one-third octave spectra before/after tuning (seed " + std::to_string(s.seeds.front()) + ")";
+  fig.title = "one-third octave pass-by band levels before/after tuning (seed " + std::to_string(s.seeds.front()) +
+              ", " + v_before.name + ")";
   for (std::size_t d = 0; d < s.distances.size(); ++d) {
     io::PlotPanel p;
     p.title = "d = " + io::FormatDouble(s.distances[d]) + " m";
     p.x_axis = {"one-third octave band centre [Hz]", true, {}, {}};
-    p.y_axis = {"velocity level [dB re 1e-9 m/s]", false, {}, {}};
+    p.y_axis = {"pass-by band level [dB re 1e-9 m/s]", false, {}, {}};
+    p.markers = {{s.band_range.lowest_hz, "band range"}, {s.band_range.highest_hz, ""}};
     for (std::size_t k = 0; k < s.speeds.size(); ++k)
       for (int which = 0; which < 2; ++which) {
         const auto& res = which == 0 ? before[k] : after[k];
+        const double tp = screening::PassageTime(which == 0 ? v_before : v_after, s.speeds[k]);
+        const auto levels = screening::ComputeReceiverLevels(res, nullptr, tp, s.band_range);
         char title[96];
         std::snprintf(title, sizeof title, "%s %.0f km/h", which == 0 ? "before" : "after",
                       units::MpsToKmh(s.speeds[k]));
         io::PlotSeries series{title, {}, {}, which == 0 ? io::PlotStyle::kLinesPoints : io::PlotStyle::kLines, 1.5};
         for (std::size_t b = 0; b < res.bands.size(); ++b) {
-          const double rms = res.receivers[d].band_rms(static_cast<Eigen::Index>(b));
+          const double rms = levels[d].band_pass_by_rms(static_cast<Eigen::Index>(b));
           if (rms <= 0.0) continue;
           series.x.push_back(res.bands[b].nominal_hz);
           series.y.push_back(units::Decibel(rms, units::kVelocityRefIso1683));
@@ -139,62 +161,105 @@ void PlotSpectra(const std::vector<screening::ScreeningResult>& before,
 }
 
 // --verify: the initial and the tuned vehicle through the time-domain verification
-// (timedomain/verification.hpp) at every tuning speed, with the first seed; PPV/N of
-// both paths per (speed, distance), speed-major like the objective's terms.
+// (timedomain/verification.hpp) at every tuning speed and seed; the reported
+// indicator / N of both paths per (seed, term), and the paired comparison of each.
 struct Confirmation {
-  std::vector<double> td_before, td_after, scr_before, scr_after;  // PPV/N [m/s/N]
+  std::vector<std::vector<double>> td_before, td_after, scr_before, scr_after;  // [seed][term]
+  std::vector<double> td_before_mean, td_after_mean;  // per term, over seeds
+  opt::PairedChange td, scr;
   int loss_of_contact_before = 0, loss_of_contact_after = 0;
-  double td_change = 0.0, scr_change = 0.0;  // relative change of sum w (PPV/N)^2 [-]
-  double seconds = 0.0;                      // wall time of the runs [s]
-  bool confirmed() const { return td_change < 0.0; }
+  double seconds = 0.0;  // wall time of the runs [s]
 };
 
-double WeightedSquares(const std::vector<double>& q, const std::vector<double>& w) {
-  double sum = 0.0;
-  for (std::size_t i = 0; i < q.size(); ++i) sum += (w.empty() ? 1.0 : w[i]) * q[i] * q[i];
-  return sum;
+std::vector<double> MeanOverSeeds(const std::vector<std::vector<double>>& x) {
+  std::vector<double> m(x.front().size(), 0.0);
+  for (const auto& row : x)
+    for (std::size_t i = 0; i < row.size(); ++i) m[i] += row[i] / static_cast<double>(x.size());
+  return m;
 }
 
-// The before and after runs of a speed are independent and single-threaded: they
-// run side by side on two threads (the Screening object serialises its own use).
+// The before and after runs of a (speed, seed) are independent and single-threaded:
+// they run side by side on two threads (the Screening object serialises its own use).
 Confirmation ConfirmInTimeDomain(const screening::Screening& screen, const opt::TuningResult& res,
-                                 const opt::TuningSetup& setup, bool progress) {
+                                 const opt::TuningSetup& setup, const std::vector<double>& reference, bool progress) {
   const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t nd = setup.distances.size(), nt = setup.speeds.size() * nd, nk = setup.seeds.size();
   Confirmation c;
-  for (std::size_t k = 0; k < setup.speeds.size(); ++k) {
-    const double speed = setup.speeds[k];
-    char label[96];
-    std::snprintf(label, sizeof label, "verify before and after, %.0f km/h (%zu/%zu)", units::MpsToKmh(speed), k + 1,
-                  setup.speeds.size());
-    ProgressBar bar(label, progress);
-    std::vector<timedomain::VerificationResult> runs(2);
-    ParallelFor(2, 2, [&](int which) {
-      timedomain::VerificationCase vc;
-      vc.speed = speed;
-      vc.distances = setup.distances;
-      vc.excitation = setup.excitation;
-      vc.seed = setup.seeds.front();
-      if (which == 0) vc.train_track.progress = [&bar](double f) { bar(f); };  // one bar for the pair
-      runs[static_cast<std::size_t>(which)] =
-          timedomain::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
-    });
-    for (int which = 0; which < 2; ++which) {
-      const auto& ver = runs[static_cast<std::size_t>(which)];
-      for (const auto& w : ver.warnings)
-        std::cerr << "warning: verify " << (which == 0 ? "before" : "after") << ", "
-                  << io::FormatDouble(units::MpsToKmh(speed)) << " km/h: " << w << "\n";
-      for (std::size_t d = 0; d < setup.distances.size(); ++d) {
-        (which == 0 ? c.td_before : c.td_after).push_back(ver.ground.receivers[d].ppv_per_axle_load);
-        (which == 0 ? c.scr_before : c.scr_after).push_back(ver.screening.receivers[d].ppv_per_axle_load);
+  c.td_before.assign(nk, std::vector<double>(nt, 0.0));
+  c.td_after = c.scr_before = c.scr_after = c.td_before;
+  const bool per_n = screening::IndicatorPerAxleLoad(setup.indicator);
+  std::size_t done = 0;
+  for (std::size_t s = 0; s < setup.speeds.size(); ++s)
+    for (std::size_t k = 0; k < nk; ++k) {
+      const double speed = setup.speeds[s];
+      char label[112];
+      std::snprintf(label, sizeof label, "verify before and after, %.0f km/h, seed %llu (%zu/%zu)",
+                    units::MpsToKmh(speed), static_cast<unsigned long long>(setup.seeds[k]), ++done,
+                    setup.speeds.size() * nk);
+      ProgressBar bar(label, progress);
+      std::vector<timedomain::VerificationResult> runs(2);
+      ParallelFor(2, 2, [&](int which) {
+        timedomain::VerificationCase vc;
+        vc.speed = speed;
+        vc.distances = setup.distances;
+        vc.excitation = setup.excitation;
+        vc.seed = setup.seeds[k];
+        if (which == 0) vc.train_track.progress = [&bar](double f) { bar(f); };  // one bar for the pair
+        runs[static_cast<std::size_t>(which)] =
+            timedomain::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
+      });
+      for (int which = 0; which < 2; ++which) {
+        const auto& ver = runs[static_cast<std::size_t>(which)];
+        const auto& v = which == 0 ? res.initial_vehicle : res.tuned_vehicle;
+        for (const auto& w : ver.warnings)
+          std::cerr << "warning: verify " << (which == 0 ? "before" : "after") << ", "
+                    << io::FormatDouble(units::MpsToKmh(speed)) << " km/h: " << w << "\n";
+        const double tp = screening::PassageTime(v, speed);
+        const auto scr = screening::ComputeReceiverLevels(ver.screening, nullptr, tp, setup.band_range);
+        const double scale = per_n ? 1.0 / ver.screening.axle_load : 1.0;
+        for (std::size_t d = 0; d < nd; ++d) {
+          const auto& g = ver.ground.receivers[d];
+          const auto td = screening::LevelsOfVelocity(g.velocity, ver.ground.dt, g.distance, tp, ver.screening.bands,
+                                                      setup.band_range);
+          (which == 0 ? c.td_before : c.td_after)[k][s * nd + d] =
+              screening::IndicatorAmplitude(td, setup.indicator) * scale;
+          (which == 0 ? c.scr_before : c.scr_after)[k][s * nd + d] =
+              screening::IndicatorAmplitude(scr[d], setup.indicator) * scale;
+        }
+        (which == 0 ? c.loss_of_contact_before : c.loss_of_contact_after) += ver.run.total_loss_of_contact_events;
       }
-      (which == 0 ? c.loss_of_contact_before : c.loss_of_contact_after) += ver.run.total_loss_of_contact_events;
     }
-  }
-  c.td_change = WeightedSquares(c.td_after, setup.weights) / WeightedSquares(c.td_before, setup.weights) - 1.0;
-  c.scr_change = WeightedSquares(c.scr_after, setup.weights) / WeightedSquares(c.scr_before, setup.weights) - 1.0;
+  c.td_before_mean = MeanOverSeeds(c.td_before);
+  c.td_after_mean = MeanOverSeeds(c.td_after);
+  c.td = opt::ComparePairedLevels(opt::CombinedLevelsDb(c.td_before, setup.weights, reference),
+                                  opt::CombinedLevelsDb(c.td_after, setup.weights, reference));
+  c.scr = opt::ComparePairedLevels(opt::CombinedLevelsDb(c.scr_before, setup.weights, reference),
+                                   opt::CombinedLevelsDb(c.scr_after, setup.weights, reference));
   c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return c;
 }
+
+void WritePaired(io::JsonWriter& j, const char* key, const opt::PairedChange& p) {
+  j.Key(key)
+      .BeginObject()
+      .Key("num_seeds")
+      .Integer(p.num_seeds)
+      .Field("confidence", p.confidence)
+      .Field("change_db", p.mean_db)
+      .Field("std_error_db", p.std_error_db)
+      .Field("ci_lower_db", p.ci_lower_db)
+      .Field("ci_upper_db", p.ci_upper_db)
+      .Field("seed_spread_db", p.seed_spread_db)
+      .FieldBool("significant", p.significant)
+      .FieldBool("exceeds_seed_spread", p.exceeds_seed_spread)
+      .Field("verdict", p.verdict)
+      .EndObject();
+}
+
+// Objective elasticities below this at the start: a doubling of every parameter
+// moves the objective by less than 0.3 dB (6.02 x 0.05), which the seed-to-seed
+// spread of a few seeds usually exceeds [-].
+constexpr double kFlatObjectiveElasticity = 0.05;
 
 void RunTune(const TuneOptions& o) {
   if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
@@ -210,15 +275,13 @@ void RunTune(const TuneOptions& o) {
   setup.distances = ParsePositiveList("--distances", o.distances);
   if (!o.weights.empty())
     for (const auto& w : SplitNonEmpty(o.weights, ',')) setup.weights.push_back(ParseNumber("--weights", w));
-  setup.seeds.clear();
-  for (const auto& s : SplitNonEmpty(o.seeds, ',')) {
-    const double v = ParseNumber("--seeds", s);
-    if (!(v >= 0.0) || v != std::floor(v)) throw ConfigError("--seeds: '" + s + "' is not a non-negative integer");
-    setup.seeds.push_back(static_cast<std::uint64_t>(v));
-  }
+  setup.seeds = ParseSeeds("--seeds", o.seeds);
   setup.excitation = screening::ParseExcitation(o.excitation);
-  setup.indicator = opt::ParseLevelIndicator(o.indicator);
-  setup.pnorm_exponent = o.pnorm;
+  setup.indicator = screening::ParseIndicator(o.indicator);
+  setup.band_range = ParseBandRange("--bands", o.bands);
+  if (o.verify && setup.indicator == screening::Indicator::kDynamicShare)
+    throw ConfigError("--verify: the dynamic-share indicator has no time-domain counterpart (the nonlinear run "
+                      "has no separate axle-load part); verify another --indicator");
   opt::VehicleClass vclass = opt::GuessVehicleClass(vehicle);
   if (o.vehicle_class == "passenger") vclass = opt::VehicleClass::kPassenger;
   else if (o.vehicle_class == "freight") vclass = opt::VehicleClass::kFreight;
@@ -234,6 +297,7 @@ void RunTune(const TuneOptions& o) {
     if (!(o.penalty_weight >= 0.0)) throw ConfigError("--penalty-weight must be >= 0");
     setup.constraints.penalty_weight = o.penalty_weight;
   }
+  if (o.max_iterations < 1) throw ConfigError("--max-iterations must be >= 1");
 
   std::vector<std::pair<double, double>> bounds(setup.parameters.size(), {0.0, 0.0});
   for (const auto& item : SplitNonEmpty(o.bounds, ',')) {
@@ -258,16 +322,24 @@ void RunTune(const TuneOptions& o) {
   const auto res = opt::TuneSuspension(screen, track, vehicle, setup, bounds, lo);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto& r = res.optimiser;
+  if (setup.weights.empty()) setup.weights.assign(setup.speeds.size() * setup.distances.size(), 1.0);
+  const std::string ind = screening::IndicatorName(setup.indicator);
+  const bool per_n = screening::IndicatorPerAxleLoad(setup.indicator);
+  const std::string per = per_n ? "/N" : "";
+  const char* level_unit = per_n ? "m/s/N" : "-";
 
-  // Before/after table rows: (section, quantity, unit, before, after).
+  // Before/after table rows: (section, quantity, unit, before, after, std errors, in dB?).
   struct Row {
     std::string section, quantity, unit;
     double before, after;
+    double before_se = 0.0, after_se = 0.0;
+    bool db = false;  // before/after are levels in dB: the change is their difference
   };
   std::vector<Row> rows;
   for (std::size_t j = 0; j < res.parameters.size(); ++j)
-    rows.push_back({"parameter", std::string(opt::SuspensionParameterName(res.parameters[j])) + " (" +
-                                     vehicle.bogie_types.front().name + ")",
+    rows.push_back({"parameter",
+                    std::string(opt::SuspensionParameterName(res.parameters[j])) + " (" +
+                        vehicle.bogie_types.front().name + ")",
                     opt::SuspensionParameterUnit(res.parameters[j]),
                     opt::Field(res.initial_vehicle.bogie_types.front(), res.parameters[j]), r.optimum[j]});
   for (std::size_t t = 0; t < res.before.ride.size(); ++t) {
@@ -280,36 +352,64 @@ void RunTune(const TuneOptions& o) {
                       b.modes[m].f0_hz, a.modes[m].f0_hz});
     rows.push_back({"static", "m_c g / k2 (" + b.type + ")", "m", b.secondary_deflection, a.secondary_deflection});
   }
-  const std::size_t num_d = setup.distances.size();
-  for (std::size_t s = 0; s < setup.speeds.size(); ++s)
-    for (std::size_t d = 0; d < num_d; ++d) {
-      char q[96];
-      std::snprintf(q, sizeof q, "PPV/N at %.0f km/h, %g m", units::MpsToKmh(setup.speeds[s]), setup.distances[d]);
-      rows.push_back({"level", q, "m/s/N", res.before.ppv_per_axle_load[s * num_d + d],
-                      res.after.ppv_per_axle_load[s * num_d + d]});
-      std::snprintf(q, sizeof q, "%s/N at %.0f km/h, %g m", opt::LevelIndicatorName(setup.indicator),
-                    units::MpsToKmh(setup.speeds[s]), setup.distances[d]);
-      rows.push_back({"objective", q, "m/s/N", res.before.level[s * num_d + d], res.after.level[s * num_d + d]});
+  const std::size_t num_terms = res.before.reported.size();
+  for (std::size_t i = 0; i < num_terms; ++i) {
+    // The reported indicator in report units (mean over seeds of the amplitude).
+    const double ab = res.before.reported[i] * (per_n ? res.before.axle_load : 1.0);
+    const double aa = res.after.reported[i] * (per_n ? res.after.axle_load : 1.0);
+    const bool db = std::string(screening::IndicatorReportUnit(setup.indicator)) != "mm/s";
+    rows.push_back({"level", ind + " at " + Term(setup, i), screening::IndicatorReportUnit(setup.indicator),
+                    screening::IndicatorReportValue(setup.indicator, ab),
+                    screening::IndicatorReportValue(setup.indicator, aa), 0.0, 0.0, db});
+    rows.push_back({"objective", ind + per + " at " + Term(setup, i), level_unit, res.before.reported[i],
+                    res.after.reported[i], res.before.reported_std_error[i], res.after.reported_std_error[i]});
+    rows.push_back({"objective", "PPV/N at " + Term(setup, i), "m/s/N", res.before.ppv_per_axle_load[i],
+                    res.after.ppv_per_axle_load[i]});
+  }
+  if (setup.indicator == screening::Indicator::kBandMax) {
+    const std::size_t nd = setup.distances.size();
+    for (std::size_t i = 0; i < num_terms; ++i) {
+      const auto& b = res.before.receivers[i / nd].front()[i % nd];
+      const auto& a = res.after.receivers[i / nd].front()[i % nd];
+      rows.push_back({"level", "band of the maximum at " + Term(setup, i) + " (seed " +
+                                   std::to_string(setup.seeds.front()) + ")",
+                      "Hz", b.band_max_hz, a.band_max_hz});
     }
+  }
   rows.push_back({"objective", "cost 1/2 sum r^2 (with penalties)", "-", r.initial_cost, r.final_cost});
 
   std::optional<Confirmation> conf;
   if (o.verify) {
-    conf = ConfirmInTimeDomain(screen, res, setup, !o.quiet);
-    for (std::size_t s = 0; s < setup.speeds.size(); ++s)
-      for (std::size_t d = 0; d < num_d; ++d) {
-        const std::size_t i = s * num_d + d;
-        char q[112];
-        std::snprintf(q, sizeof q, "PPV/N time domain at %.0f km/h, %g m", units::MpsToKmh(setup.speeds[s]),
-                      setup.distances[d]);
-        rows.push_back({"verify", q, "m/s/N", conf->td_before[i], conf->td_after[i]});
-        std::snprintf(q, sizeof q, "PPV/N screening (seed %llu) at %.0f km/h, %g m",
-                      static_cast<unsigned long long>(setup.seeds.front()), units::MpsToKmh(setup.speeds[s]),
-                      setup.distances[d]);
-        rows.push_back({"verify", q, "m/s/N", conf->scr_before[i], conf->scr_after[i]});
-      }
+    conf = ConfirmInTimeDomain(screen, res, setup, res.before.reported, !o.quiet);
+    for (std::size_t i = 0; i < num_terms; ++i)
+      rows.push_back({"verify", ind + per + " time domain at " + Term(setup, i), level_unit, conf->td_before_mean[i],
+                      conf->td_after_mean[i]});
     rows.push_back({"verify", "loss-of-contact events (time domain)", "-",
                     static_cast<double>(conf->loss_of_contact_before), static_cast<double>(conf->loss_of_contact_after)});
+  }
+
+  // Why the run fails, if it does (exit 1 after the report).
+  std::vector<std::string> failures;
+  if (!res.converged)
+    failures.push_back("the optimisation did not converge (Ceres: " +
+                       (r.termination.empty() ? std::string("?") : r.termination.back()) + " after " +
+                       std::to_string(r.num_iterations) + " iterations; raise --max-iterations)");
+  std::vector<std::string> violated;
+  const auto& types = res.after.ride;
+  for (std::size_t g = 0; g < res.after.constraint_violations.size(); ++g) {
+    const double v = res.after.constraint_violations[g];
+    if (v <= opt::kRideConstraintTolerance) continue;
+    const std::size_t t = g / opt::kNumConstraintsPerType;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s (%s) violated by %.2f%%", opt::ConstraintName(static_cast<int>(g % 4)),
+                  t < types.size() ? types[t].type.c_str() : "?", 100.0 * v);
+    violated.push_back(buf);
+  }
+  if (!violated.empty()) {
+    std::string m = "ride constraints not met at the optimum within " +
+                    io::FormatDouble(100.0 * opt::kRideConstraintTolerance) + "%: ";
+    for (std::size_t k = 0; k < violated.size(); ++k) m += (k ? "; " : "") + violated[k];
+    failures.push_back(m);
   }
 
   if (!o.out.empty()) {
@@ -319,30 +419,46 @@ void RunTune(const TuneOptions& o) {
     const fs::path preset = fs::path(o.out) / ("tuned_" + vehicle.name + ".toml");
     io::WriteFileAtomic(preset, io::ToToml(tuned, "tuned vehicle preset written by railvib tune (" +
                                                       std::to_string(res.num_objective_evaluations) + " evaluations)"));
-    io::CsvTable table({"section", "quantity", "unit", "before", "after", "change_percent"});
+    io::CsvTable table({"section", "quantity", "unit", "before", "after", "before_std_error", "after_std_error",
+                        "change_percent", "change_db"});
     for (const auto& row : rows)
-      table.AddRow({row.section, row.quantity, row.unit, row.before, row.after,
-                    row.before != 0.0 ? 100.0 * (row.after - row.before) / row.before : 0.0});
+      table.AddRow({row.section, row.quantity, row.unit, row.before, row.after, row.before_se, row.after_se,
+                    !row.db && row.before != 0.0 ? 100.0 * (row.after - row.before) / row.before : 0.0,
+                    row.db ? row.after - row.before : 0.0});
     table.Write(fs::path(o.out) / "before_after.csv");
     io::WriteFileAtomic(fs::path(o.out) / "ceres_report.txt", r.full_report);
     PlotSpectra(RunsForPlots(screen, res.initial_vehicle, setup), RunsForPlots(screen, res.tuned_vehicle, setup),
-                setup, o.out);
+                res.initial_vehicle, res.tuned_vehicle, setup, o.out);
   }
 
   if (o.json) {
     io::JsonWriter j;
     j.BeginObject().Field("vehicle", vehicle.name).Field("site", site.name);
-    j.Field("class", opt::VehicleClassName(vclass)).Field("scope", o.scope).Field("indicator", o.indicator);
+    j.Field("class", opt::VehicleClassName(vclass)).Field("scope", o.scope).Field("indicator", ind);
+    j.Field("band_lowest_hz", setup.band_range.lowest_hz).Field("band_highest_hz", setup.band_range.highest_hz);
     j.Key("evaluations").Integer(res.num_objective_evaluations).Key("iterations").Integer(r.num_iterations);
-    j.FieldBool("converged", r.converged).Field("seconds", seconds).Field("ceres", r.brief_report);
-    if (conf)
-      j.Key("verification")
-          .BeginObject()
-          .Field("time_domain_change_of_sum_w_ppv_per_axle_load_squared", conf->td_change)
-          .Field("screening_change_of_sum_w_ppv_per_axle_load_squared", conf->scr_change)
-          .FieldBool("confirmed", conf->confirmed())
-          .Field("seconds", conf->seconds)
-          .EndObject();
+    j.FieldBool("converged", res.converged).FieldBool("constraints_met", res.constraints_met);
+    j.Field("max_constraint_violation", res.after.max_constraint_violation())
+        .Field("constraint_tolerance", opt::kRideConstraintTolerance)
+        .Key("penalty_rounds")
+        .Integer(res.penalty_rounds)
+        .Field("final_penalty_weight", res.final_penalty_weight);
+    j.Field("seconds", seconds).Field("ceres", r.brief_report);
+    j.Key("start_elasticities").BeginObject();
+    for (std::size_t p = 0; p < res.parameters.size(); ++p)
+      j.Field(opt::SuspensionParameterName(res.parameters[p]), res.start_elasticities[p]);
+    j.EndObject();
+    WritePaired(j, "significance", res.significance);
+    if (conf) {
+      j.Key("verification").BeginObject();
+      WritePaired(j, "time_domain", conf->td);
+      WritePaired(j, "screening_same_runs", conf->scr);
+      j.FieldBool("confirmed", conf->td.significant && conf->td.mean_db < 0.0).Field("seconds", conf->seconds);
+      j.EndObject();
+    }
+    j.Key("failures").BeginArray();
+    for (const auto& f : failures) j.String(f);
+    j.EndArray();
     j.Key("rows").BeginArray();
     for (const auto& row : rows)
       j.BeginObject()
@@ -351,49 +467,94 @@ void RunTune(const TuneOptions& o) {
           .Field("unit", row.unit)
           .Field("before", row.before)
           .Field("after", row.after)
+          .Field("before_std_error", row.before_se)
+          .Field("after_std_error", row.after_se)
           .EndObject();
     j.EndArray().EndObject();
     std::cout << j.str();
-    return;
+  } else {
+    std::cout << CaseHeader(vehicle, site) << "\n";
+    std::printf("tuning %s of %s (%s class); objective %s%s (%s), mean over seeds", o.params.c_str(),
+                setup.scope == opt::BogieScope::kAll ? "all bogie types (scaled together)" : "the first bogie type",
+                opt::VehicleClassName(vclass), ind.c_str(), per.c_str(),
+                setup.indicator == screening::Indicator::kBandMax
+                    ? ("largest one-third octave band " + io::FormatDouble(setup.band_range.lowest_hz) + "-" +
+                       io::FormatDouble(setup.band_range.highest_hz) + " Hz")
+                          .c_str()
+                    : screening::IndicatorReportUnit(setup.indicator));
+    for (auto s : setup.seeds) std::printf(" %llu", static_cast<unsigned long long>(s));
+    std::printf("\nconstraints: car body %.2f-%.2f Hz, bogie modes <= %s, m_c g/k2 <= %s (tolerance %g%%)\n\n",
+                setup.constraints.car_body_min_hz, setup.constraints.car_body_max_hz,
+                setup.constraints.bogie_max_hz > 0 ? (io::FormatDouble(setup.constraints.bogie_max_hz) + " Hz").c_str()
+                                                   : "(none)",
+                setup.constraints.max_secondary_deflection > 0
+                    ? (io::FormatDouble(setup.constraints.max_secondary_deflection) + " m").c_str()
+                    : "(none)",
+                100.0 * opt::kRideConstraintTolerance);
+    std::printf("%-50s %-14s %12s %12s %10s  %s\n", "quantity", "unit", "before", "after", "change",
+                "(+- std error over seeds)");
+    std::string section;
+    for (const auto& row : rows) {
+      if (row.section != section && !section.empty()) std::printf("\n");
+      section = row.section;
+      std::printf("%-50s %-14s %12.5g %12.5g %10s", row.quantity.c_str(), row.unit.c_str(), row.before, row.after,
+                  Change(row.before, row.after, row.db).c_str());
+      if (row.before_se > 0.0 || row.after_se > 0.0)
+        std::printf("  (+- %.2g, +- %.2g)", row.before_se, row.after_se);
+      std::printf("\n");
+    }
+    for (const auto& m : res.after.ride)
+      for (const auto& md : m.modes) {
+        if (!md.converged)
+          std::printf("note: the %s mode (%s) did not converge; its frequency is an estimate\n",
+                      screening::ModeLabelName(md.label), m.type.c_str());
+        if (md.kind != screening::ModeKind::kOscillatory)
+          std::printf("note: the %s mode (%s) is %s after tuning\n", screening::ModeLabelName(md.label),
+                      m.type.c_str(), screening::ModeKindName(md.kind));
+      }
+    for (std::size_t j = 0; j < r.names.size(); ++j)
+      if (r.at_bound[j]) std::printf("note: %s ended at a bound [%g, %g]\n", r.names[j].c_str(), r.lower[j], r.upper[j]);
+
+    std::printf("\nelasticities of the objective at the start, d ln(%s%s) / d ln p:", ind.c_str(), per.c_str());
+    double largest = 0.0;
+    for (std::size_t p = 0; p < res.parameters.size(); ++p) {
+      std::printf(" %s %+.3f", opt::SuspensionParameterName(res.parameters[p]), res.start_elasticities[p]);
+      largest = std::max(largest, std::abs(res.start_elasticities[p]));
+    }
+    std::printf("\n");
+    if (largest < kFlatObjectiveElasticity)
+      std::printf("note: %s barely responds to these parameters (a doubling moves it by %.2f dB at most): see "
+                  "`railvib sensitivity` for the parameters and indicators that matter\n",
+                  ind.c_str(), DbPerDoubling(largest));
+    std::printf("change of the objective (screening, %s%s combined over %zu speed x distance terms): %s\n",
+                ind.c_str(), per.c_str(), num_terms, res.significance.verdict.c_str());
+    if (conf) {
+      std::printf("time domain (%zu runs, same seeds, %.1f s): %s\n", 2 * setup.speeds.size() * setup.seeds.size(),
+                  conf->seconds, conf->td.verdict.c_str());
+      std::printf("  (the screening of the same runs: %s)\n", conf->scr.verdict.c_str());
+      std::printf("the improvement is %s in the time domain\n",
+                  conf->td.significant && conf->td.mean_db < 0.0 ? "confirmed" : "NOT confirmed");
+    }
+    std::printf("ride constraints: %s\n",
+                res.constraints_met ? ("met within " + io::FormatDouble(100.0 * opt::kRideConstraintTolerance) +
+                                       "% (" + std::to_string(res.penalty_rounds) + " penalty round" +
+                                       (res.penalty_rounds > 1 ? "s" : "") + ")")
+                                          .c_str()
+                                    : "NOT met (see the error below)");
+    std::printf("\n%s\n%d objective evaluations (each: %zu speeds x %zu seeds screening re-evaluations), %.1f s\n",
+                r.brief_report.c_str(), res.num_objective_evaluations, setup.speeds.size(), setup.seeds.size(),
+                seconds);
+    if (!o.out.empty())
+      std::printf("wrote %s/ (tuned_%s.toml, before_after.csv, ceres_report.txt, spectra_before_after.png)\n",
+                  o.out.c_str(), vehicle.name.c_str());
   }
-  std::cout << CaseHeader(vehicle, site) << "\n";
-  std::printf("tuning %s of %s (%s class); objective %s/N, seeds", o.params.c_str(),
-              setup.scope == opt::BogieScope::kAll ? "all bogie types (scaled together)" : "the first bogie type",
-              opt::VehicleClassName(vclass), opt::LevelIndicatorName(setup.indicator));
-  for (auto s : setup.seeds) std::printf(" %llu", static_cast<unsigned long long>(s));
-  std::printf("\nconstraints: car body %.2f-%.2f Hz, bogie modes <= %s, m_c g/k2 <= %s (penalty weight %g)\n\n",
-              setup.constraints.car_body_min_hz, setup.constraints.car_body_max_hz,
-              setup.constraints.bogie_max_hz > 0 ? (io::FormatDouble(setup.constraints.bogie_max_hz) + " Hz").c_str()
-                                                 : "(none)",
-              setup.constraints.max_secondary_deflection > 0
-                  ? (io::FormatDouble(setup.constraints.max_secondary_deflection) + " m").c_str()
-                  : "(none)",
-              setup.constraints.penalty_weight);
-  std::printf("%-44s %-7s %13s %13s %9s\n", "quantity", "unit", "before", "after", "change");
-  std::string section;
-  for (const auto& row : rows) {
-    if (row.section != section && !section.empty()) std::printf("\n");
-    section = row.section;
-    std::printf("%-44s %-7s %13.5g %13.5g %9s\n", row.quantity.c_str(), row.unit.c_str(), row.before, row.after,
-                row.before != 0.0 ? Pct(row.before, row.after).c_str() : "");
+  std::cout.flush();
+  if (!failures.empty()) {
+    std::string m = "tune: ";
+    for (std::size_t k = 0; k < failures.size(); ++k) m += (k ? "; " : "") + failures[k];
+    m += " (the report above shows what was reached)";
+    throw NumericalError(m);
   }
-  for (std::size_t j = 0; j < r.names.size(); ++j)
-    if (r.at_bound[j]) std::printf("note: %s ended at a bound [%g, %g]\n", r.names[j].c_str(), r.lower[j], r.upper[j]);
-  std::size_t k = setup.speeds.size() * num_d;
-  for (std::size_t i = k; i < r.final_residuals.size(); ++i)
-    if (r.final_residuals[i] > 0.0) std::printf("note: a ride constraint is active at the optimum (residual %g)\n",
-                                                r.final_residuals[i]);
-  std::printf("\n%s\n%d objective evaluations (each: %zu speeds x %zu seeds screening re-evaluations), %.1f s\n",
-              r.brief_report.c_str(), res.num_objective_evaluations, setup.speeds.size(), setup.seeds.size(), seconds);
-  if (conf)
-    std::printf("time domain (seed %llu, %zu runs, %.1f s): sum w (PPV/N)^2 changes by %+.1f%% after tuning "
-                "(screening, same seed and PPV: %+.1f%%; the tuning objective: %+.1f%%): the improvement is %s\n",
-                static_cast<unsigned long long>(setup.seeds.front()), 2 * setup.speeds.size(), conf->seconds,
-                100.0 * conf->td_change, 100.0 * conf->scr_change, 100.0 * (r.final_cost / r.initial_cost - 1.0),
-                conf->confirmed() ? "confirmed in the time domain" : "NOT confirmed in the time domain");
-  if (!o.out.empty())
-    std::printf("wrote %s/ (tuned_%s.toml, before_after.csv, ceres_report.txt, spectra_before_after.png)\n",
-                o.out.c_str(), vehicle.name.c_str());
 }
 
 }  // namespace
@@ -402,18 +563,19 @@ void RegisterTune(CLI::App& app) {
   static TuneOptions o;
   auto* cmd = app.add_subcommand(
       "tune",
-      "suspension tuning: minimise sum w (PPV/N)^2 over speeds and distances (smooth surrogate, fixed seeds)\n"
-      "with respect to k1, d1, k2, d2 (optionally m_w, m_b, I_b) within bounds, with ride constraints as\n"
-      "penalties (Ceres, log-parameters, central differences, one cached screening per site)");
+      "suspension tuning: minimise sum w (L/N)^2 over speeds and distances (L the level indicator, default the\n"
+      "largest one-third octave band 8-80 Hz; mean over fixed seeds) with respect to k1, d1, k2, d2 (and m_w, m_b,\n"
+      "I_b, m_c, R_w) within bounds, with ride constraints (Ceres, log-parameters, central differences, one cached\n"
+      "screening per site). Exit 1 if it does not converge or a constraint is violated at the optimum");
   AddVehicleOption(cmd, o.c);
   AddSiteOption(cmd, o.c);
   cmd->add_option("--speeds", o.speeds_kmh, "train speeds [km/h], comma-separated")->capture_default_str();
   cmd->add_option("--distances", o.distances, "receiver distances [m], comma-separated")->capture_default_str();
-  cmd->add_option("--params", o.params, "parameters to tune: k1,d1,k2,d2,m_w,m_b,I_b (comma-separated)")
+  cmd->add_option("--params", o.params, "parameters to tune: k1,d1,k2,d2,m_w,m_b,I_b,m_c,R_w (comma-separated)")
       ->capture_default_str();
   cmd->add_option("--bounds", o.bounds,
                   "bounds as NAME=LOWER:UPPER of the first bogie type's value, comma-separated, e.g. "
-                  "k1=0.5e6:5e6,d2=5e3:8e4 (default: start value x [1/4, 4])");
+                  "k1=0.5e6:5e6,d2=5e3:8e4 (default: start value x [1/4, 4]; R_w within [0.2, 0.7] m)");
   cmd->add_option("--weights", o.weights,
                   "weight per (speed, distance), speed-major, comma-separated (default: all 1)");
   cmd->add_option("--seeds", o.seeds, "unevenness seeds averaged at every evaluation (common random numbers)")
@@ -427,12 +589,17 @@ void RegisterTune(CLI::App& app) {
   cmd->add_option("--bogie-max-hz", o.bogie_max_hz, "bogie bounce and pitch limit [Hz], 0 for none (passenger 15)");
   cmd->add_option("--max-secondary-deflection", o.max_secondary_deflection,
                   "limit of m_c g / k2 [m], 0 for none (passenger 0.2, freight 0.1)");
-  cmd->add_option("--penalty-weight", o.penalty_weight, "weight of the constraint penalties (default 100)");
-  cmd->add_option("--indicator", o.indicator, "objective level: pnorm (smooth PPV surrogate) | ppv | running-rms")
+  cmd->add_option("--penalty-weight", o.penalty_weight,
+                  "first weight of the constraint penalties (default 1e4; raised x100 while violated)");
+  cmd->add_option("--indicator", o.indicator,
+                  "objective level: band-max | dynamic-share | kbf | vdb | running-rms | ppv | pnorm "
+                  "(screening/receiver_levels.hpp)")
       ->capture_default_str();
-  cmd->add_option("--pnorm", o.pnorm, "p of the p-norm surrogate")->capture_default_str();
+  cmd->add_option("--bands", o.bands, "band range of band-max, LOWEST:HIGHEST nominal centres [Hz]")
+      ->capture_default_str();
   cmd->add_option("--excitation", o.excitation, "full | smooth | axle-loads")->capture_default_str();
-  cmd->add_option("--max-iterations", o.max_iterations, "Levenberg-Marquardt iterations")->capture_default_str();
+  cmd->add_option("--max-iterations", o.max_iterations, "Levenberg-Marquardt iterations per solve")
+      ->capture_default_str();
   cmd->add_option("--step", o.step, "central-difference step in ln(parameter)")->capture_default_str();
   cmd->add_option("--out,-o", o.out, "output directory: tuned preset, before_after.csv, Ceres report, spectra plot");
   cmd->add_flag("--force", o.force, "allow --out to overwrite an existing, non-empty directory");
@@ -440,8 +607,8 @@ void RegisterTune(CLI::App& app) {
   cmd->add_flag("--verbose", o.verbose, "Ceres progress per iteration");
   cmd->add_flag("--verify", o.verify,
                 "confirm in the time domain: run the initial and the tuned vehicle through `railvib verify` (full\n"
-                "nonlinear run, default settings, first seed) at every speed and report both paths' PPV/N\n"
-                "(the before and after runs of a speed in parallel: about a minute per speed for a whole train)");
+                "nonlinear run, default settings) at every speed and seed, and report the same interval\n"
+                "(before and after of a run in parallel: about a minute per speed and seed for a whole train)");
   cmd->add_flag("--quiet,-q", o.quiet, "no progress bar for --verify");
   cmd->callback([] { RunTune(o); });
 }

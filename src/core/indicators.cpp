@@ -100,6 +100,56 @@ Vec KbF(const Vec& v, double dt, double time_constant) {
 
 double KbFmax(const Vec& v, double dt) { return KbF(v, dt).maxCoeff(); }
 
+double PNorm(const Vec& v, double p) {
+  if (v.size() == 0) throw ConfigError("p-norm of an empty signal");
+  if (!(p >= 1.0)) throw ConfigError("p-norm: p = " + std::to_string(p) + " must be >= 1");
+  const double peak = v.cwiseAbs().maxCoeff();
+  if (peak == 0.0) return 0.0;
+  double sum = 0.0;
+  const double inv_peak = 1.0 / peak;
+  const int ip = static_cast<int>(p);
+  if (p == ip && ip <= 64) {
+    // Integer p (the default 12): x^p by binary powering, ~10x faster than std::pow
+    // (the objective evaluates it on every sample of every receiver); the same value
+    // to a few ulp.
+    for (Eigen::Index j = 0; j < v.size(); ++j) {
+      double x = std::abs(v[j]) * inv_peak, y = 1.0;
+      for (int e = ip; e > 0; e >>= 1) {
+        if (e & 1) y *= x;
+        x *= x;
+      }
+      sum += y;
+    }
+  } else {
+    for (Eigen::Index j = 0; j < v.size(); ++j) sum += std::pow(std::abs(v[j]) * inv_peak, p);
+  }
+  return peak * std::pow(sum / static_cast<double>(v.size()), 1.0 / p);
+}
+
+BandMaximum MaxOverBands(const Vec& band_values, const std::vector<bands::ThirdOctaveBand>& bands,
+                         double lowest_nominal_hz, double highest_nominal_hz) {
+  if (static_cast<std::size_t>(band_values.size()) != bands.size())
+    throw ConfigError("MaxOverBands: " + std::to_string(band_values.size()) + " values for " +
+                      std::to_string(bands.size()) + " bands");
+  constexpr double kNominalTolerance = 1e-6;  // relative, as bands::ThirdOctaveIndexOfNominal
+  BandMaximum m;
+  for (std::size_t b = 0; b < bands.size(); ++b) {
+    const double f = bands[b].nominal_hz;
+    if (f < lowest_nominal_hz * (1.0 - kNominalTolerance) || f > highest_nominal_hz * (1.0 + kNominalTolerance))
+      continue;
+    const double x = band_values(static_cast<Eigen::Index>(b));
+    if (m.band < 0 || x > m.value) {
+      m.value = x;
+      m.nominal_hz = f;
+      m.band = static_cast<int>(b);
+    }
+  }
+  if (m.band < 0)
+    throw ConfigError("no one-third octave band with its centre in [" + std::to_string(lowest_nominal_hz) + ", " +
+                      std::to_string(highest_nominal_hz) + "] Hz");
+  return m;
+}
+
 VibrationIndicators ComputeVibrationIndicators(const Vec& v, double dt) {
   CheckSeries(v, "ComputeVibrationIndicators");
   CheckPositive(dt, "dt", "ComputeVibrationIndicators");

@@ -6,18 +6,11 @@
 #include <ceres/ceres.h>
 
 #include "railvib/core/error.hpp"
+#include "railvib/core/indicators.hpp"
 
 namespace railvib::optimisation {
 
-double PNorm(const Vec& v, double p) {
-  if (v.size() == 0) throw ConfigError("p-norm of an empty signal");
-  if (!(p >= 1.0)) throw ConfigError("p-norm: p = " + std::to_string(p) + " must be >= 1");
-  const double peak = v.cwiseAbs().maxCoeff();
-  if (peak == 0.0) return 0.0;
-  double sum = 0.0;
-  for (Eigen::Index j = 0; j < v.size(); ++j) sum += std::pow(std::abs(v[j]) / peak, p);
-  return peak * std::pow(sum / static_cast<double>(v.size()), 1.0 / p);
-}
+double PNorm(const Vec& v, double p) { return indicators::PNorm(v, p); }
 
 double UpperLimitViolation(double value, double limit) { return std::max(0.0, (value - limit) / std::abs(limit)); }
 double LowerLimitViolation(double value, double limit) { return std::max(0.0, (limit - value) / std::abs(limit)); }
@@ -27,13 +20,19 @@ double WindowViolation(double value, double lower, double upper) {
 
 namespace {
 
+// Bounds of the first trust-region radius of a pass (1/mu of LM) [-]: a first step
+// between 1e-3 x and 1e3 x first_step for gradients from 1e3 to 1e-3.
+constexpr double kMinFirstRadius = 1e-3;
+constexpr double kMaxFirstRadius = 1e3;
+
 // Residuals of x = ln(p/p0), one parameter block of size 1 per parameter, with a
 // central-difference Jacobian of step h in x; Ceres passes no Jacobian for blocks
 // held constant, so those cost no evaluations.
 class LogCentralDiffCost final : public ceres::CostFunction {
  public:
-  LogCentralDiffCost(const ResidualFunction& f, int num_residuals, std::vector<double> p0, double h, int* count)
-      : f_(f), p0_(std::move(p0)), h_(h), count_(count) {
+  LogCentralDiffCost(const ResidualFunction& f, int num_residuals, std::vector<double> p0, double h, bool central,
+                     int* count)
+      : f_(f), p0_(std::move(p0)), h_(h), central_(central), count_(count) {
     set_num_residuals(num_residuals);
     for (std::size_t j = 0; j < p0_.size(); ++j) mutable_parameter_block_sizes()->push_back(1);
   }
@@ -63,8 +62,15 @@ class LogCentralDiffCost final : public ceres::CostFunction {
         std::vector<double> rp(m), rm(m);
         for (std::size_t j = 0; j < n; ++j) {
           if (jacobians[j] == nullptr) continue;
-          if (!Derivative(x, j, rp, rm)) return false;
-          for (std::size_t i = 0; i < m; ++i) e.jacobian[j][i] = (rp[i] - rm[i]) / (2.0 * h_);
+          if (central_) {
+            if (!Derivative(x, j, rp, rm)) return false;
+            for (std::size_t i = 0; i < m; ++i) e.jacobian[j][i] = (rp[i] - rm[i]) / (2.0 * h_);
+          } else {
+            std::vector<double> xp = x;
+            xp[j] += h_;
+            if (!Call(xp, rp)) return false;
+            for (std::size_t i = 0; i < m; ++i) e.jacobian[j][i] = (rp[i] - e.r[i]) / h_;
+          }
           e.has_column[j] = true;
         }
       }
@@ -119,6 +125,7 @@ class LogCentralDiffCost final : public ceres::CostFunction {
   const ResidualFunction& f_;
   std::vector<double> p0_;
   double h_;
+  bool central_;
   int* count_;
 };
 
@@ -151,7 +158,7 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
   int count = 0;
   std::vector<double> x(n, 0.0), lo(n), hi(n);
   ceres::Problem problem;
-  auto* cost = new LogCentralDiffCost(residuals, num_residuals, p0, options.log_step, &count);
+  auto* cost = new LogCentralDiffCost(residuals, num_residuals, p0, options.log_step, options.central_differences, &count);
   std::vector<double*> blocks;
   for (auto& xj : x) blocks.push_back(&xj);
   problem.AddResidualBlock(cost, nullptr, blocks);
@@ -184,7 +191,6 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
   so.function_tolerance = options.function_tolerance;
   so.gradient_tolerance = options.gradient_tolerance;
   so.parameter_tolerance = options.parameter_tolerance;
-  so.initial_trust_region_radius = options.initial_trust_region_radius;
   so.minimizer_progress_to_stdout = options.verbose;
   so.logging_type = options.verbose ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   so.num_threads = 1;
@@ -193,6 +199,16 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
   // Jacobian (2n objective calls) at every trial point (70 of 85 s of a 4-parameter
   // tune). QUADRATIC interpolation needs only the cost at trial points.
   so.line_search_interpolation_type = ceres::QUADRATIC;
+  // The trust region is a ball in x = ln(p/p0): every x_j is a relative change of
+  // its parameter, so they share one natural scale. Ceres' default (Jacobi scaling
+  // and the LM diagonal diag(J'J) clamped at 1e-6) regularises a parameter by its
+  // own sensitivity: one that barely moves the objective (k2 against a running rms)
+  // gets an unbounded step, is thrown against a bound into a constraint penalty, the
+  // projected line search shrinks the step to nothing, and Ceres' function-tolerance
+  // test then reports CONVERGENCE after one iteration (issue 13, "frozen run").
+  so.jacobi_scaling = false;
+  so.min_lm_diagonal = 1.0;
+  so.max_lm_diagonal = 1.0;
 
   // Active set on top of Ceres' bounds. Ceres projects the unconstrained LM step onto
   // the box, which crawls (tiny trust-region ratios) when a bound is active and the
@@ -200,9 +216,44 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
   // cost gradient points out of the box is held there and the rest is re-solved, until
   // no new parameter is held (at most n + 1 solves; those after the first start at
   // the previous optimum).
+  // The first trust region from the gradient g = J' r at the start: with the LM
+  // diagonal fixed at 1 the step is about R g for small J, so R = first_step / |g|_inf
+  // makes the first step first_step long in the most sensitive ln p (a fixed R would
+  // crawl for a flat objective and jump for a steep one). This Jacobian is the one
+  // Ceres asks for first (the cost function's cache), so it costs no extra calls.
+  so.initial_trust_region_radius = options.first_step;
+  {
+    const std::size_t m = static_cast<std::size_t>(num_residuals);
+    std::vector<double> r0(m);
+    std::vector<std::vector<double>> columns(n, std::vector<double>(m, 0.0));
+    std::vector<const double*> xs(n);
+    std::vector<double*> jac(n, nullptr);
+    for (std::size_t j = 0; j < n; ++j) {
+      xs[j] = &x[j];
+      if (!held[j]) jac[j] = columns[j].data();
+    }
+    if (cost->Evaluate(xs.data(), r0.data(), jac.data())) {
+      double g_max = 0.0;
+      for (std::size_t j = 0; j < n; ++j) {
+        if (held[j]) continue;
+        double g = 0.0;
+        for (std::size_t i = 0; i < m; ++i) g += columns[j][i] * r0[i];
+        g_max = std::max(g_max, std::abs(g));
+      }
+      if (g_max > 0.0) so.initial_trust_region_radius = options.first_step / g_max;
+      res.initial_jacobian = columns;
+    }
+    so.initial_trust_region_radius = std::clamp(so.initial_trust_region_radius, kMinFirstRadius, kMaxFirstRadius);
+  }
+
   ceres::Solver::Summary summary;
   for (std::size_t pass = 0; pass <= n; ++pass) {
     ceres::Solve(so, &problem, &summary);
+    // The next pass goes on with the trust region this one ended with.
+    if (!summary.iterations.empty())
+      so.initial_trust_region_radius =
+          std::clamp(summary.iterations.back().trust_region_radius, kMinFirstRadius, kMaxFirstRadius);
+    res.termination.push_back(ceres::TerminationTypeToString(summary.termination_type));
     if (!summary.IsSolutionUsable()) throw NumericalError("tuning: Ceres failed: " + summary.BriefReport());
     res.num_iterations += static_cast<int>(summary.iterations.size()) - 1;
     res.full_report += (pass ? "\n--- active-set pass " + std::to_string(pass) + " ---\n" : "") + summary.FullReport();

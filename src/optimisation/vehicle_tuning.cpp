@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 
 #include "railvib/core/error.hpp"
 #include "railvib/core/units.hpp"
+#include "railvib/optimisation/attenuation_fit.hpp"
 #include "railvib/vehicle/bogie_model.hpp"
 
 namespace railvib::optimisation {
@@ -14,7 +16,11 @@ namespace {
 constexpr SuspensionParameter kAllParameters[] = {
     SuspensionParameter::kPrimaryStiffness, SuspensionParameter::kPrimaryDamping,
     SuspensionParameter::kSecondaryStiffness, SuspensionParameter::kSecondaryDamping,
-    SuspensionParameter::kWheelsetMass, SuspensionParameter::kBogieMass, SuspensionParameter::kBogiePitchInertia};
+    SuspensionParameter::kWheelsetMass, SuspensionParameter::kBogieMass, SuspensionParameter::kBogiePitchInertia,
+    SuspensionParameter::kCarBodyMass, SuspensionParameter::kWheelRadius};
+// The preset's range of the wheel radius R_w [m] (vehicle_params.hpp, Bound::Range;
+// test_suspension_tuning.cpp checks that presets at these values validate).
+constexpr double kWheelRadiusMin = 0.2, kWheelRadiusMax = 0.7;
 
 std::string Lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -31,8 +37,59 @@ const char* SuspensionParameterName(SuspensionParameter p) {
     case SuspensionParameter::kWheelsetMass: return "m_w";
     case SuspensionParameter::kBogieMass: return "m_b";
     case SuspensionParameter::kBogiePitchInertia: return "I_b";
+    case SuspensionParameter::kCarBodyMass: return "m_c";
+    case SuspensionParameter::kWheelRadius: return "R_w";
   }
   return "?";
+}
+
+std::vector<SuspensionParameter> AllSuspensionParameters() {
+  return {std::begin(kAllParameters), std::end(kAllParameters)};
+}
+
+bool IsMassParameter(SuspensionParameter p) {
+  return p == SuspensionParameter::kWheelsetMass || p == SuspensionParameter::kBogieMass ||
+         p == SuspensionParameter::kCarBodyMass;
+}
+
+const char* SuspensionParameterUnitSuffix(SuspensionParameter p) {
+  switch (p) {
+    case SuspensionParameter::kPrimaryStiffness:
+    case SuspensionParameter::kSecondaryStiffness: return "N_per_m";
+    case SuspensionParameter::kPrimaryDamping:
+    case SuspensionParameter::kSecondaryDamping: return "N_s_per_m";
+    case SuspensionParameter::kWheelsetMass:
+    case SuspensionParameter::kBogieMass:
+    case SuspensionParameter::kCarBodyMass: return "kg";
+    case SuspensionParameter::kBogiePitchInertia: return "kg_m2";
+    case SuspensionParameter::kWheelRadius: return "m";
+  }
+  return "?";
+}
+
+std::pair<double, double> DefaultBounds(SuspensionParameter q, double p0) {
+  double lo = p0 / kDefaultBoundFactor, hi = p0 * kDefaultBoundFactor;
+  if (q == SuspensionParameter::kWheelRadius) {
+    lo = std::clamp(lo, kWheelRadiusMin, kWheelRadiusMax);
+    hi = std::clamp(hi, kWheelRadiusMin, kWheelRadiusMax);
+  }
+  return {lo, hi};
+}
+
+const char* ConstraintName(int index_in_type) {
+  switch (index_in_type) {
+    case 0: return "car body bounce window";
+    case 1: return "bogie bounce limit";
+    case 2: return "bogie pitch limit";
+    case 3: return "secondary static deflection";
+    default: return "?";
+  }
+}
+
+double TuningEvaluation::max_constraint_violation() const {
+  double m = 0.0;
+  for (double g : constraint_violations) m = std::max(m, g);
+  return m;
 }
 
 const char* SuspensionParameterUnit(SuspensionParameter p) {
@@ -44,6 +101,8 @@ const char* SuspensionParameterUnit(SuspensionParameter p) {
     case SuspensionParameter::kWheelsetMass:
     case SuspensionParameter::kBogieMass: return "kg";
     case SuspensionParameter::kBogiePitchInertia: return "kg m^2";
+    case SuspensionParameter::kCarBodyMass: return "kg";
+    case SuspensionParameter::kWheelRadius: return "m";
   }
   return "?";
 }
@@ -51,7 +110,7 @@ const char* SuspensionParameterUnit(SuspensionParameter p) {
 SuspensionParameter ParseSuspensionParameter(const std::string& name) {
   for (auto p : kAllParameters)
     if (name == SuspensionParameterName(p)) return p;
-  throw ConfigError("tuning parameter '" + name + "': accepted values are k1, d1, k2, d2, m_w, m_b, I_b");
+  throw ConfigError("tuning parameter '" + name + "': accepted values are k1, d1, k2, d2, m_w, m_b, I_b, m_c, R_w");
 }
 
 double& Field(vehicle::BogieTypeParams& t, SuspensionParameter p) {
@@ -63,6 +122,8 @@ double& Field(vehicle::BogieTypeParams& t, SuspensionParameter p) {
     case SuspensionParameter::kWheelsetMass: return t.wheelset_mass;
     case SuspensionParameter::kBogieMass: return t.bogie_mass;
     case SuspensionParameter::kBogiePitchInertia: return t.bogie_pitch_inertia;
+    case SuspensionParameter::kCarBodyMass: return t.car_body_mass;
+    case SuspensionParameter::kWheelRadius: return t.wheel_radius;
   }
   throw InternalError("Field: unknown parameter");
 }
@@ -78,22 +139,6 @@ VehicleClass GuessVehicleClass(const vehicle::VehicleParams& v) {
 }
 
 const char* VehicleClassName(VehicleClass c) { return c == VehicleClass::kFreight ? "freight" : "passenger"; }
-
-const char* LevelIndicatorName(LevelIndicator l) {
-  switch (l) {
-    case LevelIndicator::kPNorm: return "pnorm";
-    case LevelIndicator::kPpv: return "ppv";
-    case LevelIndicator::kMaxRunningRms: return "running-rms";
-  }
-  return "?";
-}
-
-LevelIndicator ParseLevelIndicator(const std::string& name) {
-  if (name == "pnorm") return LevelIndicator::kPNorm;
-  if (name == "ppv") return LevelIndicator::kPpv;
-  if (name == "running-rms") return LevelIndicator::kMaxRunningRms;
-  throw ConfigError("level indicator '" + name + "': accepted values are pnorm, ppv, running-rms");
-}
 
 RideConstraints DefaultRideConstraints(VehicleClass c) {
   RideConstraints r;
@@ -137,6 +182,12 @@ SuspensionObjective::SuspensionObjective(const screening::Screening& screen, con
   if (setup_.speeds.empty()) throw ConfigError("tune: no speeds (--speeds)");
   if (setup_.distances.empty()) throw ConfigError("tune: no distances (--distances)");
   if (setup_.seeds.empty()) throw ConfigError("tune: no seeds (--seeds)");
+  screening::Validate(setup_.band_range, screen_.settings().max_freq_hz);
+  if (setup_.indicator == LevelIndicator::kDynamicShare && setup_.excitation == screening::Excitation::kAxleLoads)
+    throw ConfigError("tune: the dynamic-share indicator needs dynamic loads (--excitation full or smooth)");
+  if (!(setup_.constraints.penalty_weight >= 0.0) || !std::isfinite(setup_.constraints.penalty_weight))
+    throw ConfigError("tune: penalty_weight " + std::to_string(setup_.constraints.penalty_weight) + " must be >= 0");
+  penalty_weight_ = setup_.constraints.penalty_weight;
   const std::size_t num_levels = setup_.speeds.size() * setup_.distances.size();
   if (setup_.weights.empty()) setup_.weights.assign(num_levels, 1.0);
   if (setup_.weights.size() != num_levels)
@@ -162,10 +213,12 @@ SuspensionObjective::SuspensionObjective(const screening::Screening& screen, con
   start_evaluation_ = Evaluate(start());
   start_p_ = start();  // after the evaluation: Evaluate returns start_evaluation_ for it
   reference_level_ = start_evaluation_.level;
+  reference_reported_ = start_evaluation_.reported;
   for (std::size_t i = 0; i < reference_level_.size(); ++i)
-    if (!(reference_level_[i] > 0.0))
-      throw ConfigError("tune: the level at speed " + std::to_string(setup_.speeds[i / setup_.distances.size()]) +
-                        " m/s, distance " + std::to_string(setup_.distances[i % setup_.distances.size()]) +
+    if (!(reference_level_[i] > 0.0) || !(reference_reported_[i] > 0.0))
+      throw ConfigError("tune: the " + std::string(screening::IndicatorName(setup_.indicator)) + " level at speed " +
+                        std::to_string(setup_.speeds[i / setup_.distances.size()]) + " m/s, distance " +
+                        std::to_string(setup_.distances[i % setup_.distances.size()]) +
                         " m is zero at the start: nothing to minimise");
 }
 
@@ -201,6 +254,31 @@ vehicle::VehicleParams SuspensionObjective::Apply(const std::vector<double>& p) 
   return ApplySuspensionParameters(base_, setup_.parameters, setup_.scope, p);
 }
 
+namespace {
+
+double Mean(const std::vector<double>& x) {
+  double m = 0.0;
+  for (double v : x) m += v;
+  return x.empty() ? 0.0 : m / static_cast<double>(x.size());
+}
+
+// Sample standard deviation (n - 1); 0 for fewer than two values.
+double StdDev(const std::vector<double>& x) {
+  if (x.size() < 2) return 0.0;
+  const double m = Mean(x);
+  double s = 0.0;
+  for (double v : x) s += (v - m) * (v - m);
+  return std::sqrt(s / static_cast<double>(x.size() - 1));
+}
+
+std::vector<double> StaticLoads(const vehicle::VehicleParams& v) {
+  std::vector<double> loads;
+  for (const auto& a : vehicle::Axles(v)) loads.push_back(a.static_load);
+  return loads;
+}
+
+}  // namespace
+
 TuningEvaluation SuspensionObjective::Evaluate(const std::vector<double>& p) const {
   if (!start_p_.empty() && p == start_p_) return start_evaluation_;
   for (const auto& [q, e] : memo_)
@@ -208,33 +286,74 @@ TuningEvaluation SuspensionObjective::Evaluate(const std::vector<double>& p) con
   ++num_evaluations_;
   const vehicle::VehicleParams v = Apply(p);
   TuningEvaluation e;
-  const std::size_t num_d = setup_.distances.size();
-  const double num_seeds = static_cast<double>(setup_.seeds.size());
-  e.level.assign(setup_.speeds.size() * num_d, 0.0);
-  e.ppv_per_axle_load.assign(e.level.size(), 0.0);
-  e.ppv.assign(e.level.size(), 0.0);
-  for (std::size_t s = 0; s < setup_.speeds.size(); ++s) {
-    for (std::uint64_t seed : setup_.seeds) {
+  const std::size_t num_d = setup_.distances.size(), num_s = setup_.speeds.size();
+  const std::size_t num_seeds = setup_.seeds.size();
+  const std::size_t num_terms = num_s * num_d;
+  const bool per_n = screening::IndicatorPerAxleLoad(setup_.indicator);
+  const bool needs_reference = setup_.indicator == LevelIndicator::kDynamicShare;
+  std::vector<std::vector<double>> objective_per_seed(num_seeds, std::vector<double>(num_terms, 0.0));
+  e.reported_per_seed.assign(num_seeds, std::vector<double>(num_terms, 0.0));
+  e.ppv_per_axle_load.assign(num_terms, 0.0);
+  e.ppv.assign(num_terms, 0.0);
+  e.receivers.assign(num_s, {});
+  const std::vector<double> loads = needs_reference ? StaticLoads(v) : std::vector<double>{};
+  for (std::size_t s = 0; s < num_s; ++s) {
+    // The axle-load reference of dynamic-share depends on the vehicle only through
+    // its static axle loads: one run per speed and set of loads.
+    const screening::ScreeningResult* reference = nullptr;
+    if (needs_reference) {
+      std::vector<double> key = loads;
+      key.push_back(setup_.speeds[s]);
+      for (const auto& [k, r] : axle_load_runs_)
+        if (k == key) reference = &r;
+      if (!reference) {
+        screening::ScreeningCase c;
+        c.speed = setup_.speeds[s];
+        c.distances = setup_.distances;
+        c.excitation = screening::Excitation::kAxleLoads;
+        c.track_spectra = false;
+        constexpr std::size_t kMaxReferences = 8;
+        if (axle_load_runs_.size() == kMaxReferences) axle_load_runs_.erase(axle_load_runs_.begin());
+        axle_load_runs_.emplace_back(key, screen_.Run(v, c));
+        reference = &axle_load_runs_.back().second;
+      }
+    }
+    const double tp = screening::PassageTime(v, setup_.speeds[s]);
+    for (std::size_t k = 0; k < num_seeds; ++k) {
       screening::ScreeningCase c;
       c.speed = setup_.speeds[s];
       c.distances = setup_.distances;
       c.excitation = setup_.excitation;
-      c.seed = seed;
+      c.seed = setup_.seeds[k];
       c.track_spectra = false;
       const auto res = screen_.Run(v, c);
+      e.axle_load = res.axle_load;
+      auto levels = screening::ComputeReceiverLevels(res, reference, tp, setup_.band_range);
+      const double scale = per_n ? 1.0 / res.axle_load : 1.0;
       for (std::size_t d = 0; d < num_d; ++d) {
-        const auto& rr = res.receivers[d];
-        double level = 0.0;
-        switch (setup_.indicator) {
-          case LevelIndicator::kPNorm: level = PNorm(rr.velocity, setup_.pnorm_exponent); break;
-          case LevelIndicator::kPpv: level = rr.indicators.ppv; break;
-          case LevelIndicator::kMaxRunningRms: level = rr.indicators.max_running_rms; break;
-        }
-        e.level[s * num_d + d] += level / res.axle_load / num_seeds;
-        e.ppv_per_axle_load[s * num_d + d] += rr.ppv_per_axle_load / num_seeds;
-        e.ppv[s * num_d + d] += rr.indicators.ppv / num_seeds;
+        const auto& lv = levels[d];
+        const double reported = screening::IndicatorAmplitude(lv, setup_.indicator);
+        double objective = reported;
+        if (setup_.indicator == LevelIndicator::kBandMax) objective = lv.band_smooth_max;  // smooth surrogate
+        objective_per_seed[k][s * num_d + d] = objective * scale;
+        e.reported_per_seed[k][s * num_d + d] = reported * scale;
+        e.ppv_per_axle_load[s * num_d + d] += res.receivers[d].ppv_per_axle_load / static_cast<double>(num_seeds);
+        e.ppv[s * num_d + d] += res.receivers[d].indicators.ppv / static_cast<double>(num_seeds);
       }
+      e.receivers[s].push_back(std::move(levels));
     }
+  }
+  const double root_s = std::sqrt(static_cast<double>(num_seeds));
+  for (std::size_t i = 0; i < num_terms; ++i) {
+    std::vector<double> obj, rep;
+    for (std::size_t k = 0; k < num_seeds; ++k) {
+      obj.push_back(objective_per_seed[k][i]);
+      rep.push_back(e.reported_per_seed[k][i]);
+    }
+    e.level.push_back(Mean(obj));
+    e.level_std_error.push_back(StdDev(obj) / root_s);
+    e.reported.push_back(Mean(rep));
+    e.reported_std_error.push_back(StdDev(rep) / root_s);
   }
   e.ride = RideOf(v, track_, screen_.site().track.support.sleeper_spacing);
   const auto& rc = setup_.constraints;
@@ -259,27 +378,98 @@ bool SuspensionObjective::Residuals(const std::vector<double>& p, std::vector<do
   std::size_t k = 0;
   for (std::size_t i = 0; i < e.level.size(); ++i)
     r[k++] = std::sqrt(setup_.weights[i]) * e.level[i] / reference_level_[i];
-  const double sw = std::sqrt(setup_.constraints.penalty_weight);
+  const double sw = std::sqrt(penalty_weight_);
   for (double g : e.constraint_violations) r[k++] = sw * g;
   return true;
+}
+
+std::vector<double> CombinedLevelsDb(const std::vector<std::vector<double>>& per_seed,
+                                     const std::vector<double>& weights, const std::vector<double>& reference) {
+  std::vector<double> out;
+  for (const auto& x : per_seed) {
+    if (x.size() != reference.size() || (!weights.empty() && weights.size() != x.size()))
+      throw ConfigError("CombinedLevelsDb: terms, weights and reference differ in size");
+    double num = 0.0, den = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const double w = weights.empty() ? 1.0 : weights[i];
+      num += w * x[i] * x[i];
+      den += w * reference[i] * reference[i];
+    }
+    out.push_back(den > 0.0 && num > 0.0 ? 10.0 * std::log10(num / den) : 0.0);
+  }
+  return out;
+}
+
+PairedChange ComparePairedLevels(const std::vector<double>& before_db, const std::vector<double>& after_db,
+                                 double confidence) {
+  if (before_db.empty() || before_db.size() != after_db.size())
+    throw ConfigError("paired comparison: " + std::to_string(before_db.size()) + " levels before and " +
+                      std::to_string(after_db.size()) + " after; need the same seeds, at least one");
+  if (!(confidence > 0.0 && confidence < 1.0))
+    throw ConfigError("paired comparison: confidence " + std::to_string(confidence) + " must be in (0, 1)");
+  PairedChange c;
+  c.num_seeds = static_cast<int>(before_db.size());
+  c.confidence = confidence;
+  std::vector<double> delta;
+  for (std::size_t k = 0; k < before_db.size(); ++k) delta.push_back(after_db[k] - before_db[k]);
+  c.mean_db = Mean(delta);
+  c.seed_spread_db = StdDev(before_db);
+  c.has_interval = c.num_seeds >= 2;
+  char buf[320];
+  if (!c.has_interval) {
+    c.ci_lower_db = c.ci_upper_db = c.mean_db;
+    std::snprintf(buf, sizeof buf,
+                  "%+.2f dB on one seed: no confidence interval and no seed-to-seed spread (give two or more seeds)",
+                  c.mean_db);
+    c.verdict = buf;
+    return c;
+  }
+  c.std_error_db = StdDev(delta) / std::sqrt(static_cast<double>(c.num_seeds));
+  const double t = StudentTQuantile(0.5 + 0.5 * confidence, c.num_seeds - 1.0);
+  c.ci_lower_db = c.mean_db - t * c.std_error_db;
+  c.ci_upper_db = c.mean_db + t * c.std_error_db;
+  c.significant = c.ci_lower_db > 0.0 || c.ci_upper_db < 0.0;
+  c.exceeds_seed_spread = std::abs(c.mean_db) > c.seed_spread_db;
+  const int pct = static_cast<int>(std::lround(100.0 * confidence));
+  if (!c.significant)
+    std::snprintf(buf, sizeof buf,
+                  "%+.2f dB, %d%% interval [%+.2f, %+.2f] dB over %d seeds: NOT significant (the interval includes 0; "
+                  "the change is within the seed-to-seed uncertainty)",
+                  c.mean_db, pct, c.ci_lower_db, c.ci_upper_db, c.num_seeds);
+  else if (!c.exceeds_seed_spread)
+    std::snprintf(buf, sizeof buf,
+                  "%+.2f dB, %d%% interval [%+.2f, %+.2f] dB over %d seeds: significant for these seeds, but WITHIN the "
+                  "seed-to-seed spread of the level (%.2f dB): another unevenness realisation moves the level more",
+                  c.mean_db, pct, c.ci_lower_db, c.ci_upper_db, c.num_seeds, c.seed_spread_db);
+  else
+    std::snprintf(buf, sizeof buf,
+                  "%+.2f dB, %d%% interval [%+.2f, %+.2f] dB over %d seeds: significant, and larger than the "
+                  "seed-to-seed spread of the level (%.2f dB)",
+                  c.mean_db, pct, c.ci_lower_db, c.ci_upper_db, c.num_seeds, c.seed_spread_db);
+  c.verdict = buf;
+  return c;
 }
 
 TuningResult TuneSuspension(const screening::Screening& screen, const screening::TrackReceptance& track,
                             const vehicle::VehicleParams& vehicle, const TuningSetup& setup,
                             const std::vector<std::pair<double, double>>& bounds,
                             const LogLeastSquaresOptions& options) {
-  const SuspensionObjective objective(screen, track, vehicle, setup);
+  SuspensionObjective objective(screen, track, vehicle, setup);
   if (!bounds.empty() && bounds.size() != setup.parameters.size())
     throw ConfigError("tune: " + std::to_string(bounds.size()) + " bounds for " +
                       std::to_string(setup.parameters.size()) + " parameters");
   std::vector<BoundedParameter> params;
   const auto p0 = objective.start();
   for (std::size_t j = 0; j < p0.size(); ++j) {
-    BoundedParameter b{SuspensionParameterName(setup.parameters[j]), p0[j], p0[j] / kDefaultBoundFactor,
-                       p0[j] * kDefaultBoundFactor};
+    const auto [lo, hi] = DefaultBounds(setup.parameters[j], p0[j]);
+    BoundedParameter b{SuspensionParameterName(setup.parameters[j]), p0[j], lo, hi};
     if (!bounds.empty() && (bounds[j].first > 0.0 || bounds[j].second > 0.0)) {
       b.lower = bounds[j].first;
       b.upper = bounds[j].second;
+      if (setup.parameters[j] == SuspensionParameter::kWheelRadius &&
+          (b.lower < kWheelRadiusMin || b.upper > kWheelRadiusMax))
+        throw ConfigError("tune: bounds of R_w [" + std::to_string(b.lower) + ", " + std::to_string(b.upper) +
+                          "] m must lie within the preset's range [0.2, 0.7] m (key wheel_radius_m)");
     }
     params.push_back(b);
   }
@@ -289,12 +479,52 @@ TuningResult TuneSuspension(const screening::Screening& screen, const screening:
   TuningResult out;
   out.initial_vehicle = vehicle;
   out.parameters = setup.parameters;
-  out.optimiser = MinimiseLogLeastSquares(f, objective.num_residuals(), params, options);
+  // Penalty rounds (file comment): restart from the optimum with a larger weight
+  // while a constraint is violated beyond the tolerance.
+  LogLeastSquaresResult first;
+  int iterations = 0, evaluations = 0;
+  for (int round = 0; round < kMaxPenaltyRounds; ++round) {
+    out.optimiser = MinimiseLogLeastSquares(f, objective.num_residuals(), params, options);
+    iterations += out.optimiser.num_iterations;
+    evaluations += out.optimiser.num_evaluations;
+    if (round == 0) first = out.optimiser;
+    out.penalty_rounds = round + 1;
+    const TuningEvaluation at = objective.Evaluate(out.optimiser.optimum);
+    if (at.max_constraint_violation() <= kRideConstraintTolerance || objective.penalty_weight() == 0.0) break;
+    if (round + 1 == kMaxPenaltyRounds) break;
+    objective.set_penalty_weight(objective.penalty_weight() * kPenaltyGrowth);
+    for (std::size_t j = 0; j < params.size(); ++j) params[j].initial = out.optimiser.optimum[j];
+  }
+  out.final_penalty_weight = objective.penalty_weight();
+  // Report the whole run from the first round's start.
+  out.optimiser.initial = first.initial;
+  out.optimiser.initial_residuals = first.initial_residuals;
+  out.optimiser.initial_cost = first.initial_cost;
+  out.optimiser.initial_jacobian = first.initial_jacobian;
+  out.optimiser.num_iterations = iterations;
+  out.optimiser.num_evaluations = evaluations;
+  out.converged = out.optimiser.converged;
   out.tuned_vehicle = objective.Apply(out.optimiser.optimum);
-  out.before = objective.Evaluate(out.optimiser.initial);
+  out.before = objective.Evaluate(first.initial);
   out.after = objective.Evaluate(out.optimiser.optimum);
   // Start values that were clamped into the bounds: "before" is the preset itself.
-  if (out.optimiser.initial != p0) out.before = objective.Evaluate(p0);
+  if (first.initial != p0) out.before = objective.Evaluate(p0);
+  out.constraints_met = out.after.max_constraint_violation() <= kRideConstraintTolerance;
+  // Elasticities at the start: d ln r_i / d x_j = J_ij / r_i for the level terms.
+  const std::size_t num_terms = out.before.level.size();
+  for (std::size_t j = 0; j < p0.size(); ++j) {
+    double num = 0.0, den = 0.0;
+    for (std::size_t i = 0; i < num_terms && j < first.initial_jacobian.size(); ++i) {
+      const double r = first.initial_residuals[i];
+      if (r == 0.0) continue;
+      num += objective.setup().weights[i] * first.initial_jacobian[j][i] / r;
+      den += objective.setup().weights[i];
+    }
+    out.start_elasticities.push_back(den > 0.0 ? num / den : 0.0);
+  }
+  out.significance = ComparePairedLevels(
+      CombinedLevelsDb(out.before.reported_per_seed, objective.setup().weights, objective.reference_reported()),
+      CombinedLevelsDb(out.after.reported_per_seed, objective.setup().weights, objective.reference_reported()));
   out.num_objective_evaluations = objective.num_evaluations();
   return out;
 }

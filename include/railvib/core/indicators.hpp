@@ -18,6 +18,9 @@
 // >= 20 points per period of the highest frequency of interest.
 #pragma once
 
+#include <vector>
+
+#include "railvib/core/bands.hpp"
 #include "railvib/core/types.hpp"
 
 namespace railvib::indicators {
@@ -76,6 +79,23 @@ double KbFmax(const Vec& v, double dt);
 
 /// All of the above from one velocity history. @throws ConfigError on empty v or dt <= 0.
 VibrationIndicators ComputeVibrationIndicators(const Vec& v, double dt);
+
+/// p-norm ((1/n) sum_j |v_j|^p)^(1/p), computed scaled by max|v| (no overflow): a
+/// smooth surrogate of max|v| for p of order 10 (optimisation/suspension_tuning.hpp).
+/// @throws ConfigError if v is empty or p < 1.
+double PNorm(const Vec& v, double p);
+
+/// The largest of `band_values` over the bands whose nominal centre lies in
+/// [lowest_nominal_hz, highest_nominal_hz] (relative tolerance 1e-6), with the
+/// index of that band in `bands`.
+struct BandMaximum {
+  double value{};           ///< the largest value [unit of band_values]
+  double nominal_hz{};      ///< nominal centre of its band [Hz]
+  int band{-1};             ///< index into `bands`
+};
+/// @throws ConfigError if no band lies in the range or the sizes differ.
+BandMaximum MaxOverBands(const Vec& band_values, const std::vector<bands::ThirdOctaveBand>& bands,
+                         double lowest_nominal_hz, double highest_nominal_hz);
 
 /// Exact first-order-hold discretisation of y' = (u - y)/T, y(0) = y0 (file comment).
 /// @param u input samples at interval dt; @param time_constant T [s].

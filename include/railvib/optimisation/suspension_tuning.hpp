@@ -1,7 +1,7 @@
 // Physics-free pieces of the suspension tuning (DESIGN.md "Optimisation (Ceres)",
 // suspension tuning): a bounded least-squares optimiser in log-parameters with
-// central finite differences, quadratic constraint penalties, and the smooth
-// surrogate of the peak of a signal used by the objective.
+// finite differences, quadratic constraint penalties, and the smooth surrogate of
+// the peak of a signal used by the objective.
 //
 // Optimiser. The unknowns are positive parameters p_j with bounds 0 < l_j <= p_j <= u_j.
 // Ceres works on x_j = ln(p_j / p_j0) (p_j0 the start, clamped into the bounds), with
@@ -10,13 +10,25 @@
 // by projection). Ceres' projected LM step crawls when a bound is active on coupled
 // parameters, so an active set sits on top: after a solve, each parameter at a bound
 // whose cost gradient points out of the box is held there (constant block) and the
-// rest re-solved, until no new parameter is held. The Jacobian is by CENTRAL differences with a fixed ABSOLUTE step h
-// in x (default 0.01, i.e. p_j (1 -/+ 1%)): in log space a fixed step is a fixed
-// relative change of every parameter whatever its magnitude (N/m or kg m^2), 1% is
-// well above the round-off of the objective (deterministic to ~1e-12 relative) and
-// small against its curvature (levels change by a few % per factor of 2 in a
-// parameter), so the truncation error O(h^2) ~ 1e-4 relative. Ceres' own
-// NumericDiffCostFunction uses a step relative to |x_j|, which is 0 at the start.
+// rest re-solved, until no new parameter is held.
+// Scaling: every x_j is a relative change of its parameter, so the LM region is a
+// ball in x (LM diagonal fixed at 1, no Jacobi scaling). Ceres' default scales each
+// x_j by its own sensitivity, so a parameter that barely moves the objective gets an
+// unbounded step (issue 13's "frozen run"; .cpp). The first trust region makes the
+// first step `first_step` long in the most sensitive x_j (from the gradient at the
+// start); later active-set passes continue with the last radius.
+// Jacobian: finite differences with a fixed ABSOLUTE step h in x (default 0.01, i.e.
+// p_j e^{+-0.01}, about 1 %): in log space a fixed step is a fixed relative change of
+// every parameter whatever its magnitude (N/m or kg m^2); 1 % is well above the
+// round-off of the objective (deterministic to ~1e-12 relative) and small against
+// its curvature (levels change by a few dB per factor of 2 in a parameter). DECISION:
+// forward differences by default (n calls per Jacobian; the residuals at x are
+// Ceres' own evaluation of the accepted point, cached): truncation O(h) ~ 1 % of a
+// slope, which LM tolerates, and half the calls of central differences (O(h^2) ~
+// 1e-4; options.central_differences); measured on the default `railvib tune`: the
+// same optimum to 0.3 % in the parameters with 43 instead of 71 objective
+// evaluations. The active-set test uses a central difference of the cost. Ceres'
+// own NumericDiffCostFunction uses a step relative to |x_j|, which is 0 at the start.
 //
 // Penalties. A constraint g(p) <= 0 enters as the residual sqrt(w) max(0, g(p)),
 // g a RELATIVE violation (e.g. (f - f_max)/f_max), so the cost gains w g^2 / 2:
@@ -38,7 +50,7 @@
 
 namespace railvib::optimisation {
 
-/// Default central-difference step in ln p: 1% relative (file comment).
+/// Default finite-difference step in ln p: 1% relative (file comment).
 inline constexpr double kDefaultLogStep = 0.01;
 /// Default p of the p-norm surrogate of PPV.
 inline constexpr double kDefaultPNormExponent = 12.0;
@@ -67,12 +79,20 @@ struct BoundedParameter {
 using ResidualFunction = std::function<bool(const std::vector<double>& p, std::vector<double>& residuals)>;
 
 struct LogLeastSquaresOptions {
-  double log_step{kDefaultLogStep};   ///< central-difference step h in ln p
-  int max_iterations{15};
-  double function_tolerance{1e-4};    ///< Ceres: relative cost change (levels move by a few % in all)
+  double log_step{kDefaultLogStep};   ///< finite-difference step h in ln p
+  /// Central differences (2 calls per free parameter and Jacobian) or forward ones
+  /// (1 call: the residuals at x are Ceres' own evaluation of the point).
+  bool central_differences{false};
+  int max_iterations{30};
+  /// Ceres: relative cost change that ends the solve: 1e-3, i.e. 0.004 dB of the
+  /// combined level, far below the seed-to-seed uncertainty of any objective (0.1 dB
+  /// and more for three seeds).
+  double function_tolerance{1e-3};
   double gradient_tolerance{1e-8};
   double parameter_tolerance{1e-3};   ///< Ceres: step in x = ln(p/p0) relative to |x| (0.1%)
-  double initial_trust_region_radius{0.25};  ///< LM 1/mu: first steps of order 0.25 in ln p
+  /// Length of the first LM step in the most sensitive ln p (0.25: a 28 % change);
+  /// the initial trust region is first_step / |J'r|_inf at the start (.cpp).
+  double first_step{0.25};
   bool verbose{false};                ///< Ceres progress to stdout
 };
 
@@ -83,11 +103,15 @@ struct LogLeastSquaresResult {
   std::vector<double> lower{}, upper{};
   std::vector<bool> at_bound{};          ///< optimum within 1e-6 (relative) of a bound
   std::vector<double> initial_residuals{}, final_residuals{};
+  /// dr_i/dx_j at the start by central differences: initial_jacobian[j][i] (zeros
+  /// for a parameter pinned by a degenerate box).
+  std::vector<std::vector<double>> initial_jacobian{};
   double initial_cost{};                 ///< 1/2 sum r^2 at the start
   double final_cost{};
   int num_iterations{};
   int num_evaluations{};                 ///< calls of the residual function
-  bool converged{};                      ///< Ceres reports CONVERGENCE
+  bool converged{};                      ///< Ceres reports CONVERGENCE for the last pass
+  std::vector<std::string> termination{};  ///< Ceres' termination type of each active-set pass
   std::string brief_report{};            ///< ceres::Solver::Summary::BriefReport()
   std::string full_report{};
 };
