@@ -15,6 +15,7 @@ void RegisterGreens(CLI::App& app);
 void RegisterVerify(CLI::App& app);
 void RegisterFit(CLI::App& app);
 void RegisterTune(CLI::App& app);
+void RegisterSensitivity(CLI::App& app);
 void RegisterValidate(CLI::App& app);
 
 }  // namespace railvib::cli

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   railvib::cli::RegisterVerify(app);
   railvib::cli::RegisterFit(app);
   railvib::cli::RegisterTune(app);
+  railvib::cli::RegisterSensitivity(app);
   railvib::cli::RegisterValidate(app);
   railvib::cli::RegisterPreset(app);
 

@@ -50,6 +50,7 @@ std::string StyleClause(const PlotSeries& s) {
     case PlotStyle::kPoints: return "with points pt 7 ps 0.6";
     case PlotStyle::kLinesPoints: return "with linespoints pt 7 ps 0.6" + lw;
     case PlotStyle::kImpulses: return "with impulses" + lw;
+    case PlotStyle::kHorizontalBars: return "with boxxyerror fillstyle solid 0.8 noborder";
   }
   return "with lines";
 }
@@ -176,6 +177,9 @@ std::string GnuplotScript(const Figure& figure, ImageFormat format, const fs::pa
   g << "set multiplot layout " << figure.panels.size() << ",1";
   if (!figure.title.empty()) g << " title " << Quote(figure.title);
   g << "\n";
+  bool any_ticks = false;
+  for (const PlotPanel& panel : figure.panels)
+    any_ticks = any_ticks || !panel.x_axis.ticks.empty() || !panel.y_axis.ticks.empty();
   for (std::size_t p = 0; p < figure.panels.size(); ++p) {
     const PlotPanel& panel = figure.panels[p];
     g << "\n# panel " << p << "\n";
@@ -187,6 +191,18 @@ std::string GnuplotScript(const Figure& figure, ImageFormat format, const fs::pa
     if (panel.y_axis.log_scale) g << "set logscale y\n";
     g << "set xrange " << RangeClause(panel.x_axis) << "\n";
     g << "set yrange " << RangeClause(panel.y_axis) << "\n";
+    if (any_ticks) {  // named ticks persist across panels: reset them in every panel
+      for (const auto& [axis, name] : {std::pair{&panel.x_axis, "xtics"}, std::pair{&panel.y_axis, "ytics"}}) {
+        if (axis->ticks.empty()) {
+          g << "set " << name << " autofreq\n";
+          continue;
+        }
+        g << "set " << name << " (";
+        for (std::size_t t = 0; t < axis->ticks.size(); ++t)
+          g << (t ? ", " : "") << Quote(axis->ticks[t].label) << " " << Number(axis->ticks[t].x);
+        g << ")\n";
+      }
+    }
     if (panel.legend) g << "set key top right\n";
     else g << "unset key\n";
     for (std::size_t m = 0; m < panel.markers.size(); ++m) {
@@ -202,7 +218,11 @@ std::string GnuplotScript(const Figure& figure, ImageFormat format, const fs::pa
     for (std::size_t s = 0; s < panel.series.size(); ++s) {
       const PlotSeries& ser = panel.series[s];
       if (s > 0) g << ", \\\n     ";
-      g << Quote(DataFile(data_dir, p, s).string()) << " using 1:2 " << StyleClause(ser)
+      // A horizontal bar from x = 0 to x at height y: a box centred on x/2, half
+      // widths |x|/2 and 0.35 (y in units of one bar).
+      const char* columns = ser.style == PlotStyle::kHorizontalBars ? " using ($1/2):2:(abs($1)/2):(0.35) "
+                                                                   : " using 1:2 ";
+      g << Quote(DataFile(data_dir, p, s).string()) << columns << StyleClause(ser)
         << (ser.title.empty() ? std::string(" notitle") : " title " + Quote(ser.title));
     }
     g << "\n";

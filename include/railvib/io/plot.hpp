@@ -19,7 +19,9 @@
 namespace railvib::io {
 
 /// How a series is drawn.
-enum class PlotStyle { kLines, kPoints, kLinesPoints, kImpulses };
+/// kHorizontalBars: each point (x, y) is a filled bar from 0 to x at height y,
+/// 0.7 high (a tornado or ranked bar chart; y one unit per bar).
+enum class PlotStyle { kLines, kPoints, kLinesPoints, kImpulses, kHorizontalBars };
 
 /// One curve: points (x_i, y_i) in the axes' units.
 struct PlotSeries {
@@ -30,19 +32,22 @@ struct PlotSeries {
   double line_width{1.5};            ///< gnuplot lw [-]
 };
 
+/// A vertical line at x across the panel, with an optional label beside it
+/// (e.g. a passage frequency); also a named tick of an axis (PlotAxis::ticks).
+struct PlotMarker {
+  double x{};
+  std::string label{};
+};
+
 /// One axis of a panel.
 struct PlotAxis {
   std::string label{};               ///< with its unit, e.g. "frequency [Hz]"
   bool log_scale{false};
   std::optional<double> min{};       ///< range limits; autoscale when absent
   std::optional<double> max{};
-};
-
-/// A vertical line at x across the panel, with an optional label beside it
-/// (e.g. a passage frequency).
-struct PlotMarker {
-  double x{};
-  std::string label{};
+  /// Named ticks (value, text) instead of the automatic ones, e.g. parameter names
+  /// on the bars of a tornado plot; empty: automatic ticks.
+  std::vector<PlotMarker> ticks{};
 };
 
 /// One panel (one graph) of a figure.
