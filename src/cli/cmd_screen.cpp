@@ -24,6 +24,7 @@
 #include "railvib/io/json.hpp"
 #include "railvib/screening/screening.hpp"
 #include "screen_report.hpp"
+#include "tuning_cli.hpp"
 
 namespace railvib::cli {
 namespace {
@@ -44,6 +45,7 @@ struct ScreenOptions {
   bool fit = false;
   std::string cases;
   std::string shard;
+  std::string bands{"8:80"};
 };
 
 
@@ -105,6 +107,7 @@ void RunScreen(const ScreenOptions& o) {
   if (o.plot && o.out.empty()) throw ConfigError("--plot writes its figures into --out DIR: give --out");
   const screening::Excitation excitation = screening::ParseExcitation(o.excitation);
   const std::vector<double> distances = ParsePositiveList("--distances", o.distances);
+  const screening::BandRange band_range = ParseBandRange("--bands", o.bands);
   std::vector<CaseSpec> cases = BuildCases(o);
   if (!o.shard.empty()) {
     const auto [i, n] = ParseShard(o.shard);
@@ -132,6 +135,7 @@ void RunScreen(const ScreenOptions& o) {
     sc.excitation = excitation;
     sc.seed = static_cast<std::uint64_t>(o.seed);
     out.result = screen->Run(out.vehicle, sc);
+    out.levels = screening::ComputeReceiverLevels(*screen, out.vehicle, sc, out.result, band_range);
     for (const auto& w : out.result.warnings) std::cerr << "warning: " << w << "\n";
     // PPV statistics over realisations (seed, seed+1, ...).
     out.ppv_samples.assign(distances.size(), {});
@@ -177,6 +181,7 @@ void RunScreen(const ScreenOptions& o) {
   rs.excitation = o.excitation;
   rs.seed = static_cast<std::uint64_t>(o.seed);
   rs.realisations = o.realisations;
+  rs.band_range = band_range;
   if (!o.out.empty()) WriteScreenFiles(outcomes, rs, o.out, o.plot);
   if (o.json) {
     std::cout << ScreenJson(outcomes, rs);
@@ -226,6 +231,10 @@ void RegisterScreen(CLI::App& app) {
                   "case list CSV with columns vehicle,site,speed_m_per_s[,overrides] (overrides: "
                   "'vehicle:key=value;site:key=value')");
   cmd->add_option("--shard", o.shard, "run only cases with index % N == i, given as i/N (job arrays)");
+  cmd->add_option("--bands", o.bands,
+                  "band range of the band-max column (largest one-third octave band level), LOWEST:HIGHEST "
+                  "nominal centres [Hz]")
+      ->capture_default_str();
   cmd->callback([] { RunScreen(o); });
 }
 

@@ -41,8 +41,8 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
   }
   out << "\n";
   char head[256];
-  std::snprintf(head, sizeof head, "%-18s %8s %11s %15s %10s %8s %11s", "case", "d [m]", "PPV [mm/s]",
-                "PPV/N [um/s/kN]", "rms [mm/s]", "L_v [VdB]", "KB_Fmax");
+  std::snprintf(head, sizeof head, "%-18s %8s %11s %15s %10s %8s %11s %17s %10s", "case", "d [m]", "PPV [mm/s]",
+                "PPV/N [um/s/kN]", "rms [mm/s]", "L_v [VdB]", "KB_Fmax", "band max [dB] @Hz", "dyn. share");
   out << head;
   if (rs.realisations > 1) out << "   PPV mean / sd / p95 [mm/s]";
   out << "\n";
@@ -54,6 +54,13 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
                     rr.distance, units::MpsToMmps(rr.indicators.ppv), rr.ppv_per_axle_load * 1e6 * 1e3,
                     units::MpsToMmps(rr.indicators.rms), rr.indicators.vdb, units::MpsToMmps(rr.indicators.kb_fmax));
       out << line;
+      if (r < c.levels.size()) {
+        const auto& lv = c.levels[r];
+        std::snprintf(line, sizeof line, " %11.1f @%-4g %10s", lv.band_max_db, lv.band_max_hz,
+                      lv.has_dynamic_share ? (std::to_string(static_cast<int>(std::lround(100.0 * lv.dynamic_fraction))) + "%").c_str()
+                                           : "-");
+        out << line;
+      }
       if (rs.realisations > 1) {
         const auto& s = c.ppv_stats[r];
         std::snprintf(line, sizeof line, "   %.4f / %.4f / %.4f", units::MpsToMmps(s.mean), units::MpsToMmps(s.std_dev),
@@ -63,7 +70,13 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
       out << "\n";
     }
   }
-  out << "(KB_Fmax in mm/s, DIN 4150-2; L_v from the 1-s running rms, FTA)\n";
+  char note[320];
+  std::snprintf(note, sizeof note,
+                "(KB_Fmax in mm/s, DIN 4150-2; L_v from the 1-s running rms, FTA; band max: the largest one-third "
+                "octave band %g-%g Hz as pass-by rms, dB re 1e-9 m/s; dyn. share: the energy share of the response "
+                "to the dynamic wheel loads against the moving axle loads, all bands)\n",
+                rs.band_range.lowest_hz, rs.band_range.highest_hz);
+  out << note;
   if (rs.fit) {
     out << "\nattenuation fit PPV = A (d / 10 m)^-n (log space, " << (rs.realisations > 1 ? "mean PPV" : "PPV")
         << "; 95% CI, Student t)\n";
@@ -124,6 +137,18 @@ std::string ScreenJson(const std::vector<CaseOutcome>& cases, const ReportSettin
           .Field("max_running_rms_m_per_s", rr.indicators.max_running_rms)
           .Field("vdb", rr.indicators.vdb)
           .Field("kb_fmax_m_per_s", rr.indicators.kb_fmax);
+      if (r < c.levels.size()) {
+        const auto& lv = c.levels[r];
+        j.Field("band_range_lowest_hz", rs.band_range.lowest_hz)
+            .Field("band_range_highest_hz", rs.band_range.highest_hz)
+            .Field("band_max_pass_by_rms_m_per_s", lv.band_max)
+            .Field("band_max_level_db_re_1e-9_m_per_s", lv.band_max_db)
+            .Field("band_max_centre_hz", lv.band_max_hz)
+            .Field("passage_time_s", lv.passage_time)
+            .FieldBool("has_dynamic_share", lv.has_dynamic_share)
+            .Field("dynamic_share_fraction", lv.dynamic_fraction)
+            .Field("dynamic_to_axle_load_rms_ratio", lv.dynamic_rms_ratio);
+      }
       if (rs.realisations > 1)
         j.Field("ppv_mean_m_per_s", c.ppv_stats[r].mean)
             .Field("ppv_std_m_per_s", c.ppv_stats[r].std_dev)
@@ -264,7 +289,9 @@ void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSetting
       "vehicle", "site", "speed_m_per_s", "excitation", "seed", "distance_m", "axle_load_N",
       "ppv_m_per_s", "ppv_per_axle_load_m_per_s_per_N", "rms_m_per_s", "max_running_rms_m_per_s",
       "vdb", "kb_fmax_m_per_s", "ppv_mean_m_per_s", "ppv_std_m_per_s", "ppv_p95_m_per_s",
-      "realisations"};
+      "realisations", "band_range_lowest_hz", "band_range_highest_hz", "band_max_pass_by_rms_m_per_s",
+      "band_max_level_db_re_1e-9_m_per_s", "band_max_centre_hz", "dynamic_share_fraction",
+      "dynamic_to_axle_load_rms_ratio"};
   if (rs.fit)  // --fit: the case's attenuation exponent, repeated on each of its rows
     for (const char* col : {"fit_exponent", "fit_exponent_ci_lower", "fit_exponent_ci_upper"})
       summary_columns.push_back(col);
@@ -285,6 +312,11 @@ void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSetting
           rr.distance, res.axle_load, rr.indicators.ppv, rr.ppv_per_axle_load, rr.indicators.rms,
           rr.indicators.max_running_rms, rr.indicators.vdb, rr.indicators.kb_fmax, c.ppv_stats[r].mean,
           c.ppv_stats[r].std_dev, c.ppv_stats[r].p95, static_cast<double>(c.ppv_samples[r].size())};
+      {
+        const screening::ReceiverLevels lv = r < c.levels.size() ? c.levels[r] : screening::ReceiverLevels{};
+        row.insert(row.end(), {rs.band_range.lowest_hz, rs.band_range.highest_hz, lv.band_max, lv.band_max_db,
+                               lv.band_max_hz, lv.dynamic_fraction, lv.dynamic_rms_ratio});
+      }
       if (rs.fit && c.attenuation_fit) {
         const auto& n = c.attenuation_fit->Parameter("n");
         row.insert(row.end(), {n.value, n.ci_lower, n.ci_upper});

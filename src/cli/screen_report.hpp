@@ -9,6 +9,7 @@
 
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/optimisation/attenuation_fit.hpp"
+#include "railvib/screening/receiver_levels.hpp"
 #include "railvib/screening/screening.hpp"
 
 namespace railvib::cli {
@@ -32,6 +33,7 @@ struct CaseOutcome {
   std::vector<std::vector<double>> ppv_samples;  ///< per receiver, per realisation
   std::vector<PpvStats> ppv_stats;               ///< per receiver
   std::optional<optimisation::AttenuationFitResult> attenuation_fit;  ///< --fit: power law of PPV (mean) vs d
+  std::vector<screening::ReceiverLevels> levels;  ///< per receiver: band-max, dynamic share (issue 13)
 };
 
 struct ReportSettings {
@@ -39,6 +41,7 @@ struct ReportSettings {
   std::uint64_t seed = 1;
   int realisations = 1;
   bool fit = false;  ///< --fit: report the attenuation exponent n per case
+  screening::BandRange band_range{};  ///< of the band-max columns (--bands)
 };
 
 void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSettings& rs, std::ostream& out);
