@@ -199,6 +199,12 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
   // Jacobian (2n objective calls) at every trial point (70 of 85 s of a 4-parameter
   // tune). QUADRATIC interpolation needs only the cost at trial points.
   so.line_search_interpolation_type = ceres::QUADRATIC;
+  // No line search at all: Ceres tests its function tolerance on the line-searched
+  // candidate, and where a step runs into a stiff constraint penalty the quadratic
+  // interpolation shrinks it to almost nothing, so the solve ends with CONVERGENCE
+  // at the start (issue 13; measured on a k1 tune against a car body limit). Without
+  // it a bad step is rejected and the trust region shrinks, as in plain LM.
+  so.max_num_line_search_step_size_iterations = 0;
   // The trust region is a ball in x = ln(p/p0): every x_j is a relative change of
   // its parameter, so they share one natural scale. Ceres' default (Jacobi scaling
   // and the LM diagonal diag(J'J) clamped at 1e-6) regularises a parameter by its

@@ -103,11 +103,11 @@ struct RideConstraints {
   double car_body_max_hz{1.6};              ///< [Hz]
   double bogie_max_hz{15.0};                ///< bogie bounce and pitch limit [Hz] (<= 0: none)
   double max_secondary_deflection{0.20};    ///< m_c g / k2 limit [m] (<= 0: none)
-  /// w_pen (relative to the O(1) level terms). 1e4: the quadratic penalty's optimum
-  /// violates by about (level gradient) / w_pen ~ 1e-5 to 1e-4, inside
-  /// kRideConstraintTolerance, so one solve usually suffices (100 needs one or two
-  /// more penalty rounds: twice the evaluations).
-  double penalty_weight{1e4};
+  /// First w_pen (relative to the O(1) level terms). The quadratic penalty's optimum
+  /// violates by about (level gradient) / w_pen: ~0.5 % at 100, so a second round at
+  /// 1e4 usually follows (file comment); starting at 1e4 makes the penalty stiff for
+  /// LM from the start (measured on the default tune: 77 evaluations against 67).
+  double penalty_weight{100.0};
 };
 RideConstraints DefaultRideConstraints(VehicleClass c);
 

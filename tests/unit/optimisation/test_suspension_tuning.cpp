@@ -4,10 +4,13 @@
 // constraints of a real bogie, and tuned presets that load and validate.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "railvib/core/error.hpp"
+#include "railvib/core/units.hpp"
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/optimisation/suspension_tuning.hpp"
 #include "railvib/optimisation/vehicle_tuning.hpp"
@@ -225,4 +228,198 @@ TEST_CASE("ride constraints of a real bogie: car body window and secondary defle
   CHECK(soft_ride[0].secondary_deflection == Approx(8.0 * before[0].secondary_deflection).epsilon(1e-12));
   CHECK(opt::WindowViolation(soft_ride[0].car_body_hz, rc.car_body_min_hz, rc.car_body_max_hz) > 0.1);
   CHECK(opt::UpperLimitViolation(soft_ride[0].secondary_deflection, rc.max_secondary_deflection) > 0.0);
+}
+
+TEST_CASE("optimiser finds an interior optimum of a level-like objective with its default options",
+          "[optimisation][tune]") {
+  // Levels behave like powers of the parameters: L(p) = (p0/t0)^a + (t0/p0)^b has
+  // its minimum at p0 = t0 (a = b), and ln p1 enters weakly through a second term.
+  // Neither is linear in ln p, so Gauss-Newton alone overshoots; LM must get there.
+  const double t0 = 3.0e6, t1 = 2.0e4;
+  const opt::ResidualFunction f = [&](const std::vector<double>& p, std::vector<double>& r) {
+    r[0] = std::pow(p[0] / t0, 0.8) + std::pow(t0 / p[0], 0.8);
+    r[1] = 1.0 + 0.05 * std::pow(std::log(p[1] / t1), 2);
+    return true;
+  };
+  const auto res = opt::MinimiseLogLeastSquares(f, 2, {{"k1", 1.0e6, 0.25e6, 4e6}, {"d1", 4e4, 1e4, 1.6e5}});
+  // Default tolerances: parameter 1e-3, function 1e-3 relative. Near the minimum the
+  // cost is flat to second order, so the steep parameter stops within about
+  // sqrt(1e-3 x cost / curvature) ~ 3 % of its optimum, and the cost within the
+  // function tolerance of the minimum 1/2 (2^2 + 1^2) = 2.5 (a few steps of 1e-3).
+  constexpr double kDefaultOptimum = 0.05;  // relative, in p0
+  CHECK_THAT(res.optimum[0], Catch::Matchers::WithinRel(t0, kDefaultOptimum));
+  constexpr double kDefaultCost = 1e-2;  // relative: 0.04 dB, the weak d1 term left unfinished
+  CHECK_THAT(res.final_cost, Catch::Matchers::WithinRel(2.5, kDefaultCost));
+  CHECK(res.converged);
+  CHECK_FALSE(res.at_bound[0]);
+  CHECK(res.final_cost < res.initial_cost);
+}
+
+TEST_CASE("a parameter that barely matters does not freeze the others (issue 13, frozen run)",
+          "[optimisation][tune]") {
+  // r0 falls with x0 = ln p0 (elasticity 0.3, as the unsprung mass against a running
+  // rms); p1 barely matters (elasticity 1e-4, as k2), and a penalty keeps p1 above
+  // 0.8 of its start. With Ceres' default scaling the LM step in x1 is ~ 1/(1e-4)
+  // long, lands on the penalty, and the run stopped after one iteration with every
+  // parameter unchanged; in a ball of ln p the steep parameter goes to its bound.
+  const opt::ResidualFunction f = [](const std::vector<double>& p, std::vector<double>& r) {
+    r[0] = std::pow(p[0], 0.3) * std::pow(p[1], 1e-4);
+    r[1] = std::sqrt(1e4) * opt::LowerLimitViolation(p[1], 0.8);
+    return true;
+  };
+  const auto res = opt::MinimiseLogLeastSquares(f, 2, {{"m_w", 1.0, 0.25, 4.0}, {"k2", 1.0, 0.25, 4.0}});
+  CHECK(res.num_iterations > 1);
+  CHECK_THAT(res.optimum[0], Catch::Matchers::WithinRel(0.25, 1e-6));  // at its lower bound
+  CHECK(res.at_bound[0]);
+  CHECK(res.optimum[1] >= 0.8 * (1.0 - 1e-3));
+  CHECK(res.converged);
+}
+
+TEST_CASE("the paired change over seeds and its interval", "[optimisation][tune][significance]") {
+  // Deltas -1.0, -0.9, -0.8 dB: mean -0.9, sd 0.1, se 0.1/sqrt(3); t(0.975, 2) =
+  // 4.3027 (tables), so the 95 % interval is -0.9 +- 0.2484 dB.
+  const auto c = opt::ComparePairedLevels({0.0, 1.0, 2.0}, {-1.0, 0.1, 1.2});
+  constexpr double kStudentT = 4.302652730;
+  CHECK_THAT(c.mean_db, Catch::Matchers::WithinRel(-0.9, 1e-12));
+  CHECK_THAT(c.std_error_db, Catch::Matchers::WithinRel(0.1 / std::sqrt(3.0), 1e-9));
+  CHECK_THAT(c.ci_lower_db, Catch::Matchers::WithinRel(-0.9 - kStudentT * 0.1 / std::sqrt(3.0), 1e-6));
+  CHECK_THAT(c.ci_upper_db, Catch::Matchers::WithinRel(-0.9 + kStudentT * 0.1 / std::sqrt(3.0), 1e-6));
+  CHECK(c.significant);
+  // The levels themselves differ by 1 dB between seeds: the change is smaller.
+  CHECK_THAT(c.seed_spread_db, Catch::Matchers::WithinRel(1.0, 1e-12));
+  CHECK_FALSE(c.exceeds_seed_spread);
+  CHECK_THAT(c.verdict, Contains("WITHIN the seed-to-seed spread"));
+
+  const auto noise = opt::ComparePairedLevels({0.0, 0.1, 0.2}, {-0.5, 0.4, 0.0});
+  CHECK_FALSE(noise.significant);
+  CHECK_THAT(noise.verdict, Contains("NOT significant"));
+
+  const auto clear = opt::ComparePairedLevels({0.0, 0.2, 0.4}, {-3.0, -2.9, -2.5});
+  CHECK(clear.significant);
+  CHECK(clear.exceeds_seed_spread);
+
+  const auto one = opt::ComparePairedLevels({1.0}, {0.0});
+  CHECK_FALSE(one.has_interval);
+  CHECK_THAT(one.verdict, Contains("one seed"));
+  CHECK_THROWS_AS(opt::ComparePairedLevels({1.0, 2.0}, {0.0}), railvib::ConfigError);
+
+  // G_k: 10 log10 of the weighted mean square relative to the reference.
+  const auto g = opt::CombinedLevelsDb({{1.0, 1.0}, {2.0, 2.0}}, {1.0, 3.0}, {1.0, 1.0});
+  CHECK_THAT(g[0], Catch::Matchers::WithinAbs(0.0, 1e-12));
+  CHECK_THAT(g[1], Catch::Matchers::WithinRel(20.0 * std::log10(2.0), 1e-12));
+}
+
+namespace {
+const railvib::screening::Screening& TuneScreening() {
+  static const railvib::screening::Screening screen(railvib::io::LoadSite("mevergnies"));
+  return screen;
+}
+const railvib::screening::TrackReceptance& TuneTrack() {
+  static const railvib::screening::TrackReceptance track(railvib::io::LoadSite("mevergnies").track);
+  return track;
+}
+}  // namespace
+
+TEST_CASE("a ride constraint active at the optimum holds within its tolerance", "[optimisation][tune]") {
+  // One freight bogie (the freight preset's first bogie) at 300 km/h, tuning k1
+  // against the band maximum: a softer primary suspension lowers it (elasticity
+  // +0.7, railvib sensitivity) and lowers the car body bounce (1.62 Hz at the start,
+  // through k2 in series with 2 k1). With the window opening at 1.60 Hz the optimum
+  // sits on that limit instead of k1's lower bound.
+  auto vehicle = railvib::io::LoadVehicle("freight");
+  vehicle.bogies.resize(1);
+  railvib::vehicle::Validate(vehicle);
+  opt::TuningSetup s;
+  s.parameters = {opt::SuspensionParameter::kPrimaryStiffness};
+  s.speeds = {railvib::units::KmhToMps(300.0)};
+  s.distances = {10.0, 20.0};
+  s.seeds = {1, 2};
+  s.constraints = opt::DefaultRideConstraints(opt::VehicleClass::kFreight);
+  constexpr double kCarBodyMin = 1.60;  // [Hz]
+  s.constraints.car_body_min_hz = kCarBodyMin;
+  const auto res = opt::TuneSuspension(TuneScreening(), TuneTrack(), vehicle, s);
+  REQUIRE(res.converged);
+  CHECK(res.constraints_met);
+  const double f = res.after.ride.front().car_body_hz;
+  CHECK(f >= kCarBodyMin * (1.0 - opt::kRideConstraintTolerance));
+  // Active: within 0.5 % of the limit (the unconstrained optimum is far below it).
+  CHECK(f <= kCarBodyMin * 1.005);
+  CHECK(res.optimiser.optimum[0] < vehicle.bogie_types[0].primary_stiffness);
+  CHECK_FALSE(res.optimiser.at_bound[0]);
+  CHECK(res.after.max_constraint_violation() <= opt::kRideConstraintTolerance);
+  CHECK(res.start_elasticities.size() == 1);
+  CHECK(res.start_elasticities[0] > 0.0);  // softer is better
+  CHECK(res.significance.num_seeds == 2);
+  CHECK(res.significance.mean_db < 0.0);
+}
+
+TEST_CASE("every preset and every tunable parameter at both ends of its default bounds evaluates",
+          "[optimisation][tune][robust]") {
+  // Issue 13 item 5: any parameter within its box gives a screening and five
+  // labelled modes per bogie type (no internal error), or a ConfigError naming it.
+  using railvib::screening::ModeLabel;
+  int evaluated = 0;
+  for (const char* name : {"thalys", "eurostar", "ice", "freight"}) {
+    const auto vehicle = railvib::io::LoadVehicle(name);
+    for (auto q : opt::AllSuspensionParameters()) {
+      opt::TuningSetup s;
+      s.parameters = {q};
+      s.speeds = {railvib::units::KmhToMps(150.0)};
+      s.distances = {10.0};
+      s.seeds = {1};
+      s.constraints = opt::DefaultRideConstraints(opt::GuessVehicleClass(vehicle));
+      INFO(name << " " << opt::SuspensionParameterName(q));
+      try {
+        const opt::SuspensionObjective objective(TuneScreening(), TuneTrack(), vehicle, s);
+        const double p0 = objective.start().front();
+        const auto [lo, hi] = opt::DefaultBounds(q, p0);
+        for (double p : {lo, hi}) {
+          const auto e = objective.Evaluate({p});
+          ++evaluated;
+          REQUIRE(e.ride.size() == vehicle.bogie_types.size());
+          for (const auto& ride : e.ride) {
+            REQUIRE(ride.modes.size() == 5);
+            for (int l = 0; l < 5; ++l) CHECK(ride.modes[static_cast<std::size_t>(l)].label == static_cast<ModeLabel>(l));
+            CHECK(std::isfinite(ride.car_body_hz));
+            CHECK(ride.car_body_hz > 0.0);
+          }
+          CHECK(std::isfinite(e.level.front()));
+          CHECK(e.level.front() > 0.0);
+          // The tuned preset loads: R_w stays in the preset's range.
+          CHECK_NOTHROW(railvib::vehicle::Validate(objective.Apply({p})));
+        }
+      } catch (const railvib::ConfigError& err) {
+        // Allowed, if it names the parameter (e.g. a zero start value).
+        CHECK_THAT(err.what(), Contains(opt::SuspensionParameterName(q)));
+      }
+    }
+  }
+  CHECK(evaluated == 4 * 9 * 2);  // the presets have positive values of every parameter
+}
+
+TEST_CASE("random parameter sets within the whole box evaluate for every preset", "[optimisation][tune][robust]") {
+  std::mt19937 rng(13);  // fixed seed
+  std::uniform_real_distribution<double> u(std::log(1.0 / opt::kDefaultBoundFactor), std::log(opt::kDefaultBoundFactor));
+  for (const char* name : {"thalys", "eurostar", "ice", "freight"}) {
+    const auto vehicle = railvib::io::LoadVehicle(name);
+    opt::TuningSetup s;
+    s.parameters = opt::AllSuspensionParameters();
+    s.speeds = {railvib::units::KmhToMps(150.0)};
+    s.distances = {10.0};
+    s.seeds = {1};
+    const opt::SuspensionObjective objective(TuneScreening(), TuneTrack(), vehicle, s);
+    const auto p0 = objective.start();
+    constexpr int kPointsPerPreset = 4;
+    for (int trial = 0; trial < kPointsPerPreset; ++trial) {
+      std::vector<double> p;
+      for (std::size_t j = 0; j < p0.size(); ++j) {
+        const auto [lo, hi] = opt::DefaultBounds(s.parameters[j], p0[j]);
+        p.push_back(std::clamp(p0[j] * std::exp(u(rng)), lo, hi));
+      }
+      INFO(name << " trial " << trial);
+      const auto e = objective.Evaluate(p);
+      for (const auto& ride : e.ride) CHECK(ride.modes.size() == 5);
+      CHECK(e.level.front() > 0.0);
+    }
+  }
 }
