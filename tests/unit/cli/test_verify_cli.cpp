@@ -5,7 +5,8 @@
 //    names, the ballast force at every sleeper of the flexible section, and
 //    records that agree with statics (the sleepers carry the axle load);
 //  - `railvib fit` reads verify's summary.csv directly;
-//  - tune --verify reports both paths' PPV/N before and after and a verdict.
+//  - tune --verify reports both paths' levels before and after, over the same seeds, with
+//    the same paired interval, and a verdict.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -112,25 +113,34 @@ TEST_CASE("verify --out writes every output of issue 5, and the sleepers carry t
   CHECK(Contains(fit.out, "thalys_one_bogie 100 km/h"));
 }
 
-TEST_CASE("tune --verify runs both vehicles in the time domain and reports a verdict", "[cli][verify][tune]") {
+TEST_CASE("tune --verify runs both vehicles in the time domain at every seed and reports the same interval",
+          "[cli][verify][tune]") {
   const TempDir tmp;
   const Run r = tmp.RunCli("tune --vehicle '" + kOneBogie +
-                           "' --params k1 --speeds 300 --distances 10,20 --seeds 1 --max-iterations 2 --verify"
+                           "' --params k1 --speeds 300 --distances 10,20 --seeds 1,2 --indicator ppv --verify"
                            " --quiet --json");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK_FALSE(HasNonFinite(r.out));
   CHECK(Contains(r.out, "\"verification\""));
   CHECK(Contains(r.out, "\"confirmed\""));
-  CHECK(Contains(r.out, "PPV/N time domain at 300 km/h, 10 m"));
-  CHECK(Contains(r.out, "PPV/N screening (seed 1) at 300 km/h, 20 m"));
+  // The same paired interval over the same two seeds, for both paths of the runs.
+  CHECK(Contains(r.out, "\"time_domain\": {\n"));
+  CHECK(Contains(r.out, "\"screening_same_runs\": {\n"));
+  CHECK(JsonNumber(r.out.substr(r.out.find("\"time_domain\"")), "num_seeds") == 2);
+  CHECK(Contains(r.out, "ppv/N time domain at 300 km/h, 10 m"));
   // The time-domain PPV/N is a positive level of the same order as the screening's.
-  const double td = JsonNumber(r.out.substr(r.out.find("PPV/N time domain at 300 km/h, 10 m")), "before");
-  const double scr = JsonNumber(r.out.substr(r.out.find("PPV/N screening (seed 1) at 300 km/h, 10 m")), "before");
+  const double td = JsonNumber(r.out.substr(r.out.find("ppv/N time domain at 300 km/h, 10 m")), "before");
+  const double scr = JsonNumber(r.out.substr(r.out.find("\"quantity\": \"ppv/N at 300 km/h, 10 m\"")), "before");
   CHECK(td > 0.0);
   // Measured ratio 1.01 at 10 m and 20 m (issue 5's agreement); a factor 2 either way
   // would be a wiring fault (the wrong vehicle, receiver or normalisation).
   constexpr double kSameOrderFactor = 2.0;
   CHECK(td / scr < kSameOrderFactor);
   CHECK(scr / td < kSameOrderFactor);
+  // The screening of the verification runs is the tuning's own screening of the
+  // same seeds: its interval equals the tuning's.
+  const std::string sig = r.out.substr(r.out.find("\"significance\""));
+  const std::string same = r.out.substr(r.out.find("\"screening_same_runs\""));
+  CHECK(JsonNumber(sig, "change_db") == Approx(JsonNumber(same, "change_db")).epsilon(1e-6));
 }
