@@ -1,15 +1,23 @@
-// Suspension-tuning benchmarks (Google Benchmark): `railvib tune` for four
-// parameters (k1, d1, k2, d2), two speeds (100, 150 km/h), two distances (10, 20 m),
-// seeds 1, 2, 3 — Thalys at Mevergnies; target < 10 s on this machine, including the
-// site/speed caches of a fresh Screening object. Also: one screening re-evaluation
-// after changing only k1, d1, k2, d2 (one speed, two distances, one seed, warm
-// caches), and one objective evaluation (two speeds x three seeds plus the modes).
+// Suspension-tuning and sensitivity benchmarks (Google Benchmark), Thalys at
+// Mevergnies:
+//  - BM_Tune: the default `railvib tune` (k1, d1, k2, d2 against the 8-80 Hz band
+//    maximum, 100 and 150 km/h, 10 and 20 m, seeds 1, 2, 3), including the site/speed
+//    caches of a fresh Screening object; issue 13 target < 5 s wall on this machine
+//    (measure the whole process too: `time railvib tune`, medians of 5).
+//  - BM_Sensitivity: `railvib sensitivity` for the 9 vehicle parameters x 2 speeds x
+//    2 distances x 3 seeds, every indicator, on a Screening whose site/speed caches
+//    are warm (what the elasticities themselves cost); issue 13 target < 2 s.
+//  - BM_SensitivityFresh: the same including the cache fill (the whole command).
+//  - one screening re-evaluation after changing only k1, d1, k2, d2 (one speed, two
+//    distances, one seed, warm caches), and one objective evaluation (two speeds x
+//    three seeds plus the modes).
 //
-//   build-opt/bench/bench_tune --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+//   build/bench/bench_tune --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include "railvib/core/units.hpp"
 #include "railvib/io/preset_loader.hpp"
+#include "railvib/optimisation/sensitivity.hpp"
 #include "railvib/optimisation/vehicle_tuning.hpp"
 
 using namespace railvib;
@@ -40,18 +48,64 @@ void BM_Tune(benchmark::State& state) {
   const auto vehicle = io::LoadVehicle("thalys");
   const auto site = io::LoadSite("mevergnies");
   int evaluations = 0, iterations = 0;
+  double change_db = 0.0;
+  bool ok = false;
   for (auto _ : state) {
     const screening::Screening screen(site);  // fresh caches: part of a tune run
     const screening::TrackReceptance track(site.track);
     const auto res = opt::TuneSuspension(screen, track, vehicle, Setup());
     evaluations = res.num_objective_evaluations;
     iterations = res.optimiser.num_iterations;
+    change_db = res.significance.mean_db;
+    ok = res.converged && res.constraints_met;
     benchmark::DoNotOptimize(res.optimiser.final_cost);
   }
   state.counters["objective_evaluations"] = evaluations;
   state.counters["lm_iterations"] = iterations;
+  state.counters["change_db"] = change_db;
+  state.counters["converged_and_constraints_met"] = ok ? 1 : 0;
 }
 BENCHMARK(BM_Tune)->Unit(benchmark::kSecond)->Iterations(1);
+
+opt::SensitivitySetup SensitivitySetup() {
+  opt::SensitivitySetup s;
+  s.speeds = {units::KmhToMps(100.0), units::KmhToMps(150.0)};
+  s.distances = {10.0, 20.0};
+  s.seeds = {1, 2, 3};
+  return s;  // every parameter of every bogie type (Thalys: one type, 9 parameters), every indicator
+}
+
+void BM_Sensitivity(benchmark::State& state) {
+  const auto vehicle = io::LoadVehicle("thalys");
+  const screening::Screening screen(io::LoadSite("mevergnies"));
+  auto warm = SensitivitySetup();
+  warm.seeds = {1};
+  warm.all_vehicle_parameters = false;
+  warm.vehicle_parameters = {{0, opt::SuspensionParameter::kPrimaryStiffness}};
+  opt::ComputeSensitivities(screen, vehicle, warm);  // fill the site/speed caches
+  int runs = 0;
+  std::size_t entries = 0;
+  for (auto _ : state) {
+    const auto r = opt::ComputeSensitivities(screen, vehicle, SensitivitySetup());
+    runs = r.num_screening_runs;
+    entries = r.entries.size();
+    benchmark::DoNotOptimize(r.entries.data());
+  }
+  state.counters["screening_runs"] = runs;
+  state.counters["elasticities"] = static_cast<double>(entries);
+}
+BENCHMARK(BM_Sensitivity)->Unit(benchmark::kSecond)->Iterations(1);
+
+void BM_SensitivityFresh(benchmark::State& state) {
+  const auto vehicle = io::LoadVehicle("thalys");
+  const auto site = io::LoadSite("mevergnies");
+  for (auto _ : state) {
+    const screening::Screening screen(site);  // fresh caches: part of a `railvib sensitivity` run
+    const auto r = opt::ComputeSensitivities(screen, vehicle, SensitivitySetup());
+    benchmark::DoNotOptimize(r.entries.data());
+  }
+}
+BENCHMARK(BM_SensitivityFresh)->Unit(benchmark::kSecond)->Iterations(1);
 
 void BM_ScreeningReevaluation(benchmark::State& state) {
   const auto vehicle = io::LoadVehicle("thalys");

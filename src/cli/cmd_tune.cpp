@@ -541,9 +541,13 @@ void RunTune(const TuneOptions& o) {
                                        (res.penalty_rounds > 1 ? "s" : "") + ")")
                                           .c_str()
                                     : "NOT met (see the error below)");
-    std::printf("\n%s\n%d objective evaluations (each: %zu speeds x %zu seeds screening re-evaluations), %.1f s\n",
-                r.brief_report.c_str(), res.num_objective_evaluations, setup.speeds.size(), setup.seeds.size(),
-                seconds);
+    std::printf("\n%s: %d Levenberg-Marquardt iterations in %zu active-set pass%s (last: %s)\n",
+                res.converged ? "converged" : "NOT converged", r.num_iterations, r.termination.size(),
+                r.termination.size() == 1 ? "" : "es", r.brief_report.c_str());
+    std::printf("%d objective evaluations (each: %zu speed%s x %zu seed%s screening re-evaluations and the modes), "
+                "%.1f s\n",
+                res.num_objective_evaluations, setup.speeds.size(), setup.speeds.size() == 1 ? "" : "s",
+                setup.seeds.size(), setup.seeds.size() == 1 ? "" : "s", seconds);
     if (!o.out.empty())
       std::printf("wrote %s/ (tuned_%s.toml, before_after.csv, ceres_report.txt, spectra_before_after.png)\n",
                   o.out.c_str(), vehicle.name.c_str());

@@ -31,10 +31,18 @@ constexpr double kMaxFirstRadius = 1e3;
 class LogCentralDiffCost final : public ceres::CostFunction {
  public:
   LogCentralDiffCost(const ResidualFunction& f, int num_residuals, std::vector<double> p0, double h, bool central,
-                     int* count)
-      : f_(f), p0_(std::move(p0)), h_(h), central_(central), count_(count) {
+                     const CheapResiduals* cheap, int* count, int* cheap_count)
+      : f_(f), p0_(std::move(p0)), h_(h), central_(central), cheap_(cheap), count_(count), cheap_count_(cheap_count) {
     set_num_residuals(num_residuals);
     for (std::size_t j = 0; j < p0_.size(); ++j) mutable_parameter_block_sizes()->push_back(1);
+    frozen_.assign(p0_.size(), false);
+  }
+
+  // Columns j with frozen[j]: from now on only their cheap rows are differenced (by
+  // cheap_->evaluate), the expensive rows keep the values in `columns`.
+  void Freeze(const std::vector<bool>& frozen, const std::vector<std::vector<double>>& columns) {
+    frozen_ = frozen;
+    frozen_columns_ = columns;
   }
 
   // Ceres evaluates the residuals of a candidate and, once it accepts it, the Jacobian
@@ -62,7 +70,14 @@ class LogCentralDiffCost final : public ceres::CostFunction {
         std::vector<double> rp(m), rm(m);
         for (std::size_t j = 0; j < n; ++j) {
           if (jacobians[j] == nullptr) continue;
-          if (central_) {
+          if (frozen_[j]) {
+            std::vector<double> xp = x;
+            xp[j] += h_;
+            rp = e.r;
+            if (!CallCheap(xp, rp)) return false;
+            for (std::size_t i = 0; i < m; ++i)
+              e.jacobian[j][i] = cheap_->rows[i] ? (rp[i] - e.r[i]) / h_ : frozen_columns_[j][i];
+          } else if (central_) {
             if (!Derivative(x, j, rp, rm)) return false;
             for (std::size_t i = 0; i < m; ++i) e.jacobian[j][i] = (rp[i] - rm[i]) / (2.0 * h_);
           } else {
@@ -116,6 +131,15 @@ class LogCentralDiffCost final : public ceres::CostFunction {
       if (!std::isfinite(v)) return false;
     return true;
   }
+  bool CallCheap(const std::vector<double>& x, std::vector<double>& r) const {
+    std::vector<double> p(x.size());
+    for (std::size_t j = 0; j < x.size(); ++j) p[j] = p0_[j] * std::exp(x[j]);
+    ++*cheap_count_;
+    if (!cheap_->evaluate(p, r)) return false;
+    for (double v : r)
+      if (!std::isfinite(v)) return false;
+    return true;
+  }
   struct Entry {
     std::vector<double> x, r;
     std::vector<std::vector<double>> jacobian;  // columns
@@ -126,14 +150,21 @@ class LogCentralDiffCost final : public ceres::CostFunction {
   std::vector<double> p0_;
   double h_;
   bool central_;
+  const CheapResiduals* cheap_;
   int* count_;
+  int* cheap_count_;
+  std::vector<bool> frozen_;
+  std::vector<std::vector<double>> frozen_columns_;
 };
 
 }  // namespace
 
 LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals, int num_residuals,
                                               const std::vector<BoundedParameter>& parameters,
-                                              const LogLeastSquaresOptions& options) {
+                                              const LogLeastSquaresOptions& options, const CheapResiduals* cheap) {
+  if (cheap && cheap->rows.size() != static_cast<std::size_t>(num_residuals))
+    throw ConfigError("tuning: the cheap-row mask has " + std::to_string(cheap->rows.size()) + " entries for " +
+                      std::to_string(num_residuals) + " residuals");
   if (parameters.empty()) throw ConfigError("tuning: no parameters to optimise");
   if (num_residuals < 1) throw ConfigError("tuning: no residuals");
   if (!(options.log_step > 0.0 && options.log_step < 0.5))
@@ -155,10 +186,11 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
   res.initial = p0;
   const std::size_t n = p0.size();
 
-  int count = 0;
+  int count = 0, cheap_count = 0;
   std::vector<double> x(n, 0.0), lo(n), hi(n);
   ceres::Problem problem;
-  auto* cost = new LogCentralDiffCost(residuals, num_residuals, p0, options.log_step, options.central_differences, &count);
+  auto* cost = new LogCentralDiffCost(residuals, num_residuals, p0, options.log_step, options.central_differences, cheap,
+                                      &count, &cheap_count);
   std::vector<double*> blocks;
   for (auto& xj : x) blocks.push_back(&xj);
   problem.AddResidualBlock(cost, nullptr, blocks);
@@ -248,6 +280,22 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
       }
       if (g_max > 0.0) so.initial_trust_region_radius = options.first_step / g_max;
       res.initial_jacobian = columns;
+      // Columns whose expensive rows barely respond (header comment): freeze them.
+      res.frozen_columns.assign(n, false);
+      if (cheap) {
+        for (std::size_t j = 0; j < n; ++j) {
+          if (held[j]) continue;
+          double largest = 0.0;
+          bool any = false;
+          for (std::size_t i = 0; i < m; ++i)
+            if (!cheap->rows[i] && r0[i] != 0.0) {
+              largest = std::max(largest, std::abs(columns[j][i] / r0[i]));
+              any = true;
+            }
+          res.frozen_columns[j] = any && largest < options.frozen_column_elasticity;
+        }
+        cost->Freeze(res.frozen_columns, columns);
+      }
     }
     so.initial_trust_region_radius = std::clamp(so.initial_trust_region_radius, kMinFirstRadius, kMaxFirstRadius);
   }
@@ -296,6 +344,7 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
     throw NumericalError("tuning: the objective cannot be evaluated at the optimum");
   for (double r : res.final_residuals) res.final_cost += 0.5 * r * r;
   res.num_evaluations = count;
+  res.num_cheap_evaluations = cheap_count;
   return res;
 }
 

@@ -356,20 +356,42 @@ TuningEvaluation SuspensionObjective::Evaluate(const std::vector<double>& p) con
     e.reported_std_error.push_back(StdDev(rep) / root_s);
   }
   e.ride = RideOf(v, track_, screen_.site().track.support.sleeper_spacing);
-  const auto& rc = setup_.constraints;
-  for (int t : constrained_) {
-    const auto& r = e.ride[static_cast<std::size_t>(t)];
-    e.constraint_violations.push_back(WindowViolation(r.car_body_hz, rc.car_body_min_hz, rc.car_body_max_hz));
-    e.constraint_violations.push_back(rc.bogie_max_hz > 0 ? UpperLimitViolation(r.bogie_bounce_hz, rc.bogie_max_hz) : 0);
-    e.constraint_violations.push_back(rc.bogie_max_hz > 0 ? UpperLimitViolation(r.bogie_pitch_hz, rc.bogie_max_hz) : 0);
-    e.constraint_violations.push_back(
-        rc.max_secondary_deflection > 0 ? UpperLimitViolation(r.secondary_deflection, rc.max_secondary_deflection)
-                                        : 0);
-  }
+  e.constraint_violations = Violations(e.ride);
   constexpr std::size_t kMemoSize = 4;
   if (memo_.size() == kMemoSize) memo_.erase(memo_.begin());
   memo_.emplace_back(p, e);
   return e;
+}
+
+std::vector<double> SuspensionObjective::Violations(const std::vector<BogieTypeRide>& ride) const {
+  const auto& rc = setup_.constraints;
+  std::vector<double> g;
+  for (int t : constrained_) {
+    const auto& r = ride[static_cast<std::size_t>(t)];
+    g.push_back(WindowViolation(r.car_body_hz, rc.car_body_min_hz, rc.car_body_max_hz));
+    g.push_back(rc.bogie_max_hz > 0 ? UpperLimitViolation(r.bogie_bounce_hz, rc.bogie_max_hz) : 0);
+    g.push_back(rc.bogie_max_hz > 0 ? UpperLimitViolation(r.bogie_pitch_hz, rc.bogie_max_hz) : 0);
+    g.push_back(rc.max_secondary_deflection > 0
+                    ? UpperLimitViolation(r.secondary_deflection, rc.max_secondary_deflection)
+                    : 0);
+  }
+  return g;
+}
+
+bool SuspensionObjective::ConstraintResiduals(const std::vector<double>& p, std::vector<double>& r) const {
+  RAILVIB_DEMAND(r.size() == static_cast<std::size_t>(num_residuals()), "ConstraintResiduals: residual size");
+  const auto g = Violations(RideOf(Apply(p), track_, screen_.site().track.support.sleeper_spacing));
+  const std::size_t first = setup_.speeds.size() * setup_.distances.size();
+  const double sw = std::sqrt(penalty_weight_);
+  for (std::size_t k = 0; k < g.size(); ++k) r[first + k] = sw * g[k];
+  return true;
+}
+
+std::vector<bool> SuspensionObjective::constraint_rows() const {
+  std::vector<bool> rows(static_cast<std::size_t>(num_residuals()), true);
+  std::fill(rows.begin(), rows.begin() + static_cast<std::ptrdiff_t>(setup_.speeds.size() * setup_.distances.size()),
+            false);
+  return rows;
 }
 
 bool SuspensionObjective::Residuals(const std::vector<double>& p, std::vector<double>& r) const {
@@ -476,6 +498,11 @@ TuningResult TuneSuspension(const screening::Screening& screen, const screening:
   const ResidualFunction f = [&](const std::vector<double>& p, std::vector<double>& r) {
     return objective.Residuals(p, r);
   };
+  CheapResiduals cheap;
+  cheap.rows = objective.constraint_rows();
+  cheap.evaluate = [&](const std::vector<double>& p, std::vector<double>& r) {
+    return objective.ConstraintResiduals(p, r);
+  };
   TuningResult out;
   out.initial_vehicle = vehicle;
   out.parameters = setup.parameters;
@@ -484,7 +511,7 @@ TuningResult TuneSuspension(const screening::Screening& screen, const screening:
   LogLeastSquaresResult first;
   int iterations = 0, evaluations = 0;
   for (int round = 0; round < kMaxPenaltyRounds; ++round) {
-    out.optimiser = MinimiseLogLeastSquares(f, objective.num_residuals(), params, options);
+    out.optimiser = MinimiseLogLeastSquares(f, objective.num_residuals(), params, options, &cheap);
     iterations += out.optimiser.num_iterations;
     evaluations += out.optimiser.num_evaluations;
     if (round == 0) first = out.optimiser;

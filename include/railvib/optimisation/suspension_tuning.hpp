@@ -25,10 +25,19 @@
 // forward differences by default (n calls per Jacobian; the residuals at x are
 // Ceres' own evaluation of the accepted point, cached): truncation O(h) ~ 1 % of a
 // slope, which LM tolerates, and half the calls of central differences (O(h^2) ~
-// 1e-4; options.central_differences); measured on the default `railvib tune`: the
-// same optimum to 0.3 % in the parameters with 43 instead of 71 objective
-// evaluations. The active-set test uses a central difference of the cost. Ceres'
+// 1e-4; options.central_differences); the forward difference moves the stationary
+// point by O(h) in x (up to about 0.5 % in p), where the cost is within O(h^2) ~
+// 1e-5 of its minimum, far below the seed-to-seed uncertainty. Measured on the
+// default `railvib tune`: the same optimum to 0.3 % in the parameters with 43
+// instead of 71 objective evaluations. The active-set test uses a central difference of the cost. Ceres'
 // own NumericDiffCostFunction uses a step relative to |x_j|, which is 0 at the start.
+// Frozen columns (optional, CheapResiduals): a tuning parameter that does not move
+// the levels (k2 and d2 against the 8-80 Hz bands: the car body modes are near
+// 1 Hz) still moves the constraints; its level rows of the Jacobian keep their
+// start values (below frozen_column_elasticity) and only the cheap constraint rows
+// are differenced again, so its column costs the modes instead of the screenings.
+// The residuals themselves are always evaluated in full, so the steps Ceres accepts
+// and its stopping tests are those of the true objective.
 //
 // Penalties. A constraint g(p) <= 0 enters as the residual sqrt(w) max(0, g(p)),
 // g a RELATIVE violation (e.g. (f - f_max)/f_max), so the cost gains w g^2 / 2:
@@ -78,11 +87,24 @@ struct BoundedParameter {
 /// Returns false if it cannot evaluate at p (Ceres then shrinks its step).
 using ResidualFunction = std::function<bool(const std::vector<double>& p, std::vector<double>& residuals)>;
 
+/// Residual rows that are cheap to evaluate (the constraint penalties: the modes)
+/// against the expensive rest (the level terms: screenings), and a function that
+/// fills only the cheap rows (the others are left as they are).
+struct CheapResiduals {
+  std::vector<bool> rows{};   ///< size num_residuals; true: cheap
+  ResidualFunction evaluate{};
+};
+
 struct LogLeastSquaresOptions {
   double log_step{kDefaultLogStep};   ///< finite-difference step h in ln p
   /// Central differences (2 calls per free parameter and Jacobian) or forward ones
   /// (1 call: the residuals at x are Ceres' own evaluation of the point).
   bool central_differences{false};
+  /// With CheapResiduals: a parameter whose expensive rows all have |d ln r_i / d x_j|
+  /// below this at the start (a doubling moves them by < 0.006 dB) keeps those
+  /// Jacobian entries from the start, and only its cheap rows are differenced again
+  /// (header comment) [-].
+  double frozen_column_elasticity{1e-3};
   int max_iterations{30};
   /// Ceres: relative cost change that ends the solve: 1e-3, i.e. 0.004 dB of the
   /// combined level, far below the seed-to-seed uncertainty of any objective (0.1 dB
@@ -110,6 +132,8 @@ struct LogLeastSquaresResult {
   double final_cost{};
   int num_iterations{};
   int num_evaluations{};                 ///< calls of the residual function
+  int num_cheap_evaluations{};           ///< calls of CheapResiduals::evaluate
+  std::vector<bool> frozen_columns{};    ///< parameters whose expensive Jacobian rows were frozen
   bool converged{};                      ///< Ceres reports CONVERGENCE for the last pass
   std::vector<std::string> termination{};  ///< Ceres' termination type of each active-set pass
   std::string brief_report{};            ///< ceres::Solver::Summary::BriefReport()
@@ -120,6 +144,7 @@ struct LogLeastSquaresResult {
 /// bad bounds or options; NumericalError if Ceres fails or r is not finite at the start.
 LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals, int num_residuals,
                                               const std::vector<BoundedParameter>& parameters,
-                                              const LogLeastSquaresOptions& options = {});
+                                              const LogLeastSquaresOptions& options = {},
+                                              const CheapResiduals* cheap = nullptr);
 
 }  // namespace railvib::optimisation

@@ -187,6 +187,11 @@ class SuspensionObjective {
   int num_evaluations() const { return num_evaluations_; }
   /// Residuals (file comment); sizes num_residuals().
   bool Residuals(const std::vector<double>& p, std::vector<double>& r) const;
+  /// Only the constraint rows of the residuals (the modes, no screening); the level
+  /// rows of r are left as they are. @pre r.size() == num_residuals().
+  bool ConstraintResiduals(const std::vector<double>& p, std::vector<double>& r) const;
+  /// The constraint rows: the cheap rows for the optimiser (suspension_tuning.hpp).
+  std::vector<bool> constraint_rows() const;
   int num_residuals() const;
   /// Start values p_ref (first bogie type).
   std::vector<double> start() const;
@@ -201,6 +206,7 @@ class SuspensionObjective {
   double penalty_weight() const { return penalty_weight_; }
 
  private:
+  std::vector<double> Violations(const std::vector<BogieTypeRide>& ride) const;
   const screening::Screening& screen_;
   const screening::TrackReceptance& track_;
   vehicle::VehicleParams base_;

@@ -423,3 +423,40 @@ TEST_CASE("random parameter sets within the whole box evaluate for every preset"
     }
   }
 }
+
+TEST_CASE("a parameter that does not move the expensive rows costs only cheap evaluations", "[optimisation][tune]") {
+  // r0 (expensive, a level) depends on p0 only; r1 (cheap, a penalty) on p1 only,
+  // pulling it to 2. The column of p1 is frozen in r0 (elasticity 0 < 1e-3) and its
+  // r1 entry is differenced by the cheap function alone; the optimum is unchanged.
+  int expensive_calls = 0;
+  const opt::ResidualFunction f = [&](const std::vector<double>& p, std::vector<double>& r) {
+    ++expensive_calls;
+    r[0] = std::pow(p[0], 0.5) + std::pow(p[0], -0.5);  // minimum 2 at p0 = 1
+    r[1] = std::log(p[1] / 2.0);
+    return true;
+  };
+  opt::CheapResiduals cheap;
+  cheap.rows = {false, true};
+  cheap.evaluate = [](const std::vector<double>& p, std::vector<double>& r) {
+    r[1] = std::log(p[1] / 2.0);
+    return true;
+  };
+  const std::vector<opt::BoundedParameter> params{{"a", 3.0, 0.25, 8.0}, {"b", 1.0, 0.25, 8.0}};
+  // Central differences: a forward difference of the curved r0 would move the
+  // stationary point by O(h) (0.4 % here), which is not what this test is about.
+  auto options = Tight();
+  options.central_differences = true;
+  const auto with = opt::MinimiseLogLeastSquares(f, 2, params, options, &cheap);
+  const int calls_with = expensive_calls;
+  expensive_calls = 0;
+  const auto without = opt::MinimiseLogLeastSquares(f, 2, params, options);
+  REQUIRE(with.frozen_columns.size() == 2);
+  CHECK_FALSE(with.frozen_columns[0]);
+  CHECK(with.frozen_columns[1]);
+  CHECK(with.num_cheap_evaluations > 0);
+  CHECK(calls_with < expensive_calls);
+  constexpr double kOptimum = 1e-6;  // relative: both residual sets are smooth and tightly solved
+  CHECK_THAT(with.optimum[0], Catch::Matchers::WithinRel(1.0, kOptimum));
+  CHECK_THAT(with.optimum[1], Catch::Matchers::WithinRel(2.0, kOptimum));
+  CHECK_THAT(with.optimum[1], Catch::Matchers::WithinRel(without.optimum[1], kOptimum));
+}
