@@ -107,8 +107,9 @@ double PNorm(const Vec& v, double p) {
   if (peak == 0.0) return 0.0;
   double sum = 0.0;
   const double inv_peak = 1.0 / peak;
-  const int ip = static_cast<int>(p);
-  if (p == ip && ip <= 64) {
+  constexpr double kMaxIntegerPower = 64.0;
+  const int ip = p <= kMaxIntegerPower ? static_cast<int>(p) : 0;
+  if (ip > 0 && p == ip) {
     // Integer p (the default 12): x^p by binary powering, ~10x faster than std::pow
     // (the objective evaluates it on every sample of every receiver); the same value
     // to a few ulp.
