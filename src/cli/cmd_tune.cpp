@@ -594,7 +594,7 @@ void RegisterTune(CLI::App& app) {
   cmd->add_option("--max-secondary-deflection", o.max_secondary_deflection,
                   "limit of m_c g / k2 [m], 0 for none (passenger 0.2, freight 0.1)");
   cmd->add_option("--penalty-weight", o.penalty_weight,
-                  "first weight of the constraint penalties (default 100; raised x100 while violated)");
+                  "first weight of the constraint penalties (default 1000; raised x100 while violated)");
   cmd->add_option("--indicator", o.indicator,
                   "objective level: band-max | dynamic-share | kbf | vdb | running-rms | ppv | pnorm "
                   "(screening/receiver_levels.hpp)")

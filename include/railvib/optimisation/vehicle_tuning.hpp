@@ -104,10 +104,11 @@ struct RideConstraints {
   double bogie_max_hz{15.0};                ///< bogie bounce and pitch limit [Hz] (<= 0: none)
   double max_secondary_deflection{0.20};    ///< m_c g / k2 limit [m] (<= 0: none)
   /// First w_pen (relative to the O(1) level terms). The quadratic penalty's optimum
-  /// violates by about (level gradient) / w_pen: ~0.5 % at 100, so a second round at
-  /// 1e4 usually follows (file comment); starting at 1e4 makes the penalty stiff for
-  /// LM from the start (measured on the default tune: 77 evaluations against 67).
-  double penalty_weight{100.0};
+  /// violates by about (level gradient) / w_pen: ~0.5 % at 100, so a second round
+  /// follows (file comment); ~0.05 % at 1e3, inside kRideConstraintTolerance.
+  /// Measured on the default tune: 34 objective evaluations in 2 rounds from 100, 29
+  /// in one round from 1e3 and from 1e4 (a stiffer penalty, -1.05 instead of -1.07 dB).
+  double penalty_weight{1000.0};
 };
 RideConstraints DefaultRideConstraints(VehicleClass c);
 
