@@ -257,9 +257,9 @@ void WritePaired(io::JsonWriter& j, const char* key, const opt::PairedChange& p)
 }
 
 // Objective elasticities below this at the start: a doubling of every parameter
-// moves the objective by less than 0.3 dB (6.02 x 0.05), which the seed-to-seed
+// moves the objective by less than 0.12 dB (6.02 x 0.02), which the seed-to-seed
 // spread of a few seeds usually exceeds [-].
-constexpr double kFlatObjectiveElasticity = 0.05;
+constexpr double kFlatObjectiveElasticity = 0.02;
 
 void RunTune(const TuneOptions& o) {
   if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
@@ -334,6 +334,7 @@ void RunTune(const TuneOptions& o) {
     double before, after;
     double before_se = 0.0, after_se = 0.0;
     bool db = false;  // before/after are levels in dB: the change is their difference
+    bool no_change = false;  // a label-like value (a band centre): no change column
   };
   std::vector<Row> rows;
   for (std::size_t j = 0; j < res.parameters.size(); ++j)
@@ -361,10 +362,6 @@ void RunTune(const TuneOptions& o) {
     rows.push_back({"level", ind + " at " + Term(setup, i), screening::IndicatorReportUnit(setup.indicator),
                     screening::IndicatorReportValue(setup.indicator, ab),
                     screening::IndicatorReportValue(setup.indicator, aa), 0.0, 0.0, db});
-    rows.push_back({"objective", ind + per + " at " + Term(setup, i), level_unit, res.before.reported[i],
-                    res.after.reported[i], res.before.reported_std_error[i], res.after.reported_std_error[i]});
-    rows.push_back({"objective", "PPV/N at " + Term(setup, i), "m/s/N", res.before.ppv_per_axle_load[i],
-                    res.after.ppv_per_axle_load[i]});
   }
   if (setup.indicator == screening::Indicator::kBandMax) {
     const std::size_t nd = setup.distances.size();
@@ -373,9 +370,15 @@ void RunTune(const TuneOptions& o) {
       const auto& a = res.after.receivers[i / nd].front()[i % nd];
       rows.push_back({"level", "band of the maximum at " + Term(setup, i) + " (seed " +
                                    std::to_string(setup.seeds.front()) + ")",
-                      "Hz", b.band_max_hz, a.band_max_hz});
+                      "Hz", b.band_max_hz, a.band_max_hz, 0.0, 0.0, false, true});
     }
   }
+  for (std::size_t i = 0; i < num_terms; ++i)
+    rows.push_back({"objective", ind + per + " at " + Term(setup, i), level_unit, res.before.reported[i],
+                    res.after.reported[i], res.before.reported_std_error[i], res.after.reported_std_error[i]});
+  for (std::size_t i = 0; i < num_terms; ++i)
+    rows.push_back({"objective", "PPV/N at " + Term(setup, i), "m/s/N", res.before.ppv_per_axle_load[i],
+                    res.after.ppv_per_axle_load[i]});
   rows.push_back({"objective", "cost 1/2 sum r^2 (with penalties)", "-", r.initial_cost, r.final_cost});
 
   std::optional<Confirmation> conf;
@@ -423,7 +426,8 @@ void RunTune(const TuneOptions& o) {
                         "change_percent", "change_db"});
     for (const auto& row : rows)
       table.AddRow({row.section, row.quantity, row.unit, row.before, row.after, row.before_se, row.after_se,
-                    !row.db && row.before != 0.0 ? 100.0 * (row.after - row.before) / row.before : 0.0,
+                    !row.db && !row.no_change && row.before != 0.0 ? 100.0 * (row.after - row.before) / row.before
+                                                                   : 0.0,
                     row.db ? row.after - row.before : 0.0});
     table.Write(fs::path(o.out) / "before_after.csv");
     io::WriteFileAtomic(fs::path(o.out) / "ceres_report.txt", r.full_report);
@@ -498,7 +502,7 @@ void RunTune(const TuneOptions& o) {
       if (row.section != section && !section.empty()) std::printf("\n");
       section = row.section;
       std::printf("%-50s %-14s %12.5g %12.5g %10s", row.quantity.c_str(), row.unit.c_str(), row.before, row.after,
-                  Change(row.before, row.after, row.db).c_str());
+                  row.no_change ? "" : Change(row.before, row.after, row.db).c_str());
       if (row.before_se > 0.0 || row.after_se > 0.0)
         std::printf("  (+- %.2g, +- %.2g)", row.before_se, row.after_se);
       std::printf("\n");
