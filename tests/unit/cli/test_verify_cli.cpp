@@ -138,9 +138,11 @@ TEST_CASE("tune --verify runs both vehicles in the time domain at every seed and
   constexpr double kSameOrderFactor = 2.0;
   CHECK(td / scr < kSameOrderFactor);
   CHECK(scr / td < kSameOrderFactor);
-  // The screening of the verification runs is the tuning's own screening of the
-  // same seeds: its interval equals the tuning's.
+  // The screening of the verification runs is the tuning's screening of the same
+  // seeds and vehicles, possibly on a longer record (the verification's span): the
+  // same change to a small fraction of a dB (0.007 dB measured with a longer record).
   const std::string sig = r.out.substr(r.out.find("\"significance\""));
   const std::string same = r.out.substr(r.out.find("\"screening_same_runs\""));
-  CHECK(JsonNumber(sig, "change_db") == Approx(JsonNumber(same, "change_db")).epsilon(1e-6));
+  constexpr double kSameScreening = 0.05;  // [dB]
+  CHECK_THAT(JsonNumber(sig, "change_db"), Catch::Matchers::WithinAbs(JsonNumber(same, "change_db"), kSameScreening));
 }

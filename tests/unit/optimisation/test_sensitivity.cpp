@@ -82,9 +82,13 @@ TEST_CASE("elasticities agree with central finite differences of the screening",
   // The same derivative by hand with a step relative in p (not in ln p) and half
   // the size: p (1 +- 0.005), e = (ln A+ - ln A-) / (ln(1.005) - ln(0.995)).
   // Both are central differences with truncation e''' h^2 / 6: with |e'''| of order
-  // 1-10 for these indicators (the elasticities change by O(1) over a factor e of
+  // 1-10 for the smooth indicators (the elasticities change by O(1) over a factor e of
   // the parameter) and h = 0.01, 2e-5 to 2e-4 absolute (measured: up to 1.1e-4).
+  // KB_Fmax and the band maximum are maxima over time samples or bands: where a
+  // step of +-1 % moves the maximum to a neighbouring sample, the two steps' slopes
+  // differ by the kink, measured up to 0.011 (0.8 %) for KB_F of m_w at 20 m.
   constexpr double kTruncation = 5e-4;  // absolute, elasticity [-]
+  constexpr double kMaximumKink = 0.03;  // absolute, elasticity [-]
   constexpr double kRelStep = 0.005;
   for (const auto& [q, name] : {std::pair{SP::kPrimaryStiffness, "k1"}, std::pair{SP::kWheelsetMass, "m_w"}}) {
     auto plus = v, minus = v;
@@ -99,7 +103,9 @@ TEST_CASE("elasticities agree with central finite differences of the screening",
                             (std::log1p(kRelStep) - std::log1p(-kRelStep)));
         INFO(name << " " << scr::IndicatorName(ind) << " at " << s.distances[d] << " m");
         REQUIRE(e.per_seed.size() == 2);
-        for (std::size_t k = 0; k < 2; ++k) CHECK_THAT(e.per_seed[k], WithinAbs(by_hand[k], kTruncation));
+        const bool maximum = ind == scr::Indicator::kKbF || ind == scr::Indicator::kBandMax;
+        for (std::size_t k = 0; k < 2; ++k)
+          CHECK_THAT(e.per_seed[k], WithinAbs(by_hand[k], maximum ? kMaximumKink : kTruncation));
         // The statistics over the seeds.
         CHECK_THAT(e.mean, WithinRel(0.5 * (e.per_seed[0] + e.per_seed[1]), 1e-12));
         CHECK_THAT(e.std_dev, WithinRel(std::abs(e.per_seed[0] - e.per_seed[1]) / std::sqrt(2.0), 1e-9));

@@ -73,8 +73,12 @@ TEST_CASE("band max: the largest pass-by band level in the range", "[screening][
     // it agrees to the energy of one bin at a band edge: 1 %.
     const auto& v = res.receivers[0].velocity;
     const auto same = scr::LevelsOfVelocity(v, res.dt, 10.0, tp, res.bands, {});
-    constexpr double kFftRoundOff = 1e-9;
-    CHECK_THAT(same.band_max, WithinRel(lv[0].band_max, kFftRoundOff));
+    // The record's own spectrum: the same to round-off, or, where the screening adds
+    // the static field of the axle loads to the time history in closed form rather
+    // than by its periodic sum, to that field's wrap-around in the 8-80 Hz bands
+    // (3.5e-6 relative, measured).
+    constexpr double kVelocityVsSpectrum = 1e-4;
+    CHECK_THAT(same.band_max, WithinRel(lv[0].band_max, kVelocityVsSpectrum));
     railvib::Vec padded = railvib::Vec::Zero(2 * v.size());
     padded.head(v.size()) = v;
     const auto longer = scr::LevelsOfVelocity(padded, res.dt, 10.0, tp, res.bands, {});
