@@ -91,7 +91,10 @@ TEST_CASE("screen --shard without --cases, and case options beside --cases, are 
 
 TEST_CASE("modes whose eigen-solution does not converge exits 1", "[cli][fail-fast]") {
   const TempDir tmp;
-  const Run r = tmp.RunCli("modes --set-vehicle bogie_types[0].primary_stiffness_N_per_m=1");
+  // A primary stiffness of 1 mN/m leaves the car-body bounce of the coupled
+  // bogie without a root the nonlinear eigen-iteration can reach (1 N/m now gives
+  // a critically damped mode, which is a converged answer).
+  const Run r = tmp.RunCli("modes --set-vehicle bogie_types[0].primary_stiffness_N_per_m=1e-3");
   INFO(r.err);
   CHECK(r.exit_code == kRunFailure);
   CHECK(StartsWith(FirstLine(r.err), "error: numerical failure: the coupled-bogie eigen-solution did not converge"));
