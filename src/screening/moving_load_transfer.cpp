@@ -81,7 +81,8 @@ ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::Groun
   out.psi_static = CVec::Zero(s.num_bins);
   std::vector<CVec> psi(s.num_bins);
   // Most bins share the smallest reach of the remainder sum: their seats once.
-  const soil::GroundTransfer::Seats seats = ground.SeatsWithin(distance, ground.settings().remainder_reach_m);
+  const soil::GroundTransfer::Seats seats =
+      ground.SeatsWithin(distance, ground.remainder_reach(static_cast<std::size_t>(s.num_bins - 1), distance));
   ParallelFor(s.num_bins, num_threads, [&](int k) {
     if (k == 0) return;  // V(0) = 0: the velocity of a steady state has no mean
     const double omega = units::kTwoPi * k * s.df;

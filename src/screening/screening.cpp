@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <tuple>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -46,6 +47,8 @@ namespace {
 // Record: the time window covers the train and the lead distance on either side
 // (ScreeningSettings) plus this margin [s].
 constexpr double kRecordMargin = 1.0;
+// The ground transfers' served receiver distance is rounded up to this [m].
+constexpr double kGroundDistanceStep = 50.0;
 // Speed limits relative to the slowest Rayleigh speed of the soil (screening.hpp).
 constexpr double kWarnRayleighFraction = 0.5;
 constexpr double kRefuseRayleighFraction = 1.0;
@@ -117,7 +120,8 @@ struct Screening::Impl {
   int period_bays;
   mutable std::mutex mutex;
   mutable std::map<std::pair<double, int>, std::unique_ptr<SpeedTransfer>> speeds;
-  mutable std::map<std::pair<double, int>, std::unique_ptr<soil::GroundTransfer>> ground;  // (df, bins)
+  // (df, bins, farthest receiver served)
+  mutable std::map<std::tuple<double, int, double>, std::unique_ptr<soil::GroundTransfer>> ground;
   mutable std::map<double, ContactTable> contact_tables;  // by wheelbase
   mutable std::unique_ptr<TrackReceptance> track_receptance;
   mutable std::vector<Complex> parametric_alpha;  // alpha_p, p = 0..harmonics
@@ -189,16 +193,20 @@ struct Screening::Impl {
     return parametric_alpha;
   }
 
-  const soil::GroundTransfer& Ground(double df, int bins) const {
-    auto key = std::make_pair(df, bins);
-    auto it = ground.find(key);
-    if (it != ground.end()) return *it->second;
+  /// The ground transfer on (df, bins) serving receivers to d_far (one that serves
+  /// farther gives the same answers: the reach follows each receiver's own distance).
+  const soil::GroundTransfer& Ground(double df, int bins, double d_far) const {
+    for (const auto& [key, t] : ground)
+      if (std::get<0>(key) == df && std::get<1>(key) == bins && std::get<2>(key) >= d_far) return *t;
+    // Served distances rounded up to kGroundDistanceStep, so that what-ifs nearby share.
+    const double extra = std::ceil(d_far / kGroundDistanceStep) * kGroundDistanceStep;
     soil::GreensTableOptions opt;
     opt.num_threads = static_cast<unsigned>(num_threads);
     const soil::TrackFootprint footprint{site.track.support.sleeper_spacing, site.track.track_gauge};
-    auto t = std::make_unique<soil::GroundTransfer>(site.soil, footprint, df, static_cast<std::size_t>(bins),
-                                                    settings.ground, opt);
-    return *(ground[key] = std::move(t));
+    soil::GroundTransferSettings gs = settings.ground;
+    gs.max_receiver_distance_m = extra;
+    auto t = std::make_unique<soil::GroundTransfer>(site.soil, footprint, df, static_cast<std::size_t>(bins), gs, opt);
+    return *(ground[std::make_tuple(df, bins, extra)] = std::move(t));
   }
 
   SpeedTransfer& Speed(double v, int num_samples) const {
@@ -217,10 +225,11 @@ struct Screening::Impl {
     return *(speeds[key] = std::move(s));
   }
 
-  ReceiverTransfer& Receiver(SpeedTransfer& s, double d, const std::optional<soil::TrackSection>& section) const {
+  ReceiverTransfer& Receiver(SpeedTransfer& s, double d, double d_far,
+                             const std::optional<soil::TrackSection>& section) const {
     for (auto& r : s.receivers)
       if (r.distance == d && r.section == section) return r;
-    const soil::GroundTransfer& g = Ground(s.df, s.num_bins);
+    const soil::GroundTransfer& g = Ground(s.df, s.num_bins, std::max(d, d_far));
     ReceiverTransfer rt = internal::BuildReceiverTransfer(s, g, settings.kernel_tolerance, d, section, num_threads);
     const soil::StaticMovingLoad qs(site.soil);
     const double y_near = d - 0.5 * site.track.track_gauge, y_far = d + 0.5 * site.track.track_gauge;
@@ -464,7 +473,8 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   res.freq_hz.resize(bins);
   for (int k = 0; k < bins; ++k) res.freq_hz[k] = k * sp.df;
   std::vector<ReceiverTransfer*> receivers;
-  for (double d : c.distances) receivers.push_back(&im.Receiver(sp, d, c.dynamic_section));
+  const double d_far = *std::max_element(c.distances.begin(), c.distances.end());
+  for (double d : c.distances) receivers.push_back(&im.Receiver(sp, d, d_far, c.dynamic_section));
   // The static field of the axle loads (one-rail wheel loads N/2 at each rail seat),
   // taken out of the spectra before the inverse FFT and added back sample by sample.
   std::vector<double> static_delays;

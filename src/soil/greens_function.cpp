@@ -27,6 +27,13 @@ struct GaussRule {
   std::vector<double> x, w;
 };
 
+// MixedRemainder's wide panels (its smooth regime, k_x beyond every wave): nodes per
+// panel, the panel's largest phase W y [rad] (n > W y / 2 + 15) and how far beyond the
+// slowest wave's wavenumber k_x must lie [-] for the integrand to count as smooth.
+constexpr int kWideGaussPoints = 48;
+constexpr double kWidePanelPhase = 60.0;
+constexpr double kSmoothMargin = 1.02;
+
 GaussRule MakeGaussRule(int n) {
   GaussRule g;
   g.x.resize(n);
@@ -118,6 +125,7 @@ struct GreensFunction::Impl {
   SoilParams soil;
   GreensOptions opt;
   GaussRule gauss;
+  GaussRule gauss_wide;         ///< MixedRemainder's rule for wide panels of a smooth integrand
   double rayleigh_ratio = 1.0;  ///< k_R / k_S of the top material
 
   struct Frequency {
@@ -200,6 +208,9 @@ struct GreensFunction::Impl {
 
   /// Appends the nodes and weights (Jacobian included) of panel p.
   void PanelNodes(const Panel& p, std::vector<double>& k, std::vector<double>& w) const {
+    PanelNodes(p, gauss, k, w);
+  }
+  static void PanelNodes(const Panel& p, const GaussRule& gauss, std::vector<double>& k, std::vector<double>& w) {
     const double len = p.b - p.a;
     for (std::size_t i = 0; i < gauss.x.size(); ++i) {
       const double u = gauss.x[i];
@@ -461,6 +472,7 @@ GreensFunction::GreensFunction(const SoilParams& soil, GreensOptions options)
   impl_->soil = soil;
   impl_->opt = options;
   impl_->gauss = MakeGaussRule(options.gauss_points);
+  impl_->gauss_wide = MakeGaussRule(kWideGaussPoints);
   const SoilLayerParams& top = soil.layers.empty() ? soil.half_space : soil.layers.front();
   impl_->rayleigh_ratio = RayleighSlownessRatio(top.poisson_ratio);
 }
@@ -532,14 +544,35 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
   bp.push_back({q_max, false});
   std::sort(bp.begin(), bp.end());
   const double tol = im.opt.rel_tol * std::abs(f.sub.c_inf);
-  const double max_width = kPi / y;
+  // Wide panels where the integrand is smooth (homogeneous half-space, whose remainder
+  // is regular at the Rayleigh pole and singular only at the P and S branch points):
+  //  - beyond every wave's wavenumber (the moving constant load, k_x = omega/v > k_w)
+  //    it is analytic in the strip |Im q| < sqrt(k_x^2 - k_w^2) and the whole path is
+  //    smooth;
+  //  - otherwise beyond twice the last branch point q_c, at least q_c from it.
+  // A Gauss rule of n nodes integrates e^{i q y} over a width W to round-off once
+  // n > W y / 2 + 15, so W y <= kWidePanelPhase keeps a wide panel and its halves
+  // accurate; W is also held below the distance to the nearest singularity. Elsewhere
+  // (and for layers, whose modes' poles lie near the path) panels of pi/y.
+  double wide_from = q_max, wide_distance = 0.0;
+  if (f.layers.empty()) {
+    if (bp.size() == 2 && kx > kSmoothMargin * k_w) {
+      wide_from = 0.0;
+      wide_distance = std::sqrt(kx * kx - k_w * k_w);
+    } else if (bp.size() > 2 && bp[bp.size() - 2].second && 2.0 * bp[bp.size() - 2].first < q_max) {
+      wide_distance = bp[bp.size() - 2].first;
+      wide_from = 2.0 * wide_distance;
+      bp.insert(bp.end() - 1, {wide_from, false});
+    }
+  }
+  const double wide_width = std::min(kWidePanelPhase / y, std::max(kPi / y, wide_distance));
   Complex sum = 0.0;
   std::vector<double> k_nodes, w_nodes;
   // Integrates h(sqrt(kx^2+q^2)) cos(q y) over a panel (nodes of Impl::PanelNodes in q).
   auto panel = [&](const Panel& p) {
     k_nodes.clear();
     w_nodes.clear();
-    im.PanelNodes(p, k_nodes, w_nodes);
+    Impl::PanelNodes(p, p.a >= wide_from ? im.gauss_wide : im.gauss, k_nodes, w_nodes);
     Complex v = 0.0;
     for (std::size_t i = 0; i < k_nodes.size(); ++i) v += w_nodes[i] * h_at(k_nodes[i]) * std::cos(k_nodes[i] * y);
     return v;
@@ -554,6 +587,7 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
   for (std::size_t i = 0; i + 1 < bp.size(); ++i) {
     const double a = bp[i].first, b = bp[i + 1].first;
     if (!(b > a)) continue;
+    const double max_width = a >= wide_from ? wide_width : kPi / y;
     const int n = std::max(1, static_cast<int>(std::ceil((b - a) / max_width)));
     for (int j = 0; j < n; ++j) {
       Panel p{a + (b - a) * j / n, j == n - 1 ? b : a + (b - a) * (j + 1) / n, 0};

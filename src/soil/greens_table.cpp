@@ -70,7 +70,7 @@ std::string KeyText(const SoilParams& s, const GreensGridSpec& g, const GreensOp
   for (const auto& l : s.layers) mat(l);
   t << ";grid=" << g.df_hz << "," << g.num_freqs << "," << g.r_min_m << "," << g.r_max_m << ","
     << g.points_per_wavelength << "," << g.max_spacing_m << "," << g.frequency_stride << ",part="
-    << (g.part == GreensPart::kFull ? "full" : "remainder") << "," << g.reach_wavelengths << "," << g.r_cap_m;
+    << (g.part == GreensPart::kFull ? "full" : "remainder") << "," << g.reach_wavelengths << "," << g.r_cap_m << "," << g.r_extra_m;
   t << ";method=" << o.rel_tol << "," << o.gauss_points << "," << o.periods_per_panel << ","
     << o.min_cutoff_over_ks << "," << o.max_cutoff_over_ks << "," << o.max_bisections << ","
     << o.max_panels << ","
@@ -95,6 +95,7 @@ void ValidateGrid(const GreensGridSpec& g) {
   if (!(g.reach_wavelengths >= 0.0) || !std::isfinite(g.reach_wavelengths))
     fail("reach_wavelengths", g.reach_wavelengths, "[0, inf)");
   if (!(g.r_cap_m >= g.r_max_m) || !std::isfinite(g.r_cap_m)) fail("r_cap_m", g.r_cap_m, "[r_max_m, inf)");
+  if (!(g.r_extra_m >= 0.0) || !std::isfinite(g.r_extra_m)) fail("r_extra_m", g.r_extra_m, "[0, inf)");
 }
 
 /// Slowest material: its Rayleigh wavenumber sets the distance step and the phase rate.
@@ -244,6 +245,7 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
     double r_max = grid.r_max_m;
     if (grid.reach_wavelengths > 0.0)
       r_max = f > 0.0 ? std::clamp(grid.reach_wavelengths * c_s_max / f, grid.r_max_m, grid.r_cap_m) : grid.r_max_m;
+    r_max += grid.r_extra_m;
     d->r_max[k] = r_max;
     const double dr = f > 0.0 ? std::min(grid.max_spacing_m, c_r / f / ppw) : grid.max_spacing_m;
     const auto n = static_cast<std::uint64_t>(std::ceil((r_max - grid.r_min_m) / dr)) + 1;

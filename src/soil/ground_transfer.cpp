@@ -34,6 +34,8 @@ void CheckSettings(const GroundTransferSettings& s, const TrackFootprint& t, dou
   if (!(s.taper_fraction >= 0.0 && s.taper_fraction < 1.0)) fail("taper_fraction", s.taper_fraction, "[0, 1)");
   if (!(s.points_per_wavelength >= 4.0)) fail("points_per_wavelength", s.points_per_wavelength, "[4, inf)");
   if (!(s.ring_cut_exponent > 0.0)) fail("ring_cut_exponent", s.ring_cut_exponent, "(0, inf)");
+  if (!(s.max_receiver_distance_m >= 0.0) || !std::isfinite(s.max_receiver_distance_m))
+    fail("max_receiver_distance_m", s.max_receiver_distance_m, "[0, inf) m");
   if (!(t.sleeper_spacing > 0.0)) fail("sleeper_spacing", t.sleeper_spacing, "(0, inf) m");
   if (!(t.track_gauge >= 0.0)) fail("track_gauge", t.track_gauge, "[0, inf) m");
   if (!(df > 0.0) || !std::isfinite(df)) fail("df_hz", df, "(0, inf) Hz");
@@ -77,9 +79,15 @@ struct GroundTransfer::Impl {
       grid.max_spacing_m = 1e9;  // G_h is smooth on the wavelength scale at every distance
       grid.frequency_stride = 1;
       grid.part = GreensPart::kRemainder;
+      grid.r_extra_m = settings.max_receiver_distance_m;
       table_ptr = std::make_unique<GreensTable>(soil, grid, GreensOptions{}, table_options);
     });
     return *table_ptr;
+  }
+
+  double Reach(std::size_t k, double d) const {
+    const double extra = settings.max_receiver_distance_m;
+    return Table().r_max(k) - extra + std::min(std::max(d, 0.0), extra);
   }
 
   double Taper(double r, double reach) const {
@@ -158,7 +166,10 @@ double GroundTransfer::df_hz() const { return impl_->df; }
 const TrackFootprint& GroundTransfer::track() const { return impl_->track; }
 const GroundTransferSettings& GroundTransfer::settings() const { return impl_->settings; }
 const GreensSplit& GroundTransfer::split(std::size_t k) const { return impl_->splits.at(k); }
-double GroundTransfer::remainder_reach(std::size_t k) const { return impl_->Table().r_max(k); }
+double GroundTransfer::remainder_reach(std::size_t k) const {
+  return impl_->Table().r_max(k) - impl_->settings.max_receiver_distance_m;
+}
+double GroundTransfer::remainder_reach(std::size_t k, double d) const { return impl_->Reach(k, d); }
 const GreensTable& GroundTransfer::remainder_table() const { return impl_->Table(); }
 
 GroundTransfer::Seats GroundTransfer::SeatsWithin(double d, double reach) const {
@@ -189,7 +200,7 @@ void GroundTransfer::FloquetRing(std::size_t k, double d, double kappa0, std::sp
   const auto n = static_cast<long>(out.size());
   if (n == 0) return;
   const double l = im.track.sleeper_spacing;
-  const double reach = im.Table().r_max(k);
+  const double reach = im.Reach(k, d);
   Seats local;
   if (!cached || cached->distance != d || cached->reach != reach) local = SeatsWithin(d, reach);
   const Seats& seats = (!cached || cached->distance != d || cached->reach != reach) ? local : *cached;
@@ -261,7 +272,7 @@ void GroundTransfer::SleeperGreens(std::size_t k, double d, std::span<const doub
   im.CheckCall(k, d);
   RAILVIB_DEMAND(out.size() == x.size(), "SleeperGreens: out.size() != x.size()");
   const GreensSplit& s = im.splits[k];
-  const double reach = im.Table().r_max(k);
+  const double reach = im.Reach(k, d);
   std::vector<double> radii;
   std::vector<std::size_t> index;
   std::vector<double> weight;

@@ -140,7 +140,9 @@ GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrac
 
   soil::GreensTableOptions topt;
   topt.num_threads = gs.num_threads;
-  const soil::GroundTransfer ground(site.soil, footprint, out.df, bins, gs.ground, topt);
+  soil::GroundTransferSettings ground_settings = gs.ground;
+  ground_settings.max_receiver_distance_m = *std::max_element(distances.begin(), distances.end());
+  const soil::GroundTransfer ground(site.soil, footprint, out.df, bins, ground_settings, topt);
   const soil::StaticMovingLoad qs(site.soil);
   const int threads = static_cast<int>(gs.num_threads ? gs.num_threads : std::max(1u, std::thread::hardware_concurrency()));
 

@@ -67,6 +67,9 @@ struct GreensGridSpec {
   /// lambda_S = c_S / f of the stiffest material; 0: r_max_m at every frequency [-] >= 0.
   double reach_wavelengths = 0.0;
   double r_cap_m = 20000.0;          ///< largest tabulated distance at any frequency [m]
+  /// Added to every row's reach above (the ground transfer's sleepers around a receiver
+  /// this far from the track lie within its reach plus this) [m] >= 0.
+  double r_extra_m = 0.0;
 
   double freq_hz(std::size_t k) const { return static_cast<double>(k) * df_hz; }
 };

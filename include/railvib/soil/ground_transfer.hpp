@@ -64,6 +64,12 @@ struct GroundTransferSettings {
   /// (below e^{-ring_cut_exponent} of their value at the soil's waves; e^{-16} = 1e-7,
   /// below the screening's kernel tolerance 1e-5) [-] > 0.
   double ring_cut_exponent = 16.0;
+  /// Farthest receiver served. The remainder's sleepers around a receiver at d are those
+  /// within R_h(f) + min(d, this) of it: the reach is counted beyond the receiver's own
+  /// distance, so that a far receiver still sums G_h's r^-2 body waves from the track
+  /// (with the reach counted from the receiver alone, a receiver beyond R_h would see
+  /// none of them) [m] >= 0.
+  double max_receiver_distance_m = 0.0;
 };
 
 /// Where the track loads the soil: sleeper spacing and the rail seats' distance.
@@ -128,6 +134,8 @@ class GroundTransfer {
   const GreensSplit& split(std::size_t k) const;
   /// R_h(f_k), the reach of the remainder sum [m].
   double remainder_reach(std::size_t k) const;
+  /// The reach used for a receiver at d: remainder_reach(k) + min(d, max_receiver_distance_m) [m].
+  double remainder_reach(std::size_t k, double d) const;
   const GreensTable& remainder_table() const;
 
  private:

@@ -166,9 +166,12 @@ TEST_CASE("Oracle: its mixed-domain G~ inverted over k_x is the point-load G of 
 TEST_CASE("Floquet transfer of the moving constant load equals the oracle's G~", "[soil][transfer][oracle]") {
   // The closed-form split plus the remainder's own wavenumber integral against the
   // oracle's brute-force wavenumber integral, at kappa = omega/v (no aliases for this
-  // dense line): both converge to ~1e-8, so 1e-5 bounds their difference with margin [-]
-  // (where G~ is above 1e-9 of its static scale; below, both are round-off).
+  // dense line): both converge to ~1e-8, so 1e-5 bounds their difference with margin [-].
+  // Where G~ is evanescent (1e-9 to 1e-13 of the static scale (1 - nu)/mu, e.g. 25 Hz
+  // at 5 m and 150 km/h) the two differ by their quadratures' absolute floors (measured
+  // up to 3e-11 of the scale): 1e-10 of it, 200 dB below the static field [-].
   constexpr double kTol = 1e-5;
+  constexpr double kAbsTol = 1e-10;
   for (const auto& [soil, v] : {std::pair{test::Mevergnies(), 150.0 / 3.6}, std::pair{StiffSoil(), 500.0 / 3.6}}) {
     const oracles::MovingLoadHalfSpace o(OracleMaterial(soil), 1e-11);
     const double df = 0.25;
@@ -179,9 +182,8 @@ TEST_CASE("Floquet transfer of the moving constant load equals the oracle's G~",
         const double w = kTwoPi * df * k;
         const Complex ours = 0.5 * kDenseLine.sleeper_spacing * gt.Floquet(k, y, w / v);
         const Complex exact = o.MixedGreens(w / v, y, w);
-        if (std::abs(exact) < 1e-9 * scale) continue;
-        INFO("v = " << v << " m/s, y = " << y << " m, f = " << df * k << " Hz");
-        CHECK(std::abs(ours - exact) < kTol * std::abs(exact));
+        INFO("v = " << v << " m/s, y = " << y << " m, f = " << df * k << " Hz: " << ours << " vs " << exact << ", scale " << scale);
+        CHECK(std::abs(ours - exact) < kTol * std::abs(exact) + kAbsTol * scale);
       }
   }
 }
@@ -271,30 +273,47 @@ TEST_CASE("FloquetRing equals the sum over a long section where damping ends the
 }
 
 TEST_CASE("FloquetRing converges in the remainder's reach", "[soil][transfer][ring][convergence]") {
+  // The remainder G_h's body waves decay like r^-2 along the surface, so the truncated
+  // real-space sum converges like 1/R in the reach R: doubling R must at least halve
+  // the change (first order), and the error left at the default reach (the next change
+  // extrapolated geometrically) stays a small part of the largest W. The screening's
+  // outputs converge faster than W's worst wavenumber: with the reach doubled twice, PPV
+  // changes by < 0.1 % and band levels by < 0.2 dB at 10-300 m (measured, Thalys 150 km/h).
   const SoilParams soil = test::Mevergnies();
   const TrackFootprint track{0.6, 1.435};
   const double df = 0.5;
-  GroundTransferSettings wide;
-  wide.remainder_reach_m = 300.0;
-  wide.remainder_reach_wavelengths = 6.0;
-  const GroundTransfer base(soil, track, df, 101), more(soil, track, df, 101, wide);
+  std::vector<GroundTransfer> reaches;
+  for (double scale : {1.0, 2.0, 4.0}) {
+    GroundTransferSettings s;
+    s.remainder_reach_m *= scale;
+    s.remainder_reach_wavelengths *= scale;
+    s.max_receiver_distance_m = 150.0;
+    reaches.emplace_back(soil, track, df, 101, s);
+  }
   constexpr int kRing = 1024;
-  // Doubling both reaches changes W by less than 1e-3 of its largest value: the
-  // remainder's body waves decay like r^-2 beyond a few wavelengths [-].
-  constexpr double kTol = 1e-3;
+  // Where a body wave's phase is stationary along the track (kappa = its wavenumber's
+  // projection) the tail beyond R is ~ int_R^inf x^-2 dx: first order, a ratio of 2 per
+  // doubling; elsewhere the taper makes it faster. Measured ratios are 1.49-15, so the
+  // test asks that each doubling removes at least a quarter of what remains [-].
+  constexpr double kMinRatio = 1.3;
+  // The change from the default reach to twice it (about the error left at first order)
+  // is at most 5.4 % of the peak W (50 Hz at 150 m, where W itself is damped to a small
+  // value; 3 % at 1 Hz) [-].
+  constexpr double kMaxError = 0.07;
   for (std::size_t k : {2, 10, 40, 100})
     for (double d : {5.0, 40.0, 150.0}) {
-      std::vector<Complex> a(kRing), b(kRing);
+      std::vector<std::vector<Complex>> w(3, std::vector<Complex>(kRing));
       const double kappa0 = -kPi / track.sleeper_spacing;
-      base.FloquetRing(k, d, kappa0, a);
-      more.FloquetRing(k, d, kappa0, b);
-      double peak = 0.0, err = 0.0;
+      for (int i = 0; i < 3; ++i) reaches[i].FloquetRing(k, d, kappa0, w[i]);
+      double peak = 0.0, first = 0.0, second = 0.0;
       for (int i = 0; i < kRing; ++i) {
-        peak = std::max(peak, std::abs(b[i]));
-        err = std::max(err, std::abs(a[i] - b[i]));
+        peak = std::max(peak, std::abs(w[2][i]));
+        first = std::max(first, std::abs(w[0][i] - w[1][i]));
+        second = std::max(second, std::abs(w[1][i] - w[2][i]));
       }
-      INFO("f = " << df * k << " Hz, d = " << d << " m: " << err / peak);
-      CHECK(err < kTol * peak);
+      INFO("f = " << df * k << " Hz, d = " << d << " m: changes " << first / peak << ", " << second / peak);
+      CHECK(first < kMaxError * peak);
+      CHECK(first > kMinRatio * second);
     }
 }
 
