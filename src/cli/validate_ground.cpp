@@ -12,6 +12,7 @@
 #include "railvib/core/fft.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/optimisation/attenuation_fit.hpp"
+#include "railvib/screening/receiver_levels.hpp"
 #include "railvib/screening/screening.hpp"
 #include "railvib/timedomain/verification.hpp"
 #include "validate_case.hpp"
@@ -384,14 +385,20 @@ void RunGround(CaseContext& c) {
 void RunPpvDistance(CaseContext& c) {
   Study st(c);
   const double kmh = c.Number("speed_kmh", 150.0);
-  const auto dist = c.Numbers("distances_m", {5, 7.5, 10, 15, 20, 30, 40, 50});
+  const auto dist = c.Numbers("distances_m", {5, 7.5, 10, 15, 20, 30, 40, 50, 70, 100});
   const double d_ref = c.Number("fit_reference_distance_m", 10.0);
+  // Fits over distance ranges (the decay steepens or flattens as the quasi-static and
+  // the dynamic fields trade places): [lo, hi] pairs, flattened; a range with fewer than
+  // 3 distances is skipped.
+  const auto ranges = c.Numbers("fit_ranges_m", {5, 20, 20, 50, 50, 100});
   io::Figure f11, f12;
   f11.title = "Fig. 11 (railvib): PPV against distance, " + Fmt("%g", kmh) + " km/h (lines: power-law fits)";
   f12.title = "Fig. 12 (railvib): PPV/N against distance, " + Fmt("%g", kmh) + " km/h";
   io::PlotPanel p11[2], p12[2];
-  io::CsvTable csv({"vehicle", "excitation", "distance_m", "ppv_m_per_s", "ppv_per_axle_load_m_per_s_per_N"});
-  io::CsvTable fits({"vehicle", "excitation", "A_m_per_s", "n", "n_ci_lower", "n_ci_upper", "r_squared"});
+  io::CsvTable csv({"vehicle", "excitation", "distance_m", "ppv_m_per_s", "ppv_per_axle_load_m_per_s_per_N",
+                    "axle_load_ppv_share", "dynamic_energy_fraction"});
+  io::CsvTable fits({"vehicle", "excitation", "distance_from_m", "distance_to_m", "A_m_per_s", "n", "n_ci_lower",
+                     "n_ci_upper", "r_squared"});
   std::map<std::string, std::vector<std::pair<double, std::string>>> rank;  // excitation -> (PPV/N at ref, vehicle)
   const Excitation ex[2] = {Excitation::kFull, Excitation::kAxleLoads};
   for (int k = 0; k < 2; ++k) {
@@ -403,17 +410,25 @@ void RunPpvDistance(CaseContext& c) {
   }
   for (const auto& name : c.Strings("vehicles", kTrains)) {
     const auto v = c.Vehicle(name);
+    const screening::ScreeningResult results[2] = {st.Run(v, kmh, ex[0], dist), st.Run(v, kmh, ex[1], dist)};
+    // The dynamic loads' energy share per receiver (the full run against the axle loads).
+    const auto levels = screening::ComputeReceiverLevels(results[0], &results[1], screening::PassageTime(v, units::KmhToMps(kmh)),
+                                                         screening::BandRange{});
     for (int k = 0; k < 2; ++k) {
-      const auto r = st.Run(v, kmh, ex[k], dist);
+      const auto& r = results[k];
       std::vector<double> ppv, ppvn;
       bool monotone = true;
+      const std::string key = v.name + "." + Key(ex[k]);
       for (std::size_t i = 0; i < dist.size(); ++i) {
         ppv.push_back(r.receivers[i].indicators.ppv);
         ppvn.push_back(r.receivers[i].ppv_per_axle_load);
-        csv.AddRow({v.name, Key(ex[k]), dist[i], ppv.back(), ppvn.back()});
+        const double qs_share = results[1].receivers[i].indicators.ppv / results[0].receivers[i].indicators.ppv;
+        csv.AddRow({v.name, Key(ex[k]), dist[i], ppv.back(), ppvn.back(), qs_share, levels[i].dynamic_fraction});
         if (i > 0 && ppv[i] >= ppv[i - 1]) monotone = false;
+        if (k == 0)
+          c.AddMetric(v.name + ".axle_load_ppv_share_at_" + Fmt("%g", dist[i]) + "m", qs_share, "-",
+                      "PPV of the moving axle loads over the full model's PPV");
       }
-      const std::string key = v.name + "." + Key(ex[k]);
       c.AddMetric(key + ".ppv_decreasing", monotone ? 1.0 : 0.0, "-", "1 if PPV decreases at every distance step");
       for (std::size_t i = 0; i < dist.size(); ++i)
         if (std::abs(dist[i] - d_ref) < 1e-9)
@@ -424,7 +439,26 @@ void RunPpvDistance(CaseContext& c) {
       const auto& np = fit.Parameter("n");
       c.AddMetric(key + ".n", fit.exponent, "-", "power-law attenuation exponent, PPV = A (d/d_ref)^-n (log-space fit)");
       c.AddMetric(key + ".fit_r_squared", fit.r_squared, "-", "R^2 of ln PPV");
-      fits.AddRow({v.name, Key(ex[k]), fit.amplitude, fit.exponent, np.ci_lower, np.ci_upper, fit.r_squared});
+      fits.AddRow({v.name, Key(ex[k]), dist.front(), dist.back(), fit.amplitude, fit.exponent, np.ci_lower, np.ci_upper,
+                   fit.r_squared});
+      for (std::size_t g = 0; g + 1 < ranges.size(); g += 2) {
+        std::vector<double> dr, pr;
+        for (std::size_t i = 0; i < dist.size(); ++i)
+          if (dist[i] >= ranges[g] - 1e-9 && dist[i] <= ranges[g + 1] + 1e-9) {
+            dr.push_back(dist[i]);
+            pr.push_back(ppv[i]);
+          }
+        if (dr.size() < 3) continue;
+        optimisation::AttenuationFitOptions fr;
+        fr.reference_distance = dr.front();
+        const auto rf = optimisation::FitAttenuation(dr, pr, fr);
+        const auto& rn = rf.Parameter("n");
+        const std::string span = Fmt("%g", ranges[g]) + "_" + Fmt("%g", ranges[g + 1]) + "m";
+        c.AddMetric(key + ".n_" + span, rf.exponent, "-",
+                    "attenuation exponent fitted over " + Fmt("%g", ranges[g]) + "-" + Fmt("%g", ranges[g + 1]) + " m");
+        fits.AddRow({v.name, Key(ex[k]), ranges[g], ranges[g + 1], rf.amplitude, rf.exponent, rn.ci_lower, rn.ci_upper,
+                     rf.r_squared});
+      }
       double at_ref = fit.Evaluate(d_ref) / r.axle_load;
       rank[Key(ex[k])].emplace_back(at_ref, v.name);
       io::PlotSeries s{v.name, {}, {}, io::PlotStyle::kPoints}, sf{v.name + " fit n = " + Fmt("%.2f", fit.exponent), {}, {}},
