@@ -416,3 +416,17 @@ TEST_CASE("verify counts contact losses on the flexible section and in the trans
   CHECK(flexible >= 0);
   CHECK(transitions >= 0);
 }
+
+TEST_CASE("screen and verify refuse a layered site with an error that says why, before computing",
+          "[cli][fail-fast][soil]") {
+  // The ground transfer serves homogeneous half-spaces only (ground_transfer.hpp
+  // CheckSupported): a layered soil's remainder is not short-ranged without its
+  // trapped-pole search, and the run grew to 12 GB before this check.
+  const TempDir tmp;
+  const std::string site = std::string(RAILVIB_TEST_DATA_DIR) + "/soft_layer_site.toml";
+  for (const std::string command : {"screen --distances 10", "verify --distances 10 --quiet"}) {
+    const Run r = tmp.RunCli(command + " --site '" + site + "'");
+    CheckInputError(tmp, r, "error: site 'soft_layer_test': soil.layers: the site has 1 layer over the half-space");
+    CHECK(Contains(r.err, "layers = []"));
+  }
+}
