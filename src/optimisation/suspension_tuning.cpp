@@ -200,9 +200,22 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
   // cost gradient points out of the box is held there and the rest is re-solved, until
   // no new parameter is held (at most n + 1 solves; those after the first start at
   // the previous optimum).
+  // options.cancel, polled after every iteration: SOLVER_ABORT stops Ceres at once.
+  struct CancelCallback : ceres::IterationCallback {
+    const std::function<bool()>* cancel = nullptr;
+    bool cancelled = false;
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+      if (!cancelled && (*cancel)()) cancelled = true;
+      return cancelled ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+    }
+  } cancel_callback;
+  cancel_callback.cancel = &options.cancel;
+  if (options.cancel) so.callbacks.push_back(&cancel_callback);
+
   ceres::Solver::Summary summary;
   for (std::size_t pass = 0; pass <= n; ++pass) {
     ceres::Solve(so, &problem, &summary);
+    if (cancel_callback.cancelled) throw Cancelled("tuning: cancelled");
     if (!summary.IsSolutionUsable()) throw NumericalError("tuning: Ceres failed: " + summary.BriefReport());
     res.num_iterations += static_cast<int>(summary.iterations.size()) - 1;
     res.full_report += (pass ? "\n--- active-set pass " + std::to_string(pass) + " ---\n" : "") + summary.FullReport();

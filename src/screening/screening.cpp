@@ -283,6 +283,17 @@ Screening& Screening::operator=(Screening&&) noexcept = default;
 const site::SiteParams& Screening::site() const { return impl_->site; }
 const ScreeningSettings& Screening::settings() const { return impl_->settings; }
 
+Screening::CacheStats Screening::cache_stats() const {
+  const Impl& im = *impl_;
+  std::lock_guard<std::mutex> lock(im.mutex);
+  CacheStats c;
+  c.num_speed_transfers = im.speeds.size();
+  for (const auto& [key, s] : im.speeds) c.num_receiver_transfers += s->receivers.size();
+  c.num_ground_transfers = im.ground.size();
+  c.num_contact_tables = im.contact_tables.size();
+  return c;
+}
+
 namespace {
 
 double SlowestShearSpeed(const soil::SoilParams& s) {

@@ -31,6 +31,7 @@
 #pragma once
 
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,16 @@ struct LogLeastSquaresOptions {
   double parameter_tolerance{1e-3};   ///< Ceres: step in x = ln(p/p0) relative to |x| (0.1%)
   double initial_trust_region_radius{0.25};  ///< LM 1/mu: first steps of order 0.25 in ln p
   bool verbose{false};                ///< Ceres progress to stdout
+  /// Polled after every iteration (a ceres::IterationCallback); when it returns true the
+  /// solve stops and MinimiseLogLeastSquares throws Cancelled. Empty: never polled. (The
+  /// Python binding polls Ctrl-C with it.)
+  std::function<bool()> cancel{};
+};
+
+/// A solve stopped by LogLeastSquaresOptions::cancel.
+class Cancelled : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 struct LogLeastSquaresResult {

@@ -201,6 +201,17 @@ class Screening {
   const site::SiteParams& site() const;
   const ScreeningSettings& settings() const;
 
+  /// What the caches (file comment) hold: how many of each part have been built. A
+  /// re-run with other vehicle parameters and the same speed and distances builds none,
+  /// so the counts tell a caller (the Python binding's tests) that a what-if reused them.
+  struct CacheStats {
+    std::size_t num_speed_transfers = 0;     ///< track transfers, one per (speed, record length)
+    std::size_t num_receiver_transfers = 0;  ///< receiver transfers, over all speeds
+    std::size_t num_ground_transfers = 0;    ///< ground transfers, one per (df, bins)
+    std::size_t num_contact_tables = 0;      ///< track receptance tables, one per wheelbase
+  };
+  CacheStats cache_stats() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -63,6 +63,19 @@ TEST_CASE("optimiser converges to the optimum of a log-quadratic", "[optimisatio
   }
 }
 
+TEST_CASE("optimiser stops when cancel returns true", "[optimisation][tune]") {
+  const auto f = LogQuadratic({2.0e6, 7.5e3}, {1.0, 1.0});
+  std::vector<opt::BoundedParameter> params{{"k1", 1.0e6, 0.5e6, 8e6}, {"d1", 2e4, 1e3, 1e5}};
+  opt::LogLeastSquaresOptions o = Tight();
+  int polls = 0;
+  o.cancel = [&polls] { return ++polls >= 2; };  // cancel at the second iteration
+  CHECK_THROWS_AS(opt::MinimiseLogLeastSquares(f, 3, params, o), opt::Cancelled);
+  CHECK(polls == 2);  // polled once per iteration, not again after it said stop
+  o.cancel = [] { return false; };
+  const auto res = opt::MinimiseLogLeastSquares(f, 3, params, o);
+  CHECK(res.converged);
+}
+
 TEST_CASE("optimiser respects bounds", "[optimisation][tune]") {
   // Optimum of k1 at 2e6 but upper bound 1.5e6; d1 free inside.
   const auto f = LogQuadratic({2.0e6, 7.5e3}, {1.0, 1.0});

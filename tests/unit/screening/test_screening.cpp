@@ -198,6 +198,29 @@ TEST_CASE("Screening re-run with other suspension parameters changes only the dy
   CHECK(MaxAbsDiff(a.receivers[0].spectrum, b.receivers[0].spectrum) > 0.0);
 }
 
+TEST_CASE("cache_stats counts what the caches built: a what-if builds nothing, a new speed or receiver does",
+          "[screening][cache]") {
+  const screening::Screening s(Site(), Quick());
+  CHECK(s.cache_stats().num_speed_transfers == 0);
+  io::VehicleParams v = Thalys();
+  s.Run(v, Case(150, {10.0, 20.0}, Excitation::kFull));
+  const auto first = s.cache_stats();
+  CHECK(first.num_speed_transfers == 1);
+  CHECK(first.num_receiver_transfers == 2);
+  CHECK(first.num_ground_transfers == 1);
+  CHECK(first.num_contact_tables == 1);  // one wheelbase
+  v.bogie_types[0].primary_stiffness *= 0.5;
+  v.bogie_types[0].wheelset_mass *= 1.2;
+  s.Run(v, Case(150, {10.0, 20.0}, Excitation::kFull));
+  const auto what_if = s.cache_stats();
+  CHECK(what_if.num_speed_transfers == first.num_speed_transfers);
+  CHECK(what_if.num_receiver_transfers == first.num_receiver_transfers);
+  CHECK(what_if.num_ground_transfers == first.num_ground_transfers);
+  s.Run(v, Case(150, {10.0, 40.0}, Excitation::kFull));
+  CHECK(s.cache_stats().num_receiver_transfers == 3);  // 40 m is new, 10 m is reused
+  CHECK(s.cache_stats().num_speed_transfers == 1);
+}
+
 TEST_CASE("Bad screening cases are rejected with the allowed range", "[screening][input]") {
   const screening::Screening s(Site(), Quick());
   CHECK_THROWS_WITH(s.Run(Thalys(), Case(-10, {10.0}, Excitation::kFull)), Catch::Contains("km/h"));
