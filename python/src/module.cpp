@@ -1,0 +1,29 @@
+// railvib._core: the Python binding of the railvib library (issue 16). A thin layer:
+// presets through the Serialize() visitors, the screening with its caches, and the
+// commands of the CLI; no physics is computed here. python/railvib/__init__.py is the
+// package that users import.
+#include <pybind11/pybind11.h>
+
+#include "bindings.hpp"
+#include "errors.hpp"
+#include "presets.hpp"
+#include "railvib/optimisation/attenuation_fit.hpp"
+
+#ifndef RAILVIB_VERSION
+#define RAILVIB_VERSION "unknown"
+#endif
+
+PYBIND11_MODULE(_core, m) {
+  namespace rp = railvib::python;
+  m.doc() = "railvib's C++ library (railway ground vibration, Kouroussis et al. 2015); import railvib instead.";
+  m.attr("__version__") = RAILVIB_VERSION;
+  // Ceres' internal log would reach stderr before any failure is reported as an
+  // exception (optimisation/attenuation_fit.hpp), as in the CLI.
+  railvib::optimisation::SilenceCeresLogging();
+  rp::RegisterErrors(m);
+  rp::RegisterPresets(m);
+  rp::RegisterScreening(m);
+  rp::RegisterCommands(m);
+  rp::RegisterTune(m);
+  rp::RegisterVerify(m);
+}

@@ -1,0 +1,750 @@
+// railvib.Screening: the screening path (screening/screening.hpp) with its caches kept
+// between calls, and its results as numpy arrays and the long tables of `railvib screen
+// --out` (the CLI's report code, src/cli/screen_report.cpp, writes the files and the
+// JSON, so they are the CLI's own).
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <set>
+
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "common.hpp"
+#include "presets.hpp"
+#include "railvib/core/error.hpp"
+#include "railvib/core/units.hpp"
+#include "railvib/optimisation/attenuation_fit.hpp"
+#include "railvib/screening/screening.hpp"
+#include "screen_report.hpp"
+#include "screening_access.hpp"
+
+namespace railvib::python {
+
+namespace {
+
+using screening::ScreeningSettings;
+
+// The memory a screen run may take by default [GB]: the CLI's --max-memory-gb default
+// (src/cli/cmd_screen.cpp kDefaultMaxMemoryGb).
+constexpr double kDefaultMaxMemoryGb = 4.0;
+
+// One screening case and what the CLI reports with it (its CaseOutcome and ReportSettings).
+struct ScreenResult {
+  cli::CaseOutcome outcome;
+  cli::ReportSettings report;
+  std::size_t num_receivers() const { return outcome.result.receivers.size(); }
+};
+
+double Percentile(std::vector<double> x, double q) {  // as src/cli/cmd_screen.cpp
+  std::sort(x.begin(), x.end());
+  const double pos = q * (static_cast<double>(x.size()) - 1.0);
+  const auto i = static_cast<std::size_t>(std::floor(pos));
+  const double t = pos - static_cast<double>(i);
+  return i + 1 < x.size() ? (1 - t) * x[i] + t * x[i + 1] : x.back();
+}
+
+// ------------------------------------------------------------------ tables (screen --out)
+
+// The columns of src/cli/screen_report.cpp WriteScreenFiles, in its order.
+Table SummaryTable(const ScreenResult& s) {
+  const auto& c = s.outcome;
+  const auto& res = c.result;
+  Table t;
+  const auto vehicle = t.AddText("vehicle"), site = t.AddText("site"), speed = t.AddNumbers("speed_m_per_s"),
+             excitation = t.AddText("excitation"), seed = t.AddNumbers("seed", true),
+             distance = t.AddNumbers("distance_m"), axle = t.AddNumbers("axle_load_N"), ppv = t.AddNumbers("ppv_m_per_s"),
+             ppvn = t.AddNumbers("ppv_per_axle_load_m_per_s_per_N"), rms = t.AddNumbers("rms_m_per_s"),
+             rrms = t.AddNumbers("max_running_rms_m_per_s"), vdb = t.AddNumbers("vdb"),
+             kb = t.AddNumbers("kb_fmax_m_per_s"), mean = t.AddNumbers("ppv_mean_m_per_s"),
+             sd = t.AddNumbers("ppv_std_m_per_s"), p95 = t.AddNumbers("ppv_p95_m_per_s"),
+             nreal = t.AddNumbers("realisations", true);
+  std::size_t fit_n = 0, fit_lo = 0, fit_hi = 0;
+  if (s.report.fit) {
+    fit_n = t.AddNumbers("fit_exponent");
+    fit_lo = t.AddNumbers("fit_exponent_ci_lower");
+    fit_hi = t.AddNumbers("fit_exponent_ci_upper");
+  }
+  for (std::size_t r = 0; r < res.receivers.size(); ++r) {
+    const auto& rr = res.receivers[r];
+    t.Texts(vehicle).push_back(c.vehicle.name);
+    t.Texts(site).push_back(c.site.name);
+    t.Numbers(speed).push_back(c.spec.speed);
+    t.Texts(excitation).push_back(s.report.excitation);
+    t.Numbers(seed).push_back(static_cast<double>(s.report.seed));
+    t.Numbers(distance).push_back(rr.distance);
+    t.Numbers(axle).push_back(res.axle_load);
+    t.Numbers(ppv).push_back(rr.indicators.ppv);
+    t.Numbers(ppvn).push_back(rr.ppv_per_axle_load);
+    t.Numbers(rms).push_back(rr.indicators.rms);
+    t.Numbers(rrms).push_back(rr.indicators.max_running_rms);
+    t.Numbers(vdb).push_back(rr.indicators.vdb);
+    t.Numbers(kb).push_back(rr.indicators.kb_fmax);
+    t.Numbers(mean).push_back(c.ppv_stats[r].mean);
+    t.Numbers(sd).push_back(c.ppv_stats[r].std_dev);
+    t.Numbers(p95).push_back(c.ppv_stats[r].p95);
+    t.Numbers(nreal).push_back(static_cast<double>(c.ppv_samples[r].size()));
+    if (s.report.fit && c.attenuation_fit) {
+      const auto& n = c.attenuation_fit->Parameter("n");
+      t.Numbers(fit_n).push_back(n.value);
+      t.Numbers(fit_lo).push_back(n.ci_lower);
+      t.Numbers(fit_hi).push_back(n.ci_upper);
+    }
+  }
+  return t;
+}
+
+Table BandsTable(const ScreenResult& s) {
+  const auto& c = s.outcome;
+  const auto& res = c.result;
+  Table t;
+  const auto vehicle = t.AddText("vehicle"), site = t.AddText("site"), speed = t.AddNumbers("speed_m_per_s"),
+             distance = t.AddNumbers("distance_m"), nominal = t.AddNumbers("band_nominal_hz"),
+             lower = t.AddNumbers("band_lower_hz"), upper = t.AddNumbers("band_upper_hz"),
+             rms = t.AddNumbers("rms_m_per_s"), level = t.AddNumbers("level_db_re_1e-9_m_per_s");
+  for (const auto& rr : res.receivers)
+    for (std::size_t b = 0; b < res.bands.size(); ++b) {
+      const double x = rr.band_rms(static_cast<Eigen::Index>(b));
+      t.Texts(vehicle).push_back(c.vehicle.name);
+      t.Texts(site).push_back(c.site.name);
+      t.Numbers(speed).push_back(c.spec.speed);
+      t.Numbers(distance).push_back(rr.distance);
+      t.Numbers(nominal).push_back(res.bands[b].nominal_hz);
+      t.Numbers(lower).push_back(res.bands[b].lower_hz);
+      t.Numbers(upper).push_back(res.bands[b].upper_hz);
+      t.Numbers(rms).push_back(x);
+      t.Numbers(level).push_back(x > 0.0 ? units::Decibel(x, units::kVelocityRefIso1683) : -999.0);
+    }
+  return t;
+}
+
+Table HistoriesTable(const ScreenResult& s) {
+  const auto& c = s.outcome;
+  const auto& res = c.result;
+  Table t;
+  const auto vehicle = t.AddText("vehicle"), site = t.AddText("site"), speed = t.AddNumbers("speed_m_per_s"),
+             distance = t.AddNumbers("distance_m"), time = t.AddNumbers("time_s"),
+             velocity = t.AddNumbers("velocity_m_per_s");
+  for (const auto& rr : res.receivers)
+    for (Eigen::Index i = 0; i < rr.velocity.size(); ++i) {
+      t.Texts(vehicle).push_back(c.vehicle.name);
+      t.Texts(site).push_back(c.site.name);
+      t.Numbers(speed).push_back(c.spec.speed);
+      t.Numbers(distance).push_back(rr.distance);
+      t.Numbers(time).push_back(res.time_s(static_cast<std::size_t>(i)));
+      t.Numbers(velocity).push_back(rr.velocity(i));
+    }
+  return t;
+}
+
+Table SpectraTable(const ScreenResult& s) {
+  const auto& c = s.outcome;
+  const auto& res = c.result;
+  Table t;
+  const auto vehicle = t.AddText("vehicle"), site = t.AddText("site"), speed = t.AddNumbers("speed_m_per_s"),
+             freq = t.AddNumbers("freq_hz"), passage = t.AddNumbers("passage_abs_N_s"),
+             rail = t.AddNumbers("rail_deflection_abs_m_s"), ballast = t.AddNumbers("ballast_force_abs_N_s");
+  for (std::size_t k = 0; k < res.freq_hz.size(); ++k) {
+    const auto i = static_cast<Eigen::Index>(k);
+    t.Texts(vehicle).push_back(c.vehicle.name);
+    t.Texts(site).push_back(c.site.name);
+    t.Numbers(speed).push_back(c.spec.speed);
+    t.Numbers(freq).push_back(res.freq_hz[k]);
+    t.Numbers(passage).push_back(std::abs(res.passage_spectrum(i)));
+    t.Numbers(rail).push_back(res.rail_deflection.size() ? std::abs(res.rail_deflection(i)) : 0.0);
+    t.Numbers(ballast).push_back(res.ballast_force.size() ? std::abs(res.ballast_force(i)) : 0.0);
+  }
+  return t;
+}
+
+Table ContactTable(const ScreenResult& s) {
+  const auto& c = s.outcome;
+  const auto& res = c.result;
+  Table t;
+  const auto vehicle = t.AddText("vehicle"), site = t.AddText("site"), speed = t.AddNumbers("speed_m_per_s"),
+             freq = t.AddNumbers("freq_hz"), amp = t.AddNumbers("front_wheel_force_amplitude_N");
+  for (std::size_t k = 0; k < res.contact_line_freq_hz.size(); ++k) {
+    t.Texts(vehicle).push_back(c.vehicle.name);
+    t.Texts(site).push_back(c.site.name);
+    t.Numbers(speed).push_back(c.spec.speed);
+    t.Numbers(freq).push_back(res.contact_line_freq_hz[k]);
+    t.Numbers(amp).push_back(res.contact_line_amplitude_N[k]);
+  }
+  return t;
+}
+
+const char* kTables = "summary, bands, time_histories, spectra, contact_forces";
+
+Table TableOf(const ScreenResult& s, const std::string& name) {
+  if (name == "summary") return SummaryTable(s);
+  if (name == "bands") return BandsTable(s);
+  if (name == "time_histories") return HistoriesTable(s);
+  if (name == "spectra") return SpectraTable(s);
+  if (name == "contact_forces") return ContactTable(s);
+  throw ConfigError("table '" + name + "' is not one of the accepted values: " + kTables);
+}
+
+// ------------------------------------------------------------------ results of several cases
+
+std::vector<cli::CaseOutcome> Outcomes(const std::vector<std::shared_ptr<ScreenResult>>& results,
+                                       cli::ReportSettings& rs) {
+  if (results.empty()) throw ConfigError("results: give at least one railvib.ScreenResult");
+  rs = results.front()->report;
+  std::vector<cli::CaseOutcome> out;
+  for (const auto& r : results) {
+    const auto& q = r->report;
+    if (q.excitation != rs.excitation || q.seed != rs.seed || q.realisations != rs.realisations || q.fit != rs.fit)
+      throw ConfigError(
+          "results: the CLI's report files share one excitation, seed, realisations and fit setting; these results "
+          "differ (write them into separate directories)");
+    out.push_back(r->outcome);
+  }
+  return out;
+}
+
+void WriteScreen(const std::vector<std::shared_ptr<ScreenResult>>& results, const std::string& dir, bool plot,
+                 bool force) {
+  cli::ReportSettings rs;
+  const auto outcomes = Outcomes(results, rs);
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec)) throw ConfigError("out '" + dir + "' exists and is not a directory");
+    if (!fs::is_empty(dir, ec) && !force)
+      throw ConfigError("out '" + dir + "' already holds files; pass force=True to overwrite them");
+  }
+  py::gil_scoped_release release;
+  cli::WriteScreenFiles(outcomes, rs, dir, plot);
+}
+
+// ------------------------------------------------------------------ Screening
+
+screening::ScreeningCase CaseOf(const PyScreening& s, py::handle speed, py::handle distances,
+                                const std::string& excitation) {
+  screening::ScreeningCase c;
+  const std::vector<double> v = NumbersArg("speed_m_per_s", speed);
+  if (v.size() != 1) throw py::type_error("speed_m_per_s: one speed [m/s] (loop over speeds for several)");
+  c.speed = v.front();
+  c.distances = NumbersArg("distances_m", distances);
+  CheckPositive("distances_m", c.distances);
+  c.excitation = screening::ParseExcitation(excitation);
+  screening::CheckCase(s.screen->site(), s.screen->settings(), c);
+  return c;
+}
+
+py::dict CostDict(const screening::CostEstimate& e) {
+  py::dict d;
+  d["num_samples"] = e.num_samples;
+  d["num_bins"] = e.num_bins;
+  d["num_lines"] = e.num_lines;
+  d["num_receivers"] = e.num_receivers;
+  d["cache_bytes"] = e.cache_bytes;
+  d["seconds"] = e.seconds;
+  return d;
+}
+
+std::shared_ptr<ScreenResult> Run(PyScreening& s, py::handle vehicle_arg, py::handle speed, py::handle distances,
+                                  const std::string& excitation, py::handle seed_arg, int realisations, bool fit,
+                                  bool track_spectra, double max_memory_gb) {
+  // Every argument is checked before anything is computed (as `railvib screen` does).
+  if (realisations < 1 || realisations > 10000)
+    throw ConfigError("realisations " + std::to_string(realisations) + ": must be in [1, 10000]");
+  const std::uint64_t seed = SeedArg("seed", seed_arg);
+  if (seed > kMaxSeed - static_cast<std::uint64_t>(realisations - 1))
+    throw ConfigError("seed " + std::to_string(seed) + " with realisations " + std::to_string(realisations) +
+                      ": the seeds seed .. seed + realisations - 1 must stay in [0, " + std::to_string(kMaxSeed) + "]");
+  if (!(max_memory_gb > 0.0) || !std::isfinite(max_memory_gb))
+    throw ConfigError("max_memory_gb " + Num(max_memory_gb) + " is outside the allowed range (0, inf) GB");
+  const auto vehicle_obj = VehicleObject(vehicle_arg);
+  vehicle_obj->Validate();
+  auto out = std::make_shared<ScreenResult>();
+  cli::CaseOutcome& o = out->outcome;
+  o.vehicle = vehicle_obj->params;  // a copy: the run below does not hold the GIL
+  o.site = s.screen->site();
+  screening::ScreeningCase sc = CaseOf(s, speed, distances, excitation);
+  sc.seed = seed;
+  sc.track_spectra = track_spectra;
+  if (fit && sc.distances.size() < 3)
+    throw ConfigError("fit needs at least 3 distances_m (2 parameters and 1 degree of freedom), got " +
+                      std::to_string(sc.distances.size()));
+  o.spec.vehicle = vehicle_obj->source;
+  o.spec.site = s.site->source;
+  o.spec.speed = sc.speed;
+  out->report.excitation = screening::ExcitationName(sc.excitation);
+  out->report.seed = seed;
+  out->report.realisations = realisations;
+  out->report.fit = fit;
+
+  const screening::CostEstimate cost = s.screen->EstimateCost(o.vehicle, sc);
+  if (cost.cache_bytes > max_memory_gb * 1e9)
+    throw ConfigError("estimate: up to " + Num(cost.cache_bytes / 1e9) + " GB of memory for the caches of this case (" +
+                      std::to_string(cost.num_receivers) + " receivers, " + std::to_string(cost.num_bins) +
+                      " frequency bins x " + std::to_string(cost.num_lines) + " wavenumber lines), beyond the limit of " +
+                      Num(max_memory_gb) + " GB (max_memory_gb): use fewer receivers or raise max_memory_gb");
+  out->report.estimated_memory_bytes = cost.cache_bytes;
+  out->report.estimated_cpu_seconds = cost.seconds;
+  {
+    // No cancel hook in the screening: Ctrl-C takes effect when the run returns (a first
+    // run of a speed takes about a second, a what-if milliseconds).
+    py::gil_scoped_release release;
+    o.result = s.screen->Run(o.vehicle, sc);
+    const std::size_t nr = sc.distances.size();
+    o.ppv_samples.assign(nr, {});
+    for (std::size_t r = 0; r < nr; ++r) o.ppv_samples[r].push_back(o.result.receivers[r].indicators.ppv);
+    if (realisations > 1 && sc.excitation == screening::Excitation::kFull) {
+      sc.track_spectra = false;
+      for (int k = 1; k < realisations; ++k) {
+        sc.seed = seed + static_cast<std::uint64_t>(k);
+        const auto more = s.screen->Run(o.vehicle, sc);
+        for (std::size_t r = 0; r < nr; ++r) o.ppv_samples[r].push_back(more.receivers[r].indicators.ppv);
+      }
+    }
+    for (const auto& samples : o.ppv_samples) {  // as src/cli/cmd_screen.cpp
+      double mean = 0.0;
+      for (double x : samples) mean += x;
+      mean /= static_cast<double>(samples.size());
+      double var = 0.0;
+      for (double x : samples) var += (x - mean) * (x - mean);
+      const double sd = samples.size() > 1 ? std::sqrt(var / static_cast<double>(samples.size() - 1)) : 0.0;
+      o.ppv_stats.push_back({mean, sd, Percentile(samples, 0.95)});
+    }
+    if (fit) {
+      optimisation::AttenuationFitOptions fo;
+      fo.reference_distance = 10.0;
+      std::vector<double> ppv;
+      for (const auto& st : o.ppv_stats) ppv.push_back(st.mean);
+      o.attenuation_fit = optimisation::FitAttenuation(sc.distances, ppv, fo);
+    }
+  }
+  if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+  if (!o.result.warnings.empty()) {
+    py::module_ warnings = py::module_::import("warnings");
+    for (const auto& w : o.result.warnings) warnings.attr("warn")(w, py::handle(PyExc_RuntimeWarning), 2);
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------ settings
+
+template <class T, class Cls>
+void KwargsInit(Cls& cls, const char* doc) {
+  cls.def(py::init([](py::kwargs kw) {
+            py::object obj = py::cast(T{});
+            for (auto item : kw) {
+              const std::string name = py::str(item.first);
+              if (!py::hasattr(py::type::of(obj), name.c_str()))
+                throw py::type_error(std::string(py::str(py::type::of(obj).attr("__name__"))) + ": no setting '" +
+                                     name + "'");
+              obj.attr(name.c_str()) = item.second;
+            }
+            return obj.cast<T>();
+          }),
+          doc);
+}
+
+template <class T>
+py::dict SettingsDict(const T& v) {
+  py::object obj = py::cast(v);
+  py::dict d;
+  for (auto name : py::type::of(obj).attr("__dict__").attr("keys")()) {
+    const std::string n = py::str(name);
+    if (n.rfind("_", 0) == 0) continue;
+    py::object value = obj.attr(n.c_str());
+    if (PyCallable_Check(value.ptr())) continue;
+    if (py::hasattr(value, "to_dict")) value = value.attr("to_dict")();
+    d[py::str(n)] = value;
+  }
+  return d;
+}
+
+void BindSettings(py::module_& m) {
+  using soil::GroundTransferSettings;
+  auto g = py::class_<GroundTransferSettings>(
+      m, "GroundTransferSettings",
+      "Numerical controls of the ground transfer's remainder sum (soil/ground_transfer.hpp).");
+  KwargsInit<GroundTransferSettings>(g, "Defaults, then the given fields (keyword arguments).");
+  g.def_readwrite("remainder_reach_m", &GroundTransferSettings::remainder_reach_m,
+                  "R_0, smallest reach of the remainder G_h [m] > 0")
+      .def_readwrite("remainder_reach_wavelengths", &GroundTransferSettings::remainder_reach_wavelengths,
+                     "reach of G_h in shear wavelengths [-] >= 0")
+      .def_readwrite("taper_fraction", &GroundTransferSettings::taper_fraction,
+                     "cosine taper over this outer fraction of the reach [-] in [0, 1)")
+      .def_readwrite("points_per_wavelength", &GroundTransferSettings::points_per_wavelength,
+                     "G_h table samples per Rayleigh wavelength [-] >= 4")
+      .def_readwrite("ring_cut_exponent", &GroundTransferSettings::ring_cut_exponent,
+                     "closed-form terms dropped below e^-ring_cut_exponent of their value [-] > 0")
+      .def("to_dict", &SettingsDict<GroundTransferSettings>)
+      .def("__repr__", [](const GroundTransferSettings& s) {
+        return "railvib.GroundTransferSettings(" + std::string(py::str(SettingsDict(s))) + ")";
+      });
+
+  auto s = py::class_<ScreeningSettings>(
+      m, "ScreeningSettings",
+      "Numerical settings of the screening (screening/screening.hpp; the defaults suit 1-100 Hz studies and are "
+      "those of `railvib screen`).");
+  KwargsInit<ScreeningSettings>(s, "Defaults, then the given fields (keyword arguments).");
+  s.def_readwrite("max_freq_hz", &ScreeningSettings::max_freq_hz, "highest frequency of the ground response [Hz]")
+      .def_readwrite("sample_rate_hz", &ScreeningSettings::sample_rate_hz,
+                     "sampling rate of the time histories [Hz] (> 2 max_freq_hz)")
+      .def_readwrite("record_lead_m", &ScreeningSettings::record_lead_m,
+                     "the record starts when the nose is this far before x = 0, or record_lead_per_distance times "
+                     "the farthest receiver's distance if larger, and ends as long after the tail has passed [m]")
+      .def_readwrite("record_lead_per_distance", &ScreeningSettings::record_lead_per_distance, "[-]")
+      .def_readwrite("kernel_tolerance", &ScreeningSettings::kernel_tolerance,
+                     "|Psi| below this fraction of its maximum is dropped [-]")
+      .def_readwrite("parametric_excitation", &ScreeningSettings::parametric_excitation,
+                     "include the sleeper-passage excitation (smooth, full)")
+      .def_readwrite("ground", &ScreeningSettings::ground, "railvib.GroundTransferSettings")
+      .def_readwrite("num_threads", &ScreeningSettings::num_threads, "threads of a run; 0: hardware concurrency")
+      .def("to_dict", &SettingsDict<ScreeningSettings>)
+      .def("__repr__", [](const ScreeningSettings& v) {
+        return "railvib.ScreeningSettings(" + std::string(py::str(SettingsDict(v))) + ")";
+      });
+}
+
+py::dict Passage(const screening::PassageFrequencies& p) {
+  py::dict d;
+  d["axle"] = p.axle_hz;
+  d["bogie"] = p.bogie_hz;
+  d["carriage"] = p.carriage_hz;
+  d["sleeper"] = p.sleeper_hz;
+  return d;
+}
+
+template <class F>
+py::array_t<double> PerReceiver(const ScreenResult& s, F f) {
+  std::vector<double> v;
+  for (std::size_t r = 0; r < s.num_receivers(); ++r) v.push_back(f(r));
+  return Array(v);
+}
+
+py::object FitDict(const std::optional<optimisation::AttenuationFitResult>& f) {
+  if (!f) return py::none();
+  return FitResultDict(*f);
+}
+
+}  // namespace
+
+ScreeningRef::ScreeningRef(py::handle arg) {
+  if (py::isinstance<PyScreening>(arg)) {
+    keep_ = py::reinterpret_borrow<py::object>(arg);
+    const PyScreening& s = arg.cast<const PyScreening&>();
+    screen_ = s.screen.get();
+    site_ = s.site;
+    return;
+  }
+  site_ = SiteObject(arg);
+  site_->Validate();
+  site_ = std::static_pointer_cast<SitePreset>(site_->Clone());
+  own_ = std::make_unique<screening::Screening>(site_->params);
+  screen_ = own_.get();
+}
+
+void RegisterScreening(py::module_& m) {
+  BindSettings(m);
+
+  auto r = py::class_<ScreenResult, std::shared_ptr<ScreenResult>>(
+      m, "ScreenResult",
+      "One screening case: the CLI's `railvib screen` output for one vehicle, speed and receiver set. Arrays are "
+      "numpy copies in SI units; receivers are the rows of 2-D arrays, in the order of distances_m. to_records() "
+      "and to_dataframe() give the long tables of `railvib screen --out` (summary.csv, bands.csv, ...), to_json() "
+      "the CLI's --json.");
+  r.def_property_readonly("vehicle", [](const ScreenResult& s) { return s.outcome.vehicle.name; }, "vehicle name")
+      .def_property_readonly("site", [](const ScreenResult& s) { return s.outcome.site.name; }, "site name")
+      .def_property_readonly(
+          "vehicle_preset",
+          [](const ScreenResult& s) { return std::make_shared<VehiclePreset>(s.outcome.vehicle, s.outcome.spec.vehicle); },
+          "a copy of the railvib.Vehicle that was screened")
+      .def_property_readonly(
+          "site_preset", [](const ScreenResult& s) { return std::make_shared<SitePreset>(s.outcome.site, s.outcome.spec.site); },
+          "a copy of the railvib.Site")
+      .def_property_readonly("speed_m_per_s", [](const ScreenResult& s) { return s.outcome.spec.speed; }, "v [m/s]")
+      .def_property_readonly("excitation", [](const ScreenResult& s) { return s.report.excitation; },
+                             "'axle-loads', 'smooth' or 'full'")
+      .def_property_readonly("seed", [](const ScreenResult& s) { return s.report.seed; }, "unevenness realisation")
+      .def_property_readonly("realisations", [](const ScreenResult& s) { return s.report.realisations; })
+      .def_property_readonly("dt_s", [](const ScreenResult& s) { return s.outcome.result.dt; }, "time step [s]")
+      .def_property_readonly("t0_s", [](const ScreenResult& s) { return s.outcome.result.t0; },
+                             "time of the first sample [s] (the nose passes x = 0 at t = 0)")
+      .def_property_readonly("df_hz", [](const ScreenResult& s) { return s.outcome.result.df; },
+                             "frequency step [Hz]")
+      .def_property_readonly("axle_load_N", [](const ScreenResult& s) { return s.outcome.result.axle_load; },
+                             "N, the largest static axle load of the train [N]")
+      .def_property_readonly(
+          "time_s",
+          [](const ScreenResult& s) {
+            const auto& res = s.outcome.result;
+            const std::size_t n = res.receivers.empty() ? 0 : static_cast<std::size_t>(res.receivers[0].velocity.size());
+            std::vector<double> t(n);
+            for (std::size_t i = 0; i < n; ++i) t[i] = res.time_s(i);
+            return Array(t);
+          },
+          "t_i = t0 + i dt [s], the samples of velocity_m_per_s")
+      .def_property_readonly("freq_hz", [](const ScreenResult& s) { return Array(s.outcome.result.freq_hz); },
+                             "f_k = k df [Hz], k = 0 .. K (K: highest bin <= max_freq_hz)")
+      .def_property_readonly(
+          "distances_m", [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.result.receivers[i].distance; }); },
+          "d [m] from the track centre line, one per receiver")
+      .def_property_readonly(
+          "velocity_m_per_s",
+          [](const ScreenResult& s) {
+            std::vector<const Vec*> rows;
+            for (const auto& rr : s.outcome.result.receivers) rows.push_back(&rr.velocity);
+            return Stack(rows);
+          },
+          "v_z(t_i) [m/s], shape (receivers, samples); vertical, positive downward")
+      .def_property_readonly(
+          "spectrum_m_per_s_per_hz",
+          [](const ScreenResult& s) {
+            std::vector<const CVec*> rows;
+            for (const auto& rr : s.outcome.result.receivers) rows.push_back(&rr.spectrum);
+            return Stack(rows);
+          },
+          "V(f_k) [m/s/Hz] (continuous Fourier transform, exp(-i 2 pi f t)), complex, shape (receivers, bins)")
+      .def_property_readonly(
+          "band_rms_m_per_s",
+          [](const ScreenResult& s) {
+            std::vector<const Vec*> rows;
+            for (const auto& rr : s.outcome.result.receivers) rows.push_back(&rr.band_rms);
+            return Stack(rows);
+          },
+          "one-third octave band rms [m/s], shape (receivers, bands); bands as band_nominal_hz")
+      .def_property_readonly(
+          "band_nominal_hz",
+          [](const ScreenResult& s) {
+            std::vector<double> v;
+            for (const auto& b : s.outcome.result.bands) v.push_back(b.nominal_hz);
+            return Array(v);
+          },
+          "nominal one-third octave band centres [Hz] (IEC 61260-1 labels)")
+      .def_property_readonly(
+          "band_center_hz",
+          [](const ScreenResult& s) {
+            std::vector<double> v;
+            for (const auto& b : s.outcome.result.bands) v.push_back(b.center_hz);
+            return Array(v);
+          },
+          "exact mid-band frequencies f_m = 1000 10^(x/10) [Hz]")
+      .def_property_readonly(
+          "band_lower_hz",
+          [](const ScreenResult& s) {
+            std::vector<double> v;
+            for (const auto& b : s.outcome.result.bands) v.push_back(b.lower_hz);
+            return Array(v);
+          },
+          "lower band edges [Hz]")
+      .def_property_readonly(
+          "band_upper_hz",
+          [](const ScreenResult& s) {
+            std::vector<double> v;
+            for (const auto& b : s.outcome.result.bands) v.push_back(b.upper_hz);
+            return Array(v);
+          },
+          "upper band edges [Hz]")
+      .def_property_readonly(
+          "band_labels",
+          [](const ScreenResult& s) {
+            std::vector<std::string> v;
+            for (const auto& b : s.outcome.result.bands) v.push_back(b.label);
+            return v;
+          },
+          "nominal labels, e.g. '6.3', '31.5'")
+      .def_property_readonly(
+          "ppv_m_per_s", [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.result.receivers[i].indicators.ppv; }); },
+          "PPV = max |v(t)| [m/s] per receiver ([Kouroussis2015] Eq. 10)")
+      .def_property_readonly(
+          "ppv_per_axle_load_m_per_s_per_N",
+          [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.result.receivers[i].ppv_per_axle_load; }); },
+          "PPV / N [m/s/N] per receiver")
+      .def_property_readonly(
+          "rms_m_per_s", [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.result.receivers[i].indicators.rms; }); },
+          "overall rms over the record [m/s]")
+      .def_property_readonly(
+          "max_running_rms_m_per_s",
+          [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.result.receivers[i].indicators.max_running_rms; }); },
+          "maximum 1-s running rms [m/s]")
+      .def_property_readonly(
+          "vdb", [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.result.receivers[i].indicators.vdb; }); },
+          "L_v [VdB] (FTA, re 2.54e-8 m/s) of the maximum 1-s running rms")
+      .def_property_readonly(
+          "db_iso1683", [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.result.receivers[i].indicators.db_iso1683; }); },
+          "level of the maximum 1-s running rms [dB re 1e-9 m/s] (ISO 1683)")
+      .def_property_readonly(
+          "kb_fmax_m_per_s",
+          [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.result.receivers[i].indicators.kb_fmax; }); },
+          "KB_Fmax [m/s] (DIN 4150-2)")
+      .def_property_readonly(
+          "ppv_mean_m_per_s", [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.ppv_stats[i].mean; }); },
+          "PPV mean over the realisations [m/s] (the PPV itself for one realisation)")
+      .def_property_readonly(
+          "ppv_std_m_per_s", [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.ppv_stats[i].std_dev; }); },
+          "PPV sample standard deviation over the realisations [m/s] (0 for one)")
+      .def_property_readonly(
+          "ppv_p95_m_per_s", [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.ppv_stats[i].p95; }); },
+          "PPV 95th percentile over the realisations [m/s] (linear interpolation)")
+      .def_property_readonly(
+          "ppv_samples_m_per_s",
+          [](const ScreenResult& s) {
+            std::vector<Vec> rows;
+            for (const auto& x : s.outcome.ppv_samples) rows.push_back(Eigen::Map<const Vec>(x.data(), static_cast<Eigen::Index>(x.size())));
+            std::vector<const Vec*> p;
+            for (const auto& x : rows) p.push_back(&x);
+            return Stack(p);
+          },
+          "PPV of every realisation [m/s], shape (receivers, realisations); seeds seed, seed + 1, ...")
+      .def_property_readonly("passage_frequencies_hz", [](const ScreenResult& s) { return Passage(s.outcome.result.passage); },
+                             "f_a, f_b, f_c, f_s [Hz] ([Kouroussis2015] Eqs. 6-9) as {axle, bogie, carriage, sleeper}")
+      .def_property_readonly("passage_spectrum_N_s", [](const ScreenResult& s) { return Array(s.outcome.result.passage_spectrum); },
+                             "sum_k N_k exp(-i 2 pi f a_k / v) [N/Hz = N s], complex, on freq_hz (paper Fig. 8)")
+      .def_property_readonly("rail_deflection_m_s", [](const ScreenResult& s) { return Array(s.outcome.result.rail_deflection); },
+                             "rail deflection at x = 0 (above a sleeper) [m/Hz = m s], complex, on freq_hz (empty if "
+                             "track_spectra=False)")
+      .def_property_readonly("ballast_force_N_s", [](const ScreenResult& s) { return Array(s.outcome.result.ballast_force); },
+                             "ballast force at the sleeper at x = 0, one rail seat [N/Hz = N s], complex, on freq_hz")
+      .def_property_readonly("contact_line_freq_hz", [](const ScreenResult& s) { return Array(s.outcome.result.contact_line_freq_hz); },
+                             "frequencies of the dynamic contact-force lines of the first wheel [Hz]")
+      .def_property_readonly("contact_line_amplitude_N",
+                             [](const ScreenResult& s) { return Array(s.outcome.result.contact_line_amplitude_N); },
+                             "amplitudes of those lines [N]")
+      .def_property_readonly("attenuation_fit", [](const ScreenResult& s) { return FitDict(s.outcome.attenuation_fit); },
+                             "with fit=True: PPV(d) = A (d / 10 m)^-n fitted in log space (as railvib.fit_attenuation)")
+      .def_property_readonly("warnings", [](const ScreenResult& s) { return s.outcome.result.warnings; },
+                             "the run's warnings (also issued as RuntimeWarning)")
+      .def_property_readonly(
+          "estimate",
+          [](const ScreenResult& s) {
+            py::dict d;
+            d["memory_bytes_upper_bound"] = s.report.estimated_memory_bytes;
+            d["cpu_seconds"] = s.report.estimated_cpu_seconds;
+            return d;
+          },
+          "the cost estimated before the run: the caches' memory (an upper bound) [B] and CPU time [s] of a first run")
+      .def(
+          "to_records", [](const ScreenResult& s, const std::string& table) { return TableOf(s, table).Records(); },
+          py::arg("table") = "summary",
+          "The rows of one of the CLI's `railvib screen --out` files as a list of dicts, same columns and units: "
+          "'summary' (summary.csv, one row per receiver), 'bands' (bands.csv, per receiver and one-third octave "
+          "band), 'time_histories', 'spectra', 'contact_forces'.")
+      .def(
+          "to_dataframe", [](const ScreenResult& s, const std::string& table) { return TableOf(s, table).DataFrame(); },
+          py::arg("table") = "summary", "to_records(table) as a pandas.DataFrame (needs pandas).")
+      .def(
+          "to_columns", [](const ScreenResult& s, const std::string& table) { return TableOf(s, table).Columns(); },
+          py::arg("table") = "summary", "to_records(table) as {column: numpy array or list of str}.")
+      .def(
+          "to_json",
+          [](std::shared_ptr<ScreenResult> s) {
+            cli::ReportSettings rs;
+            const auto outcomes = Outcomes({std::move(s)}, rs);
+            return cli::ScreenJson(outcomes, rs);
+          },
+          "The CLI's `railvib screen --json` for this case (its estimate: this case's caches).")
+      .def("__repr__", [](const ScreenResult& s) {
+        std::string d;
+        for (const auto& rr : s.outcome.result.receivers) d += (d.empty() ? "" : ", ") + Num(rr.distance);
+        return "<railvib.ScreenResult " + s.outcome.vehicle.name + " at " + Num(s.outcome.spec.speed) + " m/s on " +
+               s.outcome.site.name + ", " + s.report.excitation + ", seed " + std::to_string(s.report.seed) +
+               ", receivers at " + d + " m>";
+      });
+
+  py::class_<PyScreening>(
+      m, "Screening",
+      "The screening path ([Kouroussis2015] in the frequency domain; `railvib screen`) on one site, keeping its "
+      "caches between calls: everything that depends only on the site, the speed and the distances (Floquet "
+      "tables, sleeper sums, the track receptance, the Green's tables) is built on the first run of a speed and "
+      "reused, so a what-if with other vehicle parameters re-evaluates only the vehicle part (milliseconds).\n\n"
+      "The Screening holds a copy of the site: after changing a Site, build a new Screening. Runs release the "
+      "GIL; the object serialises its own use, so threads may share it.")
+      .def(py::init([](py::object site, py::object settings, py::kwargs kw) {
+             ScreeningSettings st;
+             if (!settings.is_none()) st = settings.cast<ScreeningSettings>();
+             if (kw.size() > 0) {
+               py::object obj = py::cast(st);
+               for (auto item : kw) {
+                 const std::string name = py::str(item.first);
+                 if (!py::hasattr(py::type::of(obj), name.c_str()))
+                   throw py::type_error("Screening: no setting '" + name + "' (see railvib.ScreeningSettings)");
+                 obj.attr(name.c_str()) = item.second;
+               }
+               st = obj.cast<ScreeningSettings>();
+             }
+             auto s = std::make_unique<PyScreening>();
+             s->site = SiteObject(site);
+             s->site->Validate();
+             s->site = std::static_pointer_cast<SitePreset>(s->site->Clone());
+             s->screen = std::make_unique<screening::Screening>(s->site->params, st);
+             return s;
+           }),
+           py::arg("site") = "mevergnies", py::arg("settings") = py::none(),
+           "site: a railvib.Site or a preset name or path. settings: railvib.ScreeningSettings, or its fields as "
+           "keyword arguments (Screening('mevergnies', max_freq_hz=80)).")
+      .def_property_readonly(
+          "site", [](const PyScreening& s) { return std::static_pointer_cast<SitePreset>(s.site->Clone()); },
+          "a copy of the site it screens")
+      .def_property_readonly("settings", [](const PyScreening& s) { return s.screen->settings(); },
+                             "a copy of its railvib.ScreeningSettings")
+      .def("run", &Run, py::arg("vehicle"), py::kw_only(), py::arg("speed_m_per_s"),
+           py::arg("distances_m") = std::vector<double>{5.0, 10.0, 20.0, 40.0}, py::arg("excitation") = "full",
+           py::arg("seed") = 1, py::arg("realisations") = 1, py::arg("fit") = false, py::arg("track_spectra") = true,
+           py::arg("max_memory_gb") = kDefaultMaxMemoryGb,
+           "Screens a vehicle (a railvib.Vehicle, or a preset name or path) at one speed: `railvib screen` for one "
+           "case.\n\n"
+           "speed_m_per_s: v [m/s] in [5, 150] (18-540 km/h; the site's Rayleigh speed may refuse or warn).\n"
+           "distances_m: receiver distances from the track centre line [m], in [gauge/2 + 1 m, 300 m].\n"
+           "excitation: 'axle-loads' (moving constant loads), 'smooth' (multibody vehicle on a perfect rail), "
+           "'full' (with the site's unevenness).\n"
+           "seed: the unevenness realisation, a whole number in [0, 2^63 - 1].\n"
+           "realisations: PPV mean, standard deviation and 95th percentile over seeds seed .. seed + N - 1 "
+           "(excitation 'full').\n"
+           "fit: also fit PPV(d) = A (d / 10 m)^-n (needs 3 distances).\n"
+           "track_spectra: also compute the rail deflection and ballast force spectra.\n"
+           "max_memory_gb: refuse a case whose caches are estimated beyond this [GB] (the CLI's --max-memory-gb).\n\n"
+           "The vehicle is validated first (railvib.PresetError). Releases the GIL; there is no cancel hook in the "
+           "screening, so Ctrl-C takes effect when the run returns. Returns a railvib.ScreenResult.")
+      .def(
+          "estimate_cost",
+          [](const PyScreening& s, py::handle vehicle, py::handle speed, py::handle distances,
+             const std::string& excitation) {
+            const auto v = VehicleArg(vehicle);
+            return CostDict(s.screen->EstimateCost(v, CaseOf(s, speed, distances, excitation)));
+          },
+          py::arg("vehicle"), py::kw_only(), py::arg("speed_m_per_s"),
+          py::arg("distances_m") = std::vector<double>{5.0, 10.0, 20.0, 40.0}, py::arg("excitation") = "full",
+          "What a first run of the case costs, without computing it: num_samples, num_bins, num_lines, "
+          "num_receivers, cache_bytes (an upper bound [B]) and seconds (rough CPU time [s]).")
+      .def(
+          "cache_stats",
+          [](const PyScreening& s) {
+            const auto c = s.screen->cache_stats();
+            py::dict d;
+            d["speed_transfers"] = c.num_speed_transfers;
+            d["receiver_transfers"] = c.num_receiver_transfers;
+            d["ground_transfers"] = c.num_ground_transfers;
+            d["contact_tables"] = c.num_contact_tables;
+            return d;
+          },
+          "How many parts the caches have built: speed_transfers (one per speed and record length), "
+          "receiver_transfers (per speed and distance), ground_transfers, contact_tables (per wheelbase). A "
+          "what-if that reuses the caches builds none.")
+      .def("__repr__", [](const PyScreening& s) {
+        return "<railvib.Screening of site '" + s.site->name() + "' (" + s.site->source + ")>";
+      });
+
+  m.def("write_screen", &WriteScreen, py::arg("results"), py::arg("out"), py::arg("plot") = false,
+        py::arg("force") = false,
+        "Writes the files of `railvib screen --out DIR` for a list of railvib.ScreenResult (the CLI's own report "
+        "code): summary.csv, bands.csv, time_histories.csv, spectra.csv, contact_forces.csv, the resolved presets, "
+        "and with plot=True the PNG figures (needs gnuplot). The results must share excitation, seed, "
+        "realisations and fit. An existing non-empty directory needs force=True.");
+  m.def(
+      "screen_json",
+      [](const std::vector<std::shared_ptr<ScreenResult>>& results) {
+        cli::ReportSettings rs;
+        const auto outcomes = Outcomes(results, rs);
+        return cli::ScreenJson(outcomes, rs);
+      },
+      py::arg("results"), "The CLI's `railvib screen --json` for a list of railvib.ScreenResult.");
+}
+
+}  // namespace railvib::python
