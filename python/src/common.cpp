@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include <pybind11/stl.h>
+
 #include "railvib/core/error.hpp"
 #include "railvib/io/toml_archive.hpp"
 

@@ -3,6 +3,8 @@
 #include <limits>
 #include <regex>
 
+#include <pybind11/stl.h>
+
 #include "railvib/core/error.hpp"
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/io/toml_archive.hpp"

@@ -14,41 +14,37 @@ from conftest import ONE_BOGIE
 K1 = "bogie_types[0].primary_stiffness_N_per_m"
 
 
-def dump_keys_and_values(cli, name):
-    """`railvib preset dump NAME` as [(key, value)] (the value column as printed)."""
+def dump_lines(cli, name):
+    """`railvib preset dump NAME` as {key: its line} (columns padded to the widest entry,
+    which a long value overflows, so the value is looked for in the line)."""
     lines = cli(f"preset dump {name}").stdout.splitlines()
     assert lines[0].startswith("# ") and lines[1].startswith("key")
-    header = lines[1]
-    value_at = header.index("value")
-    meaning_at = header.index("meaning")
-    rows = []
-    for line in lines[2:]:
-        rows.append((line.split()[0], line[value_at:meaning_at].strip()))
-    return rows
+    return {line.split()[0]: line for line in lines[2:]}
 
 
 @pytest.mark.parametrize("kind,name", [("vehicle", "thalys"), ("vehicle", "freight"), ("site", "mevergnies")])
 def test_keys_and_values_are_those_of_preset_dump(cli, kind, name):
     p = railvib.load_vehicle(name) if kind == "vehicle" else railvib.load_site(name)
     assert p.kind == kind
-    cli_rows = dump_keys_and_values(cli, name)
-    assert [r["key"] for r in p.dump()] == [k for k, _ in cli_rows]
-    assert p.keys() == [k for k, _ in cli_rows]
-    assert [r["value"] for r in p.dump()] == [v for _, v in cli_rows]
-    for key, value in cli_rows:  # and each key reads back the dumped value
-        got = p[key]
+    cli_rows = dump_lines(cli, name)
+    assert [r["key"] for r in p.dump()] == list(cli_rows)
+    assert p.keys() == list(cli_rows)
+    for row in p.dump():
+        line = cli_rows[row["key"]]
+        assert f"  {row['unit']}  " in line and f"  {row['range']}  " in line and f"  {row['value']}  " in line
+        got = p[row["key"]]  # each key reads back the dumped value
         if isinstance(got, str):
-            assert f'"{got}"' == value
+            assert f'"{got}"' == row["value"]
         elif isinstance(got, bool):
-            assert ("true" if got else "false") == value
+            assert ("true" if got else "false") == row["value"]
         else:
-            assert float(value) == got
+            assert float(row["value"]) == got
 
 
 def test_attribute_and_key_path_access_change_the_same_field():
     veh = railvib.load_vehicle("thalys")
     assert isinstance(veh.bogie_types, railvib.PresetTableArray)
-    assert len(veh.bogie_types) >= 1 and len(veh.bogies) == 26
+    assert len(veh.bogie_types) >= 1 and len(veh.bogies) == 13
     bt = veh.bogie_types[0]
     assert isinstance(bt, railvib.PresetTable) and bt.path == "bogie_types[0]"
     veh.bogie_types[0].primary_stiffness_N_per_m = 1.5e6
@@ -146,7 +142,7 @@ def test_unknown_keys_wrong_types_and_indices():
         veh.bogie_types[0].primary_stifness_N_per_m = 1.0
     with pytest.raises(KeyError, match="does not exist"):
         veh["contact.no_such_key"]
-    with pytest.raises(IndexError, match=r"index \[99\] is outside the allowed range \[0, 25\] of 'bogies'"):
+    with pytest.raises(IndexError, match=r"index \[99\] is outside the allowed range \[0, 12\] of 'bogies'"):
         veh.bogies[99]
     with pytest.raises(TypeError, match="expects a number"):
         veh.bogie_types[0].primary_stiffness_N_per_m = "1.5e6"

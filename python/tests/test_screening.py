@@ -174,8 +174,9 @@ def test_a_what_if_loop_reuses_the_caches_and_matches_a_fresh_screening(screenin
     cold = fresh.run(veh, speed_m_per_s=speed, distances_m=DISTANCES)
     assert fresh.cache_stats()["speed_transfers"] == 1
     np.testing.assert_allclose(cold.velocity_m_per_s, warm.velocity_m_per_s, rtol=ROUNDOFF, atol=0)
-    # A new distance is a new receiver transfer; a new speed a new speed transfer.
-    screening.run(base, speed_m_per_s=speed, distances_m=[15.0])
+    # A new distance is a new receiver transfer (the farthest receiver, which sets the
+    # record's length, stays at 40 m, so the speed transfer is reused).
+    screening.run(base, speed_m_per_s=speed, distances_m=[15.0, 40.0])
     assert screening.cache_stats()["receiver_transfers"] == built["receiver_transfers"] + 1
     assert screening.cache_stats()["speed_transfers"] == built["speed_transfers"]
 

@@ -1,0 +1,138 @@
+"""verify and tune on a small fixture (one Thalys bogie, tests/data/thalys_one_bogie.toml,
+so that a passage takes about a second) against `railvib verify` and `railvib tune`, and
+their Ctrl-C: a KeyboardInterrupt stops the C++ run."""
+
+import _thread
+import math
+
+import numpy as np
+import pytest
+
+import railvib
+from conftest import ONE_BOGIE, assert_close_tree, close
+
+# 100 km/h, receivers at 10 and 20 m, a 60 m flexible section with 2 elements per bay:
+# the smallest case that still has dynamic loads on the section.
+SPEED = 100 / 3.6
+VERIFY_ARGS = (f"verify --vehicle {ONE_BOGIE} --speed 100 --distances 10,20 --flexible-length 60 "
+               "--elements-per-bay 2 --quiet --json")
+WALL_TIMES = ("time_domain_wall_time_s", "ground_wall_time_s", "screening_wall_time_s")
+
+
+@pytest.fixture(scope="module")
+def screening():
+    return railvib.Screening("mevergnies")
+
+
+def test_verify_equals_verify_json(cli, screening):
+    ref = cli.json(VERIFY_ARGS)
+    fractions = []
+    res = railvib.verify(ONE_BOGIE, screening, speed_m_per_s=SPEED, distances_m=[10, 20], flexible_length=60,
+                         elements_per_bay=2, progress=fractions.append)
+    assert_close_tree(res.summary, ref, skip=WALL_TIMES)
+    assert fractions and fractions[-1] == 1.0 and fractions == sorted(fractions)
+    # The arrays are the summary's numbers.
+    assert np.array_equal(res.ppv_m_per_s, np.abs(res.velocity_m_per_s).max(axis=1))
+    assert close(res.ppv_m_per_s[0], ref["receivers"][0]["ppv_m_per_s"])
+    assert np.array_equal(res.ppv_ratio, [r["ppv_ratio"] for r in ref["receivers"]])
+    ld = res.level_difference_db
+    assert ld.shape == (2, res.band_center_hz.size)
+    for r, rec in enumerate(ref["receivers"]):
+        for b, x in enumerate(rec["band_level_difference_db"]):
+            assert (x is None and math.isnan(ld[r, b])) or close(ld[r, b], x)
+    assert res.contact_force_N.shape == (res.record_time_s.size, 2)  # one bogie of the one-rail model: 2 wheels
+    assert res.ballast_force_N.shape == (res.record_time_s.size, res.sleeper_x_m.size)
+    scr = res.screening
+    assert np.array_equal(scr["ppv_m_per_s"], [r["screening_ppv_m_per_s"] for r in ref["receivers"]])
+    rows = res.to_records("summary")
+    assert [r["distance_m"] for r in rows] == [10.0, 20.0] and "ppv_ratio" in rows[0]
+    assert len(res.to_records("bands")) == 2 * res.band_center_hz.size
+
+
+def test_verify_without_comparison_and_its_option_checks(cli, screening):
+    ref = cli.json(VERIFY_ARGS + " --no-compare --excitation axle-loads")
+    res = railvib.verify(ONE_BOGIE, screening, speed_m_per_s=SPEED, distances_m=[10, 20], flexible_length=60,
+                         elements_per_bay=2, compare=False, excitation="axle-loads")
+    assert_close_tree(res.summary, ref, skip=WALL_TIMES)
+    assert res.screening is None and res.ppv_ratio.size == 0
+    with pytest.raises(railvib.ConfigError, match="bands"):
+        res.to_records("bands")
+    # A value given is checked, never replaced by the default (dt = 0 means "default" in the library).
+    with pytest.raises(railvib.ConfigError, match=r"dt = 0 is outside the allowed range"):
+        railvib.verify(ONE_BOGIE, screening, speed_m_per_s=SPEED, dt=0.0)
+    with pytest.raises(railvib.ConfigError, match=r"train/track settings: dt = 0.01 s is outside the allowed range"):
+        railvib.verify(ONE_BOGIE, screening, speed_m_per_s=SPEED, dt=0.01)
+    with pytest.raises(TypeError, match="no option 'timestep'"):
+        railvib.verify(ONE_BOGIE, screening, speed_m_per_s=SPEED, timestep=1e-4)
+    with pytest.raises(railvib.ConfigError, match="speed"):
+        railvib.verify(ONE_BOGIE, screening, speed_m_per_s=1.0)
+
+
+def test_verify_honours_ctrl_c(screening):
+    # SIGINT while the run computes: the progress callback (called every few hundred
+    # steps, on the main thread) trips Python's SIGINT flag as Ctrl-C does, and the run's
+    # next poll (PyErr_CheckSignals) stops it with KeyboardInterrupt.
+    fractions = []
+
+    def ctrl_c(f):
+        fractions.append(f)
+        if len(fractions) == 2:
+            _thread.interrupt_main()
+
+    with pytest.raises(KeyboardInterrupt):
+        railvib.verify(ONE_BOGIE, screening, speed_m_per_s=SPEED, distances_m=[10], flexible_length=60,
+                       elements_per_bay=2, progress=ctrl_c)
+    assert 2 <= len(fractions) <= 3 and fractions[-1] < 1.0  # stopped at the next poll, long before the end
+
+
+TUNE = dict(speeds_m_per_s=[SPEED], distances_m=[10, 20], params=["k1", "d1"], seeds=[1], max_iterations=3)
+TUNE_ARGS = f"tune --vehicle {ONE_BOGIE} --speed 100 --distances 10,20 --params k1,d1 --seeds 1 --max-iterations 3 --json"
+
+
+def test_tune_equals_tune_json(cli, screening):
+    ref = cli.json(TUNE_ARGS)
+    res = railvib.tune(ONE_BOGIE, screening, **TUNE)
+    assert_close_tree(res.rows, ref["rows"])
+    assert res.evaluations == ref["evaluations"] and res.iterations == ref["iterations"]
+    assert res.converged == ref["converged"] and res.vehicle_class == ref["class"] == "passenger"
+    assert res.ceres_brief_report == ref["ceres"]
+    # The tuned vehicle is a preset with the optimum in it, which loads back.
+    tuned = res.tuned_vehicle
+    assert tuned["bogie_types[0].primary_stiffness_N_per_m"] == res.optimum["k1"]
+    assert railvib.Vehicle.from_toml(tuned.to_toml()) == tuned
+    assert [r["section"] for r in res.to_records()][:2] == ["parameter", "parameter"]
+    # It ran on the Screening given: a second tune of the same case builds nothing new.
+    built = screening.cache_stats()
+    railvib.tune(ONE_BOGIE, screening, **TUNE)
+    assert screening.cache_stats() == built
+
+
+def test_tune_options_are_checked_as_the_cli(cli, screening):
+    r = cli(TUNE_ARGS.replace("--params k1,d1", "--params k1,k3"), check=False)
+    assert r.returncode == 2
+    with pytest.raises(railvib.ConfigError) as e:
+        railvib.tune(ONE_BOGIE, screening, **{**TUNE, "params": ["k1", "k3"]})
+    assert str(e.value) in r.stderr
+    with pytest.raises(railvib.ConfigError, match="bounds: k2 is not in params"):
+        railvib.tune(ONE_BOGIE, screening, **{**TUNE, "bounds": {"k2": (1e5, 1e6)}})
+    with pytest.raises(railvib.ConfigError, match="need 0 < lower <= upper"):
+        railvib.tune(ONE_BOGIE, screening, **{**TUNE, "bounds": {"k1": (2e6, 1e6)}})
+
+
+def test_tune_verify_and_its_ctrl_c(screening):
+    res = railvib.tune(ONE_BOGIE, screening, **{**TUNE, "max_iterations": 1}, verify=True)
+    v = res.verification
+    assert set(v) == {"time_domain_change_of_sum_w_ppv_per_axle_load_squared",
+                      "screening_change_of_sum_w_ppv_per_axle_load_squared", "confirmed", "seconds"}
+    assert v["confirmed"] == (v["time_domain_change_of_sum_w_ppv_per_axle_load_squared"] < 0)
+    verify_rows = [r for r in res.rows if r["section"] == "verify"]
+    assert len(verify_rows) == 2 * 2 + 1  # time domain and screening per distance, and the contact losses
+    calls = []
+
+    def ctrl_c(f):
+        calls.append(f)
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        railvib.tune(ONE_BOGIE, screening, **{**TUNE, "max_iterations": 1}, verify=True, progress=ctrl_c)
+    assert len(calls) == 1  # the first poll stopped both runs
