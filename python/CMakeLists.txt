@@ -13,6 +13,13 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python 3 interpreter the railvib module is built for")
 endif()
 
+# A sanitized extension module cannot be imported by a plain interpreter (the sanitizer
+# runtime must be loaded first), so the sanitizer builds leave it out unless asked.
+if(RAILVIB_SANITIZE AND RAILVIB_BUILD_PYTHON STREQUAL "AUTO")
+  message(STATUS "RAILVIB_SANITIZE=${RAILVIB_SANITIZE}: the Python module is not built (RAILVIB_BUILD_PYTHON=ON builds it)")
+  return()
+endif()
+
 if(RAILVIB_BUILD_PYTHON STREQUAL "ON")
   set(railvib_python_required REQUIRED)
 endif()

@@ -4,7 +4,10 @@
 set -euo pipefail
 packages=(build-essential cmake pkg-config git
           libeigen3-dev libfftw3-dev libceres-dev libcli11-dev catch2 libtomlplusplus-dev
-          libbenchmark-dev gnuplot-nox)
+          libbenchmark-dev gnuplot-nox
+          # the Python module (python/) and its tests; matplotlib for examples/whatif.py,
+          # pandas for to_dataframe() (the module works without either)
+          python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib python3-pandas)
 # --fuzz: also clang 14 and its compiler-rt runtimes (libFuzzer, ASan, UBSan) for
 # scripts/fuzz.sh. clang-14 only recommends libclang-rt-14-dev, so name it.
 if [ "${1:-}" = "--fuzz" ]; then

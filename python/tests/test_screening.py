@@ -111,10 +111,19 @@ def test_to_records_is_the_long_format_of_screen_out(ice_outputs, table):
                 assert mine[c] == ref[c]
             else:
                 assert close(float(mine[c]), float(ref[c])), (c, mine[c], ref[c])
-    df = res.to_dataframe(table)
-    assert list(df.columns) == columns and len(df) == len(rows)
     # write_screen is the CLI's own report code: byte-identical files.
     assert (mine_dir / f"{table}.csv").read_bytes() == (out / f"{table}.csv").read_bytes()
+
+
+@pytest.mark.parametrize("table", ["summary", "bands"])
+def test_to_dataframe_holds_the_records(ice_outputs, table):
+    pd = pytest.importorskip("pandas")  # optional: the module works without it
+    _, res, _ = ice_outputs
+    df = res.to_dataframe(table)
+    assert isinstance(df, pd.DataFrame)
+    assert df.to_dict("records") == res.to_records(table)
+    both = railvib.to_dataframe([res, res], table)
+    assert len(both) == 2 * len(df) and list(both.columns) == list(df.columns)
 
 
 def test_write_screen_refuses_a_directory_with_files(ice_outputs):
