@@ -13,7 +13,8 @@ by Screening.run for 4 receivers (5, 10, 20, 40 m), Thalys at 150 km/h at Meverg
 excitation 'full'. It prints the median and the quartiles per parameter, and the time of
 the first (cold) run for comparison; the target is a median under 10 ms. A run's time
 includes the binding's work: the validation of the vehicle, the copy into C++, and the
-result object (its numpy arrays are made when read, so one array is read per run).
+result object (its numpy arrays are made when read: each run reads PPV/N and the 8-80 Hz
+band maximum, as examples/whatif.py does).
 """
 
 import argparse
@@ -70,7 +71,9 @@ def main():
                 for bt, b in zip(veh.bogie_types, base):
                     bt[key] = b * factor
                 res = scr.run(veh, speed_m_per_s=speed, distances_m=distances, track_spectra=track_spectra)
-                _ = res.ppv_m_per_s  # read a result, as a what-if loop does
+                # read what examples/whatif.py reads: PPV/N and the 8-80 Hz band maximum (its band
+                # levels are computed on this first read; the dynamic share is not asked for)
+                _ = res.ppv_per_axle_load_m_per_s_per_N, res.band_max_level_db
                 times.append(time.perf_counter() - t)
                 cpu.append(time.process_time() - c)
             for bt, b in zip(veh.bogie_types, base):

@@ -5,7 +5,8 @@ mass m_w of a train, and plot the ground vibration next to the line.
 For every (k1, m_w) the screening of railvib (Kouroussis et al. 2015, in the frequency
 domain) gives, at each receiver, the peak particle velocity per axle load PPV/N and the
 one-third octave band spectrum; the figure shows PPV/N and the largest 8-80 Hz band (the
-band maximum, from the result's band arrays) against k1, one line per m_w.
+band maximum of `railvib screen`'s band-max column: the largest one-third octave band
+level as a pass-by rms) against k1, one line per m_w.
 
 The Screening is built once: its first run of the speed builds the site's tables (about
 a second, more on a cold Green's function cache), and every what-if after it re-evaluates
@@ -26,13 +27,6 @@ import railvib
 
 BAND_LOW_HZ, BAND_HIGH_HZ = 8.0, 80.0  # nominal one-third octave band centres of the band maximum
 REF_VELOCITY = 1e-9  # [m/s], dB re 1e-9 m/s (ISO 1683), as bands.csv
-
-
-def band_maximum(res, low_hz=BAND_LOW_HZ, high_hz=BAND_HIGH_HZ):
-    """Per receiver, the largest one-third octave band rms [m/s] among the bands whose nominal
-    centre lies in [low_hz, high_hz]."""
-    inside = (res.band_nominal_hz >= low_hz) & (res.band_nominal_hz <= high_hz)
-    return res.band_rms_m_per_s[:, inside].max(axis=1)
 
 
 def main():
@@ -66,14 +60,15 @@ def main():
                 bt[k1_key] = bt[k1_key] * fk
                 bt[mw_key] = bt[mw_key] * fm
             # A ground-only what-if: no rail deflection/ballast force spectra (half the time).
-            res = screening.run(veh, speed_m_per_s=speed, distances_m=distances, track_spectra=False)
+            res = screening.run(veh, speed_m_per_s=speed, distances_m=distances, track_spectra=False,
+                                bands=(BAND_LOW_HZ, BAND_HIGH_HZ))
             rows.append({
                 "k1_N_per_m": k1_0 * fk,
                 "m_w_kg": mw_0 * fm,
                 "axle_load_N": res.axle_load_N,
                 "ppv_m_per_s": res.ppv_m_per_s[receiver],
                 "ppv_per_axle_load_m_per_s_per_N": res.ppv_per_axle_load_m_per_s_per_N[receiver],
-                "band_max_m_per_s": band_maximum(res)[receiver],
+                "band_max_m_per_s": res.band_max_pass_by_rms_m_per_s[receiver],  # [m/s], pass-by rms
             })
     print(f"{base.name} at {args.speed_kmh:g} km/h, {args.site}, receiver at {args.distance:g} m; "
           f"caches: {screening.cache_stats()}")

@@ -20,7 +20,7 @@ Screening, warm (the site's tables are built on the first run of a speed, then r
     res.ppv_m_per_s, res.band_rms_m_per_s, res.to_dataframe("summary")
 
 The other commands: modes, receptance, greens, fit_attenuation (and fit, over a table),
-tune, verify. Errors are railvib.ConfigError / railvib.PresetError (ValueError
+sensitivity, tune, verify. Errors are railvib.ConfigError / railvib.PresetError (ValueError
 subclasses) and railvib.NumericalError. See README.md, "Python".
 """
 
@@ -38,6 +38,7 @@ from ._core import (  # noqa: F401  (the public API)
     Screening,
     ScreeningSettings,
     ScreenResult,
+    SensitivityResult,
     Site,
     TrainTrackSettings,
     TuneResult,
@@ -52,6 +53,7 @@ from ._core import (  # noqa: F401  (the public API)
     preset_text,
     receptance,
     screen_json,
+    sensitivity,
     tune,
     verify,
     write_screen,
@@ -59,7 +61,7 @@ from ._core import (  # noqa: F401  (the public API)
 
 __all__ = [
     "ConfigError", "Error", "GroundTransferSettings", "InternalError", "NumericalError", "Preset",
-    "PresetError", "PresetTable", "PresetTableArray", "Screening", "ScreeningSettings", "ScreenResult",
+    "PresetError", "PresetTable", "PresetTableArray", "Screening", "ScreeningSettings", "ScreenResult", "SensitivityResult",
     "Site", "TrainTrackSettings", "TuneResult", "Vehicle", "VerifyResult", "builtin_presets", "fit",
     "fit_attenuation", "greens", "load_site", "load_vehicle", "modes", "preset_text", "receptance",
     "screen_json", "sensitivity", "to_dataframe", "tune", "verify", "write_screen",
@@ -142,14 +144,3 @@ def fit(data, x_column="distance_m", y_column="ppv_m_per_s", group_columns=None,
             raise ConfigError(f"fit: group '{name}' (column '{y_column}' against '{x_column}'): {e}") from None
         out.append({"group": name, "distances": d, "values": y, **f})
     return {"x_column": x_column, "y_column": y_column, "groups": out}
-
-
-def sensitivity(*args, **kwargs):
-    """`railvib sensitivity`: not in this build.
-
-    The sensitivity command comes from another branch of railvib; its binding will be
-    python/src/sensitivity.cpp registered in python/src/module.cpp (see bindings.hpp), and
-    this placeholder will then be the C++ function.
-    """
-    raise NotImplementedError("railvib.sensitivity is not available yet: the `railvib sensitivity` command "
-                              "arrives from another branch, and its binding with it")

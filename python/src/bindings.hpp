@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 
 #include "railvib/optimisation/attenuation_fit.hpp"
+#include "railvib/screening/receiver_levels.hpp"
 
 namespace railvib::python {
 
@@ -13,11 +14,13 @@ void RegisterScreening(py::module_& m);  // screening.cpp: Screening, ScreenResu
 void RegisterCommands(py::module_& m);   // commands.cpp: modes, receptance, greens, fit_attenuation
 void RegisterTune(py::module_& m);       // tune.cpp: tune
 void RegisterVerify(py::module_& m);     // verify.cpp: verify, TrainTrackSettings
-// sensitivity: the `railvib sensitivity` command arrives from another branch; its binding
-// goes into sensitivity.cpp with a RegisterSensitivity(m) here (python/railvib/__init__.py
-// has the placeholder that says so).
+void RegisterSensitivity(py::module_& m);  // sensitivity.cpp: sensitivity, SensitivityResult
 
 /// An attenuation fit as a dict with the keys of `railvib fit --json` (one group).
 py::dict FitResultDict(const optimisation::AttenuationFitResult& f);
+
+/// A band range: "LOWEST:HIGHEST" as the CLI's --bands, or (lowest_hz, highest_hz) [Hz]
+/// (tune.cpp). The nominal-centre check is the library's, at run time.
+screening::BandRange BandRangeArg(const std::string& what, py::handle v);
 
 }  // namespace railvib::python

@@ -67,6 +67,8 @@ py::list Modes(py::handle vehicle_arg, py::handle site_arg) {
     d["f0_hz"] = m.f0_hz;
     d["damping_ratio"] = m.damping_ratio;
     d["overdamped"] = m.overdamped;
+    d["kind"] = screening::ModeKindName(m.kind);
+    d["label_share"] = m.label_share;
     d["eigenvalue_re_per_s"] = m.eigenvalue.real();
     d["eigenvalue_im_per_s"] = m.eigenvalue.imag();
     d["energy_share"] = std::vector<double>(m.energy_share.begin(), m.energy_share.end());
@@ -230,7 +232,8 @@ void RegisterCommands(py::module_& m) {
         "`railvib modes`: the vehicle modes of the first bogie coupled with the track through the linearised "
         "Hertz contact, front wheel at midspan ([Kouroussis2015] Table 2).\n\n"
         "Returns the list of `railvib modes --json`: per mode {label, f0_hz (undamped natural frequency [Hz]), "
-        "damping_ratio [-] (>= 1 overdamped), overdamped, eigenvalue_re_per_s, eigenvalue_im_per_s [1/s], "
+        "damping_ratio [-] (>= 1 overdamped), overdamped, kind ('oscillatory', 'overdamped', 'critically damped'), label_share [-] "
+        "(the energy share of the mode's label), eigenvalue_re_per_s, eigenvalue_im_per_s [1/s], "
         "energy_share (kinetic energy shares car body / bogie bounce / pitch / hop in phase / anti-phase), "
         "converged}. Raises railvib.NumericalError if a mode's eigen-iteration does not converge.");
   m.def("receptance", &Receptance, py::arg("vehicle") = "thalys", py::arg("site") = "mevergnies",

@@ -25,5 +25,6 @@ PYBIND11_MODULE(_core, m) {
   rp::RegisterScreening(m);
   rp::RegisterCommands(m);
   rp::RegisterTune(m);
+  rp::RegisterSensitivity(m);
   rp::RegisterVerify(m);
 }

@@ -16,6 +16,7 @@
 #include "railvib/core/error.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/optimisation/attenuation_fit.hpp"
+#include "railvib/screening/receiver_levels.hpp"
 #include "railvib/screening/screening.hpp"
 #include "screen_report.hpp"
 #include "screening_access.hpp"
@@ -31,11 +32,43 @@ using screening::ScreeningSettings;
 constexpr double kDefaultMaxMemoryGb = 4.0;
 
 // One screening case and what the CLI reports with it (its CaseOutcome and ReportSettings).
+// The CLI's band-max and dynamic-share columns (outcome.levels): the band levels come
+// from the result alone, the dynamic share needs one more run, of the axle loads, when
+// the case has dynamic loads. Both are computed on first use, on the Screening that
+// made the result (kept alive by `screening`), so a what-if loop that reads only the
+// PPV or the spectra pays for neither, and one that reads the band maximum does not pay
+// for the axle-load run.
 struct ScreenResult {
   cli::CaseOutcome outcome;
   cli::ReportSettings report;
+  py::object screening;                   ///< the railvib.Screening that ran the case
+  const screening::Screening* screen = nullptr;
+  screening::ScreeningCase first_case;    ///< the case of the first seed, as run
+  int levels_ready = 0;                   ///< 0: none, 1: without the dynamic share, 2: all
   std::size_t num_receivers() const { return outcome.result.receivers.size(); }
 };
+
+// outcome.levels, computed once (src/cli/cmd_screen.cpp: ComputeReceiverLevels after the
+// run); dynamic_share false: the band levels only (the dynamic-share fields stay 0).
+const std::vector<screening::ReceiverLevels>& Levels(const ScreenResult& cs, bool dynamic_share = true) {
+  auto& s = const_cast<ScreenResult&>(cs);
+  const int need = dynamic_share ? 2 : 1;
+  if (s.levels_ready < need) {
+    if (s.screen == nullptr) throw InternalError("ScreenResult: no Screening for the band levels");
+    {
+      py::gil_scoped_release release;
+      const auto& c = s.first_case;
+      if (dynamic_share)
+        s.outcome.levels =
+            screening::ComputeReceiverLevels(*s.screen, s.outcome.vehicle, c, s.outcome.result, s.report.band_range);
+      else
+        s.outcome.levels = screening::ComputeReceiverLevels(
+            s.outcome.result, nullptr, screening::PassageTime(s.outcome.vehicle, c.speed), s.report.band_range);
+    }
+    s.levels_ready = need;
+  }
+  return s.outcome.levels;
+}
 
 double Percentile(std::vector<double> x, double q) {  // as src/cli/cmd_screen.cpp
   std::sort(x.begin(), x.end());
@@ -59,7 +92,11 @@ Table SummaryTable(const ScreenResult& s) {
              rrms = t.AddNumbers("max_running_rms_m_per_s"), vdb = t.AddNumbers("vdb"),
              kb = t.AddNumbers("kb_fmax_m_per_s"), mean = t.AddNumbers("ppv_mean_m_per_s"),
              sd = t.AddNumbers("ppv_std_m_per_s"), p95 = t.AddNumbers("ppv_p95_m_per_s"),
-             nreal = t.AddNumbers("realisations", true);
+             nreal = t.AddNumbers("realisations", true), band_lo = t.AddNumbers("band_range_lowest_hz"),
+             band_hi = t.AddNumbers("band_range_highest_hz"), bmax = t.AddNumbers("band_max_pass_by_rms_m_per_s"),
+             bmax_db = t.AddNumbers("band_max_level_db_re_1e-9_m_per_s"), bmax_hz = t.AddNumbers("band_max_centre_hz"),
+             dyn = t.AddNumbers("dynamic_share_fraction"), dyn_ratio = t.AddNumbers("dynamic_to_axle_load_rms_ratio");
+  const auto& levels = Levels(s);
   std::size_t fit_n = 0, fit_lo = 0, fit_hi = 0;
   if (s.report.fit) {
     fit_n = t.AddNumbers("fit_exponent");
@@ -85,6 +122,14 @@ Table SummaryTable(const ScreenResult& s) {
     t.Numbers(sd).push_back(c.ppv_stats[r].std_dev);
     t.Numbers(p95).push_back(c.ppv_stats[r].p95);
     t.Numbers(nreal).push_back(static_cast<double>(c.ppv_samples[r].size()));
+    const screening::ReceiverLevels lv = r < levels.size() ? levels[r] : screening::ReceiverLevels{};
+    t.Numbers(band_lo).push_back(s.report.band_range.lowest_hz);
+    t.Numbers(band_hi).push_back(s.report.band_range.highest_hz);
+    t.Numbers(bmax).push_back(lv.band_max);
+    t.Numbers(bmax_db).push_back(lv.band_max_db);
+    t.Numbers(bmax_hz).push_back(lv.band_max_hz);
+    t.Numbers(dyn).push_back(lv.dynamic_fraction);
+    t.Numbers(dyn_ratio).push_back(lv.dynamic_rms_ratio);
     if (s.report.fit && c.attenuation_fit) {
       const auto& n = c.attenuation_fit->Parameter("n");
       t.Numbers(fit_n).push_back(n.value);
@@ -198,6 +243,7 @@ std::vector<cli::CaseOutcome> Outcomes(const std::vector<std::shared_ptr<ScreenR
       throw ConfigError(
           "results: the CLI's report files share one excitation, seed, realisations and fit setting; these results "
           "differ (write them into separate directories)");
+    Levels(*r);
     out.push_back(r->outcome);
   }
   return out;
@@ -244,9 +290,10 @@ py::dict CostDict(const screening::CostEstimate& e) {
   return d;
 }
 
-std::shared_ptr<ScreenResult> Run(PyScreening& s, py::handle vehicle_arg, py::handle speed, py::handle distances,
+std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::handle speed, py::handle distances,
                                   const std::string& excitation, py::handle seed_arg, int realisations, bool fit,
-                                  bool track_spectra, double max_memory_gb) {
+                                  bool track_spectra, double max_memory_gb, py::handle bands) {
+  PyScreening& s = self.cast<PyScreening&>();
   // Every argument is checked before anything is computed (as `railvib screen` does).
   if (realisations < 1 || realisations > 10000)
     throw ConfigError("realisations " + std::to_string(realisations) + ": must be in [1, 10000]");
@@ -275,6 +322,15 @@ std::shared_ptr<ScreenResult> Run(PyScreening& s, py::handle vehicle_arg, py::ha
   out->report.seed = seed;
   out->report.realisations = realisations;
   out->report.fit = fit;
+  // Bands given are checked now; the default 8:80 when the levels are first read (a
+  // Screening with max_freq_hz below 80 Hz runs, and only its band-max cannot be read).
+  if (!bands.is_none()) {
+    out->report.band_range = BandRangeArg("bands", bands);
+    screening::Validate(out->report.band_range, s.screen->settings().max_freq_hz);
+  }
+  out->screening = self;
+  out->screen = s.screen.get();
+  out->first_case = sc;
 
   const screening::CostEstimate cost = s.screen->EstimateCost(o.vehicle, sc);
   if (cost.cache_bytes > max_memory_gb * 1e9)
@@ -551,6 +607,57 @@ void RegisterScreening(py::module_& m) {
           },
           "nominal labels, e.g. '6.3', '31.5'")
       .def_property_readonly(
+          "band_range_hz",
+          [](const ScreenResult& s) { return py::make_tuple(s.report.band_range.lowest_hz, s.report.band_range.highest_hz); },
+          "(lowest, highest) nominal one-third octave centres [Hz] of the band-max values (run's `bands`)")
+      .def_property_readonly(
+          "band_pass_by_rms_m_per_s",
+          [](const ScreenResult& s) {
+            const auto& lv = Levels(s, false);
+            std::vector<const Vec*> rows;
+            for (const auto& l : lv) rows.push_back(&l.band_pass_by_rms);
+            return Stack(rows);
+          },
+          "pass-by band rms sqrt(E_b / T_p) [m/s], shape (receivers, bands): the levels band-max takes its "
+          "maximum of (screening/receiver_levels.hpp; computed on first read)")
+      .def_property_readonly(
+          "band_max_pass_by_rms_m_per_s",
+          [](const ScreenResult& s) {
+            const auto& lv = Levels(s, false);
+            return PerReceiver(s, [&](std::size_t i) { return lv[i].band_max; });
+          },
+          "band-max: the largest one-third octave pass-by band rms in band_range_hz [m/s] per receiver (summary.csv's "
+          "band_max_pass_by_rms_m_per_s)")
+      .def_property_readonly(
+          "band_max_level_db",
+          [](const ScreenResult& s) {
+            const auto& lv = Levels(s, false);
+            return PerReceiver(s, [&](std::size_t i) { return lv[i].band_max_db; });
+          },
+          "band-max as a level [dB re 1e-9 m/s] per receiver")
+      .def_property_readonly(
+          "band_max_centre_hz",
+          [](const ScreenResult& s) {
+            const auto& lv = Levels(s, false);
+            return PerReceiver(s, [&](std::size_t i) { return lv[i].band_max_hz; });
+          },
+          "nominal centre of the band of the maximum [Hz] per receiver")
+      .def_property_readonly(
+          "dynamic_share_fraction",
+          [](const ScreenResult& s) {
+            const auto& lv = Levels(s);
+            return PerReceiver(s, [&](std::size_t i) { return lv[i].dynamic_fraction; });
+          },
+          "E_dyn / (E_dyn + E_qs) [-] per receiver: the energy share of the response to the dynamic wheel loads "
+          "against the moving axle loads, all bands (0 for excitation 'axle-loads'; one more run on first read)")
+      .def_property_readonly(
+          "dynamic_to_axle_load_rms_ratio",
+          [](const ScreenResult& s) {
+            const auto& lv = Levels(s);
+            return PerReceiver(s, [&](std::size_t i) { return lv[i].dynamic_rms_ratio; });
+          },
+          "sqrt(E_dyn / E_qs) [-] per receiver")
+      .def_property_readonly(
           "ppv_m_per_s", [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.result.receivers[i].indicators.ppv; }); },
           "PPV = max |v(t)| [m/s] per receiver ([Kouroussis2015] Eq. 10)")
       .def_property_readonly(
@@ -687,7 +794,7 @@ void RegisterScreening(py::module_& m) {
       .def("run", &Run, py::arg("vehicle"), py::kw_only(), py::arg("speed_m_per_s"),
            py::arg("distances_m") = std::vector<double>{5.0, 10.0, 20.0, 40.0}, py::arg("excitation") = "full",
            py::arg("seed") = 1, py::arg("realisations") = 1, py::arg("fit") = false, py::arg("track_spectra") = true,
-           py::arg("max_memory_gb") = kDefaultMaxMemoryGb,
+           py::arg("max_memory_gb") = kDefaultMaxMemoryGb, py::arg("bands") = py::none(),
            "Screens a vehicle (a railvib.Vehicle, or a preset name or path) at one speed: `railvib screen` for one "
            "case.\n\n"
            "speed_m_per_s: v [m/s] in [5, 150] (18-540 km/h; the site's Rayleigh speed may refuse or warn).\n"
@@ -699,7 +806,10 @@ void RegisterScreening(py::module_& m) {
            "(excitation 'full').\n"
            "fit: also fit PPV(d) = A (d / 10 m)^-n (needs 3 distances).\n"
            "track_spectra: also compute the rail deflection and ballast force spectra.\n"
-           "max_memory_gb: refuse a case whose caches are estimated beyond this [GB] (the CLI's --max-memory-gb).\n\n"
+           "max_memory_gb: refuse a case whose caches are estimated beyond this [GB] (the CLI's --max-memory-gb).\n"
+           "bands: 'LOWEST:HIGHEST' or (lowest, highest) nominal one-third octave centres [Hz] of the band-max "
+           "columns (the CLI's --bands; None: 8:80, checked when the band-max is read). The band-max and dynamic-share values (and summary.csv's columns of them) "
+           "are computed when first read; the dynamic share needs one more run, of the axle loads.\n\n"
            "The vehicle is validated first (railvib.PresetError). Releases the GIL; there is no cancel hook in the "
            "screening, so Ctrl-C takes effect when the run returns. Returns a railvib.ScreenResult.")
       .def(

@@ -14,26 +14,51 @@
 #include "railvib/core/units.hpp"
 #include "railvib/io/toml_archive.hpp"
 #include "railvib/optimisation/vehicle_tuning.hpp"
+#include "railvib/screening/receiver_levels.hpp"
 #include "railvib/timedomain/verification.hpp"
 #include "screening_access.hpp"
 
 namespace railvib::python {
 
+screening::BandRange BandRangeArg(const std::string& what, py::handle v) {
+  if (py::isinstance<py::str>(v)) {  // "LOWEST:HIGHEST", as the CLI's --bands (src/cli/tuning_cli.cpp)
+    const std::string text = v.cast<std::string>();
+    const auto colon = text.find(':');
+    if (colon == std::string::npos)
+      throw ConfigError(what + " '" + text + "': expected LOWEST:HIGHEST band centres in Hz, e.g. 8:80");
+    const std::optional<double> lo = io::ParseFiniteDouble(text.substr(0, colon));
+    const std::optional<double> hi = io::ParseFiniteDouble(text.substr(colon + 1));
+    if (!lo || !hi) throw ConfigError(what + " '" + text + "': expected two numbers LOWEST:HIGHEST, e.g. 8:80");
+    return {*lo, *hi};
+  }
+  const std::vector<double> x = NumbersArg(what, v);
+  if (x.size() != 2) throw py::type_error(what + ": expected 'LOWEST:HIGHEST' or (lowest_hz, highest_hz)");
+  return {x[0], x[1]};
+}
+
 namespace {
 
 namespace opt = optimisation;
 
-struct Row {
+struct Row {  // a row of the before/after table (src/cli/cmd_tune.cpp RunTune)
   std::string section, quantity, unit;
   double before = 0.0, after = 0.0;
+  double before_se = 0.0, after_se = 0.0;
+  bool db = false;         // before/after are levels in dB: the change is their difference
+  bool no_change = false;  // a label-like value (a band centre): no change column
+  double change_percent() const {
+    return !db && !no_change && before != 0.0 ? 100.0 * (after - before) / before : 0.0;
+  }
+  double change_db() const { return db ? after - before : 0.0; }
 };
 
-struct Confirmation {  // src/cli/cmd_tune.cpp
-  std::vector<double> td_before, td_after, scr_before, scr_after;  // PPV/N [m/s/N]
+struct Confirmation {  // src/cli/cmd_tune.cpp ConfirmInTimeDomain
+  std::vector<std::vector<double>> td_before, td_after, scr_before, scr_after;  // [seed][term]
+  std::vector<double> td_before_mean, td_after_mean;
+  opt::PairedChange td, scr;
   int loss_of_contact_before = 0, loss_of_contact_after = 0;
-  double td_change = 0.0, scr_change = 0.0;
   double seconds = 0.0;
-  bool confirmed() const { return td_change < 0.0; }
+  bool confirmed() const { return td.significant && td.mean_db < 0.0; }
 };
 
 struct TuneResult {
@@ -44,46 +69,77 @@ struct TuneResult {
   double seconds = 0.0;
   std::vector<Row> rows;
   std::optional<Confirmation> confirmation;
+  std::vector<std::string> failures;  // why `railvib tune` would exit 1
 };
 
-double WeightedSquares(const std::vector<double>& q, const std::vector<double>& w) {
-  double sum = 0.0;
-  for (std::size_t i = 0; i < q.size(); ++i) sum += (w.empty() ? 1.0 : w[i]) * q[i] * q[i];
-  return sum;
+std::vector<double> MeanOverSeeds(const std::vector<std::vector<double>>& x) {
+  std::vector<double> m(x.front().size(), 0.0);
+  for (const auto& row : x)
+    for (std::size_t i = 0; i < row.size(); ++i) m[i] += row[i] / static_cast<double>(x.size());
+  return m;
 }
 
 // --verify of `railvib tune`: the initial and the tuned vehicle through the time-domain
-// verification at every speed, the two runs of a speed side by side on two threads.
+// verification at every speed and seed, the two runs of a (speed, seed) on two threads.
 Confirmation Confirm(const screening::Screening& screen, const opt::TuningResult& res, const opt::TuningSetup& setup,
-                     Interrupt& interrupt) {
+                     const std::vector<double>& reference, Interrupt& interrupt) {
   const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t nd = setup.distances.size(), nt = setup.speeds.size() * nd, nk = setup.seeds.size();
   Confirmation c;
-  for (std::size_t k = 0; k < setup.speeds.size(); ++k) {
-    std::vector<timedomain::VerificationResult> runs(2);
-    ParallelFor(2, 2, [&](int which) {
-      timedomain::VerificationCase vc;
-      vc.speed = setup.speeds[k];
-      vc.distances = setup.distances;
-      vc.excitation = setup.excitation;
-      vc.seed = setup.seeds.front();
-      const double share = 1.0 / static_cast<double>(setup.speeds.size());
-      vc.train_track.progress = [&, share, k](double f) { interrupt.Check(share * (static_cast<double>(k) + f)); };
-      runs[static_cast<std::size_t>(which)] =
-          timedomain::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
-    });
-    for (int which = 0; which < 2; ++which) {
-      const auto& ver = runs[static_cast<std::size_t>(which)];
-      for (std::size_t d = 0; d < setup.distances.size(); ++d) {
-        (which == 0 ? c.td_before : c.td_after).push_back(ver.ground.receivers[d].ppv_per_axle_load);
-        (which == 0 ? c.scr_before : c.scr_after).push_back(ver.screening.receivers[d].ppv_per_axle_load);
+  c.td_before.assign(nk, std::vector<double>(nt, 0.0));
+  c.td_after = c.scr_before = c.scr_after = c.td_before;
+  const bool per_n = screening::IndicatorPerAxleLoad(setup.indicator);
+  const double share = 1.0 / static_cast<double>(setup.speeds.size() * nk);
+  std::size_t done = 0;
+  for (std::size_t s = 0; s < setup.speeds.size(); ++s)
+    for (std::size_t k = 0; k < nk; ++k, ++done) {
+      const double speed = setup.speeds[s];
+      std::vector<timedomain::VerificationResult> runs(2);
+      ParallelFor(2, 2, [&](int which) {
+        timedomain::VerificationCase vc;
+        vc.speed = speed;
+        vc.distances = setup.distances;
+        vc.excitation = setup.excitation;
+        vc.seed = setup.seeds[k];
+        vc.train_track.progress = [&, done](double f) {
+          interrupt.Check(share * (static_cast<double>(done) + f));
+        };
+        runs[static_cast<std::size_t>(which)] =
+            timedomain::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
+      });
+      for (int which = 0; which < 2; ++which) {
+        const auto& ver = runs[static_cast<std::size_t>(which)];
+        const auto& v = which == 0 ? res.initial_vehicle : res.tuned_vehicle;
+        const double tp = screening::PassageTime(v, speed);
+        const auto scr = screening::ComputeReceiverLevels(ver.screening, nullptr, tp, setup.band_range);
+        const double scale = per_n ? 1.0 / ver.screening.axle_load : 1.0;
+        for (std::size_t d = 0; d < nd; ++d) {
+          const auto& g = ver.ground.receivers[d];
+          const auto td = screening::LevelsOfVelocity(g.velocity, ver.ground.dt, g.distance, tp, ver.screening.bands,
+                                                      setup.band_range);
+          (which == 0 ? c.td_before : c.td_after)[k][s * nd + d] =
+              screening::IndicatorAmplitude(td, setup.indicator) * scale;
+          (which == 0 ? c.scr_before : c.scr_after)[k][s * nd + d] =
+              screening::IndicatorAmplitude(scr[d], setup.indicator) * scale;
+        }
+        (which == 0 ? c.loss_of_contact_before : c.loss_of_contact_after) += ver.run.total_loss_of_contact_events;
       }
-      (which == 0 ? c.loss_of_contact_before : c.loss_of_contact_after) += ver.run.total_loss_of_contact_events;
     }
-  }
-  c.td_change = WeightedSquares(c.td_after, setup.weights) / WeightedSquares(c.td_before, setup.weights) - 1.0;
-  c.scr_change = WeightedSquares(c.scr_after, setup.weights) / WeightedSquares(c.scr_before, setup.weights) - 1.0;
+  c.td_before_mean = MeanOverSeeds(c.td_before);
+  c.td_after_mean = MeanOverSeeds(c.td_after);
+  c.td = opt::ComparePairedLevels(opt::CombinedLevelsDb(c.td_before, setup.weights, reference),
+                                  opt::CombinedLevelsDb(c.td_after, setup.weights, reference));
+  c.scr = opt::ComparePairedLevels(opt::CombinedLevelsDb(c.scr_before, setup.weights, reference),
+                                   opt::CombinedLevelsDb(c.scr_after, setup.weights, reference));
   c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return c;
+}
+
+std::string Term(const opt::TuningSetup& s, std::size_t i) {
+  const std::size_t nd = s.distances.size();
+  char q[64];
+  std::snprintf(q, sizeof q, "%.0f km/h, %g m", units::MpsToKmh(s.speeds[i / nd]), s.distances[i % nd]);
+  return q;
 }
 
 // The before/after table of `railvib tune` (src/cli/cmd_tune.cpp RunTune), row by row.
@@ -91,6 +147,10 @@ std::vector<Row> Rows(const TuneResult& t) {
   const auto& res = t.result;
   const auto& r = res.optimiser;
   const auto& setup = t.setup;
+  const std::string ind = screening::IndicatorName(setup.indicator);
+  const bool per_n = screening::IndicatorPerAxleLoad(setup.indicator);
+  const std::string per = per_n ? "/N" : "";
+  const char* level_unit = per_n ? "m/s/N" : "-";
   std::vector<Row> rows;
   for (std::size_t j = 0; j < res.parameters.size(); ++j)
     rows.push_back({"parameter",
@@ -108,36 +168,84 @@ std::vector<Row> Rows(const TuneResult& t) {
                       b.modes[m].f0_hz, a.modes[m].f0_hz});
     rows.push_back({"static", "m_c g / k2 (" + b.type + ")", "m", b.secondary_deflection, a.secondary_deflection});
   }
-  const std::size_t num_d = setup.distances.size();
-  for (std::size_t s = 0; s < setup.speeds.size(); ++s)
-    for (std::size_t d = 0; d < num_d; ++d) {
-      char q[96];
-      std::snprintf(q, sizeof q, "PPV/N at %.0f km/h, %g m", units::MpsToKmh(setup.speeds[s]), setup.distances[d]);
-      rows.push_back({"level", q, "m/s/N", res.before.ppv_per_axle_load[s * num_d + d],
-                      res.after.ppv_per_axle_load[s * num_d + d]});
-      std::snprintf(q, sizeof q, "%s/N at %.0f km/h, %g m", opt::LevelIndicatorName(setup.indicator),
-                    units::MpsToKmh(setup.speeds[s]), setup.distances[d]);
-      rows.push_back({"objective", q, "m/s/N", res.before.level[s * num_d + d], res.after.level[s * num_d + d]});
+  const std::size_t num_terms = res.before.reported.size();
+  for (std::size_t i = 0; i < num_terms; ++i) {
+    const double ab = res.before.reported[i] * (per_n ? res.before.axle_load : 1.0);
+    const double aa = res.after.reported[i] * (per_n ? res.after.axle_load : 1.0);
+    const bool db = std::string(screening::IndicatorReportUnit(setup.indicator)) != "mm/s";
+    rows.push_back({"level", ind + " at " + Term(setup, i), screening::IndicatorReportUnit(setup.indicator),
+                    screening::IndicatorReportValue(setup.indicator, ab),
+                    screening::IndicatorReportValue(setup.indicator, aa), 0.0, 0.0, db});
+  }
+  if (setup.indicator == screening::Indicator::kBandMax) {
+    const std::size_t nd = setup.distances.size();
+    for (std::size_t i = 0; i < num_terms; ++i) {
+      const auto& b = res.before.receivers[i / nd].front()[i % nd];
+      const auto& a = res.after.receivers[i / nd].front()[i % nd];
+      rows.push_back({"level",
+                      "band of the maximum at " + Term(setup, i) + " (seed " + std::to_string(setup.seeds.front()) + ")",
+                      "Hz", b.band_max_hz, a.band_max_hz, 0.0, 0.0, false, true});
     }
+  }
+  for (std::size_t i = 0; i < num_terms; ++i)
+    rows.push_back({"objective", ind + per + " at " + Term(setup, i), level_unit, res.before.reported[i],
+                    res.after.reported[i], res.before.reported_std_error[i], res.after.reported_std_error[i]});
+  for (std::size_t i = 0; i < num_terms; ++i)
+    rows.push_back({"objective", "PPV/N at " + Term(setup, i), "m/s/N", res.before.ppv_per_axle_load[i],
+                    res.after.ppv_per_axle_load[i]});
   rows.push_back({"objective", "cost 1/2 sum r^2 (with penalties)", "-", r.initial_cost, r.final_cost});
   if (t.confirmation) {
     const auto& c = *t.confirmation;
-    for (std::size_t s = 0; s < setup.speeds.size(); ++s)
-      for (std::size_t d = 0; d < num_d; ++d) {
-        const std::size_t i = s * num_d + d;
-        char q[112];
-        std::snprintf(q, sizeof q, "PPV/N time domain at %.0f km/h, %g m", units::MpsToKmh(setup.speeds[s]),
-                      setup.distances[d]);
-        rows.push_back({"verify", q, "m/s/N", c.td_before[i], c.td_after[i]});
-        std::snprintf(q, sizeof q, "PPV/N screening (seed %llu) at %.0f km/h, %g m",
-                      static_cast<unsigned long long>(setup.seeds.front()), units::MpsToKmh(setup.speeds[s]),
-                      setup.distances[d]);
-        rows.push_back({"verify", q, "m/s/N", c.scr_before[i], c.scr_after[i]});
-      }
+    for (std::size_t i = 0; i < num_terms; ++i)
+      rows.push_back({"verify", ind + per + " time domain at " + Term(setup, i), level_unit, c.td_before_mean[i],
+                      c.td_after_mean[i]});
     rows.push_back({"verify", "loss-of-contact events (time domain)", "-", static_cast<double>(c.loss_of_contact_before),
                     static_cast<double>(c.loss_of_contact_after)});
   }
   return rows;
+}
+
+// Why `railvib tune` exits 1 (src/cli/cmd_tune.cpp RunTune).
+std::vector<std::string> Failures(const opt::TuningResult& res) {
+  const auto& r = res.optimiser;
+  std::vector<std::string> failures;
+  if (!res.converged)
+    failures.push_back("the optimisation did not converge (Ceres: " +
+                       (r.termination.empty() ? std::string("?") : r.termination.back()) + " after " +
+                       std::to_string(r.num_iterations) + " iterations; raise --max-iterations)");
+  std::vector<std::string> violated;
+  const auto& types = res.after.ride;
+  for (std::size_t g = 0; g < res.after.constraint_violations.size(); ++g) {
+    const double v = res.after.constraint_violations[g];
+    if (v <= opt::kRideConstraintTolerance) continue;
+    const std::size_t t = g / opt::kNumConstraintsPerType;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s (%s) violated by %.2f%%", opt::ConstraintName(static_cast<int>(g % 4)),
+                  t < types.size() ? types[t].type.c_str() : "?", 100.0 * v);
+    violated.push_back(buf);
+  }
+  if (!violated.empty()) {
+    std::string m = "ride constraints not met at the optimum within " +
+                    io::FormatDouble(100.0 * opt::kRideConstraintTolerance) + "%: ";
+    for (std::size_t k = 0; k < violated.size(); ++k) m += (k ? "; " : "") + violated[k];
+    failures.push_back(m);
+  }
+  return failures;
+}
+
+py::dict PairedDict(const opt::PairedChange& p) {  // WritePaired of src/cli/cmd_tune.cpp
+  py::dict d;
+  d["num_seeds"] = p.num_seeds;
+  d["confidence"] = p.confidence;
+  d["change_db"] = p.mean_db;
+  d["std_error_db"] = p.std_error_db;
+  d["ci_lower_db"] = p.ci_lower_db;
+  d["ci_upper_db"] = p.ci_upper_db;
+  d["seed_spread_db"] = p.seed_spread_db;
+  d["significant"] = p.significant;
+  d["exceeds_seed_spread"] = p.exceeds_seed_spread;
+  d["verdict"] = p.verdict;
+  return d;
 }
 
 std::pair<double, double> RangeArg(const std::string& what, py::handle v) {
@@ -147,11 +255,18 @@ std::pair<double, double> RangeArg(const std::string& what, py::handle v) {
   return {x[0], x[1]};
 }
 
+std::vector<std::uint64_t> SeedsArg(py::handle seeds_arg) {
+  std::vector<std::uint64_t> seeds;
+  for (py::handle s : py::iter(seeds_arg)) seeds.push_back(SeedArg("seeds", s));
+  if (seeds.empty()) throw ConfigError("seeds: give at least one seed");
+  return seeds;
+}
+
 std::shared_ptr<TuneResult> Tune(py::handle vehicle_arg, py::handle site_arg, py::handle speeds, py::handle distances,
                                  std::vector<std::string> params, py::object bounds_arg, py::object weights,
                                  py::handle seeds_arg, const std::string& scope, const std::string& vehicle_class,
                                  py::object car_body_hz, py::object bogie_max_hz, py::object max_secondary_deflection,
-                                 py::object penalty_weight, const std::string& indicator, double pnorm,
+                                 py::object penalty_weight, const std::string& indicator, py::handle bands,
                                  const std::string& excitation, int max_iterations, double step, bool verbose,
                                  bool verify, py::object progress) {
   auto out = std::make_shared<TuneResult>();
@@ -171,11 +286,13 @@ std::shared_ptr<TuneResult> Tune(py::handle vehicle_arg, py::handle site_arg, py
   setup.distances = NumbersArg("distances_m", distances);
   CheckPositive("distances_m", setup.distances);
   if (!weights.is_none()) setup.weights = NumbersArg("weights", weights);
-  setup.seeds.clear();
-  for (py::handle s : py::iter(seeds_arg)) setup.seeds.push_back(SeedArg("seeds", s));
+  setup.seeds = SeedsArg(seeds_arg);
   setup.excitation = screening::ParseExcitation(excitation);
-  setup.indicator = opt::ParseLevelIndicator(indicator);
-  setup.pnorm_exponent = pnorm;
+  setup.indicator = screening::ParseIndicator(indicator);
+  setup.band_range = BandRangeArg("bands", bands);
+  if (verify && setup.indicator == screening::Indicator::kDynamicShare)
+    throw ConfigError("verify: the dynamic-share indicator has no time-domain counterpart (the nonlinear run "
+                      "has no separate axle-load part); verify another indicator");
   opt::VehicleClass vclass = opt::GuessVehicleClass(vehicle);
   if (vehicle_class == "passenger") vclass = opt::VehicleClass::kPassenger;
   else if (vehicle_class == "freight") vclass = opt::VehicleClass::kFreight;
@@ -192,6 +309,7 @@ std::shared_ptr<TuneResult> Tune(py::handle vehicle_arg, py::handle site_arg, py
     if (!(w >= 0.0)) throw ConfigError("penalty_weight must be >= 0");
     setup.constraints.penalty_weight = w;
   }
+  if (max_iterations < 1) throw ConfigError("max_iterations must be >= 1");
   std::vector<std::pair<double, double>> bounds(setup.parameters.size(), {0.0, 0.0});
   if (!bounds_arg.is_none()) {
     for (auto item : bounds_arg.cast<py::dict>()) {
@@ -205,7 +323,7 @@ std::shared_ptr<TuneResult> Tune(py::handle vehicle_arg, py::handle site_arg, py
   }
   out->vehicle_class = opt::VehicleClassName(vclass);
   out->scope = scope;
-  out->indicator = indicator;
+  out->indicator = screening::IndicatorName(setup.indicator);
 
   Interrupt interrupt(progress);
   opt::LogLeastSquaresOptions lo;
@@ -219,7 +337,8 @@ std::shared_ptr<TuneResult> Tune(py::handle vehicle_arg, py::handle site_arg, py
     const screening::TrackReceptance track(screen->site().track);
     out->result = opt::TuneSuspension(*screen, track, vehicle, setup, bounds, lo);
     out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (verify) out->confirmation = Confirm(*screen, out->result, setup, interrupt);
+    if (setup.weights.empty()) setup.weights.assign(setup.speeds.size() * setup.distances.size(), 1.0);
+    if (verify) out->confirmation = Confirm(*screen, out->result, setup, out->result.before.reported, interrupt);
   } catch (const opt::Cancelled&) {
     interrupt.Rethrow();
     throw;
@@ -228,10 +347,11 @@ std::shared_ptr<TuneResult> Tune(py::handle vehicle_arg, py::handle site_arg, py
     throw;
   }
   out->rows = Rows(*out);
+  out->failures = Failures(out->result);
   return out;
 }
 
-py::list RowDicts(const TuneResult& t, bool change) {
+py::list RowDicts(const TuneResult& t, bool csv) {
   py::list rows;
   for (const auto& r : t.rows) {
     py::dict d;
@@ -240,7 +360,12 @@ py::list RowDicts(const TuneResult& t, bool change) {
     d["unit"] = r.unit;
     d["before"] = r.before;
     d["after"] = r.after;
-    if (change) d["change_percent"] = r.before != 0.0 ? 100.0 * (r.after - r.before) / r.before : 0.0;
+    d["before_std_error"] = r.before_se;
+    d["after_std_error"] = r.after_se;
+    if (csv) {
+      d["change_percent"] = r.change_percent();
+      d["change_db"] = r.change_db();
+    }
     rows.append(d);
   }
   return rows;
@@ -299,7 +424,22 @@ void RegisterTune(py::module_& m) {
             return d;
           },
           "{parameter: whether the optimum lies on a bound}")
-      .def_property_readonly("converged", [](const TuneResult& t) { return t.result.optimiser.converged; })
+      .def_property_readonly("converged", [](const TuneResult& t) { return t.result.converged; },
+                             "the last solve reports CONVERGENCE")
+      .def_property_readonly("constraints_met", [](const TuneResult& t) { return t.result.constraints_met; },
+                             "every ride constraint holds at the optimum within constraint_tolerance")
+      .def_property_readonly("max_constraint_violation",
+                             [](const TuneResult& t) { return t.result.after.max_constraint_violation(); },
+                             "largest relative violation of a ride constraint at the optimum [-]")
+      .def_property_readonly_static("constraint_tolerance", [](py::object) { return opt::kRideConstraintTolerance; },
+                                    "largest relative violation accepted [-]")
+      .def_property_readonly("penalty_rounds", [](const TuneResult& t) { return t.result.penalty_rounds; })
+      .def_property_readonly("final_penalty_weight", [](const TuneResult& t) { return t.result.final_penalty_weight; })
+      .def_property_readonly(
+          "failures", [](const TuneResult& t) { return t.failures; },
+          "why `railvib tune` would exit 1 (not converged, a ride constraint violated); empty when ok")
+      .def_property_readonly("ok", [](const TuneResult& t) { return t.failures.empty(); },
+                             "converged with the ride constraints met (the CLI's exit status 0)")
       .def_property_readonly("iterations", [](const TuneResult& t) { return t.result.optimiser.num_iterations; })
       .def_property_readonly("evaluations", [](const TuneResult& t) { return t.result.num_objective_evaluations; },
                              "objective evaluations computed (each: speeds x seeds screening re-evaluations)")
@@ -308,40 +448,60 @@ void RegisterTune(py::module_& m) {
       .def_property_readonly("ceres_brief_report", [](const TuneResult& t) { return t.result.optimiser.brief_report; })
       .def_property_readonly("ceres_full_report", [](const TuneResult& t) { return t.result.optimiser.full_report; })
       .def_property_readonly("vehicle_class", [](const TuneResult& t) { return t.vehicle_class; })
+      .def_property_readonly("indicator", [](const TuneResult& t) { return t.indicator; })
       .def_property_readonly("seconds", [](const TuneResult& t) { return t.seconds; }, "wall time of the tuning [s]")
+      .def_property_readonly(
+          "start_elasticities",
+          [](const TuneResult& t) {
+            py::dict d;
+            for (std::size_t j = 0; j < t.result.parameters.size(); ++j)
+              d[opt::SuspensionParameterName(t.result.parameters[j])] = t.result.start_elasticities[j];
+            return d;
+          },
+          "{parameter: d ln(objective) / d ln p at the start} [-] (a doubling: 6.02 x this in dB)")
+      .def_property_readonly(
+          "significance", [](const TuneResult& t) { return PairedDict(t.result.significance); },
+          "the paired change of the combined level over the seeds, as `railvib tune --json`: change_db, "
+          "std_error_db, ci_lower_db, ci_upper_db, seed_spread_db [dB], significant, verdict, ...")
       .def_property_readonly(
           "verification",
           [](const TuneResult& t) -> py::object {
             if (!t.confirmation) return py::none();
             py::dict d;
-            d["time_domain_change_of_sum_w_ppv_per_axle_load_squared"] = t.confirmation->td_change;
-            d["screening_change_of_sum_w_ppv_per_axle_load_squared"] = t.confirmation->scr_change;
+            d["time_domain"] = PairedDict(t.confirmation->td);
+            d["screening_same_runs"] = PairedDict(t.confirmation->scr);
             d["confirmed"] = t.confirmation->confirmed();
             d["seconds"] = t.confirmation->seconds;
             return d;
           },
-          "with verify=True, as `railvib tune --verify --json`: the relative change of sum w (PPV/N)^2 in the time "
-          "domain and in the screening (same seed), and whether the time domain confirms the improvement")
+          "with verify=True, as `railvib tune --verify --json`: the paired change [dB] in the time domain and in "
+          "the screening of the same runs, and whether the time domain confirms the improvement")
       .def_property_readonly(
           "rows", [](const TuneResult& t) { return RowDicts(t, false); },
-          "the before/after table of `railvib tune --json`: [{section, quantity, unit, before, after}]")
+          "the before/after table of `railvib tune --json`: [{section, quantity, unit, before, after, "
+          "before_std_error, after_std_error}]")
       .def(
           "to_records", [](const TuneResult& t) { return RowDicts(t, true); },
-          "the rows of the CLI's before_after.csv: section, quantity, unit, before, after, change_percent")
+          "the rows of the CLI's before_after.csv: section, quantity, unit, before, after, before_std_error, "
+          "after_std_error, change_percent, change_db")
       .def(
           "to_dataframe",
           [](const TuneResult& t) {
             Table table;
             const auto s = table.AddText("section"), q = table.AddText("quantity"), u = table.AddText("unit");
             const auto b = table.AddNumbers("before"), a = table.AddNumbers("after"),
-                       c = table.AddNumbers("change_percent");
+                       bse = table.AddNumbers("before_std_error"), ase = table.AddNumbers("after_std_error"),
+                       cp = table.AddNumbers("change_percent"), cd = table.AddNumbers("change_db");
             for (const auto& r : t.rows) {
               table.Texts(s).push_back(r.section);
               table.Texts(q).push_back(r.quantity);
               table.Texts(u).push_back(r.unit);
               table.Numbers(b).push_back(r.before);
               table.Numbers(a).push_back(r.after);
-              table.Numbers(c).push_back(r.before != 0.0 ? 100.0 * (r.after - r.before) / r.before : 0.0);
+              table.Numbers(bse).push_back(r.before_se);
+              table.Numbers(ase).push_back(r.after_se);
+              table.Numbers(cp).push_back(r.change_percent());
+              table.Numbers(cd).push_back(r.change_db());
             }
             return table.DataFrame();
           },
@@ -362,27 +522,29 @@ void RegisterTune(py::module_& m) {
         py::arg("weights") = py::none(), py::arg("seeds") = std::vector<int>{1, 2, 3}, py::arg("scope") = "all",
         py::arg("vehicle_class") = "auto", py::arg("car_body_hz") = py::none(), py::arg("bogie_max_hz") = py::none(),
         py::arg("max_secondary_deflection_m") = py::none(), py::arg("penalty_weight") = py::none(),
-        py::arg("indicator") = "pnorm", py::arg("pnorm") = opt::kDefaultPNormExponent, py::arg("excitation") = "full",
-        py::arg("max_iterations") = 15, py::arg("step") = opt::kDefaultLogStep, py::arg("verbose") = false,
-        py::arg("verify") = false, py::arg("progress") = py::none(),
+        py::arg("indicator") = "band-max", py::arg("bands") = "8:80", py::arg("excitation") = "full",
+        py::arg("max_iterations") = opt::LogLeastSquaresOptions{}.max_iterations, py::arg("step") = opt::kDefaultLogStep,
+        py::arg("verbose") = false, py::arg("verify") = false, py::arg("progress") = py::none(),
         "`railvib tune`: suspension tuning for low ground vibration (optimisation/vehicle_tuning.hpp). Minimises "
         "sum_sd w_sd (q_sd / q_sd,start)^2 + ride-constraint penalties over the chosen bogie parameters "
-        "(log-parameters, bounds, Levenberg-Marquardt, central differences), q the mean over the seeds of the "
+        "(log-parameters, bounds, Levenberg-Marquardt, finite differences), q the mean over the seeds of the "
         "level indicator / N.\n\n"
         "site: a railvib.Screening (its caches are reused and kept), a railvib.Site, or a preset name or path.\n"
-        "speeds_m_per_s [m/s], distances_m [m]; params: of 'k1', 'd1', 'k2', 'd2', 'm_w', 'm_b', 'I_b'.\n"
-        "bounds: {name: (lower, upper)} of the first bogie type's value (default: start x [1/4, 4]).\n"
+        "speeds_m_per_s [m/s], distances_m [m]; params: of 'k1', 'd1', 'k2', 'd2', 'm_w', 'm_b', 'I_b', 'm_c', 'R_w'.\n"
+        "bounds: {name: (lower, upper)} of the first bogie type's value in SI units (default: start x [1/4, 4]).\n"
         "weights: per (speed, distance), speed-major. seeds: unevenness seeds averaged at every evaluation.\n"
         "scope: 'all' (every bogie type scaled together) or 'first'. vehicle_class: 'auto', 'passenger', "
-        "'freight' (default ride constraints); car_body_hz (lower, upper) [Hz], bogie_max_hz [Hz], "
+        "'freight' (default ride constraints); car_body_hz (lower, upper) [Hz], bogie_max_hz [Hz] (0: none), "
         "max_secondary_deflection_m [m] (0: none), penalty_weight override them.\n"
-        "indicator: 'pnorm' (smooth PPV surrogate, exponent pnorm), 'ppv', 'running-rms'. step: central "
-        "difference in ln(parameter).\n"
+        "indicator: as `railvib tune --indicator` ('band-max', the largest one-third octave band of `bands`, "
+        "'dynamic-share', 'kbf', 'vdb', 'running-rms', 'ppv', 'pnorm'); bands: 'LOWEST:HIGHEST' or "
+        "(lowest, highest) nominal band centres [Hz]. step: finite-difference step in ln(parameter).\n"
         "verify: also run the initial and tuned vehicles through the time-domain verification at every speed "
-        "(the two runs of a speed on two threads).\n"
+        "and seed (the two runs of a (speed, seed) on two threads).\n"
         "progress: optional callable(fraction) for the verify runs.\n"
         "Releases the GIL; Ctrl-C is polled after every Levenberg-Marquardt iteration and during the verify runs. "
-        "Returns a railvib.TuneResult.");
+        "Returns a railvib.TuneResult; where the CLI exits 1 (not converged, a ride constraint violated) its "
+        "`failures` say why and `ok` is False.");
 }
 
 }  // namespace railvib::python

@@ -41,6 +41,14 @@ def check_against_cli_case(res, case):
         for name in ("ppv_m_per_s", "ppv_per_axle_load_m_per_s_per_N", "rms_m_per_s", "max_running_rms_m_per_s",
                      "vdb", "kb_fmax_m_per_s"):
             assert close(getattr(res, name)[r], rec[name]), (name, r)
+        # The CLI's band-max and dynamic-share columns (computed on first read).
+        for name, key in (("band_max_pass_by_rms_m_per_s", "band_max_pass_by_rms_m_per_s"),
+                          ("band_max_level_db", "band_max_level_db_re_1e-9_m_per_s"),
+                          ("band_max_centre_hz", "band_max_centre_hz"),
+                          ("dynamic_share_fraction", "dynamic_share_fraction"),
+                          ("dynamic_to_axle_load_rms_ratio", "dynamic_to_axle_load_rms_ratio")):
+            assert close(getattr(res, name)[r], rec[key]), (name, r)
+        assert res.band_range_hz == (rec["band_range_lowest_hz"], rec["band_range_highest_hz"])
         bands = rec["third_octave_bands"]
         assert list(res.band_nominal_hz) == [b["nominal_hz"] for b in bands]
         for b, band in enumerate(bands):

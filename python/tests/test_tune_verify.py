@@ -3,6 +3,8 @@ so that a passage takes about a second) against `railvib verify` and `railvib tu
 their Ctrl-C: a KeyboardInterrupt stops the C++ run."""
 
 import _thread
+import csv
+import json
 import math
 
 import numpy as np
@@ -90,12 +92,20 @@ TUNE_ARGS = f"tune --vehicle {ONE_BOGIE} --speed 100 --distances 10,20 --params 
 
 
 def test_tune_equals_tune_json(cli, screening):
-    ref = cli.json(TUNE_ARGS)
+    r = cli(TUNE_ARGS, check=False)  # exit 1 if 3 iterations do not converge: the report is printed all the same
+    assert r.returncode in (0, 1), r.stderr
+    ref = json.loads(r.stdout)
     res = railvib.tune(ONE_BOGIE, screening, **TUNE)
     assert_close_tree(res.rows, ref["rows"])
     assert res.evaluations == ref["evaluations"] and res.iterations == ref["iterations"]
     assert res.converged == ref["converged"] and res.vehicle_class == ref["class"] == "passenger"
+    assert res.indicator == ref["indicator"] == "band-max"
     assert res.ceres_brief_report == ref["ceres"]
+    assert res.constraints_met == ref["constraints_met"] and res.penalty_rounds == ref["penalty_rounds"]
+    assert close(res.max_constraint_violation, ref["max_constraint_violation"])
+    assert_close_tree(res.start_elasticities, ref["start_elasticities"])
+    assert_close_tree(res.significance, ref["significance"])
+    assert res.failures == ref["failures"] and res.ok == (r.returncode == 0)
     # The tuned vehicle is a preset with the optimum in it, which loads back.
     tuned = res.tuned_vehicle
     assert tuned["bogie_types[0].primary_stiffness_N_per_m"] == res.optimum["k1"]
@@ -122,11 +132,12 @@ def test_tune_options_are_checked_as_the_cli(cli, screening):
 def test_tune_verify_and_its_ctrl_c(screening):
     res = railvib.tune(ONE_BOGIE, screening, **{**TUNE, "max_iterations": 1}, verify=True)
     v = res.verification
-    assert set(v) == {"time_domain_change_of_sum_w_ppv_per_axle_load_squared",
-                      "screening_change_of_sum_w_ppv_per_axle_load_squared", "confirmed", "seconds"}
-    assert v["confirmed"] == (v["time_domain_change_of_sum_w_ppv_per_axle_load_squared"] < 0)
+    assert set(v) == {"time_domain", "screening_same_runs", "confirmed", "seconds"}
+    td = v["time_domain"]
+    assert td["num_seeds"] == 1 and not td["significant"]  # one seed: no interval, never significant
+    assert v["confirmed"] == (td["significant"] and td["change_db"] < 0)
     verify_rows = [r for r in res.rows if r["section"] == "verify"]
-    assert len(verify_rows) == 2 * 2 + 1  # time domain and screening per distance, and the contact losses
+    assert len(verify_rows) == 2 + 1  # the time-domain indicator per distance, and the contact losses
     calls = []
 
     def ctrl_c(f):
@@ -136,3 +147,35 @@ def test_tune_verify_and_its_ctrl_c(screening):
     with pytest.raises(KeyboardInterrupt):
         railvib.tune(ONE_BOGIE, screening, **{**TUNE, "max_iterations": 1}, verify=True, progress=ctrl_c)
     assert len(calls) == 1  # the first poll stopped both runs
+
+
+SENS = dict(speeds_m_per_s=[SPEED], distances_m=[10], seeds=[1, 2], params="k1,m_w", indicators=["band-max", "ppv"])
+SENS_ARGS = f"sensitivity --vehicle {ONE_BOGIE} --speeds 100 --distances 10 --seeds 1,2 --params k1,m_w --indicators band-max,ppv"
+
+
+def test_sensitivity_equals_sensitivity_json_and_csv(cli, screening, tmp_path):
+    ref = cli.json(SENS_ARGS + " --json")
+    res = railvib.sensitivity(ONE_BOGIE, screening, **SENS)
+    assert_close_tree(res.summary, ref, skip=("seconds",))
+    assert res.ranking("ppv") == ref["indicators"][1]["ranking"]
+    out = tmp_path / "sens"
+    cli(SENS_ARGS + f" --out {out}")
+    with open(out / "elasticities.csv", newline="") as f:
+        reader = csv.DictReader(f)
+        columns, rows = reader.fieldnames, list(reader)
+    mine = res.to_records()
+    assert list(mine[0]) == columns and len(mine) == len(rows) == 4  # 2 parameters x 2 indicators
+    for a, b in zip(mine, rows):
+        for c in columns:
+            if isinstance(a[c], str):
+                assert a[c] == b[c], c
+            else:
+                assert close(float(a[c]), float(b[c])), (c, a[c], b[c])
+    # The warm Screening is reused: a second call builds nothing new.
+    built = screening.cache_stats()
+    railvib.sensitivity(ONE_BOGIE, screening, **SENS)
+    assert screening.cache_stats() == built
+    with pytest.raises(railvib.ConfigError, match="nothing to differentiate"):
+        railvib.sensitivity(ONE_BOGIE, screening, **{**SENS, "params": "none"})
+    with pytest.raises(railvib.ConfigError, match="has no bogie type 'motor'"):
+        railvib.sensitivity(ONE_BOGIE, screening, **SENS, types=["motor"])

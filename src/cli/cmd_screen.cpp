@@ -26,6 +26,7 @@
 #include "railvib/io/json.hpp"
 #include "railvib/screening/screening.hpp"
 #include "screen_report.hpp"
+#include "tuning_cli.hpp"
 
 namespace railvib::cli {
 namespace {
@@ -53,6 +54,7 @@ struct ScreenOptions {
   std::string shard;
   // The options that a case list replaces: given together with --cases, an error.
   std::vector<const CLI::Option*> case_options;
+  std::string bands{"8:80"};
 };
 
 // Above these, the estimate is printed on stderr before the run starts.
@@ -249,6 +251,7 @@ void RunScreen(const ScreenOptions& o) {
   if (o.fit && distances.size() < 3)
     throw ConfigError("--fit needs at least 3 --distances (2 parameters and 1 degree of freedom), got " +
                       std::to_string(distances.size()));
+  const screening::BandRange band_range = ParseBandRange("--bands", o.bands);
   std::vector<CaseSpec> cases = BuildCases(o);
   // Every case of a list, not only this shard's: a bad row fails every task at once
   // rather than one task hours later.
@@ -278,6 +281,7 @@ void RunScreen(const ScreenOptions& o) {
     sc.excitation = excitation;
     sc.seed = seed;
     out.result = screen->Run(out.vehicle, sc);
+    out.levels = screening::ComputeReceiverLevels(*screen, out.vehicle, sc, out.result, band_range);
     for (const auto& w : out.result.warnings) std::cerr << "warning: " << w << "\n";
     // PPV statistics over realisations (seed, seed+1, ...).
     out.ppv_samples.assign(distances.size(), {});
@@ -322,6 +326,7 @@ void RunScreen(const ScreenOptions& o) {
   rs.realisations = o.realisations;
   rs.estimated_memory_bytes = estimate.memory_bytes;
   rs.estimated_cpu_seconds = estimate.seconds;
+  rs.band_range = band_range;
   if (!out_dir.empty()) {
     out_dir.Create();
     WriteScreenFiles(outcomes, rs, o.out, o.plot);
@@ -384,6 +389,10 @@ void RegisterScreen(CLI::App& app) {
                   "case list CSV with columns vehicle,site,speed_m_per_s[,overrides] (overrides: "
                   "'vehicle:key=value;site:key=value'); replaces --vehicle, --site, --speed and --set-*");
   cmd->add_option("--shard", o.shard, "with --cases: run only cases with index % N == i, given as i/N (job arrays)");
+  cmd->add_option("--bands", o.bands,
+                  "band range of the band-max column (largest one-third octave band level), LOWEST:HIGHEST "
+                  "nominal centres [Hz]")
+      ->capture_default_str();
   cmd->callback([] { RunScreen(o); });
 }
 
