@@ -11,6 +11,7 @@
 #include "presets.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/optimisation/sensitivity.hpp"
+#include "railvib/optimisation/suspension_tuning.hpp"
 #include "screening_access.hpp"
 
 namespace railvib::python {
@@ -107,14 +108,18 @@ std::shared_ptr<SensitivityRun> Sensitivity(py::handle vehicle_arg, py::handle s
   if (s.vehicle_parameters.empty() && s.track_parameters.empty())
     throw ConfigError("params 'none' and no track_params: nothing to differentiate");
 
-  {
-    // No cancel hook in ComputeSensitivities: the GIL is released, and Ctrl-C is seen
-    // when it returns (Python handles the signal then).
+  Interrupt interrupt;
+  s.cancel = [&interrupt] { return interrupt.Poll(); };  // before every screening run
+  try {
     py::gil_scoped_release release;
     const auto t0 = std::chrono::steady_clock::now();
     out->result = opt::ComputeSensitivities(*screen, vehicle, s);
     out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  } catch (const opt::Cancelled&) {
+    interrupt.Rethrow();
+    throw;
   }
+  s.cancel = nullptr;
   return out;
 }
 
@@ -269,7 +274,8 @@ void RegisterSensitivity(py::module_& m) {
         "indicators: 'all' or names (band-max, dynamic-share, kbf, vdb, running-rms, ppv, pnorm); bands: "
         "'LOWEST:HIGHEST' or (lowest, highest) nominal centres [Hz] of band-max. step: h in (0, 0.2]. absolute: "
         "elasticities of L itself, not of L per axle load N.\n"
-        "Releases the GIL (no cancel hook: Ctrl-C is seen when it returns). Returns a railvib.SensitivityResult.");
+                "Releases the GIL; Ctrl-C is polled before every screening run (milliseconds apart on a warm Screening). "
+        "Returns a railvib.SensitivityResult.");
 }
 
 }  // namespace railvib::python

@@ -6,6 +6,8 @@ import _thread
 import csv
 import json
 import math
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -179,3 +181,16 @@ def test_sensitivity_equals_sensitivity_json_and_csv(cli, screening, tmp_path):
         railvib.sensitivity(ONE_BOGIE, screening, **{**SENS, "params": "none"})
     with pytest.raises(railvib.ConfigError, match="has no bogie type 'motor'"):
         railvib.sensitivity(ONE_BOGIE, screening, **SENS, types=["motor"])
+
+
+def test_sensitivity_honours_ctrl_c(screening):
+    # Ctrl-C from another thread (as a signal would arrive) while the C++ loop runs: the
+    # next poll, before a screening run, stops it.
+    railvib.sensitivity(ONE_BOGIE, screening, **SENS)  # warm
+    timer = threading.Timer(0.05, _thread.interrupt_main)
+    t = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        railvib.sensitivity(ONE_BOGIE, screening, **{**SENS, "params": "all", "indicators": "all", "seeds": [1, 2, 3]})
+    timer.join()
+    assert time.perf_counter() - t < 5.0

@@ -108,6 +108,7 @@ class Evaluator {
         c.excitation = setup_.excitation;
         c.seed = setup_.seeds[k];
         c.track_spectra = false;
+        if (setup_.cancel && setup_.cancel()) throw Cancelled("sensitivity: cancelled");
         const auto res = screen.Run(v, c);
         ++*runs_;
         const auto levels = screening::ComputeReceiverLevels(res, reference, tp, setup_.band_range);

@@ -35,6 +35,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -90,6 +91,10 @@ struct SensitivitySetup {
   screening::BandRange band_range{};
   double log_step{kDefaultSensitivityStep};  ///< h
   bool per_axle_load{true};            ///< divide the m/s indicators by N (file comment)
+  /// Polled before every screening run; when it returns true ComputeSensitivities
+  /// throws Cancelled (suspension_tuning.hpp). Empty: never polled. (The Python
+  /// binding polls Ctrl-C with it.)
+  std::function<bool()> cancel{};
 };
 
 /// One elasticity (file comment).
