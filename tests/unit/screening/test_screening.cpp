@@ -203,7 +203,7 @@ TEST_CASE("cache_stats counts what the caches built: a what-if builds nothing, a
   const screening::Screening s(Site(), Quick());
   CHECK(s.cache_stats().num_speed_transfers == 0);
   io::VehicleParams v = Thalys();
-  s.Run(v, Case(150, {10.0, 20.0}, Excitation::kFull));
+  s.Run(v, Case(150, {10.0, 40.0}, Excitation::kFull));
   const auto first = s.cache_stats();
   CHECK(first.num_speed_transfers == 1);
   CHECK(first.num_receiver_transfers == 2);
@@ -211,13 +211,15 @@ TEST_CASE("cache_stats counts what the caches built: a what-if builds nothing, a
   CHECK(first.num_contact_tables == 1);  // one wheelbase
   v.bogie_types[0].primary_stiffness *= 0.5;
   v.bogie_types[0].wheelset_mass *= 1.2;
-  s.Run(v, Case(150, {10.0, 20.0}, Excitation::kFull));
+  s.Run(v, Case(150, {10.0, 40.0}, Excitation::kFull));
   const auto what_if = s.cache_stats();
   CHECK(what_if.num_speed_transfers == first.num_speed_transfers);
   CHECK(what_if.num_receiver_transfers == first.num_receiver_transfers);
   CHECK(what_if.num_ground_transfers == first.num_ground_transfers);
-  s.Run(v, Case(150, {10.0, 40.0}, Excitation::kFull));
-  CHECK(s.cache_stats().num_receiver_transfers == 3);  // 40 m is new, 10 m is reused
+  // The record's lead grows with the farthest receiver (ScreeningSettings::
+  // record_lead_per_distance), so a new receiver nearer than the farthest keeps the record.
+  s.Run(v, Case(150, {20.0, 40.0}, Excitation::kFull));
+  CHECK(s.cache_stats().num_receiver_transfers == 3);  // 20 m is new, 40 m is reused
   CHECK(s.cache_stats().num_speed_transfers == 1);
 }
 
