@@ -254,6 +254,17 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
   // cost gradient points out of the box is held there and the rest is re-solved, until
   // no new parameter is held (at most n + 1 solves; those after the first start at
   // the previous optimum).
+  // options.cancel, polled after every iteration: SOLVER_ABORT stops Ceres at once.
+  struct CancelCallback : ceres::IterationCallback {
+    const std::function<bool()>* cancel = nullptr;
+    bool cancelled = false;
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+      if (!cancelled && (*cancel)()) cancelled = true;
+      return cancelled ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+    }
+  } cancel_callback;
+  cancel_callback.cancel = &options.cancel;
+  if (options.cancel) so.callbacks.push_back(&cancel_callback);
   // The first trust region from the gradient g = J' r at the start: with the LM
   // diagonal fixed at 1 the step is about R g for small J, so R = first_step / |g|_inf
   // makes the first step first_step long in the most sensitive ln p (a fixed R would
@@ -303,6 +314,7 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
   ceres::Solver::Summary summary;
   for (std::size_t pass = 0; pass <= n; ++pass) {
     ceres::Solve(so, &problem, &summary);
+    if (cancel_callback.cancelled) throw Cancelled("tuning: cancelled");
     // The next pass goes on with the trust region this one ended with.
     if (!summary.iterations.empty())
       so.initial_trust_region_radius =

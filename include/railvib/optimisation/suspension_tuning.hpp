@@ -52,6 +52,7 @@
 #pragma once
 
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -116,6 +117,16 @@ struct LogLeastSquaresOptions {
   /// the initial trust region is first_step / |J'r|_inf at the start (.cpp).
   double first_step{0.25};
   bool verbose{false};                ///< Ceres progress to stdout
+  /// Polled after every iteration (a ceres::IterationCallback); when it returns true the
+  /// solve stops and MinimiseLogLeastSquares throws Cancelled. Empty: never polled. (The
+  /// Python binding polls Ctrl-C with it.)
+  std::function<bool()> cancel{};
+};
+
+/// A solve stopped by LogLeastSquaresOptions::cancel.
+class Cancelled : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 struct LogLeastSquaresResult {
