@@ -60,6 +60,22 @@ constexpr int kParametricHarmonics = 4;
 // Default number of bays in the profile period when the rail is perfect.
 constexpr int kDefaultPeriodBays = 1024;
 
+// The profile period in sleeper bays (ProfilePeriod).
+int ProfilePeriodBays(const site::SiteParams& s) {
+  if (s.unevenness.psd_model == "none") return kDefaultPeriodBays;
+  const double l = s.track.support.sleeper_spacing;
+  const double bays = s.unevenness.profile_period / l;
+  const int period_bays = static_cast<int>(std::lround(bays));
+  if (std::abs(bays - period_bays) > 1e-6 * bays || period_bays % 64 != 0) {
+    std::ostringstream m;
+    m << "key 'unevenness.profile_period_m' = " << s.unevenness.profile_period
+      << ": the screening needs a whole number of sleeper bays that is a multiple of 64 (e.g. " << 1024 * l
+      << " m = 1024 x " << l << " m)";
+    throw ConfigError(m.str());
+  }
+  return period_bays;
+}
+
 
 
 // The record: the passage plus the lead on both sides (and the case's span), on a fast
@@ -127,20 +143,7 @@ struct Screening::Impl {
       : site(s), settings(st), bay(s.track),
         num_threads(st.num_threads > 0 ? st.num_threads
                                        : std::max(1, static_cast<int>(std::thread::hardware_concurrency()))) {
-    const double l = s.track.support.sleeper_spacing;
-    if (s.unevenness.psd_model == "none") {
-      period_bays = kDefaultPeriodBays;
-    } else {
-      const double bays = s.unevenness.profile_period / l;
-      period_bays = static_cast<int>(std::lround(bays));
-      if (std::abs(bays - period_bays) > 1e-6 * bays || period_bays % 64 != 0) {
-        std::ostringstream m;
-        m << "key 'unevenness.profile_period_m' = " << s.unevenness.profile_period
-          << ": the screening needs a whole number of sleeper bays that is a multiple of 64 (e.g. "
-          << 1024 * l << " m = 1024 x " << l << " m)";
-        throw ConfigError(m.str());
-      }
-    }
+    period_bays = ProfilePeriodBays(s);
     if (!(settings.sample_rate_hz > 2.0 * settings.max_freq_hz))
       throw ConfigError("screening: sample rate must exceed twice the highest frequency");
   }
@@ -250,6 +253,17 @@ struct Screening::Impl {
   }
 };
 
+double ProfilePeriod(const site::SiteParams& site) {
+  return ProfilePeriodBays(site) * site.track.support.sleeper_spacing;
+}
+
+std::pair<double, double> ProfileSpan(const ScreeningSettings& st, const ScreeningCase& c) {
+  if (c.distances.empty()) throw ConfigError("distances: give at least one receiver distance");
+  const double d_far = *std::max_element(c.distances.begin(), c.distances.end());
+  const double lead = std::max(st.record_lead_m, st.record_lead_per_distance * d_far);
+  return {-lead, lead};
+}
+
 double MinReceiverDistance(const track::TrackParams& track) {
   return soil::MinReceiverDistance({track.support.sleeper_spacing, track.track_gauge});
 }
@@ -273,6 +287,16 @@ void CheckCase(const site::SiteParams& site, const ScreeningSettings& st, const 
         << "] m (from the track centre line; at least 1 m beyond the outer rail seat)";
       throw ConfigError(m.str());
     }
+  if (c.profile && c.profile->period() > 0.0) {
+    const double lp = ProfilePeriod(site);
+    if (std::abs(c.profile->period() - lp) > 1e-9 * lp) {
+      std::ostringstream m;
+      m.precision(10);
+      m << "profile: period " << c.profile->period() << " m differs from the site's profile period " << lp
+        << " m (unevenness.profile_period_m, the screening's line spacing)";
+      throw ConfigError(m.str());
+    }
+  }
 }
 
 Screening::Screening(const site::SiteParams& site, ScreeningSettings settings)
@@ -495,10 +519,12 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   if (dynamic) {
     const double l = tp.support.sleeper_spacing;
     const double f_line_max = st.max_freq_hz * (1.0 + v / (0.9 * c_s)) + v / l;
-    const unevenness::RandomProfile profile =
-        c.excitation == Excitation::kFull ? unevenness::RandomProfile(im.site.unevenness, c.seed)
-                                          : unevenness::RandomProfile();
-    if (c.excitation == Excitation::kFull && im.site.unevenness.psd_model != "none") {
+    // The rail profile: the given one or the site's realisation of the seed (one concept,
+    // unevenness::PeriodicProfile; the time domain reads the same).
+    const unevenness::PeriodicProfile profile = c.excitation == Excitation::kFull
+                                                    ? unevenness::RunProfile(im.site.unevenness, c.seed, c.profile)
+                                                    : unevenness::PeriodicProfile();
+    if (!profile.lines().empty()) {
       const double lp = profile.period();
       if (std::abs(lp - N * l) > 1e-9 * lp) throw InternalError("profile period differs from the screening's");
     }

@@ -14,9 +14,11 @@
 #include "railvib/contact/hertz.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/fft.hpp"
+#include "railvib/core/units.hpp"
 #include "railvib/timedomain/newmark.hpp"
 #include "railvib/track/track_model.hpp"
 #include "railvib/unevenness/profile.hpp"
+#include "railvib/unevenness/periodic_profile.hpp"
 #include "railvib/vehicle/bogie_model.hpp"
 
 namespace railvib::timedomain {
@@ -47,10 +49,10 @@ class ProfileSampler {
  public:
   static constexpr double kPointsPerMinWavelength = 40.0;
   ProfileSampler() = default;
-  ProfileSampler(const unevenness::RandomProfile& profile, double min_wavelength) {
+  ProfileSampler(const unevenness::PeriodicProfile& profile, double min_wavelength) {
     if (profile.lines().empty()) return;
     period_ = profile.period();
-    const auto k_max = static_cast<std::size_t>(profile.first_index()) + profile.lines().size();
+    const auto k_max = static_cast<std::size_t>(profile.last_index()) + 1;
     const auto n_fine = static_cast<std::size_t>(std::ceil(period_ / (min_wavelength / kPointsPerMinWavelength)));
     const std::size_t n = fft::GoodFftSize(std::max(n_fine, 2 * k_max + 2));
     h_ = profile.SamplePeriod(n);
@@ -196,8 +198,32 @@ void CheckTrainTrackSettings(const vehicle::VehicleParams& vehicle, double speed
   }
 }
 
+namespace {
+// Sleepers of the FE section on either side of x = 0: the flexible half length and a
+// transition, in whole bays.
+int HalfSectionBays(const TrainTrackSettings& s, double bay) {
+  return static_cast<int>(std::ceil((0.5 * s.flexible_length + s.transition_length) / bay - 1e-9));
+}
+}  // namespace
+
+std::pair<double, double> ProfileSpan(const site::SiteParams& site, const TrainTrackSettings& s) {
+  const double bay = site.track.support.sleeper_spacing;
+  const double half = HalfSectionBays(s, bay) * bay;
+  return {-half - s.lead_in_length, half};
+}
+
 TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::VehicleParams& vehicle, double speed,
                                Excitation excitation, std::uint64_t seed, const TrainTrackSettings& s) {
+  return RunTrainTrack(site, vehicle, speed, excitation,
+                       excitation == Excitation::kFull ? unevenness::PeriodicProfile(
+                                                             unevenness::RandomProfile(site.unevenness, seed))
+                                                       : unevenness::PeriodicProfile(),
+                       s);
+}
+
+TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::VehicleParams& vehicle, double speed,
+                               Excitation excitation, const unevenness::PeriodicProfile& rail_profile,
+                               const TrainTrackSettings& s) {
   const auto wall_start = std::chrono::steady_clock::now();
   CheckTrainTrackSettings(vehicle, speed, excitation, s);
 
@@ -228,7 +254,7 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
 
   // ---- track section ----
   const double bay = tp.support.sleeper_spacing;
-  const int n_half = static_cast<int>(std::ceil((0.5 * s.flexible_length + s.transition_length) / bay - 1e-9));
+  const int n_half = HalfSectionBays(s, bay);
   const int num_sleepers = 2 * n_half + 1;
   const double half = n_half * bay;
   r.model_half_length = half;
@@ -289,9 +315,11 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
   const double a_last = wheels.back().offset;
 
   ProfileSampler profile;
-  if (excitation == Excitation::kFull) {
-    const unevenness::RandomProfile rp(site.unevenness, seed);
-    profile = ProfileSampler(rp, site.unevenness.min_wavelength);
+  if (excitation == Excitation::kFull && !rail_profile.lines().empty()) {
+    // Sampled at least as finely as the site's band asks (40 points per shortest
+    // wavelength), and finer if the profile holds shorter wavelengths.
+    const double shortest = units::kTwoPi / rail_profile.lines().back().wavenumber;
+    profile = ProfileSampler(rail_profile, std::min(site.unevenness.min_wavelength, shortest));
   }
 
   // ---- timing ----

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "railvib/core/fft.hpp"
+#include "railvib/unevenness/profile.hpp"
 
 namespace railvib::timedomain {
 
@@ -36,6 +37,7 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   sc.distances = c.distances;
   sc.excitation = c.excitation;
   sc.seed = c.seed;
+  sc.profile = c.profile;
   sc.track_spectra = false;
   TrainTrackSettings ts = c.train_track;
   ts.max_freq_hz = ss.max_freq_hz;
@@ -45,7 +47,10 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
 
   // The time domain first: the screenings' records then cover its span (and the ground
   // response uses their frequency step, so that the two paths share one grid).
-  out.run = RunTrainTrack(site, vehicle, c.speed, c.excitation, c.seed, ts);
+  out.run = RunTrainTrack(site, vehicle, c.speed, c.excitation,
+                          c.excitation == Excitation::kFull ? unevenness::RunProfile(site.unevenness, c.seed, c.profile)
+                                                            : unevenness::PeriodicProfile(),
+                          ts);
   for (const auto& w : out.run.warnings) out.warnings.push_back("time domain: " + w);
 
   GroundSettings gs;

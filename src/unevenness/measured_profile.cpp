@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <numbers>
 #include <sstream>
 
 #include "railvib/core/error.hpp"
@@ -84,6 +86,149 @@ std::vector<SpectralLine> MeasuredProfile::SpectralLines(double dx, double min_w
     lines.push_back(line);
   }
   return lines;
+}
+
+
+namespace {
+
+std::string Metres(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v << " m";
+  return s.str();
+}
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+ConditionedProfile ConditionProfile(const MeasuredProfile& record, const ProfileConditioning& c) {
+  const double lp = c.period;
+  if (!(lp > 0.0) || !(c.min_wavelength > 0.0) || !(c.max_wavelength > c.min_wavelength) ||
+      !(c.max_wavelength <= 0.5 * lp) || !std::isfinite(c.origin) || !(c.needed_end > c.needed_begin)) {
+    std::ostringstream m;
+    m << "measured profile conditioning: need period > 0, 0 < min_wavelength < max_wavelength <= period/2 and "
+         "needed_begin < needed_end; got period "
+      << Metres(lp) << ", band " << Metres(c.min_wavelength) << " .. " << Metres(c.max_wavelength) << ", span "
+      << Metres(c.needed_begin) << " .. " << Metres(c.needed_end);
+    throw ConfigError(m.str());
+  }
+  ConditionedProfile out;
+  const double half = 0.5 * lp;
+  if (c.needed_begin < -half || c.needed_end > half)
+    throw ConfigError("the passage needs track x = " + Metres(c.needed_begin) + " .. " + Metres(c.needed_end) +
+                      ", beyond one profile period (" + Metres(lp) + ", x = " + Metres(-half) + " .. " +
+                      Metres(half) + "): a measured profile would repeat within it");
+
+  // The tool's grid over one period, closed: x_j = -L_p/2 + j dx, j = 0 .. M.
+  const auto m = static_cast<std::int64_t>(ProfileGridSize(lp, c.min_wavelength));
+  const double dx = lp / static_cast<double>(m);
+  auto grid_x = [&](std::int64_t j) { return -half + static_cast<double>(j) * dx; };
+  // Round-off slack when comparing a record's end with the window's (a fraction of dx).
+  const double slack = 0.5 * dx;
+
+  // 1-2. The record in track coordinates, and the stretch U of the window it covers.
+  const double r0 = record.x_min() - c.origin, r1 = record.x_max() - c.origin;
+  const double record_length = r1 - r0;
+  auto record_at = [&](double x) {  // x in track coordinates, inside [r0, r1]
+    return record.Evaluate(std::clamp(x + c.origin, record.x_min(), record.x_max()));
+  };
+  const double taper = c.max_wavelength;
+  std::function<double(double)> value;
+  if (c.repeat) {
+    // End-match the record on its own ends, so that the repetitions join continuously.
+    const double h0 = record_at(r0), h1 = record_at(r1);
+    value = [&, h0, h1](double x) {
+      double u = std::fmod(x - r0, record_length);
+      if (u < 0.0) u += record_length;
+      return record_at(r0 + u) - (h0 + (h1 - h0) * u / record_length);
+    };
+    out.used_begin = -half;
+    out.used_end = half;
+    out.repeats = lp / record_length;
+  } else {
+    value = record_at;
+    out.used_begin = std::max(r0, -half);
+    out.used_end = std::min(r1, half);
+  }
+  const bool whole = out.used_begin <= -half + slack && out.used_end >= half - slack;
+  if (whole) {
+    out.used_begin = -half;
+    out.used_end = half;
+  }
+  out.tapered = !whole;
+  const double inner_begin = out.tapered ? out.used_begin + taper : out.used_begin;
+  const double inner_end = out.tapered ? out.used_end - taper : out.used_end;
+  if (c.needed_begin < inner_begin - slack || c.needed_end > inner_end + slack) {
+    std::ostringstream msg;
+    msg << "the measured profile covers track x = " << Metres(r0) << " .. " << Metres(r1) << " (x_m - origin, origin "
+        << Metres(c.origin) << "), but the passage needs x = " << Metres(c.needed_begin) << " .. "
+        << Metres(c.needed_end)
+        << (out.tapered ? " and " + Metres(taper) + " beyond each end for the taper to zero" : std::string())
+        << ": a record of at least " << Metres(c.needed_end - c.needed_begin + (out.tapered ? 2.0 * taper : 0.0))
+        << " placed over it";
+    throw ConfigError(msg.str());
+  }
+  if (!c.repeat && (r0 < -half - slack || r1 > half + slack))
+    out.notes.push_back("the record extends beyond the profile period x = " + Metres(-half) + " .. " + Metres(half) +
+                        " (track coordinates): only that period of it is used");
+
+  // The record's resolution: the shortest wavelength it resolves is twice its median spacing.
+  std::vector<double> spacing;
+  for (std::size_t i = 1; i < record.x().size(); ++i) spacing.push_back(record.x()[i] - record.x()[i - 1]);
+  out.median_spacing = Median(spacing);
+  out.min_wavelength = c.min_wavelength;
+  out.max_wavelength = c.max_wavelength;
+  constexpr double kSpacingSlack = 1e-9;  // relative: a spacing of exactly λ_min/2 resolves λ_min
+  if (2.0 * out.median_spacing > c.min_wavelength * (1.0 + kSpacingSlack)) {
+    out.min_wavelength = 2.0 * out.median_spacing;
+    if (!(out.min_wavelength < c.max_wavelength))
+      throw ConfigError("the measured profile's median sample spacing " + Metres(out.median_spacing) +
+                        " resolves no wavelength of the band " + Metres(c.min_wavelength) + " .. " +
+                        Metres(c.max_wavelength) + " (the shortest it resolves is twice the spacing)");
+    out.notes.push_back("the record's median sample spacing " + Metres(out.median_spacing) +
+                        " resolves wavelengths down to " + Metres(out.min_wavelength) + ", not " +
+                        Metres(c.min_wavelength) + ": the band " + Metres(c.min_wavelength) + " .. " +
+                        Metres(out.min_wavelength) + " is left empty");
+  }
+
+  // 3. Samples on the grid over U, the end-matching line and the mean removed.
+  const double u0 = out.used_begin, u1 = out.used_end;
+  const double e0 = value(u0), e1 = value(u1);
+  out.trend_slope = (e1 - e0) / (u1 - u0);
+  Vec samples = Vec::Zero(m);
+  std::vector<std::int64_t> inside;
+  for (std::int64_t j = 0; j < m; ++j) {
+    const double x = grid_x(j);
+    if (x < u0 - 1e-9 * dx || x > u1 + 1e-9 * dx) continue;
+    samples[j] = value(x) - (e0 + out.trend_slope * (x - u0));
+    inside.push_back(j);
+  }
+  if (inside.empty()) throw ConfigError("the measured profile covers no point of the profile grid");
+  double mean = 0.0, raw_mean = 0.0;
+  for (std::int64_t j : inside) {
+    mean += samples[j];
+    raw_mean += value(grid_x(j));
+  }
+  mean /= static_cast<double>(inside.size());
+  out.mean_removed = raw_mean / static_cast<double>(inside.size());  // the record's mean level over U
+  for (std::int64_t j : inside) samples[j] -= mean;
+
+  // 4. Taper to zero at the ends of a stretch shorter than the period.
+  if (out.tapered)
+    for (std::int64_t j : inside) {
+      const double x = grid_x(j);
+      const double from_end = std::min(x - u0, u1 - x);
+      if (from_end < taper) samples[j] *= 0.5 * (1.0 - std::cos(std::numbers::pi * std::max(0.0, from_end) / taper));
+    }
+
+  // 5. The band's lines of one period.
+  const auto [k_min, k_max] = BandLineIndices(lp, out.min_wavelength, out.max_wavelength);
+  out.profile = PeriodicProfile::FromPeriodSamples(lp, -half, samples, k_min, k_max);
+  return out;
 }
 
 }  // namespace railvib::unevenness

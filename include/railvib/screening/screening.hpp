@@ -71,6 +71,7 @@
 #include "railvib/site/site_params.hpp"
 #include "railvib/soil/ground_transfer.hpp"
 #include "railvib/track/track_params.hpp"
+#include "railvib/unevenness/periodic_profile.hpp"
 #include "railvib/vehicle/vehicle_params.hpp"
 
 namespace railvib::screening {
@@ -119,7 +120,11 @@ struct ScreeningCase {
   double speed = 0.0;                    ///< v [m/s]
   std::vector<double> distances{5.0, 10.0, 20.0, 40.0};  ///< d [m] from the track centre line
   Excitation excitation = Excitation::kFull;
-  std::uint64_t seed = 1;                ///< unevenness realisation
+  std::uint64_t seed = 1;                ///< unevenness realisation (unless `profile` is given)
+  /// The rail profile (excitation full), instead of the site's realisation of `seed`
+  /// (unevenness::RunProfile); its period must be ProfilePeriod(site). E.g. a measured
+  /// profile (unevenness/measured_profile.hpp ConditionProfile).
+  std::optional<unevenness::PeriodicProfile> profile{};
   bool track_spectra = true;             ///< also compute rail deflection and ballast force spectra
   /// The dynamic loads' ground transfer over this finite section only, as the
   /// time-domain verification's FE section carries them (the constant loads' line stays on
@@ -160,10 +165,22 @@ struct ScreeningResult {
   double time_s(std::size_t i) const { return t0 + static_cast<double>(i) * dt; }
 };
 
+/// The period L_p [m] of the profile lines the screening takes on the site: the site's
+/// unevenness.profile_period_m, or 1024 sleeper bays for a perfect rail (psd_model
+/// "none"). @throws ConfigError unless it is a whole number of bays, a multiple of 64.
+double ProfilePeriod(const site::SiteParams& site);
+
+/// The track stretch [m] (x = 0 the receivers' foot point) whose profile the case's
+/// receivers feel: the record lead either side of x = 0 (ScreeningSettings: the larger
+/// of record_lead_m and record_lead_per_distance x the farthest distance). Loads beyond
+/// it reach the receivers only at the record's ends. A measured profile must cover it.
+std::pair<double, double> ProfileSpan(const ScreeningSettings& settings, const ScreeningCase& c);
+
 /// Checks a case against the site and the settings before anything is computed: the
 /// speed in [kMinSpeed, kMaxSpeed], at least one distance, each in
-/// [MinReceiverDistance, MaxReceiverDistance]. Screening::Run calls it too.
-/// @throws ConfigError naming the field (speed, distances), the value and the range.
+/// [MinReceiverDistance, MaxReceiverDistance], and a given profile's period
+/// (ProfilePeriod). Screening::Run calls it too.
+/// @throws ConfigError naming the field (speed, distances, profile), the value and the range.
 void CheckCase(const site::SiteParams& site, const ScreeningSettings& settings, const ScreeningCase& c);
 
 /// What Screening::Run of a case costs, estimated before it runs. Run caches, per

@@ -8,7 +8,9 @@
 // the receiver's foot point at x = 0, which is a sleeper (the middle sleeper of the
 // FE section); the train runs towards +x, its nose passes x = 0 at t = 0, wheel k
 // (a_k behind the nose) is at x_k(t) = v t - a_k and sees the unevenness
-// h(x_k) of RandomProfile(site.unevenness, seed) (the screening's realisation).
+// h(x_k) of the run's profile: RandomProfile(site.unevenness, seed) (the screening's
+// realisation), or a given unevenness::PeriodicProfile (e.g. a measured one), the
+// same object the screening reads.
 // Vertical quantities positive DOWNWARD. On the rigid lead-in each wheel's
 // unevenness is faded in over unevenness_ramp_length of travel from where it starts
 // (the static state is then on a locally smooth rail); beyond that, and everywhere on
@@ -84,6 +86,7 @@
 #include "railvib/core/types.hpp"
 #include "railvib/screening/screening.hpp"
 #include "railvib/site/site_params.hpp"
+#include "railvib/unevenness/periodic_profile.hpp"
 #include "railvib/vehicle/vehicle_params.hpp"
 
 namespace railvib::timedomain {
@@ -215,10 +218,23 @@ double MaxTimeStep(const vehicle::VehicleParams& vehicle, double max_freq_hz, Ex
 void CheckTrainTrackSettings(const vehicle::VehicleParams& vehicle, double speed, Excitation excitation,
                              const TrainTrackSettings& settings);
 
-/// Runs the train over the track. @param speed v [m/s] > 0. @param seed unevenness.
+/// The track stretch [m] whose profile the run needs: from where the nose starts (the
+/// lead-in before the FE section) to the FE section's far end, [-half - lead_in, half],
+/// half the FE section's half length (flexible section and transitions, whole bays).
+/// The wheels ride the rigid rail beyond it too, but what they do there reaches the
+/// ground only through their state entering the section. A measured profile must cover it.
+std::pair<double, double> ProfileSpan(const site::SiteParams& site, const TrainTrackSettings& settings);
+
+/// Runs the train over the track with the profile `profile` (excitation full; ignored
+/// otherwise). @param speed v [m/s] > 0.
 /// @throws ConfigError on bad settings (CheckTrainTrackSettings); NumericalError on
 /// divergence, Newton failure (one step, or the mean near the maximum) or an
 /// energy-balance violation.
+TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::VehicleParams& vehicle,
+                               double speed, Excitation excitation, const unevenness::PeriodicProfile& profile,
+                               const TrainTrackSettings& settings = {});
+
+/// The same with the site's realisation RandomProfile(site.unevenness, seed).
 TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::VehicleParams& vehicle,
                                double speed, Excitation excitation, std::uint64_t seed,
                                const TrainTrackSettings& settings = {});

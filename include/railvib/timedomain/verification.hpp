@@ -30,6 +30,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,9 @@ struct VerificationCase {
   std::vector<double> distances{10.0, 20.0};  ///< receivers d [m] from the track centre line
   Excitation excitation = Excitation::kFull;
   std::uint64_t seed = 1;                    ///< unevenness realisation, the same for both paths
+  /// The rail profile of both paths instead of the seed's realisation (excitation full;
+  /// ScreeningCase::profile): one unevenness::PeriodicProfile, so both see the same h(x).
+  std::optional<unevenness::PeriodicProfile> profile{};
   /// Settings of the time-domain run; its max_freq_hz is replaced by the screening's.
   TrainTrackSettings train_track{};
   /// false: the time domain only (the run and its ground response); no screening and
