@@ -1,8 +1,10 @@
 #include "cli_common.hpp"
+#include "run_output.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -15,6 +17,7 @@
 
 #include "railvib/core/error.hpp"
 #include "railvib/io/atomic_file.hpp"
+#include "railvib/io/json.hpp"
 #include "railvib/io/toml_archive.hpp"
 #include "railvib/screening/screening.hpp"
 #include "railvib/soil/greens_cache.hpp"
@@ -231,14 +234,47 @@ void PrepareOutputDir(const std::string& dir, bool force) {
   CheckWritableDir("--out", dir, NearestExisting(dir));
 }
 
-OutputDir::OutputDir(std::string dir, bool force) : dir_(std::move(dir)) {
-  if (!dir_.empty()) PrepareOutputDir(dir_, force);
+OutputDir::OutputDir(std::string dir, bool force, std::string command)
+    : dir_(std::move(dir)), command_(std::move(command)) {
+  namespace fs = std::filesystem;
+  if (dir_.empty()) return;
+  PrepareOutputDir(dir_, force);
+  std::error_code ec;
+  if (force && fs::is_directory(dir_, ec) && !fs::is_empty(dir_, ec)) {
+    if (!fs::is_regular_file(fs::path(dir_) / kManifestFile, ec))
+      throw ConfigError("--out '" + dir_ + "' holds files that railvib did not write (no " + kManifestFile +
+                        "): --force replaces only a directory railvib wrote; move them away or choose another --out");
+    replace_ = true;
+  }
+}
+
+bool OutputDir::Contains(const std::string& file) const {
+  namespace fs = std::filesystem;
+  if (dir_.empty() || file.empty()) return false;
+  std::error_code ec;
+  const fs::path d = fs::weakly_canonical(dir_, ec), f = fs::weakly_canonical(file, ec);
+  const auto mismatch = std::mismatch(d.begin(), d.end(), f.begin(), f.end());
+  return mismatch.first == d.end();
 }
 
 void OutputDir::Create() {
   namespace fs = std::filesystem;
-  if (dir_.empty() || !created_.empty()) return;
+  if (dir_.empty() || !created_.empty() || !stash_.empty()) return;
   std::error_code ec;
+  if (replace_) {
+    // The previous run's entries go aside, back if this run fails, away when it commits.
+    const fs::path stash = fs::path(dir_) / (".railvib-replaced." + std::to_string(::getpid()));
+    fs::create_directory(stash, ec);
+    if (ec) throw std::runtime_error("--out '" + dir_ + "': cannot replace its contents: " + ec.message());
+    stash_ = stash.string();
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      if (e.path() == stash) continue;
+      fs::rename(e.path(), stash / e.path().filename(), ec);
+      if (ec) throw std::runtime_error("--out '" + dir_ + "': cannot move '" + e.path().string() + "' aside: " +
+                                       ec.message());
+    }
+    return;
+  }
   // The topmost directory this call creates: the child of the nearest existing ancestor.
   const fs::path target = fs::absolute(dir_, ec);
   const fs::path existing = NearestExisting(target);
@@ -253,10 +289,41 @@ void OutputDir::Create() {
   }
 }
 
-OutputDir::~OutputDir() {
-  if (committed_ || created_.empty()) return;
+void OutputDir::Commit() {
+  namespace fs = std::filesystem;
+  if (dir_.empty() || committed_) return;
+  Create();  // a run that wrote nothing still leaves its (empty) directory and manifest
+  std::vector<std::string> files;
   std::error_code ec;
-  std::filesystem::remove_all(created_, ec);  // a failed run leaves no directory behind
+  for (const auto& e : fs::recursive_directory_iterator(dir_, ec)) {
+    if (!stash_.empty() && (e.path() == fs::path(stash_) || e.path().parent_path() == fs::path(stash_))) continue;
+    const std::string rel = fs::relative(e.path(), dir_, ec).string();
+    if (e.is_regular_file() && rel != kManifestFile && rel.rfind(".railvib-replaced.", 0) != 0) files.push_back(rel);
+  }
+  std::sort(files.begin(), files.end());
+  io::JsonWriter j;
+  j.BeginObject().Key("schema_version").Integer(kSchemaVersion).Field("command", command_);
+  j.Field("railvib_version", RAILVIB_VERSION).Key("files").BeginArray();
+  for (const auto& f : files) j.String(f);
+  j.EndArray().EndObject();
+  io::WriteFileAtomic(fs::path(dir_) / kManifestFile, j.str());
+  committed_ = true;
+  if (!stash_.empty()) fs::remove_all(stash_, ec);
+}
+
+OutputDir::~OutputDir() {
+  namespace fs = std::filesystem;
+  if (committed_) return;
+  std::error_code ec;
+  if (!stash_.empty()) {  // a failed --force run: what it wrote goes, the previous files come back
+    for (const auto& e : fs::directory_iterator(dir_, ec))
+      if (e.path() != fs::path(stash_)) fs::remove_all(e.path(), ec);
+    for (const auto& e : fs::directory_iterator(stash_, ec)) fs::rename(e.path(), fs::path(dir_) / e.path().filename(), ec);
+    fs::remove_all(stash_, ec);
+    return;
+  }
+  if (created_.empty()) return;
+  fs::remove_all(created_, ec);  // a failed run leaves no directory behind
 }
 
 void WarnIfCacheUnwritable() {

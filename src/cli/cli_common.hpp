@@ -99,23 +99,37 @@ void PrepareOutputDir(const std::string& dir, bool force);
 /// written, and removed again, with whatever was written into it, if the command
 /// fails before Commit() and this object created it. An empty `dir` (no --out) makes
 /// every call a no-op.
+///
+/// Commit() writes manifest.json (schema version, command, railvib version, the files)
+/// into the directory. With `force` a non-empty directory is replaced, not added to:
+/// it must hold a manifest.json (a directory railvib wrote: railvib deletes no file it
+/// did not write), Create() moves its entries aside, Commit() deletes them, and a run
+/// that fails before Commit() puts them back.
 class OutputDir {
  public:
-  OutputDir(std::string dir, bool force);
+  OutputDir(std::string dir, bool force, std::string command = {});
   ~OutputDir();
   OutputDir(const OutputDir&) = delete;
   OutputDir& operator=(const OutputDir&) = delete;
 
   void Create();
-  void Commit() { committed_ = true; }
+  void Commit();
   bool empty() const { return dir_.empty(); }
   const std::string& path() const { return dir_; }
+  /// Whether `file` lies in the directory (which --force replaces).
+  bool Contains(const std::string& file) const;
 
  private:
   std::string dir_;
+  std::string command_;
   std::string created_;  ///< the topmost directory Create() made (to remove on failure), or empty
+  std::string stash_;    ///< where Create() moved the replaced entries, or empty
+  bool replace_ = false;
   bool committed_ = false;
 };
+
+/// The manifest OutputDir writes into every output directory.
+inline constexpr const char* kManifestFile = "manifest.json";
 
 /// Warns once per process on stderr if the Green's function cache directory
 /// (soil/greens_cache.hpp) cannot be written: every run then rebuilds its tables

@@ -7,9 +7,10 @@
 //
 // Input: one row per (group, receiver); `railvib screen` summary.csv and `railvib
 // verify` tables read directly (distance_m, ppv_m_per_s). Groups: by default the
-// rows are grouped by the 'vehicle' column and, if the file has one, by
-// 'speed_m_per_s' too (one attenuation curve per train and speed); a file without a
-// 'vehicle' column is one group. --group-column names other columns (comma-separated;
+// rows are grouped by the 'vehicle' column and, if the file has them, by
+// 'speed_m_per_s', 'case_index' and 'path' too (one attenuation curve per case, train,
+// speed and solution path: the tidy tables of docs/output-formats.md); a file without
+// a 'vehicle' column is one group. --group-column names other columns (comma-separated;
 // each must exist) or "" for no grouping.
 #include <algorithm>
 #include <cmath>
@@ -64,6 +65,7 @@ std::string GroupValue(const io::CsvData& csv, std::size_t row, std::size_t col)
     std::snprintf(buf, sizeof buf, "%.0f km/h", csv.Number(row, col) * 3.6);
     return buf;
   }
+  if (csv.columns[col] == "case_index") return "#" + text;
   return text;
 }
 
@@ -75,7 +77,8 @@ std::vector<Group> ReadGroups(const FitOptions& o) {
     for (const auto& g : SplitNonEmpty(o.group_column, ',')) group_cols.push_back(csv.Column(g));
   } else if (csv.HasColumn(kDefaultGroupColumn)) {
     group_cols.push_back(csv.Column(kDefaultGroupColumn));
-    if (csv.HasColumn("speed_m_per_s")) group_cols.push_back(csv.Column("speed_m_per_s"));
+    for (const char* c : {"speed_m_per_s", "case_index", "path"})
+      if (csv.HasColumn(c)) group_cols.push_back(csv.Column(c));
   }
   std::vector<Group> groups;
   std::map<std::string, std::size_t> index;
@@ -255,7 +258,7 @@ void RegisterFit(CLI::App& app) {
   cmd->add_option("--y-column", o.y_column, "level column (PPV or PPV/N, > 0)")->capture_default_str();
   cmd->add_option("--group-column", o.group_column,
                   "column(s) telling groups (trains) apart, comma-separated, \"\" for none; default: vehicle and, "
-                  "if present, speed_m_per_s")
+                  "if present, speed_m_per_s, case_index and path")
       ->each([](const std::string&) { o.group_given = true; });
   AddPlotOption(cmd, o.plot, "a log-log plot of the data and fits");
   cmd->add_flag("--json", o.json, "print JSON instead of the table");

@@ -7,6 +7,8 @@
 //   railvib screen --excitation axle-loads --distances 10 --json
 //   railvib screen --realisations 20 --seed 7        # PPV statistics over unevenness realisations
 //   railvib screen --cases sweep.csv --shard 3/16 --out shard3   # one task of a job array
+//   railvib screen --profile measured.csv --distances 10,20     # a measured rail profile
+//   railvib screen --seed 3 --profile-out seed3.csv              # the realised profile, to replay
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,12 +21,14 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "profile_options.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/atomic_file.hpp"
 #include "railvib/io/csv.hpp"
 #include "railvib/io/json.hpp"
 #include "railvib/screening/screening.hpp"
+#include "railvib/unevenness/profile.hpp"
 #include "screen_report.hpp"
 
 namespace railvib::cli {
@@ -51,6 +55,7 @@ struct ScreenOptions {
   bool fit = false;
   std::string cases;
   std::string shard;
+  ProfileOptions profile;
   // The options that a case list replaces: given together with --cases, an error.
   std::vector<const CLI::Option*> case_options;
 };
@@ -58,10 +63,10 @@ struct ScreenOptions {
 // Above these, the estimate is printed on stderr before the run starts.
 constexpr double kNoteMemoryBytes = 1e9;
 constexpr double kNoteSeconds = 10.0;
-// Memory of the output tables per cell (a CsvTable cell and its text) [B], and the
-// bytes per cell of the CSV files.
-constexpr double kTableBytesPerCell = 64.0;
-constexpr double kFileBytesPerCell = 24.0;
+// Memory of the output tables per record row (its text, with the case key) [B], and
+// the bytes per row of the CSV files (the same text).
+constexpr double kTableBytesPerRow = RunTables::kBytesPerRecordRow;
+constexpr double kFileBytesPerRow = RunTables::kBytesPerRecordRow;
 // The process without the screening's caches: code, presets, FFT plans [B].
 constexpr double kProcessBytes = 64e6;
 
@@ -74,22 +79,36 @@ std::vector<CaseSpec> BuildCases(const ScreenOptions& o) {
         throw ConfigError(opt->get_name() + " cannot be combined with --cases " + o.cases +
                           ": the case list gives every case's vehicle, site, speed and overrides");
     const io::CsvData csv = io::ReadCsv(o.cases);
-    const std::size_t cv = csv.Column("vehicle"), cs = csv.Column("site"), cp = csv.Column("speed_m_per_s");
+    // Columns by name: vehicle, site, the speed as speed_kmh or speed_m_per_s (one of
+    // them), and optionally overrides; any other column is an error (a typo must not
+    // leave a setting out silently).
+    for (const auto& col : csv.columns)
+      if (col != "vehicle" && col != "site" && col != "speed_m_per_s" && col != "speed_kmh" && col != "overrides")
+        throw ConfigError(o.cases + ": column '" + col +
+                          "' is not one of vehicle, site, speed_m_per_s or speed_kmh, overrides");
+    const bool mps = csv.HasColumn("speed_m_per_s"), kmh = csv.HasColumn("speed_kmh");
+    if (mps == kmh)
+      throw ConfigError(o.cases + ": give the speed in exactly one column, speed_m_per_s or speed_kmh (" +
+                        std::string(mps ? "both are there" : "neither is there") + ")");
+    const std::size_t cv = csv.Column("vehicle"), cs = csv.Column("site");
+    const std::size_t cp = csv.Column(mps ? "speed_m_per_s" : "speed_kmh");
     const bool has_set = csv.HasColumn("overrides");
     for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+      const std::string row = o.cases + ": data row " + std::to_string(r + 1) + ": ";
       CaseSpec c;
       c.index = static_cast<int>(r);
       c.vehicle = csv.rows[r][cv];
       c.site = csv.rows[r][cs];
-      c.speed = csv.Number(r, cp);
+      if (c.vehicle.empty()) throw ConfigError(row + "column 'vehicle' is empty");
+      if (c.site.empty()) throw ConfigError(row + "column 'site' is empty");
+      c.speed = mps ? csv.Number(r, cp) : units::KmhToMps(csv.Number(r, cp));
       if (has_set) {
         // "vehicle:key=value;site:key=value"
         for (const auto& item : SplitNonEmpty(csv.rows[r][csv.Column("overrides")], ';')) {
           if (item.rfind("vehicle:", 0) == 0) c.set_vehicle.push_back(item.substr(8));
           else if (item.rfind("site:", 0) == 0) c.set_site.push_back(item.substr(5));
           else
-            throw ConfigError(o.cases + ": data row " + std::to_string(r + 1) + ": override '" + item +
-                              "' must start with vehicle: or site:");
+            throw ConfigError(row + "override '" + item + "' must start with vehicle: or site:");
         }
       }
       cases.push_back(c);
@@ -201,11 +220,11 @@ RunEstimate EstimateRun(const ScreenOptions& o, const ResolvedCases& rc, const s
     }
     max_bins = std::max(max_bins, ce.num_bins);
     lines = std::max(lines, ce.num_lines);
-    // Output tables: time histories and spectra of every receiver.
+    // Output tables: time histories and spectra of every receiver (rows).
     const double cells = static_cast<double>(distances.size()) * (ce.num_samples + 2.0 * ce.num_bins);
     if (!o.out.empty()) {
-      e.memory_bytes += kTableBytesPerCell * cells;
-      e.file_bytes += kFileBytesPerCell * cells;
+      e.memory_bytes += kTableBytesPerRow * cells;
+      e.file_bytes += kFileBytesPerRow * cells;
     }
   }
   e.detail = std::to_string(cases.size()) + " case" + (cases.size() == 1 ? "" : "s") + ", " +
@@ -245,6 +264,11 @@ void RunScreen(const ScreenOptions& o) {
     throw ConfigError("--seed " + o.seed + " with --realisations " + std::to_string(o.realisations) +
                       ": the seeds seed .. seed + realisations - 1 must stay in [0, " + std::to_string(kMaxSeed) + "]");
   const screening::Excitation excitation = screening::ParseExcitation(o.excitation);
+  o.profile.Check(o.excitation);
+  if (o.profile.given() && o.realisations > 1)
+    throw ConfigError("--realisations " + std::to_string(o.realisations) +
+                      " with --profile: a measured profile is one deterministic excitation, with no realisations to "
+                      "average over; give --realisations 1 or leave out --profile");
   const std::vector<double> distances = ParsePositiveList("--distances", o.distances);
   if (o.fit && distances.size() < 3)
     throw ConfigError("--fit needs at least 3 --distances (2 parameters and 1 degree of freedom), got " +
@@ -262,7 +286,39 @@ void RunScreen(const ScreenOptions& o) {
   }
   const RunEstimate estimate = EstimateRun(o, resolved, cases, distances, excitation);
   CheckResources(o, estimate);
-  OutputDir out_dir(o.out, o.force);
+  // The rail profile of each site: --profile conditioned onto the site's period over the
+  // stretch the receivers feel, or the site's realisation of the seed (for --profile-out).
+  std::map<std::string, unevenness::PeriodicProfile> profiles;
+  std::map<std::string, double> profile_min_wavelength;
+  if (excitation == screening::Excitation::kFull && (o.profile.given() || !o.profile.out.empty()))
+    for (const auto& [key, screen] : resolved.screens) {
+      if (o.profile.given()) {
+        screening::ScreeningCase sc;
+        sc.distances = distances;
+        const auto conditioned =
+            LoadRunProfile(o.profile, screen->site(), screening::ProfileSpan(screen->settings(), sc));
+        profiles[key] = conditioned.profile;
+        profile_min_wavelength[key] = conditioned.min_wavelength;
+      } else {
+        profiles[key] = unevenness::RandomProfile(screen->site().unevenness, seed);
+        profile_min_wavelength[key] = screen->site().unevenness.min_wavelength;
+      }
+    }
+  if (!o.profile.out.empty() && profiles.size() > 1) {
+    const auto& first = profiles.begin()->second.lines();
+    for (const auto& [key, p] : profiles) {
+      bool same = p.lines().size() == first.size();
+      for (std::size_t i = 0; same && i < first.size(); ++i)
+        same = p.lines()[i].amplitude == first[i].amplitude && p.lines()[i].phase == first[i].phase;
+      if (!same)
+        throw ConfigError("--profile-out writes one profile, but the cases' sites have different rail profiles (" +
+                          profiles.begin()->first + " and " + key + "): screen one site at a time");
+    }
+  }
+  OutputDir out_dir(o.out, o.force, "screen");
+  if (o.force && out_dir.Contains(o.profile.file))
+    throw ConfigError("--profile '" + o.profile.file + "' lies in --out '" + o.out +
+                      "', whose contents --force replaces: move it out first");
   WarnIfCacheUnwritable();
 
   std::vector<CaseOutcome> outcomes;
@@ -277,6 +333,16 @@ void RunScreen(const ScreenOptions& o) {
     sc.distances = distances;
     sc.excitation = excitation;
     sc.seed = seed;
+    if (o.profile.given() && excitation == screening::Excitation::kFull)
+      sc.profile = profiles.at(ResolvedCases::SiteKey(c));
+    out.key.case_index = c.index;
+    out.key.vehicle = out.vehicle.name;
+    out.key.site = out.site.name;
+    out.key.overrides = OverridesText(c.set_vehicle, c.set_site);
+    out.key.excitation = o.excitation;
+    if (excitation == screening::Excitation::kFull && !o.profile.given()) out.key.seed = seed;
+    if (o.profile.given()) out.key.profile = o.profile.file;
+    out.key.speed = c.speed;
     out.result = screen->Run(out.vehicle, sc);
     for (const auto& w : out.result.warnings) std::cerr << "warning: " << w << "\n";
     // PPV statistics over realisations (seed, seed+1, ...).
@@ -315,25 +381,41 @@ void RunScreen(const ScreenOptions& o) {
     }
   }
 
+  LabelCases(outcomes);
   ReportSettings rs;
   rs.fit = o.fit;
   rs.excitation = o.excitation;
   rs.seed = seed;
+  rs.profile = o.profile.file;
   rs.realisations = o.realisations;
   rs.estimated_memory_bytes = estimate.memory_bytes;
   rs.estimated_cpu_seconds = estimate.seconds;
+  const std::string profile_what =
+      o.profile.given() ? "--profile " + o.profile.file + " as conditioned by railvib screen"
+                        : "the site's random profile, seed " + std::to_string(seed) + " (railvib screen)";
+  auto write_profile = [&] {
+    if (o.profile.out.empty() || profiles.empty()) return;
+    WriteRunProfile(o.profile, profiles.begin()->second, profile_min_wavelength.begin()->second,
+                    profile_what + ", site " + resolved.screens.begin()->second->site().name);
+  };
   if (!out_dir.empty()) {
     out_dir.Create();
     WriteScreenFiles(outcomes, rs, o.out, o.plot);
+    write_profile();
     out_dir.Commit();
+  } else {
+    write_profile();
   }
   if (o.json) {
     std::cout << ScreenJson(outcomes, rs);
     return;
   }
   PrintScreenTable(outcomes, rs, std::cout);
-  if (!o.out.empty()) std::cout << "\nwrote " << o.out << "/ (summary.csv, bands.csv, time_histories.csv, "
-                                << "spectra.csv, contact_forces.csv" << (o.plot ? ", *.png" : "") << ")\n";
+  if (!o.out.empty())
+    std::cout << "\nwrote " << o.out << "/ (summary.csv, bands.csv, time_histories.csv, ground_spectra.csv, "
+              << "track_spectra.csv, contact_forces.csv, the resolved presets" << (o.fit ? ", attenuation_fit.csv" : "")
+              << (o.plot ? ", *.png" : "") << ", manifest.json)\n";
+  if (!o.profile.out.empty()) std::cout << "wrote " << o.profile.out << " (the rail profile of the run)\n";
 }
 
 }  // namespace
@@ -374,15 +456,17 @@ void RegisterScreen(CLI::App& app) {
                   "refuse a run whose estimated memory (printed on stderr when large) exceeds this [GB]")
       ->capture_default_str();
   cmd->add_option("--out,-o", o.out, "output directory for CSV files (and plots)");
-  cmd->add_flag("--force", o.force, "allow --out to overwrite an existing, non-empty directory");
+  cmd->add_flag("--force", o.force,
+                "replace the contents of an existing --out directory that railvib wrote (it holds manifest.json)");
   cmd->add_flag("--json", o.json, "print a JSON summary on stdout instead of the table");
   cmd->add_flag("--plot", o.plot, "write PNG plots (time histories, one-third octaves, PPV vs distance) into --out");
+  AddProfileOptions(cmd, o.profile);
   cmd->add_flag("--fit", o.fit,
-                "fit PPV(d) = A (d/10 m)^-n per vehicle and speed (log space, Ceres); adds n and its 95% CI "
-                "to the table, JSON and summary.csv");
+                "fit PPV(d) = A (d/10 m)^-n per case (log space, Ceres); adds n and its 95% CI to the table "
+                "and JSON, and writes attenuation_fit.csv");
   cmd->add_option("--cases", o.cases,
-                  "case list CSV with columns vehicle,site,speed_m_per_s[,overrides] (overrides: "
-                  "'vehicle:key=value;site:key=value'); replaces --vehicle, --site, --speed and --set-*");
+                  "case list CSV with columns vehicle,site, speed_m_per_s or speed_kmh, and optionally overrides "
+                  "('vehicle:key=value;site:key=value'); replaces --vehicle, --site, --speed and --set-*");
   cmd->add_option("--shard", o.shard, "with --cases: run only cases with index % N == i, given as i/N (job arrays)");
   cmd->callback([] { RunScreen(o); });
 }

@@ -8,28 +8,36 @@
 // The contact force range and the loss-of-contact events are those on the flexible
 // section away from the transitions; the transitions' are reported separately
 // (train_track_run.hpp "Statistics").
-// With --out: summary.csv (PPV, PPV/N, ratio per receiver; `railvib fit` reads it),
-// bands.csv, time_histories.csv and screening_time_histories.csv (ground velocity),
-// spectra.csv, contact_forces.csv (every wheel, and the rail deflection at x = 0),
-// ballast_forces.csv (every sleeper of the flexible section), static_state.csv (every
-// wheel at the static equilibrium) and, with --plot, both paths' time histories and
-// spectra on one figure each. --no-compare runs the time domain alone (no screening:
-// no screening columns, bands.csv or screening_time_histories.csv).
+// With --out, in the format of `railvib screen` (run_output.hpp, docs/output-formats.md),
+// every row keyed by the case and a `path` (time_domain; compared: screening on the
+// infinite track and screening_section, the like-for-like one): summary.csv
+// (`railvib fit` reads it), bands.csv, time_histories.csv, ground_spectra.csv; then
+// comparison.csv and band_comparison.csv (the PPV ratios and band level differences),
+// contact_forces.csv (every wheel, and the rail deflection at x = 0), static_state.csv
+// (every wheel at the static equilibrium), the resolved presets and, with
+// --ballast-forces, ballast_forces.csv (every sleeper of the flexible section: large);
+// with --plot both paths' time histories and spectra on one figure each. --no-compare
+// runs the time domain alone (no screening rows, no comparison files).
+// A measured rail profile (--profile) replaces the seed's realisation in both paths.
 //
 //   railvib verify                                          # Thalys at Mevergnies, 150 km/h, 10 and 20 m
 //   railvib verify --vehicle eurostar --speed 250 --distances 10,20,40 --out ver --plot
 //   railvib verify --flexible-length 120 --elements-per-bay 2 --dt 5e-4 --quiet --json
 //   railvib verify --excitation axle-loads                  # moving constant loads only
 //   railvib verify --speed 18 --no-compare --record-rate 400 --out slow   # time domain only
+//   railvib verify --profile measured.csv --out ver_measured          # a measured rail profile
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "profile_options.hpp"
+#include "run_output.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/atomic_file.hpp"
@@ -38,6 +46,7 @@
 #include "railvib/io/plot.hpp"
 #include "railvib/screening/screening.hpp"
 #include "railvib/timedomain/verification.hpp"
+#include "railvib/unevenness/profile.hpp"
 
 namespace railvib::cli {
 namespace {
@@ -64,8 +73,10 @@ struct VerifyOptions {
   bool plot = false;
   bool quiet = false;
   bool force = false;
-  bool no_ballast_forces = false;
+  bool ballast_forces = false;
+  bool no_ballast_forces = false;  // the old opt-out: now the default, accepted with a note
   bool no_compare = false;
+  ProfileOptions profile;
 };
 
 std::string Fmt(const char* f, double v) {
@@ -74,22 +85,35 @@ std::string Fmt(const char* f, double v) {
   return buf;
 }
 
-// ballast_forces.csv: the one-rail ballast force (Eq. 5) at every sleeper of the
-// flexible section (not the transitions), one row per record, one column per sleeper
-// named by its position x [m] along the track (x = 0: the receivers' foot point).
-void WriteBallastForces(const timedomain::TrainTrackResult& run, const std::filesystem::path& path) {
+// ballast_forces.csv (--ballast-forces): the one-rail ballast force (Eq. 5) at every
+// sleeper of the flexible section (not the transitions), one row per record after the
+// case key, one column per sleeper named by its position x [m] along the track (x = 0:
+// the receivers' foot point).
+void WriteBallastForces(const timedomain::TrainTrackResult& run, const std::string& prefix,
+                        const std::filesystem::path& path) {
   const double half = 0.5 * run.flexible_length * (1.0 + 1e-9);
   std::vector<std::size_t> sleepers;
-  std::vector<std::string> cols{"time_s"};
+  std::string out;
+  for (const auto& c : KeyColumns({"path", "time_s"})) (out += out.empty() ? "" : ",") += c;
   for (std::size_t j = 0; j < run.sleeper_x.size(); ++j)
     if (std::abs(run.sleeper_x[j]) <= half) {
       sleepers.push_back(j);
-      cols.push_back("ballast_force_x" + Fmt("%.6g", run.sleeper_x[j]) + "m_N");
+      out += ",ballast_force_x" + Fmt("%.6g", run.sleeper_x[j]) + "m_N";
     }
-  io::WriteNumericCsv(path, cols, run.num_records(), [&](std::size_t i, std::size_t c) {
-    return c == 0 ? run.record_time(i)
-                  : run.ballast_force(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(sleepers[c - 1]));
-  });
+  out += "\n";
+  out.reserve(out.size() + run.num_records() * (prefix.size() + 14 * (sleepers.size() + 2)));
+  for (std::size_t i = 0; i < run.num_records(); ++i) {
+    out += prefix;
+    out += kPathTimeDomain;
+    out += "," + io::CsvNumber(run.record_time(i));
+    for (std::size_t j : sleepers) {
+      const double f = run.ballast_force(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+      if (!std::isfinite(f)) throw NumericalError("non-finite ballast force in ballast_forces.csv");
+      out += "," + io::CsvNumber(f);
+    }
+    out += "\n";
+  }
+  io::WriteFileAtomic(path, out);
 }
 
 std::string Num(double v) {
@@ -147,17 +171,23 @@ timedomain::TrainTrackSettings TrainTrackSettingsOf(const VerifyOptions& o, cons
   return ts;
 }
 
-// static_state.csv: every wheel at the static equilibrium the run starts from.
-void WriteStaticState(const timedomain::TrainTrackResult& run, const std::filesystem::path& path) {
-  io::CsvTable t({"wheel", "offset_behind_nose_m", "position_x_m", "static_wheel_load_N", "contact_force_N",
-                  "rail_deflection_m", "hertz_compression_m"});
+// static_state.csv: every wheel at the static equilibrium the run starts from, after the
+// case key.
+void WriteStaticState(const timedomain::TrainTrackResult& run, const std::string& prefix,
+                      const std::filesystem::path& path) {
+  std::string out;
+  for (const auto& c : KeyColumns({"wheel", "offset_behind_nose_m", "position_x_m", "static_wheel_load_N",
+                                   "contact_force_N", "rail_deflection_m", "hertz_compression_m"}))
+    (out += out.empty() ? "" : ",") += c;
+  out += "\n";
   for (std::size_t k = 0; k < run.wheel_offset.size(); ++k) {
     const auto i = static_cast<Eigen::Index>(k);
-    t.AddRow({static_cast<double>(k + 1), run.wheel_offset[k], run.static_wheel_position(i),
-              run.static_wheel_load[k], run.static_contact_force(i), run.static_rail_under_wheel(i),
-              run.static_compression(i)});
+    out += prefix + std::to_string(k + 1) + "," + io::CsvNumber(run.wheel_offset[k]) + "," +
+           io::CsvNumber(run.static_wheel_position(i)) + "," + io::CsvNumber(run.static_wheel_load[k]) + "," +
+           io::CsvNumber(run.static_contact_force(i)) + "," + io::CsvNumber(run.static_rail_under_wheel(i)) + "," +
+           io::CsvNumber(run.static_compression(i)) + "\n";
   }
-  t.Write(path);
+  io::WriteFileAtomic(path, out);
 }
 
 // A force range [N] as "a .. b kN", or "-" where no wheel was (NaN).
@@ -166,12 +196,67 @@ std::string KnRange(double lo, double hi) {
   return Fmt("%.1f", lo / 1e3) + " .. " + Fmt("%.1f", hi / 1e3) + " kN";
 }
 
+// The receivers of a path as the tidy tables and the JSON take them.
+std::vector<ReceiverOutput> ScreeningReceivers(const screening::ScreeningResult& s, const char* path) {
+  std::vector<ReceiverOutput> out;
+  for (const auto& rr : s.receivers) {
+    ReceiverOutput o;
+    o.path = path;
+    o.distance = rr.distance;
+    o.axle_load = s.axle_load;
+    o.indicators = rr.indicators;
+    o.ppv_per_axle_load = rr.ppv_per_axle_load;
+    o.bands = &s.bands;
+    o.band_rms = rr.band_rms;
+    o.ppv_mean = o.ppv_p95 = rr.indicators.ppv;
+    o.velocity = &rr.velocity;
+    o.t0 = s.t0;
+    o.dt = s.dt;
+    o.spectrum = &rr.spectrum;
+    o.df = s.df;
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+std::vector<ReceiverOutput> GroundReceivers(const timedomain::GroundResult& g, double axle_load) {
+  std::vector<ReceiverOutput> out;
+  for (const auto& gr : g.receivers) {
+    ReceiverOutput o;
+    o.path = kPathTimeDomain;
+    o.distance = gr.distance;
+    o.axle_load = axle_load;
+    o.indicators = gr.indicators;
+    o.ppv_per_axle_load = gr.ppv_per_axle_load;
+    o.bands = &g.bands;
+    o.band_rms = gr.band_rms;
+    o.ppv_mean = o.ppv_p95 = gr.indicators.ppv;
+    o.velocity = &gr.velocity;
+    o.t0 = g.t0;
+    o.dt = g.dt;
+    o.spectrum = &gr.spectrum;
+    o.df = g.df;
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+std::string KeyHeader() {
+  std::string h;
+  for (const auto& c : KeyColumns()) (h += h.empty() ? "" : ",") += c;
+  return h + ",";
+}
+
 void RunVerify(const VerifyOptions& o) {
   // Every option and preset is checked here, before any computation.
   if (o.plot && o.out.empty()) throw ConfigError("--plot writes its figures into --out DIR: give --out");
+  if (o.ballast_forces && o.no_ballast_forces)
+    throw ConfigError("--ballast-forces and --no-ballast-forces contradict each other");
+  if (o.ballast_forces && o.out.empty()) throw ConfigError("--ballast-forces writes ballast_forces.csv into --out DIR: give --out");
   const std::uint64_t seed = ParseSeed("--seed", o.seed);
   const auto distances = ParsePositiveList("--distances", o.distances);
   const auto excitation = screening::ParseExcitation(o.excitation);
+  o.profile.Check(o.excitation);
   const auto vehicle = io::LoadVehicle(o.c.vehicle, o.c.set_vehicle);
   const auto site = io::LoadSite(o.c.site, o.c.set_site);
   const double speed = units::KmhToMps(o.speed_kmh);
@@ -186,123 +271,106 @@ void RunVerify(const VerifyOptions& o) {
   vc.seed = seed;
   vc.compare = compare;
   vc.train_track = TrainTrackSettingsOf(o, vehicle, excitation, scr_settings.max_freq_hz);
-  {
-    screening::ScreeningCase sc;
-    sc.speed = speed;
-    sc.distances = distances;
-    screening::CheckCase(site, scr_settings, sc);
-    timedomain::CheckTrainTrackSettings(vehicle, speed, excitation, vc.train_track);
+  screening::ScreeningCase sc;
+  sc.speed = speed;
+  sc.distances = distances;
+  screening::CheckCase(site, scr_settings, sc);
+  timedomain::CheckTrainTrackSettings(vehicle, speed, excitation, vc.train_track);
+  // The rail profile: --profile conditioned over what both paths need, or the seed's.
+  double profile_min_wavelength = site.unevenness.min_wavelength;
+  if (o.profile.given()) {
+    auto needed = timedomain::ProfileSpan(site, vc.train_track);
+    if (compare) needed = SpanUnion(needed, screening::ProfileSpan(scr_settings, sc));
+    const auto conditioned = LoadRunProfile(o.profile, site, needed);
+    vc.profile = conditioned.profile;
+    profile_min_wavelength = conditioned.min_wavelength;
   }
-  OutputDir out_dir(o.out, o.force);
+  OutputDir out_dir(o.out, o.force, "verify");
+  if (o.force && out_dir.Contains(o.profile.file))
+    throw ConfigError("--profile '" + o.profile.file + "' lies in --out '" + o.out +
+                      "', whose contents --force replaces: move it out first");
   WarnIfCacheUnwritable();
   auto& ts = vc.train_track;
   ProgressBar bar("time domain", !o.quiet);
   ts.progress = [&bar](double f) { bar(f); };
   const auto v = timedomain::RunVerification(screen, vehicle, vc);
   for (const auto& w : v.warnings) std::cerr << "warning: " << w << "\n";
-  const auto& scr = v.screening;
   const auto& run = v.run;
   const auto& ground = v.ground;
   const auto& cmp_bands = v.comparison_bands;
   const double scr_time = v.screening_wall_time_s, ground_time = v.ground_wall_time_s;
-  auto ppv_ratio = [&](std::size_t r) { return v.receivers[r].ppv_ratio; };
+
+  CaseKey key;
+  key.vehicle = vehicle.name;
+  key.site = site.name;
+  key.overrides = OverridesText(o.c.set_vehicle, o.c.set_site);
+  key.excitation = screening::ExcitationName(excitation);
+  if (excitation == screening::Excitation::kFull && !o.profile.given()) key.seed = seed;
+  key.profile = o.profile.file;
+  key.speed = speed;
+  // The paths' receivers: the time domain, then (compared) the screening on the infinite
+  // track and the like-for-like screening on the run's section.
+  std::vector<ReceiverOutput> receivers = GroundReceivers(ground, run.axle_load);
+  if (compare) {
+    for (auto& r : ScreeningReceivers(v.screening, kPathScreening)) receivers.push_back(std::move(r));
+    for (auto& r : ScreeningReceivers(v.screening_section, kPathScreeningSection)) receivers.push_back(std::move(r));
+  }
 
   // ---- files ----
   if (!out_dir.empty()) {
     namespace fs = std::filesystem;
     out_dir.Create();
     const fs::path dir(o.out);
-    std::vector<std::string> summary_cols{"vehicle", "speed_m_per_s", "distance_m", "ppv_m_per_s",
-                                          "ppv_per_axle_load_m_per_s_per_N"};
-    if (compare) summary_cols.insert(summary_cols.end(), {"screening_ppv_m_per_s", "ppv_ratio"});
-    summary_cols.push_back("rms_m_per_s");
-    if (compare) summary_cols.push_back("screening_rms_m_per_s");
-    summary_cols.push_back("kb_fmax_m_per_s");
-    if (compare) summary_cols.push_back("screening_kb_fmax_m_per_s");
-    io::CsvTable summary(summary_cols);
-    for (std::size_t r = 0; r < distances.size(); ++r) {
-      const auto& g = ground.receivers[r];
-      if (compare) {
-        const auto& s = scr.receivers[r];
-        summary.AddRow({vehicle.name, speed, distances[r], g.indicators.ppv, g.ppv_per_axle_load, s.indicators.ppv,
-                        ppv_ratio(r), g.indicators.rms, s.indicators.rms, g.indicators.kb_fmax, s.indicators.kb_fmax});
-      } else {
-        summary.AddRow({vehicle.name, speed, distances[r], g.indicators.ppv, g.ppv_per_axle_load, g.indicators.rms,
-                        g.indicators.kb_fmax});
-      }
-    }
-    summary.Write(dir / "summary.csv");
+    RunTables tables;
+    for (const auto& r : receivers) tables.Add(key, r);
+    tables.Write(dir);
+    const std::string prefix = KeyPrefix(key);
     if (compare) {
-      io::CsvTable bt({"distance_m", "band_center_hz", "band_label_hz", "energy_m2_per_s", "screening_energy_m2_per_s",
-                       "level_difference_db"});
-      for (std::size_t r = 0; r < distances.size(); ++r)
+      std::string cmp = KeyHeader() + "distance_m,ppv_ratio,section_ppv_ratio,max_abs_level_difference_db,"
+                                      "worst_band_nominal_hz\n";
+      std::string bc = KeyHeader() + "distance_m,band_nominal_hz,band_lower_hz,band_upper_hz,"
+                                     "time_domain_energy_m2_per_s,screening_section_energy_m2_per_s,"
+                                     "level_difference_db\n";
+      for (const auto& rc : v.receivers) {
+        double worst_nominal = 0.0;
+        for (const auto& b : cmp_bands)
+          if (b.center_hz == rc.worst_band_hz) worst_nominal = b.nominal_hz;
+        cmp += prefix + io::CsvNumber(rc.distance) + "," + io::CsvNumber(rc.ppv_ratio) + "," +
+               io::CsvNumber(rc.section_ppv_ratio) + "," + io::CsvNumber(rc.max_abs_level_difference_db) + "," +
+               (worst_nominal > 0.0 ? io::CsvNumber(worst_nominal) : std::string()) + "\n";
         for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
           const auto i = static_cast<Eigen::Index>(b);
-          const auto& rc = v.receivers[r];
           const double d = rc.level_difference_db(i);
-          bt.AddRow({distances[r], cmp_bands[b].center_hz, cmp_bands[b].label, rc.band_energy(i),
-                     rc.screening_band_energy(i),
-                     std::isfinite(d) ? io::CsvTable::Cell{d} : io::CsvTable::Cell{std::string("")}});
+          bc += prefix + io::CsvNumber(rc.distance) + "," + io::CsvNumber(cmp_bands[b].nominal_hz) + "," +
+                io::CsvNumber(cmp_bands[b].lower_hz) + "," + io::CsvNumber(cmp_bands[b].upper_hz) + "," +
+                io::CsvNumber(rc.band_energy(i)) + "," + io::CsvNumber(rc.screening_band_energy(i)) + "," +
+                (std::isfinite(d) ? io::CsvNumber(d) : std::string()) + "\n";
         }
-      bt.Write(dir / "bands.csv");
+      }
+      io::WriteFileAtomic(dir / "comparison.csv", cmp);
+      io::WriteFileAtomic(dir / "band_comparison.csv", bc);
     }
     {
-      std::vector<std::string> cols{"time_s"};
-      for (double d : distances) cols.push_back("velocity_d" + Fmt("%g", d) + "m_m_per_s");
-      io::CsvTable th(cols), ths(cols);
-      for (std::size_t i = 0; i < static_cast<std::size_t>(ground.receivers[0].velocity.size()); ++i) {
-        std::vector<io::CsvTable::Cell> row{ground.time_s(i)};
-        for (const auto& g : ground.receivers) row.emplace_back(g.velocity(static_cast<Eigen::Index>(i)));
-        th.AddRow(row);
-      }
-      th.Write(dir / "time_histories.csv");
-      if (compare) {
-        for (std::size_t i = 0; i < static_cast<std::size_t>(scr.receivers[0].velocity.size()); ++i) {
-          std::vector<io::CsvTable::Cell> row{scr.time_s(i)};
-          for (const auto& s : scr.receivers) row.emplace_back(s.velocity(static_cast<Eigen::Index>(i)));
-          ths.AddRow(row);
-        }
-        ths.Write(dir / "screening_time_histories.csv");
-      }
-    }
-    {
-      std::vector<std::string> cols{"time_s", "rail_deflection_x0_m"};
+      std::string cf = KeyHeader() + "path,time_s,rail_deflection_x0_m";
       for (std::size_t k = 0; k < run.wheel_offset.size(); ++k)
-        cols.push_back("contact_force_wheel" + std::to_string(k + 1) + "_N");
-      io::CsvTable cf(cols);
+        cf += ",contact_force_wheel" + std::to_string(k + 1) + "_N";
+      cf += "\n";
       for (std::size_t i = 0; i < run.num_records(); ++i) {
-        std::vector<io::CsvTable::Cell> row{run.record_time(i), run.rail_deflection(static_cast<Eigen::Index>(i))};
+        cf += prefix + kPathTimeDomain + "," + io::CsvNumber(run.record_time(i)) + "," +
+              io::CsvNumber(run.rail_deflection(static_cast<Eigen::Index>(i)));
         for (std::size_t k = 0; k < run.wheel_offset.size(); ++k)
-          row.emplace_back(run.contact_force(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)));
-        cf.AddRow(row);
+          cf += "," + io::CsvNumber(run.contact_force(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)));
+        cf += "\n";
       }
-      cf.Write(dir / "contact_forces.csv");
+      io::WriteFileAtomic(dir / "contact_forces.csv", cf);
     }
-    WriteStaticState(run, dir / "static_state.csv");
-    if (!o.no_ballast_forces) WriteBallastForces(run, dir / "ballast_forces.csv");
-    {
-      std::vector<std::string> cols{"freq_hz"};
-      for (double d : distances) {
-        cols.push_back("abs_velocity_d" + Fmt("%g", d) + "m_m_per_s_per_hz");
-        if (compare) cols.push_back("screening_abs_velocity_d" + Fmt("%g", d) + "m_m_per_s_per_hz");
-      }
-      io::CsvTable sp(cols);
-      // The screening grid is the ground response's when df matches; else the nearest bin.
-      for (std::size_t k = 0; k < ground.freq_hz.size(); ++k) {
-        std::vector<io::CsvTable::Cell> row{ground.freq_hz[k]};
-        const auto ks = compare ? static_cast<Eigen::Index>(std::llround(ground.freq_hz[k] / scr.df)) : 0;
-        for (std::size_t r = 0; r < distances.size(); ++r) {
-          row.emplace_back(std::abs(ground.receivers[r].spectrum(static_cast<Eigen::Index>(k))));
-          if (!compare) continue;
-          const auto& ss = scr.receivers[r].spectrum;
-          row.emplace_back(ks < ss.size() ? std::abs(ss(ks)) : 0.0);
-        }
-        sp.AddRow(row);
-      }
-      sp.Write(dir / "spectra.csv");
-    }
+    WriteStaticState(run, prefix, dir / "static_state.csv");
+    if (o.ballast_forces) WriteBallastForces(run, prefix, dir / "ballast_forces.csv");
+    std::set<std::string> written;
+    WriteResolvedPresets(dir, "verify", key.case_index, vehicle, o.c.set_vehicle, site, o.c.set_site, written);
   }
   if (o.plot) {
+    const auto& scr = v.screening;
     io::Figure th;
     th.title = "verify: " + vehicle.name + " at " + Fmt("%g", o.speed_kmh) + " km/h, " + site.name +
                (compare ? " (time domain vs screening)" : " (time domain)");
@@ -353,21 +421,25 @@ void RunVerify(const VerifyOptions& o) {
     io::RenderFigure(th, std::filesystem::path(o.out) / "time_histories.png");
     io::RenderFigure(spf, std::filesystem::path(o.out) / "spectra.png");
   }
+  WriteRunProfile(o.profile,
+                  excitation == screening::Excitation::kFull
+                      ? unevenness::RunProfile(site.unevenness, seed, vc.profile)
+                      : unevenness::PeriodicProfile(),
+                  profile_min_wavelength,
+                  (o.profile.given() ? "--profile " + o.profile.file + " as conditioned by railvib verify"
+                                     : "the site's random profile, seed " + std::to_string(seed) + " (railvib verify)") +
+                      ", site " + site.name);
   out_dir.Commit();
 
   const auto& en = run.energy;
-  auto finite_or_null = [](io::JsonWriter& j, const char* key, double x) -> io::JsonWriter& {
-    return std::isfinite(x) ? j.Field(key, x) : j.Key(key).Null();
+  auto finite_or_null = [](io::JsonWriter& j, const char* k, double x) -> io::JsonWriter& {
+    return std::isfinite(x) ? j.Field(k, x) : j.Key(k).Null();
   };
   if (o.json) {
     io::JsonWriter j;
-    j.BeginObject()
-        .Field("vehicle", vehicle.name)
-        .Field("site", site.name)
-        .Field("speed_m_per_s", speed)
-        .Field("excitation", screening::ExcitationName(excitation))
-        .Key("seed").Integer(static_cast<long long>(seed))
-        .FieldBool("compared_with_screening", compare)
+    j.BeginObject().Key("schema_version").Integer(kSchemaVersion).Field("command", "verify");
+    KeyJson(j, key);
+    j.FieldBool("compared_with_screening", compare)
         .Field("axle_load_N", run.axle_load)
         .Field("dt_s", run.dt)
         .Field("record_dt_s", run.record_dt)
@@ -411,23 +483,21 @@ void RunVerify(const VerifyOptions& o) {
     }
     j.EndArray();
     j.Key("receivers").BeginArray();
-    for (std::size_t r = 0; r < distances.size(); ++r) {
+    for (const auto& r : receivers) ReceiverJson(j, r);
+    j.EndArray();
+    j.Key("comparison").BeginArray();
+    for (const auto& rc : v.receivers) {
+      const std::vector<double> bd(rc.level_difference_db.data(), rc.level_difference_db.data() + rc.level_difference_db.size());
+      std::vector<double> nominal;
+      for (const auto& b : cmp_bands) nominal.push_back(b.nominal_hz);
       j.BeginObject()
-          .Field("distance_m", distances[r])
-          .Field("ppv_m_per_s", ground.receivers[r].indicators.ppv)
-          .Field("ppv_per_axle_load_m_per_s_per_N", ground.receivers[r].ppv_per_axle_load);
-      if (compare) {
-        const auto& ld = v.receivers[r].level_difference_db;
-        const std::vector<double> bd(ld.data(), ld.data() + ld.size());
-        std::vector<double> centres;
-        for (const auto& b : cmp_bands) centres.push_back(b.center_hz);
-        j.Field("screening_ppv_m_per_s", scr.receivers[r].indicators.ppv)
-            .Field("screening_ppv_per_axle_load_m_per_s_per_N", scr.receivers[r].ppv_per_axle_load)
-            .Field("ppv_ratio", ppv_ratio(r))
-            .Field("band_center_hz", centres)
-            .FieldOrNull("band_level_difference_db", bd);
-      }
-      j.EndObject();
+          .Field("distance_m", rc.distance)
+          .Field("ppv_ratio", rc.ppv_ratio)
+          .Field("section_ppv_ratio", rc.section_ppv_ratio)
+          .Field("max_abs_level_difference_db", rc.max_abs_level_difference_db)
+          .Field("band_nominal_hz", nominal)
+          .FieldOrNull("band_level_difference_db", bd)
+          .EndObject();
     }
     j.EndArray().EndObject();
     std::cout << j.str();
@@ -435,8 +505,11 @@ void RunVerify(const VerifyOptions& o) {
   }
 
   std::cout << CaseHeader(vehicle, site) << "\n"
-            << "verify: " << Fmt("%g", o.speed_kmh) << " km/h, excitation " << screening::ExcitationName(excitation)
-            << ", seed " << seed << "\n"
+            << "verify: " << Fmt("%g", o.speed_kmh) << " km/h, excitation " << screening::ExcitationName(excitation);
+  if (o.profile.given()) std::cout << ", measured profile " << o.profile.file;
+  else if (excitation == screening::Excitation::kFull) std::cout << ", seed " << seed;
+  if (!key.overrides.empty()) std::cout << ", overrides " << key.overrides;
+  std::cout << "\n"
             << "time domain: " << run.num_steps << " steps of " << Fmt("%g", run.dt) << " s (records every "
             << Fmt("%g", run.record_dt) << " s), flexible section " << Fmt("%g", run.flexible_length) << " m (+2 x "
             << Fmt("%g", run.transition_length) << " m transitions), " << run.elements_per_bay
@@ -445,13 +518,16 @@ void RunVerify(const VerifyOptions& o) {
             << Fmt("%.1f", ground_time) << " s)"
             << (compare ? "; screening " + Fmt("%.2f", scr_time) + " s" : std::string("; no screening (--no-compare)"))
             << "\n\n";
+  std::cout << IndicatorHeader("path") << "\n";
+  for (const auto& r : receivers) std::cout << IndicatorRow(r.path, r) << "\n";
+  std::cout << "(screening: infinite track; screening_section: its dynamic loads on the run's section, the "
+               "comparison's)\n";
   if (compare) {
-    std::printf("%10s %14s %14s %10s %16s\n", "d [m]", "PPV TD [mm/s]", "PPV scr [mm/s]", "ratio", "PPV/N TD [m/s/N]");
-    for (std::size_t r = 0; r < distances.size(); ++r)
-      std::printf("%10g %14.4f %14.4f %10.3f %16.3e\n", distances[r],
-                  units::MpsToMmps(ground.receivers[r].indicators.ppv), units::MpsToMmps(scr.receivers[r].indicators.ppv),
-                  ppv_ratio(r), ground.receivers[r].ppv_per_axle_load);
-    std::printf("\none-third octave band level difference, time domain - screening [dB]\n%10s", "band [Hz]");
+    std::printf("\n%10s %12s %14s\n", "d [m]", "PPV ratio", "section ratio");
+    for (const auto& rc : v.receivers)
+      std::printf("%10g %12.3f %14.3f\n", rc.distance, rc.ppv_ratio, rc.section_ppv_ratio);
+    std::printf("(PPV ratio: time domain / screening_section; section ratio: screening_section / screening)\n");
+    std::printf("\none-third octave band level difference, time domain - screening_section [dB]\n%10s", "band [Hz]");
     for (double d : distances) std::printf(" %9s", (Fmt("%g", d) + " m").c_str());
     std::printf("\n");
     for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
@@ -466,11 +542,6 @@ void RunVerify(const VerifyOptions& o) {
     bool any_floor = false;
     for (const auto& rc : v.receivers) any_floor = any_floor || !rc.level_difference_db.allFinite();
     if (any_floor) std::printf("(-: the band is at the screening's numerical floor, no level to compare)\n");
-  } else {
-    std::printf("%10s %14s %16s\n", "d [m]", "PPV TD [mm/s]", "PPV/N TD [m/s/N]");
-    for (std::size_t r = 0; r < distances.size(); ++r)
-      std::printf("%10g %14.4f %16.3e\n", distances[r], units::MpsToMmps(ground.receivers[r].indicators.ppv),
-                  ground.receivers[r].ppv_per_axle_load);
   }
   std::printf("\nflexible section |x| <= %g m (away from the transitions): contact force %s, loss of contact %d "
               "events; transitions: %s, %d events; static wheel load %.1f kN\n",
@@ -482,11 +553,13 @@ void RunVerify(const VerifyOptions& o) {
               "%.4g J (input through the moving contacts %.4g J); relative residual %.2e\n",
               en.kinetic, en.strain_change, en.dissipated, en.gravity_work, en.contact_work, en.input_work,
               en.relative_residual);
+  std::fflush(stdout);
   if (!o.out.empty())
-    std::cout << "\nwrote " << o.out << "/ (summary.csv, " << (compare ? "bands.csv, " : "") << "time_histories.csv, "
-              << (compare ? "screening_time_histories.csv, " : "") << "spectra.csv, contact_forces.csv, static_state.csv"
-              << (o.no_ballast_forces ? "" : ", ballast_forces.csv")
-              << (o.plot ? ", time_histories.png, spectra.png" : "") << ")\n";
+    std::cout << "\nwrote " << o.out << "/ (summary.csv, bands.csv, time_histories.csv, ground_spectra.csv"
+              << (compare ? ", comparison.csv, band_comparison.csv" : "")
+              << ", contact_forces.csv, static_state.csv" << (o.ballast_forces ? ", ballast_forces.csv" : "")
+              << ", the resolved presets" << (o.plot ? ", time_histories.png, spectra.png" : "") << ", manifest.json)\n";
+  if (!o.profile.out.empty()) std::cout << "wrote " << o.profile.out << " (the rail profile of the run)\n";
 }
 
 }  // namespace
@@ -529,14 +602,22 @@ void RegisterVerify(CLI::App& app) {
                 "the time domain only: skip the screening and the comparison (no screening columns, bands.csv or "
                 "screening_time_histories.csv)");
   cmd->add_option("--out,-o", o.out, "output directory for CSV files (and plots)");
-  cmd->add_flag("--force", o.force, "allow --out to overwrite an existing, non-empty directory");
+  cmd->add_flag("--force", o.force,
+                "replace the contents of an existing --out directory that railvib wrote (it holds manifest.json)");
+  cmd->add_flag("--ballast-forces", o.ballast_forces,
+                "also write ballast_forces.csv: the one-rail ballast force at every sleeper of the flexible\n"
+                "section and every record (tens to hundreds of MB for a whole train)");
   cmd->add_flag("--no-ballast-forces", o.no_ballast_forces,
-               "do not write ballast_forces.csv (the one-rail ballast force at every sleeper of the flexible\n"
-               "section and every record: tens of MB for a whole train)");
+                "deprecated: ballast_forces.csv is left out unless --ballast-forces is given");
+  AddProfileOptions(cmd, o.profile);
   cmd->add_flag("--json", o.json, "print a JSON summary on stdout instead of the table");
   cmd->add_flag("--plot", o.plot, "write time_histories.png and spectra.png into --out");
   cmd->add_flag("--quiet,-q", o.quiet, "no progress bar");
-  cmd->callback([] { RunVerify(o); });
+  cmd->callback([] {
+    if (o.no_ballast_forces)
+      std::cerr << "note: --no-ballast-forces is the default now (ballast_forces.csv only with --ballast-forces)\n";
+    RunVerify(o);
+  });
 }
 
 }  // namespace railvib::cli

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "railvib/core/units.hpp"
@@ -15,12 +16,43 @@
 namespace railvib::cli {
 
 namespace {
-std::string CaseLabel(const CaseOutcome& c) {
-  char buf[128];
-  std::snprintf(buf, sizeof buf, "%s %.0f km/h", c.vehicle.name.c_str(), units::MpsToKmh(c.spec.speed));
-  return buf;
+const std::string& CaseLabel(const CaseOutcome& c) { return c.label; }
+
+// The receiver r of a case as the tidy tables and the JSON take it.
+ReceiverOutput Receiver(const CaseOutcome& c, std::size_t r) {
+  const auto& res = c.result;
+  const auto& rr = res.receivers[r];
+  ReceiverOutput o;
+  o.path = kPathScreening;
+  o.distance = rr.distance;
+  o.axle_load = res.axle_load;
+  o.indicators = rr.indicators;
+  o.ppv_per_axle_load = rr.ppv_per_axle_load;
+  o.bands = &res.bands;
+  o.band_rms = rr.band_rms;
+  o.realisations = static_cast<int>(c.ppv_samples[r].size());
+  o.ppv_mean = c.ppv_stats[r].mean;
+  o.ppv_std = c.ppv_stats[r].std_dev;
+  o.ppv_p95 = c.ppv_stats[r].p95;
+  o.velocity = &rr.velocity;
+  o.t0 = res.t0;
+  o.dt = res.dt;
+  o.spectrum = &rr.spectrum;
+  o.df = res.df;
+  return o;
 }
 }  // namespace
+
+void LabelCases(std::vector<CaseOutcome>& cases) {
+  std::map<std::string, int> count;
+  auto base = [](const CaseOutcome& c) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s %.0f km/h", c.vehicle.name.c_str(), units::MpsToKmh(c.spec.speed));
+    return std::string(buf);
+  };
+  for (const auto& c : cases) ++count[base(c)];
+  for (auto& c : cases) c.label = base(c) + (count[base(c)] > 1 ? " #" + std::to_string(c.spec.index) : "");
+}
 
 void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSettings& rs, std::ostream& out) {
   if (cases.empty()) {
@@ -28,34 +60,35 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
     return;
   }
   const auto& first = cases.front();
-  out << "railvib screen: site '" << first.site.name << "', excitation " << rs.excitation << ", seed " << rs.seed;
+  out << "railvib screen: site '" << first.site.name << "', excitation " << rs.excitation;
+  if (!rs.profile.empty()) out << ", measured profile " << rs.profile;
+  else if (rs.excitation == "full") out << ", seed " << rs.seed;
   if (rs.realisations > 1) out << ", " << rs.realisations << " realisations";
   out << "\n";
   for (const auto& c : cases) {
     const auto& p = c.result.passage;
     char buf[256];
     std::snprintf(buf, sizeof buf,
-                  "  %-16s N = %6.1f kN   f_a %5.2f Hz  f_b %5.2f Hz  f_c %5.2f Hz  f_s %5.1f Hz\n",
+                  "  %-22s N = %6.1f kN   f_a %5.2f Hz  f_b %5.2f Hz  f_c %5.2f Hz  f_s %5.1f Hz\n",
                   CaseLabel(c).c_str(), c.result.axle_load / 1e3, p.axle_hz, p.bogie_hz, p.carriage_hz, p.sleeper_hz);
     out << buf;
   }
-  out << "\n";
-  char head[256];
-  std::snprintf(head, sizeof head, "%-18s %8s %11s %15s %10s %8s %11s", "case", "d [m]", "PPV [mm/s]",
-                "PPV/N [um/s/kN]", "rms [mm/s]", "L_v [VdB]", "KB_Fmax");
-  out << head;
+  bool any_overrides = false;
+  for (const auto& c : cases) any_overrides = any_overrides || !c.key.overrides.empty();
+  if (any_overrides) {
+    out << "overrides:\n";
+    for (const auto& c : cases)
+      if (!c.key.overrides.empty()) out << "  " << CaseLabel(c) << ": " << c.key.overrides << "\n";
+  }
+  out << "\n" << IndicatorHeader("case");
   if (rs.realisations > 1) out << "   PPV mean / sd / p95 [mm/s]";
   out << "\n";
   for (const auto& c : cases) {
     for (std::size_t r = 0; r < c.result.receivers.size(); ++r) {
-      const auto& rr = c.result.receivers[r];
-      char line[256];
-      std::snprintf(line, sizeof line, "%-18s %8.1f %11.4f %15.4f %10.4f %8.1f %11.4f", CaseLabel(c).c_str(),
-                    rr.distance, units::MpsToMmps(rr.indicators.ppv), rr.ppv_per_axle_load * 1e6 * 1e3,
-                    units::MpsToMmps(rr.indicators.rms), rr.indicators.vdb, units::MpsToMmps(rr.indicators.kb_fmax));
-      out << line;
+      out << IndicatorRow(CaseLabel(c), Receiver(c, r));
       if (rs.realisations > 1) {
         const auto& s = c.ppv_stats[r];
+        char line[256];
         std::snprintf(line, sizeof line, "   %.4f / %.4f / %.4f", units::MpsToMmps(s.mean), units::MpsToMmps(s.std_dev),
                       units::MpsToMmps(s.p95));
         out << line;
@@ -63,7 +96,7 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
       out << "\n";
     }
   }
-  out << "(KB_Fmax in mm/s, DIN 4150-2; L_v from the 1-s running rms, FTA)\n";
+  out << "(KB_Fmax: DIN 4150-2; L_v from the 1-s running rms, FTA)\n";
   if (rs.fit) {
     out << "\nattenuation fit PPV = A (d / 10 m)^-n (log space, " << (rs.realisations > 1 ? "mean PPV" : "PPV")
         << "; 95% CI, Student t)\n";
@@ -71,7 +104,7 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
       if (!c.attenuation_fit) continue;
       const auto& n = c.attenuation_fit->Parameter("n");
       char line[256];
-      std::snprintf(line, sizeof line, "%-18s n = %.3f [%.3f, %.3f]   A = %.4f mm/s   R^2 = %.4f\n",
+      std::snprintf(line, sizeof line, "%-22s n = %.3f [%.3f, %.3f]   A = %.4f mm/s   R^2 = %.4f\n",
                     CaseLabel(c).c_str(), n.value, n.ci_lower, n.ci_upper,
                     units::MpsToMmps(c.attenuation_fit->amplitude), c.attenuation_fit->r_squared);
       out << line;
@@ -81,7 +114,10 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
 
 std::string ScreenJson(const std::vector<CaseOutcome>& cases, const ReportSettings& rs) {
   io::JsonWriter j;
-  j.BeginObject().Field("excitation", rs.excitation).Key("seed").Integer(static_cast<long long>(rs.seed));
+  j.BeginObject().Key("schema_version").Integer(kSchemaVersion).Field("command", "screen");
+  j.Field("excitation", rs.excitation);
+  if (rs.profile.empty()) j.Key("seed").Integer(static_cast<long long>(rs.seed)).Key("profile").Null();
+  else j.Key("seed").Null().Field("profile", rs.profile);
   j.Key("realisations").Integer(rs.realisations);
   j.Key("estimate")
       .BeginObject()
@@ -91,11 +127,9 @@ std::string ScreenJson(const std::vector<CaseOutcome>& cases, const ReportSettin
   j.Key("cases").BeginArray();
   for (const auto& c : cases) {
     const auto& p = c.result.passage;
-    j.BeginObject()
-        .Field("vehicle", c.vehicle.name)
-        .Field("site", c.site.name)
-        .Field("speed_m_per_s", c.spec.speed)
-        .Field("axle_load_N", c.result.axle_load);
+    j.BeginObject();
+    KeyJson(j, c.key);
+    j.Field("label", c.label).Field("axle_load_N", c.result.axle_load);
     j.Key("passage_frequencies_hz")
         .BeginObject()
         .Field("axle", p.axle_hz)
@@ -119,28 +153,7 @@ std::string ScreenJson(const std::vector<CaseOutcome>& cases, const ReportSettin
           .EndObject();
     }
     j.Key("receivers").BeginArray();
-    for (std::size_t r = 0; r < c.result.receivers.size(); ++r) {
-      const auto& rr = c.result.receivers[r];
-      j.BeginObject()
-          .Field("distance_m", rr.distance)
-          .Field("ppv_m_per_s", rr.indicators.ppv)
-          .Field("ppv_per_axle_load_m_per_s_per_N", rr.ppv_per_axle_load)
-          .Field("rms_m_per_s", rr.indicators.rms)
-          .Field("max_running_rms_m_per_s", rr.indicators.max_running_rms)
-          .Field("vdb", rr.indicators.vdb)
-          .Field("kb_fmax_m_per_s", rr.indicators.kb_fmax);
-      if (rs.realisations > 1)
-        j.Field("ppv_mean_m_per_s", c.ppv_stats[r].mean)
-            .Field("ppv_std_m_per_s", c.ppv_stats[r].std_dev)
-            .Field("ppv_p95_m_per_s", c.ppv_stats[r].p95);
-      j.Key("third_octave_bands").BeginArray();
-      for (std::size_t b = 0; b < c.result.bands.size(); ++b)
-        j.BeginObject()
-            .Field("nominal_hz", c.result.bands[b].nominal_hz)
-            .Field("rms_m_per_s", rr.band_rms(static_cast<Eigen::Index>(b)))
-            .EndObject();
-      j.EndArray().EndObject();
-    }
+    for (std::size_t r = 0; r < c.result.receivers.size(); ++r) ReceiverJson(j, Receiver(c, r));
     j.EndArray().EndObject();
   }
   j.EndArray().EndObject();
@@ -222,7 +235,7 @@ void PlotFigures(const std::vector<CaseOutcome>& cases, const std::string& dir) 
     }
     fig.panel_height_px = 260;
     char name[128];
-    std::snprintf(name, sizeof name, "time_history_%s_%.0fkmh.png", c.vehicle.name.c_str(),
+    std::snprintf(name, sizeof name, "time_history_case%d_%s_%.0fkmh.png", c.spec.index, c.vehicle.name.c_str(),
                   units::MpsToKmh(c.spec.speed));
     io::RenderFigure(fig, fs::path(dir) / name);
   }
@@ -254,7 +267,7 @@ void PlotFigures(const std::vector<CaseOutcome>& cases, const std::string& dir) 
     bottom.markers = top.markers;
     fig.panels = {top, bottom};
     char name[128];
-    std::snprintf(name, sizeof name, "rail_deflection_%s_%.0fkmh.png", c.vehicle.name.c_str(),
+    std::snprintf(name, sizeof name, "rail_deflection_case%d_%s_%.0fkmh.png", c.spec.index, c.vehicle.name.c_str(),
                   units::MpsToKmh(c.spec.speed));
     io::RenderFigure(fig, fs::path(dir) / name);
   }
@@ -265,68 +278,54 @@ void PlotFigures(const std::vector<CaseOutcome>& cases, const std::string& dir) 
 void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSettings& rs, const std::string& dir,
                       bool plot) {
   namespace fs = std::filesystem;
-  std::vector<std::string> summary_columns{
-      "vehicle", "site", "speed_m_per_s", "excitation", "seed", "distance_m", "axle_load_N",
-      "ppv_m_per_s", "ppv_per_axle_load_m_per_s_per_N", "rms_m_per_s", "max_running_rms_m_per_s",
-      "vdb", "kb_fmax_m_per_s", "ppv_mean_m_per_s", "ppv_std_m_per_s", "ppv_p95_m_per_s",
-      "realisations"};
-  if (rs.fit)  // --fit: the case's attenuation exponent, repeated on each of its rows
-    for (const char* col : {"fit_exponent", "fit_exponent_ci_lower", "fit_exponent_ci_upper"})
-      summary_columns.push_back(col);
-  io::CsvTable summary(summary_columns);
-  io::CsvTable bands({"vehicle", "site", "speed_m_per_s", "distance_m", "band_nominal_hz", "band_lower_hz",
-                      "band_upper_hz", "rms_m_per_s", "level_db_re_1e-9_m_per_s"});
-  io::CsvTable histories({"vehicle", "site", "speed_m_per_s", "distance_m", "time_s", "velocity_m_per_s"});
-  io::CsvTable spectra({"vehicle", "site", "speed_m_per_s", "freq_hz", "passage_abs_N_s", "rail_deflection_abs_m_s",
-                        "ballast_force_abs_N_s"});
-  io::CsvTable contact({"vehicle", "site", "speed_m_per_s", "freq_hz", "front_wheel_force_amplitude_N"});
+  RunTables tables;
+  const std::string key_header = [] {
+    std::string h;
+    for (const auto& c : KeyColumns()) (h += h.empty() ? "" : ",") += c;
+    return h;
+  }();
+  std::string spectra = key_header + ",freq_hz,passage_abs_N_s,rail_deflection_abs_m_s,ballast_force_abs_N_s\n";
+  std::string contact = key_header + ",freq_hz,front_wheel_force_amplitude_N\n";
+  io::CsvTable fit(KeyColumns({"model", "reference_distance_m", "amplitude_m_per_s", "exponent", "exponent_std_error",
+                               "exponent_ci_lower", "exponent_ci_upper", "confidence", "r_squared"}));
   std::set<std::string> written;
   for (const auto& c : cases) {
     const auto& res = c.result;
-    for (std::size_t r = 0; r < res.receivers.size(); ++r) {
-      const auto& rr = res.receivers[r];
-      std::vector<io::CsvTable::Cell> row{
-          c.vehicle.name, c.site.name, c.spec.speed, rs.excitation, static_cast<double>(rs.seed),
-          rr.distance, res.axle_load, rr.indicators.ppv, rr.ppv_per_axle_load, rr.indicators.rms,
-          rr.indicators.max_running_rms, rr.indicators.vdb, rr.indicators.kb_fmax, c.ppv_stats[r].mean,
-          c.ppv_stats[r].std_dev, c.ppv_stats[r].p95, static_cast<double>(c.ppv_samples[r].size())};
-      if (rs.fit && c.attenuation_fit) {
-        const auto& n = c.attenuation_fit->Parameter("n");
-        row.insert(row.end(), {n.value, n.ci_lower, n.ci_upper});
-      }
-      summary.AddRow(std::move(row));
-      for (std::size_t b = 0; b < res.bands.size(); ++b) {
-        const double rms = rr.band_rms(static_cast<Eigen::Index>(b));
-        bands.AddRow({c.vehicle.name, c.site.name, c.spec.speed, rr.distance, res.bands[b].nominal_hz,
-                      res.bands[b].lower_hz, res.bands[b].upper_hz, rms,
-                      rms > 0.0 ? units::Decibel(rms, units::kVelocityRefIso1683) : -999.0});
-      }
-      for (Eigen::Index i = 0; i < rr.velocity.size(); ++i)
-        histories.AddRow({c.vehicle.name, c.site.name, c.spec.speed, rr.distance,
-                          res.time_s(static_cast<std::size_t>(i)), rr.velocity(i)});
-    }
+    for (std::size_t r = 0; r < res.receivers.size(); ++r) tables.Add(c.key, Receiver(c, r));
+    const std::string prefix = KeyPrefix(c.key);
     for (std::size_t k = 0; k < res.freq_hz.size(); ++k) {
       const auto i = static_cast<Eigen::Index>(k);
-      spectra.AddRow({c.vehicle.name, c.site.name, c.spec.speed, res.freq_hz[k], std::abs(res.passage_spectrum(i)),
-                      res.rail_deflection.size() ? std::abs(res.rail_deflection(i)) : 0.0,
-                      res.ballast_force.size() ? std::abs(res.ballast_force(i)) : 0.0});
+      spectra += prefix + io::CsvNumber(res.freq_hz[k]) + "," + io::CsvNumber(std::abs(res.passage_spectrum(i))) + "," +
+                 io::CsvNumber(res.rail_deflection.size() ? std::abs(res.rail_deflection(i)) : 0.0) + "," +
+                 io::CsvNumber(res.ballast_force.size() ? std::abs(res.ballast_force(i)) : 0.0) + "\n";
     }
     for (std::size_t k = 0; k < res.contact_line_freq_hz.size(); ++k)
-      contact.AddRow({c.vehicle.name, c.site.name, c.spec.speed, res.contact_line_freq_hz[k],
-                      res.contact_line_amplitude_N[k]});
-    // The resolved presets, so that a result can be reproduced.
-    if (written.insert("vehicle_" + c.vehicle.name).second)
-      io::WriteFileAtomic(fs::path(dir) / ("vehicle_" + c.vehicle.name + ".toml"),
-                          io::ToToml(c.vehicle, "resolved vehicle preset used by railvib screen"));
-    if (written.insert("site_" + c.site.name).second)
-      io::WriteFileAtomic(fs::path(dir) / ("site_" + c.site.name + ".toml"),
-                          io::ToToml(c.site, "resolved site preset used by railvib screen"));
+      contact += prefix + io::CsvNumber(res.contact_line_freq_hz[k]) + "," +
+                 io::CsvNumber(res.contact_line_amplitude_N[k]) + "\n";
+    if (c.attenuation_fit) {
+      const auto& f = *c.attenuation_fit;
+      const auto& n = f.Parameter("n");
+      std::vector<io::CsvTable::Cell> row;
+      for (const auto& cell : std::vector<io::CsvTable::Cell>{
+               std::string("power, log space"), f.reference_distance, f.amplitude, n.value, n.std_error, n.ci_lower,
+               n.ci_upper, f.confidence, f.r_squared})
+        row.push_back(cell);
+      std::vector<io::CsvTable::Cell> full{static_cast<double>(c.key.case_index), c.key.vehicle, c.key.site,
+                                           c.key.overrides, c.key.excitation,
+                                           c.key.seed ? io::CsvTable::Cell{static_cast<double>(*c.key.seed)}
+                                                      : io::CsvTable::Cell{std::string()},
+                                           c.key.profile, c.key.speed, units::MpsToKmh(c.key.speed)};
+      full.insert(full.end(), row.begin(), row.end());
+      fit.AddRow(std::move(full));
+    }
+    // The resolved presets, so that a result can be reproduced: with the case's
+    // overrides applied, and then marked as modified in their name and file name.
+    WriteResolvedPresets(dir, "screen", c.spec.index, c.vehicle, c.spec.set_vehicle, c.site, c.spec.set_site, written);
   }
-  summary.Write(fs::path(dir) / "summary.csv");
-  bands.Write(fs::path(dir) / "bands.csv");
-  histories.Write(fs::path(dir) / "time_histories.csv");
-  spectra.Write(fs::path(dir) / "spectra.csv");
-  contact.Write(fs::path(dir) / "contact_forces.csv");
+  tables.Write(dir);
+  io::WriteFileAtomic(fs::path(dir) / "track_spectra.csv", spectra);
+  io::WriteFileAtomic(fs::path(dir) / "contact_forces.csv", contact);
+  if (rs.fit) fit.Write(fs::path(dir) / "attenuation_fit.csv");
   if (plot && !cases.empty()) PlotFigures(cases, dir);
 }
 

@@ -10,11 +10,12 @@
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/optimisation/attenuation_fit.hpp"
 #include "railvib/screening/screening.hpp"
+#include "run_output.hpp"
 
 namespace railvib::cli {
 
 struct CaseSpec {
-  int index = 0;       ///< position in the case list (for --shard)
+  int index = 0;       ///< position in the case list (for --shard), the rows' case_index
   std::string vehicle, site;
   double speed = 0.0;  ///< [m/s]
   std::vector<std::string> set_vehicle, set_site;
@@ -26,6 +27,8 @@ struct PpvStats {
 
 struct CaseOutcome {
   CaseSpec spec;
+  CaseKey key;        ///< the key columns of its rows (run_output.hpp)
+  std::string label;  ///< unique among the run's cases: "thalys 150 km/h", "#<case_index>" added if needed
   io::VehicleParams vehicle;
   io::SiteParams site;
   screening::ScreeningResult result;
@@ -37,6 +40,7 @@ struct CaseOutcome {
 struct ReportSettings {
   std::string excitation;
   std::uint64_t seed = 1;
+  std::string profile;  ///< --profile FILE, or empty (the site's random profile of `seed`)
   int realisations = 1;
   bool fit = false;  ///< --fit: report the attenuation exponent n per case
   double estimated_memory_bytes = 0.0;  ///< the run's estimate before it started (upper bound) [B]
@@ -45,8 +49,14 @@ struct ReportSettings {
 
 void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSettings& rs, std::ostream& out);
 std::string ScreenJson(const std::vector<CaseOutcome>& cases, const ReportSettings& rs);
-/// summary.csv, bands.csv, time_histories.csv, spectra.csv, contact_forces.csv,
-/// resolved presets, and with `plot` the PNG figures.
+/// Unique labels for the cases: "<vehicle> <speed> km/h", with " #<case_index>" where two
+/// cases would otherwise share one (e.g. rows that differ only in overrides).
+void LabelCases(std::vector<CaseOutcome>& cases);
+
+/// summary.csv, bands.csv, time_histories.csv, ground_spectra.csv (run_output.hpp),
+/// track_spectra.csv, contact_forces.csv, attenuation_fit.csv (--fit), the resolved
+/// presets (overrides applied, the name marked as modified), and with `plot` the PNG
+/// figures.
 void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSettings& rs, const std::string& dir,
                       bool plot);
 

@@ -21,7 +21,6 @@ void CsvTable::AddRow(std::vector<Cell> row) {
   rows_.push_back(std::move(row));
 }
 
-namespace {
 // Shortest round-trip form, integers without a trailing ".0".
 std::string CsvNumber(double v) {
   std::string s = FormatDouble(v);
@@ -29,13 +28,12 @@ std::string CsvNumber(double v) {
   return s;
 }
 
-std::string Escape(const std::string& s) {
+std::string CsvText(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string out = "\"";
   for (char c : s) out += (c == '"') ? std::string("\"\"") : std::string(1, c);
   return out + "\"";
 }
-}  // namespace
 
 std::string CsvTable::ToString() const {
   std::ostringstream out;
@@ -47,7 +45,7 @@ std::string CsvTable::ToString() const {
       if (const double* d = std::get_if<double>(&row[i])) {
         out << CsvNumber(*d);
       } else {
-        out << Escape(std::get<std::string>(row[i]));
+        out << CsvText(std::get<std::string>(row[i]));
       }
     }
     out << "\n";

@@ -13,6 +13,11 @@
 
 namespace railvib::io {
 
+/// A number as CsvTable writes it: shortest round-trip form, integers without ".0".
+std::string CsvNumber(double v);
+/// A text cell as CsvTable writes it: quoted (with "" for ") if it holds , " or a newline.
+std::string CsvText(const std::string& s);
+
 class CsvTable {
  public:
   using Cell = std::variant<double, std::string>;
