@@ -26,11 +26,32 @@ std::string Header(const std::vector<std::string>& columns) {
 const std::vector<std::string> kSummaryColumns{
     "path", "distance_m", "axle_load_N", "ppv_m_per_s", "ppv_per_axle_load_m_per_s_per_N", "rms_m_per_s",
     "max_running_rms_m_per_s", "vdb", "kb_fmax_m_per_s", "realisations", "ppv_mean_m_per_s", "ppv_std_m_per_s",
-    "ppv_p95_m_per_s"};
+    "ppv_p95_m_per_s", "band_range_lowest_hz", "band_range_highest_hz", "band_max_pass_by_rms_m_per_s",
+    "band_max_level_db_re_1e-9_m_per_s", "band_max_centre_hz", "dynamic_share_fraction",
+    "dynamic_to_axle_load_rms_ratio"};
 const std::vector<std::string> kBandColumns{"path", "distance_m", "band_nominal_hz", "band_lower_hz", "band_upper_hz",
                                             "rms_m_per_s", "level_db_re_1e-9_m_per_s"};
 const std::vector<std::string> kHistoryColumns{"path", "distance_m", "time_s", "velocity_m_per_s"};
 const std::vector<std::string> kSpectrumColumns{"path", "distance_m", "freq_hz", "velocity_spectrum_abs_m_per_s_per_hz"};
+
+// The band max and dynamic share cells of summary.csv: empty without levels, the
+// level empty for a range without energy, the share empty for the axle-loads excitation.
+std::string LevelCells(const ReceiverOutput& r) {
+  if (r.levels == nullptr) return ",,,,,,";
+  const auto& lv = *r.levels;
+  const auto level = BandLevelDb(lv.band_max);
+  std::string s = Cell(r.band_range.lowest_hz, "band_range_lowest_hz") + "," +
+                  Cell(r.band_range.highest_hz, "band_range_highest_hz") + "," +
+                  Cell(lv.band_max, "band_max_pass_by_rms_m_per_s") + "," +
+                  (level ? Cell(*level, "band_max_level_db_re_1e-9_m_per_s") : std::string()) + "," +
+                  (level ? Cell(lv.band_max_hz, "band_max_centre_hz") : std::string()) + ",";
+  if (lv.has_dynamic_share)
+    s += Cell(lv.dynamic_fraction, "dynamic_share_fraction") + "," +
+         Cell(lv.dynamic_rms_ratio, "dynamic_to_axle_load_rms_ratio");
+  else
+    s += ",";
+  return s;
+}
 
 }  // namespace
 
@@ -86,7 +107,7 @@ void RunTables::Add(const CaseKey& key, const ReceiverOutput& r, bool records) {
               Cell(in.max_running_rms, "max_running_rms_m_per_s") + "," + Cell(in.vdb, "vdb") + "," +
               Cell(in.kb_fmax, "kb_fmax_m_per_s") + "," + std::to_string(r.realisations) + "," +
               Cell(r.ppv_mean, "ppv_mean_m_per_s") + "," + Cell(r.ppv_std, "ppv_std_m_per_s") + "," +
-              Cell(r.ppv_p95, "ppv_p95_m_per_s") + "\n";
+              Cell(r.ppv_p95, "ppv_p95_m_per_s") + "," + LevelCells(r) + "\n";
   if (r.bands != nullptr)
     for (std::size_t b = 0; b < r.bands->size(); ++b) {
       const auto& band = (*r.bands)[b];
@@ -128,6 +149,22 @@ void ReceiverJson(io::JsonWriter& j, const ReceiverOutput& r) {
   j.Key("realisations").Integer(r.realisations);
   if (r.realisations > 1)
     j.Field("ppv_mean_m_per_s", r.ppv_mean).Field("ppv_std_m_per_s", r.ppv_std).Field("ppv_p95_m_per_s", r.ppv_p95);
+  if (r.levels != nullptr) {
+    const auto& lv = *r.levels;
+    j.Field("band_range_lowest_hz", r.band_range.lowest_hz)
+        .Field("band_range_highest_hz", r.band_range.highest_hz)
+        .Field("band_max_pass_by_rms_m_per_s", lv.band_max);
+    if (const auto level = BandLevelDb(lv.band_max))
+      j.Field("band_max_level_db_re_1e-9_m_per_s", *level).Field("band_max_centre_hz", lv.band_max_hz);
+    else
+      j.Key("band_max_level_db_re_1e-9_m_per_s").Null().Key("band_max_centre_hz").Null();
+    j.Field("passage_time_s", lv.passage_time).FieldBool("has_dynamic_share", lv.has_dynamic_share);
+    if (lv.has_dynamic_share)
+      j.Field("dynamic_share_fraction", lv.dynamic_fraction)
+          .Field("dynamic_to_axle_load_rms_ratio", lv.dynamic_rms_ratio);
+    else
+      j.Key("dynamic_share_fraction").Null().Key("dynamic_to_axle_load_rms_ratio").Null();
+  }
   j.Key("third_octave_bands").BeginArray();
   if (r.bands != nullptr)
     for (std::size_t b = 0; b < r.bands->size(); ++b) {
@@ -175,9 +212,10 @@ void WriteResolvedPresets(const std::filesystem::path& dir, const std::string& c
 double PpvPerNPrinted(double m_per_s_per_n) { return m_per_s_per_n * 1e6 * 1e3; }  // (um/s) / kN
 
 std::string IndicatorHeader(const std::string& label) {
-  char head[256];
-  std::snprintf(head, sizeof head, "%-22s %8s %11s %15s %10s %9s %13s", label.c_str(), "d [m]", "PPV [mm/s]",
-                "PPV/N [um/s/kN]", "rms [mm/s]", "L_v [VdB]", "KB_Fmax [mm/s]");
+  char head[320];
+  std::snprintf(head, sizeof head, "%-22s %8s %11s %15s %10s %9s %13s %17s %10s", label.c_str(), "d [m]",
+                "PPV [mm/s]", "PPV/N [um/s/kN]", "rms [mm/s]", "L_v [VdB]", "KB_Fmax [mm/s]", "band max [dB] @Hz",
+                "dyn. share");
   return head;
 }
 
@@ -186,7 +224,16 @@ std::string IndicatorRow(const std::string& label, const ReceiverOutput& r) {
   std::snprintf(line, sizeof line, "%-22s %8.1f %11.4f %15.4f %10.4f %9.1f %13.4f", label.c_str(), r.distance,
                 units::MpsToMmps(r.indicators.ppv), PpvPerNPrinted(r.ppv_per_axle_load),
                 units::MpsToMmps(r.indicators.rms), r.indicators.vdb, units::MpsToMmps(r.indicators.kb_fmax));
-  return line;
+  std::string row = line;
+  const auto level = r.levels ? BandLevelDb(r.levels->band_max) : std::nullopt;
+  if (level) std::snprintf(line, sizeof line, " %11.1f @%-4g", *level, r.levels->band_max_hz);
+  else std::snprintf(line, sizeof line, " %17s", "-");
+  row += line;
+  const std::string share = r.levels && r.levels->has_dynamic_share
+                                ? std::to_string(static_cast<int>(std::lround(100.0 * r.levels->dynamic_fraction))) + "%"
+                                : "-";
+  std::snprintf(line, sizeof line, " %10s", share.c_str());
+  return row + line;
 }
 
 }  // namespace railvib::cli

@@ -26,6 +26,7 @@
 #include "railvib/core/types.hpp"
 #include "railvib/io/json.hpp"
 #include "railvib/io/preset_loader.hpp"
+#include "railvib/screening/receiver_levels.hpp"
 
 namespace railvib::cli {
 
@@ -73,6 +74,9 @@ struct ReceiverOutput {
   double t0 = 0.0, dt = 0.0;                      ///< [s]
   const CVec* spectrum = nullptr;                 ///< V(k df) [m/s/Hz]
   double df = 0.0;                                ///< [Hz]
+  /// Band max and dynamic share (screen; issue 13), or nullptr: empty cells, JSON null.
+  const screening::ReceiverLevels* levels = nullptr;
+  screening::BandRange band_range{};              ///< of the band max [Hz]
 };
 
 /// The tidy tables of a run: rows are added per receiver, files written at the end.
@@ -95,7 +99,9 @@ class RunTables {
 void ReceiverJson(io::JsonWriter& j, const ReceiverOutput& r);
 
 /// The printed table of both commands: header and rows with PPV [mm/s], PPV/N
-/// [um/s/kN], rms [mm/s], L_v [VdB] and KB_Fmax [mm/s]; `label` heads the first column.
+/// [um/s/kN], rms [mm/s], L_v [VdB], KB_Fmax [mm/s], the band max [dB re 1e-9 m/s] at
+/// its centre [Hz] and the dynamic share [%] ("-" where a path has none); `label`
+/// heads the first column.
 std::string IndicatorHeader(const std::string& label);
 std::string IndicatorRow(const std::string& label, const ReceiverOutput& r);
 /// PPV/N [m/s/N] in the printed tables' unit, um/s/kN.

@@ -19,7 +19,7 @@ namespace {
 const std::string& CaseLabel(const CaseOutcome& c) { return c.label; }
 
 // The receiver r of a case as the tidy tables and the JSON take it.
-ReceiverOutput Receiver(const CaseOutcome& c, std::size_t r) {
+ReceiverOutput Receiver(const CaseOutcome& c, std::size_t r, const screening::BandRange& band_range) {
   const auto& res = c.result;
   const auto& rr = res.receivers[r];
   ReceiverOutput o;
@@ -39,6 +39,8 @@ ReceiverOutput Receiver(const CaseOutcome& c, std::size_t r) {
   o.dt = res.dt;
   o.spectrum = &rr.spectrum;
   o.df = res.df;
+  if (r < c.levels.size()) o.levels = &c.levels[r];
+  o.band_range = band_range;
   return o;
 }
 }  // namespace
@@ -85,7 +87,7 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
   out << "\n";
   for (const auto& c : cases) {
     for (std::size_t r = 0; r < c.result.receivers.size(); ++r) {
-      out << IndicatorRow(CaseLabel(c), Receiver(c, r));
+      out << IndicatorRow(CaseLabel(c), Receiver(c, r, rs.band_range));
       if (rs.realisations > 1) {
         const auto& s = c.ppv_stats[r];
         char line[256];
@@ -96,7 +98,13 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
       out << "\n";
     }
   }
-  out << "(KB_Fmax: DIN 4150-2; L_v from the 1-s running rms, FTA)\n";
+  char note[320];
+  std::snprintf(note, sizeof note,
+                "(KB_Fmax: DIN 4150-2; L_v from the 1-s running rms, FTA; band max: the largest one-third "
+                "octave band %g-%g Hz as pass-by rms, dB re 1e-9 m/s; dyn. share: the energy share of the response "
+                "to the dynamic wheel loads against the moving axle loads, all bands)\n",
+                rs.band_range.lowest_hz, rs.band_range.highest_hz);
+  out << note;
   if (rs.fit) {
     out << "\nattenuation fit PPV = A (d / 10 m)^-n (log space, " << (rs.realisations > 1 ? "mean PPV" : "PPV")
         << "; 95% CI, Student t)\n";
@@ -153,7 +161,7 @@ std::string ScreenJson(const std::vector<CaseOutcome>& cases, const ReportSettin
           .EndObject();
     }
     j.Key("receivers").BeginArray();
-    for (std::size_t r = 0; r < c.result.receivers.size(); ++r) ReceiverJson(j, Receiver(c, r));
+    for (std::size_t r = 0; r < c.result.receivers.size(); ++r) ReceiverJson(j, Receiver(c, r, rs.band_range));
     j.EndArray().EndObject();
   }
   j.EndArray().EndObject();
@@ -291,7 +299,7 @@ void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSetting
   std::set<std::string> written;
   for (const auto& c : cases) {
     const auto& res = c.result;
-    for (std::size_t r = 0; r < res.receivers.size(); ++r) tables.Add(c.key, Receiver(c, r));
+    for (std::size_t r = 0; r < res.receivers.size(); ++r) tables.Add(c.key, Receiver(c, r, rs.band_range));
     const std::string prefix = KeyPrefix(c.key);
     for (std::size_t k = 0; k < res.freq_hz.size(); ++k) {
       const auto i = static_cast<Eigen::Index>(k);

@@ -56,10 +56,21 @@ TEST_CASE("screen --out refuses a non-empty directory unless --force", "[cli]") 
   CHECK(ReadFile(dir / "keep.txt") == "earlier results\n");  // untouched
   CHECK_FALSE(fs::exists(dir / "summary.csv"));
 
-  const Run forced = tmp.RunCli("screen --excitation axle-loads --distances 10 --out '" + dir.string() + "' --force");
+  // --force replaces only a directory railvib wrote (issue 14): foreign files stay.
+  const Run foreign = tmp.RunCli("screen --excitation axle-loads --distances 10 --out '" + dir.string() + "' --force");
+  CHECK(foreign.exit_code == 2);
+  CHECK(Contains(foreign.err, "manifest.json"));
+  CHECK(ReadFile(dir / "keep.txt") == "earlier results\n");
+
+  const fs::path own = tmp.path() / "own";
+  REQUIRE(tmp.RunCli("screen --excitation axle-loads --distances 10 --out '" + own.string() + "'").exit_code == 0);
+  std::ofstream(own / "stale.csv") << "last run\n";
+  CHECK(tmp.RunCli("screen --excitation axle-loads --distances 10 --out '" + own.string() + "'").exit_code == 2);
+  const Run forced = tmp.RunCli("screen --excitation axle-loads --distances 10 --out '" + own.string() + "' --force");
   INFO(forced.err);
   CHECK(forced.exit_code == 0);
-  CHECK(fs::exists(dir / "summary.csv"));
+  CHECK(fs::exists(own / "summary.csv"));
+  CHECK_FALSE(fs::exists(own / "stale.csv"));  // replaced, not left beside the new files
 }
 
 TEST_CASE("bad command-line values exit 2 naming the option, the value and the range", "[cli]") {

@@ -91,7 +91,10 @@ TEST_CASE("screen --shard without --cases, and case options beside --cases, are 
 
 TEST_CASE("modes whose eigen-solution does not converge exits 1", "[cli][fail-fast]") {
   const TempDir tmp;
-  const Run r = tmp.RunCli("modes --set-vehicle bogie_types[0].primary_stiffness_N_per_m=1");
+  // A primary stiffness of 1 mN/m leaves the car-body bounce of the coupled
+  // bogie without a root the nonlinear eigen-iteration can reach (1 N/m now gives
+  // a critically damped mode, which is a converged answer).
+  const Run r = tmp.RunCli("modes --set-vehicle bogie_types[0].primary_stiffness_N_per_m=1e-3");
   INFO(r.err);
   CHECK(r.exit_code == kRunFailure);
   CHECK(StartsWith(FirstLine(r.err), "error: numerical failure: the coupled-bogie eigen-solution did not converge"));
@@ -384,14 +387,16 @@ TEST_CASE("verify reports the flexible section apart from the transitions, the s
   CHECK(number("transition_loss_of_contact_events") == 0.0);
   // Files: the static state of both wheels; nothing of the screening.
   const std::string statics = ReadFile(dir / "static_state.csv");
-  CHECK(StartsWith(statics, "wheel,offset_behind_nose_m,position_x_m,static_wheel_load_N,contact_force_N,"
-                            "rail_deflection_m,hertz_compression_m\n1,2.575,"));
+  CHECK(StartsWith(statics, "case_index,vehicle,site,overrides,excitation,seed,profile,speed_m_per_s,speed_kmh,"
+                            "wheel,offset_behind_nose_m,position_x_m,static_wheel_load_N,contact_force_N,"
+                            "rail_deflection_m,hertz_compression_m\n"));
+  CHECK(Contains(statics, ",150,1,2.575,"));
   CHECK(NumLines(statics) == 3);
-  for (const char* f : {"summary.csv", "time_histories.csv", "spectra.csv", "contact_forces.csv"})
+  for (const char* f : {"summary.csv", "bands.csv", "time_histories.csv", "ground_spectra.csv", "contact_forces.csv"})
     CHECK(fs::exists(dir / f));
-  CHECK_FALSE(fs::exists(dir / "bands.csv"));
-  CHECK_FALSE(fs::exists(dir / "screening_time_histories.csv"));
+  CHECK_FALSE(fs::exists(dir / "ballast_forces.csv"));  // only with --ballast-forces
   CHECK_FALSE(Contains(ReadFile(dir / "summary.csv"), "screening"));
+  CHECK_FALSE(Contains(ReadFile(dir / "time_histories.csv"), "screening"));
   CHECK(NumLines(ReadFile(dir / "contact_forces.csv")) > 2);
 }
 

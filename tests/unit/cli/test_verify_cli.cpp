@@ -5,7 +5,8 @@
 //    names, the ballast force at every sleeper of the flexible section, and
 //    records that agree with statics (the sleepers carry the axle load);
 //  - `railvib fit` reads verify's summary.csv directly;
-//  - tune --verify reports both paths' PPV/N before and after and a verdict.
+//  - tune --verify reports both paths' levels before and after, over the same seeds, with
+//    the same paired interval, and a verdict.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -55,13 +56,15 @@ TEST_CASE("verify --out writes every output of issue 5, and the sleepers carry t
   // 30 m flexible section: 51 sleepers at 0.6 m, x = -15 .. 15 m.
   const Run r = tmp.RunCli("verify --vehicle '" + kOneBogie +
                            "' --speed 100 --flexible-length 30 --distances 10,20,40 --excitation axle-loads"
-                           " --quiet --json --plot --out '" + dir.string() + "'");
+                           " --quiet --json --plot --ballast-forces --out '" + dir.string() + "'");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK_FALSE(HasNonFinite(r.out));
   CHECK(JsonNumber(r.out, "loss_of_contact_events") == 0.0);  // constant loads have no contact to lose
-  for (const char* f : {"summary.csv", "bands.csv", "time_histories.csv", "screening_time_histories.csv",
-                        "spectra.csv", "contact_forces.csv", "ballast_forces.csv", "time_histories.png",
+  // The tidy format (issue 14): the screening's records are rows of time_histories.csv
+  // with path screening/screening_section; ballast forces only with --ballast-forces.
+  for (const char* f : {"summary.csv", "bands.csv", "time_histories.csv", "ground_spectra.csv", "contact_forces.csv",
+                        "ballast_forces.csv", "static_state.csv", "manifest.json", "time_histories.png",
                         "spectra.png"})
     CHECK(fs::exists(dir / f));
 
@@ -70,10 +73,12 @@ TEST_CASE("verify --out writes every output of issue 5, and the sleepers carry t
   REQUIRE(ballast.size() > 2);
   const auto header = SplitLine(ballast.front());
   constexpr std::size_t kFlexibleSleepers = 51;
-  REQUIRE(header.size() == 1 + kFlexibleSleepers);
-  CHECK(header.front() == "time_s");
-  CHECK(header[1] == "ballast_force_x-15m_N");
-  CHECK(header[1 + kFlexibleSleepers / 2] == "ballast_force_x0m_N");
+  // The case key (9 columns) and path before time_s.
+  constexpr std::size_t kTimeColumn = 10;
+  REQUIRE(header.size() == kTimeColumn + 1 + kFlexibleSleepers);
+  CHECK(header[kTimeColumn] == "time_s");
+  CHECK(header[kTimeColumn + 1] == "ballast_force_x-15m_N");
+  CHECK(header[kTimeColumn + 1 + kFlexibleSleepers / 2] == "ballast_force_x0m_N");
   CHECK(header.back() == "ballast_force_x15m_N");
   CHECK(ballast.size() == contact.size());  // one row per record in both
 
@@ -91,19 +96,21 @@ TEST_CASE("verify --out writes every output of issue 5, and the sleepers carry t
   for (std::size_t i = 1; i < ballast.size(); ++i) {
     const auto row = SplitLine(ballast[i]);
     REQUIRE(row.size() == header.size());
-    const double t = std::stod(row[0]);
+    const double t = std::stod(row[kTimeColumn]);
     if (std::abs(t - t_centre) < best_dt) {
       best_dt = std::abs(t - t_centre);
       sum = 0.0;
-      for (std::size_t j = 1; j < row.size(); ++j) sum += std::stod(row[j]);
+      for (std::size_t j = kTimeColumn + 1; j < row.size(); ++j) sum += std::stod(row[j]);
     }
   }
   REQUIRE(best_dt < 0.01);
   CHECK(sum == Approx(axle_load).epsilon(kStaticSumTolerance));
 
   const auto summary = Lines(ReadFile(dir / "summary.csv"));
-  REQUIRE(summary.size() == 4);  // header + three receivers
-  CHECK(Contains(summary.front(), "vehicle,speed_m_per_s,distance_m,ppv_m_per_s"));
+  // header + three receivers of each path: time_domain, screening, screening_section
+  REQUIRE(summary.size() == 10);
+  CHECK(Contains(summary.front(), "case_index,vehicle,site,overrides,excitation,seed,profile,speed_m_per_s,speed_kmh,"
+                                  "path,distance_m,axle_load_N,ppv_m_per_s"));
 
   // railvib fit reads it as it is: one group (this vehicle at 100 km/h), three points.
   const Run fit = tmp.RunCli("fit --in '" + (dir / "summary.csv").string() + "'");
@@ -112,25 +119,36 @@ TEST_CASE("verify --out writes every output of issue 5, and the sleepers carry t
   CHECK(Contains(fit.out, "thalys_one_bogie 100 km/h"));
 }
 
-TEST_CASE("tune --verify runs both vehicles in the time domain and reports a verdict", "[cli][verify][tune]") {
+TEST_CASE("tune --verify runs both vehicles in the time domain at every seed and reports the same interval",
+          "[cli][verify][tune]") {
   const TempDir tmp;
   const Run r = tmp.RunCli("tune --vehicle '" + kOneBogie +
-                           "' --params k1 --speeds 300 --distances 10,20 --seeds 1 --max-iterations 2 --verify"
+                           "' --params k1 --speeds 300 --distances 10,20 --seeds 1,2 --indicator ppv --verify"
                            " --quiet --json");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK_FALSE(HasNonFinite(r.out));
   CHECK(Contains(r.out, "\"verification\""));
   CHECK(Contains(r.out, "\"confirmed\""));
-  CHECK(Contains(r.out, "PPV/N time domain at 300 km/h, 10 m"));
-  CHECK(Contains(r.out, "PPV/N screening (seed 1) at 300 km/h, 20 m"));
+  // The same paired interval over the same two seeds, for both paths of the runs.
+  CHECK(Contains(r.out, "\"time_domain\": {\n"));
+  CHECK(Contains(r.out, "\"screening_same_runs\": {\n"));
+  CHECK(JsonNumber(r.out.substr(r.out.find("\"time_domain\"")), "num_seeds") == 2);
+  CHECK(Contains(r.out, "ppv/N time domain at 300 km/h, 10 m"));
   // The time-domain PPV/N is a positive level of the same order as the screening's.
-  const double td = JsonNumber(r.out.substr(r.out.find("PPV/N time domain at 300 km/h, 10 m")), "before");
-  const double scr = JsonNumber(r.out.substr(r.out.find("PPV/N screening (seed 1) at 300 km/h, 10 m")), "before");
+  const double td = JsonNumber(r.out.substr(r.out.find("ppv/N time domain at 300 km/h, 10 m")), "before");
+  const double scr = JsonNumber(r.out.substr(r.out.find("\"quantity\": \"ppv/N at 300 km/h, 10 m\"")), "before");
   CHECK(td > 0.0);
   // Measured ratio 1.01 at 10 m and 20 m (issue 5's agreement); a factor 2 either way
   // would be a wiring fault (the wrong vehicle, receiver or normalisation).
   constexpr double kSameOrderFactor = 2.0;
   CHECK(td / scr < kSameOrderFactor);
   CHECK(scr / td < kSameOrderFactor);
+  // The screening of the verification runs is the tuning's screening of the same
+  // seeds and vehicles, possibly on a longer record (the verification's span): the
+  // same change to a small fraction of a dB (0.007 dB measured with a longer record).
+  const std::string sig = r.out.substr(r.out.find("\"significance\""));
+  const std::string same = r.out.substr(r.out.find("\"screening_same_runs\""));
+  constexpr double kSameScreening = 0.05;  // [dB]
+  CHECK_THAT(JsonNumber(sig, "change_db"), Catch::Matchers::WithinAbs(JsonNumber(same, "change_db"), kSameScreening));
 }
