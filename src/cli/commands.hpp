@@ -17,5 +17,6 @@ void RegisterFit(CLI::App& app);
 void RegisterTune(CLI::App& app);
 void RegisterSensitivity(CLI::App& app);
 void RegisterValidate(CLI::App& app);
+void RegisterProfile(CLI::App& app);
 
 }  // namespace railvib::cli
