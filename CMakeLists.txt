@@ -53,6 +53,11 @@ file(GLOB RAILVIB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/
 add_executable(railvib ${RAILVIB_CLI_SOURCES})
 target_link_libraries(railvib PRIVATE railvib_io CLI11::CLI11)
 target_compile_definitions(railvib PRIVATE RAILVIB_VERSION="${PROJECT_VERSION}")
+# The installed validation cases relative to the installed binary (`railvib validate`
+# finds them from its own path, whatever the prefix given to `cmake --install`).
+file(RELATIVE_PATH RAILVIB_VALIDATION_FROM_BINDIR "/prefix/${CMAKE_INSTALL_BINDIR}"
+     "/prefix/${CMAKE_INSTALL_DATADIR}/railvib/validation")
+target_compile_definitions(railvib PRIVATE RAILVIB_VALIDATION_FROM_BINDIR="${RAILVIB_VALIDATION_FROM_BINDIR}")
 
 if(RAILVIB_BUILD_TESTS)
   enable_testing()
@@ -76,6 +81,9 @@ install(TARGETS ${RAILVIB_LAYER_TARGETS} EXPORT railvibTargets
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/railvib DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY presets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/railvib/presets)
+# The validation cases, for `railvib validate` of the installed binary.
+install(DIRECTORY validation/ DESTINATION ${CMAKE_INSTALL_DATADIR}/railvib/validation
+        PATTERN CMakeLists.txt EXCLUDE PATTERN report EXCLUDE)
 install(EXPORT railvibTargets NAMESPACE railvib:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/railvib)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/railvibConfig.cmake.in

@@ -25,3 +25,10 @@ foreach(dir IN LISTS subsystems)
     endif()
   endif()
 endforeach()
+
+# `railvib validate` of an installed binary: cmake --install into a temporary prefix
+# (tests/install/validate_installed.cmake; a few seconds).
+add_test(NAME install/validate_from_installed_binary
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/install/validate_installed.cmake)
+set_tests_properties(install/validate_from_installed_binary PROPERTIES LABELS "unit;install" TIMEOUT 300)

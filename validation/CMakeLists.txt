@@ -15,6 +15,6 @@ set(RAILVIB_VALIDATION_CASES
 foreach(id IN LISTS RAILVIB_VALIDATION_CASES)
   add_test(NAME validation/${id}
     COMMAND $<TARGET_FILE:railvib> validate ${id} --quick
-            --cases ${CMAKE_CURRENT_SOURCE_DIR} --out ${CMAKE_BINARY_DIR}/validation-report)
+            --cases ${CMAKE_CURRENT_SOURCE_DIR} --out ${CMAKE_BINARY_DIR}/validation-report --force)
   set_tests_properties(validation/${id} PROPERTIES LABELS validation SKIP_RETURN_CODE 77 TIMEOUT 600)
 endforeach()

@@ -30,6 +30,8 @@
 #include <iostream>
 #include <map>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -347,17 +349,72 @@ CaseSummary RunCase(const fs::path& case_dir, const fs::path& out_root, bool qui
   return sum;
 }
 
+// A directory of validation cases: it holds at least one <case_id>/case.toml.
+bool HoldsCases(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return false;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_directory() && fs::exists(e.path() / "case.toml")) return true;
+  return false;
+}
+
+// The validation cases: --cases DIR; else those installed beside the binary
+// (<prefix>/share/railvib/validation by `cmake --install`, found from the binary's own
+// path, so that the installed binary runs the cases of its own version); else the
+// validation/ directory of a source tree at or above the working directory.
 fs::path FindValidationDir(const std::string& given) {
-  if (!given.empty()) return given;
+  if (!given.empty()) {
+    if (!HoldsCases(given))
+      throw ConfigError("--cases '" + given + "': no validation case (a <case_id>/case.toml) in that directory");
+    return given;
+  }
+  std::vector<std::string> looked;
+#ifdef RAILVIB_VALIDATION_FROM_BINDIR
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = (exe.parent_path() / RAILVIB_VALIDATION_FROM_BINDIR).lexically_normal();
+    if (HoldsCases(installed)) return installed;
+    looked.push_back(installed.string());
+  }
+#endif
   for (fs::path p = fs::current_path();; p = p.parent_path()) {
     if (fs::is_directory(p / "validation") && fs::exists(p / "validation" / "CMakeLists.txt")) return p / "validation";
     if (p == p.root_path() || p.empty()) break;
   }
-#ifdef RAILVIB_SOURCE_DIR
-  return fs::path(RAILVIB_SOURCE_DIR) / "validation";
-#else
-  throw ConfigError("cannot find the validation/ directory: run from the source tree or give --cases DIR");
-#endif
+  looked.push_back("validation/ in " + fs::current_path().string() + " and its parents");
+  std::string where;
+  for (const auto& l : looked) where += "\n  " + l;
+  throw ConfigError("cannot find the validation cases; looked in:" + where +
+                    "\ninstall them with `cmake --install`, run from the source tree, or give --cases DIR");
+}
+
+// A report directory that railvib validate writes holds this marker (or an index.md
+// of an earlier version); --force replaces cases only in such a directory.
+constexpr const char* kReportMarker = ".railvib-validation-report";
+
+// --out: a new or empty directory, or with --force one railvib validate wrote, whose
+// reports of the cases about to run are removed first (the other cases' reports and the
+// index rows stay, so that cases run concurrently by ctest -j share one directory).
+void PrepareReportDir(const fs::path& out_root, bool force, const std::vector<fs::path>& cases) {
+  std::error_code ec;
+  const bool exists = fs::exists(out_root, ec);
+  if (exists && !fs::is_directory(out_root, ec))
+    throw ConfigError("--out '" + out_root.string() + "' exists and is not a directory");
+  const bool empty = !exists || fs::is_empty(out_root, ec);
+  if (!empty) {
+    const bool ours = fs::exists(out_root / kReportMarker) || fs::exists(out_root / "index.md");
+    if (!ours)
+      throw ConfigError("--out '" + out_root.string() +
+                        "' holds files that railvib validate did not write (no index.md): choose another --out");
+    if (!force)
+      throw ConfigError("--out '" + out_root.string() +
+                        "' holds an earlier validation report: give --force to replace the reports of the cases run "
+                        "(the index keeps the other cases), or choose another --out");
+    for (const auto& c : cases) fs::remove_all(out_root / c.filename());
+  }
+  fs::create_directories(out_root);
+  std::ofstream(out_root / kReportMarker) << "railvib validate report directory (--force replaces its cases)\n";
 }
 
 }  // namespace
@@ -368,6 +425,7 @@ void RegisterValidate(CLI::App& app) {
     std::string out = "validation/report";
     std::string cases_dir;
     bool quick = false;
+    bool force = false;
   };
   static Options o;
   auto* cmd = app.add_subcommand(
@@ -377,8 +435,15 @@ void RegisterValidate(CLI::App& app) {
       "compares every metric with validation/<case>/expected.toml and writes report.md, CSVs and\n"
       "figures per case plus index.md");
   cmd->add_option("case", o.which, "a case id (a directory under validation/), or 'all'")->capture_default_str();
-  cmd->add_option("--out,-o", o.out, "report directory")->capture_default_str();
-  cmd->add_option("--cases", o.cases_dir, "the validation directory (default: validation/ of the source tree)");
+  cmd->add_option("--out,-o", o.out, "report directory (new or empty, or with --force an earlier report)")
+      ->capture_default_str();
+  cmd->add_flag("--force", o.force,
+                "replace the reports of the cases run in an existing --out report directory (the index keeps the "
+                "others)");
+  cmd->add_option("--cases", o.cases_dir,
+                  "the validation directory (default: the cases installed with the binary, "
+                  "<prefix>/share/railvib/validation, else validation/ of the source tree at or above the working "
+                  "directory)");
   cmd->add_flag("--quick", o.quick, "the quick (CI) subset: coarser grids; on-demand cases are skipped");
   cmd->callback([] {
     WarnIfCacheUnwritable();
@@ -400,7 +465,7 @@ void RegisterValidate(CLI::App& app) {
     }
     const std::string git = GitHash(vdir.parent_path());
     const fs::path out_root(o.out);
-    fs::create_directories(out_root);
+    PrepareReportDir(out_root, o.force, cases);
     std::vector<CaseSummary> sums;
     for (const auto& c : cases) sums.push_back(RunCase(c, out_root, o.quick, git));
 
