@@ -599,8 +599,8 @@ void RegisterVerify(CLI::App& app) {
                                      "contact Newton iterations allowed per step, in [1, 1000] (default 30); the run "
                                      "fails if the mean exceeds half of it");
   cmd->add_flag("--no-compare", o.no_compare,
-                "the time domain only: skip the screening and the comparison (no screening columns, bands.csv or "
-                "screening_time_histories.csv)");
+                "the time domain only: skip the screening and the comparison (no screening paths in the files, no "
+                "comparison.csv or band_comparison.csv)");
   cmd->add_option("--out,-o", o.out, "output directory for CSV files (and plots)");
   cmd->add_flag("--force", o.force,
                 "replace the contents of an existing --out directory that railvib wrote (it holds manifest.json)");
