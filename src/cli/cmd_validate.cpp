@@ -463,7 +463,11 @@ void RegisterValidate(CLI::App& app) {
       }
       cases.push_back(p);
     }
-    const std::string git = GitHash(vdir.parent_path());
+    // The git hash of a source tree's cases; installed cases (no CMakeLists.txt) are those
+    // of this binary's version, whatever repository the prefix happens to lie in.
+    const std::string git = fs::exists(vdir / "CMakeLists.txt")
+                                ? GitHash(vdir.parent_path())
+                                : std::string("none (installed cases of railvib " RAILVIB_VERSION ")");
     const fs::path out_root(o.out);
     PrepareReportDir(out_root, o.force, cases);
     std::vector<CaseSummary> sums;

@@ -36,7 +36,7 @@ if(NOT EXISTS "${report}/${case}/report.md" OR NOT EXISTS "${report}/index.md")
   message(FATAL_ERROR "installed validate wrote no report.md/index.md into ${report}")
 endif()
 file(READ "${report}/index.md" index)
-if(NOT index MATCHES "share/railvib/validation")
+if(NOT index MATCHES "share/railvib/validation" OR NOT index MATCHES "installed cases of railvib")
   message(FATAL_ERROR "index.md does not name the installed cases:\n${index}")
 endif()
 

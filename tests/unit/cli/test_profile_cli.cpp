@@ -281,3 +281,27 @@ TEST_CASE("screen --cases: a bad row is reported with the file name, row and col
   CHECK(Contains(r.err, cases.string() + ": data row 2, column 'speed_kmh': 'fast' is not a finite number"));
   CHECK_FALSE(fs::exists(dir));  // nothing computed, nothing written
 }
+
+TEST_CASE("verify --profile-out, then verify --profile of that file, reproduces the seeded time-domain run",
+          "[cli][profile][verify]") {
+  const TempDir tmp;
+  const fs::path prof = tmp.path() / "seed2.csv";
+  const std::string common = "verify --vehicle '" + kOneBogie +
+                             "' --speed 100 --flexible-length 30 --distances 10 --no-compare --quiet --json";
+  const Run seeded = tmp.RunCli(common + " --seed 2 --profile-out '" + prof.string() + "'");
+  INFO(seeded.err);
+  REQUIRE(seeded.exit_code == 0);
+  REQUIRE(fs::exists(prof));
+  const Run replay = tmp.RunCli(common + " --profile '" + prof.string() + "'");
+  INFO(replay.err);
+  REQUIRE(replay.exit_code == 0);
+  // The same lines drive the wheels (to round-off); the Newmark/Newton run is
+  // deterministic, so the contact forces and the ground response agree far below any
+  // physical tolerance (1e-6 relative leaves room for the Newton stopping test).
+  constexpr double kRoundTrip = 1e-6;
+  for (const char* key : {"ppv_m_per_s", "min_contact_force_N", "max_contact_force_N", "kb_fmax_m_per_s"}) {
+    INFO(key);
+    CHECK(JsonNumber(replay.out, key) == Approx(JsonNumber(seeded.out, key)).epsilon(kRoundTrip));
+  }
+  CHECK(Contains(replay.out, "\"profile\": \"" + prof.string() + "\""));
+}
