@@ -305,3 +305,33 @@ TEST_CASE("verify --profile-out, then verify --profile of that file, reproduces 
   }
   CHECK(Contains(replay.out, "\"profile\": \"" + prof.string() + "\""));
 }
+
+TEST_CASE("railvib profile: a two-rail record is the mean of its rails", "[cli][profile]") {
+  const TempDir tmp;
+  const fs::path one = tmp.path() / "one.csv", two = tmp.path() / "two.csv";
+  {
+    std::ofstream a(one), b(two);
+    a << "x_m,z_m\n";
+    b << "x_m,z_left_m,z_right_m\n";
+    char buf[128];
+    for (int i = 0; i < 8192; ++i) {  // 82 m every 1 cm
+      const double x = 0.01 * i;
+      const double mean = 2e-5 * std::sin(2.0 * kPi * x / 3.1) + 5e-6 * std::sin(2.0 * kPi * x / 0.7);
+      const double half_difference = 1e-5 * std::cos(2.0 * kPi * x / 1.3);  // cancels in the mean
+      std::snprintf(buf, sizeof buf, "%.4f,%.17g\n", x, mean);
+      a << buf;
+      std::snprintf(buf, sizeof buf, "%.4f,%.17g,%.17g\n", x, mean + half_difference, mean - half_difference);
+      b << buf;
+    }
+  }
+  const Run r1 = tmp.RunCli("profile '" + one.string() + "' --json");
+  const Run r2 = tmp.RunCli("profile '" + two.string() + "' --json");
+  INFO(r1.err << r2.err);
+  REQUIRE(r1.exit_code == 0);
+  REQUIRE(r2.exit_code == 0);
+  CHECK(Contains(r2.out, "\"two_rails_averaged\": true"));
+  CHECK(Contains(r1.out, "\"two_rails_averaged\": false"));
+  // The same samples up to the round-off of (m + d) + (m - d) over 2.
+  constexpr double kMeanOfRails = 1e-9;
+  CHECK(JsonNumber(r2.out, "rms_m") == Approx(JsonNumber(r1.out, "rms_m")).epsilon(kMeanOfRails));
+}
