@@ -34,6 +34,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "run_output.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/parallel.hpp"
 #include "railvib/core/units.hpp"
@@ -502,10 +503,14 @@ void RunTune(const TuneOptions& o) {
     for (const auto& row : rows) {
       if (row.section != section && !section.empty()) std::printf("\n");
       section = row.section;
-      std::printf("%-50s %-14s %12.5g %12.5g %10s", row.quantity.c_str(), row.unit.c_str(), row.before, row.after,
+      // PPV/N is printed in um/s/kN, as screen and verify print it (files and JSON: m/s/N).
+      const bool per_n_row = row.unit == "m/s/N";
+      const double scale = per_n_row ? PpvPerNPrinted(1.0) : 1.0;
+      std::printf("%-50s %-14s %12.5g %12.5g %10s", row.quantity.c_str(), per_n_row ? "um/s/kN" : row.unit.c_str(),
+                  scale * row.before, scale * row.after,
                   row.no_change ? "" : Change(row.before, row.after, row.db).c_str());
       if (row.before_se > 0.0 || row.after_se > 0.0)
-        std::printf("  (+- %.2g, +- %.2g)", row.before_se, row.after_se);
+        std::printf("  (+- %.2g, +- %.2g)", scale * row.before_se, scale * row.after_se);
       std::printf("\n");
     }
     for (const auto& m : res.after.ride)
