@@ -56,13 +56,15 @@ TEST_CASE("verify --out writes every output of issue 5, and the sleepers carry t
   // 30 m flexible section: 51 sleepers at 0.6 m, x = -15 .. 15 m.
   const Run r = tmp.RunCli("verify --vehicle '" + kOneBogie +
                            "' --speed 100 --flexible-length 30 --distances 10,20,40 --excitation axle-loads"
-                           " --quiet --json --plot --out '" + dir.string() + "'");
+                           " --quiet --json --plot --ballast-forces --out '" + dir.string() + "'");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK_FALSE(HasNonFinite(r.out));
   CHECK(JsonNumber(r.out, "loss_of_contact_events") == 0.0);  // constant loads have no contact to lose
-  for (const char* f : {"summary.csv", "bands.csv", "time_histories.csv", "screening_time_histories.csv",
-                        "spectra.csv", "contact_forces.csv", "ballast_forces.csv", "time_histories.png",
+  // The tidy format (issue 14): the screening's records are rows of time_histories.csv
+  // with path screening/screening_section; ballast forces only with --ballast-forces.
+  for (const char* f : {"summary.csv", "bands.csv", "time_histories.csv", "ground_spectra.csv", "contact_forces.csv",
+                        "ballast_forces.csv", "static_state.csv", "manifest.json", "time_histories.png",
                         "spectra.png"})
     CHECK(fs::exists(dir / f));
 
@@ -71,10 +73,12 @@ TEST_CASE("verify --out writes every output of issue 5, and the sleepers carry t
   REQUIRE(ballast.size() > 2);
   const auto header = SplitLine(ballast.front());
   constexpr std::size_t kFlexibleSleepers = 51;
-  REQUIRE(header.size() == 1 + kFlexibleSleepers);
-  CHECK(header.front() == "time_s");
-  CHECK(header[1] == "ballast_force_x-15m_N");
-  CHECK(header[1 + kFlexibleSleepers / 2] == "ballast_force_x0m_N");
+  // The case key (9 columns) and path before time_s.
+  constexpr std::size_t kTimeColumn = 10;
+  REQUIRE(header.size() == kTimeColumn + 1 + kFlexibleSleepers);
+  CHECK(header[kTimeColumn] == "time_s");
+  CHECK(header[kTimeColumn + 1] == "ballast_force_x-15m_N");
+  CHECK(header[kTimeColumn + 1 + kFlexibleSleepers / 2] == "ballast_force_x0m_N");
   CHECK(header.back() == "ballast_force_x15m_N");
   CHECK(ballast.size() == contact.size());  // one row per record in both
 
@@ -92,19 +96,21 @@ TEST_CASE("verify --out writes every output of issue 5, and the sleepers carry t
   for (std::size_t i = 1; i < ballast.size(); ++i) {
     const auto row = SplitLine(ballast[i]);
     REQUIRE(row.size() == header.size());
-    const double t = std::stod(row[0]);
+    const double t = std::stod(row[kTimeColumn]);
     if (std::abs(t - t_centre) < best_dt) {
       best_dt = std::abs(t - t_centre);
       sum = 0.0;
-      for (std::size_t j = 1; j < row.size(); ++j) sum += std::stod(row[j]);
+      for (std::size_t j = kTimeColumn + 1; j < row.size(); ++j) sum += std::stod(row[j]);
     }
   }
   REQUIRE(best_dt < 0.01);
   CHECK(sum == Approx(axle_load).epsilon(kStaticSumTolerance));
 
   const auto summary = Lines(ReadFile(dir / "summary.csv"));
-  REQUIRE(summary.size() == 4);  // header + three receivers
-  CHECK(Contains(summary.front(), "vehicle,speed_m_per_s,distance_m,ppv_m_per_s"));
+  // header + three receivers of each path: time_domain, screening, screening_section
+  REQUIRE(summary.size() == 10);
+  CHECK(Contains(summary.front(), "case_index,vehicle,site,overrides,excitation,seed,profile,speed_m_per_s,speed_kmh,"
+                                  "path,distance_m,axle_load_N,ppv_m_per_s"));
 
   // railvib fit reads it as it is: one group (this vehicle at 100 km/h), three points.
   const Run fit = tmp.RunCli("fit --in '" + (dir / "summary.csv").string() + "'");
