@@ -71,36 +71,50 @@ void BuildTrackTransfer(const track::FloquetBay& bay, SpeedTransfer& s, int num_
 
 ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::GroundTransfer& ground,
                                        double kernel_tolerance, double distance,
-                                       const std::optional<soil::TrackSection>& section, int num_threads) {
-  const int n = s.period_bays;
+                                       const std::optional<soil::TrackSection>& section, int num_threads,
+                                       bool dynamic) {
   ReceiverTransfer out;
   out.distance = distance;
   out.section = section;
-  out.windows.resize(s.num_bins);
   out.static_spectrum = CVec::Zero(s.num_bins);
   out.psi_static = CVec::Zero(s.num_bins);
-  std::vector<CVec> psi(s.num_bins);
-  // Most bins share the smallest reach of the remainder sum: their seats once.
-  const soil::GroundTransfer::Seats seats =
-      ground.SeatsWithin(distance, ground.remainder_reach(static_cast<std::size_t>(s.num_bins - 1), distance));
   ParallelFor(s.num_bins, num_threads, [&](int k) {
     if (k == 0) return;  // V(0) = 0: the velocity of a steady state has no mean
     const double omega = units::kTwoPi * k * s.df;
-    const long first = s.first_line[k];
-    CVec w(n);
-    const double kappa0 = omega / s.speed - static_cast<double>(first) * s.dphi;
-    const std::span<Complex> ws(w.data(), static_cast<std::size_t>(n));
-    if (section)
-      ground.SectionRing(static_cast<std::size_t>(k), distance, kappa0, *section, ws);
-    else
-      ground.FloquetRing(static_cast<std::size_t>(k), distance, kappa0, ws, &seats);
-    psi[k] = Complex(0.0, omega) * s.phi_ballast[k].cwiseProduct(w);
     // The moving constant loads' line n = 0 (kappa = omega/v) at every bin, by the
     // transfer's accurate single-kappa form.
     out.psi_static(k) = Complex(0.0, omega) * s.phi_static_ballast(k) *
                         ground.Floquet(static_cast<std::size_t>(k), distance, omega / s.speed);
   });
+  if (dynamic) AddDynamicLines(s, ground, kernel_tolerance, out, num_threads);
+  return out;
+}
+
+void AddDynamicLines(const SpeedTransfer& s, const soil::GroundTransfer& ground, double kernel_tolerance,
+                     ReceiverTransfer& out, int num_threads) {
+  if (out.has_dynamic) return;
+  const int n = s.period_bays;
+  const double distance = out.distance;
+  std::vector<CVec> psi(s.num_bins);
+  // Most bins share the smallest reach of the remainder sum: their seats once.
+  const soil::GroundTransfer::Seats seats =
+      ground.SeatsWithin(distance, ground.remainder_reach(static_cast<std::size_t>(s.num_bins - 1), distance));
+  ParallelFor(s.num_bins, num_threads, [&](int k) {
+    if (k == 0) return;
+    const double omega = units::kTwoPi * k * s.df;
+    const long first = s.first_line[k];
+    CVec w(n);
+    const double kappa0 = omega / s.speed - static_cast<double>(first) * s.dphi;
+    const std::span<Complex> ws(w.data(), static_cast<std::size_t>(n));
+    if (out.section)
+      ground.SectionRing(static_cast<std::size_t>(k), distance, kappa0, *out.section, ws);
+    else
+      ground.FloquetRing(static_cast<std::size_t>(k), distance, kappa0, ws, &seats);
+    psi[k] = Complex(0.0, omega) * s.phi_ballast[k].cwiseProduct(w);
+  });
   // Windows: the smallest range holding every |Psi| above the tolerance.
+  out.windows.assign(s.num_bins, Window{});
+  out.values.clear();
   for (int k = 0; k < s.num_bins; ++k) {
     const CVec& p = psi[k];
     Window w;
@@ -117,7 +131,7 @@ ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::Groun
     }
     out.windows[k] = w;
   }
-  return out;
+  out.has_dynamic = true;
 }
 
 }  // namespace railvib::screening::internal

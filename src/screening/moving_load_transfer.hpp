@@ -40,7 +40,10 @@ struct Window {
 struct ReceiverTransfer {
   double distance = 0.0;
   std::optional<soil::TrackSection> section;  ///< the dynamic lines' finite section, if any
-  std::vector<Window> windows;   ///< one per frequency bin
+  /// Whether the dynamic lines (windows, values) are built: an axle-loads run needs only
+  /// the line n = 0, so they are built on the first run with dynamic loads.
+  bool has_dynamic = false;
+  std::vector<Window> windows;   ///< one per frequency bin (when has_dynamic)
   /// Psi_n = i omega Phi(kappa_n) W_n over each window, concatenated, in single
   /// precision: the receiver sums stream these (~13 MB per receiver in double, more
   /// than the cache holds for four), and float's relative rounding, 6e-8, is far
@@ -78,10 +81,17 @@ struct SpeedTransfer {
 /// Fills first_line and phi_* for a speed.
 void BuildTrackTransfer(const track::FloquetBay& bay, SpeedTransfer& s, int num_threads);
 
-/// The receiver at `distance` (W over the infinite track, then Psi windows).
+/// The receiver at `distance`: the moving constant loads' line n = 0 (psi_static), and,
+/// if `dynamic`, the dynamic lines (AddDynamicLines).
 ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::GroundTransfer& ground,
                                        double kernel_tolerance, double distance,
-                                       const std::optional<soil::TrackSection>& section, int num_threads);
+                                       const std::optional<soil::TrackSection>& section, int num_threads,
+                                       bool dynamic = true);
+
+/// Builds r's dynamic lines: W over the infinite track (or r.section) on the ring of
+/// every bin, then the Psi windows. No-op if r.has_dynamic.
+void AddDynamicLines(const SpeedTransfer& s, const soil::GroundTransfer& ground, double kernel_tolerance,
+                     ReceiverTransfer& r, int num_threads);
 
 /// Cubic interpolation of Phi over the zone, exposed for tests: samples at
 /// kappa_m = -pi/L + (m - 1) dk, m = 0 .. kKappaSamples + 2.

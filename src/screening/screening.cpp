@@ -229,11 +229,15 @@ struct Screening::Impl {
   }
 
   ReceiverTransfer& Receiver(SpeedTransfer& s, double d, double d_far,
-                             const std::optional<soil::TrackSection>& section) const {
-    for (auto& r : s.receivers)
-      if (r.distance == d && r.section == section) return r;
+                             const std::optional<soil::TrackSection>& section, bool dynamic) const {
     const soil::GroundTransfer& g = Ground(s.df, s.num_bins, std::max(d, d_far));
-    ReceiverTransfer rt = internal::BuildReceiverTransfer(s, g, settings.kernel_tolerance, d, section, num_threads);
+    for (auto& r : s.receivers)
+      if (r.distance == d && r.section == section) {
+        if (dynamic) internal::AddDynamicLines(s, g, settings.kernel_tolerance, r, num_threads);
+        return r;
+      }
+    ReceiverTransfer rt =
+        internal::BuildReceiverTransfer(s, g, settings.kernel_tolerance, d, section, num_threads, dynamic);
     const soil::StaticMovingLoad qs(site.soil);
     const double y_near = d - 0.5 * site.track.track_gauge, y_far = d + 0.5 * site.track.track_gauge;
     for (int k = 1; k < s.num_bins; ++k) {
@@ -514,7 +518,8 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   for (int k = 0; k < bins; ++k) res.freq_hz[k] = k * sp.df;
   std::vector<ReceiverTransfer*> receivers;
   const double d_far = *std::max_element(c.distances.begin(), c.distances.end());
-  for (double d : c.distances) receivers.push_back(&im.Receiver(sp, d, d_far, c.dynamic_section));
+  const bool dynamic_loads = c.excitation != Excitation::kAxleLoads;
+  for (double d : c.distances) receivers.push_back(&im.Receiver(sp, d, d_far, c.dynamic_section, dynamic_loads));
   // The static field of the axle loads (one-rail wheel loads N/2 at each rail seat),
   // taken out of the spectra before the inverse FFT and added back sample by sample.
   std::vector<double> static_delays;
@@ -666,8 +671,12 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
     if (unit < receivers.size()) {
       const auto& tr = *receivers[unit];
       for (int k = std::max(k_begin, 1); k < k_end; ++k) {
-        const internal::Window& w = tr.windows[k];
-        spectra[unit](k) = (comb_static(k) * tr.psi_static(k) + value_at(k, w, tr.values.data() + w.offset)) * to_t0(k);
+        Complex dynamic_part = 0.0;
+        if (!sources.empty()) {
+          const internal::Window& w = tr.windows[k];
+          dynamic_part = value_at(k, w, tr.values.data() + w.offset);
+        }
+        spectra[unit](k) = (comb_static(k) * tr.psi_static(k) + dynamic_part) * to_t0(k);
       }
       return;
     }
@@ -723,15 +732,18 @@ CostEstimate Screening::EstimateCost(const vehicle::VehicleParams& vehicle, cons
   constexpr double kTrackBytesPerBinLine = 2 * 16.0, kReceiverBytesPerBinLine = 8.0;
   constexpr double kGreensSpacing = 0.14;  // [m]
   const double greens = 16.0 * e.num_bins * (st.ground.remainder_reach_m / kGreensSpacing);
+  // An axle-loads run builds no dynamic lines (its receivers hold a few values per bin).
+  const double receiver_lines = c.excitation == Excitation::kAxleLoads ? 0.0 : bins_lines;
   e.cache_bytes = kTrackBytesPerBinLine * bins_lines +
-                  kReceiverBytesPerBinLine * bins_lines * static_cast<double>(e.num_receivers) + greens;
+                  kReceiverBytesPerBinLine * receiver_lines * static_cast<double>(e.num_receivers) + greens;
   // CPU seconds, calibrated on the Thalys at 150 km/h (1601 bins x 1024 lines, axle
   // loads, 4 to 160 receivers; measured 1.3 s + 0.13 s per receiver of user time, and
   // 7.6 MB per receiver against the 13 MB bound above): both parts scale with
   // bins x lines. The Green's table (built once per site and record length, then read
   // from the disk cache) is not included.
   constexpr double kReceiverSecondsPerBinLine = 8e-8, kTrackSecondsPerBinLine = 4.5e-7;
-  e.seconds = bins_lines * (kTrackSecondsPerBinLine + kReceiverSecondsPerBinLine * static_cast<double>(e.num_receivers));
+  e.seconds = bins_lines * kTrackSecondsPerBinLine +
+              receiver_lines * kReceiverSecondsPerBinLine * static_cast<double>(e.num_receivers);
   return e;
 }
 
