@@ -1,6 +1,9 @@
 #include "common.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <sstream>
 
 #include <pybind11/stl.h>
@@ -69,6 +72,79 @@ std::size_t Table::AddText(std::string name) {
   columns.emplace_back(std::vector<std::string>{});
   integer.push_back(false);
   return names.size() - 1;
+}
+
+Table Table::FromCsv(const std::string& text, const std::vector<std::string>& text_columns,
+                     const std::vector<std::string>& integer_columns) {
+  // Rows of cells, with "..." quoting ("" inside a quoted cell is one quote).
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> row;
+  std::string cell;
+  bool quoted = false, any = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (quoted) {
+      if (ch == '"') {
+        if (i + 1 < text.size() && text[i + 1] == '"') {
+          cell += '"';
+          ++i;
+        } else {
+          quoted = false;
+        }
+      } else {
+        cell += ch;
+      }
+      continue;
+    }
+    any = true;
+    if (ch == '"') quoted = true;
+    else if (ch == ',') row.push_back(std::move(cell)), cell.clear();
+    else if (ch == '\r') continue;
+    else if (ch == '\n') {
+      row.push_back(std::move(cell));
+      cell.clear();
+      rows.push_back(std::move(row));
+      row.clear();
+      any = false;
+    } else {
+      cell += ch;
+    }
+  }
+  if (any || !cell.empty() || !row.empty()) {
+    row.push_back(std::move(cell));
+    rows.push_back(std::move(row));
+  }
+  Table t;
+  if (rows.empty()) return t;
+  const auto& header = rows.front();
+  auto in = [](const std::vector<std::string>& v, const std::string& x) {
+    return std::find(v.begin(), v.end(), x) != v.end();
+  };
+  for (std::size_t c = 0; c < header.size(); ++c) {
+    if (in(text_columns, header[c])) {
+      const auto k = t.AddText(header[c]);
+      for (std::size_t r = 1; r < rows.size(); ++r) t.Texts(k).push_back(c < rows[r].size() ? rows[r][c] : "");
+      continue;
+    }
+    bool is_integer = in(integer_columns, header[c]);
+    const auto k = t.AddNumbers(header[c]);
+    auto& col = t.Numbers(k);
+    for (std::size_t r = 1; r < rows.size(); ++r) {
+      const std::string x = c < rows[r].size() ? rows[r][c] : "";
+      if (x.empty()) {
+        col.push_back(std::numeric_limits<double>::quiet_NaN());
+        is_integer = false;
+        continue;
+      }
+      char* end = nullptr;
+      const double v = std::strtod(x.c_str(), &end);
+      if (end != x.c_str() + x.size())
+        throw InternalError("CSV column '" + header[c] + "': '" + x + "' is not a number");
+      col.push_back(v);
+    }
+    t.integer[k] = is_integer;
+  }
+  return t;
 }
 
 py::list Table::Records() const {

@@ -41,6 +41,13 @@ struct Table {
   std::vector<double>& Numbers(std::size_t c) { return std::get<std::vector<double>>(columns[c]); }
   std::vector<std::string>& Texts(std::size_t c) { return std::get<std::vector<std::string>>(columns[c]); }
 
+  /// The table of a CSV text as the CLI writes it (header line, RFC 4180 quoting):
+  /// the columns in `text_columns` as str, the others as numbers, an empty number cell
+  /// NaN; a column in `integer_columns` gives ints unless it has an empty cell.
+  /// @throws InternalError on a cell that is not a number.
+  static Table FromCsv(const std::string& text, const std::vector<std::string>& text_columns,
+                       const std::vector<std::string>& integer_columns);
+
   /// list of dicts, one per row (Python floats, ints and strs).
   py::list Records() const;
   /// {column: numpy array or list of str}, in column order.

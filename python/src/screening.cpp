@@ -78,162 +78,19 @@ double Percentile(std::vector<double> x, double q) {  // as src/cli/cmd_screen.c
   return i + 1 < x.size() ? (1 - t) * x[i] + t * x[i + 1] : x.back();
 }
 
-// ------------------------------------------------------------------ tables (screen --out)
-
-// The columns of src/cli/screen_report.cpp WriteScreenFiles, in its order.
-Table SummaryTable(const ScreenResult& s) {
-  const auto& c = s.outcome;
-  const auto& res = c.result;
-  Table t;
-  const auto vehicle = t.AddText("vehicle"), site = t.AddText("site"), speed = t.AddNumbers("speed_m_per_s"),
-             excitation = t.AddText("excitation"), seed = t.AddNumbers("seed", true),
-             distance = t.AddNumbers("distance_m"), axle = t.AddNumbers("axle_load_N"), ppv = t.AddNumbers("ppv_m_per_s"),
-             ppvn = t.AddNumbers("ppv_per_axle_load_m_per_s_per_N"), rms = t.AddNumbers("rms_m_per_s"),
-             rrms = t.AddNumbers("max_running_rms_m_per_s"), vdb = t.AddNumbers("vdb"),
-             kb = t.AddNumbers("kb_fmax_m_per_s"), mean = t.AddNumbers("ppv_mean_m_per_s"),
-             sd = t.AddNumbers("ppv_std_m_per_s"), p95 = t.AddNumbers("ppv_p95_m_per_s"),
-             nreal = t.AddNumbers("realisations", true), band_lo = t.AddNumbers("band_range_lowest_hz"),
-             band_hi = t.AddNumbers("band_range_highest_hz"), bmax = t.AddNumbers("band_max_pass_by_rms_m_per_s"),
-             bmax_db = t.AddNumbers("band_max_level_db_re_1e-9_m_per_s"), bmax_hz = t.AddNumbers("band_max_centre_hz"),
-             dyn = t.AddNumbers("dynamic_share_fraction"), dyn_ratio = t.AddNumbers("dynamic_to_axle_load_rms_ratio");
-  const auto& levels = Levels(s);
-  std::size_t fit_n = 0, fit_lo = 0, fit_hi = 0;
-  if (s.report.fit) {
-    fit_n = t.AddNumbers("fit_exponent");
-    fit_lo = t.AddNumbers("fit_exponent_ci_lower");
-    fit_hi = t.AddNumbers("fit_exponent_ci_upper");
-  }
-  for (std::size_t r = 0; r < res.receivers.size(); ++r) {
-    const auto& rr = res.receivers[r];
-    t.Texts(vehicle).push_back(c.vehicle.name);
-    t.Texts(site).push_back(c.site.name);
-    t.Numbers(speed).push_back(c.spec.speed);
-    t.Texts(excitation).push_back(s.report.excitation);
-    t.Numbers(seed).push_back(static_cast<double>(s.report.seed));
-    t.Numbers(distance).push_back(rr.distance);
-    t.Numbers(axle).push_back(res.axle_load);
-    t.Numbers(ppv).push_back(rr.indicators.ppv);
-    t.Numbers(ppvn).push_back(rr.ppv_per_axle_load);
-    t.Numbers(rms).push_back(rr.indicators.rms);
-    t.Numbers(rrms).push_back(rr.indicators.max_running_rms);
-    t.Numbers(vdb).push_back(rr.indicators.vdb);
-    t.Numbers(kb).push_back(rr.indicators.kb_fmax);
-    t.Numbers(mean).push_back(c.ppv_stats[r].mean);
-    t.Numbers(sd).push_back(c.ppv_stats[r].std_dev);
-    t.Numbers(p95).push_back(c.ppv_stats[r].p95);
-    t.Numbers(nreal).push_back(static_cast<double>(c.ppv_samples[r].size()));
-    const screening::ReceiverLevels lv = r < levels.size() ? levels[r] : screening::ReceiverLevels{};
-    t.Numbers(band_lo).push_back(s.report.band_range.lowest_hz);
-    t.Numbers(band_hi).push_back(s.report.band_range.highest_hz);
-    t.Numbers(bmax).push_back(lv.band_max);
-    t.Numbers(bmax_db).push_back(lv.band_max_db);
-    t.Numbers(bmax_hz).push_back(lv.band_max_hz);
-    t.Numbers(dyn).push_back(lv.dynamic_fraction);
-    t.Numbers(dyn_ratio).push_back(lv.dynamic_rms_ratio);
-    if (s.report.fit && c.attenuation_fit) {
-      const auto& n = c.attenuation_fit->Parameter("n");
-      t.Numbers(fit_n).push_back(n.value);
-      t.Numbers(fit_lo).push_back(n.ci_lower);
-      t.Numbers(fit_hi).push_back(n.ci_upper);
-    }
-  }
-  return t;
-}
-
-Table BandsTable(const ScreenResult& s) {
-  const auto& c = s.outcome;
-  const auto& res = c.result;
-  Table t;
-  const auto vehicle = t.AddText("vehicle"), site = t.AddText("site"), speed = t.AddNumbers("speed_m_per_s"),
-             distance = t.AddNumbers("distance_m"), nominal = t.AddNumbers("band_nominal_hz"),
-             lower = t.AddNumbers("band_lower_hz"), upper = t.AddNumbers("band_upper_hz"),
-             rms = t.AddNumbers("rms_m_per_s"), level = t.AddNumbers("level_db_re_1e-9_m_per_s");
-  for (const auto& rr : res.receivers)
-    for (std::size_t b = 0; b < res.bands.size(); ++b) {
-      const double x = rr.band_rms(static_cast<Eigen::Index>(b));
-      t.Texts(vehicle).push_back(c.vehicle.name);
-      t.Texts(site).push_back(c.site.name);
-      t.Numbers(speed).push_back(c.spec.speed);
-      t.Numbers(distance).push_back(rr.distance);
-      t.Numbers(nominal).push_back(res.bands[b].nominal_hz);
-      t.Numbers(lower).push_back(res.bands[b].lower_hz);
-      t.Numbers(upper).push_back(res.bands[b].upper_hz);
-      t.Numbers(rms).push_back(x);
-      t.Numbers(level).push_back(x > 0.0 ? units::Decibel(x, units::kVelocityRefIso1683) : -999.0);
-    }
-  return t;
-}
-
-Table HistoriesTable(const ScreenResult& s) {
-  const auto& c = s.outcome;
-  const auto& res = c.result;
-  Table t;
-  const auto vehicle = t.AddText("vehicle"), site = t.AddText("site"), speed = t.AddNumbers("speed_m_per_s"),
-             distance = t.AddNumbers("distance_m"), time = t.AddNumbers("time_s"),
-             velocity = t.AddNumbers("velocity_m_per_s");
-  for (const auto& rr : res.receivers)
-    for (Eigen::Index i = 0; i < rr.velocity.size(); ++i) {
-      t.Texts(vehicle).push_back(c.vehicle.name);
-      t.Texts(site).push_back(c.site.name);
-      t.Numbers(speed).push_back(c.spec.speed);
-      t.Numbers(distance).push_back(rr.distance);
-      t.Numbers(time).push_back(res.time_s(static_cast<std::size_t>(i)));
-      t.Numbers(velocity).push_back(rr.velocity(i));
-    }
-  return t;
-}
-
-Table SpectraTable(const ScreenResult& s) {
-  const auto& c = s.outcome;
-  const auto& res = c.result;
-  Table t;
-  const auto vehicle = t.AddText("vehicle"), site = t.AddText("site"), speed = t.AddNumbers("speed_m_per_s"),
-             freq = t.AddNumbers("freq_hz"), passage = t.AddNumbers("passage_abs_N_s"),
-             rail = t.AddNumbers("rail_deflection_abs_m_s"), ballast = t.AddNumbers("ballast_force_abs_N_s");
-  for (std::size_t k = 0; k < res.freq_hz.size(); ++k) {
-    const auto i = static_cast<Eigen::Index>(k);
-    t.Texts(vehicle).push_back(c.vehicle.name);
-    t.Texts(site).push_back(c.site.name);
-    t.Numbers(speed).push_back(c.spec.speed);
-    t.Numbers(freq).push_back(res.freq_hz[k]);
-    t.Numbers(passage).push_back(std::abs(res.passage_spectrum(i)));
-    t.Numbers(rail).push_back(res.rail_deflection.size() ? std::abs(res.rail_deflection(i)) : 0.0);
-    t.Numbers(ballast).push_back(res.ballast_force.size() ? std::abs(res.ballast_force(i)) : 0.0);
-  }
-  return t;
-}
-
-Table ContactTable(const ScreenResult& s) {
-  const auto& c = s.outcome;
-  const auto& res = c.result;
-  Table t;
-  const auto vehicle = t.AddText("vehicle"), site = t.AddText("site"), speed = t.AddNumbers("speed_m_per_s"),
-             freq = t.AddNumbers("freq_hz"), amp = t.AddNumbers("front_wheel_force_amplitude_N");
-  for (std::size_t k = 0; k < res.contact_line_freq_hz.size(); ++k) {
-    t.Texts(vehicle).push_back(c.vehicle.name);
-    t.Texts(site).push_back(c.site.name);
-    t.Numbers(speed).push_back(c.spec.speed);
-    t.Numbers(freq).push_back(res.contact_line_freq_hz[k]);
-    t.Numbers(amp).push_back(res.contact_line_amplitude_N[k]);
-  }
-  return t;
-}
-
-const char* kTables = "summary, bands, time_histories, spectra, contact_forces";
-
-Table TableOf(const ScreenResult& s, const std::string& name) {
-  if (name == "summary") return SummaryTable(s);
-  if (name == "bands") return BandsTable(s);
-  if (name == "time_histories") return HistoriesTable(s);
-  if (name == "spectra") return SpectraTable(s);
-  if (name == "contact_forces") return ContactTable(s);
-  throw ConfigError("table '" + name + "' is not one of the accepted values: " + kTables);
-}
-
 // ------------------------------------------------------------------ results of several cases
 
-std::vector<cli::CaseOutcome> Outcomes(const std::vector<std::shared_ptr<ScreenResult>>& results,
-                                       cli::ReportSettings& rs) {
+std::vector<const ScreenResult*> Pointers(const std::vector<std::shared_ptr<ScreenResult>>& results) {
+  std::vector<const ScreenResult*> p;
+  for (const auto& r : results) p.push_back(r.get());
+  return p;
+}
+
+// The outcomes as the CLI reports them, the levels computed: case_index the position in
+// `results` (as a case list's rows), the labels the CLI's.
+std::vector<cli::CaseOutcome> Outcomes(const std::vector<const ScreenResult*>& results, cli::ReportSettings& rs) {
+  for (const auto* r : results)
+    if (r == nullptr) throw ConfigError("results: None is not a railvib.ScreenResult");
   if (results.empty()) throw ConfigError("results: give at least one railvib.ScreenResult");
   rs = results.front()->report;
   std::vector<cli::CaseOutcome> out;
@@ -245,14 +102,38 @@ std::vector<cli::CaseOutcome> Outcomes(const std::vector<std::shared_ptr<ScreenR
           "differ (write them into separate directories)");
     Levels(*r);
     out.push_back(r->outcome);
+    out.back().spec.index = out.back().key.case_index = static_cast<int>(out.size()) - 1;
   }
+  cli::LabelCases(out);
   return out;
+}
+
+// ------------------------------------------------------------------ tables (screen --out)
+
+// The tables of `railvib screen --out`, by the name of their file without ".csv".
+const char* kTables = "summary, bands, time_histories, ground_spectra, track_spectra, contact_forces, attenuation_fit";
+
+// The rows of one of the CLI's files, parsed from the text the CLI's own report code
+// (cli::ScreenCsvFiles) writes for this result: the same columns, order and values.
+Table TableOf(const ScreenResult& s, const std::string& name) {
+  static const std::vector<std::string> kTextColumns{"vehicle", "site", "overrides", "excitation", "profile",
+                                                     "path",    "model"};
+  static const std::vector<std::string> kIntegerColumns{"case_index", "seed", "realisations"};
+  // "spectra" was the track spectra's file before issue 14 (now track_spectra.csv).
+  const std::string file = (name == "spectra" ? std::string("track_spectra") : name) + ".csv";
+  cli::ReportSettings rs;
+  const auto outcomes = Outcomes({&s}, rs);
+  if (name == "attenuation_fit" && !rs.fit)
+    throw ConfigError("table 'attenuation_fit': the result has no attenuation fit (run with fit=True)");
+  for (const auto& [n, text] : cli::ScreenCsvFiles(outcomes, rs))
+    if (n == file) return Table::FromCsv(text, kTextColumns, kIntegerColumns);
+  throw ConfigError("table '" + name + "' is not one of the accepted values: " + kTables);
 }
 
 void WriteScreen(const std::vector<std::shared_ptr<ScreenResult>>& results, const std::string& dir, bool plot,
                  bool force) {
   cli::ReportSettings rs;
-  const auto outcomes = Outcomes(results, rs);
+  const auto outcomes = Outcomes(Pointers(results), rs);
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::exists(dir, ec)) {
@@ -322,6 +203,13 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
   out->report.seed = seed;
   out->report.realisations = realisations;
   out->report.fit = fit;
+  // The case key of the CLI's rows and JSON (src/cli/cmd_screen.cpp); case_index 0, or
+  // the position among the results written together.
+  o.key.vehicle = o.vehicle.name;
+  o.key.site = o.site.name;
+  o.key.excitation = out->report.excitation;
+  if (sc.excitation == screening::Excitation::kFull) o.key.seed = seed;
+  o.key.speed = sc.speed;
   // Bands given are checked now; the default 8:80 when the levels are first read (a
   // Screening with max_freq_hz below 80 Hz runs, and only its band-max cannot be read).
   if (!bands.is_none()) {
@@ -732,7 +620,9 @@ void RegisterScreening(py::module_& m) {
           py::arg("table") = "summary",
           "The rows of one of the CLI's `railvib screen --out` files as a list of dicts, same columns and units: "
           "'summary' (summary.csv, one row per receiver), 'bands' (bands.csv, per receiver and one-third octave "
-          "band), 'time_histories', 'spectra', 'contact_forces'.")
+          "band), 'time_histories', 'ground_spectra', 'track_spectra', 'contact_forces', 'attenuation_fit' (fit=True); "
+          "every row starts with the case key (case_index, vehicle, site, overrides, excitation, seed, profile, "
+          "speed_m_per_s, speed_kmh; docs/output-formats.md), an empty cell is NaN.")
       .def(
           "to_dataframe", [](const ScreenResult& s, const std::string& table) { return TableOf(s, table).DataFrame(); },
           py::arg("table") = "summary", "to_records(table) as a pandas.DataFrame (needs pandas).")
@@ -741,9 +631,9 @@ void RegisterScreening(py::module_& m) {
           py::arg("table") = "summary", "to_records(table) as {column: numpy array or list of str}.")
       .def(
           "to_json",
-          [](std::shared_ptr<ScreenResult> s) {
+          [](const ScreenResult& s) {
             cli::ReportSettings rs;
-            const auto outcomes = Outcomes({std::move(s)}, rs);
+            const auto outcomes = Outcomes({&s}, rs);
             return cli::ScreenJson(outcomes, rs);
           },
           "The CLI's `railvib screen --json` for this case (its estimate: this case's caches).")
@@ -844,14 +734,15 @@ void RegisterScreening(py::module_& m) {
   m.def("write_screen", &WriteScreen, py::arg("results"), py::arg("out"), py::arg("plot") = false,
         py::arg("force") = false,
         "Writes the files of `railvib screen --out DIR` for a list of railvib.ScreenResult (the CLI's own report "
-        "code): summary.csv, bands.csv, time_histories.csv, spectra.csv, contact_forces.csv, the resolved presets, "
+        "code): summary.csv, bands.csv, time_histories.csv, ground_spectra.csv, track_spectra.csv, contact_forces.csv, "
+        "attenuation_fit.csv (fit=True), the resolved presets, "
         "and with plot=True the PNG figures (needs gnuplot). The results must share excitation, seed, "
         "realisations and fit. An existing non-empty directory needs force=True.");
   m.def(
       "screen_json",
       [](const std::vector<std::shared_ptr<ScreenResult>>& results) {
         cli::ReportSettings rs;
-        const auto outcomes = Outcomes(results, rs);
+        const auto outcomes = Outcomes(Pointers(results), rs);
         return cli::ScreenJson(outcomes, rs);
       },
       py::arg("results"), "The CLI's `railvib screen --json` for a list of railvib.ScreenResult.");

@@ -88,6 +88,9 @@ def test_attributes_overrides_and_options_equal_the_clis_flags(cli, screening):
     fit = case["attenuation_fit"]
     assert close(res.attenuation_fit["exponent"], fit["exponent"])
     assert close(res.attenuation_fit["amplitude"], fit["amplitude_m_per_s"])
+    (row,) = res.to_records("attenuation_fit")  # attenuation_fit.csv of --fit
+    assert row["vehicle"] == "eurostar" and row["seed"] == 5
+    assert close(row["exponent"], fit["exponent"]) and close(row["amplitude_m_per_s"], fit["amplitude_m_per_s"])
 
 
 def read_csv(path):
@@ -107,7 +110,10 @@ def ice_outputs(cli, screening, tmp_path_factory):
     return out, res, mine
 
 
-@pytest.mark.parametrize("table", ["summary", "bands", "time_histories", "spectra", "contact_forces"])
+# The files of `railvib screen --out` (docs/output-formats.md; issue 14 split spectra.csv
+# into ground_spectra.csv, the receivers' velocity spectra, and track_spectra.csv).
+@pytest.mark.parametrize("table", ["summary", "bands", "time_histories", "ground_spectra", "track_spectra",
+                                   "contact_forces"])
 def test_to_records_is_the_long_format_of_screen_out(ice_outputs, table):
     out, res, mine_dir = ice_outputs
     columns, rows = read_csv(out / f"{table}.csv")
@@ -117,6 +123,8 @@ def test_to_records_is_the_long_format_of_screen_out(ice_outputs, table):
         for c in columns:
             if isinstance(mine[c], str):
                 assert mine[c] == ref[c]
+            elif ref[c] == "":  # an empty cell (no value: a band without energy, ...) is NaN
+                assert np.isnan(mine[c]), (c, mine[c])
             else:
                 assert close(float(mine[c]), float(ref[c])), (c, mine[c], ref[c])
     # write_screen is the CLI's own report code: byte-identical files.

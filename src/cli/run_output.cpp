@@ -128,11 +128,15 @@ void RunTables::Add(const CaseKey& key, const ReceiverOutput& r, bool records) {
                   Cell(std::abs((*r.spectrum)(k)), "velocity_spectrum_abs_m_per_s_per_hz") + "\n";
 }
 
+std::vector<std::pair<std::string, std::string>> RunTables::Files() const {
+  return {{"summary.csv", summary_},
+          {"bands.csv", bands_},
+          {"time_histories.csv", histories_},
+          {"ground_spectra.csv", spectra_}};
+}
+
 void RunTables::Write(const std::filesystem::path& dir) const {
-  io::WriteFileAtomic(dir / "summary.csv", summary_);
-  io::WriteFileAtomic(dir / "bands.csv", bands_);
-  io::WriteFileAtomic(dir / "time_histories.csv", histories_);
-  io::WriteFileAtomic(dir / "ground_spectra.csv", spectra_);
+  for (const auto& [name, text] : Files()) io::WriteFileAtomic(dir / name, text);
 }
 
 void ReceiverJson(io::JsonWriter& j, const ReceiverOutput& r) {

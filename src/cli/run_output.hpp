@@ -19,6 +19,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "railvib/core/bands.hpp"
@@ -88,6 +89,9 @@ class RunTables {
   void Add(const CaseKey& key, const ReceiverOutput& r, bool records = true);
   /// summary.csv, bands.csv, time_histories.csv, ground_spectra.csv.
   void Write(const std::filesystem::path& dir) const;
+  /// The files Write() writes, as (file name, CSV text), in that order (the Python
+  /// module's to_records() reads them).
+  std::vector<std::pair<std::string, std::string>> Files() const;
   /// Bytes a record row takes in memory and on disk (for the run estimates) [B].
   static constexpr double kBytesPerRecordRow = 160.0;
 

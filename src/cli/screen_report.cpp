@@ -283,9 +283,8 @@ void PlotFigures(const std::vector<CaseOutcome>& cases, const std::string& dir) 
 
 }  // namespace
 
-void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSettings& rs, const std::string& dir,
-                      bool plot) {
-  namespace fs = std::filesystem;
+std::vector<std::pair<std::string, std::string>> ScreenCsvFiles(const std::vector<CaseOutcome>& cases,
+                                                                const ReportSettings& rs) {
   RunTables tables;
   const std::string key_header = [] {
     std::string h;
@@ -296,7 +295,6 @@ void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSetting
   std::string contact = key_header + ",freq_hz,front_wheel_force_amplitude_N\n";
   io::CsvTable fit(KeyColumns({"model", "reference_distance_m", "amplitude_m_per_s", "exponent", "exponent_std_error",
                                "exponent_ci_lower", "exponent_ci_upper", "confidence", "r_squared"}));
-  std::set<std::string> written;
   for (const auto& c : cases) {
     const auto& res = c.result;
     for (std::size_t r = 0; r < res.receivers.size(); ++r) tables.Add(c.key, Receiver(c, r, rs.band_range));
@@ -326,14 +324,23 @@ void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSetting
       full.insert(full.end(), row.begin(), row.end());
       fit.AddRow(std::move(full));
     }
-    // The resolved presets, so that a result can be reproduced: with the case's
-    // overrides applied, and then marked as modified in their name and file name.
-    WriteResolvedPresets(dir, "screen", c.spec.index, c.vehicle, c.spec.set_vehicle, c.site, c.spec.set_site, written);
   }
-  tables.Write(dir);
-  io::WriteFileAtomic(fs::path(dir) / "track_spectra.csv", spectra);
-  io::WriteFileAtomic(fs::path(dir) / "contact_forces.csv", contact);
-  if (rs.fit) fit.Write(fs::path(dir) / "attenuation_fit.csv");
+  auto files = tables.Files();
+  files.emplace_back("track_spectra.csv", std::move(spectra));
+  files.emplace_back("contact_forces.csv", std::move(contact));
+  if (rs.fit) files.emplace_back("attenuation_fit.csv", fit.ToString());
+  return files;
+}
+
+void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSettings& rs, const std::string& dir,
+                      bool plot) {
+  namespace fs = std::filesystem;
+  for (const auto& [name, text] : ScreenCsvFiles(cases, rs)) io::WriteFileAtomic(fs::path(dir) / name, text);
+  // The resolved presets, so that a result can be reproduced: with the case's
+  // overrides applied, and then marked as modified in their name and file name.
+  std::set<std::string> written;
+  for (const auto& c : cases)
+    WriteResolvedPresets(dir, "screen", c.spec.index, c.vehicle, c.spec.set_vehicle, c.site, c.spec.set_site, written);
   if (plot && !cases.empty()) PlotFigures(cases, dir);
 }
 

@@ -5,6 +5,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "railvib/io/preset_loader.hpp"
@@ -62,5 +63,11 @@ void LabelCases(std::vector<CaseOutcome>& cases);
 /// figures.
 void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSettings& rs, const std::string& dir,
                       bool plot);
+/// The CSV files of WriteScreenFiles as (file name, text), in the order written:
+/// summary.csv, bands.csv, time_histories.csv, ground_spectra.csv, track_spectra.csv,
+/// contact_forces.csv and with rs.fit attenuation_fit.csv (the Python module's
+/// ScreenResult.to_records() reads these, so its rows are the CLI's).
+std::vector<std::pair<std::string, std::string>> ScreenCsvFiles(const std::vector<CaseOutcome>& cases,
+                                                                const ReportSettings& rs);
 
 }  // namespace railvib::cli
