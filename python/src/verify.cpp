@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "verify_report.hpp"
 #include "common.hpp"
 #include "presets.hpp"
 #include "railvib/core/error.hpp"
@@ -42,82 +43,16 @@ py::array_t<std::complex<double>> CRows(const std::vector<R>& receivers, F f) {
 
 py::object FiniteOrNone(double x) { return std::isfinite(x) ? py::object(py::float_(x)) : py::object(py::none()); }
 
-// The JSON summary of `railvib verify --json` (src/cli/cmd_verify.cpp), key by key.
+// `railvib verify --json` (the CLI's own code, src/cli/verify_report.cpp) as a dict.
 py::dict Summary(const VerifyResult& r) {
-  const auto& v = r.v;
-  const auto& run = v.run;
-  const auto& en = run.energy;
-  py::dict j;
-  j["vehicle"] = r.vehicle.name;
-  j["site"] = r.site_name;
-  j["speed_m_per_s"] = run.speed;
-  j["excitation"] = screening::ExcitationName(run.excitation);
-  j["seed"] = r.seed;
-  j["compared_with_screening"] = r.compare;
-  j["axle_load_N"] = run.axle_load;
-  j["dt_s"] = run.dt;
-  j["record_dt_s"] = run.record_dt;
-  j["num_steps"] = run.num_steps;
-  j["flexible_length_m"] = run.flexible_length;
-  j["transition_length_m"] = run.transition_length;
-  j["elements_per_bay"] = run.elements_per_bay;
-  j["mean_newton_iterations"] = run.mean_newton_iterations;
-  j["max_newton_iterations_used"] = run.max_newton_iterations_used;
-  j["statistics_half_length_m"] = run.statistics_half_length;
-  j["loss_of_contact_events"] = run.flexible_loss_of_contact_events;
-  j["transition_loss_of_contact_events"] = run.transition_loss_of_contact_events;
-  j["min_contact_force_N"] = FiniteOrNone(run.min_contact_force);
-  j["max_contact_force_N"] = FiniteOrNone(run.max_contact_force);
-  j["transition_min_contact_force_N"] = FiniteOrNone(run.transition_min_contact_force);
-  j["transition_max_contact_force_N"] = FiniteOrNone(run.transition_max_contact_force);
-  j["time_domain_wall_time_s"] = run.wall_time_s;
-  j["ground_wall_time_s"] = v.ground_wall_time_s;
-  j["screening_wall_time_s"] = v.screening_wall_time_s;
-  py::dict e;
-  e["kinetic_J"] = en.kinetic;
-  e["strain_change_J"] = en.strain_change;
-  e["dissipated_J"] = en.dissipated;
-  e["gravity_work_J"] = en.gravity_work;
-  e["contact_work_J"] = en.contact_work;
-  e["input_work_J"] = en.input_work;
-  e["relative_residual"] = en.relative_residual;
-  j["energy"] = e;
-  py::list st;
-  for (std::size_t k = 0; k < run.wheel_offset.size(); ++k) {
-    const auto i = static_cast<Eigen::Index>(k);
-    py::dict w;
-    w["wheel"] = k + 1;
-    w["offset_behind_nose_m"] = run.wheel_offset[k];
-    w["position_x_m"] = run.static_wheel_position(i);
-    w["static_wheel_load_N"] = run.static_wheel_load[k];
-    w["contact_force_N"] = run.static_contact_force(i);
-    w["rail_deflection_m"] = run.static_rail_under_wheel(i);
-    w["hertz_compression_m"] = run.static_compression(i);
-    st.append(w);
-  }
-  j["static_state"] = st;
-  py::list recs;
-  for (std::size_t k = 0; k < r.distances.size(); ++k) {
-    py::dict d;
-    d["distance_m"] = r.distances[k];
-    d["ppv_m_per_s"] = v.ground.receivers[k].indicators.ppv;
-    d["ppv_per_axle_load_m_per_s_per_N"] = v.ground.receivers[k].ppv_per_axle_load;
-    if (r.compare) {
-      const auto& c = v.receivers[k];
-      std::vector<double> centres;
-      for (const auto& b : v.comparison_bands) centres.push_back(b.center_hz);
-      py::list ld;
-      for (Eigen::Index b = 0; b < c.level_difference_db.size(); ++b) ld.append(FiniteOrNone(c.level_difference_db(b)));
-      d["screening_ppv_m_per_s"] = v.screening.receivers[k].indicators.ppv;
-      d["screening_ppv_per_axle_load_m_per_s_per_N"] = v.screening.receivers[k].ppv_per_axle_load;
-      d["ppv_ratio"] = c.ppv_ratio;
-      d["band_center_hz"] = centres;
-      d["band_level_difference_db"] = ld;
-    }
-    recs.append(d);
-  }
-  j["receivers"] = recs;
-  return j;
+  const auto& run = r.v.run;
+  cli::CaseKey key;
+  key.vehicle = r.vehicle.name;
+  key.site = r.site_name;
+  key.excitation = screening::ExcitationName(run.excitation);
+  if (run.excitation == screening::Excitation::kFull) key.seed = r.seed;
+  key.speed = run.speed;
+  return py::module_::import("json").attr("loads")(cli::VerifyJson(key, r.v, r.compare));
 }
 
 // The verify --out summary.csv and bands.csv (src/cli/cmd_verify.cpp).

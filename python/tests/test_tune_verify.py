@@ -38,16 +38,18 @@ def test_verify_equals_verify_json(cli, screening):
     # The arrays are the summary's numbers.
     assert np.array_equal(res.ppv_m_per_s, np.abs(res.velocity_m_per_s).max(axis=1))
     assert close(res.ppv_m_per_s[0], ref["receivers"][0]["ppv_m_per_s"])
-    assert np.array_equal(res.ppv_ratio, [r["ppv_ratio"] for r in ref["receivers"]])
+    # issue 14's format: the receivers are rows per path, the ratios in "comparison".
+    assert ref["receivers"][0]["path"] == "time_domain"
+    assert np.array_equal(res.ppv_ratio, [c["ppv_ratio"] for c in ref["comparison"]])
     ld = res.level_difference_db
     assert ld.shape == (2, res.band_center_hz.size)
-    for r, rec in enumerate(ref["receivers"]):
+    for r, rec in enumerate(ref["comparison"]):
         for b, x in enumerate(rec["band_level_difference_db"]):
             assert (x is None and math.isnan(ld[r, b])) or close(ld[r, b], x)
     assert res.contact_force_N.shape == (res.record_time_s.size, 2)  # one bogie of the one-rail model: 2 wheels
     assert res.ballast_force_N.shape == (res.record_time_s.size, res.sleeper_x_m.size)
     scr = res.screening
-    assert np.array_equal(scr["ppv_m_per_s"], [r["screening_ppv_m_per_s"] for r in ref["receivers"]])
+    assert np.array_equal(scr["ppv_m_per_s"], [r["ppv_m_per_s"] for r in ref["receivers"] if r["path"] == "screening"])
     rows = res.to_records("summary")
     assert [r["distance_m"] for r in rows] == [10.0, 20.0] and "ppv_ratio" in rows[0]
     assert len(res.to_records("bands")) == 2 * res.band_center_hz.size

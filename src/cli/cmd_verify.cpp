@@ -38,6 +38,7 @@
 #include "commands.hpp"
 #include "profile_options.hpp"
 #include "run_output.hpp"
+#include "verify_report.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/atomic_file.hpp"
@@ -194,51 +195,6 @@ void WriteStaticState(const timedomain::TrainTrackResult& run, const std::string
 std::string KnRange(double lo, double hi) {
   if (!std::isfinite(lo) || !std::isfinite(hi)) return "-";
   return Fmt("%.1f", lo / 1e3) + " .. " + Fmt("%.1f", hi / 1e3) + " kN";
-}
-
-// The receivers of a path as the tidy tables and the JSON take them.
-std::vector<ReceiverOutput> ScreeningReceivers(const screening::ScreeningResult& s, const char* path) {
-  std::vector<ReceiverOutput> out;
-  for (const auto& rr : s.receivers) {
-    ReceiverOutput o;
-    o.path = path;
-    o.distance = rr.distance;
-    o.axle_load = s.axle_load;
-    o.indicators = rr.indicators;
-    o.ppv_per_axle_load = rr.ppv_per_axle_load;
-    o.bands = &s.bands;
-    o.band_rms = rr.band_rms;
-    o.ppv_mean = o.ppv_p95 = rr.indicators.ppv;
-    o.velocity = &rr.velocity;
-    o.t0 = s.t0;
-    o.dt = s.dt;
-    o.spectrum = &rr.spectrum;
-    o.df = s.df;
-    out.push_back(std::move(o));
-  }
-  return out;
-}
-
-std::vector<ReceiverOutput> GroundReceivers(const timedomain::GroundResult& g, double axle_load) {
-  std::vector<ReceiverOutput> out;
-  for (const auto& gr : g.receivers) {
-    ReceiverOutput o;
-    o.path = kPathTimeDomain;
-    o.distance = gr.distance;
-    o.axle_load = axle_load;
-    o.indicators = gr.indicators;
-    o.ppv_per_axle_load = gr.ppv_per_axle_load;
-    o.bands = &g.bands;
-    o.band_rms = gr.band_rms;
-    o.ppv_mean = o.ppv_p95 = gr.indicators.ppv;
-    o.velocity = &gr.velocity;
-    o.t0 = g.t0;
-    o.dt = g.dt;
-    o.spectrum = &gr.spectrum;
-    o.df = g.df;
-    out.push_back(std::move(o));
-  }
-  return out;
 }
 
 std::string KeyHeader() {
@@ -432,75 +388,8 @@ void RunVerify(const VerifyOptions& o) {
   out_dir.Commit();
 
   const auto& en = run.energy;
-  auto finite_or_null = [](io::JsonWriter& j, const char* k, double x) -> io::JsonWriter& {
-    return std::isfinite(x) ? j.Field(k, x) : j.Key(k).Null();
-  };
   if (o.json) {
-    io::JsonWriter j;
-    j.BeginObject().Key("schema_version").Integer(kSchemaVersion).Field("command", "verify");
-    KeyJson(j, key);
-    j.FieldBool("compared_with_screening", compare)
-        .Field("axle_load_N", run.axle_load)
-        .Field("dt_s", run.dt)
-        .Field("record_dt_s", run.record_dt)
-        .Key("num_steps").Integer(static_cast<long long>(run.num_steps))
-        .Field("flexible_length_m", run.flexible_length)
-        .Field("transition_length_m", run.transition_length)
-        .Key("elements_per_bay").Integer(run.elements_per_bay)
-        .Field("mean_newton_iterations", run.mean_newton_iterations)
-        .Field("max_newton_iterations_used", run.max_newton_iterations_used)
-        .Field("statistics_half_length_m", run.statistics_half_length)
-        .Key("loss_of_contact_events").Integer(run.flexible_loss_of_contact_events)
-        .Key("transition_loss_of_contact_events").Integer(run.transition_loss_of_contact_events);
-    finite_or_null(j, "min_contact_force_N", run.min_contact_force);
-    finite_or_null(j, "max_contact_force_N", run.max_contact_force);
-    finite_or_null(j, "transition_min_contact_force_N", run.transition_min_contact_force);
-    finite_or_null(j, "transition_max_contact_force_N", run.transition_max_contact_force);
-    j.Field("time_domain_wall_time_s", run.wall_time_s)
-        .Field("ground_wall_time_s", ground_time)
-        .Field("screening_wall_time_s", scr_time)
-        .Key("energy").BeginObject()
-        .Field("kinetic_J", en.kinetic)
-        .Field("strain_change_J", en.strain_change)
-        .Field("dissipated_J", en.dissipated)
-        .Field("gravity_work_J", en.gravity_work)
-        .Field("contact_work_J", en.contact_work)
-        .Field("input_work_J", en.input_work)
-        .Field("relative_residual", en.relative_residual)
-        .EndObject();
-    j.Key("static_state").BeginArray();
-    for (std::size_t k = 0; k < run.wheel_offset.size(); ++k) {
-      const auto i = static_cast<Eigen::Index>(k);
-      j.BeginObject()
-          .Key("wheel").Integer(static_cast<long long>(k + 1))
-          .Field("offset_behind_nose_m", run.wheel_offset[k])
-          .Field("position_x_m", run.static_wheel_position(i))
-          .Field("static_wheel_load_N", run.static_wheel_load[k])
-          .Field("contact_force_N", run.static_contact_force(i))
-          .Field("rail_deflection_m", run.static_rail_under_wheel(i))
-          .Field("hertz_compression_m", run.static_compression(i))
-          .EndObject();
-    }
-    j.EndArray();
-    j.Key("receivers").BeginArray();
-    for (const auto& r : receivers) ReceiverJson(j, r);
-    j.EndArray();
-    j.Key("comparison").BeginArray();
-    for (const auto& rc : v.receivers) {
-      const std::vector<double> bd(rc.level_difference_db.data(), rc.level_difference_db.data() + rc.level_difference_db.size());
-      std::vector<double> nominal;
-      for (const auto& b : cmp_bands) nominal.push_back(b.nominal_hz);
-      j.BeginObject()
-          .Field("distance_m", rc.distance)
-          .Field("ppv_ratio", rc.ppv_ratio)
-          .Field("section_ppv_ratio", rc.section_ppv_ratio)
-          .Field("max_abs_level_difference_db", rc.max_abs_level_difference_db)
-          .Field("band_nominal_hz", nominal)
-          .FieldOrNull("band_level_difference_db", bd)
-          .EndObject();
-    }
-    j.EndArray().EndObject();
-    std::cout << j.str();
+    std::cout << VerifyJson(key, v, compare);
     return;
   }
 

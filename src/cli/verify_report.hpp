@@ -1,0 +1,23 @@
+// The JSON of `railvib verify --json` and the receivers of its paths (the tidy tables'
+// rows), shared by the CLI and the Python module's railvib.verify.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "railvib/screening/screening.hpp"
+#include "railvib/timedomain/verification.hpp"
+#include "run_output.hpp"
+
+namespace railvib::cli {
+
+/// The receivers of a path as the tidy tables and the JSON take them.
+std::vector<ReceiverOutput> ScreeningReceivers(const screening::ScreeningResult& s, const char* path);
+std::vector<ReceiverOutput> GroundReceivers(const timedomain::GroundResult& g, double axle_load);
+/// The time domain's receivers, then (compared) the screening on the infinite track and
+/// the like-for-like screening on the run's section.
+std::vector<ReceiverOutput> VerifyReceivers(const timedomain::VerificationResult& v, bool compare);
+/// `railvib verify --json` (docs/output-formats.md).
+std::string VerifyJson(const CaseKey& key, const timedomain::VerificationResult& v, bool compare);
+
+}  // namespace railvib::cli
