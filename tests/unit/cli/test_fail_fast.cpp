@@ -316,6 +316,13 @@ TEST_CASE("screen refuses a run whose memory estimate exceeds --max-memory-gb", 
 }
 
 TEST_CASE("the screen memory estimate bounds the run's peak memory, usefully", "[cli][resources]") {
+#if defined(__SANITIZE_ADDRESS__)
+  // Under AddressSanitizer the peak RSS is mostly its shadow memory and quarantine (1.15 GB
+  // against the run's 0.27 GB): the estimate bounds the tool's own use, so the check runs in
+  // the normal build only.
+  SUCCEED("skipped under AddressSanitizer");
+  return;
+#endif
   const TempDir tmp;
   const Run r = tmp.RunCliMeasured("screen --excitation axle-loads --json --distances " + Distances(20, 2.0, 120.0));
   INFO(r.err);
