@@ -39,34 +39,33 @@ Complex InterpolateZone(const CVec& s, double kappa, double l) {
   return p1 + 0.5 * t * (p2 - p0 + t * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 + t * (3.0 * (p1 - p2) + p3 - p0)));
 }
 
-void BuildTrackTransfer(const track::FloquetBay& bay, SpeedTransfer& s, int num_threads) {
-  const int n = s.period_bays;
-  const double l = bay.params().support.sleeper_spacing;
-  s.first_line.assign(s.num_bins, 0);
-  s.phi_ballast.assign(s.num_bins, CVec());
-  s.phi_rail.assign(s.num_bins, CVec());
+void SampleTrack(const track::FloquetBay& bay, SpeedTransfer& s, int num_threads) {
+  s.zones.assign(s.num_bins, ZoneSamples{});
   s.phi_static_ballast = CVec::Zero(s.num_bins);
   s.phi_static_rail = CVec::Zero(s.num_bins);
   ParallelFor(s.num_bins, num_threads, [&](int k) {
     const double omega = units::kTwoPi * k * s.df;
-    const ZoneSamples z = SampleZone(bay, omega, s.speed);
-    const CVec& zb = z.ballast;
-    const CVec& zr = z.rail;
-    const long nc = std::lround(omega / s.speed / s.dphi);
-    const long first = nc - n / 2;
-    s.first_line[k] = first;
-    CVec b(n), r(n);
-    for (int i = 0; i < n; ++i) {
-      const double kappa = omega / s.speed - static_cast<double>(first + i) * s.dphi;
-      b(i) = InterpolateZone(zb, kappa, l);
-      r(i) = InterpolateZone(zr, kappa, l);
-    }
-    s.phi_ballast[k] = std::move(b);
-    s.phi_rail[k] = std::move(r);
+    s.zones[k] = SampleZone(bay, omega, s.speed);
     const track::FloquetResponse q = bay.Solve(omega / s.speed, omega, s.speed);
     s.phi_static_ballast(k) = q.ballast_force;
     s.phi_static_rail(k) = q.rail_at_sleeper;
   });
+}
+
+void SetLines(SpeedTransfer& s) {
+  s.first_line.assign(s.num_bins, 0);
+  for (int k = 0; k < s.num_bins; ++k) {
+    const double omega = units::kTwoPi * k * s.df;
+    s.first_line[k] = std::lround(omega / s.speed / s.dphi) - s.period_bays / 2;
+  }
+}
+
+void ZoneLines(const SpeedTransfer& s, int k, const CVec& zone, double l, CVec& out) {
+  const int n = s.period_bays;
+  const double omega = units::kTwoPi * k * s.df;
+  const long first = s.first_line[k];
+  out.resize(n);
+  for (int i = 0; i < n; ++i) out(i) = InterpolateZone(zone, omega / s.speed - static_cast<double>(first + i) * s.dphi, l);
 }
 
 ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::GroundTransfer& ground,
@@ -110,7 +109,9 @@ void AddDynamicLines(const SpeedTransfer& s, const soil::GroundTransfer& ground,
       ground.SectionRing(static_cast<std::size_t>(k), distance, kappa0, *out.section, ws);
     else
       ground.FloquetRing(static_cast<std::size_t>(k), distance, kappa0, ws, &seats);
-    psi[k] = Complex(0.0, omega) * s.phi_ballast[k].cwiseProduct(w);
+    CVec phi;
+    ZoneLines(s, k, s.zones[k].ballast, ground.track().sleeper_spacing, phi);
+    psi[k] = Complex(0.0, omega) * phi.cwiseProduct(w);
   });
   // Windows: the smallest range holding every |Psi| above the tolerance.
   out.windows.assign(s.num_bins, Window{});

@@ -61,6 +61,12 @@ struct ReceiverTransfer {
   Mat static_shapes;
 };
 
+/// Phi's samples over the principal zone at one frequency (kKappaSamples + 3 points, see
+/// InterpolateZone): ballast force and rail deflection above sleeper 0.
+struct ZoneSamples {
+  CVec ballast, rail;
+};
+
 struct SpeedTransfer {
   double speed = 0.0;
   int num_samples = 0;           ///< time samples of the record
@@ -68,9 +74,8 @@ struct SpeedTransfer {
   int num_bins = 0;              ///< k = 0 .. num_bins-1 (f <= max_freq_hz)
   int period_bays = 0;           ///< N
   double dphi = 0.0;             ///< 2 pi / L_p [rad/m]
-  std::vector<long> first_line;  ///< [k] -> n_c - N/2, the first line index of the principal zone
-  std::vector<CVec> phi_ballast; ///< [k] -> Phi over the principal zone (length N)
-  std::vector<CVec> phi_rail;    ///< [k] -> rail deflection above sleeper 0, same lines
+  std::vector<ZoneSamples> zones; ///< [k] -> the track's samples (SampleTrack), which the lines interpolate
+  std::vector<long> first_line;  ///< [k] -> n_c - N/2, the first line index of the principal zone (SetLines)
   /// The moving constant load's line n = 0 at every bin, solved at kappa = omega_k/v itself
   /// (outside the principal zone above v/(2L), where the zone tables do not hold it; the
   /// sleepers' discreteness still gives it a ground response through the transfer's aliases).
@@ -78,8 +83,16 @@ struct SpeedTransfer {
   std::deque<ReceiverTransfer> receivers;  // deque: references stay valid as receivers are added
 };
 
-/// Fills first_line and phi_* for a speed.
-void BuildTrackTransfer(const track::FloquetBay& bay, SpeedTransfer& s, int num_threads);
+/// Fills zones and phi_static_* for a speed: the track's solves (the costly part, cached
+/// on disk, transfer_cache.hpp).
+void SampleTrack(const track::FloquetBay& bay, SpeedTransfer& s, int num_threads);
+/// Fills first_line.
+void SetLines(SpeedTransfer& s);
+/// Phi over the principal zone's N lines first_line[k] .. first_line[k] + N - 1 at bin k,
+/// interpolated from `zone` (s.zones[k].ballast or .rail): the ballast force or the rail
+/// deflection above sleeper 0 per unit moving load. (Interpolated where used rather than
+/// stored: N values per bin are about 60 MB per speed.)
+void ZoneLines(const SpeedTransfer& s, int k, const CVec& zone, double sleeper_spacing, CVec& out);
 
 /// The receiver at `distance`: the moving constant loads' line n = 0 (psi_static), and,
 /// if `dynamic`, the dynamic lines (AddDynamicLines).
@@ -97,9 +110,6 @@ void AddDynamicLines(const SpeedTransfer& s, const soil::GroundTransfer& ground,
 /// kappa_m = -pi/L + (m - 1) dk, m = 0 .. kKappaSamples + 2.
 inline constexpr int kKappaSamples = 128;
 Complex InterpolateZone(const CVec& samples, double kappa, double sleeper_spacing);
-struct ZoneSamples {
-  CVec ballast, rail;
-};
 ZoneSamples SampleZone(const track::FloquetBay& bay, double omega, double speed);
 
 }  // namespace railvib::screening::internal

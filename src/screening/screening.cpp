@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "moving_load_transfer.hpp"
+#include "transfer_cache.hpp"
 #include "railvib/contact/hertz.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/fft.hpp"
@@ -25,6 +26,7 @@ namespace railvib::screening {
 
 using internal::ReceiverTransfer;
 using internal::SpeedTransfer;
+using internal::TransferCache;
 
 const char* ExcitationName(Excitation e) {
   switch (e) {
@@ -132,6 +134,7 @@ struct Screening::Impl {
   site::SiteParams site;
   ScreeningSettings settings;
   track::FloquetBay bay;
+  TransferCache disk;
   int num_threads;
   int period_bays;
   mutable std::mutex mutex;
@@ -144,7 +147,7 @@ struct Screening::Impl {
   mutable double contact_table_max_hz = 0.0;
 
   Impl(const site::SiteParams& s, ScreeningSettings st)
-      : site(s), settings(st), bay(s.track),
+      : site(s), settings(st), bay(s.track), disk(s, st),
         num_threads(st.num_threads > 0 ? st.num_threads
                                        : std::max(1, static_cast<int>(std::thread::hardware_concurrency()))) {
     period_bays = ProfilePeriodBays(s);
@@ -205,6 +208,8 @@ struct Screening::Impl {
     const double extra = std::ceil(d_far / kGroundDistanceStep) * kGroundDistanceStep;
     soil::GreensTableOptions opt;
     opt.num_threads = static_cast<unsigned>(num_threads);
+    opt.use_disk_cache = settings.use_disk_cache;
+    opt.cache_dir = settings.cache_dir;
     const soil::TrackFootprint footprint{site.track.support.sleeper_spacing, site.track.track_gauge};
     soil::GroundTransferSettings gs = settings.ground;
     gs.max_receiver_distance_m = extra;
@@ -224,20 +229,40 @@ struct Screening::Impl {
     s->num_bins = std::min(num_samples / 2 + 1, static_cast<int>(std::floor(settings.max_freq_hz / s->df)) + 1);
     s->period_bays = period_bays;
     s->dphi = units::kTwoPi / (period_bays * site.track.support.sleeper_spacing);
-    internal::BuildTrackTransfer(bay, *s, num_threads);
+    if (!disk.LoadSpeed(*s)) {
+      internal::SampleTrack(bay, *s, num_threads);
+      disk.SaveSpeed(*s);
+    }
+    internal::SetLines(*s);
     return *(speeds[key] = std::move(s));
   }
 
   ReceiverTransfer& Receiver(SpeedTransfer& s, double d, double d_far,
                              const std::optional<soil::TrackSection>& section, bool dynamic) const {
-    const soil::GroundTransfer& g = Ground(s.df, s.num_bins, std::max(d, d_far));
+    // The ground transfer is built only when a receiver's transfer is neither in memory
+    // nor on disk.
+    auto ground_for = [&]() -> const soil::GroundTransfer& { return Ground(s.df, s.num_bins, std::max(d, d_far)); };
+    auto add_dynamic = [&](ReceiverTransfer& r) {
+      if (!dynamic || r.has_dynamic) return;
+      internal::AddDynamicLines(s, ground_for(), settings.kernel_tolerance, r, num_threads);
+      disk.SaveReceiver(s, r);
+    };
     for (auto& r : s.receivers)
       if (r.distance == d && r.section == section) {
-        if (dynamic) internal::AddDynamicLines(s, g, settings.kernel_tolerance, r, num_threads);
+        add_dynamic(r);
         return r;
       }
-    ReceiverTransfer rt =
-        internal::BuildReceiverTransfer(s, g, settings.kernel_tolerance, d, section, num_threads, dynamic);
+    ReceiverTransfer rt;
+    rt.distance = d;
+    rt.section = section;
+    if (disk.LoadReceiver(s, rt)) {
+      add_dynamic(rt);
+    } else {
+      rt = internal::BuildReceiverTransfer(s, ground_for(), settings.kernel_tolerance, d, section, num_threads,
+                                           dynamic);
+      disk.SaveReceiver(s, rt);
+    }
+    rt.static_spectrum = CVec::Zero(s.num_bins);
     const soil::StaticMovingLoad qs(site.soil);
     const double y_near = d - 0.5 * site.track.track_gauge, y_far = d + 0.5 * site.track.track_gauge;
     for (int k = 1; k < s.num_bins; ++k) {
@@ -333,6 +358,8 @@ Screening::CacheStats Screening::cache_stats() const {
   for (const auto& [key, s] : im.speeds) c.num_receiver_transfers += s->receivers.size();
   c.num_ground_transfers = im.ground.size();
   c.num_contact_tables = im.contact_tables.size();
+  c.num_disk_loads = static_cast<std::size_t>(im.disk.loads());
+  c.num_disk_saves = static_cast<std::size_t>(im.disk.saves());
   return c;
 }
 
@@ -680,10 +707,13 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
       }
       return;
     }
+    CVec phi_rail, phi_ballast;
     for (int k = k_begin; k < k_end; ++k) {  // track spectra at the sleeper at x = 0 (paper Fig. 8)
       const internal::Window full{sp.first_line[k], N, 0};
-      res.rail_deflection(k) = comb_static(k) * sp.phi_static_rail(k) + value_at(k, full, sp.phi_rail[k].data());
-      res.ballast_force(k) = comb_static(k) * sp.phi_static_ballast(k) + value_at(k, full, sp.phi_ballast[k].data());
+      internal::ZoneLines(sp, k, sp.zones[k].rail, tp.support.sleeper_spacing, phi_rail);
+      internal::ZoneLines(sp, k, sp.zones[k].ballast, tp.support.sleeper_spacing, phi_ballast);
+      res.rail_deflection(k) = comb_static(k) * sp.phi_static_rail(k) + value_at(k, full, phi_rail.data());
+      res.ballast_force(k) = comb_static(k) * sp.phi_static_ballast(k) + value_at(k, full, phi_ballast.data());
     }
   });
   // Then the receivers' time histories and indicators, one receiver per thread.
@@ -724,17 +754,19 @@ CostEstimate Screening::EstimateCost(const vehicle::VehicleParams& vehicle, cons
   e.num_receivers = c.distances.size();
   const double bins_lines = static_cast<double>(e.num_bins) * e.num_lines;
   // Bytes: the track transfer holds two double-precision complex values per bin and
-  // line (Phi of the ballast force and of the rail), each receiver at most one
-  // single-precision complex value per bin and line (its Psi windows); the ground
-  // transfer's remainder table about one complex value per bin and 0.14 m of distance
-  // over its smallest reach (12 points per Rayleigh wavelength of 1.6 m at 100 Hz on a
-  // soft soil).
-  constexpr double kTrackBytesPerBinLine = 2 * 16.0, kReceiverBytesPerBinLine = 8.0;
+  // zone sample (Phi of the ballast force and of the rail, internal::ZoneSamples), each
+  // receiver at most one single-precision complex value per bin and line (its Psi
+  // windows), and the receiver being built one double-precision value per bin and line
+  // before its windows are cut; the ground transfer's remainder table about one complex
+  // value per bin and 0.14 m of distance over its smallest reach (12 points per Rayleigh
+  // wavelength of 1.6 m at 100 Hz on a soft soil).
+  constexpr double kTrackBytesPerBin = 2 * 16.0 * (internal::kKappaSamples + 3);
+  constexpr double kReceiverBytesPerBinLine = 8.0, kBuildBytesPerBinLine = 16.0;
   constexpr double kGreensSpacing = 0.14;  // [m]
   const double greens = 16.0 * e.num_bins * (st.ground.remainder_reach_m / kGreensSpacing);
   // An axle-loads run builds no dynamic lines (its receivers hold a few values per bin).
   const double receiver_lines = c.excitation == Excitation::kAxleLoads ? 0.0 : bins_lines;
-  e.cache_bytes = kTrackBytesPerBinLine * bins_lines +
+  e.cache_bytes = kTrackBytesPerBin * e.num_bins + kBuildBytesPerBinLine * receiver_lines +
                   kReceiverBytesPerBinLine * receiver_lines * static_cast<double>(e.num_receivers) + greens;
   // CPU seconds, calibrated on the Thalys at 150 km/h (1601 bins x 1024 lines, axle
   // loads, 4 to 160 receivers; measured 1.3 s + 0.13 s per receiver of user time, and

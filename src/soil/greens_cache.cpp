@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -31,12 +32,12 @@ std::string GreensCachePath(const std::string& dir, std::uint64_t key) {
   return (std::filesystem::path(dir) / name).string();
 }
 
-std::optional<std::vector<char>> ReadCacheFile(const std::string& path) {
+std::optional<CacheBytes> ReadCacheFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return std::nullopt;
   const std::streamoff size = in.tellg();
   if (size <= 0) return std::nullopt;
-  std::vector<char> bytes(static_cast<std::size_t>(size));
+  CacheBytes bytes(static_cast<std::size_t>(size));
   in.seekg(0);
   if (!in.read(bytes.data(), size)) return std::nullopt;
   return bytes;
@@ -70,6 +71,27 @@ bool WriteCacheFileAtomic(const std::string& path, const std::vector<char>& byte
     return false;
   }
   return true;
+}
+
+std::uint64_t Fnv1a(const void* data, std::size_t n, std::uint64_t h) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::uint64_t WordChecksum(const char* data, std::size_t n) {
+  std::uint64_t h = 1469598103934665603ull ^ n;
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, data + i, 8);
+    h = (h ^ w) * 0x100000001b3ull;
+    h ^= h >> 29;
+  }
+  return Fnv1a(data + i, n - i, h);
 }
 
 }  // namespace railvib::soil

@@ -33,29 +33,6 @@ namespace {
 constexpr std::uint32_t kFormatVersion = 3;
 constexpr char kMagic[8] = {'R', 'V', 'G', 'R', 'E', 'E', 'N', 'S'};
 
-std::uint64_t Fnv1a(const void* data, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-/// Checksum of the cache file body: FNV-style mixing of 8-byte words (the byte-wise
-/// FNV-1a runs at ~1 ns/byte, too slow for the 20 ms load target on ~10 MB).
-std::uint64_t WordChecksum(const char* data, std::size_t n) {
-  std::uint64_t h = 1469598103934665603ull ^ n;
-  std::size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
-    std::uint64_t w;
-    std::memcpy(&w, data + i, 8);
-    h = (h ^ w) * 0x100000001b3ull;
-    h ^= h >> 29;
-  }
-  return Fnv1a(data + i, n - i, h);
-}
-
 /// Canonical text of everything the table depends on (doubles in hexfloat: exact).
 std::string KeyText(const SoilParams& s, const GreensGridSpec& g, const GreensOptions& o) {
   std::ostringstream t;
@@ -107,65 +84,27 @@ const SoilLayerParams& SlowestMaterial(const SoilParams& s) {
 }
 
 // ---- serialisation ----
-void PutBytes(std::vector<char>& b, const void* p, std::size_t n) {
-  if (n == 0) return;
-  const std::size_t at = b.size();
-  b.resize(at + n);
-  std::memcpy(b.data() + at, p, n);
-}
-template <class T>
-void Put(std::vector<char>& b, const T& v) {
-  PutBytes(b, &v, sizeof(T));
-}
-template <class T>
-void PutArray(std::vector<char>& b, const std::vector<T>& v) {
-  PutBytes(b, v.data(), v.size() * sizeof(T));
-}
-
 std::vector<char> Serialise(const GreensTable::Data& d) {
-  std::vector<char> b;
-  b.reserve(64 + d.key_text.size() + d.samples.size() * sizeof(Complex) + d.dr.size() * 32);
-  PutBytes(b, kMagic, 8);
-  Put(b, kFormatVersion);
-  Put(b, d.key);
-  Put(b, static_cast<std::uint64_t>(d.key_text.size()));
-  PutBytes(b, d.key_text.data(), d.key_text.size());
-  Put(b, static_cast<std::uint64_t>(d.dr.size()));
-  Put(b, static_cast<std::uint64_t>(d.samples.size()));
-  PutArray(b, d.dr);
-  PutArray(b, d.r_max);
-  PutArray(b, d.count);
-  PutArray(b, d.offset);
-  PutArray(b, d.phase_rate);
-  PutArray(b, d.samples);
-  const std::uint64_t checksum = WordChecksum(b.data(), b.size());
-  Put(b, checksum);
-  return b;
+  CacheWriter w;
+  w.bytes.reserve(64 + d.key_text.size() + d.samples.size() * sizeof(Complex) + d.dr.size() * 32);
+  w.PutRaw(kMagic, 8);
+  w.Put(kFormatVersion);
+  w.Put(d.key);
+  w.PutCounted(d.key_text.data(), d.key_text.size());
+  w.Put(static_cast<std::uint64_t>(d.dr.size()));
+  w.Put(static_cast<std::uint64_t>(d.samples.size()));
+  w.PutRaw(d.dr.data(), d.dr.size());
+  w.PutRaw(d.r_max.data(), d.r_max.size());
+  w.PutRaw(d.count.data(), d.count.size());
+  w.PutRaw(d.offset.data(), d.offset.size());
+  w.PutRaw(d.phase_rate.data(), d.phase_rate.size());
+  w.PutRaw(d.samples.data(), d.samples.size());
+  w.Put(WordChecksum(w.bytes.data(), w.bytes.size()));
+  return std::move(w.bytes);
 }
-
-struct Reader {
-  const std::vector<char>& b;
-  std::size_t pos = 0;
-  bool ok = true;
-  template <class T>
-  T Get() {
-    T v{};
-    if (pos + sizeof(T) > b.size()) { ok = false; return v; }
-    std::memcpy(&v, b.data() + pos, sizeof(T));
-    pos += sizeof(T);
-    return v;
-  }
-  template <class T>
-  void GetArray(std::vector<T>& v, std::size_t n) {
-    if (!ok || n > (b.size() - pos) / sizeof(T)) { ok = false; return; }
-    v.resize(n);
-    std::memcpy(v.data(), b.data() + pos, n * sizeof(T));
-    pos += n * sizeof(T);
-  }
-};
 
 /// Parses a cache file; nullptr if it is corrupt or for another key.
-std::shared_ptr<GreensTable::Data> Deserialise(const std::vector<char>& b, const GreensGridSpec& grid,
+std::shared_ptr<GreensTable::Data> Deserialise(std::span<const char> b, const GreensGridSpec& grid,
                                                std::uint64_t key, const std::string& key_text) {
   if (b.size() < 8 + 4 + 8 + 8 + 8 || std::memcmp(b.data(), kMagic, 8) != 0) return nullptr;
   const std::uint64_t stored_sum = [&] {
@@ -174,22 +113,20 @@ std::shared_ptr<GreensTable::Data> Deserialise(const std::vector<char>& b, const
     return v;
   }();
   if (WordChecksum(b.data(), b.size() - 8) != stored_sum) return nullptr;
-  Reader r{b, 8};
+  CacheReader r(b, 8);
   if (r.Get<std::uint32_t>() != kFormatVersion || r.Get<std::uint64_t>() != key) return nullptr;
-  const auto text_len = r.Get<std::uint64_t>();
-  if (!r.ok || text_len != key_text.size() || r.pos + text_len > b.size()) return nullptr;
-  if (std::memcmp(b.data() + r.pos, key_text.data(), text_len) != 0) return nullptr;
-  r.pos += text_len;
+  const std::span<const char> text = r.View(static_cast<std::size_t>(r.Get<std::uint64_t>()));
+  if (!r.ok() || std::string_view(text.data(), text.size()) != key_text) return nullptr;
   auto d = std::make_shared<GreensTable::Data>();
   const auto nf = r.Get<std::uint64_t>(), ns = r.Get<std::uint64_t>();
-  if (!r.ok || nf != grid.num_freqs) return nullptr;
-  r.GetArray(d->dr, nf);
-  r.GetArray(d->r_max, nf);
-  r.GetArray(d->count, nf);
-  r.GetArray(d->offset, nf);
-  r.GetArray(d->phase_rate, nf);
-  r.GetArray(d->samples, ns);
-  if (!r.ok || r.pos + 8 != b.size()) return nullptr;
+  if (!r.ok() || nf != grid.num_freqs) return nullptr;
+  r.GetRaw(d->dr, nf);
+  r.GetRaw(d->r_max, nf);
+  r.GetRaw(d->count, nf);
+  r.GetRaw(d->offset, nf);
+  r.GetRaw(d->phase_rate, nf);
+  r.GetRaw(d->samples, ns);
+  if (!r.ok() || r.pos() + 8 != b.size()) return nullptr;
   for (std::size_t k = 0; k < nf; ++k)
     if (d->count[k] < 4 || d->offset[k] + d->count[k] > ns || !(d->dr[k] > 0.0) ||
         !(d->r_max[k] >= grid.r_max_m))

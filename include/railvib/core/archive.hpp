@@ -122,6 +122,63 @@ class ValidateArchive {
   std::string prefix_;
 };
 
+/// Writes every field as `key=value;` with doubles in hexfloat (exact): the canonical
+/// text of a parameter set, for cache keys (two sets give the same text exactly when
+/// every field is bit-identical).
+class KeyTextArchive {
+ public:
+  explicit KeyTextArchive(std::ostringstream& out, std::string prefix = {}) : out_(out), prefix_(std::move(prefix)) {}
+
+  void Value(std::string_view key, const double& v, const Bound&, std::string_view) {
+    out_ << JoinKey(prefix_, key) << '=' << std::hexfloat << v << std::defaultfloat << ';';
+  }
+  void Value(std::string_view key, const int& v, const Bound&, std::string_view) {
+    out_ << JoinKey(prefix_, key) << '=' << v << ';';
+  }
+  void Value(std::string_view key, const bool& v, std::string_view) {
+    out_ << JoinKey(prefix_, key) << '=' << (v ? 1 : 0) << ';';
+  }
+  void Text(std::string_view key, const std::string& v, std::string_view) {
+    out_ << JoinKey(prefix_, key) << "=\"" << v << "\";";
+  }
+  void Choice(std::string_view key, const std::string& v, const std::vector<std::string>&, std::string_view) {
+    Text(key, v, {});
+  }
+  void Values(std::string_view key, const std::vector<double>& v, const Bound& b, std::string_view doc) {
+    out_ << JoinKey(prefix_, key) << "#=" << v.size() << ';';
+    for (std::size_t i = 0; i < v.size(); ++i) Value(std::string(key) + "[" + std::to_string(i) + "]", v[i], b, doc);
+  }
+  void OptionalValue(std::string_view key, const double& v, const Bound& b, std::string_view doc, double) {
+    Value(key, v, b, doc);
+  }
+  template <class T>
+  void Table(std::string_view key, T& sub, std::string_view) {
+    KeyTextArchive inner(out_, JoinKey(prefix_, key));
+    Serialize(inner, sub);
+  }
+  template <class T>
+  void TableArray(std::string_view key, std::vector<T>& subs, std::string_view) {
+    out_ << JoinKey(prefix_, key) << "#=" << subs.size() << ';';
+    for (std::size_t i = 0; i < subs.size(); ++i) {
+      KeyTextArchive inner(out_, JoinKey(prefix_, key) + "[" + std::to_string(i) + "]");
+      Serialize(inner, subs[i]);
+    }
+  }
+
+ private:
+  std::ostringstream& out_;
+  std::string prefix_;
+};
+
+/// The canonical text of `params` (KeyTextArchive).
+template <class T>
+std::string CanonicalText(const T& params) {
+  std::ostringstream out;
+  KeyTextArchive a(out);
+  Serialize(a, const_cast<T&>(params));  // KeyTextArchive never writes.
+  return out.str();
+}
+
 /// Runs the bound checks declared in Serialize(). Cross-field checks live in
 /// each struct's Validate() function, which calls this first.
 template <class T>

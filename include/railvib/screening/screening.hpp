@@ -99,6 +99,11 @@ struct ScreeningSettings {
   bool parametric_excitation = true; ///< include the sleeper-passage excitation (smooth, full)
   soil::GroundTransferSettings ground{};  ///< the remainder sum of the ground transfer
   int num_threads = 0;               ///< 0: hardware concurrency
+  /// Keep the Green's tables and the track and receiver transfers on disk for later
+  /// processes (soil/greens_cache.hpp, screening/transfer_cache.hpp); the runs are
+  /// identical either way.
+  bool use_disk_cache = true;
+  std::string cache_dir{};           ///< empty: soil::DefaultGreensCacheDir() ($RAILVIB_CACHE_DIR, ...)
 };
 
 /// Farthest receiver distance the screening accepts [m].
@@ -226,6 +231,8 @@ class Screening {
     std::size_t num_receiver_transfers = 0;  ///< receiver transfers, over all speeds
     std::size_t num_ground_transfers = 0;    ///< ground transfers, one per (df, bins)
     std::size_t num_contact_tables = 0;      ///< track receptance tables, one per wheelbase
+    std::size_t num_disk_loads = 0;          ///< track and receiver transfers read from the disk cache
+    std::size_t num_disk_saves = 0;          ///< ... and written to it
   };
   CacheStats cache_stats() const;
 

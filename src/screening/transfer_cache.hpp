@@ -1,0 +1,56 @@
+// Private to the screening: the on-disk cache of its site- and speed-dependent transfers
+// (moving_load_transfer.hpp), so that a new process (a `screen`, a `tune`, a Python
+// what-if) starts from the tables an earlier one built instead of rebuilding them; issue
+// 18. Beside the Green's tables (soil/greens_cache.hpp), in the same directory.
+//
+// One file per track transfer (site, speed, record length) and per receiver transfer
+// (site, speed, record length, distance, dynamic section). Each file holds the canonical
+// text of everything its numbers depend on (the site's parameters, the screening's
+// numerical settings, the format version), and a checksum of its body; a file whose text
+// or checksum differs is ignored and rebuilt. The numbers are stored bit for bit, so a
+// run from the cache is identical to the run that built it.
+//
+// kTransferCacheVersion must change with any change to the numerics of the track or
+// ground transfer (the cache cannot see code).
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "moving_load_transfer.hpp"
+#include "railvib/screening/screening.hpp"
+#include "railvib/site/site_params.hpp"
+
+namespace railvib::screening::internal {
+
+inline constexpr int kTransferCacheVersion = 2;
+
+class TransferCache {
+ public:
+  /// Disabled (every Load misses, Save does nothing) when settings.use_disk_cache is false
+  /// or no cache directory is known.
+  TransferCache(const site::SiteParams& site, const ScreeningSettings& settings);
+
+  bool enabled() const { return !dir_.empty(); }
+  /// Fills s's track samples (zones, phi_static_*) from the cache; s.speed, num_samples
+  /// and num_bins must be set. @return whether it did.
+  bool LoadSpeed(SpeedTransfer& s) const;
+  void SaveSpeed(const SpeedTransfer& s) const;
+  /// The receiver at r.distance with r.section (both set in r) from the cache: psi_static,
+  /// and the dynamic lines if the file has them. @return whether it did.
+  bool LoadReceiver(const SpeedTransfer& s, ReceiverTransfer& r) const;
+  void SaveReceiver(const SpeedTransfer& s, const ReceiverTransfer& r) const;
+
+  /// Files loaded and saved by this object (tests, cache_stats).
+  int loads() const { return loads_; }
+  int saves() const { return saves_; }
+
+ private:
+  std::string SpeedKey(const SpeedTransfer& s) const;
+  std::string ReceiverKey(const SpeedTransfer& s, const ReceiverTransfer& r) const;
+  std::string dir_;
+  std::string site_key_;
+  mutable int loads_ = 0, saves_ = 0;
+};
+
+}  // namespace railvib::screening::internal
