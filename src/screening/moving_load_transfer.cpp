@@ -28,15 +28,35 @@ ZoneSamples SampleZone(const track::FloquetBay& bay, double omega, double speed)
   return out;
 }
 
+namespace {
+
+/// Catmull-Rom through s[i-1], s[i], s[i+1], s[i+2], in the form p1 + t/2 (c1 + t (c2 + t c3)).
+struct ZoneSegment {
+  Complex p1, c1, c2, c3;
+  ZoneSegment(const CVec& s, int i) {
+    const Complex p0 = s(i - 1), p2 = s(i + 1), p3 = s(i + 2);
+    p1 = s(i);
+    c1 = p2 - p0;
+    c2 = 2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3;
+    c3 = 3.0 * (p1 - p2) + p3 - p0;
+  }
+  Complex At(double t) const { return p1 + 0.5 * t * (c1 + t * (c2 + t * c3)); }
+};
+
+/// The segment index of kappa over the zone samples, and the offset t in it.
+int ZoneIndex(double kappa, double l, double& t) {
+  const double u = (kappa + units::kPi / l) / ZoneStep(l) + 1.0;  // position in samples
+  const int i = std::clamp(static_cast<int>(std::floor(u)), 1, kKappaSamples);
+  t = u - i;
+  return i;
+}
+
+}  // namespace
+
 Complex InterpolateZone(const CVec& s, double kappa, double l) {
-  const double dk = ZoneStep(l);
-  const double u = (kappa + units::kPi / l) / dk + 1.0;  // position in samples
-  int i = static_cast<int>(std::floor(u));
-  i = std::clamp(i, 1, kKappaSamples);
-  const double t = u - i;
-  // Catmull-Rom through s[i-1], s[i], s[i+1], s[i+2].
-  const Complex p0 = s(i - 1), p1 = s(i), p2 = s(i + 1), p3 = s(i + 2);
-  return p1 + 0.5 * t * (p2 - p0 + t * (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3 + t * (3.0 * (p1 - p2) + p3 - p0)));
+  double t = 0.0;
+  const int i = ZoneIndex(kappa, l, t);
+  return ZoneSegment(s, i).At(t);
 }
 
 void SampleTrack(const track::FloquetBay& bay, SpeedTransfer& s, int num_threads) {
@@ -65,7 +85,18 @@ void ZoneLines(const SpeedTransfer& s, int k, const CVec& zone, double l, CVec& 
   const double omega = units::kTwoPi * k * s.df;
   const long first = s.first_line[k];
   out.resize(n);
-  for (int i = 0; i < n; ++i) out(i) = InterpolateZone(zone, omega / s.speed - static_cast<double>(first + i) * s.dphi, l);
+  // About N / kKappaSamples lines per segment: each segment's coefficients once.
+  int current = 0;
+  ZoneSegment segment(zone, 1);
+  for (int i = 0; i < n; ++i) {
+    double t = 0.0;
+    const int j = ZoneIndex(omega / s.speed - static_cast<double>(first + i) * s.dphi, l, t);
+    if (j != current) {
+      segment = ZoneSegment(zone, j);
+      current = j;
+    }
+    out(i) = segment.At(t);
+  }
 }
 
 ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::GroundTransfer& ground,

@@ -168,10 +168,13 @@ struct Screening::Impl {
     const double x1 = t.centre() + 0.5 * site.track.support.sleeper_spacing;
     ContactTable table;
     const int n = static_cast<int>(std::ceil(max_hz / kContactTableStep)) + 2;
-    table.values.resize(n);
-    for (int i = 0; i < n; ++i) {
-      const CMat h = t.Evaluate(Complex(0.0, units::kTwoPi * i * kContactTableStep), {x1, x1 + wheelbase});
-      table.values[i] = h.topLeftCorner<2, 2>();
+    if (!disk.LoadContact(wheelbase, kContactTableStep, static_cast<std::size_t>(n), table.values)) {
+      table.values.resize(n);
+      for (int i = 0; i < n; ++i) {
+        const CMat h = t.Evaluate(Complex(0.0, units::kTwoPi * i * kContactTableStep), {x1, x1 + wheelbase});
+        table.values[i] = h.topLeftCorner<2, 2>();
+      }
+      disk.SaveContact(wheelbase, kContactTableStep, table.values);
     }
     return contact_tables[wheelbase] = std::move(table);
   }

@@ -160,4 +160,30 @@ void TransferCache::SaveReceiver(const SpeedTransfer& s, const ReceiverTransfer&
   ++saves_;
 }
 
+bool TransferCache::LoadContact(double wheelbase, double step_hz, std::size_t n,
+                                std::vector<Eigen::Matrix2cd>& values) const {
+  if (!enabled()) return false;
+  std::ostringstream k;
+  k << std::hexfloat << site_key_ << ";contact=" << wheelbase << "," << step_hz << "," << n;
+  const auto file = ReadFile(dir_, k.str());
+  if (!file) return false;
+  soil::CacheReader r(file->body);
+  std::vector<Eigen::Matrix2cd> v;
+  r.GetCounted(v);
+  if (!r.at_end() || v.size() != n) return false;
+  values = std::move(v);
+  ++loads_;
+  return true;
+}
+
+void TransferCache::SaveContact(double wheelbase, double step_hz, const std::vector<Eigen::Matrix2cd>& values) const {
+  if (!enabled()) return;
+  std::ostringstream k;
+  k << std::hexfloat << site_key_ << ";contact=" << wheelbase << "," << step_hz << "," << values.size();
+  soil::CacheWriter w;
+  w.PutCounted(values.data(), values.size());
+  WriteFile(dir_, k.str(), std::move(w));
+  ++saves_;
+}
+
 }  // namespace railvib::screening::internal

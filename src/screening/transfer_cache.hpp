@@ -16,6 +16,9 @@
 
 #include <optional>
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "moving_load_transfer.hpp"
 #include "railvib/screening/screening.hpp"
@@ -23,7 +26,7 @@
 
 namespace railvib::screening::internal {
 
-inline constexpr int kTransferCacheVersion = 2;
+inline constexpr int kTransferCacheVersion = 3;
 
 class TransferCache {
  public:
@@ -40,6 +43,11 @@ class TransferCache {
   /// and the dynamic lines if the file has them. @return whether it did.
   bool LoadReceiver(const SpeedTransfer& s, ReceiverTransfer& r) const;
   void SaveReceiver(const SpeedTransfer& s, const ReceiverTransfer& r) const;
+
+  /// The track's receptance table under two wheels `wheelbase` apart (n values,
+  /// step_hz apart; the screening's contact table). @return whether it did.
+  bool LoadContact(double wheelbase, double step_hz, std::size_t n, std::vector<Eigen::Matrix2cd>& values) const;
+  void SaveContact(double wheelbase, double step_hz, const std::vector<Eigen::Matrix2cd>& values) const;
 
   /// Files loaded and saved by this object (tests, cache_stats).
   int loads() const { return loads_; }

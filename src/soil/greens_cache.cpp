@@ -11,6 +11,9 @@
 #include <sstream>
 #include <system_error>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace railvib::soil {
@@ -32,15 +35,22 @@ std::string GreensCachePath(const std::string& dir, std::uint64_t key) {
   return (std::filesystem::path(dir) / name).string();
 }
 
+CacheBytes::~CacheBytes() {
+  if (addr_) ::munmap(addr_, size_);
+}
+
 std::optional<CacheBytes> ReadCacheFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) return std::nullopt;
-  const std::streamoff size = in.tellg();
-  if (size <= 0) return std::nullopt;
-  CacheBytes bytes(static_cast<std::size_t>(size));
-  in.seekg(0);
-  if (!in.read(bytes.data(), size)) return std::nullopt;
-  return bytes;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;
+  struct stat st {};
+  std::optional<CacheBytes> out;
+  if (::fstat(fd, &st) == 0 && st.st_size > 0) {
+    const auto size = static_cast<std::size_t>(st.st_size);
+    void* addr = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    if (addr != MAP_FAILED) out.emplace(addr, size);
+  }
+  ::close(fd);
+  return out;
 }
 
 bool WriteCacheFileAtomic(const std::string& path, const std::vector<char>& bytes) {

@@ -11,7 +11,6 @@
 #include <cstdint>
 #include <cstring>
 #include <optional>
-#include <memory>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -27,24 +26,27 @@ std::string DefaultGreensCacheDir();
 /// Full path of the cache file of `key` in `dir`: <dir>/greens-<16 hex digits>.bin.
 std::string GreensCachePath(const std::string& dir, std::uint64_t key);
 
-/// Allocates without zero-filling: a cache file's bytes are read over it at once.
-template <class T>
-struct UninitialisedAllocator : std::allocator<T> {
-  template <class U>
-  struct rebind {
-    using other = UninitialisedAllocator<U>;
-  };
-  using std::allocator<T>::allocator;
-  template <class U>
-  void construct(U* p) noexcept {
-    ::new (static_cast<void*>(p)) U;
+/// A cache file mapped read-only into memory: read without a copy. The mapping outlives
+/// a rename of a newer file over the same name (the writers never change a file in place).
+class CacheBytes {
+ public:
+  CacheBytes() = default;
+  CacheBytes(void* addr, std::size_t size) : addr_(addr), size_(size) {}
+  ~CacheBytes();
+  CacheBytes(CacheBytes&& o) noexcept : addr_(std::exchange(o.addr_, nullptr)), size_(std::exchange(o.size_, 0)) {}
+  CacheBytes& operator=(CacheBytes&& o) noexcept {
+    std::swap(addr_, o.addr_);
+    std::swap(size_, o.size_);
+    return *this;
   }
-  template <class U, class... Args>
-  void construct(U* p, Args&&... args) {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-  }
+  const char* data() const { return static_cast<const char*>(addr_); }
+  std::size_t size() const { return size_; }
+  operator std::span<const char>() const { return {data(), size_}; }
+
+ private:
+  void* addr_ = nullptr;
+  std::size_t size_ = 0;
 };
-using CacheBytes = std::vector<char, UninitialisedAllocator<char>>;
 
 /// The whole file, or nullopt if it cannot be read.
 std::optional<CacheBytes> ReadCacheFile(const std::string& path);
