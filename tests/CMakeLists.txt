@@ -21,7 +21,9 @@ foreach(dir IN LISTS subsystems)
         RAILVIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         RAILVIB_BINARY="$<TARGET_FILE:railvib>")
       add_dependencies(test_${sub} railvib)
-      catch_discover_tests(test_${sub} TEST_PREFIX "${sub}/" PROPERTIES LABELS "unit;${sub}")
+      # --warn NoTests: a test whose name ctest cannot pass back to Catch (a name with a
+      # ';', which catch_discover_tests cuts there) fails instead of running nothing.
+      catch_discover_tests(test_${sub} TEST_PREFIX "${sub}/" EXTRA_ARGS --warn NoTests PROPERTIES LABELS "unit;${sub}")
     endif()
   endif()
 endforeach()

@@ -253,7 +253,7 @@ TEST_CASE("an internal error shows no path of the build machine", "[cli][fail-fa
   }
 }
 
-TEST_CASE("option names are the same in every command; the old spellings still work", "[cli][fail-fast]") {
+TEST_CASE("option names are the same in every command, the old spellings still work", "[cli][fail-fast]") {
   const TempDir tmp;
   // --speed everywhere; tune's old --speeds is a hidden alias (tests/unit/cli/test_verify_cli.cpp runs it).
   const Run tune = tmp.RunCli("tune --help");

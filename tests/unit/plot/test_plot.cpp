@@ -74,7 +74,7 @@ io::Figure SampleFigure() {
 
 }  // namespace
 
-TEST_CASE("image format from the extension; unknown ones are rejected", "[plot]") {
+TEST_CASE("image format from the extension, unknown ones are rejected", "[plot]") {
   CHECK(io::ImageFormatOf("a/b.png") == io::ImageFormat::kPng);
   CHECK(io::ImageFormatOf("b.SVG") == io::ImageFormat::kSvg);
   CHECK_THROWS_WITH(io::ImageFormatOf("out/fig.jpg"),

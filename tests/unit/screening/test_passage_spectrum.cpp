@@ -66,7 +66,7 @@ TEST_CASE("passage frequencies of Eqs. (6)-(9)", "[screening][passage]") {
   CHECK_THROWS_AS(scr::PassageFrequencyHz(0.0, 1.0), railvib::ConfigError);
 }
 
-TEST_CASE("regular train: comb equals its factorised form; peaks at m f_c, zeros of the wheelbase",
+TEST_CASE("regular train: comb equals its factorised form, peaks at m f_c, zeros of the wheelbase",
           "[screening][passage][analytic]") {
   constexpr double kRoundOff = 1e-12;  // relative to the total load, sums of 40 unit phasors
   const double v = 40.0, L_c = 20.0, L_b = 14.0, L_a = 2.5, x0 = 3.0, N = 1.5e5;

@@ -87,31 +87,47 @@ TEST_CASE("Dynamic response is linear in the unevenness amplitude", "[screening]
   CHECK(d1.cwiseAbs().maxCoeff() > 0.0);
 }
 
-TEST_CASE("Parseval: time history and spectrum carry the same energy; bands hold nearly all of it",
+// (No ';' in a test's name: catch_discover_tests cuts the name there, and the filter ctest
+// then passes matches no test; tests/CMakeLists.txt makes that a failure, --warn NoTests.)
+TEST_CASE("Parseval: the dynamic part's time history and spectrum carry the same energy, and the bands "
+          "partition the spectrum",
           "[screening][invariant]") {
+  // The quasi-static field of the axle loads is added to the time history in closed form
+  // (not periodic: its slow tails run past the record), so Parseval holds exactly for the
+  // rest: the full run minus the axle-loads run of the same case, whose periodic record is
+  // the inverse FFT of the spectra's difference.
   const screening::Screening s(Site(), Quick());
-  const auto r = s.Run(Thalys(), Case(150, {10.0, 20.0}, Excitation::kFull));
-  for (const auto& rr : r.receivers) {
-    const double e_time = rr.velocity.squaredNorm() * r.dt;
+  const auto full = s.Run(Thalys(), Case(150, {10.0, 20.0}, Excitation::kFull));
+  const auto axle = s.Run(Thalys(), Case(150, {10.0, 20.0}, Excitation::kAxleLoads));
+  REQUIRE(full.dt == axle.dt);
+  REQUIRE(full.t0 == axle.t0);
+  for (std::size_t i = 0; i < full.receivers.size(); ++i) {
+    const auto& rf = full.receivers[i];
+    const auto& ra = axle.receivers[i];
+    const Vec dynamic = rf.velocity - ra.velocity;
+    const double e_time = dynamic.squaredNorm() * full.dt;
     fft::OneSidedSpectrum spec;
-    spec.values = CVec::Zero(static_cast<Eigen::Index>(rr.velocity.size() / 2 + 1));
-    spec.values.head(rr.spectrum.size()) = rr.spectrum;
-    spec.num_samples = static_cast<std::size_t>(rr.velocity.size());
-    spec.dt = r.dt;
+    spec.values = CVec::Zero(static_cast<Eigen::Index>(dynamic.size() / 2 + 1));
+    spec.values.head(rf.spectrum.size()) = rf.spectrum - ra.spectrum;
+    spec.num_samples = static_cast<std::size_t>(dynamic.size());
+    spec.dt = full.dt;
     const double e_freq = fft::SpectrumEnergy(spec);
     constexpr double kParseval = 1e-10;  // relative, FFT round-off
+    CHECK(e_time > 0.0);
     CHECK_THAT(e_time, Catch::Matchers::WithinRel(e_freq, kParseval));
-    // The one-third octave bands partition [f_1 of the 1 Hz band, f_2 of the
-    // last band): their energies add up to the energy of the bins in that range
-    // (below 0.89 Hz lies the slow quasi-static swell of the whole train, a
-    // large part at these distances on a homogeneous half-space).
-    const double band_energy = rr.band_rms.squaredNorm() * r.dt * static_cast<double>(rr.velocity.size());
-    double in_range = 0.0;
-    for (std::size_t k = 1; k < r.freq_hz.size(); ++k)
-      if (r.freq_hz[k] >= r.bands.front().lower_hz && r.freq_hz[k] < r.bands.back().upper_hz)
-        in_range += 2.0 * std::norm(rr.spectrum(static_cast<Eigen::Index>(k))) * r.df;
+    // The one-third octave bands partition [f_1 of the 1 Hz band, f_2 of the last band):
+    // their energies add up to the energy of the bins in that range (below 0.89 Hz lies
+    // the slow quasi-static swell of the whole train, a large part at these distances on
+    // a homogeneous half-space).
+    const double band_energy = rf.band_rms.squaredNorm() * full.dt * static_cast<double>(rf.velocity.size());
+    double in_range = 0.0, all = 0.0;
+    for (std::size_t k = 1; k < full.freq_hz.size(); ++k) {
+      const double e = 2.0 * std::norm(rf.spectrum(static_cast<Eigen::Index>(k))) * full.df;
+      all += e;
+      if (full.freq_hz[k] >= full.bands.front().lower_hz && full.freq_hz[k] < full.bands.back().upper_hz) in_range += e;
+    }
     CHECK_THAT(band_energy, Catch::Matchers::WithinRel(in_range, kParseval));
-    CHECK(band_energy <= e_freq * (1.0 + kParseval));
+    CHECK(band_energy <= all * (1.0 + kParseval));
   }
 }
 
@@ -200,7 +216,9 @@ TEST_CASE("Screening re-run with other suspension parameters changes only the dy
 
 TEST_CASE("cache_stats counts what the caches built: a what-if builds nothing, a new speed or receiver does",
           "[screening][cache]") {
-  const screening::Screening s(Site(), Quick());
+  auto settings = Quick();
+  settings.use_disk_cache = false;  // the memory caches' counts (the disk's: test_transfer_cache.cpp)
+  const screening::Screening s(Site(), settings);
   CHECK(s.cache_stats().num_speed_transfers == 0);
   io::VehicleParams v = Thalys();
   s.Run(v, Case(150, {10.0, 40.0}, Excitation::kFull));

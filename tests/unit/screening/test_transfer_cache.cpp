@@ -75,12 +75,13 @@ TEST_CASE("a new Screening reads the transfers an earlier one wrote, and runs id
   const screening::Screening first(site, Settings(dir));
   const auto built = first.Run(thalys, full);
   CHECK(first.cache_stats().num_disk_loads == 0);
-  CHECK(first.cache_stats().num_disk_saves == 3);  // one track transfer, two receivers
-  REQUIRE(dir.TransferFiles().size() == 3);
+  // One track transfer, two receivers, one contact table (the bogies share a wheelbase).
+  CHECK(first.cache_stats().num_disk_saves == 4);
+  REQUIRE(dir.TransferFiles().size() == 4);
 
   const screening::Screening second(site, Settings(dir));
   const auto loaded = second.Run(thalys, full);
-  CHECK(second.cache_stats().num_disk_loads == 3);
+  CHECK(second.cache_stats().num_disk_loads == 4);
   CHECK(second.cache_stats().num_disk_saves == 0);
   RequireIdentical(built, loaded);
 
@@ -93,7 +94,7 @@ TEST_CASE("a new Screening reads the transfers an earlier one wrote, and runs id
     const screening::Screening third(site, Settings(dir));
     const auto rebuilt = third.Run(thalys, full);
     CHECK(third.cache_stats().num_disk_loads == 0);
-    CHECK(third.cache_stats().num_disk_saves == 3);
+    CHECK(third.cache_stats().num_disk_saves == 4);
     RequireIdentical(built, rebuilt);
   }
   SECTION("a changed track parameter misses the cache") {
@@ -123,8 +124,8 @@ TEST_CASE("a receiver cached by an axle-loads run gains its dynamic lines later"
   }
   const screening::Screening second(site, Settings(dir));
   const auto after = second.Run(thalys, Case(screening::Excitation::kFull));
-  CHECK(second.cache_stats().num_disk_loads == 3);
-  CHECK(second.cache_stats().num_disk_saves == 2);  // the receivers, now with their lines
+  CHECK(second.cache_stats().num_disk_loads == 3);  // the track transfer and the receivers
+  CHECK(second.cache_stats().num_disk_saves == 3);  // the receivers, now with their lines, and the contact table
 
   auto st = Settings(dir);
   st.use_disk_cache = false;

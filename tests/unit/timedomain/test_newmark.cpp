@@ -160,7 +160,7 @@ TEST_CASE("RealBandedLU solves a banded system like a dense LU", "[timedomain][n
   CHECK((b - x_ref).lpNorm<Eigen::Infinity>() < kLuTolerance * x_ref.lpNorm<Eigen::Infinity>());
 }
 
-TEST_CASE("Newmark Newton: a mass resting on a Hertz spring stays at rest; dropped, it converges at 2nd order",
+TEST_CASE("Newmark Newton: a mass resting on a Hertz spring stays at rest, dropped, it converges at 2nd order",
           "[timedomain][newmark][hertz]") {
   const double m = 1000.0, hertz = 1e11, g = 9.81;
   const double weight = m * g;

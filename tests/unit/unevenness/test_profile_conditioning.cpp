@@ -87,7 +87,7 @@ TEST_CASE("a written profile file read back gives the seed's lines to round-off"
   CHECK(std::abs(out.trend_slope) < 1e-15);
 }
 
-TEST_CASE("conditioning: a sine over the window gives one line; mean and trend go", "[unevenness][measured]") {
+TEST_CASE("conditioning: a sine over the window gives one line, mean and trend go", "[unevenness][measured]") {
   // h = 1 mm cos(2π x/λ + 0.4) + 5 mm + 2e-4 x, λ = L_p/256 = 2.4 m, sampled every
   // 0.05 m over more than the window. The window's end values differ by the trend only
   // (the sine has whole periods in L_p), so end matching removes the line exactly.

@@ -136,7 +136,7 @@ TEST_CASE("PSD laws: values, autodiff with ceres::Jet, temporal PSD", "[unevenne
   CHECK(unev::WheelUnevennessPsd(p, v, 4.2) > 0.0);
 }
 
-TEST_CASE("unevenness params: keys carry units; validation names the key", "[unevenness][params]") {
+TEST_CASE("unevenness params: keys carry units, validation names the key", "[unevenness][params]") {
   unev::UnevennessParams p;
   KeyCollector c;
   Serialize(c, p);

@@ -1,0 +1,76 @@
+#!/usr/bin/env python3
+"""Whole-process speed of railvib as a user runs it (issue 18): wall time from the shell,
+median of repeats, and peak memory, against the targets.
+
+  python3 bench/bench_cli.py [--railvib build/railvib] [--repeat 5] [--cold] [--receivers]
+
+Warm runs share one cache directory, filled by a first untimed run of each command; --cold
+also times first runs in a fresh cache directory (homogeneous site), and --receivers the
+200-receiver memory case (long when cold: every receiver is built). Nothing here is a
+test: the targets are reported, not asserted (timed tests would fail on a busy machine).
+"""
+import argparse
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def run(cmd, env):
+    """(wall seconds, peak RSS in MB) of one whole process."""
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - t0
+    err = proc.stderr.read().decode(errors="replace")
+    proc.stderr.close()
+    if os.waitstatus_to_exitcode(status) != 0:
+        sys.exit(f"bench_cli: {' '.join(cmd)} failed:\n{err}")
+    return wall, usage.ru_maxrss / 1024.0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--railvib", default="build/railvib", help="the railvib binary (default build/railvib)")
+    ap.add_argument("--repeat", type=int, default=5, help="timed runs per warm command (default 5)")
+    ap.add_argument("--cold", action="store_true", help="also time first runs in a fresh cache")
+    ap.add_argument("--receivers", action="store_true", help="also the 200-receiver memory case")
+    a = ap.parse_args()
+    exe = os.path.abspath(a.railvib)
+    warm_dir = tempfile.mkdtemp(prefix="railvib_bench_warm_")
+    env = dict(os.environ, RAILVIB_CACHE_DIR=warm_dir)
+    study = ["screen", "--vehicle", "thalys,eurostar,ice,freight", "--speed", "150,300"]
+    warm = [
+        ("railvib screen", ["screen"], 0.25),
+        ("screen, 4 trains x 2 speeds", study, 2.0),
+        ("verify, Thalys, 150 km/h", ["verify"], 10.0),
+        ("tune (default)", ["tune"], 5.0),
+    ]
+    rows = []
+    try:
+        if a.cold:
+            cold_dir = tempfile.mkdtemp(prefix="railvib_bench_cold_")
+            wall, rss = run([exe, "screen"], dict(os.environ, RAILVIB_CACHE_DIR=cold_dir))
+            shutil.rmtree(cold_dir, ignore_errors=True)
+            rows.append(("cold first run (homogeneous)", wall, rss, 3.0, "s"))
+        for name, args, target in warm:
+            run([exe] + args, env)  # fills the cache
+            samples = [run([exe] + args, env) for _ in range(a.repeat)]
+            rows.append((name, statistics.median(s[0] for s in samples), max(s[1] for s in samples), target, "s"))
+        if a.receivers:
+            d = ",".join(f"{2.0 + i * 0.5:g}" for i in range(200))
+            wall, rss = run([exe, "screen", "--distances", d, "--max-memory-gb", "8"], env)
+            rows.append(("200 receivers (peak memory)", rss / 1024.0, rss, 2.0, "GB"))
+    finally:
+        shutil.rmtree(warm_dir, ignore_errors=True)
+    print(f"{'command':34s} {'measured':>10s} {'target':>8s}  {'peak RSS MB':>11s}  ok")
+    for name, value, rss, target, unit in rows:
+        ok = "yes" if value < target else "NO"
+        print(f"{name:34s} {value:8.3f} {unit:1s} {target:6.2f} {unit:1s}  {rss:11.0f}  {ok}")
+
+
+if __name__ == "__main__":
+    main()
