@@ -34,3 +34,8 @@ add_test(NAME install/validate_from_installed_binary
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
           -P ${CMAKE_CURRENT_SOURCE_DIR}/install/validate_installed.cmake)
 set_tests_properties(install/validate_from_installed_binary PROPERTIES LABELS "unit;install" TIMEOUT 300)
+
+# The slowest unit tests (over 10 s each here) carry the label `slow` as well, so that the
+# sanitizer stage (scripts/sanitize.sh, `-LE slow`) keeps to its budget; the normal build
+# runs them all. Set after test discovery, by name (tests/slow_tests.cmake).
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/slow_tests.cmake)
