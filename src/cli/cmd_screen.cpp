@@ -9,6 +9,8 @@
 //   railvib screen --cases sweep.csv --shard 3/16 --out shard3   # one task of a job array
 //   railvib screen --profile measured.csv --distances 10,20     # a measured rail profile
 //   railvib screen --seed 3 --profile-out seed3.csv              # the realised profile, to replay
+//   railvib screen --assess ns8176:C,din4150-2:residential:night,din4150-3:dwellings --passages 40
+//   railvib screen --assess fta:residential:frequent --realisations 15 --criteria my_fta.toml
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +24,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "profile_options.hpp"
+#include "railvib/assessment/ns8176.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/atomic_file.hpp"
@@ -60,6 +63,7 @@ struct ScreenOptions {
   // The options that a case list replaces: given together with --cases, an error.
   std::vector<const CLI::Option*> case_options;
   std::string bands{"8:80"};
+  AssessOptions assess;
 };
 
 // Above these, the estimate is printed on stderr before the run starts.
@@ -276,6 +280,7 @@ void RunScreen(const ScreenOptions& o) {
     throw ConfigError("--fit needs at least 3 --distances (2 parameters and 1 degree of freedom), got " +
                       std::to_string(distances.size()));
   const screening::BandRange band_range = ParseBandRange("--bands", o.bands);
+  const AssessmentPlan assessment_plan = PlanAssessment(o.assess);
   std::vector<CaseSpec> cases = BuildCases(o);
   // Every case of a list, not only this shard's: a bad row fails every task at once
   // rather than one task hours later.
@@ -351,17 +356,29 @@ void RunScreen(const ScreenOptions& o) {
     for (const auto& w : out.result.warnings) std::cerr << "warning: " << w << "\n";
     // PPV statistics over realisations (seed, seed+1, ...).
     out.ppv_samples.assign(distances.size(), {});
-    for (std::size_t r = 0; r < distances.size(); ++r)
-      out.ppv_samples[r].push_back(out.result.receivers[r].indicators.ppv);
+    // --assess: NS 8176 v_w,max of every realisation (its v_w,95 is over them).
+    out.v_w_samples.assign(assessment_plan.empty() ? 0 : distances.size(), {});
+    auto add_samples = [&](const screening::ScreeningResult& res) {
+      for (std::size_t r = 0; r < distances.size(); ++r) {
+        out.ppv_samples[r].push_back(res.receivers[r].indicators.ppv);
+        if (!assessment_plan.empty())
+          out.v_w_samples[r].push_back(assessment::MaxWeightedVelocity(res.receivers[r].velocity, res.dt));
+      }
+    };
+    add_samples(out.result);
     if (o.realisations > 1 && excitation == screening::Excitation::kFull) {
       sc.track_spectra = false;
       for (int k = 1; k < o.realisations; ++k) {
         sc.seed = seed + static_cast<std::uint64_t>(k);
-        const auto more = screen->Run(out.vehicle, sc);
-        for (std::size_t r = 0; r < distances.size(); ++r)
-          out.ppv_samples[r].push_back(more.receivers[r].indicators.ppv);
+        add_samples(screen->Run(out.vehicle, sc));
       }
     }
+    if (!assessment_plan.empty())
+      for (std::size_t r = 0; r < distances.size(); ++r) {
+        const auto& rr = out.result.receivers[r];
+        out.assessment.push_back(
+            AssessReceiver(assessment_plan, rr.distance, rr.velocity, out.result.dt, rr.indicators, out.v_w_samples[r]));
+      }
     for (auto& samples : out.ppv_samples) {
       double mean = 0.0;
       for (double x : samples) mean += x;
@@ -403,6 +420,7 @@ void RunScreen(const ScreenOptions& o) {
                     profile_what + ", site " + resolved.screens.begin()->second->site().name);
   };
   rs.band_range = band_range;
+  if (!assessment_plan.empty()) rs.assessment = &assessment_plan;
   if (!out_dir.empty()) {
     out_dir.Create();
     WriteScreenFiles(outcomes, rs, o.out, o.plot);
@@ -419,7 +437,7 @@ void RunScreen(const ScreenOptions& o) {
   if (!o.out.empty())
     std::cout << "\nwrote " << o.out << "/ (summary.csv, bands.csv, time_histories.csv, ground_spectra.csv, "
               << "track_spectra.csv, contact_forces.csv, the resolved presets" << (o.fit ? ", attenuation_fit.csv" : "")
-              << (o.plot ? ", *.png" : "") << ", manifest.json)\n";
+              << (o.assess.given() ? ", assessment.csv" : "") << (o.plot ? ", *.png" : "") << ", manifest.json)\n";
   if (!o.profile.out.empty()) std::cout << "wrote " << o.profile.out << " (the rail profile of the run)\n";
 }
 
@@ -477,6 +495,7 @@ void RegisterScreen(CLI::App& app) {
                   "band range of the band-max column (largest one-third octave band level), LOWEST:HIGHEST "
                   "nominal centres [Hz]")
       ->capture_default_str();
+  AddAssessOptions(cmd, o.assess);
   cmd->callback([] { RunScreen(o); });
 }
 

@@ -105,6 +105,12 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
                 "to the dynamic wheel loads against the moving axle loads, all bands)\n",
                 rs.band_range.lowest_hz, rs.band_range.highest_hz);
   out << note;
+  if (rs.assessment) {
+    PrintAssessmentHeader(*rs.assessment, out);
+    for (const auto& c : cases)
+      for (const auto& a : c.assessment) PrintAssessmentRows(CaseLabel(c), a, out);
+    PrintAssessmentNotes(*rs.assessment, out);
+  }
   if (rs.fit) {
     out << "\nattenuation fit PPV = A (d / 10 m)^-n (log space, " << (rs.realisations > 1 ? "mean PPV" : "PPV")
         << "; 95% CI, Student t)\n";
@@ -162,9 +168,17 @@ std::string ScreenJson(const std::vector<CaseOutcome>& cases, const ReportSettin
     }
     j.Key("receivers").BeginArray();
     for (std::size_t r = 0; r < c.result.receivers.size(); ++r) ReceiverJson(j, Receiver(c, r, rs.band_range));
-    j.EndArray().EndObject();
+    j.EndArray();
+    if (rs.assessment) {
+      j.Key("assessment").BeginArray();
+      for (const auto& a : c.assessment) AssessmentJson(j, a);
+      j.EndArray();
+    }
+    j.EndObject();
   }
-  j.EndArray().EndObject();
+  j.EndArray();
+  if (rs.assessment) CriteriaSourcesJson(j, *rs.assessment);
+  j.EndObject();
   return j.str();
 }
 
@@ -295,9 +309,11 @@ std::vector<std::pair<std::string, std::string>> ScreenCsvFiles(const std::vecto
   std::string contact = key_header + ",freq_hz,front_wheel_force_amplitude_N\n";
   io::CsvTable fit(KeyColumns({"model", "reference_distance_m", "amplitude_m_per_s", "exponent", "exponent_std_error",
                                "exponent_ci_lower", "exponent_ci_upper", "confidence", "r_squared"}));
+  io::CsvTable assessment(KeyColumns(AssessmentColumns()));
   for (const auto& c : cases) {
     const auto& res = c.result;
     for (std::size_t r = 0; r < res.receivers.size(); ++r) tables.Add(c.key, Receiver(c, r, rs.band_range));
+    for (const auto& a : c.assessment) AddAssessmentRows(assessment, c.key, kPathScreening, a);
     const std::string prefix = KeyPrefix(c.key);
     for (std::size_t k = 0; k < res.freq_hz.size(); ++k) {
       const auto i = static_cast<Eigen::Index>(k);
@@ -329,6 +345,7 @@ std::vector<std::pair<std::string, std::string>> ScreenCsvFiles(const std::vecto
   files.emplace_back("track_spectra.csv", std::move(spectra));
   files.emplace_back("contact_forces.csv", std::move(contact));
   if (rs.fit) files.emplace_back("attenuation_fit.csv", fit.ToString());
+  if (rs.assessment) files.emplace_back("assessment.csv", assessment.ToString());
   return files;
 }
 

@@ -13,6 +13,7 @@
 #include "railvib/screening/receiver_levels.hpp"
 #include "railvib/screening/screening.hpp"
 #include "run_output.hpp"
+#include "screen_assessment.hpp"
 
 namespace railvib::cli {
 
@@ -38,6 +39,8 @@ struct CaseOutcome {
   std::vector<PpvStats> ppv_stats;               ///< per receiver
   std::optional<optimisation::AttenuationFitResult> attenuation_fit;  ///< --fit: power law of PPV (mean) vs d
   std::vector<screening::ReceiverLevels> levels;  ///< per receiver: band-max, dynamic share (issue 13)
+  std::vector<std::vector<double>> v_w_samples;   ///< --assess: per receiver, NS 8176 v_w,max per realisation [m/s]
+  std::vector<ReceiverAssessment> assessment;     ///< --assess: per receiver (issue 19)
 };
 
 struct ReportSettings {
@@ -49,6 +52,7 @@ struct ReportSettings {
   double estimated_memory_bytes = 0.0;  ///< the run's estimate before it started (upper bound) [B]
   double estimated_cpu_seconds = 0.0;   ///< [s]
   screening::BandRange band_range{};  ///< of the band-max columns (--bands)
+  const AssessmentPlan* assessment = nullptr;  ///< --assess, or nullptr
 };
 
 void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSettings& rs, std::ostream& out);
@@ -65,7 +69,7 @@ void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSetting
                       bool plot);
 /// The CSV files of WriteScreenFiles as (file name, text), in the order written:
 /// summary.csv, bands.csv, time_histories.csv, ground_spectra.csv, track_spectra.csv,
-/// contact_forces.csv and with rs.fit attenuation_fit.csv (the Python module's
+/// contact_forces.csv, with rs.fit attenuation_fit.csv and with --assess assessment.csv (the Python module's
 /// ScreenResult.to_records() reads these, so its rows are the CLI's).
 std::vector<std::pair<std::string, std::string>> ScreenCsvFiles(const std::vector<CaseOutcome>& cases,
                                                                 const ReportSettings& rs);

@@ -1,0 +1,91 @@
+#include "railvib/assessment/din4150_3.hpp"
+
+#include <cmath>
+#include <set>
+
+#include "railvib/core/error.hpp"
+#include "railvib/core/fft.hpp"
+
+namespace railvib::assessment {
+
+GuidelineInterpolation ParseGuidelineInterpolation(const std::string& name) {
+  if (name == "linear") return GuidelineInterpolation::kLinear;
+  if (name == "log-frequency") return GuidelineInterpolation::kLogFrequency;
+  throw ConfigError("interpolation '" + name + "': accepted values are linear, log-frequency");
+}
+
+void Validate(const Din41503Criteria& c, const std::string& where) {
+  if (c.building_types.empty()) throw ConfigError(where + ": building: no building type given");
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < c.building_types.size(); ++i) {
+    const auto& b = c.building_types[i];
+    const std::string key = where + ": building[" + std::to_string(i) + "]";
+    if (b.name.empty()) throw ConfigError(key + ".name: empty");
+    if (!names.insert(b.name).second) throw ConfigError(key + ".name = \"" + b.name + "\": given twice");
+    if (b.line.size() < 2)
+      throw ConfigError(key + ".freq_hz: " + std::to_string(b.line.size()) + " points, at least 2 needed");
+    for (std::size_t k = 0; k < b.line.size(); ++k) {
+      const auto& p = b.line[k];
+      const std::string at = "[" + std::to_string(k) + "] = ";
+      if (!(p.freq_hz > 0.0) || !std::isfinite(p.freq_hz))
+        throw ConfigError(key + ".freq_hz" + at + std::to_string(p.freq_hz) + ": outside the allowed range (0, inf) Hz");
+      if (!(p.velocity > 0.0) || !std::isfinite(p.velocity))
+        throw ConfigError(key + ".guideline_m_per_s" + at + std::to_string(p.velocity) +
+                          ": outside the allowed range (0, inf) m/s");
+      if (k > 0 && !(p.freq_hz > b.line[k - 1].freq_hz))
+        throw ConfigError(key + ".freq_hz" + at + std::to_string(p.freq_hz) + ": frequencies must increase");
+    }
+  }
+}
+
+const Din41503BuildingType& FindBuildingType(const Din41503Criteria& c, const std::string& name) {
+  std::string list;
+  for (const auto& b : c.building_types) {
+    if (b.name == name) return b;
+    list += (list.empty() ? "" : ", ") + b.name;
+  }
+  throw ConfigError("DIN 4150-3: unknown building type '" + name + "': the types are " + list);
+}
+
+double GuidelineValue(const Din41503BuildingType& b, GuidelineInterpolation interpolation, double freq_hz) {
+  const auto& l = b.line;
+  if (freq_hz <= l.front().freq_hz) return l.front().velocity;
+  if (freq_hz >= l.back().freq_hz) return l.back().velocity;
+  std::size_t k = 1;
+  while (l[k].freq_hz < freq_hz) ++k;
+  const auto& a = l[k - 1];
+  const auto& c = l[k];
+  const double t = interpolation == GuidelineInterpolation::kLinear
+                       ? (freq_hz - a.freq_hz) / (c.freq_hz - a.freq_hz)
+                       : std::log(freq_hz / a.freq_hz) / std::log(c.freq_hz / a.freq_hz);
+  return a.velocity + t * (c.velocity - a.velocity);
+}
+
+double DominantFrequency(const Vec& v, double dt) {
+  if (v.size() == 0) throw ConfigError("DominantFrequency: empty velocity history");
+  if (!(dt > 0.0) || !std::isfinite(dt))
+    throw ConfigError("DominantFrequency: dt = " + std::to_string(dt) + " must be positive and finite");
+  if (0.5 / dt < kMinDominantHz)
+    throw ConfigError("DominantFrequency: the Nyquist frequency " + std::to_string(0.5 / dt) + " Hz is below " +
+                      std::to_string(kMinDominantHz) + " Hz");
+  // Frequency resolution: at least 4 bins per kMinDominantHz (a record of >= 4 s).
+  constexpr double kMinRecordSeconds = 4.0;
+  const auto min_n = static_cast<std::size_t>(std::ceil(kMinRecordSeconds / (kMinDominantHz * dt)));
+  const std::size_t n = fft::GoodFftSize(std::max(static_cast<std::size_t>(v.size()), min_n));
+  Vec x = Vec::Zero(static_cast<Eigen::Index>(n));
+  x.head(v.size()) = v;
+  const fft::OneSidedSpectrum s = fft::ForwardFft(x, dt);
+  double best = -1.0, best_hz = kMinDominantHz;
+  for (Eigen::Index k = 0; k < s.values.size(); ++k) {
+    const double f = s.freq_hz(static_cast<std::size_t>(k));
+    if (f < kMinDominantHz * (1.0 - 1e-12)) continue;
+    const double a = std::abs(s.values(k));
+    if (a > best) {
+      best = a;
+      best_hz = f;
+    }
+  }
+  return best_hz;
+}
+
+}  // namespace railvib::assessment

@@ -1,0 +1,62 @@
+#include "railvib/assessment/fta_criteria.hpp"
+
+#include <cmath>
+#include <set>
+
+#include "railvib/core/error.hpp"
+
+namespace railvib::assessment {
+
+EventFrequency ParseEventFrequency(const std::string& name) {
+  if (name == "frequent") return EventFrequency::kFrequent;
+  if (name == "occasional") return EventFrequency::kOccasional;
+  if (name == "infrequent") return EventFrequency::kInfrequent;
+  throw ConfigError("event frequency '" + name + "': accepted values are frequent, occasional, infrequent");
+}
+
+const char* EventFrequencyName(EventFrequency e) {
+  switch (e) {
+    case EventFrequency::kFrequent: return "frequent";
+    case EventFrequency::kOccasional: return "occasional";
+    case EventFrequency::kInfrequent: return "infrequent";
+  }
+  return "?";
+}
+
+void Validate(const FtaCriteria& c, const std::string& where) {
+  // Plausible range of a vibration level [VdB]: 0 VdB is 2.54e-8 m/s, 200 VdB 254 m/s.
+  constexpr double kMaxVdb = 200.0;
+  if (c.categories.empty()) throw ConfigError(where + ": category: no category given");
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < c.categories.size(); ++i) {
+    const auto& k = c.categories[i];
+    const std::string key = where + ": category[" + std::to_string(i) + "]";
+    if (k.name.empty()) throw ConfigError(key + ".name: empty");
+    if (!names.insert(k.name).second) throw ConfigError(key + ".name = \"" + k.name + "\": given twice");
+    for (const auto& [field, value] : {std::pair{"frequent_vdb", k.frequent_vdb}, std::pair{"occasional_vdb", k.occasional_vdb},
+                                       std::pair{"infrequent_vdb", k.infrequent_vdb}})
+      if (!(value >= 0.0 && value <= kMaxVdb))
+        throw ConfigError(key + "." + field + " = " + std::to_string(value) + ": outside the allowed range [0, " +
+                          std::to_string(static_cast<int>(kMaxVdb)) + "] VdB");
+  }
+}
+
+const FtaCategory& FindCategory(const FtaCriteria& c, const std::string& name) {
+  std::string list;
+  for (const auto& k : c.categories) {
+    if (k.name == name) return k;
+    list += (list.empty() ? "" : ", ") + k.name;
+  }
+  throw ConfigError("FTA: unknown land-use category '" + name + "': the categories are " + list);
+}
+
+double FtaLimit(const FtaCategory& c, EventFrequency e) {
+  switch (e) {
+    case EventFrequency::kFrequent: return c.frequent_vdb;
+    case EventFrequency::kOccasional: return c.occasional_vdb;
+    case EventFrequency::kInfrequent: return c.infrequent_vdb;
+  }
+  return c.frequent_vdb;
+}
+
+}  // namespace railvib::assessment
