@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include "railvib/assessment/named_entries.hpp"
 #include "railvib/core/error.hpp"
 
 namespace railvib::assessment {
@@ -48,20 +49,14 @@ void Validate(const Din41502Criteria& c, const std::string& where) {
   for (std::size_t i = 0; i < c.categories.size(); ++i) {
     const auto& k = c.categories[i];
     const std::string key = where + ": category[" + std::to_string(i) + "]";
-    if (k.name.empty()) throw ConfigError(key + ".name: empty");
-    if (!names.insert(k.name).second) throw ConfigError(key + ".name = \"" + k.name + "\": given twice");
+    CheckEntryName(k.name, key, names);
     CheckLimits(k.day, key, "day");
     CheckLimits(k.night, key, "night");
   }
 }
 
 const Din41502Category& FindCategory(const Din41502Criteria& c, const std::string& name) {
-  std::string list;
-  for (const auto& k : c.categories) {
-    if (k.name == name) return k;
-    list += (list.empty() ? "" : ", ") + k.name;
-  }
-  throw ConfigError("DIN 4150-2: unknown category '" + name + "': the categories are " + list);
+  return FindEntry(c.categories, name, "DIN 4150-2: unknown category", "categories");
 }
 
 const Din41502Limits& LimitsOf(const Din41502Category& c, DayPeriod p) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include "railvib/assessment/named_entries.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/fft.hpp"
 
@@ -20,13 +21,14 @@ void Validate(const Din41503Criteria& c, const std::string& where) {
   for (std::size_t i = 0; i < c.building_types.size(); ++i) {
     const auto& b = c.building_types[i];
     const std::string key = where + ": building[" + std::to_string(i) + "]";
-    if (b.name.empty()) throw ConfigError(key + ".name: empty");
-    if (!names.insert(b.name).second) throw ConfigError(key + ".name = \"" + b.name + "\": given twice");
+    CheckEntryName(b.name, key, names);
     if (b.line.size() < 2)
       throw ConfigError(key + ".freq_hz: " + std::to_string(b.line.size()) + " points, at least 2 needed");
     for (std::size_t k = 0; k < b.line.size(); ++k) {
       const auto& p = b.line[k];
-      const std::string at = "[" + std::to_string(k) + "] = ";
+      // Built by appends: GCC 12's -Wrestrict misfires on "[" + std::to_string(k) + ...
+      std::string at("[");
+      at.append(std::to_string(k)).append("] = ");
       if (!(p.freq_hz > 0.0) || !std::isfinite(p.freq_hz))
         throw ConfigError(key + ".freq_hz" + at + std::to_string(p.freq_hz) + ": outside the allowed range (0, inf) Hz");
       if (!(p.velocity > 0.0) || !std::isfinite(p.velocity))
@@ -39,12 +41,7 @@ void Validate(const Din41503Criteria& c, const std::string& where) {
 }
 
 const Din41503BuildingType& FindBuildingType(const Din41503Criteria& c, const std::string& name) {
-  std::string list;
-  for (const auto& b : c.building_types) {
-    if (b.name == name) return b;
-    list += (list.empty() ? "" : ", ") + b.name;
-  }
-  throw ConfigError("DIN 4150-3: unknown building type '" + name + "': the types are " + list);
+  return FindEntry(c.building_types, name, "DIN 4150-3: unknown building type", "types");
 }
 
 double GuidelineValue(const Din41503BuildingType& b, GuidelineInterpolation interpolation, double freq_hz) {

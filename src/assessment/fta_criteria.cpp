@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include "railvib/assessment/named_entries.hpp"
 #include "railvib/core/error.hpp"
 
 namespace railvib::assessment {
@@ -31,8 +32,7 @@ void Validate(const FtaCriteria& c, const std::string& where) {
   for (std::size_t i = 0; i < c.categories.size(); ++i) {
     const auto& k = c.categories[i];
     const std::string key = where + ": category[" + std::to_string(i) + "]";
-    if (k.name.empty()) throw ConfigError(key + ".name: empty");
-    if (!names.insert(k.name).second) throw ConfigError(key + ".name = \"" + k.name + "\": given twice");
+    CheckEntryName(k.name, key, names);
     for (const auto& [field, value] : {std::pair{"frequent_vdb", k.frequent_vdb}, std::pair{"occasional_vdb", k.occasional_vdb},
                                        std::pair{"infrequent_vdb", k.infrequent_vdb}})
       if (!(value >= 0.0 && value <= kMaxVdb))
@@ -42,12 +42,7 @@ void Validate(const FtaCriteria& c, const std::string& where) {
 }
 
 const FtaCategory& FindCategory(const FtaCriteria& c, const std::string& name) {
-  std::string list;
-  for (const auto& k : c.categories) {
-    if (k.name == name) return k;
-    list += (list.empty() ? "" : ", ") + k.name;
-  }
-  throw ConfigError("FTA: unknown land-use category '" + name + "': the categories are " + list);
+  return FindEntry(c.categories, name, "FTA: unknown land-use category", "categories");
 }
 
 double FtaLimit(const FtaCategory& c, EventFrequency e) {

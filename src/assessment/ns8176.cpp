@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include "railvib/assessment/named_entries.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/indicators.hpp"
 
@@ -14,8 +15,7 @@ void Validate(const Ns8176Criteria& c, const std::string& where) {
   for (std::size_t i = 0; i < c.classes.size(); ++i) {
     const auto& k = c.classes[i];
     const std::string key = where + ": class[" + std::to_string(i) + "]";
-    if (k.name.empty()) throw ConfigError(key + ".name: empty");
-    if (!names.insert(k.name).second) throw ConfigError(key + ".name = \"" + k.name + "\": given twice");
+    CheckEntryName(k.name, key, names);
     if (!(k.max_weighted_velocity > 0.0) || !std::isfinite(k.max_weighted_velocity))
       throw ConfigError(key + ".max_v_w95_m_per_s = " + std::to_string(k.max_weighted_velocity) +
                         ": outside the allowed range (0, inf) m/s");
@@ -56,12 +56,7 @@ std::string VibrationClass(const Ns8176Criteria& c, double v_w95) {
 }
 
 double ClassLimit(const Ns8176Criteria& c, const std::string& name) {
-  std::string list;
-  for (const auto& k : c.classes) {
-    if (k.name == name) return k.max_weighted_velocity;
-    list += (list.empty() ? "" : ", ") + k.name;
-  }
-  throw ConfigError("NS 8176: unknown vibration class '" + name + "': the classes are " + list);
+  return FindEntry(c.classes, name, "NS 8176: unknown vibration class", "classes").max_weighted_velocity;
 }
 
 }  // namespace railvib::assessment

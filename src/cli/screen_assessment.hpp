@@ -17,20 +17,15 @@
 #include "railvib/io/json.hpp"
 #include "run_output.hpp"
 
-namespace CLI {
-class App;
-}
-
 namespace railvib::cli {
 
-/// The options of --assess, --criteria and --passages.
+/// The options of --assess, --criteria and --passages (cmd_screen.cpp adds them).
 struct AssessOptions {
   std::vector<std::string> criteria_specs;  ///< --assess, e.g. "din4150-2:residential:night"
   std::vector<std::string> criteria_files;  ///< --criteria FILE...
   double passages = -1.0;                   ///< --passages (DIN 4150-2), < 0: not given
   bool given() const { return !criteria_specs.empty(); }
 };
-void AddAssessOptions(CLI::App* cmd, AssessOptions& o);
 
 /// The criteria tables and the parsed specs, checked before a run starts.
 struct AssessmentPlan {

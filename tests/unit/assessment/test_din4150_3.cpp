@@ -48,9 +48,10 @@ TEST_CASE("the dominant frequency is the largest spectral line of the record", "
   }
   constexpr double kOneBin = 0.1;  // [Hz]
   CHECK(std::abs(DominantFrequency(v, kDt) - 17.0) <= kOneBin);
-  // A nearly static record (0.2 Hz): its peak is below 1 Hz, so the search returns the
-  // lowest frequency, 1 Hz or just above it, where the guideline is the 1-10 Hz value.
-  for (Eigen::Index j = 0; j < n; ++j) v[j] = std::sin(2 * std::numbers::pi * 0.2 * j * kDt);
+  // A quasi-static bump (a half sine over the 10 s): its spectrum peaks at 0 and falls
+  // as 1/f^2, so the search returns the lowest frequency, 1 Hz or just above it, where the
+  // guideline is the 1-10 Hz value.
+  for (Eigen::Index j = 0; j < n; ++j) v[j] = std::sin(std::numbers::pi * static_cast<double>(j) / static_cast<double>(n));
   CHECK(DominantFrequency(v, kDt) < 1.5);
   CHECK(DominantFrequency(v, kDt) >= 1.0);
 }

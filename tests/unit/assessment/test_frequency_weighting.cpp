@@ -90,14 +90,15 @@ TEST_CASE("v_w of a sinusoid: W_m and the slow (1 s) exponential rms, ripple inc
 }
 
 TEST_CASE("v_w of a short burst: the slow time constant lowers it below the steady value", "[assessment][ns8176]") {
-  // A 0.5-s burst at 10 Hz: the mean square rises as 1 - e^{-t/tau} at most, so v_w,max <=
-  // A W / sqrt 2 sqrt(1 - e^{-0.5}) (plus the ripple bound), well below the steady value.
+  // A 0.5-s burst at 10 Hz: the mean square rises as (A W)^2/2 (1 - e^{-t/tau}), so v_w,max
+  // is about A W / sqrt 2 sqrt(1 - e^{-0.5}) = 0.63 of the steady value.
+  // Within 3 %: the ripple (0.8 % of the mean square at 10 Hz) and the weighting's
+  // start and stop transients (the burst starts and ends abruptly) move it.
+  constexpr double kBurstTolerance = 0.03;
   constexpr double kAmplitude = 1e-3;
   const Vec v = Sine(kAmplitude, 10.0, 0.5);
   const double steady = kAmplitude * WeightingMagnitude(WmWeighting(), 10.0) / std::sqrt(2.0);
-  const double vw = MaxWeightedVelocity(v, kDt);
-  CHECK(vw < steady * std::sqrt(1.0 - std::exp(-0.5)) * 1.01);
-  CHECK(vw > steady * std::sqrt(1.0 - std::exp(-0.5)) * 0.9);
+  CHECK_THAT(MaxWeightedVelocity(v, kDt), WithinRel(steady * std::sqrt(1.0 - std::exp(-0.5)), kBurstTolerance));
 }
 
 TEST_CASE("WeightVelocity refuses an empty record and a bad dt", "[assessment][weighting]") {

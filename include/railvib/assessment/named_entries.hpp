@@ -1,0 +1,35 @@
+// The rows of the criterion tables (classes, categories, building types) are found by
+// name: these helpers check the names of a table and look a row up, with the messages
+// that name the key and list the accepted names.
+#pragma once
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "railvib/core/error.hpp"
+
+namespace railvib::assessment {
+
+/// Checks that `name` is not empty and not in `seen` (then adds it).
+/// @param key e.g. "file.toml: category[2]". @throws ConfigError naming key.name.
+inline void CheckEntryName(const std::string& name, const std::string& key, std::set<std::string>& seen) {
+  if (name.empty()) throw ConfigError(key + ".name: empty");
+  if (!seen.insert(name).second) throw ConfigError(key + ".name = \"" + name + "\": given twice");
+}
+
+/// The entry of `entries` (anything with a `name`) called `name`.
+/// @param what e.g. "DIN 4150-2: unknown category", @param plural e.g. "categories".
+/// @throws ConfigError "<what> '<name>': the <plural> are a, b, c".
+template <class Entry>
+const Entry& FindEntry(const std::vector<Entry>& entries, const std::string& name, const std::string& what,
+                       const std::string& plural) {
+  std::string list;
+  for (const auto& e : entries) {
+    if (e.name == name) return e;
+    list += (list.empty() ? "" : ", ") + e.name;
+  }
+  throw ConfigError(what + " '" + name + "': the " + plural + " are " + list);
+}
+
+}  // namespace railvib::assessment
