@@ -176,7 +176,7 @@ void CriteriaSourcesJson(io::JsonWriter& j, const AssessmentPlan& plan) {
 
 void PrintAssessmentHeader(const AssessmentPlan&, std::ostream& out) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "\nassessment\n%-22s %6s  %-34s %-8s %14s %14s  %-7s %s\n", "case", "d [m]",
+  std::snprintf(buf, sizeof buf, "\nassessment\n%-26s %6s  %-34s %-8s %14s %14s  %-7s %s\n", "case", "d [m]",
                 "criterion", "metric", "value", "limit", "verdict", "note");
   out << buf;
 }
@@ -184,7 +184,7 @@ void PrintAssessmentHeader(const AssessmentPlan&, std::ostream& out) {
 void PrintAssessmentRows(const std::string& label, const ReceiverAssessment& a, std::ostream& out) {
   for (const auto& r : a.results) {
     char buf[512];
-    std::snprintf(buf, sizeof buf, "%-22s %6g  %-34s %-8s %14s %14s  %-7s %s\n", label.c_str(), a.distance,
+    std::snprintf(buf, sizeof buf, "%-26s %6.1f  %-34s %-8s %14s %14s  %-7s %s\n", label.c_str(), a.distance,
                   r.criterion.c_str(), r.metric.c_str(), Printed(r.value, r.in_vdb).c_str(),
                   Printed(r.limit, r.in_vdb).c_str(), r.pass ? "pass" : "FAIL", Note(r, a.metrics).c_str());
     out << buf;

@@ -82,7 +82,8 @@ TEST_CASE("screen --assess reports every criterion in the table, JSON and assess
   const Run r = tmp.RunCli(base + " --json --out '" + dir.string() + "'");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
-  CHECK_FALSE(HasNonFinite(r.out));
+  // Not HasNonFinite: "dominant" holds "nan"; a non-finite JSON number follows ": ".
+  for (const char* bad : {": nan", ": -nan", ": inf", ": -inf", ": NaN"}) CHECK_FALSE(Contains(r.out, bad));
   CHECK(Contains(r.out, "\"assessment\": ["));
   CHECK(Contains(r.out, "\"criteria_sources\""));
   CHECK(Contains(r.out, "DIN 4150-2:1999-06, Table 1"));
