@@ -1,7 +1,6 @@
 #include "railvib/assessment/din4150_2.hpp"
 
 #include <cmath>
-#include <set>
 
 #include "railvib/assessment/named_entries.hpp"
 #include "railvib/core/error.hpp"
@@ -44,15 +43,10 @@ void Validate(const Din41502Criteria& c, const std::string& where) {
                       ": outside the allowed range [0, inf) m/s");
   CheckPositive(c.day_assessment_s, where + ": day_assessment_time_s", "s");
   CheckPositive(c.night_assessment_s, where + ": night_assessment_time_s", "s");
-  if (c.categories.empty()) throw ConfigError(where + ": category: no category given");
-  std::set<std::string> names;
-  for (std::size_t i = 0; i < c.categories.size(); ++i) {
-    const auto& k = c.categories[i];
-    const std::string key = where + ": category[" + std::to_string(i) + "]";
-    CheckEntryName(k.name, key, names);
+  ValidateEntries(c.categories, where, "category", [](const Din41502Category& k, const std::string& key, std::size_t) {
     CheckLimits(k.day, key, "day");
     CheckLimits(k.night, key, "night");
-  }
+  });
 }
 
 const Din41502Category& FindCategory(const Din41502Criteria& c, const std::string& name) {

@@ -1,7 +1,6 @@
 #include "railvib/assessment/din4150_3.hpp"
 
 #include <cmath>
-#include <set>
 
 #include "railvib/assessment/named_entries.hpp"
 #include "railvib/core/error.hpp"
@@ -16,12 +15,8 @@ GuidelineInterpolation ParseGuidelineInterpolation(const std::string& name) {
 }
 
 void Validate(const Din41503Criteria& c, const std::string& where) {
-  if (c.building_types.empty()) throw ConfigError(where + ": building: no building type given");
-  std::set<std::string> names;
-  for (std::size_t i = 0; i < c.building_types.size(); ++i) {
-    const auto& b = c.building_types[i];
-    const std::string key = where + ": building[" + std::to_string(i) + "]";
-    CheckEntryName(b.name, key, names);
+  ValidateEntries(c.building_types, where, "building",
+                  [](const Din41503BuildingType& b, const std::string& key, std::size_t) {
     if (b.line.size() < 2)
       throw ConfigError(key + ".freq_hz: " + std::to_string(b.line.size()) + " points, at least 2 needed");
     for (std::size_t k = 0; k < b.line.size(); ++k) {
@@ -37,7 +32,7 @@ void Validate(const Din41503Criteria& c, const std::string& where) {
       if (k > 0 && !(p.freq_hz > b.line[k - 1].freq_hz))
         throw ConfigError(key + ".freq_hz" + at + std::to_string(p.freq_hz) + ": frequencies must increase");
     }
-  }
+  });
 }
 
 const Din41503BuildingType& FindBuildingType(const Din41503Criteria& c, const std::string& name) {

@@ -1,7 +1,6 @@
 #include "railvib/assessment/fta_criteria.hpp"
 
 #include <cmath>
-#include <set>
 
 #include "railvib/assessment/named_entries.hpp"
 #include "railvib/core/error.hpp"
@@ -27,18 +26,13 @@ const char* EventFrequencyName(EventFrequency e) {
 void Validate(const FtaCriteria& c, const std::string& where) {
   // Plausible range of a vibration level [VdB]: 0 VdB is 2.54e-8 m/s, 200 VdB 254 m/s.
   constexpr double kMaxVdb = 200.0;
-  if (c.categories.empty()) throw ConfigError(where + ": category: no category given");
-  std::set<std::string> names;
-  for (std::size_t i = 0; i < c.categories.size(); ++i) {
-    const auto& k = c.categories[i];
-    const std::string key = where + ": category[" + std::to_string(i) + "]";
-    CheckEntryName(k.name, key, names);
+  ValidateEntries(c.categories, where, "category", [&](const FtaCategory& k, const std::string& key, std::size_t) {
     for (const auto& [field, value] : {std::pair{"frequent_vdb", k.frequent_vdb}, std::pair{"occasional_vdb", k.occasional_vdb},
                                        std::pair{"infrequent_vdb", k.infrequent_vdb}})
       if (!(value >= 0.0 && value <= kMaxVdb))
         throw ConfigError(key + "." + field + " = " + std::to_string(value) + ": outside the allowed range [0, " +
                           std::to_string(static_cast<int>(kMaxVdb)) + "] VdB");
-  }
+  });
 }
 
 const FtaCategory& FindCategory(const FtaCriteria& c, const std::string& name) {

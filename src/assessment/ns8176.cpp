@@ -1,7 +1,6 @@
 #include "railvib/assessment/ns8176.hpp"
 
 #include <cmath>
-#include <set>
 
 #include "railvib/assessment/named_entries.hpp"
 #include "railvib/core/error.hpp"
@@ -10,12 +9,7 @@
 namespace railvib::assessment {
 
 void Validate(const Ns8176Criteria& c, const std::string& where) {
-  if (c.classes.empty()) throw ConfigError(where + ": class: no vibration class given");
-  std::set<std::string> names;
-  for (std::size_t i = 0; i < c.classes.size(); ++i) {
-    const auto& k = c.classes[i];
-    const std::string key = where + ": class[" + std::to_string(i) + "]";
-    CheckEntryName(k.name, key, names);
+  ValidateEntries(c.classes, where, "class", [&](const Ns8176Class& k, const std::string& key, std::size_t i) {
     if (!(k.max_weighted_velocity > 0.0) || !std::isfinite(k.max_weighted_velocity))
       throw ConfigError(key + ".max_v_w95_m_per_s = " + std::to_string(k.max_weighted_velocity) +
                         ": outside the allowed range (0, inf) m/s");
@@ -23,7 +17,7 @@ void Validate(const Ns8176Criteria& c, const std::string& where) {
       throw ConfigError(key + ".max_v_w95_m_per_s = " + std::to_string(k.max_weighted_velocity) +
                         ": must exceed the previous class's limit " +
                         std::to_string(c.classes[i - 1].max_weighted_velocity) + " m/s (classes best first)");
-  }
+  });
 }
 
 Vec WeightedVelocityHistory(const Vec& v, double dt, double time_constant) {

@@ -387,4 +387,21 @@ void ProgressBar::operator()(double fraction) {
   std::fflush(stderr);
 }
 
+void AddAssessOptions(CLI::App* cmd, AssessOptions& o) {
+  cmd->add_option("--assess", o.criteria_specs,
+                  "assess each receiver against criteria, comma-separated: ns8176:CLASS (v_w,95, class A-D), "
+                  "din4150-2:CATEGORY:day|night (KB_Fmax, KB_FTr; needs --passages), din4150-3:BUILDING (PPV "
+                  "at the dominant frequency), fta:CATEGORY:frequent|occasional|infrequent (L_v); categories "
+                  "from the criteria files (presets/criteria/*.toml)")
+      ->delimiter(',');
+  cmd->add_option("--criteria", o.criteria_files,
+                  "criteria TOML files (kind = \"criteria\", standard = ...) replacing the built-in table of "
+                  "their standard, comma-separated")
+      ->delimiter(',');
+  cmd->add_option("--passages", o.passages,
+                  "passages of the train in the DIN 4150-2 assessment time (day 06-22 h or night 22-06 h), "
+                  "for KB_FTr");
+}
+
+
 }  // namespace railvib::cli

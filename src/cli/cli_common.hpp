@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "railvib/io/preset_loader.hpp"
+#include "screen_assessment.hpp"
 
 namespace railvib::cli {
 
@@ -155,5 +156,8 @@ class ProgressBar {
 
 /// One line naming the resolved vehicle and site, for the head of a report.
 std::string CaseHeader(const io::VehicleParams& v, const io::SiteParams& s);
+
+/// --assess, --criteria and --passages of `screen` and `verify` (screen_assessment.hpp).
+void AddAssessOptions(CLI::App* cmd, AssessOptions& o);
 
 }  // namespace railvib::cli

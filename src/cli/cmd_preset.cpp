@@ -11,7 +11,9 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "railvib/core/error.hpp"
+#include "railvib/io/atomic_file.hpp"
 #include "railvib/io/builtin_presets.hpp"
+#include "railvib/io/criteria_loader.hpp"
 #include "railvib/io/toml_archive.hpp"
 
 namespace railvib::cli {
@@ -69,9 +71,16 @@ void RegisterPreset(CLI::App& app) {
   });
 
   static std::string check_file;
-  auto* check = cmd->add_subcommand("check", "validate a preset file (its `kind` key says vehicle or site)");
+  auto* check = cmd->add_subcommand(
+      "check", "validate a preset file (its `kind` key says vehicle, site or criteria)");
   check->add_option("file", check_file, "preset name or .toml path")->required();
   check->callback([] {
+    if (io::IsCriteriaFile(check_file)) {  // presets/criteria/*.toml and users' criteria files
+      assessment::CriteriaSet set;
+      const auto standard = io::ParseCriteriaInto(io::ReadTextFile(check_file), check_file, set);
+      std::cout << check_file << ": valid criteria file for standard " << assessment::StandardName(standard) << "\n";
+      return;
+    }
     const Resolved r = ResolveAnyKind(check_file);
     if (r.kind == io::PresetKind::kVehicle) {
       const auto v = io::ParseVehicle(r.source.text, r.source.display);

@@ -377,7 +377,8 @@ void RunScreen(const ScreenOptions& o) {
       for (std::size_t r = 0; r < distances.size(); ++r) {
         const auto& rr = out.result.receivers[r];
         out.assessment.push_back(
-            AssessReceiver(assessment_plan, rr.distance, rr.velocity, out.result.dt, rr.indicators, out.v_w_samples[r]));
+            AssessReceiver(assessment_plan, kPathScreening, rr.distance, rr.velocity, out.result.dt, rr.indicators,
+                           out.v_w_samples[r]));
       }
     for (auto& samples : out.ppv_samples) {
       double mean = 0.0;
@@ -439,23 +440,6 @@ void RunScreen(const ScreenOptions& o) {
               << "track_spectra.csv, contact_forces.csv, the resolved presets" << (o.fit ? ", attenuation_fit.csv" : "")
               << (o.assess.given() ? ", assessment.csv" : "") << (o.plot ? ", *.png" : "") << ", manifest.json)\n";
   if (!o.profile.out.empty()) std::cout << "wrote " << o.profile.out << " (the rail profile of the run)\n";
-}
-
-// --assess, --criteria, --passages (screen_assessment.hpp).
-void AddAssessOptions(CLI::App* cmd, AssessOptions& o) {
-  cmd->add_option("--assess", o.criteria_specs,
-                  "assess each receiver against criteria, comma-separated: ns8176:CLASS (v_w,95, class A-D), "
-                  "din4150-2:CATEGORY:day|night (KB_Fmax, KB_FTr; needs --passages), din4150-3:BUILDING (PPV "
-                  "at the dominant frequency), fta:CATEGORY:frequent|occasional|infrequent (L_v); categories "
-                  "from the criteria files (presets/criteria/*.toml)")
-      ->delimiter(',');
-  cmd->add_option("--criteria", o.criteria_files,
-                  "criteria TOML files (kind = \"criteria\", standard = ...) replacing the built-in table of "
-                  "their standard, comma-separated")
-      ->delimiter(',');
-  cmd->add_option("--passages", o.passages,
-                  "passages of the train in the DIN 4150-2 assessment time (day 06-22 h or night 22-06 h), "
-                  "for KB_FTr");
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 //   railvib verify                                          # Thalys at Mevergnies, 150 km/h, 10 and 20 m
 //   railvib verify --vehicle eurostar --speed 250 --distances 10,20,40 --out ver --plot
 //   railvib verify --flexible-length 120 --elements-per-bay 2 --dt 5e-4 --quiet --json
+//   railvib verify --assess din4150-3:dwellings,fta:residential:frequent   # criteria on every path
 //   railvib verify --excitation axle-loads                  # moving constant loads only
 //   railvib verify --speed 18 --no-compare --record-rate 400 --out slow   # time domain only
 //   railvib verify --profile measured.csv --out ver_measured          # a measured rail profile
@@ -39,6 +40,7 @@
 #include "profile_options.hpp"
 #include "run_output.hpp"
 #include "verify_report.hpp"
+#include "railvib/assessment/ns8176.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/atomic_file.hpp"
@@ -78,6 +80,7 @@ struct VerifyOptions {
   bool no_ballast_forces = false;  // the old opt-out: now the default, accepted with a note
   bool no_compare = false;
   ProfileOptions profile;
+  AssessOptions assess;
 };
 
 std::string Fmt(const char* f, double v) {
@@ -213,6 +216,7 @@ void RunVerify(const VerifyOptions& o) {
   const auto distances = ParsePositiveList("--distances", o.distances);
   const auto excitation = screening::ParseExcitation(o.excitation);
   o.profile.Check(o.excitation);
+  const AssessmentPlan assessment_plan = PlanAssessment(o.assess);
   const auto vehicle = io::LoadVehicle(o.c.vehicle, o.c.set_vehicle);
   const auto site = io::LoadSite(o.c.site, o.c.set_site);
   const double speed = units::KmhToMps(o.speed_kmh);
@@ -271,6 +275,12 @@ void RunVerify(const VerifyOptions& o) {
     for (auto& r : ScreeningReceivers(v.screening, kPathScreening)) receivers.push_back(std::move(r));
     for (auto& r : ScreeningReceivers(v.screening_section, kPathScreeningSection)) receivers.push_back(std::move(r));
   }
+  // --assess: every path's receivers, each record one passage (NS 8176's v_w,95 is its v_w).
+  std::vector<ReceiverAssessment> assessment;
+  if (!assessment_plan.empty())
+    for (const auto& r : receivers)
+      assessment.push_back(AssessReceiver(assessment_plan, r.path, r.distance, *r.velocity, r.dt, r.indicators,
+                                          {assessment::MaxWeightedVelocity(*r.velocity, r.dt)}));
 
   // ---- files ----
   if (!out_dir.empty()) {
@@ -280,6 +290,7 @@ void RunVerify(const VerifyOptions& o) {
     RunTables tables;
     for (const auto& r : receivers) tables.Add(key, r);
     tables.Write(dir);
+    if (!assessment.empty()) io::WriteFileAtomic(dir / "assessment.csv", AssessmentCsv(key, assessment));
     const std::string prefix = KeyPrefix(key);
     if (compare) {
       std::string cmp = KeyHeader() + "distance_m,ppv_ratio,section_ppv_ratio,max_abs_level_difference_db,"
@@ -389,7 +400,7 @@ void RunVerify(const VerifyOptions& o) {
 
   const auto& en = run.energy;
   if (o.json) {
-    std::cout << VerifyJson(key, v, compare);
+    std::cout << VerifyJson(key, v, compare, assessment_plan.empty() ? nullptr : &assessment_plan, &assessment);
     return;
   }
 
@@ -411,6 +422,7 @@ void RunVerify(const VerifyOptions& o) {
   for (const auto& r : receivers) std::cout << IndicatorRow(r.path, r) << "\n";
   std::cout << "(screening: infinite track; screening_section: its dynamic loads on the run's section, the "
                "comparison's)\n";
+  if (!assessment.empty()) PrintAssessment(assessment_plan, assessment, std::cout);
   if (compare) {
     std::printf("\n%10s %12s %14s\n", "d [m]", "PPV ratio", "section ratio");
     for (const auto& rc : v.receivers)
@@ -447,6 +459,7 @@ void RunVerify(const VerifyOptions& o) {
     std::cout << "\nwrote " << o.out << "/ (summary.csv, bands.csv, time_histories.csv, ground_spectra.csv"
               << (compare ? ", comparison.csv, band_comparison.csv" : "")
               << ", contact_forces.csv, static_state.csv" << (o.ballast_forces ? ", ballast_forces.csv" : "")
+              << (assessment.empty() ? "" : ", assessment.csv")
               << ", the resolved presets" << (o.plot ? ", time_histories.png, spectra.png" : "") << ", manifest.json)\n";
   if (!o.profile.out.empty()) std::cout << "wrote " << o.profile.out << " (the rail profile of the run)\n";
 }
@@ -500,6 +513,7 @@ void RegisterVerify(CLI::App& app) {
                 "deprecated: ballast_forces.csv is left out unless --ballast-forces is given");
   AddProfileOptions(cmd, o.profile);
   cmd->add_flag("--json", o.json, "print a JSON summary on stdout instead of the table");
+  AddAssessOptions(cmd, o.assess);
   cmd->add_flag("--plot", o.plot, "write time_histories.png and spectra.png into --out");
   cmd->add_flag("--quiet,-q", o.quiet, "no progress bar");
   cmd->callback([] {

@@ -83,10 +83,11 @@ AssessmentPlan PlanAssessment(const AssessOptions& o) {
   return plan;
 }
 
-ReceiverAssessment AssessReceiver(const AssessmentPlan& plan, double distance, const Vec& v, double dt,
-                                  const indicators::VibrationIndicators& ind,
+ReceiverAssessment AssessReceiver(const AssessmentPlan& plan, const std::string& path, double distance, const Vec& v,
+                                  double dt, const indicators::VibrationIndicators& ind,
                                   const std::vector<double>& v_w_max_per_passage) {
   ReceiverAssessment a;
+  a.path = path;
   a.distance = distance;
   a.metrics = assessment::MetricsOf(v, dt, ind, v_w_max_per_passage, plan.criteria.din4150_2);
   for (const auto& s : plan.specs) a.results.push_back(assessment::Evaluate(s, plan.criteria, a.metrics, plan.passages));
@@ -103,7 +104,7 @@ std::vector<std::string> AssessmentColumns() {
           "vdb",           "criteria_source"};
 }
 
-void AddAssessmentRows(io::CsvTable& csv, const CaseKey& key, const std::string& path, const ReceiverAssessment& a) {
+void AddAssessmentRows(io::CsvTable& csv, const CaseKey& key, const ReceiverAssessment& a) {
   // The case key cells, as KeyPrefix writes them (run_output.hpp).
   const auto key_cells = [&] {
     std::vector<io::CsvTable::Cell> c{static_cast<double>(key.case_index), key.vehicle, key.site, key.overrides,
@@ -122,7 +123,7 @@ void AddAssessmentRows(io::CsvTable& csv, const CaseKey& key, const std::string&
     const bool din2 = r.standard == Standard::kDin41502;
     std::vector<io::CsvTable::Cell> row = key_cells;
     row.insert(row.end(),
-               {path, a.distance, r.criterion, std::string(assessment::StandardName(r.standard)), r.metric,
+               {a.path, a.distance, r.criterion, std::string(assessment::StandardName(r.standard)), r.metric,
                 r.in_vdb ? empty : io::CsvTable::Cell{r.value}, r.in_vdb ? io::CsvTable::Cell{r.value} : empty,
                 r.in_vdb ? empty : io::CsvTable::Cell{r.limit}, r.in_vdb ? io::CsvTable::Cell{r.limit} : empty,
                 std::string(r.pass ? "pass" : "fail"), r.reason,
@@ -137,10 +138,16 @@ void AddAssessmentRows(io::CsvTable& csv, const CaseKey& key, const std::string&
   }
 }
 
+std::string AssessmentCsv(const CaseKey& key, const std::vector<ReceiverAssessment>& receivers) {
+  io::CsvTable csv(KeyColumns(AssessmentColumns()));
+  for (const auto& a : receivers) AddAssessmentRows(csv, key, a);
+  return csv.ToString();
+}
+
 void AssessmentJson(io::JsonWriter& j, const ReceiverAssessment& a) {
   const auto& m = a.metrics;
   for (const auto& r : a.results) {
-    j.BeginObject().Field("distance_m", a.distance).Field("criterion", r.criterion);
+    j.BeginObject().Field("path", a.path).Field("distance_m", a.distance).Field("criterion", r.criterion);
     j.Field("standard", assessment::StandardName(r.standard)).Field("metric", r.metric);
     if (r.in_vdb) j.Field("value_vdb", r.value).Field("limit_vdb", r.limit);
     else j.Field("value_m_per_s", r.value).Field("limit_m_per_s", r.limit);
@@ -174,9 +181,9 @@ void CriteriaSourcesJson(io::JsonWriter& j, const AssessmentPlan& plan) {
   j.EndObject();
 }
 
-void PrintAssessmentHeader(const AssessmentPlan&, std::ostream& out) {
+void PrintAssessmentHeader(const std::string& first_column, std::ostream& out) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "\nassessment\n%-26s %6s  %-34s %-8s %14s %14s  %-7s %s\n", "case", "d [m]",
+  std::snprintf(buf, sizeof buf, "\nassessment\n%-26s %6s  %-34s %-8s %14s %14s  %-7s %s\n", first_column.c_str(), "d [m]",
                 "criterion", "metric", "value", "limit", "verdict", "note");
   out << buf;
 }
@@ -189,6 +196,12 @@ void PrintAssessmentRows(const std::string& label, const ReceiverAssessment& a, 
                   Printed(r.limit, r.in_vdb).c_str(), r.pass ? "pass" : "FAIL", Note(r, a.metrics).c_str());
     out << buf;
   }
+}
+
+void PrintAssessment(const AssessmentPlan& plan, const std::vector<ReceiverAssessment>& receivers, std::ostream& out) {
+  PrintAssessmentHeader("path", out);
+  for (const auto& a : receivers) PrintAssessmentRows(a.path, a, out);
+  PrintAssessmentNotes(plan, out);
 }
 
 void PrintAssessmentNotes(const AssessmentPlan& plan, std::ostream& out) {

@@ -19,7 +19,7 @@
 
 namespace railvib::cli {
 
-/// The options of --assess, --criteria and --passages (cmd_screen.cpp adds them).
+/// The options of --assess, --criteria and --passages (cli_common.hpp adds them).
 struct AssessOptions {
   std::vector<std::string> criteria_specs;  ///< --assess, e.g. "din4150-2:residential:night"
   std::vector<std::string> criteria_files;  ///< --criteria FILE...
@@ -40,13 +40,15 @@ AssessmentPlan PlanAssessment(const AssessOptions& o);
 
 /// The metrics and criteria of one receiver.
 struct ReceiverAssessment {
+  std::string path;       ///< screening, screening_section or time_domain (run_output.hpp)
   double distance = 0.0;  ///< [m]
   assessment::ReceiverMetrics metrics;
   std::vector<assessment::CriterionResult> results;  ///< one per spec, in order
 };
 /// @param v, dt the first realisation's record; @param v_w_max_per_passage v_w,max of
 /// every realisation (NS 8176 v_w,95).
-ReceiverAssessment AssessReceiver(const AssessmentPlan& plan, double distance, const Vec& v, double dt,
+ReceiverAssessment AssessReceiver(const AssessmentPlan& plan, const std::string& path, double distance, const Vec& v,
+                                  double dt,
                                   const indicators::VibrationIndicators& ind,
                                   const std::vector<double>& v_w_max_per_passage);
 
@@ -54,14 +56,18 @@ ReceiverAssessment AssessReceiver(const AssessmentPlan& plan, double distance, c
 std::vector<std::string> AssessmentColumns();
 /// Adds the rows of one receiver (one per criterion) to `csv` (AssessmentColumns after
 /// the case key). @throws NumericalError on a non-finite value.
-void AddAssessmentRows(io::CsvTable& csv, const CaseKey& key, const std::string& path, const ReceiverAssessment& a);
+void AddAssessmentRows(io::CsvTable& csv, const CaseKey& key, const ReceiverAssessment& a);
+/// The receivers of one run (of one case) as the CSV text of assessment.csv.
+std::string AssessmentCsv(const CaseKey& key, const std::vector<ReceiverAssessment>& receivers);
 /// The receiver's criteria as JSON objects into the array being written.
 void AssessmentJson(io::JsonWriter& j, const ReceiverAssessment& a);
 /// {"ns8176": "<source>", ...}: the source of every table used.
 void CriteriaSourcesJson(io::JsonWriter& j, const AssessmentPlan& plan);
 /// The printed section: header, one row per case, receiver and criterion, and the sources.
-void PrintAssessmentHeader(const AssessmentPlan& plan, std::ostream& out);
+void PrintAssessmentHeader(const std::string& first_column, std::ostream& out);
 void PrintAssessmentRows(const std::string& label, const ReceiverAssessment& a, std::ostream& out);
+/// The whole printed section of one run's receivers, labelled by their path (verify).
+void PrintAssessment(const AssessmentPlan& plan, const std::vector<ReceiverAssessment>& receivers, std::ostream& out);
 void PrintAssessmentNotes(const AssessmentPlan& plan, std::ostream& out);
 
 }  // namespace railvib::cli

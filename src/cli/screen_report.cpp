@@ -106,7 +106,7 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
                 rs.band_range.lowest_hz, rs.band_range.highest_hz);
   out << note;
   if (rs.assessment) {
-    PrintAssessmentHeader(*rs.assessment, out);
+    PrintAssessmentHeader("case", out);
     for (const auto& c : cases)
       for (const auto& a : c.assessment) PrintAssessmentRows(CaseLabel(c), a, out);
     PrintAssessmentNotes(*rs.assessment, out);
@@ -313,7 +313,7 @@ std::vector<std::pair<std::string, std::string>> ScreenCsvFiles(const std::vecto
   for (const auto& c : cases) {
     const auto& res = c.result;
     for (std::size_t r = 0; r < res.receivers.size(); ++r) tables.Add(c.key, Receiver(c, r, rs.band_range));
-    for (const auto& a : c.assessment) AddAssessmentRows(assessment, c.key, kPathScreening, a);
+    for (const auto& a : c.assessment) AddAssessmentRows(assessment, c.key, a);
     const std::string prefix = KeyPrefix(c.key);
     for (std::size_t k = 0; k < res.freq_hz.size(); ++k) {
       const auto i = static_cast<Eigen::Index>(k);

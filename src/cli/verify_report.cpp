@@ -60,7 +60,8 @@ std::vector<ReceiverOutput> VerifyReceivers(const timedomain::VerificationResult
   return receivers;
 }
 
-std::string VerifyJson(const CaseKey& key, const timedomain::VerificationResult& v, bool compare) {
+std::string VerifyJson(const CaseKey& key, const timedomain::VerificationResult& v, bool compare,
+                       const AssessmentPlan* plan, const std::vector<ReceiverAssessment>* assessment) {
   const auto& run = v.run;
   const auto& en = run.energy;
   const auto& cmp_bands = v.comparison_bands;
@@ -132,7 +133,14 @@ std::string VerifyJson(const CaseKey& key, const timedomain::VerificationResult&
         .FieldOrNull("band_level_difference_db", bd)
         .EndObject();
   }
-  j.EndArray().EndObject();
+  j.EndArray();
+  if (plan && assessment) {
+    j.Key("assessment").BeginArray();
+    for (const auto& a : *assessment) AssessmentJson(j, a);
+    j.EndArray();
+    CriteriaSourcesJson(j, *plan);
+  }
+  j.EndObject();
   return j.str();
 }
 

@@ -8,6 +8,7 @@
 #include "railvib/screening/screening.hpp"
 #include "railvib/timedomain/verification.hpp"
 #include "run_output.hpp"
+#include "screen_assessment.hpp"
 
 namespace railvib::cli {
 
@@ -17,7 +18,9 @@ std::vector<ReceiverOutput> GroundReceivers(const timedomain::GroundResult& g, d
 /// The time domain's receivers, then (compared) the screening on the infinite track and
 /// the like-for-like screening on the run's section.
 std::vector<ReceiverOutput> VerifyReceivers(const timedomain::VerificationResult& v, bool compare);
-/// `railvib verify --json` (docs/output-formats.md).
-std::string VerifyJson(const CaseKey& key, const timedomain::VerificationResult& v, bool compare);
+/// `railvib verify --json` (docs/output-formats.md); with `plan` (--assess) also the
+/// receivers' `assessment` and the `criteria_sources`.
+std::string VerifyJson(const CaseKey& key, const timedomain::VerificationResult& v, bool compare,
+                       const AssessmentPlan* plan = nullptr, const std::vector<ReceiverAssessment>* assessment = nullptr);
 
 }  // namespace railvib::cli

@@ -131,6 +131,11 @@ Standard ParseCriteriaInto(const std::string& text, const std::string& display, 
   return standard;
 }
 
+bool IsCriteriaFile(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) return false;
+  return TomlTable::FromFile(path).String("kind", "") == "criteria";
+}
+
 CriteriaSet LoadCriteria(const std::vector<std::string>& files) {
   CriteriaSet set;
   std::set<Standard> builtin;

@@ -18,6 +18,22 @@ inline void CheckEntryName(const std::string& name, const std::string& key, std:
   if (!seen.insert(name).second) throw ConfigError(key + ".name = \"" + name + "\": given twice");
 }
 
+/// Checks the rows of a table: at least one, names not empty and not repeated, then
+/// `check(entry, key, index)` for each, with key "<where>: <table>[<index>]".
+/// @throws ConfigError naming the key.
+template <class Entry, class Check>
+void ValidateEntries(const std::vector<Entry>& entries, const std::string& where, const std::string& table,
+                     Check check) {
+  if (entries.empty()) throw ConfigError(where + ": " + table + ": no " + table + " given");
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    std::string key = where + ": " + table + "[";
+    key.append(std::to_string(i)).append("]");
+    CheckEntryName(entries[i].name, key, names);
+    check(entries[i], key, i);
+  }
+}
+
 /// The entry of `entries` (anything with a `name`) called `name`.
 /// @param what e.g. "DIN 4150-2: unknown category", @param plural e.g. "categories".
 /// @throws ConfigError "<what> '<name>': the <plural> are a, b, c".

@@ -30,6 +30,10 @@ namespace railvib::io {
 assessment::Standard ParseCriteriaInto(const std::string& text, const std::string& display,
                                        assessment::CriteriaSet& set);
 
+/// True if `path` is an existing TOML file whose `kind` is "criteria" (for `preset
+/// check`). @throws ConfigError for a TOML syntax error.
+bool IsCriteriaFile(const std::string& path);
+
 /// The built-in tables, then each of `files` (paths) replacing its standard's table.
 /// @throws ConfigError for an unreadable or invalid file, or two files of one standard.
 assessment::CriteriaSet LoadCriteria(const std::vector<std::string>& files = {});

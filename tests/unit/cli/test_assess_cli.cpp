@@ -194,3 +194,57 @@ TEST_CASE("bad --assess, --criteria and --passages exit 2 naming what is wrong",
   CHECK(Contains(help.output(), "--criteria"));
   CHECK(Contains(help.output(), "--passages"));
 }
+
+TEST_CASE("preset check validates criteria files, built-in and a user's", "[cli][assess]") {
+  const TempDir tmp;
+  for (const char* standard : {"ns8176", "din4150-2", "din4150-3", "fta"}) {
+    const Run r = tmp.RunCli(std::string("preset check '") + RAILVIB_SOURCE_DIR + "/presets/criteria/" + standard +
+                             ".toml'");
+    INFO(r.output());
+    CHECK(r.exit_code == 0);
+    CHECK(Contains(r.out, std::string("valid criteria file for standard ") + standard));
+  }
+  const fs::path bad = tmp.path() / "bad_din.toml";
+  std::ofstream(bad) << "kind = \"criteria\"\nstandard = \"din4150-2\"\nsource = \"x, Table 1\"\ncycle_s = 0\n"
+                     << "cycle_maximum_floor_m_per_s = 1e-4\nday_assessment_time_s = 57600\n"
+                     << "night_assessment_time_s = 28800\n";
+  const Run r = tmp.RunCli("preset check '" + bad.string() + "'");
+  CHECK(r.exit_code == 2);
+  CHECK(Contains(r.output(), bad.string() + ": cycle_s = 0"));
+  CHECK(Contains(r.output(), "(0, inf) s"));
+}
+
+TEST_CASE("verify --assess assesses every path's receivers, and the paths' metrics agree", "[cli][assess][verify]") {
+  const TempDir tmp;
+  const fs::path dir = tmp.path() / "ver";
+  const Run r = tmp.RunCli("verify --vehicle '" + kOneBogie +
+                           "' --speed 100 --flexible-length 30 --distances 10 --excitation axle-loads --quiet --json"
+                           " --assess ns8176:C,din4150-3:dwellings,fta:residential:frequent --out '" + dir.string() + "'");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(Contains(r.out, "\"criteria_sources\""));
+  const auto rows = Rows(ReadFile(dir / "assessment.csv"));
+  const auto summary = Rows(ReadFile(dir / "summary.csv"));
+  REQUIRE(rows.size() == 3 * summary.size());  // 3 criteria per path and receiver
+  std::map<std::string, double> v_w95;
+  for (const auto& row : rows) {
+    INFO(row.at("path") << " " << row.at("criterion"));
+    CHECK(Num(row, "realisations") == 1.0);
+    CHECK(Num(row, "v_w_std_m_per_s") == 0.0);  // one passage
+    bool found = false;
+    for (const auto& s : summary)
+      if (s.at("path") == row.at("path")) {
+        found = true;
+        CHECK_THAT(Num(row, "ppv_m_per_s"), Catch::Matchers::WithinRel(Num(s, "ppv_m_per_s"), kSameNumber));
+      }
+    CHECK(found);
+    v_w95[row.at("path")] = Num(row, "v_w95_m_per_s");
+  }
+  REQUIRE(v_w95.count("time_domain"));
+  REQUIRE(v_w95.count("screening_section"));
+  // The time domain and the screening of the same loads on the same section agree on v_w
+  // as they agree on PPV (test_verify_cli: axle loads, within 5 %); v_w is a 1-s rms of
+  // the weighted record, so it agrees at least as well.
+  constexpr double kPathAgreement = 0.05;
+  CHECK_THAT(v_w95["time_domain"], Catch::Matchers::WithinRel(v_w95["screening_section"], kPathAgreement));
+}
