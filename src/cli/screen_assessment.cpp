@@ -77,6 +77,17 @@ AssessmentPlan PlanAssessment(const AssessOptions& o) {
       throw ConfigError("--assess din4150-2:... needs --passages N >= 0: the train's passages in the assessment "
                         "time (day 06-22 h or night 22-06 h), for KB_FTr");
     plan.passages = o.passages;
+    // Each passage takes at least one 30-s cycle: refuse before the run what cannot fit.
+    for (const auto& s : plan.specs) {
+      if (s.standard != Standard::kDin41502) continue;
+      const auto& din = plan.criteria.din4150_2;
+      const double t_r = assessment::AssessmentTime(din, s.period);
+      if (o.passages * din.cycle_s > t_r * (1.0 + 1e-12))
+        throw ConfigError("--passages " + io::CsvNumber(o.passages) + " with " + s.text + ": at least one " +
+                          io::CsvNumber(din.cycle_s) + "-s cycle each, more than the assessment time of " +
+                          io::CsvNumber(t_r) + " s; the allowed range is [0, " + io::CsvNumber(t_r / din.cycle_s) +
+                          "]");
+    }
   } else if (o.passages >= 0.0) {
     throw ConfigError("--passages is used by din4150-2 criteria only, and --assess has none");
   }
