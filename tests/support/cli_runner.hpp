@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <cctype>
 #include <string>
 
 #include <sys/resource.h>
@@ -134,8 +135,21 @@ inline std::size_t NumEntries(const fs::path& dir) {
 }
 
 // A JSON document with "nan" or "inf" is not JSON, and a screening that gives them is broken.
+/// Whether a printed number is not finite: a token nan, inf (any case, signed, as printf
+/// and streams write them) that is not part of a word (dominant_frequency_hz, info).
 inline bool HasNonFinite(const std::string& text) {
-  return Contains(text, "nan") || Contains(text, "NaN") || Contains(text, "inf");
+  auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  std::string lower(text);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* token : {"nan", "inf"}) {
+    for (std::size_t at = lower.find(token); at != std::string::npos; at = lower.find(token, at + 1)) {
+      const std::size_t end = at + 3;
+      const bool starts = at == 0 || !word(lower[at - 1]);
+      const bool ends = end == lower.size() || !word(lower[end]) || lower.compare(end, 5, "inity") == 0;
+      if (starts && ends) return true;
+    }
+  }
+  return false;
 }
 
 
