@@ -109,7 +109,7 @@ TEST_CASE("each standard's evaluation compares the metric its standard defines",
   }
 }
 
-TEST_CASE("a user's criteria file replaces its standard's table; bad files name file, key and range",
+TEST_CASE("a user's criteria file replaces its standard's table, and bad files name file, key and range",
           "[assessment][criteria][io]") {
   const std::string good = WriteTemp("railvib_test_fta_criteria.toml",
                                      "kind = \"criteria\"\nstandard = \"fta\"\nsource = \"my office, Table 1\"\n"
