@@ -265,15 +265,43 @@ struct Screening::Impl {
                                            dynamic);
       disk.SaveReceiver(s, rt);
     }
+    return Keep(s, std::move(rt));
+  }
+
+  /// Adds a receiver's static reference spectrum and keeps it with its speed.
+  ReceiverTransfer& Keep(SpeedTransfer& s, ReceiverTransfer rt) const {
     rt.static_spectrum = CVec::Zero(s.num_bins);
     const soil::StaticMovingLoad qs(site.soil);
-    const double y_near = d - 0.5 * site.track.track_gauge, y_far = d + 0.5 * site.track.track_gauge;
+    const double y_near = rt.distance - 0.5 * site.track.track_gauge, y_far = rt.distance + 0.5 * site.track.track_gauge;
     for (int k = 1; k < s.num_bins; ++k) {
       const double omega = units::kTwoPi * k * s.df;
       rt.static_spectrum(k) = qs.DisplacementSpectrum(s.speed, y_near, omega) + qs.DisplacementSpectrum(s.speed, y_far, omega);
     }
     s.receivers.push_back(std::move(rt));
     return s.receivers.back();
+  }
+
+  /// Reads from the disk cache, side by side on the threads, the receivers at `distances`
+  /// that are not yet in memory (each file is a few MB: reading them one after the other
+  /// is the larger part of a warm run).
+  void LoadReceivers(SpeedTransfer& s, const std::vector<double>& distances,
+                     const std::optional<soil::TrackSection>& section) const {
+    if (!disk.enabled()) return;
+    std::vector<ReceiverTransfer> wanted;
+    for (double d : distances) {
+      const bool held = std::any_of(s.receivers.begin(), s.receivers.end(),
+                                    [&](const ReceiverTransfer& r) { return r.distance == d && r.section == section; });
+      const bool listed = std::any_of(wanted.begin(), wanted.end(), [&](const ReceiverTransfer& r) { return r.distance == d; });
+      if (held || listed) continue;
+      wanted.emplace_back();
+      wanted.back().distance = d;
+      wanted.back().section = section;
+    }
+    std::vector<char> loaded(wanted.size(), 0);
+    ParallelFor(static_cast<int>(wanted.size()), num_threads,
+                [&](int i) { loaded[static_cast<std::size_t>(i)] = disk.LoadReceiver(s, wanted[static_cast<std::size_t>(i)]); });
+    for (std::size_t i = 0; i < wanted.size(); ++i)
+      if (loaded[i]) Keep(s, std::move(wanted[i]));
   }
 
   // The static reference's velocity shapes of each axle at each receiver sample (kept
@@ -549,6 +577,7 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   std::vector<ReceiverTransfer*> receivers;
   const double d_far = *std::max_element(c.distances.begin(), c.distances.end());
   const bool dynamic_loads = c.excitation != Excitation::kAxleLoads;
+  im.LoadReceivers(sp, c.distances, c.dynamic_section);
   for (double d : c.distances) receivers.push_back(&im.Receiver(sp, d, d_far, c.dynamic_section, dynamic_loads));
   // The static field of the axle loads (one-rail wheel loads N/2 at each rail seat),
   // taken out of the spectra before the inverse FFT and added back sample by sample.

@@ -14,6 +14,7 @@
 // ground transfer (the cache cannot see code).
 #pragma once
 
+#include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,7 +59,7 @@ class TransferCache {
   std::string ReceiverKey(const SpeedTransfer& s, const ReceiverTransfer& r) const;
   std::string dir_;
   std::string site_key_;
-  mutable int loads_ = 0, saves_ = 0;
+  mutable std::atomic<int> loads_{0}, saves_{0};  // LoadReceiver runs on several threads
 };
 
 }  // namespace railvib::screening::internal
