@@ -76,6 +76,12 @@ struct SpeedTransfer {
   double dphi = 0.0;             ///< 2 pi / L_p [rad/m]
   std::vector<ZoneSamples> zones; ///< [k] -> the track's samples (SampleTrack), which the lines interpolate
   std::vector<long> first_line;  ///< [k] -> n_c - N/2, the first line index of the principal zone (SetLines)
+  /// ZoneLines of the ballast force and the rail at every bin, for the track spectra. The
+  /// first run that asks for them interpolates them bin by bin (a one-off command then
+  /// does not pay for storing about 60 MB per speed); the second stores them for the
+  /// runs after it.
+  int track_spectra_runs = 0;
+  std::vector<CVec> track_lines_ballast, track_lines_rail;
   /// The moving constant load's line n = 0 at every bin, solved at kappa = omega_k/v itself
   /// (outside the principal zone above v/(2L), where the zone tables do not hold it; the
   /// sleepers' discreteness still gives it a ground response through the transfer's aliases).

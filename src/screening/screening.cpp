@@ -721,6 +721,14 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   // The time-origin shift exp(i omega_k t0), the same for every receiver.
   CVec to_t0(bins);
   for (int k = 0; k < bins; ++k) to_t0(k) = std::exp(Complex(0.0, units::kTwoPi * res.freq_hz[k] * res.t0));
+  if (c.track_spectra && sp.track_spectra_runs++ > 0 && sp.track_lines_rail.empty()) {
+    sp.track_lines_rail.resize(bins);
+    sp.track_lines_ballast.resize(bins);
+    ParallelFor(bins, im.num_threads, [&](int k) {
+      internal::ZoneLines(sp, k, sp.zones[k].rail, tp.support.sleeper_spacing, sp.track_lines_rail[k]);
+      internal::ZoneLines(sp, k, sp.zones[k].ballast, tp.support.sleeper_spacing, sp.track_lines_ballast[k]);
+    });
+  }
   constexpr int kBinChunks = 4;
   const int num_units = static_cast<int>(receivers.size()) + (c.track_spectra ? 1 : 0);
   ParallelFor(num_units * kBinChunks, im.num_threads, [&](int task) {
@@ -739,13 +747,18 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
       }
       return;
     }
-    CVec phi_rail, phi_ballast;
+    const bool stored = !sp.track_lines_rail.empty();
+    CVec rail, ballast;
     for (int k = k_begin; k < k_end; ++k) {  // track spectra at the sleeper at x = 0 (paper Fig. 8)
       const internal::Window full{sp.first_line[k], N, 0};
-      internal::ZoneLines(sp, k, sp.zones[k].rail, tp.support.sleeper_spacing, phi_rail);
-      internal::ZoneLines(sp, k, sp.zones[k].ballast, tp.support.sleeper_spacing, phi_ballast);
-      res.rail_deflection(k) = comb_static(k) * sp.phi_static_rail(k) + value_at(k, full, phi_rail.data());
-      res.ballast_force(k) = comb_static(k) * sp.phi_static_ballast(k) + value_at(k, full, phi_ballast.data());
+      if (!stored) {
+        internal::ZoneLines(sp, k, sp.zones[k].rail, tp.support.sleeper_spacing, rail);
+        internal::ZoneLines(sp, k, sp.zones[k].ballast, tp.support.sleeper_spacing, ballast);
+      }
+      const Complex* rail_lines = stored ? sp.track_lines_rail[k].data() : rail.data();
+      const Complex* ballast_lines = stored ? sp.track_lines_ballast[k].data() : ballast.data();
+      res.rail_deflection(k) = comb_static(k) * sp.phi_static_rail(k) + value_at(k, full, rail_lines);
+      res.ballast_force(k) = comb_static(k) * sp.phi_static_ballast(k) + value_at(k, full, ballast_lines);
     }
   });
   // Then the receivers' time histories and indicators, one receiver per thread.

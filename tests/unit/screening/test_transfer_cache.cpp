@@ -132,3 +132,16 @@ TEST_CASE("a receiver cached by an axle-loads run gains its dynamic lines later"
   const screening::Screening fresh(site, st);
   RequireIdentical(fresh.Run(thalys, Case(screening::Excitation::kFull)), after);
 }
+
+TEST_CASE("the track spectra are the same interpolated bin by bin and from the lines kept after the first run",
+          "[screening][cache]") {
+  const CacheDir dir;
+  auto st = Settings(dir);
+  st.use_disk_cache = false;
+  const screening::Screening s(io::LoadSite("mevergnies"), st);
+  const io::VehicleParams thalys = io::LoadVehicle("thalys");
+  const auto first = s.Run(thalys, Case(screening::Excitation::kFull));   // bin by bin
+  s.Run(thalys, Case(screening::Excitation::kFull));                      // stores the lines
+  const auto third = s.Run(thalys, Case(screening::Excitation::kFull));   // from them
+  RequireIdentical(first, third);
+}
