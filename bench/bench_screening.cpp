@@ -1,7 +1,7 @@
 // Speed targets of the foundation and screening issues (medians over repetitions):
 //   modes and receptance (500 frequencies): < 0.2 s each;
 //   screen, one vehicle, one speed, four distances, full excitation:
-//     < 100 ms with the soil tables cached, < 3 s cold;
+//     < 20 ms cached in the object, < 1 s for a new object (transfers from the disk cache), < 3 s cold;
 //   re-evaluation after changing only k1, d1, k2, d2: < 5 ms.
 // Run: ./build/bench/bench_screening --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -59,9 +59,9 @@ static void BM_Receptance500(benchmark::State& state) {
 }
 BENCHMARK(BM_Receptance500)->Unit(benchmark::kMillisecond);
 
-// Cold screening: a new Screening object (the soil table comes from the disk
-// cache after the first run in this environment; the track and ground
-// transfers are rebuilt).
+// A new Screening object: the soil table and the track and receiver transfers come from
+// the disk cache after the first iteration in this environment (what a new process, a
+// `screen` or a Python what-if, does).
 static void BM_ScreenColdTransfers(benchmark::State& state) {
   for (auto _ : state) {
     const screening::Screening s(Site());
