@@ -7,48 +7,42 @@
 namespace railvib::cli {
 
 // The receivers of a path as the tidy tables and the JSON take them.
-std::vector<ReceiverOutput> ScreeningReceivers(const screening::ScreeningResult& s, const char* path) {
+namespace {
+
+/// The output rows of a result's receivers: the screening's and the time domain's ground
+/// results share these field names (receivers[].indicators, velocity, spectrum, band_rms,
+/// and the result's bands, t0, dt, df).
+template <class Result>
+std::vector<ReceiverOutput> ReceiversOf(const Result& res, const char* path, double axle_load) {
   std::vector<ReceiverOutput> out;
-  for (const auto& rr : s.receivers) {
+  for (const auto& rr : res.receivers) {
     ReceiverOutput o;
     o.path = path;
     o.distance = rr.distance;
-    o.axle_load = s.axle_load;
+    o.axle_load = axle_load;
     o.indicators = rr.indicators;
     o.ppv_per_axle_load = rr.ppv_per_axle_load;
-    o.bands = &s.bands;
+    o.bands = &res.bands;
     o.band_rms = rr.band_rms;
     o.ppv_mean = o.ppv_p95 = rr.indicators.ppv;
     o.velocity = &rr.velocity;
-    o.t0 = s.t0;
-    o.dt = s.dt;
+    o.t0 = res.t0;
+    o.dt = res.dt;
     o.spectrum = &rr.spectrum;
-    o.df = s.df;
+    o.df = res.df;
     out.push_back(std::move(o));
   }
   return out;
 }
 
+}  // namespace
+
+std::vector<ReceiverOutput> ScreeningReceivers(const screening::ScreeningResult& s, const char* path) {
+  return ReceiversOf(s, path, s.axle_load);
+}
+
 std::vector<ReceiverOutput> GroundReceivers(const timedomain::GroundResult& g, double axle_load) {
-  std::vector<ReceiverOutput> out;
-  for (const auto& gr : g.receivers) {
-    ReceiverOutput o;
-    o.path = kPathTimeDomain;
-    o.distance = gr.distance;
-    o.axle_load = axle_load;
-    o.indicators = gr.indicators;
-    o.ppv_per_axle_load = gr.ppv_per_axle_load;
-    o.bands = &g.bands;
-    o.band_rms = gr.band_rms;
-    o.ppv_mean = o.ppv_p95 = gr.indicators.ppv;
-    o.velocity = &gr.velocity;
-    o.t0 = g.t0;
-    o.dt = g.dt;
-    o.spectrum = &gr.spectrum;
-    o.df = g.df;
-    out.push_back(std::move(o));
-  }
-  return out;
+  return ReceiversOf(g, kPathTimeDomain, axle_load);
 }
 
 std::vector<ReceiverOutput> VerifyReceivers(const timedomain::VerificationResult& v, bool compare) {
