@@ -330,6 +330,7 @@ void RunScreen(const ScreenOptions& o) {
   WarnIfCacheUnwritable();
 
   std::vector<CaseOutcome> outcomes;
+  std::set<std::string> warned;  // a warning shared by several cases (e.g. one speed's) is printed once
   for (const CaseSpec& c : cases) {
     CaseOutcome out;
     out.spec = c;
@@ -353,7 +354,8 @@ void RunScreen(const ScreenOptions& o) {
     out.key.speed = c.speed;
     out.result = screen->Run(out.vehicle, sc);
     out.levels = screening::ComputeReceiverLevels(*screen, out.vehicle, sc, out.result, band_range);
-    for (const auto& w : out.result.warnings) std::cerr << "warning: " << w << "\n";
+    for (const auto& w : out.result.warnings)
+      if (warned.insert(w).second) std::cerr << "warning: " << w << "\n";
     // PPV statistics over realisations (seed, seed+1, ...).
     out.ppv_samples.assign(distances.size(), {});
     // --assess: NS 8176 v_w,max of every realisation (its v_w,95 is over them).

@@ -164,3 +164,16 @@ TEST_CASE("a numerical failure at run time exits 1", "[cli]") {
   CHECK(r.exit_code == 1);
   CHECK(Contains(r.err, "error: numerical failure"));
 }
+
+TEST_CASE("a warning that several cases share is printed once", "[cli]") {
+  // Two trains at 300 km/h, above half the Mevergnies soil's Rayleigh speed: both cases
+  // carry the same speed warning.
+  const TempDir tmp;
+  const Run r = tmp.RunCli("screen --vehicle thalys,ice --speed 300 --distances 10 --excitation axle-loads");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const std::string warning = "warning: speed 300 km/h is";
+  std::size_t count = 0;
+  for (std::size_t at = r.err.find(warning); at != std::string::npos; at = r.err.find(warning, at + 1)) ++count;
+  CHECK(count == 1);
+}
