@@ -339,11 +339,6 @@ double MinReceiverDistance(const track::TrackParams& track) {
 double MaxReceiverDistance(const ScreeningSettings&) { return kMaxReceiverDistance; }
 
 void CheckCase(const site::SiteParams& site, const ScreeningSettings& st, const ScreeningCase& c) {
-  try {
-    soil::CheckSupported(site.soil);
-  } catch (const ConfigError& e) {
-    throw ConfigError("site '" + site.name + "': " + e.what());
-  }
   const double v = c.speed;
   if (!(v >= kMinSpeed) || !(v <= kMaxSpeed)) {
     std::ostringstream m;

@@ -6,6 +6,8 @@
 #include <array>
 #include <functional>
 #include <cmath>
+#include <mutex>
+#include <unordered_map>
 #include <numbers>
 #include <sstream>
 
@@ -13,6 +15,7 @@
 
 #include "bessel.hpp"
 #include "layered_kernel.hpp"
+#include "layered_poles.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/soil/greens_split.hpp"
 
@@ -33,6 +36,9 @@ struct GaussRule {
 constexpr int kWideGaussPoints = 48;
 constexpr double kWidePanelPhase = 60.0;
 constexpr double kSmoothMargin = 1.02;
+// Upper end of the layered pole search (layered_poles.cpp's kUpperMargin): no trapped
+// pole lies beyond this factor times the slowest material's Rayleigh wavenumber.
+constexpr double kPoleSearchMargin = 1.15;
 
 GaussRule MakeGaussRule(int n) {
   GaussRule g;
@@ -127,6 +133,22 @@ struct GreensFunction::Impl {
   GaussRule gauss;
   GaussRule gauss_wide;         ///< MixedRemainder's rule for wide panels of a smooth integrand
   double rayleigh_ratio = 1.0;  ///< k_R / k_S of the top material
+  std::vector<double> rayleigh_ratios;  ///< k_R / k_S of the layers, then the half-space
+  // The trapped poles of a layered soil per angular frequency (their search costs a scan of
+  // the kernel; every call at that frequency needs the same poles).
+  mutable std::mutex pole_mutex;
+  mutable std::unordered_map<double, std::vector<GreensPole>> pole_memo;
+
+  std::vector<GreensPole> TrappedPoles(double omega, const std::vector<internal::LayerMaterial>& layers,
+                                       const ComplexMaterial& half_space) const {
+    {
+      std::lock_guard lock(pole_mutex);
+      if (auto it = pole_memo.find(omega); it != pole_memo.end()) return it->second;
+    }
+    std::vector<GreensPole> p = internal::FindTrappedPoles(layers, half_space, rayleigh_ratios);
+    std::lock_guard lock(pole_mutex);
+    return pole_memo.emplace(omega, std::move(p)).first->second;
+  }
 
   struct Frequency {
     double omega;
@@ -135,6 +157,7 @@ struct GreensFunction::Impl {
     const ComplexMaterial& top() const { return layers.empty() ? half_space : layers.front().m; }
     double max_ks_re = 0.0;
     double min_ks_abs = 0.0;  ///< smallest |k_S| of all materials [rad/m]
+    double max_kr_re = 0.0;   ///< largest Re k_R = (k_R/k_S) Re k_S of all materials [rad/m]
     GreensSplit sub;
   };
 
@@ -144,10 +167,13 @@ struct GreensFunction::Impl {
     f.half_space = MakeComplexMaterial(soil.half_space, soil.damping_model, omega);
     f.max_ks_re = f.half_space.ks.real();
     f.min_ks_abs = std::abs(f.half_space.ks);
-    for (const auto& l : soil.layers) {
+    f.max_kr_re = rayleigh_ratios.back() * f.half_space.ks.real();
+    for (std::size_t i = 0; i < soil.layers.size(); ++i) {
+      const auto& l = soil.layers[i];
       f.layers.push_back({MakeComplexMaterial(l, soil.damping_model, omega), l.thickness});
       f.max_ks_re = std::max(f.max_ks_re, f.layers.back().m.ks.real());
       f.min_ks_abs = std::min(f.min_ks_abs, std::abs(f.layers.back().m.ks));
+      f.max_kr_re = std::max(f.max_kr_re, rayleigh_ratios[i] * f.layers.back().m.ks.real());
     }
     const ComplexMaterial& top = f.top();
     const double nu = top.poisson_ratio;
@@ -178,6 +204,7 @@ struct GreensFunction::Impl {
       f.sub.e_deep = 1.0 / depth;
       f.sub.c2 -= 0.5 * (f.sub.c_deep / f.sub.c_inf) *
                   (f.sub.e_deep * f.sub.e_deep - f.sub.a_deep * f.sub.a_deep);
+      if (omega > 0.0) f.sub.poles = TrappedPoles(omega, f.layers, f.half_space);
     }
     return f;
   }
@@ -475,6 +502,8 @@ GreensFunction::GreensFunction(const SoilParams& soil, GreensOptions options)
   impl_->gauss_wide = MakeGaussRule(kWideGaussPoints);
   const SoilLayerParams& top = soil.layers.empty() ? soil.half_space : soil.layers.front();
   impl_->rayleigh_ratio = RayleighSlownessRatio(top.poisson_ratio);
+  for (const auto& l : soil.layers) impl_->rayleigh_ratios.push_back(RayleighSlownessRatio(l.poisson_ratio));
+  impl_->rayleigh_ratios.push_back(RayleighSlownessRatio(soil.half_space.poisson_ratio));
 }
 
 GreensFunction::~GreensFunction() = default;
@@ -523,7 +552,7 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
   // Largest wavenumber at which the soil still carries a wave (the slowest material's
   // Rayleigh wavenumber and the poles): beyond it the integrand decays like
   // e^{-sqrt(k_x^2 - k_w^2) y}.
-  double k_w = im.rayleigh_ratio * f.max_ks_re;
+  double k_w = f.layers.empty() ? f.max_kr_re : kPoleSearchMargin * f.max_kr_re;
   for (const GreensPole& p : f.sub.poles) k_w = std::max(k_w, p.wavenumber.real());
   constexpr double kEvanescentExponent = 40.0;  // e^{-40} = 4e-18 of the static scale
   if (kx > k_w && std::sqrt(kx * kx - k_w * k_w) * y > kEvanescentExponent) return 0.0;
@@ -544,43 +573,61 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
   bp.push_back({q_max, false});
   std::sort(bp.begin(), bp.end());
   const double tol = im.opt.rel_tol * std::abs(f.sub.c_inf);
-  // Wide panels where the integrand is smooth (homogeneous half-space, whose remainder
-  // is regular at the Rayleigh pole and singular only at the P and S branch points):
+  // Wide panels where the integrand is smooth (the remainder is regular at the poles of
+  // the split, and singular only at the half-space's P and S branch points):
   //  - beyond every wave's wavenumber (the moving constant load, k_x = omega/v > k_w)
   //    it is analytic in the strip |Im q| < sqrt(k_x^2 - k_w^2) and the whole path is
-  //    smooth;
+  //    smooth; for layers too, whose trapped poles are in the split (their search ends
+  //    at kPoleSearchMargin times the slowest Rayleigh wavenumber, and so does k_w);
   //  - otherwise beyond twice the last branch point q_c, at least q_c from it.
   // A Gauss rule of n nodes integrates e^{i q y} over a width W to round-off once
   // n > W y / 2 + 15, so W y <= kWidePanelPhase keeps a wide panel and its halves
   // accurate; W is also held below the distance to the nearest singularity. Elsewhere
-  // (and for layers, whose modes' poles lie near the path) panels of pi/y.
+  // panels of pi/y.
   double wide_from = q_max, wide_distance = 0.0;
-  if (f.layers.empty()) {
-    if (bp.size() == 2 && kx > kSmoothMargin * k_w) {
-      wide_from = 0.0;
-      wide_distance = std::sqrt(kx * kx - k_w * k_w);
-    } else if (bp.size() > 2 && bp[bp.size() - 2].second && 2.0 * bp[bp.size() - 2].first < q_max) {
-      wide_distance = bp[bp.size() - 2].first;
-      wide_from = 2.0 * wide_distance;
-      bp.insert(bp.end() - 1, {wide_from, false});
-    }
+  if (bp.size() == 2 && kx > kSmoothMargin * k_w) {
+    wide_from = 0.0;
+    wide_distance = std::sqrt(kx * kx - k_w * k_w);
+  } else if (bp.size() > 2 && bp[bp.size() - 2].second && 2.0 * bp[bp.size() - 2].first < q_max) {
+    wide_distance = bp[bp.size() - 2].first;
+    wide_from = 2.0 * wide_distance;
+    bp.insert(bp.end() - 1, {wide_from, false});
   }
   const double wide_width = std::min(kWidePanelPhase / y, std::max(kPi / y, wide_distance));
   Complex sum = 0.0;
   std::vector<double> k_nodes, w_nodes;
   // Integrates h(sqrt(kx^2+q^2)) cos(q y) over a panel (nodes of Impl::PanelNodes in q).
+  // A layered kernel carries round-off of about kLayeredRoundOff relative to |g| (the
+  // P/SV basis, layered_kernel.hpp), which the subtraction h = g - s keeps: a panel whose
+  // halves agree to that level of sum |w g| is converged as far as double precision allows.
+  constexpr double kLayeredRoundOff = 1e-12;  // [-]
+  const bool layered_floor = !f.layers.empty();
+  double abs_g = 0.0;  // sum |w g cos| of the last panel (layered only)
   auto panel = [&](const Panel& p) {
     k_nodes.clear();
     w_nodes.clear();
     Impl::PanelNodes(p, p.a >= wide_from ? im.gauss_wide : im.gauss, k_nodes, w_nodes);
     Complex v = 0.0;
-    for (std::size_t i = 0; i < k_nodes.size(); ++i) v += w_nodes[i] * h_at(k_nodes[i]) * std::cos(k_nodes[i] * y);
+    abs_g = 0.0;
+    for (std::size_t i = 0; i < k_nodes.size(); ++i) {
+      const double c = std::cos(k_nodes[i] * y);
+      if (layered_floor) {
+        const double k = std::sqrt(kx * kx + k_nodes[i] * k_nodes[i]);
+        const Complex g = im.Kernel(k, f);
+        v += w_nodes[i] * (g - f.sub.AtK(k)) * c;
+        abs_g += w_nodes[i] * std::abs(g * c);
+      } else {
+        v += w_nodes[i] * h_at(k_nodes[i]) * c;
+      }
+    }
     return v;
   };
   std::function<Complex(const Panel&, Complex, int)> refine = [&](const Panel& p, Complex whole, int depth) {
     const auto [l, r] = Impl::Split(p);
-    const Complex a = panel(l), b = panel(r);
-    const double err_tol = tol * (p.b - p.a) / q_max;
+    const Complex a = panel(l);
+    const double abs_a = abs_g;
+    const Complex b = panel(r);
+    const double err_tol = std::max(tol * (p.b - p.a) / q_max, kLayeredRoundOff * (abs_a + abs_g));
     if (std::norm(a + b - whole) <= err_tol * err_tol || depth >= im.opt.max_bisections) return a + b;
     return refine(l, a, depth + 1) + refine(r, b, depth + 1);
   };

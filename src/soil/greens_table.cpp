@@ -45,6 +45,9 @@ std::string KeyText(const SoilParams& s, const GreensGridSpec& g, const GreensOp
   mat(s.half_space);
   t << ";layers=" << s.layers.size();
   for (const auto& l : s.layers) mat(l);
+  // Layered kernels: the trapped poles in the split (layered_poles.hpp), and the kernel's
+  // algebra, version 2. Homogeneous keys are unchanged, so their files stay valid.
+  if (!s.layers.empty()) t << ";layered_method=2";
   t << ";grid=" << g.df_hz << "," << g.num_freqs << "," << g.r_min_m << "," << g.r_max_m << ","
     << g.points_per_wavelength << "," << g.max_spacing_m << "," << g.frequency_stride << ",part="
     << (g.part == GreensPart::kFull ? "full" : "remainder") << "," << g.reach_wavelengths << "," << g.r_cap_m << "," << g.r_extra_m;
@@ -223,6 +226,10 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
     const std::size_t k = exact[static_cast<std::size_t>(e)];
     const double omega = 2.0 * std::numbers::pi * grid.freq_hz(k);
     const std::span<Complex> out(d->samples.data() + d->offset[k], d->count[k]);
+    if (omega == 0.0 && grid.part == GreensPart::kRemainder) {  // see greens_table.hpp
+      std::fill(out.begin(), out.end(), Complex(0.0, 0.0));
+      return;
+    }
     g.EvaluateUniform(omega, grid.r_min_m, d->dr[k], out, grid.part);
     for (std::size_t i = 0; i < out.size(); ++i) {
       const double r = grid.r_min_m + static_cast<double>(i) * d->dr[k];

@@ -46,17 +46,6 @@ void CheckSettings(const GroundTransferSettings& s, const TrackFootprint& t, dou
 
 double MinReceiverDistance(const TrackFootprint& track) { return 0.5 * track.track_gauge + 1.0; }
 
-void CheckSupported(const SoilParams& soil) {
-  if (soil.layers.empty()) return;
-  std::ostringstream m;
-  m << "soil.layers: the site has " << soil.layers.size() << " layer" << (soil.layers.size() > 1 ? "s" : "")
-    << " over the half-space, and the ground transfer of the screening and the verification supports only a"
-       " homogeneous half-space for now (the trapped surface-wave poles of a layered soil are not yet found, see"
-       " docs/ground-transfer.md); set `layers = []` in [soil] (`railvib greens` does compute a layered soil's"
-       " Green's function)";
-  throw ConfigError(m.str());
-}
-
 double TrackSection::Weight(double x) const {
   const double end = half_length - clearance, inner = end - taper;
   const double ax = std::abs(x);
@@ -149,7 +138,6 @@ GroundTransfer::GroundTransfer(const SoilParams& soil, const TrackFootprint& tra
                                const GreensTableOptions& table_options)
     : impl_(std::make_unique<Impl>()) {
   Validate(soil);
-  CheckSupported(soil);
   CheckSettings(settings, track, df_hz, num_freqs);
   Impl& im = *impl_;
   im.track = track;

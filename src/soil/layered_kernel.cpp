@@ -23,10 +23,58 @@ Waves MakeWaves(double k, const ComplexMaterial& m) {
   return w;
 }
 
-}  // namespace
+// Complex k (the pole search): the principal roots, Re nu >= 0. Near the real axis with
+// Re k above every branch point this is the continuation of the radiating branch.
+Waves MakeWaves(Complex k, const ComplexMaterial& m) {
+  Waves w;
+  w.nu_p = std::sqrt(k * k - m.kp * m.kp);
+  w.nu_s = std::sqrt(k * k - m.ks * m.ks);
+  w.ik = Complex(0.0, 1.0) * k;
+  w.two_k2_ks2 = 2.0 * k * k - m.ks * m.ks;
+  w.mu = m.mu;
+  return w;
+}
 
-Complex LayeredSurfaceFlexibility(double k, const std::vector<LayerMaterial>& layers,
-                                  const ComplexMaterial& half_space) {
+/// X = B A^{-1} for N x N matrices, by Gaussian elimination with partial pivoting on
+/// A^T X^T = B^T (pivots chosen by |.|^2, rows scaled by the pivot's reciprocal: no
+/// library complex division or hypot, which dominated the kernel's cost).
+template <int N>
+Eigen::Matrix<Complex, N, N> TimesInverse(const Eigen::Matrix<Complex, N, N>& b,
+                                          const Eigen::Matrix<Complex, N, N>& a) {
+  Eigen::Matrix<Complex, N, N> m = a.transpose();
+  Eigen::Matrix<Complex, N, N> x = b.transpose();
+  for (int c = 0; c < N; ++c) {
+    int p = c;
+    double best = std::norm(m(c, c));
+    for (int r = c + 1; r < N; ++r)
+      if (const double v = std::norm(m(r, c)); v > best) {
+        best = v;
+        p = r;
+      }
+    if (p != c) {
+      m.row(p).swap(m.row(c));
+      x.row(p).swap(x.row(c));
+    }
+    const Complex inv = std::conj(m(c, c)) / best;
+    for (int r = c + 1; r < N; ++r) {
+      const Complex f = m(r, c) * inv;
+      for (int j = c + 1; j < N; ++j) m(r, j) -= f * m(c, j);
+      for (int j = 0; j < N; ++j) x(r, j) -= f * x(c, j);
+    }
+  }
+  for (int c = N - 1; c >= 0; --c) {
+    const Complex inv = std::conj(m(c, c)) / std::norm(m(c, c));
+    for (int j = 0; j < N; ++j) {
+      Complex v = x(c, j);
+      for (int q = c + 1; q < N; ++q) v -= m(c, q) * x(q, j);
+      x(c, j) = v * inv;
+    }
+  }
+  return x.transpose();
+}
+
+template <class K>
+Complex Flexibility(K k, const std::vector<LayerMaterial>& layers, const ComplexMaterial& half_space) {
   // Half-space: the two down-going waves.
   Mat2c s;
   {
@@ -36,8 +84,7 @@ Complex LayeredSurfaceFlexibility(double k, const std::vector<LayerMaterial>& la
         -w.nu_p, -w.ik;      // u_z
     t << 2.0 * w.ik * w.mu * w.nu_p, -w.mu * w.two_k2_ks2,   // sigma_xz
         w.mu * w.two_k2_ks2, 2.0 * w.ik * w.mu * w.nu_s;     // sigma_zz
-    // K = -T D^{-1}  <=>  K^T = -D^{-T} T^T
-    s = -(d.transpose().partialPivLu().solve(t.transpose())).transpose();
+    s = -TimesInverse<2>(t, d);  // K = -T D^{-1}
   }
   for (auto it = layers.rbegin(); it != layers.rend(); ++it) {
     const Waves w = MakeWaves(k, it->m);
@@ -57,13 +104,27 @@ Complex LayeredSurfaceFlexibility(double k, const std::vector<LayerMaterial>& la
         -tzz_p, -tzz_sd, -tzz_p * ep, tzz_sd * es,
         txz_pd * ep, txz_s * es, -txz_pd, txz_s,
         tzz_p * ep, tzz_sd * es, tzz_p, -tzz_sd;
-    const Mat4c kl = (d.transpose().partialPivLu().solve(t.transpose())).transpose();
+    const Mat4c kl = TimesInverse<4>(t, d);  // K = T D^{-1}
     // Condense the bottom node (no external load): S <- K_tt - K_tb (K_bb + S)^{-1} K_bt.
+    // K_tb (K_bb + S)^{-1} by TimesInverse, then times K_bt.
     const Mat2c kbb = kl.block<2, 2>(2, 2) + s;
-    s = kl.block<2, 2>(0, 0) - kl.block<2, 2>(0, 2) * kbb.partialPivLu().solve(kl.block<2, 2>(2, 0));
+    s = kl.block<2, 2>(0, 0) - TimesInverse<2>(Mat2c(kl.block<2, 2>(0, 2)), kbb) * kl.block<2, 2>(2, 0);
   }
-  const Mat2c flex = s.inverse();
-  return flex(1, 1);
+  // (S^{-1})_zz = S_xx / det S.
+  const Complex det = s(0, 0) * s(1, 1) - s(0, 1) * s(1, 0);
+  return s(0, 0) * std::conj(det) / std::norm(det);
+}
+
+}  // namespace
+
+Complex LayeredSurfaceFlexibility(double k, const std::vector<LayerMaterial>& layers,
+                                  const ComplexMaterial& half_space) {
+  return Flexibility(k, layers, half_space);
+}
+
+Complex LayeredSurfaceFlexibility(Complex k, const std::vector<LayerMaterial>& layers,
+                                  const ComplexMaterial& half_space) {
+  return Flexibility(k, layers, half_space);
 }
 
 }  // namespace railvib::soil::internal

@@ -53,5 +53,10 @@ struct LayerMaterial {
 /// (S_0^{-1})_zz [m^3/N] at wavenumber k for layers (surface first) over `half_space`.
 Complex LayeredSurfaceFlexibility(double k, const std::vector<LayerMaterial>& layers,
                                   const ComplexMaterial& half_space);
+/// The same at complex k, on the principal branch of every nu (Re nu >= 0): the analytic
+/// continuation of the real-axis kernel into Im k < 0 where Re k exceeds the real parts of
+/// the half-space's branch points (where the trapped surface-wave poles lie).
+Complex LayeredSurfaceFlexibility(Complex k, const std::vector<LayerMaterial>& layers,
+                                  const ComplexMaterial& half_space);
 
 }  // namespace railvib::soil::internal

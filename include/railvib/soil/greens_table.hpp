@@ -24,7 +24,10 @@
 // reach reach_wavelengths lambda_S(f) (beyond r_max_m at low frequency); tables with a
 // reach or a remainder integrate every frequency (stride 1). G_h is bounded at r -> 0, so
 // a remainder table stores A(r) = G_h(r) itself (no factor r, and no Rayleigh phase to
-// take out: its far field is the body waves at k_S and k_P).
+// take out: its far field is the body waves at k_S and k_P). A remainder table's row at
+// f = 0 is zero: exact for a half-space (Boussinesq is all in the split), and not
+// tabulated for a layered soil (its static limit is ill-conditioned, layered_kernel.hpp,
+// and the ground transfer never asks for it: a steady velocity has no mean).
 //
 // Build and caching. Frequencies are computed in parallel on `num_threads` std::threads
 // (an atomic counter hands out frequency indices; every entry depends only on its own

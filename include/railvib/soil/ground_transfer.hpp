@@ -81,13 +81,6 @@ struct TrackFootprint {
 /// Smallest receiver distance from the track centre line: 1 m beyond the outer rail seat [m].
 double MinReceiverDistance(const TrackFootprint& track);
 
-/// @throws ConfigError for a soil the ground transfer cannot yet serve: a layered soil.
-/// Its split (greens_split.hpp) needs the trapped surface-wave poles subtracted for the
-/// remainder G_h to be short-ranged; the pole search for layered kernels is not written
-/// yet, and without it the remainder's real-space sum neither converges nor stays small
-/// (a soft-layer site grew to 12 GB in minutes). Refused rather than computed wrongly.
-void CheckSupported(const SoilParams& soil);
-
 /// A finite loaded section of the track, |x| <= half_length: the sleepers' weight is 1 up
 /// to half_length - clearance - taper, falls by a half cosine to 0 at half_length -
 /// clearance, and is 0 beyond (the time-domain run's flexible section, away from its ends).

@@ -95,3 +95,4 @@ TEST_CASE("Layered limits: low frequency sees the deep material, high frequency 
     }
   }
 }
+

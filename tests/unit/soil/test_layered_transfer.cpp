@@ -1,0 +1,259 @@
+// The ground transfer on layered soils (issue 12): the trapped-pole search of the split
+// (layered_poles.hpp), and the transfer against exact identities and limits written
+// separately: layers equal to the half-space, a thin soft top layer at low frequency, the
+// mixed-domain transfer inverted over k_x against the point-load G(r), and convergence of
+// the remainder's real-space sum in its reach.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "railvib/oracles/adaptive_quadrature.hpp"
+#include "railvib/soil/greens_function.hpp"
+#include "railvib/soil/ground_transfer.hpp"
+#include "soil_test_util.hpp"
+
+using namespace railvib;
+using namespace railvib::soil;
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+constexpr double kTwoPi = 2.0 * kPi;
+
+/// The Mevergnies soil cut into three layers of its own material.
+SoilParams EqualLayers() {
+  SoilParams s = test::Mevergnies();
+  for (double h : {0.7, 2.0, 5.0}) {
+    SoilLayerParams l = s.half_space;
+    l.thickness = h;
+    s.layers.push_back(l);
+  }
+  return s;
+}
+
+/// The layered test site's soil (presets/sites/mevergnies_layered.toml): a 3 m layer with
+/// c_S = 105 m/s over the Mevergnies half-space (c_S = 176 m/s), viscous damping.
+SoilParams SoftOverStiff() {
+  SoilParams s = test::Mevergnies();
+  SoilLayerParams l;
+  l.thickness = 3.0;
+  l.young_modulus = 50e6;
+  l.density = 1700.0;
+  l.poisson_ratio = 0.33;
+  l.viscous_damping = 4e-4;
+  s.layers.push_back(l);
+  return s;
+}
+
+/// A hysteretic two-layer soil with a strong contrast (c_S 97 over 217 m/s, xi = 3 %).
+SoilParams Contrast() {
+  SoilParams s;
+  s.damping_model = "hysteretic";
+  s.half_space = test::Hysteretic(200e6, 0.03);
+  s.layers.push_back(test::Hysteretic(40e6, 0.03, 3.0));
+  return s;
+}
+
+double MaxAbs(const std::vector<Complex>& v) {
+  double m = 0.0;
+  for (const Complex& x : v) m = std::max(m, std::abs(x));
+  return m;
+}
+double MaxAbsDiff(const std::vector<Complex>& a, const std::vector<Complex>& b) {
+  double m = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i] - b[i]));
+  return m;
+}
+}  // namespace
+
+TEST_CASE("Layered poles: layers of the half-space's own material give its Rayleigh pole and residue",
+          "[soil][layered][poles]") {
+  // The homogeneous split has k_R and rho_R in closed form (Rayleigh's equation); the
+  // layered search finds them from the stiffness-matrix kernel alone.
+  constexpr double kTol = 1e-8;  // [-] Newton to 1e-13, the residue's circle rule ~1e-10
+  const GreensFunction hom(test::Mevergnies()), lay(EqualLayers());
+  for (double f : {1.0, 5.0, 20.0, 80.0}) {
+    const GreensSplit a = hom.Split(kTwoPi * f), b = lay.Split(kTwoPi * f);
+    INFO("f = " << f << " Hz");
+    REQUIRE(a.poles.size() == 1);
+    REQUIRE(b.poles.size() == 1);
+    CHECK(std::abs(b.poles[0].wavenumber - a.poles[0].wavenumber) < kTol * std::abs(a.poles[0].wavenumber));
+    CHECK(std::abs(b.poles[0].residue - a.poles[0].residue) < kTol * std::abs(a.poles[0].residue));
+  }
+}
+
+TEST_CASE("Layered poles: the remainder is regular at every trapped pole", "[soil][layered][poles]") {
+  // The second difference of g over +-|Im k_p| around Re k_p is about the pole's peak
+  // |rho / Im k_p| (for rho/(k - k_p) exactly |rho/Im k_p| |(1-i)/2 + (-1-i)/2 + 2i| = peak).
+  // In the remainder h = g - s it is only what the smooth rest of g bends over that span,
+  // when k_p and rho are right; an unsubtracted or misplaced pole leaves about the peak.
+  // Light damping (the hysteretic contrast, xi = 3 %): what is left is a small part of the
+  // peak (measured <= 0.03). Heavy damping (the viscous test site at 40-80 Hz, omega beta/2 =
+  // 5-10 %): the peak is as wide as the distance to the half-space's branch point or to the
+  // next mode, which bend h on that span too (the residues check to 1e-8 by circles of three
+  // radii); there the subtraction must still remove most of g's second difference (measured:
+  // all but 9-17 %).
+  constexpr double kCurvatureFraction = 0.05;  // [-] of the peak, light damping
+  constexpr double kCurvatureRemoved = 0.2;    // [-] of g's second difference, any damping
+  for (const SoilParams& soil : {SoftOverStiff(), Contrast()}) {
+    const bool light = soil.damping_model == "hysteretic";
+    const GreensFunction g(soil);
+    std::size_t total = 0;
+    for (double f : {5.0, 20.0, 40.0, 80.0}) {
+      const double w = kTwoPi * f;
+      const GreensSplit s = g.Split(w);
+      total += s.poles.size();
+      for (const GreensPole& p : s.poles) {
+        const double k = p.wavenumber.real(), b = -p.wavenumber.imag();
+        const double peak = std::abs(p.residue) / b;
+        auto h = [&](double x) { return g.Kernel(x, w) - s.AtK(x); };
+        auto gk = [&](double x) { return g.Kernel(x, w); };
+        const double curv_h = std::abs(h(k - b) - 2.0 * h(k) + h(k + b));
+        const double curv_g = std::abs(gk(k - b) - 2.0 * gk(k) + gk(k + b));
+        INFO("f = " << f << " Hz, k_p = " << p.wavenumber << ": second difference of g " << curv_g / peak
+                    << ", of h " << curv_h / peak << " of the peak");
+        CHECK(b > 0.0);
+        CHECK(curv_h < kCurvatureRemoved * curv_g);
+        if (light) CHECK(curv_h < kCurvatureFraction * peak);
+      }
+    }
+    // Every profile carries at least its fundamental mode at each frequency.
+    CHECK(total >= 4);
+  }
+}
+
+TEST_CASE("Layered ground transfer: layers of the half-space's material reproduce the homogeneous transfer",
+          "[soil][layered][transfer]") {
+  const TrackFootprint track{0.6, 1.435};
+  const double df = 2.0;
+  const std::size_t n = 41;
+  GroundTransferSettings settings;
+  settings.max_receiver_distance_m = 150.0;
+  const GroundTransfer hom(test::Mevergnies(), track, df, n, settings), lay(EqualLayers(), track, df, n, settings);
+  // Same closed-form split (same pole); the remainders by the two kernels' algebra and the
+  // layered round-off floor of the quadratures: 1e-5 of the transfer's scale [-].
+  constexpr double kTol = 1e-5;
+  const double v = 150.0 / 3.6;
+  for (double d : {5.0, 40.0, 150.0}) {
+    for (std::size_t k : {1, 5, 20, 40}) {
+      const double w = kTwoPi * df * k;
+      const Complex a = hom.Floquet(k, d, w / v), b = lay.Floquet(k, d, w / v);
+      INFO("d = " << d << " m, f = " << df * k << " Hz: " << a << " vs " << b);
+      CHECK(std::abs(a - b) < kTol * std::abs(a) + 1e-14);
+    }
+    constexpr int kRing = 256;
+    for (std::size_t k : {1, 15}) {
+      std::vector<Complex> a(kRing), b(kRing);
+      hom.FloquetRing(k, d, -kPi / track.sleeper_spacing, a);
+      lay.FloquetRing(k, d, -kPi / track.sleeper_spacing, b);
+      INFO("ring, d = " << d << " m, f = " << df * k << " Hz");
+      // The remainder tables interpolate G_h to ~1e-4 of it [-].
+      constexpr double kRingTol = 1e-3;
+      CHECK(MaxAbsDiff(a, b) < kRingTol * MaxAbs(a));
+    }
+  }
+}
+
+TEST_CASE("Layered ground transfer: a thin soft top layer at low frequency is the bottom material's",
+          "[soil][layered][transfer][limit]") {
+  // At 1-2 Hz the Rayleigh wavelength (~90-180 m) is 180-360 times the 0.5 m layer: the
+  // moving load's field is that of the half-space below, to a few per cent, and much
+  // nearer to it than to a half-space of the top material.
+  SoilParams thin = SoftOverStiff();
+  thin.layers[0].thickness = 0.5;
+  SoilParams top = test::Mevergnies();
+  top.half_space = thin.layers[0];
+  top.half_space.thickness = 0.0;
+  const TrackFootprint track{0.6, 1.435};
+  const double df = 0.5;
+  const GroundTransfer g_thin(thin, track, df, 5), g_bottom(test::Mevergnies(), track, df, 5),
+      g_top(top, track, df, 5);
+  constexpr double kTol = 0.05;  // [-]
+  const double v = 100.0 / 3.6;
+  for (std::size_t k : {2, 4})
+    for (double d : {10.0, 40.0}) {
+      const double w = kTwoPi * df * k;
+      const Complex a = g_thin.Floquet(k, d, w / v), b = g_bottom.Floquet(k, d, w / v), c = g_top.Floquet(k, d, w / v);
+      INFO("f = " << df * k << " Hz, d = " << d << " m: thin " << a << ", bottom " << b << ", top " << c);
+      CHECK(std::abs(a - b) < kTol * std::abs(b));
+      CHECK(std::abs(a - b) < 0.25 * std::abs(a - c));
+    }
+}
+
+TEST_CASE("Layered mixed-domain transfer inverted over k_x is the point-load G", "[soil][layered][mixed]") {
+  // G(r = y) = (1/pi) int_0^inf G~(k_x, y) dk_x, with G~ = GreensSplit::Mixed (closed forms,
+  // the trapped poles among them) + GreensFunction::MixedRemainder (its own q integral),
+  // against G(r) by the Hankel integral of the same kernel (railvib greens).
+  constexpr double kTol = 1e-4;  // [-] nested quadratures of ~1e-6 each
+  const SoilParams soil = Contrast();
+  const GreensFunction g(soil);
+  for (double f : {5.0, 30.0}) {
+    const double w = kTwoPi * f;
+    const GreensSplit s = g.Split(w);
+    for (double y : {4.0, 20.0}) {
+      auto integrand = [&](double kx) { return s.Mixed(kx, y) + g.MixedRemainder(kx, y, w); };
+      std::vector<double> b = {0.0};
+      const double ks_top = w / std::sqrt(ShearModulus(soil.layers[0]) / soil.layers[0].density);
+      const double ks_hs = w / std::sqrt(ShearModulus(soil.half_space) / soil.half_space.density);
+      for (double x : {0.5 * ks_hs, ks_hs, ks_top, 1.2 * ks_top}) b.push_back(x);
+      for (const GreensPole& p : s.poles) b.push_back(p.wavenumber.real());
+      b.push_back(1.2 * ks_top + 40.0 / y);
+      std::sort(b.begin(), b.end());
+      Complex sum = 0.0;
+      for (std::size_t i = 0; i + 1 < b.size(); ++i)
+        sum += oracles::IntegrateAdaptive(integrand, b[i], b[i + 1], 1e-17, 400);
+      const Complex inverted = sum / kPi, direct = g(y, w);
+      INFO("f = " << f << " Hz, y = " << y << " m: " << inverted << " vs " << direct << ", " << s.poles.size()
+                  << " poles");
+      CHECK(std::abs(inverted - direct) < kTol * std::abs(direct));
+    }
+  }
+}
+
+TEST_CASE("Layered FloquetRing converges in the remainder's reach", "[soil][layered][transfer][convergence]") {
+  // With the trapped modes in the split, the remainder holds body and leaky waves only:
+  // its real-space sum converges in the reach R as for the half-space (test_ground_transfer).
+  // Without the poles the modes' r^-1/2 field would be cut at R and the changes would not
+  // fall with R.
+  const SoilParams soil = SoftOverStiff();
+  const TrackFootprint track{0.6, 1.435};
+  const double df = 2.5;
+  std::vector<GroundTransfer> reaches;
+  for (double scale : {1.0, 2.0, 4.0}) {
+    GroundTransferSettings s;
+    s.remainder_reach_m *= scale;
+    s.remainder_reach_wavelengths *= scale;
+    s.max_receiver_distance_m = 100.0;
+    reaches.emplace_back(soil, track, df, 33, s);
+  }
+  constexpr int kRing = 512;
+  constexpr double kMinRatio = 1.3;  // [-] as for the half-space: a quarter removed per doubling
+  constexpr double kMaxError = 0.07; // [-] of the peak W, as for the half-space
+  // Where W itself is damped away (80 Hz at 100 m: e^{-45} of its low-frequency value on
+  // this soil, viscous damping omega beta/2 = 10 %) the change is compared with the
+  // largest W at that distance over the band, which is what a time history sums; and
+  // changes at that level of it are converged as far as the test can see [-].
+  constexpr double kBandFloor = 1e-3;
+  const std::vector<std::size_t> bins = {2, 8, 32};
+  for (double d : {5.0, 40.0, 100.0}) {
+    std::vector<double> peak(bins.size()), first(bins.size()), second(bins.size());
+    double band_peak = 0.0;
+    for (std::size_t b = 0; b < bins.size(); ++b) {
+      std::vector<std::vector<Complex>> w(3, std::vector<Complex>(kRing));
+      for (int i = 0; i < 3; ++i) reaches[i].FloquetRing(bins[b], d, -kPi / track.sleeper_spacing, w[i]);
+      peak[b] = MaxAbs(w[2]);
+      first[b] = MaxAbsDiff(w[0], w[1]);
+      second[b] = MaxAbsDiff(w[1], w[2]);
+      band_peak = std::max(band_peak, peak[b]);
+    }
+    for (std::size_t b = 0; b < bins.size(); ++b) {
+      INFO("f = " << df * bins[b] << " Hz, d = " << d << " m: changes " << first[b] / peak[b] << ", "
+                  << second[b] / peak[b] << " of the bin's peak; the bin's peak " << peak[b] / band_peak
+                  << " of the band's");
+      CHECK((first[b] < kMaxError * peak[b] || first[b] < kBandFloor * band_peak));
+      CHECK((first[b] > kMinRatio * second[b] || second[b] < kBandFloor * band_peak));
+    }
+  }
+}
