@@ -47,12 +47,14 @@ railvib_add_layer(screening DIRS screening PUBLIC_DEPS railvib_physics)
 # `#pragma omp simd` in the screening's inner loops (vectorised reductions); the
 # flag enables only those pragmas, no OpenMP runtime or threads.
 target_compile_options(railvib_screening PRIVATE -fopenmp-simd)
-railvib_add_layer(timedomain DIRS timedomain PUBLIC_DEPS railvib_screening)
-railvib_add_layer(optimisation DIRS optimisation PUBLIC_DEPS railvib_timedomain Ceres::ceres)
+railvib_add_layer(timedomain DIRS timedomain PUBLIC_DEPS railvib_physics)
+# The comparison of the two paths (`railvib verify`), above both.
+railvib_add_layer(comparison DIRS comparison PUBLIC_DEPS railvib_screening railvib_timedomain)
+railvib_add_layer(optimisation DIRS optimisation PUBLIC_DEPS railvib_screening Ceres::ceres)
 # The standards' metrics and criteria (issue 19): signal processing on velocity
 # histories, needing only core; io reads their criteria files, cli reports them.
 railvib_add_layer(assessment DIRS assessment PUBLIC_DEPS railvib_core)
-railvib_add_layer(io DIRS io PUBLIC_DEPS railvib_optimisation railvib_assessment PRIVATE_DEPS tomlplusplus::tomlplusplus)
+railvib_add_layer(io DIRS io PUBLIC_DEPS railvib_comparison railvib_optimisation railvib_assessment PRIVATE_DEPS tomlplusplus::tomlplusplus)
 
 # Built-in presets are compiled into the io library, so a preset name works
 # wherever the binary runs (build tree or installed).

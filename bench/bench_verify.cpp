@@ -1,5 +1,5 @@
 // Speed of the verification path (issue 5 targets), as `railvib verify` runs it
-// (timedomain/verification.hpp): the screening of the case (with a fresh Screening
+// (comparison/verification.hpp): the screening of the case (with a fresh Screening
 // object, its Green's function table from the disk cache after the first
 // repetition), the whole train passing over the default 300 m flexible section at
 // Mevergnies with the site's unevenness, and the ground response at four receivers
@@ -12,7 +12,7 @@
 
 #include "railvib/core/units.hpp"
 #include "railvib/io/preset_loader.hpp"
-#include "railvib/timedomain/verification.hpp"
+#include "railvib/comparison/verification.hpp"
 
 using namespace railvib;
 
@@ -20,13 +20,13 @@ namespace {
 void RunVerification(benchmark::State& state, const char* vehicle_name, double speed_kmh) {
   const auto site = io::LoadSite("mevergnies");
   const auto vehicle = io::LoadVehicle(vehicle_name);
-  timedomain::VerificationCase c;
+  comparison::VerificationCase c;
   c.speed = units::KmhToMps(speed_kmh);
   c.distances = {5.0, 10.0, 20.0, 40.0};
   double steps = 0.0, td_seconds = 0.0;
   for (auto _ : state) {
     const screening::Screening screen(site);
-    const auto v = timedomain::RunVerification(screen, vehicle, c);
+    const auto v = comparison::RunVerification(screen, vehicle, c);
     benchmark::DoNotOptimize(v.receivers.front().ppv_ratio);
     steps = static_cast<double>(v.run.num_steps);
     td_seconds = v.run.wall_time_s;

@@ -15,7 +15,7 @@
 #include "railvib/io/toml_archive.hpp"
 #include "railvib/optimisation/vehicle_tuning.hpp"
 #include "railvib/screening/receiver_levels.hpp"
-#include "railvib/timedomain/verification.hpp"
+#include "railvib/comparison/verification.hpp"
 #include "screening_access.hpp"
 
 namespace railvib::python {
@@ -94,9 +94,9 @@ Confirmation Confirm(const screening::Screening& screen, const opt::TuningResult
   for (std::size_t s = 0; s < setup.speeds.size(); ++s)
     for (std::size_t k = 0; k < nk; ++k, ++done) {
       const double speed = setup.speeds[s];
-      std::vector<timedomain::VerificationResult> runs(2);
+      std::vector<comparison::VerificationResult> runs(2);
       ParallelFor(2, 2, [&](int which) {
-        timedomain::VerificationCase vc;
+        comparison::VerificationCase vc;
         vc.speed = speed;
         vc.distances = setup.distances;
         vc.excitation = setup.excitation;
@@ -105,7 +105,7 @@ Confirmation Confirm(const screening::Screening& screen, const opt::TuningResult
           interrupt.Check(share * (static_cast<double>(done) + f));
         };
         runs[static_cast<std::size_t>(which)] =
-            timedomain::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
+            comparison::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
       });
       for (int which = 0; which < 2; ++which) {
         const auto& ver = runs[static_cast<std::size_t>(which)];

@@ -1,4 +1,4 @@
-// railvib.verify: `railvib verify` (timedomain/verification.hpp), the nonlinear
+// railvib.verify: `railvib verify` (comparison/verification.hpp), the nonlinear
 // time-domain run compared with the screening of the same case.
 #include <cmath>
 
@@ -9,7 +9,7 @@
 #include "common.hpp"
 #include "presets.hpp"
 #include "railvib/core/error.hpp"
-#include "railvib/timedomain/verification.hpp"
+#include "railvib/comparison/verification.hpp"
 #include "screening_access.hpp"
 
 namespace railvib::python {
@@ -19,7 +19,7 @@ namespace {
 using timedomain::TrainTrackSettings;
 
 struct VerifyResult {
-  timedomain::VerificationResult v;
+  comparison::VerificationResult v;
   vehicle::VehicleParams vehicle;
   std::string site_name;
   std::uint64_t seed = 0;
@@ -151,7 +151,7 @@ std::shared_ptr<VerifyResult> Verify(py::handle vehicle_arg, py::handle site_arg
   out->seed = seed;
   out->compare = compare;
 
-  timedomain::VerificationCase vc;
+  comparison::VerificationCase vc;
   vc.speed = speed.front();
   vc.distances = out->distances;
   vc.excitation = screening::ParseExcitation(excitation);
@@ -171,7 +171,7 @@ std::shared_ptr<VerifyResult> Verify(py::handle vehicle_arg, py::handle site_arg
   vc.train_track.progress = [&interrupt](double f) { interrupt.Check(f); };
   try {
     py::gil_scoped_release release;
-    out->v = timedomain::RunVerification(*screen, out->vehicle, vc);
+    out->v = comparison::RunVerification(*screen, out->vehicle, vc);
   } catch (const Interrupt::Interrupted&) {
     interrupt.Rethrow();
     throw;
@@ -391,7 +391,7 @@ void RegisterVerify(py::module_& m) {
         py::arg("settings") = py::none(), py::arg("progress") = py::none(),
         "`railvib verify`: the whole train over a flexible FE track section (Newmark, nonlinear Hertz contact "
         "with loss of contact) and its ground vibration, compared with the screening of the same vehicle, site, "
-        "speed, receivers, excitation and seed (timedomain/verification.hpp).\n\n"
+        "speed, receivers, excitation and seed (comparison/verification.hpp).\n\n"
         "site: a railvib.Screening (its caches and settings are used), a railvib.Site, or a preset name or path.\n"
         "speed_m_per_s [m/s]; distances_m [m]; seed: the unevenness realisation of both paths.\n"
         "compare=False: the time domain alone (no screening, no comparison; the CLI's --no-compare).\n"

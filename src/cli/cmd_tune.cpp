@@ -18,7 +18,7 @@
 // whether Ceres converged. With --out writes the tuned preset (loads with `railvib
 // preset check`), the table as CSV, the full Ceres report and before/after
 // one-third octave spectra plots. With --verify the initial and the tuned vehicle
-// also go through the time-domain verification (timedomain/verification.hpp) at
+// also go through the time-domain verification (comparison/verification.hpp) at
 // every speed and SEED, and the same interval is reported for the time domain.
 //
 // Exit status: 0 when the optimisation converged and the ride constraints hold at
@@ -44,7 +44,7 @@
 #include "railvib/io/plot.hpp"
 #include "railvib/io/toml_archive.hpp"
 #include "railvib/optimisation/vehicle_tuning.hpp"
-#include "railvib/timedomain/verification.hpp"
+#include "railvib/comparison/verification.hpp"
 #include "tuning_cli.hpp"
 
 namespace railvib::cli {
@@ -162,7 +162,7 @@ void PlotSpectra(const std::vector<screening::ScreeningResult>& before,
 }
 
 // --verify: the initial and the tuned vehicle through the time-domain verification
-// (timedomain/verification.hpp) at every tuning speed and seed; the reported
+// (comparison/verification.hpp) at every tuning speed and seed; the reported
 // indicator / N of both paths per (seed, term), and the paired comparison of each.
 struct Confirmation {
   std::vector<std::vector<double>> td_before, td_after, scr_before, scr_after;  // [seed][term]
@@ -198,16 +198,16 @@ Confirmation ConfirmInTimeDomain(const screening::Screening& screen, const opt::
                     units::MpsToKmh(speed), static_cast<unsigned long long>(setup.seeds[k]), ++done,
                     setup.speeds.size() * nk);
       ProgressBar bar(label, progress);
-      std::vector<timedomain::VerificationResult> runs(2);
+      std::vector<comparison::VerificationResult> runs(2);
       ParallelFor(2, 2, [&](int which) {
-        timedomain::VerificationCase vc;
+        comparison::VerificationCase vc;
         vc.speed = speed;
         vc.distances = setup.distances;
         vc.excitation = setup.excitation;
         vc.seed = setup.seeds[k];
         if (which == 0) vc.train_track.progress = [&bar](double f) { bar(f); };  // one bar for the pair
         runs[static_cast<std::size_t>(which)] =
-            timedomain::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
+            comparison::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
       });
       for (int which = 0; which < 2; ++which) {
         const auto& ver = runs[static_cast<std::size_t>(which)];

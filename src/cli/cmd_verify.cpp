@@ -4,7 +4,7 @@
 // and prints them side by side: PPV of each, the PPV ratio (time domain over
 // screening), the one-third octave band level differences 2-80 Hz (10 log10 of
 // the band energy ratio, which does not depend on the record lengths), the
-// loss-of-contact count and the energy check (timedomain/verification.hpp).
+// loss-of-contact count and the energy check (comparison/verification.hpp).
 // The contact force range and the loss-of-contact events are those on the flexible
 // section away from the transitions; the transitions' are reported separately
 // (train_track_run.hpp "Statistics").
@@ -48,7 +48,7 @@
 #include "railvib/io/json.hpp"
 #include "railvib/io/plot.hpp"
 #include "railvib/screening/screening.hpp"
-#include "railvib/timedomain/verification.hpp"
+#include "railvib/comparison/verification.hpp"
 #include "railvib/unevenness/profile.hpp"
 
 namespace railvib::cli {
@@ -224,7 +224,7 @@ void RunVerify(const VerifyOptions& o) {
 
   const screening::ScreeningSettings scr_settings{};
   const screening::Screening screen(site, scr_settings);
-  timedomain::VerificationCase vc;
+  comparison::VerificationCase vc;
   vc.speed = speed;
   vc.distances = distances;
   vc.excitation = excitation;
@@ -253,7 +253,7 @@ void RunVerify(const VerifyOptions& o) {
   auto& ts = vc.train_track;
   ProgressBar bar("time domain", !o.quiet);
   ts.progress = [&bar](double f) { bar(f); };
-  const auto v = timedomain::RunVerification(screen, vehicle, vc);
+  const auto v = comparison::RunVerification(screen, vehicle, vc);
   for (const auto& w : v.warnings) std::cerr << "warning: " << w << "\n";
   const auto& run = v.run;
   const auto& ground = v.ground;

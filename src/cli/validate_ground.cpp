@@ -14,7 +14,7 @@
 #include "railvib/optimisation/attenuation_fit.hpp"
 #include "railvib/screening/receiver_levels.hpp"
 #include "railvib/screening/screening.hpp"
-#include "railvib/timedomain/verification.hpp"
+#include "railvib/comparison/verification.hpp"
 #include "validate_case.hpp"
 
 namespace railvib::cli::validate {
@@ -576,14 +576,14 @@ void RunVerification(CaseContext& c) {
     p.x_axis = {"one-third octave band centre frequency [Hz]", true, 2.0, 80.0};
     p.y_axis = {"time domain - screening [dB]", false, {}, {}};
     for (double kmh : speeds) {
-      timedomain::VerificationCase vc;
+      comparison::VerificationCase vc;
       vc.speed = units::KmhToMps(kmh);
       vc.distances = dist;
       vc.excitation = excitation;
       vc.seed = seed;
       if (flex > 0.0) vc.train_track.flexible_length = flex;
       const auto t0 = std::chrono::steady_clock::now();
-      const auto ver = timedomain::RunVerification(screen, v, vc);
+      const auto ver = comparison::RunVerification(screen, v, vc);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const auto& run = ver.run;
       for (const auto& w : run.warnings) c.Note("warning (" + v.name + ", " + Fmt("%g", kmh) + " km/h): " + w);

@@ -45,7 +45,7 @@ std::vector<ReceiverOutput> GroundReceivers(const timedomain::GroundResult& g, d
   return ReceiversOf(g, kPathTimeDomain, axle_load);
 }
 
-std::vector<ReceiverOutput> VerifyReceivers(const timedomain::VerificationResult& v, bool compare) {
+std::vector<ReceiverOutput> VerifyReceivers(const comparison::VerificationResult& v, bool compare) {
   std::vector<ReceiverOutput> receivers = GroundReceivers(v.ground, v.run.axle_load);
   if (compare) {
     for (auto& r : ScreeningReceivers(v.screening, kPathScreening)) receivers.push_back(std::move(r));
@@ -54,7 +54,7 @@ std::vector<ReceiverOutput> VerifyReceivers(const timedomain::VerificationResult
   return receivers;
 }
 
-std::string VerifyJson(const CaseKey& key, const timedomain::VerificationResult& v, bool compare,
+std::string VerifyJson(const CaseKey& key, const comparison::VerificationResult& v, bool compare,
                        const AssessmentPlan* plan, const std::vector<ReceiverAssessment>* assessment) {
   const auto& run = v.run;
   const auto& en = run.energy;

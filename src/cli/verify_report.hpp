@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "railvib/screening/screening.hpp"
-#include "railvib/timedomain/verification.hpp"
+#include "railvib/comparison/verification.hpp"
 #include "run_output.hpp"
 #include "screen_assessment.hpp"
 
@@ -17,10 +17,10 @@ std::vector<ReceiverOutput> ScreeningReceivers(const screening::ScreeningResult&
 std::vector<ReceiverOutput> GroundReceivers(const timedomain::GroundResult& g, double axle_load);
 /// The time domain's receivers, then (compared) the screening on the infinite track and
 /// the like-for-like screening on the run's section.
-std::vector<ReceiverOutput> VerifyReceivers(const timedomain::VerificationResult& v, bool compare);
+std::vector<ReceiverOutput> VerifyReceivers(const comparison::VerificationResult& v, bool compare);
 /// `railvib verify --json` (docs/output-formats.md); with `plan` (--assess) also the
 /// receivers' `assessment` and the `criteria_sources`.
-std::string VerifyJson(const CaseKey& key, const timedomain::VerificationResult& v, bool compare,
+std::string VerifyJson(const CaseKey& key, const comparison::VerificationResult& v, bool compare,
                        const AssessmentPlan* plan = nullptr, const std::vector<ReceiverAssessment>* assessment = nullptr);
 
 }  // namespace railvib::cli

@@ -28,22 +28,6 @@ using internal::ReceiverTransfer;
 using internal::SpeedTransfer;
 using internal::TransferCache;
 
-const char* ExcitationName(Excitation e) {
-  switch (e) {
-    case Excitation::kAxleLoads: return "axle-loads";
-    case Excitation::kSmooth: return "smooth";
-    case Excitation::kFull: return "full";
-  }
-  return "?";
-}
-
-Excitation ParseExcitation(const std::string& name) {
-  if (name == "axle-loads") return Excitation::kAxleLoads;
-  if (name == "smooth") return Excitation::kSmooth;
-  if (name == "full") return Excitation::kFull;
-  throw ConfigError("--excitation '" + name + "' is not one of the accepted values: axle-loads, smooth, full");
-}
-
 namespace {
 
 // Record: the time window covers the train and the lead distance on either side

@@ -68,6 +68,7 @@
 #include "railvib/core/indicators.hpp"
 #include "railvib/core/types.hpp"
 #include "railvib/screening/passage_spectrum.hpp"
+#include "railvib/site/excitation.hpp"
 #include "railvib/site/site_params.hpp"
 #include "railvib/soil/ground_transfer.hpp"
 #include "railvib/track/track_params.hpp"
@@ -76,15 +77,10 @@
 
 namespace railvib::screening {
 
-/// The three excitation modes of [Kouroussis2015] section 5.
-enum class Excitation {
-  kAxleLoads,  ///< moving constant axle loads, no vehicle dynamics
-  kSmooth,     ///< multibody vehicle on a perfect rail (sleeper-passage excitation only)
-  kFull        ///< multibody vehicle with the site's unevenness
-};
-const char* ExcitationName(Excitation e);  ///< "axle-loads" | "smooth" | "full"
-/// @throws ConfigError listing the accepted values.
-Excitation ParseExcitation(const std::string& name);
+/// The excitation mode, shared with the time domain (site/excitation.hpp).
+using site::Excitation;
+using site::ExcitationName;
+using site::ParseExcitation;
 
 /// Numerical settings of the screening (defaults suit 1-100 Hz studies).
 struct ScreeningSettings {

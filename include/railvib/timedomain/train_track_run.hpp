@@ -84,14 +84,14 @@
 #include <vector>
 
 #include "railvib/core/types.hpp"
-#include "railvib/screening/screening.hpp"
+#include "railvib/site/excitation.hpp"
 #include "railvib/site/site_params.hpp"
 #include "railvib/unevenness/periodic_profile.hpp"
 #include "railvib/vehicle/vehicle_params.hpp"
 
 namespace railvib::timedomain {
 
-using screening::Excitation;
+using site::Excitation;  ///< the case description both paths share
 
 struct TrainTrackSettings {
   double flexible_length = 300.0;     ///< L_flex [m], centred on x = 0 (default: the screening's +-150 m)

@@ -1,4 +1,4 @@
-#include "railvib/timedomain/verification.hpp"
+#include "railvib/comparison/verification.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -7,7 +7,15 @@
 #include "railvib/core/fft.hpp"
 #include "railvib/unevenness/profile.hpp"
 
-namespace railvib::timedomain {
+namespace railvib::comparison {
+
+using site::Excitation;
+using timedomain::CheckTrainTrackSettings;
+using timedomain::ComputeGroundResponse;
+using timedomain::DynamicSection;
+using timedomain::GroundSettings;
+using timedomain::RunTrainTrack;
+using timedomain::TrainTrackSettings;
 
 namespace {
 double SecondsSince(std::chrono::steady_clock::time_point t0) {
@@ -111,4 +119,4 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   return out;
 }
 
-}  // namespace railvib::timedomain
+}  // namespace railvib::comparison

@@ -12,7 +12,7 @@
 #include "railvib/core/fft.hpp"
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/screening/screening.hpp"
-#include "railvib/timedomain/verification.hpp"
+#include "railvib/comparison/verification.hpp"
 
 using namespace railvib;
 using Catch::Matchers::WithinAbs;
@@ -30,17 +30,17 @@ vehicle::VehicleParams OneBogie() {
 
 screening::ScreeningSettings ScreenSettings() { return {}; }
 
-// Both paths through timedomain::RunVerification, the comparison `railvib verify` runs.
-timedomain::VerificationResult RunBoth(const site::SiteParams& site, screening::Excitation e) {
+// Both paths through comparison::RunVerification, the comparison `railvib verify` runs.
+comparison::VerificationResult RunBoth(const site::SiteParams& site, screening::Excitation e) {
   const screening::Screening screen(site, ScreenSettings());
-  timedomain::VerificationCase c;
+  comparison::VerificationCase c;
   c.speed = kSpeed;
   c.distances = kDistances;
   c.excitation = e;
   c.seed = 3;
   c.train_track.flexible_length = kFlexibleLength;
   c.train_track.transition_length = 9.0;
-  return timedomain::RunVerification(screen, OneBogie(), c);
+  return comparison::RunVerification(screen, OneBogie(), c);
 }
 
 // Band energies of a spectrum V(f_k) on f_k = k df (both paths share the grid; the
@@ -123,7 +123,7 @@ TEST_CASE("RunVerification: PPV ratios and band level differences are those of i
   REQUIRE(v.comparison_bands.size() == 17);  // 2, 2.5, ..., 80 Hz
   CHECK(v.comparison_bands.front().nominal_hz == 2.0);
   CHECK(v.comparison_bands.back().nominal_hz == 80.0);
-  const double floor_fraction = timedomain::kComparisonFloor;
+  const double floor_fraction = comparison::kComparisonFloor;
   for (std::size_t r = 0; r < kDistances.size(); ++r) {
     INFO("d = " << kDistances[r] << " m");
     const auto& rc = v.receivers[r];

@@ -26,7 +26,8 @@
 // (tests/unit/soil/test_ground_transfer.cpp), not this comparison.
 //
 // This is the one place that sets up that comparison: `railvib verify`, `railvib
-// tune --verify` and the validation report all call it.
+// tune --verify` and the validation report all call it. It is the comparison layer
+// (docs/architecture.md), above both paths, which never include each other.
 #pragma once
 
 #include <cstdint>
@@ -37,10 +38,11 @@
 #include "railvib/core/bands.hpp"
 #include "railvib/core/types.hpp"
 #include "railvib/screening/screening.hpp"
+#include "railvib/site/excitation.hpp"
 #include "railvib/timedomain/ground_response.hpp"
 #include "railvib/timedomain/train_track_run.hpp"
 
-namespace railvib::timedomain {
+namespace railvib::comparison {
 
 /// Lowest and highest one-third octave band centres of the comparison (issue 5) [Hz].
 inline constexpr double kComparisonLowestBandHz = 2.0;
@@ -51,13 +53,13 @@ inline constexpr double kComparisonFloor = 1e-6;
 struct VerificationCase {
   double speed = 0.0;                        ///< v [m/s]
   std::vector<double> distances{10.0, 20.0};  ///< receivers d [m] from the track centre line
-  Excitation excitation = Excitation::kFull;
+  site::Excitation excitation = site::Excitation::kFull;
   std::uint64_t seed = 1;                    ///< unevenness realisation, the same for both paths
   /// The rail profile of both paths instead of the seed's realisation (excitation full;
   /// ScreeningCase::profile): one unevenness::PeriodicProfile, so both see the same h(x).
   std::optional<unevenness::PeriodicProfile> profile{};
   /// Settings of the time-domain run; its max_freq_hz is replaced by the screening's.
-  TrainTrackSettings train_track{};
+  timedomain::TrainTrackSettings train_track{};
   /// false: the time domain only (the run and its ground response); no screening and
   /// no comparison (VerificationResult::screening and receivers stay empty).
   bool compare = true;
@@ -81,8 +83,8 @@ struct ReceiverComparison {
 struct VerificationResult {
   screening::ScreeningResult screening;          ///< on the infinite track
   screening::ScreeningResult screening_section;  ///< dynamic loads on the run's section (the comparison's)
-  TrainTrackResult run;
-  GroundResult ground;
+  timedomain::TrainTrackResult run;
+  timedomain::GroundResult ground;
   std::vector<bands::ThirdOctaveBand> comparison_bands;  ///< 2-80 Hz
   std::vector<ReceiverComparison> receivers;             ///< one per distance, in order
   double screening_wall_time_s = 0.0;
@@ -98,4 +100,4 @@ struct VerificationResult {
 VerificationResult RunVerification(const screening::Screening& screen, const vehicle::VehicleParams& vehicle,
                                    const VerificationCase& c);
 
-}  // namespace railvib::timedomain
+}  // namespace railvib::comparison
