@@ -35,26 +35,36 @@ find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(Threads REQUIRED)
 
-# One library per layer; dependencies run one way:
-# core <- physics <- screening/timedomain <- optimisation <- io <- cli.
+# One library per layer (docs/architecture.md). Which layers each one links is read from
+# cmake/layers.txt, the one written layering, which the ctest test layering/includes
+# also checks every #include against; here only the third-party libraries are added.
 include(cmake/RailvibLayers.cmake)
 
-railvib_add_layer(core DIRS core
-  PUBLIC_DEPS Eigen3::Eigen Threads::Threads PRIVATE_DEPS PkgConfig::FFTW3)
-railvib_add_layer(physics DIRS vehicle track contact unevenness soil site
-  PUBLIC_DEPS railvib_core)
-railvib_add_layer(screening DIRS screening PUBLIC_DEPS railvib_physics)
+railvib_add_layer(core PUBLIC_DEPS Eigen3::Eigen Threads::Threads PRIVATE_DEPS PkgConfig::FFTW3)
+# Physics, each on core (vehicle also on contact, layers.txt says why).
+railvib_add_layer(contact)
+railvib_add_layer(vehicle)
+railvib_add_layer(track)
+railvib_add_layer(unevenness)
+railvib_add_layer(soil)
+# Closed-form solutions (header-only) for the tests and `railvib validate`.
+railvib_add_layer(oracles)
+# The site and the case description both paths share.
+railvib_add_layer(site)
+# The two paths, which never include each other.
+railvib_add_layer(screening)
 # `#pragma omp simd` in the screening's inner loops (vectorised reductions); the
 # flag enables only those pragmas, no OpenMP runtime or threads.
 target_compile_options(railvib_screening PRIVATE -fopenmp-simd)
-railvib_add_layer(timedomain DIRS timedomain PUBLIC_DEPS railvib_physics)
-# The comparison of the two paths (`railvib verify`), above both.
-railvib_add_layer(comparison DIRS comparison PUBLIC_DEPS railvib_screening railvib_timedomain)
-railvib_add_layer(optimisation DIRS optimisation PUBLIC_DEPS railvib_screening Ceres::ceres)
+railvib_add_layer(timedomain)
+# Above both paths: their comparison (`railvib verify`), and the fits and tuning.
+railvib_add_layer(comparison)
+railvib_add_layer(optimisation PUBLIC_DEPS Ceres::ceres)
 # The standards' metrics and criteria (issue 19): signal processing on velocity
 # histories, needing only core; io reads their criteria files, cli reports them.
-railvib_add_layer(assessment DIRS assessment PUBLIC_DEPS railvib_core)
-railvib_add_layer(io DIRS io PUBLIC_DEPS railvib_comparison railvib_optimisation railvib_assessment PRIVATE_DEPS tomlplusplus::tomlplusplus)
+railvib_add_layer(assessment)
+railvib_add_layer(io PRIVATE_DEPS tomlplusplus::tomlplusplus)
+railvib_check_layers_defined()
 
 # Built-in presets are compiled into the io library, so a preset name works
 # wherever the binary runs (build tree or installed).
@@ -63,7 +73,8 @@ railvib_embed_presets(railvib_io ${CMAKE_CURRENT_SOURCE_DIR}/presets)
 
 file(GLOB RAILVIB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(railvib ${RAILVIB_CLI_SOURCES})
-target_link_libraries(railvib PRIVATE railvib_io CLI11::CLI11)
+railvib_layer_links(cli railvib_cli_links)
+target_link_libraries(railvib PRIVATE ${railvib_cli_links} CLI11::CLI11)
 target_compile_definitions(railvib PRIVATE RAILVIB_VERSION="${PROJECT_VERSION}")
 # The installed validation cases relative to the installed binary (`railvib validate`
 # finds them from its own path, whatever the prefix given to `cmake --install`).

@@ -42,7 +42,9 @@ pybind11_add_module(railvib_python MODULE NO_EXTRAS ${railvib_python_sources}
   # so that write_screen() and ScreenResult.to_json() are the CLI's own.
   ${PROJECT_SOURCE_DIR}/src/cli/screen_report.cpp ${PROJECT_SOURCE_DIR}/src/cli/run_output.cpp
   ${PROJECT_SOURCE_DIR}/src/cli/verify_report.cpp ${PROJECT_SOURCE_DIR}/src/cli/screen_assessment.cpp)
-target_link_libraries(railvib_python PRIVATE railvib_io)
+# Its layer `python` (cmake/layers.txt) links what the CLI links.
+railvib_layer_links(python railvib_python_links)
+target_link_libraries(railvib_python PRIVATE ${railvib_python_links})
 target_include_directories(railvib_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src/cli)
 target_compile_definitions(railvib_python PRIVATE RAILVIB_VERSION="${PROJECT_VERSION}")
 set_target_properties(railvib_python PROPERTIES

@@ -6,6 +6,26 @@ include(Catch)
 
 add_library(railvib_test_main OBJECT test_main.cpp)
 target_link_libraries(railvib_test_main PUBLIC Catch2::Catch2)
+# tests/support/ (the CLI runner): header-only, no railvib layer.
+add_library(railvib_test_support INTERFACE)
+target_include_directories(railvib_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(railvib_test_support INTERFACE Catch2::Catch2)
+
+# Each test binary links its own layer, railvib_<subsystem> (cli: none; its tests run the
+# executable). Where a subsystem's tests reach beyond it, what they use is listed here,
+# so that a new cross-layer use is a link error: the presets (io::Load*, which links
+# everything below io), the oracles, the CLI runner, and a few uses of higher layers.
+set(railvib_test_links_assessment railvib_io)                      # io/criteria_loader
+set(railvib_test_links_cli railvib_test_support)
+set(railvib_test_links_comparison railvib_io)                      # presets
+set(railvib_test_links_optimisation railvib_io railvib_test_support)  # presets; `railvib fit`
+set(railvib_test_links_plot railvib_io)                            # io/plot (no layer of its own)
+set(railvib_test_links_screening railvib_io railvib_oracles)       # presets; Winkler oracle
+set(railvib_test_links_soil railvib_oracles railvib_test_support)  # oracles; `railvib greens`
+set(railvib_test_links_timedomain railvib_io railvib_oracles railvib_screening)  # presets; SDOF oracle; track receptance
+set(railvib_test_links_track railvib_oracles railvib_screening)    # Winkler beam; screening's track receptance
+set(railvib_test_links_unevenness railvib_io railvib_optimisation) # profile CSV; the PSD fit
+set(railvib_test_links_vehicle railvib_io railvib_screening)       # presets; coupled bogie
 
 file(GLOB subsystems LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/unit/*)
 foreach(dir IN LISTS subsystems)
@@ -14,7 +34,11 @@ foreach(dir IN LISTS subsystems)
     file(GLOB srcs CONFIGURE_DEPENDS ${dir}/test_*.cpp)
     if(srcs)
       add_executable(test_${sub} ${srcs} $<TARGET_OBJECTS:railvib_test_main>)
-      target_link_libraries(test_${sub} PRIVATE railvib_io Catch2::Catch2)
+      set(links ${railvib_test_links_${sub}})
+      if(TARGET railvib_${sub})
+        list(PREPEND links railvib_${sub})
+      endif()
+      target_link_libraries(test_${sub} PRIVATE ${links} Catch2::Catch2)
       target_include_directories(test_${sub} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
       target_compile_definitions(test_${sub} PRIVATE
         RAILVIB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
