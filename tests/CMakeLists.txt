@@ -52,6 +52,21 @@ foreach(dir IN LISTS subsystems)
   endif()
 endforeach()
 
+# The layering (cmake/layers.txt, docs/architecture.md): every #include of include/ and
+# src/ against it fails layering/includes; layering/checker tests the check itself.
+find_program(RAILVIB_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(RAILVIB_PYTHON3 NAMES python3)
+if(RAILVIB_PYTHON3)
+  add_test(NAME layering/includes
+    COMMAND ${RAILVIB_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --root ${PROJECT_SOURCE_DIR})
+  add_test(NAME layering/checker
+    COMMAND ${RAILVIB_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/layering/test_check_layers.py
+            ${PROJECT_SOURCE_DIR}/scripts/check_layers.py)
+  set_tests_properties(layering/includes layering/checker PROPERTIES LABELS "unit;layering" TIMEOUT 60)
+else()
+  message(STATUS "python3 not found: the layering tests (layering/includes, layering/checker) are not registered")
+endif()
+
 # `railvib validate` of an installed binary: cmake --install into a temporary prefix
 # (tests/install/validate_installed.cmake; a few seconds).
 add_test(NAME install/validate_from_installed_binary

@@ -1,0 +1,172 @@
+#!/usr/bin/env python3
+"""Check every #include of the library against the written layering (cmake/layers.txt).
+
+    scripts/check_layers.py [--root DIR] [--layers FILE]
+
+Scans include/railvib/<layer>/, src/<layer>/ and (if the layering lists `python`)
+python/src/. An include of "railvib/<layer>/..." belongs to <layer>; any other quoted
+include is resolved like the compiler does (the including file's folder, then src/ and
+include/, then a unique file name among the src/<layer>/ folders) and belongs to the
+layer of the file it finds. A file may include its own layer and the layers below it
+(the transitive closure of layers.txt). Each include against that is reported with
+file, line, the include and the rule it breaks; the exit status is then 1 (2 for a
+broken layers file or an include that cannot be resolved).
+"""
+import argparse
+import os
+import re
+import sys
+
+INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^">]+)[">]')
+SOURCE_SUFFIXES = (".hpp", ".h", ".cpp", ".cc", ".ipp", ".inc")
+
+
+def read_layers(path):
+    """{layer: [direct deps]} in file order; raises ValueError on a malformed file."""
+    deps = {}
+    with open(path) as f:
+        for num, raw in enumerate(f, 1):
+            line = raw.split("#", 1)[0].strip()
+            if not line:
+                continue
+            if ":" not in line:
+                raise ValueError(f"{path}:{num}: expected '<layer>: <deps>', got '{raw.strip()}'")
+            name, rest = line.split(":", 1)
+            name = name.strip()
+            if not re.fullmatch(r"[a-z][a-z0-9_]*", name):
+                raise ValueError(f"{path}:{num}: bad layer name '{name}'")
+            if name in deps:
+                raise ValueError(f"{path}:{num}: layer '{name}' listed twice")
+            below = rest.split()
+            for d in below:
+                if d not in deps:
+                    raise ValueError(f"{path}:{num}: '{name}' uses '{d}', which is not listed above it "
+                                     "(layers are listed bottom first, so this also excludes cycles)")
+            deps[name] = below
+    return deps
+
+
+def closure(deps):
+    """{layer: set of layers it may include, itself included}."""
+    out = {}
+    for name, below in deps.items():  # bottom first: every dep's closure is known
+        s = {name}
+        for d in below:
+            s |= out[d]
+        out[name] = s
+    return out
+
+
+def layer_of(root, path):
+    """The layer a file belongs to, from its path relative to root, or None."""
+    rel = os.path.relpath(path, root).split(os.sep)
+    if len(rel) >= 4 and rel[0] == "include" and rel[1] == "railvib":
+        return rel[2]
+    if len(rel) >= 3 and rel[0] == "src":
+        return rel[1]
+    if len(rel) >= 3 and rel[0] == "python" and rel[1] == "src":
+        return "python"
+    return None
+
+
+def scanned_files(root, layers):
+    dirs = []
+    for base in (os.path.join(root, "include", "railvib"), os.path.join(root, "src")):
+        if os.path.isdir(base):
+            dirs += [os.path.join(base, d) for d in sorted(os.listdir(base)) if os.path.isdir(os.path.join(base, d))]
+    if "python" in layers and os.path.isdir(os.path.join(root, "python", "src")):
+        dirs.append(os.path.join(root, "python", "src"))
+    for d in dirs:
+        for dirpath, _, files in os.walk(d):
+            for f in sorted(files):
+                if f.endswith(SOURCE_SUFFIXES):
+                    yield os.path.join(dirpath, f)
+
+
+def resolve(root, path, inc):
+    """The file a quoted include names, or None."""
+    candidates = [os.path.join(os.path.dirname(path), inc), os.path.join(root, "src", inc),
+                  os.path.join(root, "include", inc)]
+    for c in candidates:
+        if os.path.isfile(c):
+            return os.path.normpath(c)
+    src = os.path.join(root, "src")
+    found = []
+    if os.path.isdir(src) and "/" not in inc:
+        for d in sorted(os.listdir(src)):
+            c = os.path.join(src, d, inc)
+            if os.path.isfile(c):
+                found.append(os.path.normpath(c))
+    return found[0] if len(found) == 1 else None
+
+
+def check(root, layers_file):
+    """Returns (violations, problems): lists of messages."""
+    deps = read_layers(layers_file)
+    allowed = closure(deps)
+    violations, problems = [], []
+    for path in scanned_files(root, deps):
+        rel = os.path.relpath(path, root)
+        own = layer_of(root, path)
+        if own not in deps:
+            problems.append(f"{rel}: folder '{own}' is not a layer of {os.path.relpath(layers_file, root)}")
+            continue
+        with open(path, errors="replace") as f:
+            for num, line in enumerate(f, 1):
+                m = INCLUDE.match(line)
+                if not m:
+                    continue
+                kind, inc = m.groups()
+                parts = inc.split("/")
+                if parts[0] == "railvib" and len(parts) >= 3:
+                    target = parts[1]
+                elif kind == "<":
+                    continue  # a system or third-party header
+                else:
+                    found = resolve(root, path, inc)
+                    if found is None:
+                        problems.append(f"{rel}:{num}: #include \"{inc}\" cannot be resolved to a file")
+                        continue
+                    target = layer_of(root, found)
+                    if target is None:
+                        problems.append(f"{rel}:{num}: #include \"{inc}\" resolves outside the layers "
+                                        f"({os.path.relpath(found, root)})")
+                        continue
+                if target not in deps:
+                    problems.append(f"{rel}:{num}: #include \"{inc}\": '{target}' is not a layer")
+                    continue
+                if target in allowed[own]:
+                    continue
+                how = "upward" if own in allowed[target] else "sideways"
+                may = ", ".join(sorted(allowed[own] - {own})) or "nothing else"
+                violations.append(f"{rel}:{num}: #include \"{inc}\" goes {how} from {own} to {target}: "
+                                  f"{own} may include only itself and {may} "
+                                  f"({os.path.relpath(layers_file, root)}: '{own}: {' '.join(deps[own])}')")
+    return violations, problems
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--root", default=os.path.dirname(here), help="the source tree (default: this script's ..)")
+    ap.add_argument("--layers", help="the layers file (default: <root>/cmake/layers.txt)")
+    a = ap.parse_args()
+    layers_file = a.layers or os.path.join(a.root, "cmake", "layers.txt")
+    try:
+        violations, problems = check(a.root, layers_file)
+    except (OSError, ValueError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    for m in problems + violations:
+        print(m, file=sys.stderr)
+    if problems:
+        return 2
+    if violations:
+        print(f"{len(violations)} include(s) against the layering", file=sys.stderr)
+        return 1
+    print("layering: every include follows " + os.path.relpath(layers_file, a.root))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
