@@ -336,7 +336,9 @@ void RegisterSensitivity(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--bands", o.bands, "band range of band-max, LOWEST:HIGHEST nominal centres [Hz]")
       ->capture_default_str();
-  cmd->add_option("--excitation", o.excitation, "full | smooth | axle-loads")->capture_default_str();
+  cmd->add_option("--excitation", o.excitation, "full | smooth | axle-loads")
+      ->check(CLI::IsMember({"axle-loads", "smooth", "full"}))
+      ->capture_default_str();
   cmd->add_option("--step", o.step, "relative step h: p e^{+-h} (in (0, 0.2])")->capture_default_str();
   cmd->add_flag("--absolute", o.absolute, "elasticities of the levels themselves, not per axle load N");
   cmd->add_option("--out,-o", o.out, "output directory: elasticities.csv and tornado_<indicator>.png");

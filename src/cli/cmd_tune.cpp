@@ -279,6 +279,12 @@ void RunTune(const TuneOptions& o) {
   setup.seeds = ParseSeeds("--seeds", o.seeds);
   setup.excitation = screening::ParseExcitation(o.excitation);
   setup.indicator = screening::ParseIndicator(o.indicator);
+  // What the library refuses by its field (TuningSetup::parameters, ::excitation), here by
+  // the flag (the speeds, distances and seeds parsers refuse an empty list themselves).
+  if (setup.parameters.empty())
+    throw ConfigError("--params '" + o.params + "': give at least one parameter to tune (k1,d1,k2,d2,m_w,m_b,I_b,m_c,R_w)");
+  if (setup.indicator == screening::Indicator::kDynamicShare && setup.excitation == screening::Excitation::kAxleLoads)
+    throw ConfigError("--indicator dynamic-share needs dynamic loads: --excitation full or smooth, not axle-loads");
   setup.band_range = ParseBandRange("--bands", o.bands);
   if (o.verify && setup.indicator == screening::Indicator::kDynamicShare)
     throw ConfigError("--verify: the dynamic-share indicator has no time-domain counterpart (the nonlinear run "
@@ -613,7 +619,9 @@ void RegisterTune(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--bands", o.bands, "band range of band-max, LOWEST:HIGHEST nominal centres [Hz]")
       ->capture_default_str();
-  cmd->add_option("--excitation", o.excitation, "full | smooth | axle-loads")->capture_default_str();
+  cmd->add_option("--excitation", o.excitation, "full | smooth | axle-loads")
+      ->check(CLI::IsMember({"axle-loads", "smooth", "full"}))
+      ->capture_default_str();
   cmd->add_option("--max-iterations", o.max_iterations, "Levenberg-Marquardt iterations per solve")
       ->capture_default_str();
   cmd->add_option("--step", o.step, "central-difference step in ln(parameter)")->capture_default_str();

@@ -202,9 +202,9 @@ void AddEntries(const Elasticity& proto, const SensitivitySetup& setup, const Am
 SensitivityResult ComputeSensitivities(const screening::Screening& screen, const vehicle::VehicleParams& vehicle,
                                        const SensitivitySetup& setup_in) {
   SensitivitySetup setup = setup_in;
-  if (setup.speeds.empty()) throw ConfigError("sensitivity: no speeds (--speeds)");
-  if (setup.distances.empty()) throw ConfigError("sensitivity: no distances (--distances)");
-  if (setup.seeds.empty()) throw ConfigError("sensitivity: no seeds (--seeds)");
+  if (setup.speeds.empty()) throw ConfigError("sensitivity: no speeds (SensitivitySetup::speeds is empty)");
+  if (setup.distances.empty()) throw ConfigError("sensitivity: no distances (SensitivitySetup::distances is empty)");
+  if (setup.seeds.empty()) throw ConfigError("sensitivity: no seeds (SensitivitySetup::seeds is empty)");
   if (!(setup.log_step > 0.0 && setup.log_step <= 0.2))
     throw ConfigError("sensitivity: step h = " + std::to_string(setup.log_step) + " must be in (0, 0.2]");
   screening::Validate(setup.band_range, screen.settings().max_freq_hz);

@@ -178,13 +178,13 @@ std::vector<BogieTypeRide> RideOf(const vehicle::VehicleParams& v, const screeni
 SuspensionObjective::SuspensionObjective(const screening::Screening& screen, const screening::TrackReceptance& track,
                                          vehicle::VehicleParams vehicle, TuningSetup setup)
     : screen_(screen), track_(track), base_(std::move(vehicle)), setup_(std::move(setup)) {
-  if (setup_.parameters.empty()) throw ConfigError("tune: no parameters (--params)");
-  if (setup_.speeds.empty()) throw ConfigError("tune: no speeds (--speeds)");
-  if (setup_.distances.empty()) throw ConfigError("tune: no distances (--distances)");
-  if (setup_.seeds.empty()) throw ConfigError("tune: no seeds (--seeds)");
+  if (setup_.parameters.empty()) throw ConfigError("tune: no parameters (TuningSetup::parameters is empty)");
+  if (setup_.speeds.empty()) throw ConfigError("tune: no speeds (TuningSetup::speeds is empty)");
+  if (setup_.distances.empty()) throw ConfigError("tune: no distances (TuningSetup::distances is empty)");
+  if (setup_.seeds.empty()) throw ConfigError("tune: no seeds (TuningSetup::seeds is empty)");
   screening::Validate(setup_.band_range, screen_.settings().max_freq_hz);
   if (setup_.indicator == LevelIndicator::kDynamicShare && setup_.excitation == screening::Excitation::kAxleLoads)
-    throw ConfigError("tune: the dynamic-share indicator needs dynamic loads (--excitation full or smooth)");
+    throw ConfigError("tune: the dynamic-share indicator needs dynamic loads (TuningSetup::excitation full or smooth, not axle-loads)");
   if (!(setup_.constraints.penalty_weight >= 0.0) || !std::isfinite(setup_.constraints.penalty_weight))
     throw ConfigError("tune: penalty_weight " + std::to_string(setup_.constraints.penalty_weight) + " must be >= 0");
   penalty_weight_ = setup_.constraints.penalty_weight;

@@ -17,7 +17,7 @@ Excitation ParseExcitation(const std::string& name) {
   if (name == "axle-loads") return Excitation::kAxleLoads;
   if (name == "smooth") return Excitation::kSmooth;
   if (name == "full") return Excitation::kFull;
-  throw ConfigError("--excitation '" + name + "' is not one of the accepted values: axle-loads, smooth, full");
+  throw ConfigError("excitation '" + name + "' is not one of the accepted values: axle-loads, smooth, full");
 }
 
 }  // namespace railvib::site

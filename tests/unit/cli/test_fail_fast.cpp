@@ -168,6 +168,10 @@ TEST_CASE("a command-line parse error prints one line and a hint, not the help",
     std::string args, first_line, command;
   };
   for (const Case& c : {Case{"screen --excitation rough", "error: --excitation: rough not in", "screen"},
+                        // The library's ParseExcitation names the field (excitation), so
+                        // every command checks the flag's value itself.
+                        Case{"tune --excitation rough", "error: --excitation: rough not in", "tune"},
+                        Case{"sensitivity --excitation rough", "error: --excitation: rough not in", "sensitivity"},
                         Case{"verify --speed 100,150", "error: Could not convert: --speed = 100,150", "verify"},
                         Case{"screen --sped 100", "error: The following arguments were not expected: 100 --sped", "screen"},
                         Case{"tune --speed", "error: --speed: 1 required", "tune"}}) {

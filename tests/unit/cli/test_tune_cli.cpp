@@ -117,6 +117,15 @@ TEST_CASE("tune: usage errors exit 2", "[cli][tune]") {
   const Run dyn_verify = tmp.RunCli("tune" + kFast + "--indicator dynamic-share --verify");
   CHECK(dyn_verify.exit_code == 2);
   CHECK(Contains(dyn_verify.err, "no time-domain counterpart"));
+  // What the library refuses by its field name (TuningSetup::...), the CLI names by its flag.
+  const Run no_params = tmp.RunCli("tune" + kFast + "--params ,");
+  CHECK(no_params.exit_code == 2);
+  CHECK(Contains(no_params.err, "error: --params ',': give at least one parameter"));
+  CHECK_FALSE(Contains(no_params.err, "TuningSetup"));
+  const Run dyn_axle = tmp.RunCli("tune" + kFast + "--indicator dynamic-share --excitation axle-loads");
+  CHECK(dyn_axle.exit_code == 2);
+  CHECK(Contains(dyn_axle.err, "error: --indicator dynamic-share needs dynamic loads: --excitation full or smooth"));
+  CHECK_FALSE(Contains(dyn_axle.err, "TuningSetup"));
 }
 
 TEST_CASE("tune: a running-rms tune of k1,d1,k2,d2,m_w does not freeze", "[cli][tune]") {

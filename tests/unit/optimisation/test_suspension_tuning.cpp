@@ -473,3 +473,27 @@ TEST_CASE("a parameter that does not move the expensive rows costs only cheap ev
   CHECK_THAT(with.optimum[1], Catch::Matchers::WithinRel(2.0, kOptimum));
   CHECK_THAT(with.optimum[1], Catch::Matchers::WithinRel(without.optimum[1], kOptimum));
 }
+
+TEST_CASE("tune: an empty setup is refused naming the TuningSetup field, not a CLI flag", "[optimisation][tune][input]") {
+  const auto vehicle = railvib::io::LoadVehicle("thalys");
+  opt::TuningSetup s;
+  s.parameters = {opt::AllSuspensionParameters().front()};
+  s.speeds = {railvib::units::KmhToMps(150.0)};
+  s.distances = {10.0};
+  s.seeds = {1};
+  auto refused = [&](opt::TuningSetup bad, const char* field) {
+    INFO(field);
+    CHECK_THROWS_WITH(opt::SuspensionObjective(TuneScreening(), TuneTrack(), vehicle, bad),
+                      Catch::Contains(field) && !Catch::Contains("--"));
+  };
+  auto no_params = s;
+  no_params.parameters.clear();
+  refused(no_params, "TuningSetup::parameters");
+  auto no_distances = s;
+  no_distances.distances.clear();
+  refused(no_distances, "TuningSetup::distances");
+  auto dyn_axle = s;
+  dyn_axle.indicator = opt::LevelIndicator::kDynamicShare;
+  dyn_axle.excitation = railvib::site::Excitation::kAxleLoads;
+  refused(dyn_axle, "TuningSetup::excitation");
+}

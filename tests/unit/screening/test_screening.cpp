@@ -247,4 +247,7 @@ TEST_CASE("Bad screening cases are rejected with the allowed range", "[screening
   CHECK_THROWS_WITH(s.Run(Thalys(), Case(150, {0.2}, Excitation::kFull)), Catch::Contains("allowed range"));
   CHECK_THROWS_WITH(s.Run(Thalys(), Case(150, {500.0}, Excitation::kFull)), Catch::Contains("allowed range"));
   CHECK_THROWS_WITH(screening::ParseExcitation("dynamic"), Catch::Contains("axle-loads, smooth, full"));
+  // A library error names the value's field, not a CLI flag (the CLI maps them).
+  CHECK_THROWS_WITH(screening::ParseExcitation("dynamic"),
+                    Catch::StartsWith("excitation 'dynamic'") && !Catch::Contains("--"));
 }
