@@ -4,6 +4,8 @@
 # tests under them. Any sanitizer report aborts the test (-fno-sanitize-recover=all
 # in CMakeLists.txt), so it fails CTest. Tests too slow under the sanitizers
 # carry the CTest label "slow" and are skipped here (they run in the normal build).
+# Neither the benchmarks nor the Python module is built here (the normal build tests
+# the module; its C++ is the libraries tested here), which keeps the stage's build short.
 #
 #   bash scripts/sanitize.sh              # configure, build, ctest -L unit -LE slow
 #   BUILD_DIR=/tmp/asan bash scripts/sanitize.sh
@@ -14,7 +16,7 @@ jobs=${JOBS:-$(nproc)}
 
 cmake -S . -B "$build" \
   -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-g1 -O1" \
-  -DRAILVIB_SANITIZE=address,undefined -DRAILVIB_BUILD_BENCH=OFF -DRAILVIB_BUILD_TESTS=ON
+  -DRAILVIB_SANITIZE=address,undefined -DRAILVIB_BUILD_BENCH=OFF -DRAILVIB_BUILD_PYTHON=OFF -DRAILVIB_BUILD_TESTS=ON
 cmake --build "$build" -j"$jobs"
 
 # detect_leaks: LeakSanitizer works as root on a plain machine but not under

@@ -377,7 +377,11 @@ ProgressBar::ProgressBar(std::string label, bool enabled)
 void ProgressBar::operator()(double fraction) {
   if (!enabled_) return;
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  if (elapsed < 1.0 && fraction < 1.0) return;
+  if (elapsed < 1.0 && (fraction < 1.0 || !drawn_)) return;  // a short run draws nothing
+  const int percent = static_cast<int>(100.0 * fraction);
+  if (drawn_ && percent == last_percent_ && fraction < 1.0) return;  // one line per per cent
+  drawn_ = true;
+  last_percent_ = percent;
   constexpr int kWidth = 40;
   const int filled = static_cast<int>(fraction * kWidth);
   const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
@@ -385,6 +389,22 @@ void ProgressBar::operator()(double fraction) {
                std::string(static_cast<std::size_t>(filled), '#').c_str(), 100.0 * fraction, elapsed, eta);
   if (fraction >= 1.0) std::fprintf(stderr, "\n");
   std::fflush(stderr);
+}
+
+std::function<void(const std::string&, double)> StageProgress(std::string prefix, bool enabled) {
+  struct State {
+    std::string prefix, stage;
+    bool enabled;
+    std::unique_ptr<ProgressBar> bar;
+  };
+  auto state = std::make_shared<State>(State{std::move(prefix), {}, enabled, nullptr});
+  return [state](const std::string& stage, double fraction) {
+    if (!state->bar || stage != state->stage) {
+      state->stage = stage;
+      state->bar = std::make_unique<ProgressBar>(state->prefix + stage, state->enabled);
+    }
+    (*state->bar)(fraction);
+  };
 }
 
 void AddAssessOptions(CLI::App* cmd, AssessOptions& o) {

@@ -3,6 +3,8 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -142,7 +144,7 @@ std::pair<int, int> ParseShard(const std::string& text);
 
 /// A progress bar on stderr for long runs: drawn only when enabled (not --quiet),
 /// stderr is a terminal, and the run has taken more than a second; the line ends
-/// when the fraction reaches 1.
+/// when the fraction reaches 1 (a run that never drew draws nothing).
 class ProgressBar {
  public:
   ProgressBar(std::string label, bool enabled);
@@ -151,8 +153,15 @@ class ProgressBar {
  private:
   std::string label_;
   bool enabled_;
+  bool drawn_ = false;
+  int last_percent_ = -1;
   std::chrono::steady_clock::time_point start_;
 };
+
+/// A ProgressBar per named stage, for callbacks that report (stage, fraction), e.g.
+/// ScreeningSettings::progress: a new stage ends the previous bar and starts its own.
+/// Copies share one state.
+std::function<void(const std::string&, double)> StageProgress(std::string prefix, bool enabled);
 
 /// One line naming the resolved vehicle and site, for the head of a report.
 std::string CaseHeader(const io::VehicleParams& v, const io::SiteParams& s);

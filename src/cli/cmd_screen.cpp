@@ -167,7 +167,13 @@ ResolvedCases ResolveCases(const ScreenOptions& o, const std::vector<CaseSpec>& 
       const std::string vk = ResolvedCases::VehicleKey(c);
       if (!rc.vehicles.count(vk)) rc.vehicles.emplace(vk, io::LoadVehicle(c.vehicle, c.set_vehicle));
       auto& screen = rc.screens[ResolvedCases::SiteKey(c)];
-      if (!screen) screen = std::make_unique<screening::Screening>(io::LoadSite(c.site, c.set_site));
+      if (!screen) {
+        // The first run on a site and speed builds the transfers (seconds, minutes on a
+        // layered soil): a bar per stage on a terminal; warm runs never show one.
+        screening::ScreeningSettings settings;
+        settings.progress = StageProgress("first run on this site and speed: ", true);
+        screen = std::make_unique<screening::Screening>(io::LoadSite(c.site, c.set_site), std::move(settings));
+      }
       screening::ScreeningCase sc;
       sc.speed = c.speed;
       sc.distances = distances;

@@ -102,13 +102,20 @@ void ZoneLines(const SpeedTransfer& s, int k, const CVec& zone, double l, CVec& 
 ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::GroundTransfer& ground,
                                        double kernel_tolerance, double distance,
                                        const std::optional<soil::TrackSection>& section, int num_threads,
-                                       bool dynamic) {
+                                       bool dynamic, const ProgressFn& progress) {
   ReceiverTransfer out;
   out.distance = distance;
   out.section = section;
   out.static_spectrum = CVec::Zero(s.num_bins);
   out.psi_static = CVec::Zero(s.num_bins);
+  // The moving loads' line takes about half of a receiver's first build, the dynamic
+  // lines the other half.
+  ProgressCounter counter(progress, static_cast<std::size_t>(s.num_bins), 0.0, dynamic ? 0.5 : 1.0);
   ParallelFor(s.num_bins, num_threads, [&](int k) {
+    struct Tick {
+      ProgressCounter& c;
+      ~Tick() { c.Done(); }
+    } tick{counter};
     if (k == 0) return;  // V(0) = 0: the velocity of a steady state has no mean
     const double omega = units::kTwoPi * k * s.df;
     // The moving constant loads' line n = 0 (kappa = omega/v) at every bin, by the
@@ -116,12 +123,15 @@ ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::Groun
     out.psi_static(k) = Complex(0.0, omega) * s.phi_static_ballast(k) *
                         ground.Floquet(static_cast<std::size_t>(k), distance, omega / s.speed);
   });
-  if (dynamic) AddDynamicLines(s, ground, kernel_tolerance, out, num_threads);
+  if (dynamic) {
+    const ProgressFn second_half = progress ? ProgressFn([&](double f) { progress(0.5 + 0.5 * f); }) : ProgressFn{};
+    AddDynamicLines(s, ground, kernel_tolerance, out, num_threads, second_half);
+  }
   return out;
 }
 
 void AddDynamicLines(const SpeedTransfer& s, const soil::GroundTransfer& ground, double kernel_tolerance,
-                     ReceiverTransfer& out, int num_threads) {
+                     ReceiverTransfer& out, int num_threads, const ProgressFn& progress) {
   if (out.has_dynamic) return;
   const int n = s.period_bays;
   const double distance = out.distance;
@@ -129,7 +139,12 @@ void AddDynamicLines(const SpeedTransfer& s, const soil::GroundTransfer& ground,
   // Most bins share the smallest reach of the remainder sum: their seats once.
   const soil::GroundTransfer::Seats seats =
       ground.SeatsWithin(distance, ground.remainder_reach(static_cast<std::size_t>(s.num_bins - 1), distance));
+  ProgressCounter counter(progress, static_cast<std::size_t>(s.num_bins));
   ParallelFor(s.num_bins, num_threads, [&](int k) {
+    struct Tick {
+      ProgressCounter& c;
+      ~Tick() { c.Done(); }
+    } tick{counter};
     if (k == 0) return;
     const double omega = units::kTwoPi * k * s.df;
     const long first = s.first_line[k];

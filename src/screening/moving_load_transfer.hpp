@@ -23,6 +23,7 @@
 #include <optional>
 #include <vector>
 
+#include "railvib/core/progress.hpp"
 #include "railvib/core/types.hpp"
 #include "railvib/screening/screening.hpp"
 #include "railvib/soil/ground_transfer.hpp"
@@ -105,12 +106,12 @@ void ZoneLines(const SpeedTransfer& s, int k, const CVec& zone, double sleeper_s
 ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::GroundTransfer& ground,
                                        double kernel_tolerance, double distance,
                                        const std::optional<soil::TrackSection>& section, int num_threads,
-                                       bool dynamic = true);
+                                       bool dynamic = true, const ProgressFn& progress = {});
 
 /// Builds r's dynamic lines: W over the infinite track (or r.section) on the ring of
 /// every bin, then the Psi windows. No-op if r.has_dynamic.
 void AddDynamicLines(const SpeedTransfer& s, const soil::GroundTransfer& ground, double kernel_tolerance,
-                     ReceiverTransfer& r, int num_threads);
+                     ReceiverTransfer& r, int num_threads, const ProgressFn& progress = {});
 
 /// Cubic interpolation of Phi over the zone, exposed for tests: samples at
 /// kappa_m = -pi/L + (m - 1) dk, m = 0 .. kKappaSamples + 2.

@@ -197,6 +197,7 @@ struct Screening::Impl {
     opt.num_threads = static_cast<unsigned>(num_threads);
     opt.use_disk_cache = settings.use_disk_cache;
     opt.cache_dir = settings.cache_dir;
+    if (settings.progress) opt.progress = [this](double f) { settings.progress("Green's table", f); };
     const soil::TrackFootprint footprint{site.track.support.sleeper_spacing, site.track.track_gauge};
     soil::GroundTransferSettings gs = settings.ground;
     gs.max_receiver_distance_m = extra;
@@ -229,9 +230,15 @@ struct Screening::Impl {
     // The ground transfer is built only when a receiver's transfer is neither in memory
     // nor on disk.
     auto ground_for = [&]() -> const soil::GroundTransfer& { return Ground(s.df, s.num_bins, std::max(d, d_far)); };
+    ProgressFn progress;
+    if (settings.progress) {
+      std::ostringstream stage;
+      stage << "receiver at " << d << " m";
+      progress = [this, name = stage.str()](double f) { settings.progress(name, f); };
+    }
     auto add_dynamic = [&](ReceiverTransfer& r) {
       if (!dynamic || r.has_dynamic) return;
-      internal::AddDynamicLines(s, ground_for(), settings.kernel_tolerance, r, num_threads);
+      internal::AddDynamicLines(s, ground_for(), settings.kernel_tolerance, r, num_threads, progress);
       disk.SaveReceiver(s, r);
     };
     for (auto& r : s.receivers)
@@ -246,7 +253,7 @@ struct Screening::Impl {
       add_dynamic(rt);
     } else {
       rt = internal::BuildReceiverTransfer(s, ground_for(), settings.kernel_tolerance, d, section, num_threads,
-                                           dynamic);
+                                           dynamic, progress);
       disk.SaveReceiver(s, rt);
     }
     return Keep(s, std::move(rt));

@@ -160,7 +160,8 @@ inline Complex InterpolateA(const GreensTable::Data& d, std::size_t k, double x)
 }
 
 std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGridSpec& grid,
-                                         const GreensOptions& method, unsigned num_threads) {
+                                         const GreensOptions& method, unsigned num_threads,
+                                         const ProgressFn& progress) {
   const GreensFunction g(soil, method);
   auto d = std::make_shared<GreensTable::Data>();
   d->grid = grid;
@@ -222,12 +223,14 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
   for (std::size_t k = 0; k < nf; k += stride) exact.push_back(k);
   if (exact.back() != nf - 1) exact.push_back(nf - 1);
   if (num_threads == 0) num_threads = std::max(1u, std::thread::hardware_concurrency());
+  ProgressCounter counter(progress, exact.size());
   ParallelFor(static_cast<int>(exact.size()), static_cast<int>(num_threads), [&](int e) {
     const std::size_t k = exact[static_cast<std::size_t>(e)];
     const double omega = 2.0 * std::numbers::pi * grid.freq_hz(k);
     const std::span<Complex> out(d->samples.data() + d->offset[k], d->count[k]);
     if (omega == 0.0 && grid.part == GreensPart::kRemainder) {  // see greens_table.hpp
       std::fill(out.begin(), out.end(), Complex(0.0, 0.0));
+      counter.Done();
       return;
     }
     g.EvaluateUniform(omega, grid.r_min_m, d->dr[k], out, grid.part);
@@ -238,6 +241,7 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
         throw NumericalError("Green's function is not finite at r = " + std::to_string(r) +
                              " m, f = " + std::to_string(grid.freq_hz(k)) + " Hz");
     }
+    counter.Done();
   });
   // The other frequencies: 4-point Lagrange in f (nodes: the integrated frequencies around
   // k, non-uniform at the end) of A(r) = r G e^{i Re(k_R) r}, each A at its own phase rate.
@@ -313,7 +317,7 @@ GreensTable::GreensTable(const SoilParams& soil, const GreensGridSpec& grid,
     }
   }
   if (!data) {
-    auto built = Build(soil, grid, method, options.num_threads);
+    auto built = Build(soil, grid, method, options.num_threads, options.progress);
     built->key = key;
     built->key_text = key_text;
     if (options.use_disk_cache && !path.empty()) WriteCacheFileAtomic(path, Serialise(*built));

@@ -58,6 +58,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -100,6 +101,10 @@ struct ScreeningSettings {
   /// identical either way.
   bool use_disk_cache = true;
   std::string cache_dir{};           ///< empty: soil::DefaultGreensCacheDir() ($RAILVIB_CACHE_DIR, ...)
+  /// Called during the first run on a site and speed, which builds the transfers (a
+  /// warm run reads them): the stage ("Green's table", "receiver at 40 m") and the
+  /// fraction of it done. Not a numerical setting: it changes no result.
+  std::function<void(const std::string& stage, double fraction)> progress{};
 };
 
 /// Farthest receiver distance the screening accepts [m].

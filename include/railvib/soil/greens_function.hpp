@@ -47,8 +47,11 @@
 //       <= rel_tol * scale at the smallest distance.
 //   The uniform-grid path splits the distances into blocks with their own K and panel
 //   width, and recurs e^{i k r} along r (J0 by its Hankel expansion for k r >= 12).
-//   For layered soils the (dispersive) surface-wave poles are not subtracted here: they are
-//   resolved by the adaptive bisection, which needs material damping > 0 (checked).
+//   For layered soils the trapped surface-wave poles (dispersive: found at each frequency
+//   by the search of layered_poles.hpp, Newton on 1/g at complex k, residues by circle
+//   integrals) are subtracted the same way; poles the search leaves (modes at cut-off,
+//   heavily damped ones) are resolved by the adaptive bisection, which needs material
+//   damping > 0 (checked).
 //   Error: the absolute error of G is about rel_tol * scale / (2 pi); with the defaults
 //   it is below 1e-5 (|G| + G_static(r)) over 0.5-150 m and 0.05-150 Hz for the
 //   Mevergnies soil (test_greens_function.cpp pins this against a reference with

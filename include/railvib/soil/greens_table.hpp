@@ -46,6 +46,7 @@
 #include <string>
 #include <vector>
 
+#include "railvib/core/progress.hpp"
 #include "railvib/core/types.hpp"
 #include "railvib/soil/greens_function.hpp"
 #include "railvib/soil/soil_params.hpp"
@@ -83,6 +84,7 @@ struct GreensTableOptions {
   bool use_memory_cache = true;  ///< reuse a table built earlier in this process
   bool use_disk_cache = true;    ///< read/write the on-disk cache
   std::string cache_dir{};       ///< empty: DefaultGreensCacheDir() (env RAILVIB_CACHE_DIR, ...)
+  ProgressFn progress{};         ///< called with the fraction of a build's frequencies done
 };
 
 /// Where a table came from (for reports and benchmarks).

@@ -8,6 +8,7 @@
 // test, so an empty cache after a run shows that nothing was computed.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -430,16 +431,35 @@ TEST_CASE("verify counts contact losses on the flexible section and in the trans
   CHECK(transitions >= 0);
 }
 
-TEST_CASE("screen and verify refuse a layered site with an error that says why, before computing",
-          "[cli][fail-fast][soil]") {
-  // The ground transfer serves homogeneous half-spaces only (ground_transfer.hpp
-  // CheckSupported): a layered soil's remainder is not short-ranged without its
-  // trapped-pole search, and the run grew to 12 GB before this check.
+TEST_CASE("screen on a layered site: the moving axle loads' PPV goes from the bottom material's to the top's with the layer's thickness",
+          "[cli][soil][layered]") {
+  // A soft layer (c_S = 100 m/s) over the Mevergnies half-space (176 m/s), receiver at
+  // 10 m, 150 km/h: the axle loads' field is mostly quasi-static. Under a 3 m layer the
+  // receiver (3.3 layer thicknesses away) sees the deep material's static field: the PPV
+  // of the Mevergnies half-space, within a few per cent (measured -1 %). A 30 m layer holds
+  // most of the field: the PPV rises towards that of a half-space of the top material,
+  // and stays below it (measured 0.78 of it).
   const TempDir tmp;
-  const std::string site = std::string(RAILVIB_TEST_DATA_DIR) + "/soft_layer_site.toml";
-  for (const std::string command : {"screen --distances 10", "verify --distances 10 --quiet"}) {
-    const Run r = tmp.RunCli(command + " --site '" + site + "'");
-    CheckInputError(tmp, r, "error: site 'soft_layer_test': soil.layers: the site has 1 layer over the half-space");
-    CHECK(Contains(r.err, "layers = []"));
-  }
+  const std::string layered = "--site '" + std::string(RAILVIB_TEST_DATA_DIR) + "/soft_layer_site.toml'";
+  auto ppv = [&](const std::string& site_args) {
+    const Run r = tmp.RunCli("screen --excitation axle-loads --distances 10 --json " + site_args);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    const std::string key = "\"ppv_m_per_s\": ";
+    const auto at = r.out.find(key);
+    REQUIRE(at != std::string::npos);
+    return std::stod(r.out.substr(at + key.size()));
+  };
+  const double p_bottom = ppv("--site mevergnies");
+  const double p_thin = ppv(layered);
+  const double p_thick = ppv(layered + " --set-site 'soil.layers[0].thickness_m=30'");
+  const double p_top = ppv("--site mevergnies --set-site soil.half_space.young_modulus_Pa=41.6e6");
+  INFO("PPV: bottom " << p_bottom << ", 3 m layer " << p_thin << ", 30 m layer " << p_thick << ", top " << p_top
+                      << " m/s");
+  constexpr double kThinTol = 0.05;  // [-] of the bottom material's PPV
+  CHECK(std::isfinite(p_thin));
+  CHECK(std::abs(p_thin - p_bottom) < kThinTol * p_bottom);
+  CHECK(p_thin < p_thick);
+  CHECK(p_thick < p_top);
+  CHECK(p_thick - p_bottom > 0.5 * (p_top - p_bottom));
 }

@@ -1,0 +1,37 @@
+// Progress of long computations, reported through an optional callback (the library does
+// no I/O: the CLI draws the bar, cli_common.hpp ProgressBar).
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <mutex>
+
+namespace railvib {
+
+/// Called with the fraction done, in [0, 1].
+using ProgressFn = std::function<void(double)>;
+
+/// Counts the finished items of a loop that may run on several threads, and reports
+/// from + (to - from) done/total through `report` (when set), one call at a time.
+class ProgressCounter {
+ public:
+  ProgressCounter(const ProgressFn& report, std::size_t total, double from = 0.0, double to = 1.0)
+      : report_(report), total_(total), from_(from), to_(to) {}
+
+  /// One more item finished.
+  void Done() {
+    if (!report_ || total_ == 0) return;
+    std::lock_guard lock(mutex_);
+    ++done_;
+    report_(from_ + (to_ - from_) * static_cast<double>(done_) / static_cast<double>(total_));
+  }
+
+ private:
+  const ProgressFn& report_;
+  std::size_t total_;
+  double from_, to_;
+  std::size_t done_ = 0;
+  std::mutex mutex_;
+};
+
+}  // namespace railvib
