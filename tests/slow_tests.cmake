@@ -10,7 +10,23 @@ set(railvib_slow_tests
   "cli/verify --profile-out, then verify --profile of that file, reproduces the seeded time-domain run"
   "soil/Moving point load: the transfer's PPV within 2 % of the oracle at 5-200 m and 50-500 km/h"
   "cli/screen on a layered site: the moving axle loads' PPV goes from the bottom material's to the top's with the layer's thickness"
-  "soil/Layered mixed-domain transfer inverted over k_x is the point-load G")
+  "soil/Layered mixed-domain transfer inverted over k_x is the point-load G"
+  # CLI tests that took over 19 s under the sanitizers (CI of 046f10c, 2026-12-17): each
+  # drives library code that the subsystems' unit tests run under the sanitizers too, and
+  # they all run in the normal build.
+  "cli/screen --criteria FILE replaces the built-in table of its standard"
+  "cli/screen --assess reports every criterion in the table, JSON and assessment.csv"
+  "cli/verify --assess assesses every path's receivers, and the paths' metrics agree"
+  "cli/screen --json is byte-identical for the same inputs and seed"
+  "cli/screen --profile-out, then screen --profile of that file, reproduces the seeded run"
+  "cli/screen --profile of a sinusoid gives the line f = v / lambda in the contact force and the ground spectrum"
+  "cli/tune: the table says how the change compares with the seed-to-seed spread"
+  "cli/tune: a converged run with its constraints met exits 0 and reports the interval"
+  "cli/tune: a ride constraint that cannot be met exits 1 and names it"
+  "cli/tune: a run that does not converge exits 1 and shows what it reached"
+  "cli/sensitivity: ranked table, JSON, CSV with units and tornado plots"
+  "cli/tune: a running-rms tune of k1,d1,k2,d2,m_w does not freeze"
+  "cli/screen: band-max and the dynamic share in the table, summary.csv and JSON")
 foreach(t IN LISTS railvib_slow_tests)
   string(REGEX REPLACE "/.*" "" sub "${t}")
   set_tests_properties("${t}" PROPERTIES LABELS "unit;${sub};slow")
