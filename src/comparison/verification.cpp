@@ -32,6 +32,25 @@ Vec BandEnergiesOf(const CVec& spectrum, double df, const std::vector<bands::Thi
   s.dt = 1.0 / (static_cast<double>(s.num_samples) * df);
   return bands::BandEnergies(s, b);
 }
+
+// A velocity record v(t_j), t_j = t0 + j dt.
+struct Record {
+  const Vec& velocity;
+  double t0, dt;
+  double begin() const { return t0 - 0.5 * dt; }  // the first sample's cell starts here
+  double end() const { return begin() + static_cast<double>(velocity.size()) * dt; }
+};
+
+// The time domain's spectrum on the screening's grid: the screening's spectrum plus the
+// transform of the two records' difference over their common window (verification.hpp).
+CVec ComparisonSpectrum(const Record& td, const Record& scr, const CVec& scr_spectrum, double df) {
+  const double begin = std::max(scr.begin(), td.begin());
+  const double end = std::min(scr.end(), td.end());
+  if (!(end > begin)) return scr_spectrum;
+  const auto bins = static_cast<std::size_t>(scr_spectrum.size());
+  return scr_spectrum + fft::WindowTransform(td.velocity, td.t0, td.dt, begin, end, df, bins) -
+         fft::WindowTransform(scr.velocity, scr.t0, scr.dt, begin, end, df, bins);
+}
 }  // namespace
 
 VerificationResult RunVerification(const screening::Screening& screen, const vehicle::VehicleParams& vehicle,
@@ -82,10 +101,6 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   out.ground = ComputeGroundResponse(site, out.run, c.distances, gs);
   out.ground_wall_time_s = SecondsSince(t_ground);
   for (const auto& w : out.ground.warnings) out.warnings.push_back("ground: " + w);
-  if (c.compare && std::abs(out.ground.df - out.screening.df) > 1e-9 * out.screening.df)
-    out.warnings.push_back("ground: the time domain's record interval does not fit the screening's frequency step (" +
-                           std::to_string(out.ground.df) + " Hz against " + std::to_string(out.screening.df) +
-                           " Hz): band energies are compared on two grids");
 
   if (!c.compare) return out;
   out.comparison_bands = bands::ThirdOctaveBands(kComparisonLowestBandHz, kComparisonHighestBandHz);
@@ -97,7 +112,10 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
     rc.distance = c.distances[r];
     rc.ppv_ratio = td.indicators.ppv / scr.indicators.ppv;
     rc.section_ppv_ratio = scr.indicators.ppv / out.screening.receivers[r].indicators.ppv;
-    rc.band_energy = BandEnergiesOf(td.spectrum, out.ground.df, cb);
+    rc.spectrum = ComparisonSpectrum({td.velocity, out.ground.t0, out.ground.dt},
+                                     {scr.velocity, out.screening_section.t0, out.screening_section.dt},
+                                     scr.spectrum, out.screening_section.df);
+    rc.band_energy = BandEnergiesOf(rc.spectrum, out.screening_section.df, cb);
     rc.screening_band_energy = BandEnergiesOf(scr.spectrum, out.screening_section.df, cb);
     rc.level_difference_db.resize(static_cast<Eigen::Index>(cb.size()));
     // Bands more than 60 dB below the largest hold nothing a comparison can score: there

@@ -1,6 +1,8 @@
 #include "railvib/core/fft.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <map>
 #include <memory>
@@ -11,6 +13,7 @@
 
 #include "fftw_planner.hpp"
 #include "railvib/core/error.hpp"
+#include "railvib/core/units.hpp"
 
 namespace railvib::fft {
 namespace {
@@ -141,6 +144,27 @@ double SpectrumEnergy(const OneSidedSpectrum& spectrum) {
   for (Eigen::Index k = 0; k < spectrum.values.size(); ++k)
     sum += OneSidedWeight(static_cast<std::size_t>(k), n) * std::norm(spectrum.values[k]);
   return sum * spectrum.df();
+}
+
+CVec WindowTransform(const Vec& x, double t0, double dt, double window_begin, double window_end, double df,
+                     std::size_t num_bins) {
+  if (!(dt > 0.0) || !std::isfinite(dt) || !(df > 0.0) || !std::isfinite(df))
+    throw ConfigError("WindowTransform: dt = " + std::to_string(dt) + " s and df = " + std::to_string(df) +
+                      " Hz must be positive and finite");
+  CVec out = CVec::Zero(static_cast<Eigen::Index>(num_bins));
+  for (Eigen::Index j = 0; j < x.size(); ++j) {
+    const double t = t0 + static_cast<double>(j) * dt;
+    const double weight = std::min(t + 0.5 * dt, window_end) - std::max(t - 0.5 * dt, window_begin);
+    if (!(weight > 0.0)) continue;
+    // e^{-i 2π k df t} by rotation in k: one complex product per bin.
+    const Complex step = std::polar(1.0, -units::kTwoPi * df * t);
+    Complex term(x[j] * weight, 0.0);
+    for (Eigen::Index k = 0; k < out.size(); ++k) {
+      out[k] += term;
+      term *= step;
+    }
+  }
+  return out;
 }
 
 }  // namespace railvib::fft

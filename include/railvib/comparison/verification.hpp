@@ -11,13 +11,22 @@
 // leaves out. Compared receiver by receiver:
 //   - PPV ratio, time domain over screening;
 //   - per one-third octave band 2-80 Hz the level difference 10 log10(E_td / E_scr)
-//     of the band energies E = integral of |V(f)|^2 over the band, from each path's
-//     spectrum on their shared grid f_k = k df: energies, not record rms values, since
-//     the records differ in length, and from the spectra, not from an FFT of the
-//     records, since the quasi-static field's slow 1/t^2 tail outlasts a record. Bands
-//     more than 60 dB below the largest band of either path (kComparisonFloor) get no
-//     level difference (NaN): the constant loads' field is evanescent there and what is
-//     left is numerical noise of either path.
+//     of the band energies E = integral of |V(f)|^2 over the band, on the screening's
+//     grid f_k = k df. E_scr is from the screening's spectrum V_scr(f_k). E_td is from
+//     V_scr(f_k) + D(f_k), with D the continuous transform of the difference of the two
+//     records, v_td(t) - v_scr(t), over the window both cover (fft::WindowTransform; a
+//     zero difference outside it). Not from an FFT of either record: the quasi-static
+//     field's slow 1/t^2 tail outlasts a record, and its cut ends would leak into the
+//     weak bands; the two records' difference has no such tail, since both paths share
+//     the quasi-static field. Not from the time domain's own spectrum either: its grid is
+//     1/(record length) of its records, which fits the screening's only when the record
+//     interval divides the screening's record (a time step that does not gives another
+//     grid), and on two grids a sharp line of the axle pattern near a band edge, where
+//     the quasi-static field dominates, falls in or out of a band on one grid only
+//     (measured: 4-6 dB in the 2 Hz band of the ICE at 150 km/h, 0.01 dB on one grid).
+//     Bands more than 60 dB below the largest band of either path (kComparisonFloor)
+//     get no level difference (NaN): the constant loads' field is evanescent there and
+//     what is left is numerical noise of either path.
 // The time-domain ground response uses the screening's frequency step, band limit and
 // ground transfer (soil/ground_transfer.hpp), so both paths share one ground component
 // and differ only in the vehicle/track model. Their quasi-static far fields are the same
@@ -71,6 +80,9 @@ struct ReceiverComparison {
   /// PPV of the screening on the run's section / on the infinite track [-]: the share of
   /// the dynamic field that the finite section carries.
   double section_ppv_ratio = 0.0;
+  /// The time domain's spectrum on the screening's grid f_k = k df: the screening's
+  /// spectrum plus the transform of the records' difference (file comment) [m/s/Hz].
+  CVec spectrum;
   Vec band_energy;                     ///< time domain, per comparison band [(m/s)^2 s]
   Vec screening_band_energy;           ///< screening, per comparison band [(m/s)^2 s]
   /// 10 log10(band_energy / screening_band_energy) [dB]; NaN where either is below

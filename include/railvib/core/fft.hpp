@@ -74,4 +74,17 @@ Vec InverseFft(const OneSidedSpectrum& spectrum);
 /// spectrum from ForwardFft) [unit² · s].
 double SpectrumEnergy(const OneSidedSpectrum& spectrum);
 
+/// The continuous transform X(f_k) = ∫_W x(t) e^{-i 2π f_k t} dt over a time window
+/// W = [window_begin, window_end), f_k = k df, k = 0 .. num_bins-1, of samples x_j at
+/// t_j = t0 + j dt read as a piecewise-constant signal (sample j holds over its cell
+/// [t_j - dt/2, t_j + dt/2)): X(f_k) = Σ_j x_j |cell_j ∩ W| e^{-i 2π f_k t_j}, with the
+/// absolute time t_j in the phase (unlike ForwardFft, whose origin is the first sample).
+/// Unlike ForwardFft it takes any df and any window, so records of two sampling
+/// intervals transform onto one grid and window. Exact to the sampling for a band-limited
+/// x(t) well below the Nyquist frequency 1/(2 dt), apart from the window's edge cells.
+/// Cost O(samples in W x num_bins).
+/// @throws ConfigError if dt <= 0 or df <= 0 or either is not finite.
+CVec WindowTransform(const Vec& x, double t0, double dt, double window_begin, double window_end, double df,
+                     std::size_t num_bins);
+
 }  // namespace railvib::fft

@@ -129,8 +129,23 @@ TEST_CASE("RunVerification: PPV ratios and band level differences are those of i
     const auto& rc = v.receivers[r];
     CHECK(rc.distance == kDistances[r]);
     CHECK(rc.ppv_ratio == v.ground.receivers[r].indicators.ppv / v.screening_section.receivers[r].indicators.ppv);
-    const Vec et = Energies(v.ground.receivers[r].spectrum, v.ground.df, v.comparison_bands);
+    // The time domain's comparison spectrum is on the screening's grid; here the run's
+    // record interval fits it, so the time domain's own spectrum is on the same grid and
+    // must give the same scored band energies: the records' difference carries what the
+    // time domain adds to the shared quasi-static field. They differ by what the two
+    // records' ends hold (the periodic records' wrap and edge cells), which shows only
+    // in weak bands. Measured: < 0.006 dB within 30 dB of the largest band, 0.11 dB at
+    // -38 dB [dB].
+    REQUIRE(std::abs(v.ground.df - v.screening_section.df) < 1e-9 * v.screening_section.df);
+    REQUIRE(rc.spectrum.size() == v.screening_section.receivers[r].spectrum.size());
+    const Vec et = Energies(rc.spectrum, v.screening_section.df, v.comparison_bands);
     const Vec es = Energies(v.screening_section.receivers[r].spectrum, v.screening_section.df, v.comparison_bands);
+    const Vec e_own = Energies(v.ground.receivers[r].spectrum.head(
+                                   std::min(rc.spectrum.size(), v.ground.receivers[r].spectrum.size())), v.ground.df,
+                               v.comparison_bands);
+    constexpr double kOwnSpectrumToleranceDb = 0.05;      // bands within kStrongBandDb of the largest
+    constexpr double kWeakOwnSpectrumToleranceDb = 0.25;  // the other scored bands
+    constexpr double kStrongBandDb = 30.0;
     const double floor = floor_fraction * std::max(et.maxCoeff(), es.maxCoeff());
     double worst = 0.0;
     int at_floor = 0;
@@ -140,6 +155,9 @@ TEST_CASE("RunVerification: PPV ratios and band level differences are those of i
       CHECK(rc.screening_band_energy(b) == es(b));
       if (et(b) > floor && es(b) > floor) {
         CHECK(rc.level_difference_db(b) == Db(et(b), es(b)));
+        const bool strong = Db(et(b), et.maxCoeff()) > -kStrongBandDb;
+        CHECK_THAT(Db(et(b), e_own(b)),
+                   WithinAbs(0.0, strong ? kOwnSpectrumToleranceDb : kWeakOwnSpectrumToleranceDb));
         worst = std::max(worst, std::abs(rc.level_difference_db(b)));
       } else {
         CHECK(std::isnan(rc.level_difference_db(b)));

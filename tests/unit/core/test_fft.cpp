@@ -143,3 +143,43 @@ TEST_CASE("bad input is rejected with a message", "[fft]") {
   bad.values = railvib::CVec::Zero(4);  // needs 5
   CHECK_THROWS_WITH(fft::InverseFft(bad), Catch::Contains("expected n/2 + 1 = 5"));
 }
+
+// WindowTransform: a Gaussian pulse x(t) = exp(-(t - tc)^2 / (2 s^2)) has the transform
+// X(f) = s sqrt(2 pi) exp(-2 pi^2 f^2 s^2) e^{-i 2 pi f tc}. Sampled at two intervals
+// that share no grid, and transformed onto one f grid over a window that holds the pulse,
+// both give X(f) to the sampling's accuracy; a window that cuts the pulse at its centre
+// gives half of the pulse's transform at f = 0.
+TEST_CASE("WindowTransform of a sampled Gaussian pulse is its continuous transform on any grid", "[fft]") {
+  constexpr double kSigma = 0.05, kCentre = 1.3;  // [s]
+  constexpr double kDf = 0.0637;                  // [Hz], a step that neither record's length gives
+  constexpr std::size_t kBins = 400;              // up to 25 Hz, where |X| ~ 1e-5 of X(0)
+  // A band-limited pulse sampled well above its bandwidth: the rectangle rule is exact to
+  // round-off (the trapezoid rule on a rapidly decaying smooth integrand); measured
+  // 1.1e-13 of X(0) (an independent NumPy sum of the same cells).
+  constexpr double kTolerance = 1e-12;
+  const auto exact = [](double f) {
+    return kSigma * std::sqrt(2.0 * kPi) * std::exp(-2.0 * kPi * kPi * f * f * kSigma * kSigma) *
+           std::polar(1.0, -2.0 * kPi * f * kCentre);
+  };
+  for (const double dt : {0.0012, 0.00390625}) {
+    INFO("dt = " << dt << " s");
+    const double t0 = -0.7;
+    const auto n = static_cast<Eigen::Index>(std::ceil(4.0 / dt));
+    Vec x(n);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double t = t0 + static_cast<double>(j) * dt;
+      x[j] = std::exp(-(t - kCentre) * (t - kCentre) / (2.0 * kSigma * kSigma));
+    }
+    const railvib::CVec X = fft::WindowTransform(x, t0, dt, 0.0, 2.5, kDf, kBins);
+    REQUIRE(X.size() == static_cast<Eigen::Index>(kBins));
+    const double scale = std::abs(exact(0.0));
+    for (std::size_t k = 0; k < kBins; ++k)
+      CHECK(std::abs(X[static_cast<Eigen::Index>(k)] - exact(static_cast<double>(k) * kDf)) < kTolerance * scale);
+    // Cut at the pulse's centre (a sample there for neither dt): half the area, to the
+    // edge cell's share (one sample of height 1 over dt).
+    const railvib::CVec half = fft::WindowTransform(x, t0, dt, 0.0, kCentre, kDf, 1);
+    CHECK(std::abs(half[0].real() - 0.5 * scale) < dt);
+  }
+  CHECK_THROWS_AS(fft::WindowTransform(Vec::Ones(4), 0.0, 0.0, 0.0, 1.0, kDf, 4), railvib::ConfigError);
+  CHECK_THROWS_AS(fft::WindowTransform(Vec::Ones(4), 0.0, 0.1, 0.0, 1.0, -1.0, 4), railvib::ConfigError);
+}
