@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <string>
 
 #include "railvib/core/bands.hpp"
 #include "railvib/core/fft.hpp"
@@ -31,10 +32,11 @@ vehicle::VehicleParams OneBogie() {
 screening::ScreeningSettings ScreenSettings() { return {}; }
 
 // Both paths through comparison::RunVerification, the comparison `railvib verify` runs.
-comparison::VerificationResult RunBoth(const site::SiteParams& site, screening::Excitation e) {
+comparison::VerificationResult RunBoth(const site::SiteParams& site, screening::Excitation e,
+                                       double speed = kSpeed) {
   const screening::Screening screen(site, ScreenSettings());
   comparison::VerificationCase c;
-  c.speed = kSpeed;
+  c.speed = speed;
   c.distances = kDistances;
   c.excitation = e;
   c.seed = 3;
@@ -53,18 +55,16 @@ Vec Energies(const CVec& spectrum, double df, const std::vector<bands::ThirdOcta
   return bands::BandEnergies(s, b);
 }
 double Db(double a, double b) { return 10.0 * std::log10(a / b); }
-}  // namespace
 
-TEST_CASE("Verify vs screening: moving constant axle loads agree in PPV and band levels",
-          "[timedomain][screening][moving]") {
-  const auto site = io::LoadSite("mevergnies");
-  const auto p = RunBoth(site, screening::Excitation::kAxleLoads);
+// Moving constant axle loads: both paths solve the same linear problem (the screening
+// exactly by Floquet, the time domain on a finite FE section with Newmark).
+void CheckAxleLoadsAgree(const site::SiteParams& site, double speed) {
+  const auto p = RunBoth(site, screening::Excitation::kAxleLoads, speed);
   const auto b = bands::ThirdOctaveBands(2.0, 80.0);
   for (std::size_t r = 0; r < kDistances.size(); ++r) {
     INFO("d = " << kDistances[r] << " m");
-    // Both paths solve the same linear problem (the screening exactly by Floquet, the
-    // time domain on a finite FE section with Newmark at 2.5e-4 s: period error
-    // (omega dt)^2/12 < 1e-3 at 80 Hz). Measured: 4e-4; PPV within 0.5 % (dimensionless).
+    // Newmark at 2.5e-4 s: period error (omega dt)^2/12 < 1e-3 at 80 Hz. Measured: up to
+    // 1.6e-3 (half-space, 150 km/h) and 1.2e-3 (layered, 100 km/h); PPV within 0.5 % (dimensionless).
     constexpr double kPpvTolerance = 0.005;
     const double ratio = p.ground.receivers[r].indicators.ppv / p.screening_section.receivers[r].indicators.ppv;
     CHECK_THAT(ratio, WithinAbs(1.0, kPpvTolerance));
@@ -81,6 +81,24 @@ TEST_CASE("Verify vs screening: moving constant axle loads agree in PPV and band
       CHECK_THAT(Db(et(i), es(i)), WithinAbs(0.0, kBandToleranceDb));
     }
   }
+}
+}  // namespace
+
+TEST_CASE("Verify vs screening: moving constant axle loads agree in PPV and band levels",
+          "[timedomain][screening][moving]") {
+  CheckAxleLoadsAgree(io::LoadSite("mevergnies"), kSpeed);
+}
+
+// On a layered site (a 3 m soft layer over the Mevergnies half-space) the two paths share
+// the layered ground transfer, with its trapped surface waves, and must agree as well.
+// At 100 km/h, 0.3 times the top layer's Rayleigh speed (93 m/s). At 150 km/h (0.45 c_R,
+// near the screening's 0.5 c_R warning) the PPV ratio at 10 m was measured at 1.0048:
+// the two paths part there, which is not understood yet (issue 12), so that speed is not
+// asserted here.
+TEST_CASE("Verify vs screening on a layered site: moving constant axle loads agree in PPV and band levels",
+          "[timedomain][screening][moving][layered]") {
+  constexpr double kLayeredSpeed = 27.78;  // 100 km/h [m/s]
+  CheckAxleLoadsAgree(io::LoadSite(std::string(RAILVIB_TEST_DATA_DIR) + "/soft_layer_site.toml"), kLayeredSpeed);
 }
 
 TEST_CASE("Verify vs screening: with a small unevenness the nonlinear run reduces to the linear model",
