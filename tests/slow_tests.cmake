@@ -11,6 +11,7 @@ set(railvib_slow_tests
   "soil/Moving point load: the transfer's PPV within 2 % of the oracle at 5-200 m and 50-500 km/h"
   "cli/screen on a layered site: the moving axle loads' PPV goes from the bottom material's to the top's with the layer's thickness"
   "soil/Layered mixed-domain transfer inverted over k_x is the point-load G"
+  "comparison/Verify vs screening on a layered site: moving constant axle loads agree in PPV and band levels"
   # CLI tests that took over 19 s under the sanitizers (CI of 046f10c, 2026-12-17): each
   # drives library code that the subsystems' unit tests run under the sanitizers too, and
   # they all run in the normal build.
