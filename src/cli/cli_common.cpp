@@ -53,9 +53,41 @@ std::string FailureMessage(const CLI::App* app, const CLI::Error& e) {
 }
 
 std::string OverrideMessage(const io::OverrideError& e) {
-  const bool vehicle = e.kind == io::PresetKind::kVehicle;
-  return std::string(vehicle ? "--set-vehicle '" : "--set-site '") + e.assignment + "' (" +
-         (vehicle ? "vehicle " : "site ") + e.preset + "): " + e.reason;
+  const char* flag = e.kind == io::PresetKind::kVehicle ? "--set-vehicle '"
+                     : e.kind == io::PresetKind::kSite  ? "--set-site '"
+                                                        : "--set-screening '";
+  const char* what = e.kind == io::PresetKind::kVehicle ? "vehicle "
+                     : e.kind == io::PresetKind::kSite  ? "site "
+                                                        : "screening settings ";
+  return std::string(flag) + e.assignment + "' (" + what + e.preset + "): " + e.reason;
+}
+
+void AddScreeningOptions(CLI::App* cmd, ScreeningOptions& o) {
+  cmd->add_option("--screening", o.preset,
+                  "the screening's numerical settings: a built-in name (" +
+                      BuiltinList(io::PresetKind::kScreening) +
+                      ") or a .toml file of kind = \"screening\" (keys: `railvib preset dump default`)")
+      ->capture_default_str();
+  cmd->add_option("--set-screening", o.set,
+                  "override a screening setting, e.g. record_lead_per_distance=12 or ground.remainder_reach_m=300 "
+                  "(repeatable)");
+}
+
+screening::ScreeningSettings LoadScreeningOptions(const ScreeningOptions& o) {
+  std::vector<std::string> overrides;
+  for (const auto& s : o.set) {
+    const auto start = s.find_first_not_of(' ');
+    const bool prefixed = start != std::string::npos && s.compare(start, 10, "screening.") == 0;
+    overrides.push_back(prefixed ? s : "screening." + s.substr(start == std::string::npos ? 0 : start));
+  }
+  try {
+    return io::LoadScreeningSettings(o.preset, overrides);
+  } catch (const io::OverrideError& e) {
+    // Name the override as the user gave it.
+    for (std::size_t i = 0; i < overrides.size(); ++i)
+      if (overrides[i] == e.assignment) throw io::OverrideError(e.kind, e.preset, o.set[i], e.reason);
+    throw;
+  }
 }
 
 std::string SpeedRangeHelp() {

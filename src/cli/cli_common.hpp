@@ -45,6 +45,16 @@ struct CaseOptions {
   std::vector<std::string> set_site;
 };
 
+/// --screening NAME|FILE and --set-screening KEY=VALUE (keys under [screening], the
+/// prefix "screening." optional).
+struct ScreeningOptions {
+  std::string preset{"default"};
+  std::vector<std::string> set;
+};
+void AddScreeningOptions(CLI::App* cmd, ScreeningOptions& o);
+/// @throws ConfigError / io::OverrideError naming the file, key, value and range.
+screening::ScreeningSettings LoadScreeningOptions(const ScreeningOptions& o);
+
 void AddVehicleOption(CLI::App* cmd, CaseOptions& o);
 void AddSiteOption(CLI::App* cmd, CaseOptions& o);
 

@@ -25,7 +25,7 @@ struct Resolved {
 };
 
 Resolved ResolveAnyKind(const std::string& name_or_path) {
-  for (const auto kind : {io::PresetKind::kVehicle, io::PresetKind::kSite}) {
+  for (const auto kind : {io::PresetKind::kVehicle, io::PresetKind::kSite, io::PresetKind::kScreening}) {
     for (const auto& n : io::BuiltinNames(kind))
       if (n == name_or_path) return {kind, io::ResolvePreset(kind, name_or_path)};
   }
@@ -61,7 +61,7 @@ void PrintDump(const std::vector<io::KeyInfo>& rows) {
 }  // namespace
 
 void RegisterPreset(CLI::App& app) {
-  auto* cmd = app.add_subcommand("preset", "list, check, dump or show presets (vehicles and sites)");
+  auto* cmd = app.add_subcommand("preset", "list, check, dump or show presets (vehicles, sites, screening settings)");
   cmd->require_subcommand(1);
 
   auto* list = cmd->add_subcommand("list", "list the built-in presets");
@@ -72,7 +72,7 @@ void RegisterPreset(CLI::App& app) {
 
   static std::string check_file;
   auto* check = cmd->add_subcommand(
-      "check", "validate a preset file (its `kind` key says vehicle, site or criteria)");
+      "check", "validate a preset file (its `kind` key says vehicle, site, screening or criteria)");
   check->add_option("file", check_file, "preset name or .toml path")->required();
   check->callback([] {
     if (io::IsCriteriaFile(check_file)) {  // presets/criteria/*.toml and users' criteria files
@@ -86,9 +86,12 @@ void RegisterPreset(CLI::App& app) {
       const auto v = io::ParseVehicle(r.source.text, r.source.display);
       std::cout << r.source.display << ": valid vehicle preset '" << v.name << "' (" << v.bogies.size()
                 << " bogies, " << 2 * v.bogies.size() << " axles)\n";
-    } else {
+    } else if (r.kind == io::PresetKind::kSite) {
       const auto s = io::ParseSite(r.source.text, r.source.display);
       std::cout << r.source.display << ": valid site preset '" << s.name << "'\n";
+    } else {
+      io::ParseScreeningSettings(r.source.text, r.source.display);
+      std::cout << r.source.display << ": valid screening settings\n";
     }
   });
 
@@ -100,8 +103,10 @@ void RegisterPreset(CLI::App& app) {
     std::cout << "# " << r.source.display << "\n";
     if (r.kind == io::PresetKind::kVehicle)
       PrintDump(Dump(io::ParseVehicle(r.source.text, r.source.display)));
-    else
+    else if (r.kind == io::PresetKind::kSite)
       PrintDump(Dump(io::ParseSite(r.source.text, r.source.display)));
+    else
+      PrintDump(io::DumpScreeningSettings(io::ParseScreeningSettings(r.source.text, r.source.display)));
   });
 
   static std::string show_name;

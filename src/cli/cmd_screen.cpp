@@ -46,6 +46,7 @@ struct ScreenOptions {
   std::vector<std::string> vehicles{"thalys"};
   std::string site{"mevergnies"};
   std::vector<std::string> set_vehicle, set_site;
+  ScreeningOptions screening_settings;
   std::string speeds_kmh{"150"};
   std::string distances{"5,10,20,40"};
   std::string excitation{"full"};
@@ -170,7 +171,7 @@ ResolvedCases ResolveCases(const ScreenOptions& o, const std::vector<CaseSpec>& 
       if (!screen) {
         // The first run on a site and speed builds the transfers (seconds, minutes on a
         // layered soil): a bar per stage on a terminal; warm runs never show one.
-        screening::ScreeningSettings settings;
+        screening::ScreeningSettings settings = LoadScreeningOptions(o.screening_settings);
         settings.progress = StageProgress("first run on this site and speed: ", true);
         screen = std::make_unique<screening::Screening>(io::LoadSite(c.site, c.set_site), std::move(settings));
       }
@@ -475,6 +476,7 @@ void RegisterScreen(CLI::App& app) {
   cmd->add_option("--distances", o.distances,
                   "receiver distances from the track centre line [m] in " + DistanceRangeHelp() + ", comma-separated")
       ->capture_default_str();
+  AddScreeningOptions(cmd, o.screening_settings);
   cmd->add_option("--excitation", o.excitation,
                   "axle-loads (moving constant loads), smooth (multibody on a perfect rail), full (with unevenness)")
       ->check(CLI::IsMember({"axle-loads", "smooth", "full"}))

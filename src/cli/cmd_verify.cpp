@@ -56,6 +56,7 @@ namespace {
 
 struct VerifyOptions {
   CaseOptions c;
+  ScreeningOptions screening_settings;
   double speed_kmh = 150.0;
   std::string distances{"10,20"};
   std::string excitation{"full"};
@@ -222,7 +223,7 @@ void RunVerify(const VerifyOptions& o) {
   const double speed = units::KmhToMps(o.speed_kmh);
   const bool compare = !o.no_compare;
 
-  const screening::ScreeningSettings scr_settings{};
+  const screening::ScreeningSettings scr_settings = LoadScreeningOptions(o.screening_settings);
   const screening::Screening screen(site, scr_settings);
   comparison::VerificationCase vc;
   vc.speed = speed;
@@ -475,6 +476,7 @@ void RegisterVerify(CLI::App& app) {
       "screening for the same case: PPV ratio and one-third octave level differences");
   AddVehicleOption(cmd, o.c);
   AddSiteOption(cmd, o.c);
+  AddScreeningOptions(cmd, o.screening_settings);
   cmd->add_option("--speed", o.speed_kmh, "train speed [km/h] in " + SpeedRangeHelp())->capture_default_str();
   cmd->add_option("--distances", o.distances,
                   "receiver distances from the track centre line [m] in " + DistanceRangeHelp() + ", comma-separated")

@@ -13,8 +13,22 @@
 namespace railvib::io {
 namespace {
 
-const char* KindFolder(PresetKind k) { return k == PresetKind::kVehicle ? "vehicles" : "sites"; }
-const char* KindWord(PresetKind k) { return k == PresetKind::kVehicle ? "vehicle" : "site"; }
+const char* KindFolder(PresetKind k) {
+  return k == PresetKind::kVehicle ? "vehicles" : k == PresetKind::kSite ? "sites" : "screening";
+}
+const char* KindWord(PresetKind k) {
+  return k == PresetKind::kVehicle ? "vehicle" : k == PresetKind::kSite ? "site" : "screening";
+}
+
+// A screening-settings preset: its one table [screening].
+struct ScreeningPreset {
+  screening::ScreeningSettings screening{};
+};
+template <class Archive>
+void Serialize(Archive& a, ScreeningPreset& p) {
+  a.Table("screening", p.screening, "the screening's numerical settings (screening/screening.hpp)");
+}
+void Validate(const ScreeningPreset& p) { screening::Validate(p.screening); }
 
 bool LooksLikePath(const std::string& s) {
   return s.find('/') != std::string::npos || s.ends_with(".toml") || std::filesystem::exists(s);
@@ -140,15 +154,27 @@ SiteParams LoadSite(const std::string& name_or_path, const std::vector<std::stri
   return ParseSite(src.text, src.display, overrides);
 }
 
+screening::ScreeningSettings ParseScreeningSettings(const std::string& text, const std::string& display,
+                                                    const std::vector<std::string>& overrides) {
+  return ParseAs<ScreeningPreset>(PresetKind::kScreening, text, display, overrides).screening;
+}
+screening::ScreeningSettings LoadScreeningSettings(const std::string& name_or_path,
+                                                   const std::vector<std::string>& overrides) {
+  const PresetSource src = ResolvePreset(PresetKind::kScreening, name_or_path);
+  return ParseScreeningSettings(src.text, src.display, overrides);
+}
+
 PresetKind DeclaredKind(const std::string& text, const std::string& display) {
   TomlDocument doc(text, display);
   const toml::node* k = doc.impl().root.get("kind");
   if (!k || !k->is_string())
-    throw ConfigError(display + ": missing key 'kind' (kind = \"vehicle\" or kind = \"site\")");
+    throw ConfigError(display + ": missing key 'kind' (kind = \"vehicle\", \"site\" or \"screening\")");
   const std::string got = k->as_string()->get();
   if (got == "vehicle") return PresetKind::kVehicle;
   if (got == "site") return PresetKind::kSite;
-  throw ConfigError(display + ": key 'kind' = \"" + got + "\" is not one of the accepted values: \"vehicle\", \"site\"");
+  if (got == "screening") return PresetKind::kScreening;
+  throw ConfigError(display + ": key 'kind' = \"" + got +
+                    "\" is not one of the accepted values: \"vehicle\", \"site\", \"screening\"");
 }
 
 std::string ToToml(const VehicleParams& p, const std::string& header) {
@@ -164,6 +190,22 @@ std::string ToToml(const SiteParams& p, const std::string& header) {
   w.Text("kind", kind, "preset kind");
   Serialize(w, const_cast<SiteParams&>(p));
   return w.str(header);
+}
+
+std::string ToToml(const screening::ScreeningSettings& p, const std::string& header) {
+  TomlWriter w;
+  std::string kind = "screening";
+  w.Text("kind", kind, "preset kind");
+  ScreeningPreset preset{p};
+  Serialize(w, preset);
+  return w.str(header);
+}
+
+std::vector<KeyInfo> DumpScreeningSettings(const screening::ScreeningSettings& p) {
+  DumpArchive a;
+  ScreeningPreset preset{p};
+  Serialize(a, preset);
+  return a.rows();
 }
 
 }  // namespace railvib::io

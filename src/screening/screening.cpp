@@ -135,8 +135,7 @@ struct Screening::Impl {
         num_threads(st.num_threads > 0 ? st.num_threads
                                        : std::max(1, static_cast<int>(std::thread::hardware_concurrency()))) {
     period_bays = ProfilePeriodBays(s);
-    if (!(settings.sample_rate_hz > 2.0 * settings.max_freq_hz))
-      throw ConfigError("screening: sample rate must exceed twice the highest frequency");
+    Validate(settings);
   }
 
   const TrackReceptance& Receptance() const {
@@ -500,6 +499,19 @@ void AddComb(CVec& comb, double amplitude, double delay, double df) {
 
 
 }  // namespace
+
+void Validate(const ScreeningSettings& s) {
+  ScreeningSettings copy = s;
+  ValidateArchive check("screening");
+  Serialize(check, copy);
+  if (!(s.sample_rate_hz > 2.0 * s.max_freq_hz)) {
+    std::ostringstream m;
+    m << "key 'screening.sample_rate_Hz' = " << s.sample_rate_hz
+      << ": the sample rate must exceed twice the highest frequency (screening.max_freq_Hz = " << s.max_freq_hz
+      << " Hz), i.e. be above " << 2.0 * s.max_freq_hz << " Hz";
+    throw ConfigError(m.str());
+  }
+}
 
 ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const ScreeningCase& c) const {
   const Impl& im = *impl_;

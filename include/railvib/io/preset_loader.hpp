@@ -9,6 +9,8 @@
 
 #include "railvib/core/error.hpp"
 
+#include "railvib/io/toml_archive.hpp"
+#include "railvib/screening/screening.hpp"
 #include "railvib/site/site_params.hpp"
 #include "railvib/vehicle/vehicle_params.hpp"
 
@@ -18,7 +20,7 @@ using site::SiteParams;
 using vehicle::VehicleParams;
 
 /// "vehicle" or "site".
-enum class PresetKind { kVehicle, kSite };
+enum class PresetKind { kVehicle, kSite, kScreening };
 
 /// The text and a display name for a preset name or path.
 struct PresetSource {
@@ -63,5 +65,17 @@ std::vector<std::string> BuiltinNames(PresetKind kind);
 /// Resolved parameters as TOML text (with doc comments).
 std::string ToToml(const VehicleParams& p, const std::string& header = {});
 std::string ToToml(const SiteParams& p, const std::string& header = {});
+
+/// The screening's numerical settings from a preset of kind = "screening" (one table
+/// [screening], keys as screening::Serialize; presets/screening/default.toml holds the
+/// defaults). Overrides "key=value" name keys under screening., e.g.
+/// "screening.record_lead_m=300". @throws ConfigError / OverrideError naming the key.
+screening::ScreeningSettings ParseScreeningSettings(const std::string& text, const std::string& display,
+                                                    const std::vector<std::string>& overrides = {});
+screening::ScreeningSettings LoadScreeningSettings(const std::string& name_or_path,
+                                                   const std::vector<std::string>& overrides = {});
+std::string ToToml(const screening::ScreeningSettings& p, const std::string& header = {});
+/// Every key of the [screening] table with unit, range, value and doc (`preset dump`).
+std::vector<KeyInfo> DumpScreeningSettings(const screening::ScreeningSettings& p);
 
 }  // namespace railvib::io

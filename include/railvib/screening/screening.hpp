@@ -107,6 +107,31 @@ struct ScreeningSettings {
   std::function<void(const std::string& stage, double fraction)> progress{};
 };
 
+/// The numerical settings as the [screening] preset table (presets/screening/default.toml,
+/// `railvib preset dump default`, `--screening` and `--set-screening`): every field that
+/// can change a result. Not listed: the disk cache (RAILVIB_CACHE_DIR, identical results
+/// either way) and the progress callback.
+template <class Archive>
+void Serialize(Archive& a, ScreeningSettings& s) {
+  a.Value("max_freq_Hz", s.max_freq_hz, Bound::OpenClosed(0.0, 1000.0), "highest frequency of the ground response");
+  a.Value("sample_rate_Hz", s.sample_rate_hz, Bound::OpenClosed(0.0, 4000.0),
+          "sampling rate of the time histories (more than twice max_freq_Hz)");
+  a.Value("record_lead_m", s.record_lead_m, Bound::Positive(),
+          "the record starts when the nose is this far before x = 0 (or record_lead_per_distance x the farthest receiver)");
+  a.Value("record_lead_per_distance", s.record_lead_per_distance, Bound::NonNegative(),
+          "record lead per metre of the farthest receiver's distance");
+  a.Value("kernel_tolerance", s.kernel_tolerance, Bound::OpenClosed(0.0, 0.01),
+          "|Psi| below this fraction of its maximum is dropped from the receiver transfers");
+  a.Value("parametric_excitation", s.parametric_excitation,
+          "include the sleeper-passage (parametric) excitation in the smooth and full excitations");
+  a.Value("num_threads", s.num_threads, Bound::Range(0.0, 1024.0), "threads (0: the hardware's)");
+  a.Table("ground", s.ground, "the ground transfer's remainder sum (soil/ground_transfer.hpp)");
+}
+
+/// Bounds (Serialize) and the cross-field rule sample_rate_hz > 2 max_freq_hz.
+/// @throws ConfigError naming the key, its value and the allowed range.
+void Validate(const ScreeningSettings& s);
+
 /// Farthest receiver distance the screening accepts [m].
 inline constexpr double kMaxReceiverDistance = 300.0;
 

@@ -47,6 +47,7 @@
 #include <span>
 #include <vector>
 
+#include "railvib/core/archive.hpp"
 #include "railvib/core/types.hpp"
 #include "railvib/soil/greens_split.hpp"
 #include "railvib/soil/greens_table.hpp"
@@ -71,6 +72,22 @@ struct GroundTransferSettings {
   /// none of them) [m] >= 0.
   double max_receiver_distance_m = 0.0;
 };
+
+/// The keys of the [screening.ground] preset table (the bounds CheckSettings enforces).
+template <class Archive>
+void Serialize(Archive& a, GroundTransferSettings& s) {
+  a.Value("remainder_reach_m", s.remainder_reach_m, Bound::Positive(), "R_0, smallest reach of the remainder G_h");
+  a.Value("remainder_reach_wavelengths", s.remainder_reach_wavelengths, Bound::NonNegative(),
+          "reach of G_h in shear wavelengths (the larger of the two reaches is used)");
+  a.Value("taper_fraction", s.taper_fraction, Bound::ClosedOpen(0.0, 1.0),
+          "cosine taper of G_h over this outer fraction of the reach");
+  a.Value("points_per_wavelength", s.points_per_wavelength, Bound::Range(4.0, 1e3),
+          "G_h table samples per Rayleigh wavelength");
+  a.Value("ring_cut_exponent", s.ring_cut_exponent, Bound::Positive(),
+          "the Floquet ring drops closed-form terms below e^-this of their value at the soil's waves");
+  a.Value("max_receiver_distance_m", s.max_receiver_distance_m, Bound::NonNegative(),
+          "farthest receiver served (0: set by each run from its receivers)");
+}
 
 /// Where the track loads the soil: sleeper spacing and the rail seats' distance.
 struct TrackFootprint {

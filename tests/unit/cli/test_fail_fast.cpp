@@ -463,3 +463,55 @@ TEST_CASE("screen on a layered site: the moving axle loads' PPV goes from the bo
   CHECK(p_thick < p_top);
   CHECK(p_thick - p_bottom > 0.5 * (p_top - p_bottom));
 }
+
+// The screening's numerical settings are data (issue 17): a preset of kind "screening",
+// listed by `preset dump`, read by --screening and changed by --set-screening, with the
+// same errors as the site's and the vehicle's keys.
+TEST_CASE("screening settings: preset dump lists them, --set-screening and --screening set them, bad values are input errors",
+          "[cli][fail-fast][settings]") {
+  const TempDir tmp;
+  const Run dump = tmp.RunCli("preset dump default");
+  REQUIRE(dump.exit_code == 0);
+  for (const char* key : {"screening.max_freq_Hz", "screening.record_lead_m", "screening.record_lead_per_distance",
+                          "screening.kernel_tolerance", "screening.ground.remainder_reach_m"})
+    CHECK(Contains(dump.out, key));
+  CHECK(Contains(dump.out, "screening.record_lead_m                       m "));
+  CHECK(tmp.RunCli("preset check default").exit_code == 0);
+
+  const Run range = tmp.RunCli("screen --set-screening record_lead_per_distance=-1");
+  CheckInputError(tmp, range, "error: --set-screening 'record_lead_per_distance=-1' (screening settings built-in preset 'default'");
+  CHECK(Contains(range.err, "[0, inf)"));
+  CheckInputError(tmp, tmp.RunCli("screen --set-screening no_such_key=1"),
+                  "error: --set-screening 'no_such_key=1' (screening settings");
+  const Run cross = tmp.RunCli("verify --set-screening max_freq_Hz=200");
+  CheckInputError(tmp, cross, "error: ");
+  CHECK(Contains(cross.err, "'screening.sample_rate_Hz' = 256"));
+  CHECK(Contains(cross.err, "above 400 Hz"));
+
+  // A lower band limit, from a flag and from a file (the default's text, `preset show`,
+  // edited): the same run, and no band above it.
+  std::string text = tmp.RunCli("preset show default").out;
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"max_freq_Hz = 100.0", "max_freq_Hz = 50.0"},
+                                 {"sample_rate_Hz = 256.0", "sample_rate_Hz = 128.0"}}) {
+    REQUIRE(text.find(from) != std::string::npos);
+    text.replace(text.find(from), from.size(), to);
+  }
+  const fs::path file = tmp.path() / "coarse.toml";
+  std::ofstream(file) << text;
+  const std::string run = "screen --excitation axle-loads --distances 10 --json";
+  const Run flag = tmp.RunCli(run + " --set-screening max_freq_Hz=50 --set-screening screening.sample_rate_Hz=128");
+  const Run from_file = tmp.RunCli(run + " --screening '" + file.string() + "'");
+  REQUIRE(flag.exit_code == 0);
+  REQUIRE(from_file.exit_code == 0);
+  const auto bands_of = [](const std::string& json) { return json.substr(json.find("\"third_octave_bands\"")); };
+  const auto nominal_max = [](const std::string& json) {
+    double f_max = 0.0;
+    for (std::size_t at = json.find("\"nominal_hz\": "); at != std::string::npos;
+         at = json.find("\"nominal_hz\": ", at + 1))
+      f_max = std::max(f_max, std::stod(json.substr(at + 14)));
+    return f_max;
+  };
+  CHECK(bands_of(flag.out).substr(0, 4000) == bands_of(from_file.out).substr(0, 4000));
+  CHECK(nominal_max(flag.out) <= 50.0);
+  CHECK(nominal_max(tmp.RunCli(run).out) > 50.0);
+}

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "railvib/core/error.hpp"
@@ -115,4 +116,23 @@ TEST_CASE("Train geometries give the paper's passage frequencies at 150 km/h", "
   CHECK(vehicle::Axles(io::LoadVehicle("eurostar")).size() == 48);
   CHECK(vehicle::Axles(io::LoadVehicle("ice")).size() == 32);
   CHECK(vehicle::Axles(io::LoadVehicle("freight")).size() == 24);
+}
+
+// presets/screening/default.toml is the struct's defaults, key for key and bit for bit
+// (KeyTextArchive writes doubles in hexfloat), and it round-trips through ToToml.
+TEST_CASE("The default screening settings preset holds ScreeningSettings' defaults exactly", "[io][presets][settings]") {
+  const auto key_text = [](screening::ScreeningSettings s) {
+    std::ostringstream out;
+    KeyTextArchive a(out);
+    Serialize(a, s);
+    return out.str();
+  };
+  const auto loaded = io::LoadScreeningSettings("default");
+  CHECK(key_text(loaded) == key_text(screening::ScreeningSettings{}));
+  CHECK(key_text(io::ParseScreeningSettings(io::ToToml(loaded), "round trip")) == key_text(loaded));
+  const auto changed = io::LoadScreeningSettings("default", {"screening.ground.remainder_reach_m=300"});
+  CHECK(changed.ground.remainder_reach_m == 300.0);
+  CHECK_THROWS_WITH(io::LoadScreeningSettings("default", {"screening.kernel_tolerance=0.5"}),
+                    Contains("screening.kernel_tolerance") && Contains("(0, 0.01]"));
+  CHECK_THROWS_AS(io::ParseSite(io::ToToml(loaded), "a settings file"), ConfigError);  // its kind is not site
 }
