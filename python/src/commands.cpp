@@ -99,7 +99,7 @@ py::dict Receptance(py::handle vehicle_arg, py::handle site_arg, py::handle f) {
 }
 
 void CheckPositiveOption(const std::string& option, double v) {  // as src/cli/cmd_greens.cpp
-  if (!(v > 0.0) || !std::isfinite(v)) throw ConfigError(option + " = " + Num(v) + " is outside the allowed range (0, inf)");
+  if (!(v > 0.0) || !std::isfinite(v)) throw ConfigError(option + " = " + GeneralNumber(v) + " is outside the allowed range (0, inf)");
 }
 
 py::dict Greens(py::handle site_arg, py::handle r_arg, py::handle f, bool impulse, bool step, double time_df,
@@ -110,19 +110,19 @@ py::dict Greens(py::handle site_arg, py::handle r_arg, py::handle f, bool impuls
   constexpr double kMaxDistance = 2000.0;  // [m], cmd_greens.cpp: the wavenumber integration's set-up
   for (double x : r)
     if (x > kMaxDistance)
-      throw ConfigError("r_m: distance " + Num(x) + " m is outside the allowed range (0, " + Num(kMaxDistance) + "] m");
+      throw ConfigError("r_m: distance " + GeneralNumber(x) + " m is outside the allowed range (0, " + GeneralNumber(kMaxDistance) + "] m");
   const std::vector<double> freqs = FrequencyArg("f", f);
   const bool time = impulse || step;
   if (time) {
     CheckPositiveOption("time_df_hz", time_df);
     CheckPositiveOption("time_fmax_hz", time_fmax);
     if (!(time_fmax >= time_df))
-      throw ConfigError("time_fmax_hz = " + Num(time_fmax) + " Hz is outside the allowed range [time_df_hz = " +
-                        Num(time_df) + " Hz, inf)");
-    if (!(taper >= 0.0 && taper <= 1.0)) throw ConfigError("taper = " + Num(taper) + " is outside the allowed range [0, 1]");
+      throw ConfigError("time_fmax_hz = " + GeneralNumber(time_fmax) + " Hz is outside the allowed range [time_df_hz = " +
+                        GeneralNumber(time_df) + " Hz, inf)");
+    if (!(taper >= 0.0 && taper <= 1.0)) throw ConfigError("taper = " + GeneralNumber(taper) + " is outside the allowed range [0, 1]");
     constexpr double kMaxTimeFrequencies = 1 << 20;  // memory guard for the time grid, as the CLI
     if (time_fmax / time_df > kMaxTimeFrequencies)
-      throw ConfigError("time_fmax_hz / time_df_hz = " + Num(time_fmax / time_df) +
+      throw ConfigError("time_fmax_hz / time_df_hz = " + GeneralNumber(time_fmax / time_df) +
                         " frequencies is outside the allowed range [1, 1048576]: raise time_df_hz or lower time_fmax_hz");
   }
   const auto site = SiteArg(site_arg);

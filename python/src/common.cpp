@@ -200,12 +200,6 @@ py::object Table::DataFrame() const {
 
 // ------------------------------------------------------------------ arguments
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 std::uint64_t SeedArg(const std::string& what, py::handle seed) {
   const std::string range = "[0, " + std::to_string(kMaxSeed) + "]";
   if (PyBool_Check(seed.ptr()) || !PyIndex_Check(seed.ptr()))
@@ -238,7 +232,7 @@ void CheckPositive(const std::string& what, const std::vector<double>& v) {
   if (v.empty()) throw ConfigError(what + ": expected at least one positive number");
   for (double x : v)
     if (!(x > 0.0) || !std::isfinite(x))
-      throw ConfigError(what + " = " + Num(x) + " is outside the allowed range (0, inf)");
+      throw ConfigError(what + " = " + GeneralNumber(x) + " is outside the allowed range (0, inf)");
 }
 
 std::vector<double> FrequencyArg(const std::string& what, py::handle f) {
@@ -262,7 +256,7 @@ std::vector<double> FrequencyArg(const std::string& what, py::handle f) {
   if (out.empty()) throw ConfigError(what + ": give at least one frequency");
   for (double x : out)
     if (!(x >= 0.0) || !std::isfinite(x))
-      throw ConfigError(what + " = " + Num(x) + " Hz is outside the allowed range [0, inf) Hz");
+      throw ConfigError(what + " = " + GeneralNumber(x) + " Hz is outside the allowed range [0, inf) Hz");
   return out;
 }
 

@@ -14,6 +14,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include "railvib/core/format.hpp"
 #include "railvib/core/types.hpp"
 
 namespace railvib::python {
@@ -68,7 +69,6 @@ std::vector<double> NumbersArg(const std::string& what, py::handle v);
 void CheckPositive(const std::string& what, const std::vector<double>& v);
 /// "min:max:step" [Hz] as the CLI's --f, or a list of frequencies [Hz].
 std::vector<double> FrequencyArg(const std::string& what, py::handle f);
-std::string Num(double v);  ///< shortest form, as the CLI prints values in messages
 
 // ------------------------------------------------------------------ Ctrl-C
 /// Ctrl-C for long runs that release the GIL. Poll() may be called from any thread;

@@ -183,7 +183,7 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
     throw ConfigError("seed " + std::to_string(seed) + " with realisations " + std::to_string(realisations) +
                       ": the seeds seed .. seed + realisations - 1 must stay in [0, " + std::to_string(kMaxSeed) + "]");
   if (!(max_memory_gb > 0.0) || !std::isfinite(max_memory_gb))
-    throw ConfigError("max_memory_gb " + Num(max_memory_gb) + " is outside the allowed range (0, inf) GB");
+    throw ConfigError("max_memory_gb " + GeneralNumber(max_memory_gb) + " is outside the allowed range (0, inf) GB");
   const auto vehicle_obj = VehicleObject(vehicle_arg);
   vehicle_obj->Validate();
   auto out = std::make_shared<ScreenResult>();
@@ -222,10 +222,10 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
 
   const screening::CostEstimate cost = s.screen->EstimateCost(o.vehicle, sc);
   if (cost.cache_bytes > max_memory_gb * 1e9)
-    throw ConfigError("estimate: up to " + Num(cost.cache_bytes / 1e9) + " GB of memory for the caches of this case (" +
+    throw ConfigError("estimate: up to " + GeneralNumber(cost.cache_bytes / 1e9) + " GB of memory for the caches of this case (" +
                       std::to_string(cost.num_receivers) + " receivers, " + std::to_string(cost.num_bins) +
                       " frequency bins x " + std::to_string(cost.num_lines) + " wavenumber lines), beyond the limit of " +
-                      Num(max_memory_gb) + " GB (max_memory_gb): use fewer receivers or raise max_memory_gb");
+                      GeneralNumber(max_memory_gb) + " GB (max_memory_gb): use fewer receivers or raise max_memory_gb");
   out->report.estimated_memory_bytes = cost.cache_bytes;
   out->report.estimated_cpu_seconds = cost.seconds;
   {
@@ -639,8 +639,8 @@ void RegisterScreening(py::module_& m) {
           "The CLI's `railvib screen --json` for this case (its estimate: this case's caches).")
       .def("__repr__", [](const ScreenResult& s) {
         std::string d;
-        for (const auto& rr : s.outcome.result.receivers) d += (d.empty() ? "" : ", ") + Num(rr.distance);
-        return "<railvib.ScreenResult " + s.outcome.vehicle.name + " at " + Num(s.outcome.spec.speed) + " m/s on " +
+        for (const auto& rr : s.outcome.result.receivers) d += (d.empty() ? "" : ", ") + GeneralNumber(rr.distance);
+        return "<railvib.ScreenResult " + s.outcome.vehicle.name + " at " + GeneralNumber(s.outcome.spec.speed) + " m/s on " +
                s.outcome.site.name + ", " + s.report.excitation + ", seed " + std::to_string(s.report.seed) +
                ", receivers at " + d + " m>";
       });

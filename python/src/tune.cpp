@@ -251,7 +251,7 @@ py::dict PairedDict(const opt::PairedChange& p) {  // WritePaired of src/cli/cmd
 std::pair<double, double> RangeArg(const std::string& what, py::handle v) {
   const std::vector<double> x = NumbersArg(what, v);
   if (x.size() != 2) throw py::type_error(what + ": expected (lower, upper)");
-  if (!(x[0] > 0.0 && x[1] >= x[0])) throw ConfigError(what + " (" + Num(x[0]) + ", " + Num(x[1]) + "): need 0 < lower <= upper");
+  if (!(x[0] > 0.0 && x[1] >= x[0])) throw ConfigError(what + " (" + GeneralNumber(x[0]) + ", " + GeneralNumber(x[1]) + "): need 0 < lower <= upper");
   return {x[0], x[1]};
 }
 
@@ -510,9 +510,9 @@ void RegisterTune(py::module_& m) {
         std::string s = "<railvib.TuneResult " + t.result.initial_vehicle.name + ":";
         for (std::size_t j = 0; j < t.result.parameters.size(); ++j)
           s += std::string(" ") + opt::SuspensionParameterName(t.result.parameters[j]) + " " +
-               Num(opt::Field(t.result.initial_vehicle.bogie_types.front(), t.result.parameters[j])) + " -> " +
-               Num(t.result.optimiser.optimum[j]);
-        return s + ", cost " + Num(t.result.optimiser.initial_cost) + " -> " + Num(t.result.optimiser.final_cost) + ">";
+               GeneralNumber(opt::Field(t.result.initial_vehicle.bogie_types.front(), t.result.parameters[j])) + " -> " +
+               GeneralNumber(t.result.optimiser.optimum[j]);
+        return s + ", cost " + GeneralNumber(t.result.optimiser.initial_cost) + " -> " + GeneralNumber(t.result.optimiser.final_cost) + ">";
       });
 
   m.def("tune", &Tune, py::arg("vehicle") = "thalys", py::arg("site") = "mevergnies", py::kw_only(),

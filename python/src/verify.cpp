@@ -128,7 +128,7 @@ void ApplyRunOptions(TrainTrackSettings& ts, const py::kwargs& kw) {
     if (name == "dt" || name == "elements_per_bay" || name == "record_rate_hz") {
       const double x = item.second.cast<double>();
       if (!(x > 0.0))
-        throw ConfigError("train/track settings: " + name + " = " + Num(x) +
+        throw ConfigError("train/track settings: " + name + " = " + GeneralNumber(x) +
                           " is outside the allowed range (0, inf) (leave it out for the default)");
     }
     obj.attr(name.c_str()) = item.second;
@@ -381,7 +381,7 @@ void RegisterVerify(py::module_& m) {
           "to_dataframe", [](const VerifyResult& r, const std::string& t) { return TableOf(r, t).DataFrame(); },
           py::arg("table") = "summary", "to_records(table) as a pandas.DataFrame")
       .def("__repr__", [](const VerifyResult& r) {
-        return "<railvib.VerifyResult " + r.vehicle.name + " at " + Num(r.v.run.speed) + " m/s: " +
+        return "<railvib.VerifyResult " + r.vehicle.name + " at " + GeneralNumber(r.v.run.speed) + " m/s: " +
                std::to_string(r.v.run.num_steps) + " steps" + (r.compare ? ", compared with the screening" : "") + ">";
       });
 

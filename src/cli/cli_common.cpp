@@ -21,6 +21,7 @@
 #include "railvib/io/toml_archive.hpp"
 #include "railvib/screening/screening.hpp"
 #include "railvib/soil/greens_cache.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/core/units.hpp"
 
 namespace railvib::cli {
@@ -32,11 +33,6 @@ std::string BuiltinList(io::PresetKind k) {
   return s;
 }
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 }  // namespace
 
 std::string FailureMessage(const CLI::App* app, const CLI::Error& e) {
@@ -59,7 +55,7 @@ std::string OverrideMessage(const io::OverrideError& e) {
 }
 
 std::string SpeedRangeHelp() {
-  return "[" + Num(units::MpsToKmh(screening::kMinSpeed)) + ", " + Num(units::MpsToKmh(screening::kMaxSpeed)) +
+  return "[" + GeneralNumber(units::MpsToKmh(screening::kMinSpeed)) + ", " + GeneralNumber(units::MpsToKmh(screening::kMaxSpeed)) +
          "] km/h";
 }
 

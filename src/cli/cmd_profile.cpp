@@ -27,6 +27,7 @@
 #include "commands.hpp"
 #include "run_output.hpp"
 #include "railvib/core/error.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/atomic_file.hpp"
 #include "railvib/io/csv.hpp"
@@ -60,12 +61,6 @@ struct ProfileCmdOptions {
   bool plot = false;
   bool json = false;
 };
-
-std::string Num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 // The [unevenness] table of a site preset's TOML text (up to the next table).
 std::string UnevennessTable(const std::string& toml) {
@@ -103,7 +98,7 @@ void RunProfile(const ProfileCmdOptions& o) {
     lambda_max = *b;
   }
   if (o.segment_opt != nullptr && o.segment_opt->count() > 0 && !(o.segment_length > 0.0))
-    throw ConfigError("--segment-length " + Num(o.segment_length) + " m is outside the allowed range (0, inf) m");
+    throw ConfigError("--segment-length " + GeneralNumber(o.segment_length) + " m is outside the allowed range (0, inf) m");
   const io::ProfileFile f = io::ReadProfileCsv(o.file);
   const auto& rec = f.profile;
   std::vector<double> spacing;
@@ -118,31 +113,31 @@ void RunProfile(const ProfileCmdOptions& o) {
   // A Welch segment needs this many samples at least (a few bins above the mean).
   constexpr std::size_t kMinSegmentSamples = 16;
   if (n < kMinSegmentSamples)
-    throw ConfigError(f.source + ": the record holds " + std::to_string(n) + " samples (" + Num(length) +
-                      " m every " + Num(dx) + " m); its PSD needs at least " + std::to_string(kMinSegmentSamples));
+    throw ConfigError(f.source + ": the record holds " + std::to_string(n) + " samples (" + GeneralNumber(length) +
+                      " m every " + GeneralNumber(dx) + " m); its PSD needs at least " + std::to_string(kMinSegmentSamples));
   auto seg_samples = static_cast<std::size_t>(std::lround(segment / dx));
   seg_samples -= seg_samples % 2;
   if (seg_samples < kMinSegmentSamples || seg_samples > n)
-    throw ConfigError(f.source + ": a Welch segment of " + Num(segment) + " m holds " + std::to_string(seg_samples) +
-                      " samples of " + Num(dx) + " m; it needs " + std::to_string(kMinSegmentSamples) + " to " +
+    throw ConfigError(f.source + ": a Welch segment of " + GeneralNumber(segment) + " m holds " + std::to_string(seg_samples) +
+                      " samples of " + GeneralNumber(dx) + " m; it needs " + std::to_string(kMinSegmentSamples) + " to " +
                       std::to_string(n) +
                       " (the record's samples): " + (seg_samples > n ? "give a shorter --segment-length" : "give a longer --segment-length"));
   const double seg_m = static_cast<double>(seg_samples) * dx;
   std::vector<std::string> notes;
   if (2.0 * dx > lambda_min * (1.0 + 1e-9)) {
-    notes.push_back("the record's median spacing " + Num(dx) + " m resolves wavelengths down to " + Num(2.0 * dx) +
-                    " m, not " + Num(lambda_min) + " m: the band starts there");
+    notes.push_back("the record's median spacing " + GeneralNumber(dx) + " m resolves wavelengths down to " + GeneralNumber(2.0 * dx) +
+                    " m, not " + GeneralNumber(lambda_min) + " m: the band starts there");
     lambda_min = 2.0 * dx;
   }
   if (lambda_max > kMaxWavelengthPerSegment * seg_m) {
-    notes.push_back("Welch segments of " + Num(seg_m) + " m resolve wavelengths up to " +
-                    Num(kMaxWavelengthPerSegment * seg_m) + " m, not " + Num(lambda_max) +
+    notes.push_back("Welch segments of " + GeneralNumber(seg_m) + " m resolve wavelengths up to " +
+                    GeneralNumber(kMaxWavelengthPerSegment * seg_m) + " m, not " + GeneralNumber(lambda_max) +
                     " m: the band ends there (a longer record or --segment-length reaches further)");
     lambda_max = kMaxWavelengthPerSegment * seg_m;
   }
   if (!(lambda_max > lambda_min))
-    throw ConfigError(f.source + ": the record resolves no wavelength of the band (" + Num(lambda_min) + " .. " +
-                      Num(lambda_max) + " m): it is too short or too coarse");
+    throw ConfigError(f.source + ": the record resolves no wavelength of the band (" + GeneralNumber(lambda_min) + " .. " +
+                      GeneralNumber(lambda_max) + " m): it is too short or too coarse");
   OutputDir out_dir(o.out, o.force, "profile");
 
   // The PSD, the bands and the fit.
@@ -206,7 +201,7 @@ void RunProfile(const ProfileCmdOptions& o) {
       io::Figure fig;
       fig.title = "rail profile PSD: " + f.source + " against site '" + site.name + "'";
       io::PlotPanel p;
-      p.title = "one-sided PSD, Welch (Hann, 50 % overlap, " + Num(seg_m) + " m segments, " +
+      p.title = "one-sided PSD, Welch (Hann, 50 % overlap, " + GeneralNumber(seg_m) + " m segments, " +
                 std::to_string(psd.num_segments) + " of them)";
       p.x_axis = {"wavenumber [rad/m]", true, units::kTwoPi / lambda_max / 1.5, units::kTwoPi / lambda_min * 1.5};
       p.y_axis = {"PSD [m^2/(rad/m)]", true, {}, {}};
@@ -226,7 +221,7 @@ void RunProfile(const ProfileCmdOptions& o) {
       }
       p.series = {m, fi};
       if (!pr.x.empty()) p.series.push_back(pr);
-      p.markers = {{units::kTwoPi / lambda_max, Num(lambda_max) + " m"}, {units::kTwoPi / lambda_min, Num(lambda_min) + " m"}};
+      p.markers = {{units::kTwoPi / lambda_max, GeneralNumber(lambda_max) + " m"}, {units::kTwoPi / lambda_min, GeneralNumber(lambda_min) + " m"}};
       fig.panels = {p};
       io::RenderFigure(fig, dir / "profile_psd.png");
     }
@@ -276,14 +271,14 @@ void RunProfile(const ProfileCmdOptions& o) {
               "fitted [um]", "nu");
   for (const auto& r : rows)
     std::printf("%12s %12.2f %14s %16.2f %14.2f %8.0f\n", r.band.label.c_str(), units::MToUm(r.rms),
-                r.rms > 0.0 ? Num(std::round(10.0 * units::Decibel(r.rms, kRoughnessReference)) / 10.0).c_str() : "-",
+                r.rms > 0.0 ? GeneralNumber(std::round(10.0 * units::Decibel(r.rms, kRoughnessReference)) / 10.0).c_str() : "-",
                 units::MToUm(r.preset_rms), units::MToUm(r.fitted_rms), r.dof);
   std::printf("%12s %12.2f %14s %16.2f %14.2f\n", "total", units::MToUm(std::sqrt(total)), "",
               units::MToUm(std::sqrt(total_preset)), units::MToUm(std::sqrt(total_fit)));
   std::printf("(level: 20 log10(rms / 1 um), as ISO 3095; site: '%s'; nu: degrees of freedom of the band's estimate)\n\n",
               site.name.c_str());
-  std::cout << "fitted " << fit.params.psd_model << " law over " << Num(lambda_min) << " .. " << Num(lambda_max)
-            << " m (log-space least squares, weighted residual rms " << Num(fit.rms_weighted_residual)
+  std::cout << "fitted " << fit.params.psd_model << " law over " << GeneralNumber(lambda_min) << " .. " << GeneralNumber(lambda_max)
+            << " m (log-space least squares, weighted residual rms " << GeneralNumber(fit.rms_weighted_residual)
             << "), as the site's [unevenness] table:\n\n"
             << table;
   if (!o.out.empty())

@@ -26,6 +26,7 @@
 #include "profile_options.hpp"
 #include "railvib/assessment/ns8176.hpp"
 #include "railvib/core/error.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/atomic_file.hpp"
 #include "railvib/io/csv.hpp"
@@ -191,12 +192,6 @@ ResolvedCases ResolveCases(const ScreenOptions& o, const std::vector<CaseSpec>& 
   return rc;
 }
 
-std::string Fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 std::string Gb(double bytes) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.2f GB", bytes / 1e9);
@@ -247,7 +242,7 @@ RunEstimate EstimateRun(const ScreenOptions& o, const ResolvedCases& rc, const s
 
 void CheckResources(const ScreenOptions& o, const RunEstimate& e) {
   if (!(o.max_memory_gb > 0.0) || !std::isfinite(o.max_memory_gb))
-    throw ConfigError("--max-memory-gb " + Fmt(o.max_memory_gb) + " is outside the allowed range (0, inf) GB");
+    throw ConfigError("--max-memory-gb " + GeneralNumber(o.max_memory_gb) + " is outside the allowed range (0, inf) GB");
   char line[256];
   std::snprintf(line, sizeof line, "estimate: %s: up to %s of memory, about %.0f s of CPU time%s", e.detail.c_str(),
                 Gb(e.memory_bytes).c_str(), e.seconds,

@@ -36,21 +36,15 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "railvib/core/error.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/io/atomic_file.hpp"
 #include "validate_case.hpp"
 
 namespace railvib::cli {
 namespace fs = std::filesystem;
 using validate::CaseContext;
-using validate::Fmt;
 
 namespace validate {
-
-std::string Fmt(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
-}
 
 CaseContext::CaseContext(std::string id, fs::path case_dir, fs::path out_dir, io::TomlTable config, bool quick)
     : id_(std::move(id)), case_dir_(std::move(case_dir)), out_dir_(std::move(out_dir)), config_(std::move(config)),
@@ -178,7 +172,7 @@ std::string GitHash(const fs::path& repo) {
 
 std::string Num(double v) {
   if (!std::isfinite(v)) return "n/a";
-  return validate::Fmt("%.5g", v);
+  return FormatNumber("%.5g", v);
 }
 
 std::vector<CheckResult> Compare(const io::TomlTable& expected, const std::vector<validate::Metric>& metrics) {
@@ -292,7 +286,7 @@ CaseSummary RunCase(const fs::path& case_dir, const fs::path& out_root, bool qui
 
   md << "## Result: " << sum.status << "\n\n"
      << sum.pass << " checks pass, " << sum.fail << " gating checks fail, " << sum.info_fail
-     << " informational (non-gating) checks fail; run time " << Fmt("%.1f", sum.seconds) << " s.\n\n";
+     << " informational (non-gating) checks fail; run time " << FormatNumber("%.1f", sum.seconds) << " s.\n\n";
   if (!error.empty()) md << "**ERROR** while running the case: `" << error << "`\n\n";
   md << "Kinds: *bound* = physical or paper-stated correctness criterion; *regression* = the project's own "
         "value pinned with a tolerance (detects change, not correctness); *oracle* = closed-form solution; "
@@ -340,7 +334,7 @@ CaseSummary RunCase(const fs::path& case_dir, const fs::path& out_root, bool qui
   io::WriteFileAtomic(out / "report.md", md.str());
 
   std::cout << "validate " << sum.id << ": " << sum.status << " (" << sum.pass << " pass, " << sum.fail
-            << " fail, " << sum.info_fail << " informational fail; " << Fmt("%.1f", sum.seconds) << " s)\n";
+            << " fail, " << sum.info_fail << " informational fail; " << FormatNumber("%.1f", sum.seconds) << " s)\n";
   for (const auto& r : checks)
     if (!r.pass)
       std::cout << "  " << (r.gating ? "FAIL " : "info ") << r.metric << " = " << (r.found ? Num(r.value) : "not computed")
@@ -491,7 +485,7 @@ void RegisterValidate(CLI::App& app) {
     for (const auto& s : sums)
       rows[s.id] = "| [" + s.id + "](" + s.id + "/report.md) | " + s.title + " | **" + s.status + "** | " +
                    std::to_string(s.pass) + " | " + std::to_string(s.fail) + " | " + std::to_string(s.info_fail) +
-                   " | " + Fmt("%.1f", s.seconds) + " | " + (o.quick ? "quick" : "full") + " |";
+                   " | " + FormatNumber("%.1f", s.seconds) + " | " + (o.quick ? "quick" : "full") + " |";
     std::ostringstream md;
     md << "# railvib validation report\n\n"
        << "Kouroussis et al. (2015), \"Modelling the environmental effects of railway vibrations from different "

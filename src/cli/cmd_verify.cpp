@@ -42,6 +42,7 @@
 #include "verify_report.hpp"
 #include "railvib/assessment/ns8176.hpp"
 #include "railvib/core/error.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/atomic_file.hpp"
 #include "railvib/io/csv.hpp"
@@ -83,12 +84,6 @@ struct VerifyOptions {
   AssessOptions assess;
 };
 
-std::string Fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
 // ballast_forces.csv (--ballast-forces): the one-rail ballast force (Eq. 5) at every
 // sleeper of the flexible section (not the transitions), one row per record after the
 // case key, one column per sleeper named by its position x [m] along the track (x = 0:
@@ -102,7 +97,7 @@ void WriteBallastForces(const timedomain::TrainTrackResult& run, const std::stri
   for (std::size_t j = 0; j < run.sleeper_x.size(); ++j)
     if (std::abs(run.sleeper_x[j]) <= half) {
       sleepers.push_back(j);
-      out += ",ballast_force_x" + Fmt("%.6g", run.sleeper_x[j]) + "m_N";
+      out += ",ballast_force_x" + FormatNumber("%.6g", run.sleeper_x[j]) + "m_N";
     }
   out += "\n";
   out.reserve(out.size() + run.num_records() * (prefix.size() + 14 * (sleepers.size() + 2)));
@@ -120,12 +115,6 @@ void WriteBallastForces(const timedomain::TrainTrackResult& run, const std::stri
   io::WriteFileAtomic(path, out);
 }
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 bool Given(const CLI::Option* opt) { return opt != nullptr && opt->count() > 0; }
 
 // The numerical options, checked against their ranges (a given value is never
@@ -136,7 +125,7 @@ timedomain::TrainTrackSettings TrainTrackSettingsOf(const VerifyOptions& o, cons
   ts.max_freq_hz = max_freq_hz;
   if (Given(o.flexible_length_opt)) {
     if (!(o.flexible_length > 0.0) || !std::isfinite(o.flexible_length))
-      throw ConfigError("--flexible-length " + Num(o.flexible_length) + " m is outside the allowed range (0, inf) m");
+      throw ConfigError("--flexible-length " + GeneralNumber(o.flexible_length) + " m is outside the allowed range (0, inf) m");
     ts.flexible_length = o.flexible_length;
   }
   if (Given(o.elements_per_bay_opt)) {
@@ -148,22 +137,22 @@ timedomain::TrainTrackSettings TrainTrackSettingsOf(const VerifyOptions& o, cons
   if (Given(o.dt_opt)) {
     const double dt_max = timedomain::MaxTimeStep(vehicle, max_freq_hz, excitation);
     if (!(o.dt > 0.0) || !(o.dt <= dt_max))
-      throw ConfigError("--dt " + Num(o.dt) + " s is outside the allowed range (0, " + Num(dt_max) + "] s for " +
+      throw ConfigError("--dt " + GeneralNumber(o.dt) + " s is outside the allowed range (0, " + GeneralNumber(dt_max) + "] s for " +
                         vehicle.name + ": at least ten steps per period of the " +
                         (excitation == screening::Excitation::kAxleLoads
-                             ? "highest frequency, " + Num(max_freq_hz) + " Hz"
+                             ? "highest frequency, " + GeneralNumber(max_freq_hz) + " Hz"
                              : "wheel-on-contact-spring frequency, " +
-                                   Num(timedomain::WheelContactFrequency(vehicle)) + " Hz") +
-                        " (the default, " + Num(timedomain::DefaultTimeStep(vehicle, max_freq_hz)) + " s, takes twenty)");
+                                   GeneralNumber(timedomain::WheelContactFrequency(vehicle)) + " Hz") +
+                        " (the default, " + GeneralNumber(timedomain::DefaultTimeStep(vehicle, max_freq_hz)) + " s, takes twenty)");
     ts.dt = o.dt;
   }
   if (Given(o.record_rate_opt)) {
     const double dt = ts.dt > 0.0 ? ts.dt : timedomain::DefaultTimeStep(vehicle, max_freq_hz);
     const double lo = 2.5 * max_freq_hz, hi = 1.0 / dt;
     if (!(o.record_rate_hz >= lo) || !(o.record_rate_hz <= hi * (1.0 + 1e-12)))
-      throw ConfigError("--record-rate " + Num(o.record_rate_hz) + " Hz is outside the allowed range [" + Num(lo) +
-                        ", " + Num(hi) + "] Hz (2.5 x the highest frequency " + Num(max_freq_hz) +
-                        " Hz; at most one record per time step of " + Num(dt) + " s)");
+      throw ConfigError("--record-rate " + GeneralNumber(o.record_rate_hz) + " Hz is outside the allowed range [" + GeneralNumber(lo) +
+                        ", " + GeneralNumber(hi) + "] Hz (2.5 x the highest frequency " + GeneralNumber(max_freq_hz) +
+                        " Hz; at most one record per time step of " + GeneralNumber(dt) + " s)");
     ts.record_rate_hz = o.record_rate_hz;
   }
   if (Given(o.max_newton_opt)) {
@@ -197,7 +186,7 @@ void WriteStaticState(const timedomain::TrainTrackResult& run, const std::string
 // A force range [N] as "a .. b kN", or "-" where no wheel was (NaN).
 std::string KnRange(double lo, double hi) {
   if (!std::isfinite(lo) || !std::isfinite(hi)) return "-";
-  return Fmt("%.1f", lo / 1e3) + " .. " + Fmt("%.1f", hi / 1e3) + " kN";
+  return FormatNumber("%.1f", lo / 1e3) + " .. " + FormatNumber("%.1f", hi / 1e3) + " kN";
 }
 
 std::string KeyHeader() {
@@ -339,13 +328,13 @@ void RunVerify(const VerifyOptions& o) {
   if (o.plot) {
     const auto& scr = v.screening;
     io::Figure th;
-    th.title = "verify: " + vehicle.name + " at " + Fmt("%g", o.speed_kmh) + " km/h, " + site.name +
+    th.title = "verify: " + vehicle.name + " at " + FormatNumber("%g", o.speed_kmh) + " km/h, " + site.name +
                (compare ? " (time domain vs screening)" : " (time domain)");
     io::Figure spf;
     spf.title = th.title;
     for (std::size_t r = 0; r < distances.size(); ++r) {
       io::PlotPanel p;
-      p.title = "d = " + Fmt("%g", distances[r]) + " m";
+      p.title = "d = " + FormatNumber("%g", distances[r]) + " m";
       p.x_axis.label = "time [s] (nose at x = 0 at t = 0)";
       p.y_axis.label = "vertical velocity [mm/s]";
       io::PlotSeries a{"time domain", {}, {}}, b{"screening", {}, {}};
@@ -405,18 +394,18 @@ void RunVerify(const VerifyOptions& o) {
   }
 
   std::cout << CaseHeader(vehicle, site) << "\n"
-            << "verify: " << Fmt("%g", o.speed_kmh) << " km/h, excitation " << screening::ExcitationName(excitation);
+            << "verify: " << FormatNumber("%g", o.speed_kmh) << " km/h, excitation " << screening::ExcitationName(excitation);
   if (o.profile.given()) std::cout << ", measured profile " << o.profile.file;
   else if (excitation == screening::Excitation::kFull) std::cout << ", seed " << seed;
   if (!key.overrides.empty()) std::cout << ", overrides " << key.overrides;
   std::cout << "\n"
-            << "time domain: " << run.num_steps << " steps of " << Fmt("%g", run.dt) << " s (records every "
-            << Fmt("%g", run.record_dt) << " s), flexible section " << Fmt("%g", run.flexible_length) << " m (+2 x "
-            << Fmt("%g", run.transition_length) << " m transitions), " << run.elements_per_bay
-            << " elements per bay, Newton iterations/step " << Fmt("%.2f", run.mean_newton_iterations) << " (max "
-            << Fmt("%g", run.max_newton_iterations_used) << "), " << Fmt("%.1f", run.wall_time_s) << " s (+ ground "
-            << Fmt("%.1f", ground_time) << " s)"
-            << (compare ? "; screening " + Fmt("%.2f", scr_time) + " s" : std::string("; no screening (--no-compare)"))
+            << "time domain: " << run.num_steps << " steps of " << FormatNumber("%g", run.dt) << " s (records every "
+            << FormatNumber("%g", run.record_dt) << " s), flexible section " << FormatNumber("%g", run.flexible_length) << " m (+2 x "
+            << FormatNumber("%g", run.transition_length) << " m transitions), " << run.elements_per_bay
+            << " elements per bay, Newton iterations/step " << FormatNumber("%.2f", run.mean_newton_iterations) << " (max "
+            << FormatNumber("%g", run.max_newton_iterations_used) << "), " << FormatNumber("%.1f", run.wall_time_s) << " s (+ ground "
+            << FormatNumber("%.1f", ground_time) << " s)"
+            << (compare ? "; screening " + FormatNumber("%.2f", scr_time) + " s" : std::string("; no screening (--no-compare)"))
             << "\n\n";
   std::cout << IndicatorHeader("path") << "\n";
   for (const auto& r : receivers) std::cout << IndicatorRow(r.path, r) << "\n";
@@ -429,7 +418,7 @@ void RunVerify(const VerifyOptions& o) {
       std::printf("%10g %12.3f %14.3f\n", rc.distance, rc.ppv_ratio, rc.section_ppv_ratio);
     std::printf("(PPV ratio: time domain / screening_section; section ratio: screening_section / screening)\n");
     std::printf("\none-third octave band level difference, time domain - screening_section [dB]\n%10s", "band [Hz]");
-    for (double d : distances) std::printf(" %9s", (Fmt("%g", d) + " m").c_str());
+    for (double d : distances) std::printf(" %9s", (FormatNumber("%g", d) + " m").c_str());
     std::printf("\n");
     for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
       std::printf("%10s", cmp_bands[b].label.c_str());

@@ -6,6 +6,7 @@
 
 #include "cli_common.hpp"
 #include "railvib/core/error.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/io/atomic_file.hpp"
 #include "railvib/io/profile_csv.hpp"
 #include "railvib/io/toml_archive.hpp"
@@ -14,12 +15,6 @@
 namespace railvib::cli {
 
 namespace {
-
-std::string Num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 // --profile-band "A:B": wavelengths in metres, 0 < A < B.
 std::pair<double, double> ParseBand(const std::string& text) {
@@ -83,8 +78,8 @@ unevenness::ConditionedProfile LoadRunProfile(const ProfileOptions& o, const sit
   c.max_wavelength = site.unevenness.max_wavelength;
   if (!o.band.empty()) std::tie(c.min_wavelength, c.max_wavelength) = ParseBand(o.band);
   if (c.max_wavelength > 0.5 * c.period)
-    throw ConfigError("--profile-band: the longest wavelength " + Num(c.max_wavelength) +
-                      " m is beyond half the site's profile period " + Num(c.period) +
+    throw ConfigError("--profile-band: the longest wavelength " + GeneralNumber(c.max_wavelength) +
+                      " m is beyond half the site's profile period " + GeneralNumber(c.period) +
                       " m (unevenness.profile_period_m)");
   c.origin = o.origin.empty() ? 0.5 * (f.profile.x_min() + f.profile.x_max()) : *io::ParseFiniteDouble(o.origin);
   c.needed_begin = needed.first;
@@ -101,8 +96,8 @@ unevenness::ConditionedProfile LoadRunProfile(const ProfileOptions& o, const sit
       const double block = 64.0 * site.track.support.sleeper_spacing;
       const double need = 2.0 * std::max(-needed.first, needed.second);
       const double period = std::ceil(need / block) * block;
-      advice = "; lengthen the site's profile period to at least " + Num(period) +
-               " m (--set-site unevenness.profile_period_m=" + Num(period) +
+      advice = "; lengthen the site's profile period to at least " + GeneralNumber(period) +
+               " m (--set-site unevenness.profile_period_m=" + GeneralNumber(period) +
                ", a multiple of 64 sleeper bays) or use nearer --distances";
     }
     else if (what.find("covers track x") != std::string::npos)

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "railvib/core/format.hpp"
 #include "railvib/io/csv.hpp"
 #include "railvib/io/plot.hpp"
 #include "railvib/io/preset_loader.hpp"
@@ -83,8 +84,5 @@ void RunPpvDistance(CaseContext& c);    // Figs. 11-12
 void RunPpvSpeed(CaseContext& c);       // Fig. 13
 void RunVerification(CaseContext& c);   // screening vs time domain
 void RunOracles(CaseContext& c);        // closed forms
-
-/// printf-style formatting of one number.
-std::string Fmt(const char* format, double v);
 
 }  // namespace railvib::cli::validate

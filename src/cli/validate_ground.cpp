@@ -10,6 +10,7 @@
 
 #include "railvib/core/bands.hpp"
 #include "railvib/core/fft.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/optimisation/attenuation_fit.hpp"
 #include "railvib/screening/receiver_levels.hpp"
@@ -49,9 +50,9 @@ struct Study {
     s.max_freq_hz = c.Number("max_freq_hz", s.max_freq_hz);
     screen = std::make_unique<screening::Screening>(site, s);
     seed = static_cast<std::uint64_t>(c.Number("seed", 1.0));
-    c.Note("Screening settings: max_freq_hz = " + Fmt("%g", s.max_freq_hz) + " Hz, sample_rate_hz = " +
-           Fmt("%g", s.sample_rate_hz) + " Hz, record lead max(" + Fmt("%g", s.record_lead_m) + " m, " +
-           Fmt("%g", s.record_lead_per_distance) + " x farthest receiver), ground transfer over the infinite track" +
+    c.Note("Screening settings: max_freq_hz = " + FormatNumber("%g", s.max_freq_hz) + " Hz, sample_rate_hz = " +
+           FormatNumber("%g", s.sample_rate_hz) + " Hz, record lead max(" + FormatNumber("%g", s.record_lead_m) + " m, " +
+           FormatNumber("%g", s.record_lead_per_distance) + " x farthest receiver), ground transfer over the infinite track" +
            ", parametric (sleeper-passage) excitation " + (s.parametric_excitation ? "on" : "off") +
            "; unevenness seed " + std::to_string(seed) + ".");
   }
@@ -107,7 +108,7 @@ void RunDeflection(CaseContext& c) {
   const double kmh = c.Number("speed_kmh", 150.0), f_plot = c.Number("f_plot_max_hz", 40.0);
   const auto bands = bands::ThirdOctaveBands(1.0, 80.0);
   io::Figure fig;
-  fig.title = "Fig. 8 (railvib): rail deflection at " + Fmt("%g", kmh) + " km/h, " + st.site.name;
+  fig.title = "Fig. 8 (railvib): rail deflection at " + FormatNumber("%g", kmh) + " km/h, " + st.site.name;
   fig.panel_height_px = 330;
   io::CsvTable narrow({"vehicle", "freq_hz", "passage_axle_count_abs", "rail_deflection_axle_loads_abs_m_per_hz",
                        "rail_deflection_multibody_abs_m_per_hz"});
@@ -150,11 +151,11 @@ void RunDeflection(CaseContext& c) {
       auto off = [&](double base) { return std::abs(f - base * std::max(1.0, std::round(f / base))); };
       const bool hit = off(p.carriage_hz) <= resolution || off(p.bogie_hz) <= resolution;
       on += hit ? 1 : 0;
-      list += (list.empty() ? "" : ", ") + Fmt("%.2f", f) + (hit ? "" : " (off)");
+      list += (list.empty() ? "" : ", ") + FormatNumber("%.2f", f) + (hit ? "" : " (off)");
     }
     c.AddMetric(v.name + ".top_peaks_on_harmonics", n_top ? static_cast<double>(on) / n_top : std::nan(""), "-",
                 "share of the 5 dominant peaks of |U(f)| (axle loads, 1-30 Hz, maxima over +-0.4 f_c) on a "
-                "multiple of f_c or f_b within the comb resolution " + Fmt("%.3f", resolution) + " Hz; peaks at " +
+                "multiple of f_c or f_b within the comb resolution " + FormatNumber("%.3f", resolution) + " Hz; peaks at " +
                     list + " Hz");
     c.AddMetric(v.name + ".largest_peak_hz", n_top ? peaks[0].first : std::nan(""), "Hz",
                 "largest peak of the rail deflection spectrum (axle loads)");
@@ -258,9 +259,9 @@ void RunGround(CaseContext& c) {
   Study st(c);
   const double kmh = c.Number("speed_kmh", 150.0), d = c.Number("distance_m", 10.0);
   io::Figure f9, f10;
-  f9.title = "Fig. 9 (railvib): vertical ground velocity at " + Fmt("%g", d) + " m, " + Fmt("%g", kmh) + " km/h";
-  f10.title = "Fig. 10 (railvib): one-third octave spectra of the vertical ground velocity at " + Fmt("%g", d) +
-              " m, " + Fmt("%g", kmh) + " km/h";
+  f9.title = "Fig. 9 (railvib): vertical ground velocity at " + FormatNumber("%g", d) + " m, " + FormatNumber("%g", kmh) + " km/h";
+  f10.title = "Fig. 10 (railvib): one-third octave spectra of the vertical ground velocity at " + FormatNumber("%g", d) +
+              " m, " + FormatNumber("%g", kmh) + " km/h";
   f9.panel_height_px = 300;
   f10.panel_height_px = 330;
   io::CsvTable th({"vehicle", "excitation", "time_s", "velocity_m_per_s"});
@@ -273,7 +274,7 @@ void RunGround(CaseContext& c) {
     for (auto e : kModes) {
       const auto& rr = r.at(e).receivers[0];
       c.AddMetric(v.name + "." + Key(e) + ".ppv_mm_per_s", units::MpsToMmps(rr.indicators.ppv), "mm/s",
-                  "PPV at " + Fmt("%g", d) + " m, " + Legend(e));
+                  "PPV at " + FormatNumber("%g", d) + " m, " + Legend(e));
       for (std::size_t j = 0; j < bands.size(); ++j)
       {
         const double lv = VdB9(rr.band_rms(static_cast<Eigen::Index>(j)));
@@ -334,7 +335,7 @@ void RunGround(CaseContext& c) {
                     "one-third octave band holding f_s minus the mean level of its neighbours (" + Legend(e) + ")");
       }
       c.AddMetric(v.name + "." + Key(e) + ".f_s_prominence", at / med, "-",
-                  "max |V| within 0.5 Hz of f_s = " + Fmt("%.1f", fs) + " Hz / median |V| over f_s +- 10 Hz (" +
+                  "max |V| within 0.5 Hz of f_s = " + FormatNumber("%.1f", fs) + " Hz / median |V| over f_s +- 10 Hz (" +
                       Legend(e) + ")");
     }
     // Figures.
@@ -392,8 +393,8 @@ void RunPpvDistance(CaseContext& c) {
   // 3 distances is skipped.
   const auto ranges = c.Numbers("fit_ranges_m", {5, 20, 20, 50, 50, 100});
   io::Figure f11, f12;
-  f11.title = "Fig. 11 (railvib): PPV against distance, " + Fmt("%g", kmh) + " km/h (lines: power-law fits)";
-  f12.title = "Fig. 12 (railvib): PPV/N against distance, " + Fmt("%g", kmh) + " km/h";
+  f11.title = "Fig. 11 (railvib): PPV against distance, " + FormatNumber("%g", kmh) + " km/h (lines: power-law fits)";
+  f12.title = "Fig. 12 (railvib): PPV/N against distance, " + FormatNumber("%g", kmh) + " km/h";
   io::PlotPanel p11[2], p12[2];
   io::CsvTable csv({"vehicle", "excitation", "distance_m", "ppv_m_per_s", "ppv_per_axle_load_m_per_s_per_N",
                     "axle_load_ppv_share", "dynamic_energy_fraction"});
@@ -426,13 +427,13 @@ void RunPpvDistance(CaseContext& c) {
         csv.AddRow({v.name, Key(ex[k]), dist[i], ppv.back(), ppvn.back(), qs_share, levels[i].dynamic_fraction});
         if (i > 0 && ppv[i] >= ppv[i - 1]) monotone = false;
         if (k == 0)
-          c.AddMetric(v.name + ".axle_load_ppv_share_at_" + Fmt("%g", dist[i]) + "m", qs_share, "-",
+          c.AddMetric(v.name + ".axle_load_ppv_share_at_" + FormatNumber("%g", dist[i]) + "m", qs_share, "-",
                       "PPV of the moving axle loads over the full model's PPV");
       }
       c.AddMetric(key + ".ppv_decreasing", monotone ? 1.0 : 0.0, "-", "1 if PPV decreases at every distance step");
       for (std::size_t i = 0; i < dist.size(); ++i)
         if (std::abs(dist[i] - d_ref) < 1e-9)
-          c.AddMetric(key + ".ppv_per_N_at_" + Fmt("%g", d_ref) + "m", ppvn[i] * 1e9, "um/s/kN", "PPV/N");
+          c.AddMetric(key + ".ppv_per_N_at_" + FormatNumber("%g", d_ref) + "m", ppvn[i] * 1e9, "um/s/kN", "PPV/N");
       optimisation::AttenuationFitOptions fo;
       fo.reference_distance = d_ref;
       const auto fit = optimisation::FitAttenuation(dist, ppv, fo);
@@ -453,15 +454,15 @@ void RunPpvDistance(CaseContext& c) {
         fr.reference_distance = dr.front();
         const auto rf = optimisation::FitAttenuation(dr, pr, fr);
         const auto& rn = rf.Parameter("n");
-        const std::string span = Fmt("%g", ranges[g]) + "_" + Fmt("%g", ranges[g + 1]) + "m";
+        const std::string span = FormatNumber("%g", ranges[g]) + "_" + FormatNumber("%g", ranges[g + 1]) + "m";
         c.AddMetric(key + ".n_" + span, rf.exponent, "-",
-                    "attenuation exponent fitted over " + Fmt("%g", ranges[g]) + "-" + Fmt("%g", ranges[g + 1]) + " m");
+                    "attenuation exponent fitted over " + FormatNumber("%g", ranges[g]) + "-" + FormatNumber("%g", ranges[g + 1]) + " m");
         fits.AddRow({v.name, Key(ex[k]), ranges[g], ranges[g + 1], rf.amplitude, rf.exponent, rn.ci_lower, rn.ci_upper,
                      rf.r_squared});
       }
       double at_ref = fit.Evaluate(d_ref) / r.axle_load;
       rank[Key(ex[k])].emplace_back(at_ref, v.name);
-      io::PlotSeries s{v.name, {}, {}, io::PlotStyle::kPoints}, sf{v.name + " fit n = " + Fmt("%.2f", fit.exponent), {}, {}},
+      io::PlotSeries s{v.name, {}, {}, io::PlotStyle::kPoints}, sf{v.name + " fit n = " + FormatNumber("%.2f", fit.exponent), {}, {}},
           sn{v.name, {}, {}, io::PlotStyle::kLinesPoints};
       for (std::size_t i = 0; i < dist.size(); ++i) {
         s.x.push_back(dist[i]);
@@ -486,7 +487,7 @@ void RunPpvDistance(CaseContext& c) {
   c.AddMetric("ranking_by_ppv_per_N_differs", order[0] != order[1] ? 1.0 : 0.0, "-",
               "1 if the ranking of the trains by PPV/N differs between multibody (" + order[0] +
                   ") and moving loads (" + order[1] + ")");
-  c.Note("Ranking by PPV/N at " + Fmt("%g", d_ref) + " m (fitted): multibody with unevenness: " + order[0] +
+  c.Note("Ranking by PPV/N at " + FormatNumber("%g", d_ref) + " m (fitted): multibody with unevenness: " + order[0] +
          "; moving axle loads: " + order[1] + ".");
   f11.panels = {p11[0], p11[1]};
   f12.panels = {p12[0], p12[1]};
@@ -503,7 +504,7 @@ void RunPpvSpeed(CaseContext& c) {
   const double d = c.Number("distance_m", 10.0);
   const auto trains = c.Strings("vehicles", kTrains);
   io::Figure fig;
-  fig.title = "Fig. 13 (railvib): PPV/N at " + Fmt("%g", d) + " m (x: 1 Thalys, 2 Eurostar, 3 ICE, 4 freight)";
+  fig.title = "Fig. 13 (railvib): PPV/N at " + FormatNumber("%g", d) + " m (x: 1 Thalys, 2 Eurostar, 3 ICE, 4 freight)";
   io::PlotPanel p[2];
   const Excitation ex[2] = {Excitation::kFull, Excitation::kAxleLoads};
   io::CsvTable csv({"vehicle", "excitation", "speed_kmh", "ppv_m_per_s", "ppv_per_axle_load_m_per_s_per_N"});
@@ -513,14 +514,14 @@ void RunPpvSpeed(CaseContext& c) {
     p[k].x_axis = {"train [-]", false, 0.5, trains.size() + 0.5};
     p[k].y_axis = {"PPV/N [um/s per kN]", false, 0.0, {}};
     for (double s : speeds) {
-      io::PlotSeries ser{Fmt("%g km/h", s), {}, {}, io::PlotStyle::kLinesPoints};
+      io::PlotSeries ser{FormatNumber("%g km/h", s), {}, {}, io::PlotStyle::kLinesPoints};
       for (std::size_t t = 0; t < trains.size(); ++t) {
         const auto v = c.Vehicle(trains[t]);
         const auto r = st.Run(v, s, ex[k], {d});
         const double pn = r.receivers[0].ppv_per_axle_load;
         csv.AddRow({v.name, Key(ex[k]), s, r.receivers[0].indicators.ppv, pn});
-        c.AddMetric(v.name + "." + Key(ex[k]) + ".ppv_per_N_" + Fmt("%g", s) + "kmh", pn * 1e9, "um/s/kN",
-                    "PPV/N at " + Fmt("%g", d) + " m");
+        c.AddMetric(v.name + "." + Key(ex[k]) + ".ppv_per_N_" + FormatNumber("%g", s) + "kmh", pn * 1e9, "um/s/kN",
+                    "PPV/N at " + FormatNumber("%g", d) + " m");
         ser.x.push_back(static_cast<double>(t + 1));
         ser.y.push_back(pn * 1e9);
       }
@@ -534,7 +535,7 @@ void RunPpvSpeed(CaseContext& c) {
     return std::nan("");
   };
   if (speeds.size() >= 2) {
-    const std::string lo = Fmt("%g", speeds.front()), hi = Fmt("%g", speeds.back());
+    const std::string lo = FormatNumber("%g", speeds.front()), hi = FormatNumber("%g", speeds.back());
     for (int k = 0; k < 2; ++k)
       for (const auto& t : trains) {
         const auto v = io::LoadVehicle(t);
@@ -586,12 +587,12 @@ void RunVerification(CaseContext& c) {
       const auto ver = comparison::RunVerification(screen, v, vc);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const auto& run = ver.run;
-      for (const auto& w : run.warnings) c.Note("warning (" + v.name + ", " + Fmt("%g", kmh) + " km/h): " + w);
+      for (const auto& w : run.warnings) c.Note("warning (" + v.name + ", " + FormatNumber("%g", kmh) + " km/h): " + w);
       for (std::size_t r = 0; r < dist.size(); ++r) {
         const auto& rc = ver.receivers[r];
         const double worst = rc.max_abs_level_difference_db, worst_f = rc.worst_band_hz;
         double lo_err = 0.0, hi_err = 0.0;
-        io::PlotSeries s{Fmt("%g km/h, ", kmh) + Fmt("%g m", dist[r]), {}, {}, io::PlotStyle::kLinesPoints};
+        io::PlotSeries s{FormatNumber("%g km/h, ", kmh) + FormatNumber("%g m", dist[r]), {}, {}, io::PlotStyle::kLinesPoints};
         const auto& cmp = ver.comparison_bands;
         for (std::size_t b = 0; b < cmp.size(); ++b) {
           const double db = rc.level_difference_db(static_cast<Eigen::Index>(b));
@@ -605,9 +606,9 @@ void RunVerification(CaseContext& c) {
         }
         p.series.push_back(s);
         const double ratio = rc.ppv_ratio;
-        const std::string key = v.name + "." + Fmt("%g", kmh) + "kmh." + Fmt("%g", dist[r]) + "m";
+        const std::string key = v.name + "." + FormatNumber("%g", kmh) + "kmh." + FormatNumber("%g", dist[r]) + "m";
         c.AddMetric(key + ".max_abs_band_db", worst, "dB",
-                    "max |time domain - screening| over the 2-80 Hz bands (worst at " + Fmt("%.3g", worst_f) + " Hz)");
+                    "max |time domain - screening| over the 2-80 Hz bands (worst at " + FormatNumber("%.3g", worst_f) + " Hz)");
         c.AddMetric(key + ".ppv_ratio", ratio, "-", "PPV time domain / screening");
         scsv.AddRow({v.name, kmh, dist[r], ver.ground.receivers[r].indicators.ppv,
                      ver.screening.receivers[r].indicators.ppv, ratio,
@@ -624,17 +625,17 @@ void RunVerification(CaseContext& c) {
                    "excitation is an equivalent unevenness.";
           else
             why += " The largest differences are below 10 Hz, where the quasi-static response dominates: the time "
-                   "domain's finite flexible section (" + Fmt("%g", run.flexible_length) +
+                   "domain's finite flexible section (" + FormatNumber("%g", run.flexible_length) +
                    " m with stiffened transitions) and record length limit the quasi-static field.";
-          c.Note("**" + key + "** misses the target (max band difference " + Fmt("%.2f", worst) + " dB at " +
-                 Fmt("%.3g", worst_f) + " Hz, PPV ratio " + Fmt("%.3f", ratio) + ")." + why);
+          c.Note("**" + key + "** misses the target (max band difference " + FormatNumber("%.2f", worst) + " dB at " +
+                 FormatNumber("%.3g", worst_f) + " Hz, PPV ratio " + FormatNumber("%.3f", ratio) + ")." + why);
         }
       }
-      c.AddMetric(v.name + "." + Fmt("%g", kmh) + "kmh.loss_of_contact_events", run.total_loss_of_contact_events, "-",
+      c.AddMetric(v.name + "." + FormatNumber("%g", kmh) + "kmh.loss_of_contact_events", run.total_loss_of_contact_events, "-",
                   "loss-of-contact events in the time domain");
-      c.AddMetric(v.name + "." + Fmt("%g", kmh) + "kmh.energy_relative_residual", run.energy.relative_residual, "-",
+      c.AddMetric(v.name + "." + FormatNumber("%g", kmh) + "kmh.energy_relative_residual", run.energy.relative_residual, "-",
                   "energy balance residual of the time-domain run");
-      c.AddMetric(v.name + "." + Fmt("%g", kmh) + "kmh.wall_time_s", wall, "s", "time-domain run + ground");
+      c.AddMetric(v.name + "." + FormatNumber("%g", kmh) + "kmh.wall_time_s", wall, "s", "time-domain run + ground");
     }
     fig.panels.push_back(p);
   }

@@ -13,6 +13,7 @@
 #include "railvib/oracles/lamb_pekeris.hpp"
 #include "railvib/oracles/moving_load_winkler.hpp"
 #include "railvib/oracles/sdof_oscillator.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/soil/greens_function.hpp"
 #include "railvib/soil/time_response.hpp"
@@ -42,13 +43,13 @@ void Fryba(CaseContext& c) {
   const oracles::MovingLoadWinklerBeam beam(track::RailBendingStiffness(p.rail), p.support.railpad_stiffness / spacing,
                                             p.support.railpad_damping / spacing, track::RailMassPerLength(p.rail));
   io::Figure fig;
-  fig.title = "Moving load on a Winkler beam: Floquet track bay (supports every " + Fmt("%g", spacing) +
-              " m) vs Fryba (1972), v = " + Fmt("%g", v) + " m/s";
+  fig.title = "Moving load on a Winkler beam: Floquet track bay (supports every " + FormatNumber("%g", spacing) +
+              " m) vs Fryba (1972), v = " + FormatNumber("%g", v) + " m/s";
   io::CsvTable csv({"load_freq_hz", "freq_hz", "floquet_abs_m_s_per_N", "fryba_abs_m_s_per_N", "relative_error"});
   double worst = 0.0;
   for (double load_hz : {0.0, 30.0}) {
     io::PlotPanel pn;
-    pn.title = load_hz == 0.0 ? "constant load" : "harmonic load at " + Fmt("%g", load_hz) + " Hz";
+    pn.title = load_hz == 0.0 ? "constant load" : "harmonic load at " + FormatNumber("%g", load_hz) + " Hz";
     pn.x_axis = {"frequency at the fixed point [Hz]", false, 0.0, 60.0};
     pn.y_axis = {"|w(x = 0, f)| per unit load [m s/N]", true, {}, {}};
     io::PlotSeries sn{"railvib Floquet bay", {}, {}, io::PlotStyle::kPoints}, so{"Fryba (closed form)", {}, {}};
@@ -91,7 +92,7 @@ void Lamb(CaseContext& c) {
   const double scale = units::kPi * mu * r;  // W = u pi mu r / P
   const double u_static = pekeris.StepResponse(r, 1.0);
   io::CsvTable csv({"tau", "time_s", "W_railvib", "W_pekeris"});
-  io::PlotSeries sn{"railvib: inverse FFT of G (f_max = " + Fmt("%g", df * (nf - 1)) + " Hz)", {}, {}},
+  io::PlotSeries sn{"railvib: inverse FFT of G (f_max = " + FormatNumber("%g", df * (nf - 1)) + " Hz)", {}, {}},
       so{"Pekeris (1955)", {}, {}};
   double worst = 0.0;
   Eigen::Index i_p = 0, i_r = 0;
@@ -112,7 +113,7 @@ void Lamb(CaseContext& c) {
   }
   const double dtau = cs * (resp.time_s(1) - resp.time_s(0)) / r;
   c.AddMetric("lamb.p_arrival_error_tau", std::abs(cs * resp.time_s(i_p) / r - oracles::LambPekeris::TauP()), "-",
-              "|tau_P(railvib) - 1/sqrt(3)|, onset at 2 % of the static value (d tau = " + Fmt("%.4f", dtau) + ")");
+              "|tau_P(railvib) - 1/sqrt(3)|, onset at 2 % of the static value (d tau = " + FormatNumber("%.4f", dtau) + ")");
   c.AddMetric("lamb.rayleigh_arrival_error_tau", std::abs(cs * resp.time_s(i_r) / r - oracles::LambPekeris::TauR()),
               "-", "|tau of the deepest trough - tau_R|");
   c.AddMetric("lamb.max_error_over_static", worst, "-",
@@ -181,7 +182,7 @@ void Sdof(CaseContext& c) {
     }
     return err;
   };
-  io::PlotSeries sn{"Newmark, dt = " + Fmt("%.2g", t_end / 400) + " s", {}, {}, io::PlotStyle::kPoints}, so{"exact", {}, {}};
+  io::PlotSeries sn{"Newmark, dt = " + FormatNumber("%.2g", t_end / 400) + " s", {}, {}, io::PlotStyle::kPoints}, so{"exact", {}, {}};
   const double e1 = run(400, &sn), e2 = run(800, nullptr), e3 = run(1600, nullptr);
   double amp = 0.0;
   io::CsvTable csv({"time_s", "newmark_m", "exact_m"});

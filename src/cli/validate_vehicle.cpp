@@ -5,6 +5,7 @@
 
 #include "railvib/screening/coupled_bogie.hpp"
 #include "railvib/screening/receptance_curves.hpp"
+#include "railvib/core/format.hpp"
 #include "validate_case.hpp"
 
 namespace railvib::cli::validate {
@@ -110,7 +111,7 @@ void RunModes(CaseContext& c) {
       const screening::CoupledMode* m = nullptr;
       for (const auto& x : modes)
         if (static_cast<int>(x.label) == l) m = &x;
-      table += m ? " " + Fmt("%.2f", m->f0_hz) + " | " + Fmt("%.3f", m->damping_ratio) + " |" : " - | - |";
+      table += m ? " " + FormatNumber("%.2f", m->f0_hz) + " | " + FormatNumber("%.3f", m->damping_ratio) + " |" : " - | - |";
     }
     table += "\n";
   }

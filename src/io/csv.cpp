@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "railvib/core/error.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/io/atomic_file.hpp"
 #include "railvib/io/toml_archive.hpp"
 
@@ -22,11 +23,7 @@ void CsvTable::AddRow(std::vector<Cell> row) {
 }
 
 // Shortest round-trip form, integers without a trailing ".0".
-std::string CsvNumber(double v) {
-  std::string s = FormatDouble(v);
-  if (s.ends_with(".0")) s.resize(s.size() - 2);
-  return s;
-}
+std::string CsvNumber(double v) { return ShortestNumber(v); }
 
 std::string CsvText(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "railvib/core/error.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/io/toml_archive.hpp"
 
 namespace railvib::io {
@@ -63,9 +64,7 @@ JsonWriter& JsonWriter::Key(std::string_view key) {
 JsonWriter& JsonWriter::Number(double v) {
   if (!std::isfinite(v)) throw NumericalError("non-finite number in JSON output");
   Separator();
-  std::string s = FormatDouble(v);
-  if (s.ends_with(".0")) s.resize(s.size() - 2);
-  out_ += s;
+  out_ += ShortestNumber(v);
   return *this;
 }
 JsonWriter& JsonWriter::Integer(long long v) {

@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "railvib/core/error.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/io/atomic_file.hpp"
 
 extern char** environ;
@@ -36,12 +37,7 @@ std::string Quote(std::string_view text) {
   return out + "'";
 }
 
-std::string Number(double x) {
-  std::ostringstream s;
-  s.precision(17);
-  s << x;
-  return s.str();
-}
+std::string Number(double x) { return FormatNumber("%.17g", x); }  // what a precision(17) stream prints
 
 std::string StyleClause(const PlotSeries& s) {
   const std::string lw = " lw " + Number(s.line_width);

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "railvib/core/error.hpp"
+#include "railvib/core/format.hpp"
 
 namespace railvib::io {
 
@@ -75,13 +76,7 @@ std::optional<double> ParseFiniteDouble(const std::string& text) {
   return v;
 }
 
-std::string FormatDouble(double v) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, r.ptr);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // keep it a TOML float
-  return s;
-}
+std::string FormatDouble(double v) { return ShortestFloatNumber(v); }
 
 std::string UnitFromKey(std::string_view key) {
   // Longest suffix first.

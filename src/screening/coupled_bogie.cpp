@@ -66,7 +66,7 @@ const char* ModeKindName(ModeKind k) {
 CoupledBogie::CoupledBogie(const vehicle::BogieModel& bogie, double hertz_coefficient,
                            const TrackReceptance* track, double front_wheel_x)
     : bogie_(bogie),
-      k_h_(contact::LinearisedHertzStiffness(bogie.static_wheel_load(), hertz_coefficient)),
+      k_h_(vehicle::ContactStiffness(bogie, hertz_coefficient)),
       track_(track),
       x_{front_wheel_x, front_wheel_x + bogie.axle_spacing()} {}
 
@@ -81,10 +81,7 @@ Eigen::Matrix2cd CoupledBogie::WheelSupportStiffness(Complex s) const {
 }
 
 Eigen::Matrix2cd CoupledBogie::WheelSupportStiffness(const Eigen::Matrix2cd& track_at_wheels) const {
-  Eigen::Matrix2cd compliance = track_at_wheels;
-  compliance(0, 0) += 1.0 / k_h_;
-  compliance(1, 1) += 1.0 / k_h_;
-  return compliance.inverse();
+  return contact::AddContactCompliance(track_at_wheels, k_h_).inverse();
 }
 
 BogieCMatrix CoupledBogie::DynamicStiffnessWith(Complex s, const Eigen::Matrix2cd& kw) const {

@@ -607,8 +607,7 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
     const auto& alpha = im.ParametricAlpha();
     for (const BogieGroup& g : groups) {
       const vehicle::BogieModel bogie(*g.type, g.axle_spacing);
-      const double k_h = contact::LinearisedHertzStiffness(bogie.static_wheel_load(),
-                                                           vehicle::HertzCoefficient(vehicle.contact, *g.type));
+      const double k_h = vehicle::ContactStiffness(vehicle.contact, bogie);
       const ContactTable& ct = im.Contact(g.axle_spacing, f_line_max);
       const double p_wheel = bogie.static_wheel_load();
       // Lines: (index n on the dphi grid, complex amplitude h_n of Re sum h_n e^{i phi_n x}).
@@ -635,9 +634,8 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
           const auto [n, h] = lines[static_cast<std::size_t>(i)];
           const double phi = n * sp.dphi;
           const double omega = v * phi;
-          Eigen::Matrix2cd total = bogie.WheelReceptance(omega) + ct.At(omega / units::kTwoPi);
-          total(0, 0) += 1.0 / k_h;
-          total(1, 1) += 1.0 / k_h;
+          const Eigen::Matrix2cd total =
+              contact::AddContactCompliance<Eigen::Matrix2cd>(bogie.WheelReceptance(omega) + ct.At(omega / units::kTwoPi), k_h);
           const Eigen::Matrix2cd a = total.inverse();
           // Unevenness at the wheels relative to each wheel's own position:
           // front sees h e^{-i phi a_f}, rear h e^{-i phi (a_f + L_a)}.

@@ -1,20 +1,19 @@
 // On-disk cache files for Green's function tables; see greens_cache.hpp.
 #include "railvib/soil/greens_cache.hpp"
 
-#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <random>
-#include <sstream>
-#include <system_error>
+#include <stdexcept>
+#include <string_view>
 
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include "railvib/core/atomic_file.hpp"
 
 namespace railvib::soil {
 
@@ -54,33 +53,13 @@ std::optional<CacheBytes> ReadCacheFile(const std::string& path) {
 }
 
 bool WriteCacheFileAtomic(const std::string& path, const std::vector<char>& bytes) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::path target(path);
-  fs::create_directories(target.parent_path(), ec);
-  if (ec) return false;
-  // Unique temporary name in the same directory (rename is atomic within a file system).
-  static std::atomic<unsigned> counter{0};
-  std::ostringstream tmp_name;
-  tmp_name << target.filename().string() << ".tmp." << ::getpid() << "." << counter++;
-  const fs::path tmp = target.parent_path() / tmp_name.str();
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return false;
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      fs::remove(tmp, ec);
-      return false;
-    }
-  }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
+  // A cache that cannot be written is only slower next time: the failure is not an error.
+  try {
+    WriteFileAtomic(path, std::string_view(bytes.data(), bytes.size()));  // core/atomic_file.hpp
+    return true;
+  } catch (const std::runtime_error&) {
     return false;
   }
-  return true;
 }
 
 std::uint64_t Fnv1a(const void* data, std::size_t n, std::uint64_t h) {

@@ -8,6 +8,7 @@
 
 #include "railvib/core/error.hpp"
 #include "railvib/core/fft.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/core/parallel.hpp"
 #include "railvib/soil/static_moving_load.hpp"
 #include "railvib/track/floquet_bay.hpp"
@@ -17,11 +18,6 @@ namespace railvib::timedomain {
 namespace {
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 
 /// Frequency grid of the output: n samples at the record interval, df = 1/(n dt).
@@ -66,8 +62,8 @@ GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrac
   if (distances.empty()) throw ConfigError("ground response: no receiver distances");
   for (double d : distances)
     if (!(d >= soil::MinReceiverDistance(footprint)))
-      throw ConfigError("ground response: distance " + Num(d) + " m is below the smallest allowed, " +
-                        Num(soil::MinReceiverDistance(footprint)) + " m");
+      throw ConfigError("ground response: distance " + GeneralNumber(d) + " m is below the smallest allowed, " +
+                        GeneralNumber(soil::MinReceiverDistance(footprint)) + " m");
   if (!(gs.max_freq_hz > 0.0) || !(gs.lead_time >= 0.0) || !(gs.padding_time >= 0.0) || !(gs.window_taper_m > 0.0) ||
       !(gs.window_clearance_m >= 0.0))
     throw ConfigError("ground response: max_freq_hz and window_taper_m must be > 0, lead_time, padding_time and "
@@ -181,7 +177,7 @@ GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrac
             run.static_wheel_load[w] * (qs.Velocity(v, y_near, tau) + qs.Velocity(v, y_far, tau));
       }
     }
-    if (!rec.velocity.allFinite()) throw NumericalError("ground response: non-finite velocity at d = " + Num(d) + " m");
+    if (!rec.velocity.allFinite()) throw NumericalError("ground response: non-finite velocity at d = " + GeneralNumber(d) + " m");
     v_spec.values.head(nb) = full;
     rec.spectrum = full.cwiseQuotient(to_t0);
     rec.indicators = indicators::ComputeVibrationIndicators(rec.velocity, out.dt);

@@ -14,6 +14,7 @@
 #include "railvib/contact/hertz.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/fft.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/timedomain/newmark.hpp"
 #include "railvib/track/track_model.hpp"
@@ -26,12 +27,6 @@ namespace railvib::timedomain {
 namespace {
 
 constexpr int kWheelDof[2] = {vehicle::Index(vehicle::BogieDof::kWheel1), vehicle::Index(vehicle::BogieDof::kWheel2)};
-
-std::string Num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 // Round down to 1, 2, 2.5 or 5 x 10^n.
 double RoundDownNice(double x) {
@@ -140,7 +135,7 @@ double WheelContactFrequency(const vehicle::VehicleParams& vehicle) {
   for (const auto& b : vehicle.bogies) {
     const auto& type = vehicle::TypeOf(vehicle, b);
     const vehicle::BogieModel m(type, b.axle_spacing);
-    const double k_h = contact::LinearisedHertzStiffness(m.static_wheel_load(), vehicle::HertzCoefficient(vehicle.contact, type));
+    const double k_h = vehicle::ContactStiffness(vehicle.contact, m);
     f_max = std::max(f_max, std::sqrt(k_h / (0.5 * type.wheelset_mass)) / (2.0 * std::numbers::pi));
   }
   return f_max;
@@ -160,7 +155,7 @@ double MaxTimeStep(const vehicle::VehicleParams& vehicle, double max_freq_hz, Ex
 void CheckTrainTrackSettings(const vehicle::VehicleParams& vehicle, double speed, Excitation excitation,
                              const TrainTrackSettings& s) {
   auto fail = [](const std::string& field, double value, const std::string& range) {
-    throw ConfigError("train/track settings: " + field + " = " + Num(value) + " is outside the allowed range " + range);
+    throw ConfigError("train/track settings: " + field + " = " + GeneralNumber(value) + " is outside the allowed range " + range);
   };
   if (!(speed > 0.0) || !std::isfinite(speed)) fail("speed [m/s]", speed, "(0, inf)");
   if (!(s.flexible_length > 0.0) || !std::isfinite(s.flexible_length)) fail("flexible_length [m]", s.flexible_length, "(0, inf)");
@@ -180,8 +175,8 @@ void CheckTrainTrackSettings(const vehicle::VehicleParams& vehicle, double speed
     std::ostringstream m;
     m << "train/track settings: dt = " << s.dt << " s is outside the allowed range (0, " << dt_max
       << "] s (0: the default, " << DefaultTimeStep(vehicle, s.max_freq_hz) << " s): ten steps per period of the "
-      << (excitation == Excitation::kAxleLoads ? "highest frequency " + Num(s.max_freq_hz)
-                                               : "wheel-on-contact-spring frequency " + Num(WheelContactFrequency(vehicle)))
+      << (excitation == Excitation::kAxleLoads ? "highest frequency " + GeneralNumber(s.max_freq_hz)
+                                               : "wheel-on-contact-spring frequency " + GeneralNumber(WheelContactFrequency(vehicle)))
       << " Hz at least (Newmark's period error and the contact Newton grow beyond it)";
     throw ConfigError(m.str());
   }
@@ -244,13 +239,13 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
   r.decimation = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(1.0 / (r.dt * record_rate) + 1e-9)));
   r.record_dt = r.dt * static_cast<double>(r.decimation);
   if (r.record_dt > 1.0 / (2.5 * s.max_freq_hz))
-    r.warnings.push_back("recording interval " + Num(r.record_dt) + " s is coarse for " + Num(s.max_freq_hz) + " Hz");
+    r.warnings.push_back("recording interval " + GeneralNumber(r.record_dt) + " s is coarse for " + GeneralNumber(s.max_freq_hz) + " Hz");
   // ---- the part of the flexible section the contact statistics cover ----
   const double clearance = std::max(s.statistics_clearance, speed * s.statistics_settling_time);
   r.statistics_half_length = 0.5 * s.flexible_length - clearance;
   if (r.statistics_half_length <= 0.0)
-    r.warnings.push_back("the flexible section (" + Num(s.flexible_length) + " m) is not longer than twice the "
-                         "statistics clearance (" + Num(clearance) + " m): no contact force statistics on it");
+    r.warnings.push_back("the flexible section (" + GeneralNumber(s.flexible_length) + " m) is not longer than twice the "
+                         "statistics clearance (" + GeneralNumber(clearance) + " m): no contact force statistics on it");
 
   // ---- track section ----
   const double bay = tp.support.sleeper_spacing;
@@ -588,9 +583,9 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
                                    std::abs(diss), strain0, 1e-30});
     en.relative_residual = std::abs(en.residual) / scale;
     if (!(en.relative_residual <= s.energy_tolerance))
-      throw NumericalError("energy balance violated at t = " + Num(t) + " s: dT + dU + D - W = " + Num(en.residual) +
-                           " J, " + Num(en.relative_residual) + " of the energy scale " + Num(scale) +
-                           " J (tolerance " + Num(s.energy_tolerance) + ")");
+      throw NumericalError("energy balance violated at t = " + GeneralNumber(t) + " s: dT + dU + D - W = " + GeneralNumber(en.residual) +
+                           " J, " + GeneralNumber(en.relative_residual) + " of the energy scale " + GeneralNumber(scale) +
+                           " J (tolerance " + GeneralNumber(s.energy_tolerance) + ")");
   };
 
   std::vector<double> ballast_sum(num_sleepers, 0.0);
@@ -645,11 +640,11 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
           max_df = std::max(max_df, std::abs(dforce[k]));
         }
         if (!std::isfinite(max_df))
-          throw NumericalError("divergence: non-finite contact force at t = " + Num(t1) + " s");
+          throw NumericalError("divergence: non-finite contact force at t = " + GeneralNumber(t1) + " s");
         if (max_df <= force_tol) break;
         if (iterations > s.max_newton_iterations)
-          throw NumericalError("contact Newton did not converge at t = " + Num(t1) + " s (force change " +
-                               Num(max_df) + " N after " + std::to_string(iterations) + " iterations)");
+          throw NumericalError("contact Newton did not converge at t = " + GeneralNumber(t1) + " s (force change " +
+                               GeneralNumber(max_df) + " N after " + std::to_string(iterations) + " iterations)");
         rhs.setZero();
         bool track_touched = false;
         for (std::size_t k = 0; k < wheels.size(); ++k) {
@@ -711,19 +706,19 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
       double zmax = 0.0;
       if (veh_int) zmax = (veh_int->q() - z0_all).lpNorm<Eigen::Infinity>();
       if (!std::isfinite(qmax) || !std::isfinite(zmax) || !track_int.q_dot().allFinite())
-        throw NumericalError("divergence: non-finite state at t = " + Num(t1) + " s");
+        throw NumericalError("divergence: non-finite state at t = " + GeneralNumber(t1) + " s");
       if (qmax > s.divergence_displacement || zmax > s.divergence_displacement)
-        throw NumericalError("divergence: displacement " + Num(std::max(qmax, zmax)) + " m exceeds " +
-                             Num(s.divergence_displacement) + " m at t = " + Num(t1) + " s");
+        throw NumericalError("divergence: displacement " + GeneralNumber(std::max(qmax, zmax)) + " m exceeds " +
+                             GeneralNumber(s.divergence_displacement) + " m at t = " + GeneralNumber(t1) + " s");
     }
     if ((n + 1) % static_cast<std::size_t>(std::max(1, s.energy_check_interval)) == 0 || n + 1 == num_steps) {
       energy_check(t1);
       const double mean = newton_total / static_cast<double>(n + 1);
       if (!bogies.empty() && n + 1 >= std::min(kNewtonMeanMinSteps, num_steps) && mean > max_mean_newton)
-        throw NumericalError("contact Newton near its limit: " + Num(mean) + " iterations per step on average by t = " +
-                             Num(t1) + " s, more than " + Num(s.max_mean_newton_fraction) + " of the maximum " +
+        throw NumericalError("contact Newton near its limit: " + GeneralNumber(mean) + " iterations per step on average by t = " +
+                             GeneralNumber(t1) + " s, more than " + GeneralNumber(s.max_mean_newton_fraction) + " of the maximum " +
                              std::to_string(s.max_newton_iterations) + " (max_newton_iterations; a converged run "
-                             "takes about 2): the time step " + Num(r.dt) + " s is too coarse for these contacts, "
+                             "takes about 2): the time step " + GeneralNumber(r.dt) + " s is too coarse for these contacts, "
                              "or the maximum too small");
     }
     if (s.progress && ((n + 1) % 500 == 0 || n + 1 == num_steps))

@@ -6,6 +6,7 @@
 
 #include "railvib/core/error.hpp"
 #include "railvib/track/rail_beam_element.hpp"
+#include "railvib/track/support_stencil.hpp"
 
 namespace railvib::track {
 
@@ -55,27 +56,24 @@ FloquetResponse FloquetBay::Solve(double kappa, double omega, double speed) cons
       for (int a = 0; a < 4; ++a) f(dof[a]) += std::conj(t[a]) * gauss_n_[g](a) * p;
     }
   }
-  const SupportParams& s = params_.support;
-  const FoundationParams& fd = params_.foundation;
-  const Complex kp = s.railpad_stiffness + iw * s.railpad_damping;
-  const Complex kb = s.ballast_stiffness + iw * s.ballast_damping;
-  d(0, 0) += kp;
-  d(0, zs) -= kp;
-  d(zs, 0) -= kp;
-  d(zs, zs) += kp + kb - omega * omega * s.sleeper_mass;
-  d(zs, zf) -= kb;
-  d(zf, zs) -= kb;
-  // Foundation: own spring and damper, mass, and the coupling with both
-  // neighbours, whose z_f are mu^{-1} z_f and mu z_f: (k_c + i w d_c)(2 - mu - 1/mu).
-  const Complex kc = fd.coupling_stiffness + iw * fd.coupling_damping;
-  d(zf, zf) += kb + fd.stiffness + iw * fd.damping - omega * omega * fd.mass +
-               kc * (2.0 - mu - 1.0 / mu);
+  // The support stencil (support_stencil.hpp) at the sleeper, DOFs (w_0, z_s, z_f), as
+  // impedances k + i omega d; the masses as -omega^2 m.
+  const SupportStencil st = RailSeatSupport(params_);
+  const int dof[kNumSupportDofs] = {0, zs, zf};
+  auto global = [&dof](int local) { return local == kSupportGround ? -1 : dof[local]; };
+  auto impedance = [&iw](const SupportLink& l) -> Complex { return l.stiffness + iw * l.damping; };
+  auto add = [&d](int i, int j, const Complex& v) { d(i, j) += v; };
+  for (const SupportLink& l : st.links) StampLink(add, global(l.a), global(l.b), impedance(l));
+  for (const SupportMass& m : st.masses) d(dof[m.dof], dof[m.dof]) -= omega * omega * m.mass;
+  // The foundation coupling with both neighbours, whose z_f are mu^{-1} z_f and mu z_f:
+  // (k_c + i w d_c)(2 - mu - 1/mu).
+  d(zf, zf) += impedance(st.coupling) * (2.0 - mu - 1.0 / mu);
 
   Eigen::PartialPivLU<CMat> lu(d);
   const CVec q = lu.solve(f);
   if (!q.allFinite()) throw NumericalError("Floquet bay solve produced a non-finite response");
   FloquetResponse r;
-  r.ballast_force = kb * (q(zs) - q(zf));
+  r.ballast_force = impedance(st.ballast()) * (q(zs) - q(zf));
   r.rail_at_sleeper = q(0);
   if (nn % 2 == 0) {
     r.rail_at_midspan = q(2 * (nn / 2));

@@ -5,6 +5,7 @@
 
 #include "railvib/core/error.hpp"
 #include "railvib/track/rail_beam_element.hpp"
+#include "railvib/track/support_stencil.hpp"
 
 namespace railvib::track {
 
@@ -42,28 +43,21 @@ TrackModel::TrackModel(const TrackParams& params, int num_sleepers, std::vector<
         mt.emplace_back(d[a], d[b], me(a, b));
       }
   }
-  auto spring = [](std::vector<Triplet>& t, int i, int j, double v) {
-    t.emplace_back(i, i, v);
-    t.emplace_back(j, j, v);
-    t.emplace_back(i, j, -v);
-    t.emplace_back(j, i, -v);
-  };
-  const SupportParams& s = params.support;
-  const FoundationParams& f = params.foundation;
+  // The support stencil (support_stencil.hpp) at every sleeper, the foundation coupled to
+  // the next sleeper's.
+  auto into = [](std::vector<Triplet>& t) { return [&t](int i, int j, double v) { t.emplace_back(i, j, v); }; };
   for (int j = 0; j < num_sleepers; ++j) {
-    const int w = rail_dof_[sleeper_node(j)];
-    const int zs = sleeper_dof(j), zf = foundation_dof(j);
-    spring(kt, w, zs, scale_[j] * s.railpad_stiffness);
-    spring(ct, w, zs, scale_[j] * s.railpad_damping);
-    spring(kt, zs, zf, scale_[j] * s.ballast_stiffness);
-    spring(ct, zs, zf, scale_[j] * s.ballast_damping);
-    mt.emplace_back(zs, zs, s.sleeper_mass);
-    mt.emplace_back(zf, zf, f.mass);
-    kt.emplace_back(zf, zf, f.stiffness);
-    ct.emplace_back(zf, zf, f.damping);
+    const SupportStencil st = RailSeatSupport(params, scale_[j]);
+    const int dof[kNumSupportDofs] = {rail_dof_[sleeper_node(j)], sleeper_dof(j), foundation_dof(j)};
+    auto global = [&dof](int local) { return local == kSupportGround ? -1 : dof[local]; };
+    for (const SupportLink& l : st.links) {
+      StampLink(into(kt), global(l.a), global(l.b), l.stiffness);
+      StampLink(into(ct), global(l.a), global(l.b), l.damping);
+    }
+    for (const SupportMass& m : st.masses) mt.emplace_back(dof[m.dof], dof[m.dof], m.mass);
     if (j + 1 < num_sleepers) {
-      spring(kt, zf, foundation_dof(j + 1), f.coupling_stiffness);
-      spring(ct, zf, foundation_dof(j + 1), f.coupling_damping);
+      StampLink(into(kt), foundation_dof(j), foundation_dof(j + 1), st.coupling.stiffness);
+      StampLink(into(ct), foundation_dof(j), foundation_dof(j + 1), st.coupling.damping);
     }
   }
   mass_.resize(num_dofs_, num_dofs_);
@@ -89,7 +83,7 @@ RailPoint TrackModel::Locate(double x) const {
   return p;
 }
 
-double TrackModel::BallastStiffness(int j) const { return scale_[j] * params_.support.ballast_stiffness; }
-double TrackModel::BallastDamping(int j) const { return scale_[j] * params_.support.ballast_damping; }
+double TrackModel::BallastStiffness(int j) const { return RailSeatSupport(params_, scale_[j]).ballast().stiffness; }
+double TrackModel::BallastDamping(int j) const { return RailSeatSupport(params_, scale_[j]).ballast().damping; }
 
 }  // namespace railvib::track

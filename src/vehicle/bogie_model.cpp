@@ -79,4 +79,12 @@ double HertzCoefficient(const ContactParams& contact, const BogieTypeParams& typ
   return contact::JenkinsHertzCoefficient(type.wheel_radius);
 }
 
+double ContactStiffness(const BogieModel& bogie, double hertz_coefficient) {
+  return contact::LinearisedHertzStiffness(bogie.static_wheel_load(), hertz_coefficient);
+}
+
+double ContactStiffness(const ContactParams& contact, const BogieModel& bogie) {
+  return ContactStiffness(bogie, HertzCoefficient(contact, bogie.params()));
+}
+
 }  // namespace railvib::vehicle

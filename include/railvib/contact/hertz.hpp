@@ -40,6 +40,17 @@ inline double LinearisedHertzStiffness(double static_force, double hertz_coeffic
   return 1.5 * std::cbrt(hertz_coefficient * hertz_coefficient) * std::cbrt(static_force);
 }
 
+/// The compliance of wheels on their supports in series with their linearised contact
+/// springs, C + I / k_H [m/N] (each wheel's own spring on the diagonal; [Kouroussis2015]
+/// Eq. (2) linearised): inverted, the wheels' support stiffness (R_t + I/k_H)^(-1) of
+/// screening/coupled_bogie.hpp, and with the vehicle's receptance C_v in C the
+/// screening's (C_v + C_t + C_H)^(-1) (screening.hpp). `Matrix`: a square Eigen matrix.
+template <typename Matrix>
+Matrix AddContactCompliance(Matrix compliance, double contact_stiffness) {
+  for (decltype(compliance.rows()) i = 0; i < compliance.rows(); ++i) compliance(i, i) += 1.0 / contact_stiffness;
+  return compliance;
+}
+
 /// K_Hz [N/m^1.5] from the wheel radius [m] (Jenkins et al. 1974).
 inline double JenkinsHertzCoefficient(double wheel_radius) {
   const double g = 3.86e-8 * std::pow(wheel_radius, -0.115);

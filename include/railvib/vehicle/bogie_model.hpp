@@ -67,4 +67,11 @@ class BogieModel {
 /// K_Hz of a vehicle's contact for one of its bogie types [N/m^1.5].
 double HertzCoefficient(const ContactParams& contact, const BogieTypeParams& type);
 
+/// The linearised contact stiffness k_H [N/m] of a bogie's wheels at their static load
+/// P = N/2 (static_wheel_load): contact::LinearisedHertzStiffness, k_H = 3/2 K_Hz^(2/3)
+/// P^(1/3) ([Kouroussis2015] Eq. (2) linearised), with the Hertz coefficient K_Hz given
+/// or (second form) the vehicle contact's for the bogie's type (HertzCoefficient).
+double ContactStiffness(const BogieModel& bogie, double hertz_coefficient);
+double ContactStiffness(const ContactParams& contact, const BogieModel& bogie);
+
 }  // namespace railvib::vehicle

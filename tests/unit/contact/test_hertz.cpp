@@ -2,6 +2,9 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <complex>
+
+#include <Eigen/Dense>
 
 #include "railvib/contact/hertz.hpp"
 
@@ -31,4 +34,32 @@ TEST_CASE("Jenkins K_Hz for a 0.46 m wheel", "[contact]") {
   CHECK_THAT(JenkinsHertzCoefficient(0.46), WithinRel(1.1533e11, 1e-3));
   // Linearised stiffness at the Thalys wheel load is of order 1.5 GN/m.
   CHECK_THAT(LinearisedHertzStiffness(70.3e3, JenkinsHertzCoefficient(0.46)), WithinRel(1.467e9, 2e-3));
+}
+
+TEST_CASE("Linearised Hertz stiffness against the closed form 3/2 K_Hz^(2/3) P^(1/3)", "[contact]") {
+  // pow and cbrt of the same numbers: only round-off between them (dimensionless).
+  constexpr double kClosedFormTolerance = 1e-14;
+  for (double p : {1e3, 52.5e3, 70.3e3, 1.2e5})
+    for (double k_hz : {8e10, 1.1533e11, 1.4e11})
+      CHECK_THAT(LinearisedHertzStiffness(p, k_hz),
+                 WithinRel(1.5 * std::pow(k_hz, 2.0 / 3.0) * std::pow(p, 1.0 / 3.0), kClosedFormTolerance));
+}
+
+TEST_CASE("Contact compliance: I / k_H on the diagonal of the wheels' compliance, nothing off it", "[contact]") {
+  using C = std::complex<double>;
+  Eigen::Matrix2cd c;
+  c << C(1e-9, -2e-10), C(3e-10, 1e-11),  //
+      C(3e-10, 1e-11), C(8e-10, -4e-10);
+  const double k_h = 1.467e9;
+  const Eigen::Matrix2cd total = AddContactCompliance(c, k_h);
+  // Two compliances in series add: (R + 1/k_H) at each wheel, the cross terms unchanged.
+  constexpr double kSumTolerance = 1e-15;
+  CHECK(std::abs(total(0, 0) - C(1e-9 + 1.0 / k_h, -2e-10)) <= kSumTolerance * std::abs(total(0, 0)));
+  CHECK(std::abs(total(1, 1) - C(8e-10 + 1.0 / k_h, -4e-10)) <= kSumTolerance * std::abs(total(1, 1)));
+  CHECK(total(0, 1) == c(0, 1));
+  CHECK(total(1, 0) == c(1, 0));
+  // On a rigid support (R = 0) the wheel sees the contact spring alone: K_w = k_H I.
+  const Eigen::Matrix2cd kw = AddContactCompliance(Eigen::Matrix2cd::Zero().eval(), k_h).inverse();
+  CHECK_THAT(kw(0, 0).real(), WithinRel(k_h, kSumTolerance));
+  CHECK(std::abs(kw(0, 1)) == 0.0);
 }

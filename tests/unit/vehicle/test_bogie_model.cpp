@@ -114,6 +114,26 @@ TEST_CASE("Half model: gravity and static wheel load", "[vehicle][invariant]") {
   CHECK_THAT(vehicle::StaticAxleLoad(Thalys()), WithinRel(141e3, kTable1Rounding));
 }
 
+TEST_CASE("Contact stiffness of a bogie's wheels: 3/2 K_Hz^(2/3) P^(1/3) at P = N/2", "[vehicle][contact]") {
+  const vehicle::BogieTypeParams t = Thalys();
+  const vehicle::BogieModel bogie(t, 3.0);
+  // P = g (m_c + m_b + 2 m_w) / 4 by hand; pow against the library's cbrt: round-off only.
+  constexpr double kClosedFormTolerance = 1e-14;
+  const double p = units::kGravity * (t.car_body_mass + t.bogie_mass + 2.0 * t.wheelset_mass) / 4.0;
+  const double k_given = 1.2e11;
+  CHECK_THAT(vehicle::ContactStiffness(bogie, k_given),
+             WithinRel(1.5 * std::pow(k_given, 2.0 / 3.0) * std::pow(p, 1.0 / 3.0), kClosedFormTolerance));
+  // The vehicle's contact model picks K_Hz: given, or Jenkins' from the wheel radius.
+  vehicle::ContactParams given;
+  given.model = "hertz_given";
+  given.hertz_coefficient = k_given;
+  CHECK(vehicle::ContactStiffness(given, bogie) == vehicle::ContactStiffness(bogie, k_given));
+  const vehicle::ContactParams jenkins;  // "hertz_jenkins"
+  const double k_jenkins = std::pow(3.86e-8 * std::pow(t.wheel_radius, -0.115), -1.5);
+  CHECK_THAT(vehicle::ContactStiffness(jenkins, bogie),
+             WithinRel(1.5 * std::pow(k_jenkins, 2.0 / 3.0) * std::pow(p, 1.0 / 3.0), kClosedFormTolerance));
+}
+
 TEST_CASE("Built-in vehicles: axle loads of Table 1 and modes all labelled", "[vehicle][preset]") {
   constexpr double kTable1Rounding = 0.006;  // 3 significant digits in Table 1
   const std::vector<std::pair<std::string, double>> trains = {
