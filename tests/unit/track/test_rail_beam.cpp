@@ -7,6 +7,7 @@
 #include "railvib/screening/track_receptance.hpp"
 #include "railvib/track/rail_beam_element.hpp"
 #include "railvib/track/track_model.hpp"
+#include "track_test_util.hpp"
 
 using namespace railvib;
 
@@ -15,14 +16,7 @@ namespace {
 // deflection between loads is cubic), so only round-off remains (dimensionless).
 constexpr double kExactTolerance = 1e-9;
 
-track::TrackParams MevergniesTrack() {
-  track::TrackParams p;
-  p.rail = {210e9, 3055e-8, 7850.0, 76.9e-4};
-  p.support = {0.6, 120e6, 4e3, 150.0, 47e6, 72e3};
-  p.foundation = {380.0, 72e6, 680e3, 160e6, -155e3};
-  p.elements_per_bay = 4;
-  return p;
-}
+using track::test::MevergniesTrack;
 }  // namespace
 
 TEST_CASE("Hermite beam: simply supported beam under a central load matches PL^3/(48EI)", "[track][analytic]") {

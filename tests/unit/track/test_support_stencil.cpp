@@ -9,6 +9,7 @@
 #include "railvib/track/rail_beam_element.hpp"
 #include "railvib/track/support_stencil.hpp"
 #include "railvib/track/track_model.hpp"
+#include "track_test_util.hpp"
 
 using namespace railvib;
 
@@ -17,14 +18,8 @@ namespace {
 // (relative to the largest entry, dimensionless).
 constexpr double kAssemblyTolerance = 1e-14;
 
-track::TrackParams Track() {
-  track::TrackParams p;
-  p.rail = {210e9, 3055e-8, 7850.0, 76.9e-4};
-  p.support = {0.6, 120e6, 4e3, 150.0, 47e6, 72e3};
-  p.foundation = {380.0, 72e6, 680e3, 160e6, -155e3};
-  p.elements_per_bay = 1;
-  return p;
-}
+// One element per bay: the smallest mesh, small enough to assemble by hand.
+track::TrackParams Track() { return track::test::MevergniesTrack(1); }
 
 double RelativeDifference(const Mat& a, const Mat& b) { return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff(); }
 }  // namespace
