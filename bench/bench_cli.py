@@ -2,11 +2,15 @@
 """Whole-process speed of railvib as a user runs it (issue 18): wall time from the shell,
 median of repeats, and peak memory, against the targets.
 
-  python3 bench/bench_cli.py [--railvib build/railvib] [--repeat 5] [--cold] [--receivers]
+  python3 bench/bench_cli.py [--railvib build/railvib] [--repeat 5] [--cold] [--layered]
+                             [--receivers]
 
 Warm runs share one cache directory, filled by a first untimed run of each command; --cold
-also times first runs in a fresh cache directory (homogeneous site), and --receivers the
-200-receiver memory case (long when cold: every receiver is built). Nothing here is a
+also times first runs in a fresh cache directory (homogeneous site), --layered the first
+run on the layered test site (mevergnies_layered, 10/40/100 m, fresh cache each repeat:
+issue 12's layered speed item), and --receivers the 200-receiver memory case (long when
+cold: every receiver is built). CPU time (user + system, all threads) is reported beside
+the wall time: on a shared machine it varies less. Nothing here is a
 test: the targets are reported, not asserted (timed tests would fail on a busy machine).
 """
 import argparse
@@ -20,7 +24,7 @@ import time
 
 
 def run(cmd, env):
-    """(wall seconds, peak RSS in MB) of one whole process."""
+    """(wall seconds, peak RSS in MB, CPU seconds) of one whole process."""
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     _, status, usage = os.wait4(proc.pid, 0)
@@ -29,7 +33,7 @@ def run(cmd, env):
     proc.stderr.close()
     if os.waitstatus_to_exitcode(status) != 0:
         sys.exit(f"bench_cli: {' '.join(cmd)} failed:\n{err}")
-    return wall, usage.ru_maxrss / 1024.0
+    return wall, usage.ru_maxrss / 1024.0, usage.ru_utime + usage.ru_stime
 
 
 def main():
@@ -37,6 +41,8 @@ def main():
     ap.add_argument("--railvib", default="build/railvib", help="the railvib binary (default build/railvib)")
     ap.add_argument("--repeat", type=int, default=5, help="timed runs per warm command (default 5)")
     ap.add_argument("--cold", action="store_true", help="also time first runs in a fresh cache")
+    ap.add_argument("--layered", action="store_true",
+                    help="also time first runs on the layered test site (--repeat fresh caches)")
     ap.add_argument("--receivers", action="store_true", help="also the 200-receiver memory case")
     a = ap.parse_args()
     exe = os.path.abspath(a.railvib)
@@ -53,23 +59,33 @@ def main():
     try:
         if a.cold:
             cold_dir = tempfile.mkdtemp(prefix="railvib_bench_cold_")
-            wall, rss = run([exe, "screen"], dict(os.environ, RAILVIB_CACHE_DIR=cold_dir))
+            wall, rss, cpu = run([exe, "screen"], dict(os.environ, RAILVIB_CACHE_DIR=cold_dir))
             shutil.rmtree(cold_dir, ignore_errors=True)
-            rows.append(("cold first run (homogeneous)", wall, rss, 3.0, "s"))
+            rows.append(("cold first run (homogeneous)", wall, rss, 3.0, "s", cpu))
+        if a.layered:
+            layered = [exe, "screen", "--site", "mevergnies_layered", "--distances", "10,40,100"]
+            samples = []
+            for _ in range(a.repeat):
+                cold_dir = tempfile.mkdtemp(prefix="railvib_bench_cold_")
+                samples.append(run(layered, dict(os.environ, RAILVIB_CACHE_DIR=cold_dir)))
+                shutil.rmtree(cold_dir, ignore_errors=True)
+            rows.append(("cold first run (layered, 3 recv.)", statistics.median(s[0] for s in samples),
+                         max(s[1] for s in samples), 5.0, "s", statistics.median(s[2] for s in samples)))
         for name, args, target in warm:
             run([exe] + args, env)  # fills the cache
             samples = [run([exe] + args, env) for _ in range(a.repeat)]
-            rows.append((name, statistics.median(s[0] for s in samples), max(s[1] for s in samples), target, "s"))
+            rows.append((name, statistics.median(s[0] for s in samples), max(s[1] for s in samples), target, "s",
+                         statistics.median(s[2] for s in samples)))
         if a.receivers:
             d = ",".join(f"{2.0 + i * 0.5:g}" for i in range(200))
-            wall, rss = run([exe, "screen", "--distances", d, "--max-memory-gb", "8"], env)
-            rows.append(("200 receivers (peak memory)", rss / 1024.0, rss, 2.0, "GB"))
+            wall, rss, cpu = run([exe, "screen", "--distances", d, "--max-memory-gb", "8"], env)
+            rows.append(("200 receivers (peak memory)", rss / 1024.0, rss, 2.0, "GB", cpu))
     finally:
         shutil.rmtree(warm_dir, ignore_errors=True)
-    print(f"{'command':34s} {'measured':>10s} {'target':>8s}  {'peak RSS MB':>11s}  ok")
-    for name, value, rss, target, unit in rows:
+    print(f"{'command':34s} {'measured':>10s} {'target':>8s}  {'peak RSS MB':>11s}  {'CPU s':>7s}  ok")
+    for name, value, rss, target, unit, cpu in rows:
         ok = "yes" if value < target else "NO"
-        print(f"{name:34s} {value:8.3f} {unit:1s} {target:6.2f} {unit:1s}  {rss:11.0f}  {ok}")
+        print(f"{name:34s} {value:8.3f} {unit:1s} {target:6.2f} {unit:1s}  {rss:11.0f}  {cpu:7.2f}  {ok}")
 
 
 if __name__ == "__main__":

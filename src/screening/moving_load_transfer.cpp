@@ -6,6 +6,7 @@
 #include "railvib/core/complex_fft.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/parallel.hpp"
+#include "railvib/core/progress.hpp"
 #include "railvib/core/units.hpp"
 
 namespace railvib::screening::internal {
@@ -112,10 +113,7 @@ ReceiverTransfer BuildReceiverTransfer(const SpeedTransfer& s, const soil::Groun
   // lines the other half.
   ProgressCounter counter(progress, static_cast<std::size_t>(s.num_bins), 0.0, dynamic ? 0.5 : 1.0);
   ParallelFor(s.num_bins, num_threads, [&](int k) {
-    struct Tick {
-      ProgressCounter& c;
-      ~Tick() { c.Done(); }
-    } tick{counter};
+    const ProgressTick tick{counter};
     if (k == 0) return;  // V(0) = 0: the velocity of a steady state has no mean
     const double omega = units::kTwoPi * k * s.df;
     // The moving constant loads' line n = 0 (kappa = omega/v) at every bin, by the
@@ -141,10 +139,7 @@ void AddDynamicLines(const SpeedTransfer& s, const soil::GroundTransfer& ground,
       ground.SeatsWithin(distance, ground.remainder_reach(static_cast<std::size_t>(s.num_bins - 1), distance));
   ProgressCounter counter(progress, static_cast<std::size_t>(s.num_bins));
   ParallelFor(s.num_bins, num_threads, [&](int k) {
-    struct Tick {
-      ProgressCounter& c;
-      ~Tick() { c.Done(); }
-    } tick{counter};
+    const ProgressTick tick{counter};
     if (k == 0) return;
     const double omega = units::kTwoPi * k * s.df;
     const long first = s.first_line[k];

@@ -7,6 +7,7 @@
 
 #include "railvib/core/archive.hpp"
 #include "railvib/soil/greens_cache.hpp"
+#include "railvib/soil/greens_function.hpp"
 
 namespace railvib::screening::internal {
 namespace {
@@ -67,6 +68,8 @@ TransferCache::TransferCache(const site::SiteParams& site, const ScreeningSettin
     << ";rate=" << st.sample_rate_hz << ";kernel_tol=" << st.kernel_tolerance << ";ground=" << g.remainder_reach_m
     << "," << g.remainder_reach_wavelengths << "," << g.taper_fraction << "," << g.points_per_wavelength << ","
     << g.ring_cut_exponent << ";site:" << CanonicalText(s);
+  // Layered soils: their wavenumber method's version (homogeneous keys are unchanged).
+  if (!site.soil.layers.empty()) k << ";layered_method=" << soil::kLayeredMethodVersion;
   site_key_ = k.str();
 }
 

@@ -6,8 +6,8 @@
 #include <array>
 #include <functional>
 #include <cmath>
+#include <map>
 #include <mutex>
-#include <unordered_map>
 #include <numbers>
 #include <sstream>
 
@@ -16,6 +16,7 @@
 #include "bessel.hpp"
 #include "layered_kernel.hpp"
 #include "layered_poles.hpp"
+#include "remainder_interpolant.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/soil/greens_split.hpp"
 
@@ -36,9 +37,22 @@ struct GaussRule {
 constexpr int kWideGaussPoints = 48;
 constexpr double kWidePanelPhase = 60.0;
 constexpr double kSmoothMargin = 1.02;
-// Upper end of the layered pole search (layered_poles.cpp's kUpperMargin): no trapped
-// pole lies beyond this factor times the slowest material's Rayleigh wavenumber.
-constexpr double kPoleSearchMargin = 1.15;
+// The remainder interpolant of a layered soil (remainder_interpolant.hpp): its widest
+// panel below the breakpoints, in units of the largest Re k_S [-], and its upper end beyond
+// the table's largest cutoff (max_cutoff_over_ks Re k_S, or 40 / h_min) [-].
+constexpr double kInterpWidthOverKs = 0.1;
+constexpr double kInterpTopMargin = 1.5;
+// Two angular frequencies within this relative distance share their trapped poles and
+// remainder interpolant (2 pi (k df) and (2 pi df) k differ in the last bit) [-].
+constexpr double kSameOmega = 1e-12;
+
+/// The entry of `memo` at omega (within kSameOmega), or nullptr.
+template <class V>
+const V* FindOmega(const std::map<double, V>& memo, double omega) {
+  auto it = memo.lower_bound(omega * (1.0 - kSameOmega));
+  if (it != memo.end() && it->first <= omega * (1.0 + kSameOmega)) return &it->second;
+  return nullptr;
+}
 
 GaussRule MakeGaussRule(int n) {
   GaussRule g;
@@ -137,16 +151,21 @@ struct GreensFunction::Impl {
   // The trapped poles of a layered soil per angular frequency (their search costs a scan of
   // the kernel; every call at that frequency needs the same poles).
   mutable std::mutex pole_mutex;
-  mutable std::unordered_map<double, std::vector<GreensPole>> pole_memo;
+  mutable std::map<double, std::vector<GreensPole>> pole_memo;
+  // The remainder interpolant of a layered soil per angular frequency (one scan of the
+  // kernel serves every q-integral, alias, receiver and the Hankel plans at that frequency).
+  mutable std::mutex interp_mutex;
+  mutable std::map<double, std::shared_ptr<const internal::RemainderInterpolant>> interp_memo;
 
   std::vector<GreensPole> TrappedPoles(double omega, const std::vector<internal::LayerMaterial>& layers,
                                        const ComplexMaterial& half_space) const {
     {
       std::lock_guard lock(pole_mutex);
-      if (auto it = pole_memo.find(omega); it != pole_memo.end()) return it->second;
+      if (const auto* p = FindOmega(pole_memo, omega)) return *p;
     }
     std::vector<GreensPole> p = internal::FindTrappedPoles(layers, half_space, rayleigh_ratios);
     std::lock_guard lock(pole_mutex);
+    if (const auto* q = FindOmega(pole_memo, omega)) return *q;
     return pole_memo.emplace(omega, std::move(p)).first->second;
   }
 
@@ -159,7 +178,52 @@ struct GreensFunction::Impl {
     double min_ks_abs = 0.0;  ///< smallest |k_S| of all materials [rad/m]
     double max_kr_re = 0.0;   ///< largest Re k_R = (k_R/k_S) Re k_S of all materials [rad/m]
     GreensSplit sub;
+    /// Layered soils: the remainder interpolant, fetched on first use (Impl::Interp).
+    mutable std::shared_ptr<const internal::RemainderInterpolant> interp;
+    mutable bool interp_fetched = false;
   };
+
+  /// The remainder interpolant of f (layered soils; nullptr for a half-space or when its
+  /// build gave up), built on the first call at this frequency.
+  const internal::RemainderInterpolant* Interp(const Frequency& f) const {
+    if (f.layers.empty()) return nullptr;
+    if (!f.interp_fetched) {
+      f.interp_fetched = true;
+      {
+        std::lock_guard lock(interp_mutex);
+        if (const auto* p = FindOmega(interp_memo, f.omega)) f.interp = *p;
+      }
+      if (!f.interp) {
+        auto built = std::make_shared<const internal::RemainderInterpolant>(BuildInterp(f));
+        std::lock_guard lock(interp_mutex);
+        if (const auto* p = FindOmega(interp_memo, f.omega))
+          f.interp = *p;
+        else
+          f.interp = interp_memo.emplace(f.omega, std::move(built)).first->second;
+      }
+    }
+    return f.interp && f.interp->ok() ? f.interp.get() : nullptr;
+  }
+
+  internal::RemainderInterpolant BuildInterp(const Frequency& f) const {
+    std::vector<internal::RemainderInterpolant::Breakpoint> bp = {{f.half_space.kp.real(), true},
+                                                                  {f.half_space.ks.real(), true}};
+    double h_min = f.layers.front().thickness;
+    for (const auto& l : f.layers) {
+      bp.push_back({l.m.kp.real(), false});
+      bp.push_back({l.m.ks.real(), false});
+      h_min = std::min(h_min, l.thickness);
+    }
+    for (const GreensPole& p : f.sub.poles) bp.push_back({p.wavenumber.real(), false});
+    const double k_top = kInterpTopMargin * std::max(opt.max_cutoff_over_ks * f.max_ks_re, 40.0 / h_min);
+    auto sample = [&](double k, Complex& h, double& g_abs) {
+      const Complex g = Kernel(k, f);
+      h = g - f.sub.AtK(k);
+      g_abs = std::abs(g);
+    };
+    return internal::RemainderInterpolant(sample, std::move(bp), k_top, f.min_ks_abs,
+                                          kInterpWidthOverKs * f.max_ks_re);
+  }
 
   Frequency MakeFrequency(double omega) const {
     Frequency f;
@@ -231,7 +295,22 @@ struct GreensFunction::Impl {
     return ks2 * nu_p * std::conj(den) / std::norm(den);
   }
 
-  Complex Remainder(double k, const Frequency& f) const { return Kernel(k, f) - f.sub.AtK(k); }
+  /// h = g - s at k; a layered soil's from its interpolant where it covers k.
+  Complex Remainder(double k, const Frequency& f) const {
+    if (const internal::RemainderInterpolant* in = Interp(f); in && k <= in->k_top()) return (*in)(k);
+    return Kernel(k, f) - f.sub.AtK(k);
+  }
+  /// h at k, and |g| (the scale of the kernel's round-off) in *g_abs when given.
+  Complex Remainder(double k, const Frequency& f, double* g_abs) const {
+    if (const internal::RemainderInterpolant* in = Interp(f); in && k <= in->k_top()) {
+      const Complex h = (*in)(k);
+      if (g_abs) *g_abs = std::abs(h + f.sub.AtK(k));
+      return h;
+    }
+    const Complex g = Kernel(k, f);
+    if (g_abs) *g_abs = std::abs(g);
+    return g - f.sub.AtK(k);
+  }
 
   /// Appends the nodes and weights (Jacobian included) of panel p.
   void PanelNodes(const Panel& p, std::vector<double>& k, std::vector<double>& w) const {
@@ -263,12 +342,12 @@ struct GreensFunction::Impl {
     PanelNodes(p, e.k, e.w);
     e.h.resize(e.k.size());
     for (std::size_t i = 0; i < e.k.size(); ++i) {
-      const Complex g = Kernel(e.k[i], f);
-      e.h[i] = g - f.sub.AtK(e.k[i]);
+      double g_abs = 0.0;
+      e.h[i] = Remainder(e.k[i], f, &g_abs);
       const Complex v = e.w[i] * e.k[i] * e.h[i];
       e.sum += v;
       e.abs_sum += std::abs(v);
-      e.abs_g_sum += e.w[i] * e.k[i] * std::abs(g);
+      e.abs_g_sum += e.w[i] * e.k[i] * g_abs;
     }
     return e;
   }
@@ -520,6 +599,22 @@ Complex GreensFunction::Kernel(double k, double omega) const {
   return impl_->Kernel(k, f);
 }
 
+Complex GreensFunction::Remainder(double k, double omega) const {
+  CheckOmega(omega);
+  if (omega == 0.0 && !layered()) return 0.0;  // Boussinesq: the split is all of g
+  const auto f = impl_->MakeFrequency(impl_->EffectiveOmega(omega));
+  return impl_->Remainder(k, f);
+}
+
+std::size_t GreensFunction::RemainderInterpolantPanels(double omega, double* k_top) const {
+  CheckOmega(omega);
+  if (!layered()) return 0;
+  const auto f = impl_->MakeFrequency(impl_->EffectiveOmega(omega));
+  const internal::RemainderInterpolant* in = impl_->Interp(f);
+  if (k_top) *k_top = in ? in->k_top() : 0.0;
+  return in ? in->num_panels() : 0;
+}
+
 Complex GreensFunction::RayleighWavenumber(double omega) const {
   CheckOmega(omega);
   const SoilLayerParams& top = layered() ? impl_->soil.layers.front() : impl_->soil.half_space;
@@ -552,7 +647,7 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
   // Largest wavenumber at which the soil still carries a wave (the slowest material's
   // Rayleigh wavenumber and the poles): beyond it the integrand decays like
   // e^{-sqrt(k_x^2 - k_w^2) y}.
-  double k_w = f.layers.empty() ? f.max_kr_re : kPoleSearchMargin * f.max_kr_re;
+  double k_w = f.layers.empty() ? f.max_kr_re : internal::kPoleSearchMargin * f.max_kr_re;
   for (const GreensPole& p : f.sub.poles) k_w = std::max(k_w, p.wavenumber.real());
   constexpr double kEvanescentExponent = 40.0;  // e^{-40} = 4e-18 of the static scale
   if (kx > k_w && std::sqrt(kx * kx - k_w * k_w) * y > kEvanescentExponent) return 0.0;
@@ -578,7 +673,7 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
   //  - beyond every wave's wavenumber (the moving constant load, k_x = omega/v > k_w)
   //    it is analytic in the strip |Im q| < sqrt(k_x^2 - k_w^2) and the whole path is
   //    smooth; for layers too, whose trapped poles are in the split (their search ends
-  //    at kPoleSearchMargin times the slowest Rayleigh wavenumber, and so does k_w);
+  //    at internal::kPoleSearchMargin times the slowest Rayleigh wavenumber, and so does k_w);
   //  - otherwise beyond twice the last branch point q_c, at least q_c from it.
   // A Gauss rule of n nodes integrates e^{i q y} over a width W to round-off once
   // n > W y / 2 + 15, so W y <= kWidePanelPhase keeps a wide panel and its halves
@@ -600,6 +695,7 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
   // A layered kernel carries round-off of about kLayeredRoundOff relative to |g| (the
   // P/SV basis, layered_kernel.hpp), which the subtraction h = g - s keeps: a panel whose
   // halves agree to that level of sum |w g| is converged as far as double precision allows.
+  // (A half-space's closed form has no such floor: abs_g stays 0.)
   constexpr double kLayeredRoundOff = 1e-12;  // [-]
   const bool layered_floor = !f.layers.empty();
   double abs_g = 0.0;  // sum |w g cos| of the last panel (layered only)
@@ -611,14 +707,9 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
     abs_g = 0.0;
     for (std::size_t i = 0; i < k_nodes.size(); ++i) {
       const double c = std::cos(k_nodes[i] * y);
-      if (layered_floor) {
-        const double k = std::sqrt(kx * kx + k_nodes[i] * k_nodes[i]);
-        const Complex g = im.Kernel(k, f);
-        v += w_nodes[i] * (g - f.sub.AtK(k)) * c;
-        abs_g += w_nodes[i] * std::abs(g * c);
-      } else {
-        v += w_nodes[i] * h_at(k_nodes[i]) * c;
-      }
+      double g_abs = 0.0;
+      v += w_nodes[i] * im.Remainder(std::sqrt(kx * kx + k_nodes[i] * k_nodes[i]), f, layered_floor ? &g_abs : nullptr) * c;
+      if (layered_floor) abs_g += w_nodes[i] * g_abs * std::abs(c);
     }
     return v;
   };

@@ -9,7 +9,6 @@ namespace railvib::soil::internal {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kUpperMargin = 1.15;     ///< search to this factor above the slowest k_R [-]
 constexpr double kStepPerWidth = 1.0 / 3; ///< grid step in peak widths [-]
 constexpr int kMaxGridPoints = 4000;      ///< grid size cap (very light damping) [-]
 constexpr int kMaxNewton = 40;            ///< Newton iterations per pole [-]
@@ -33,7 +32,7 @@ std::vector<GreensPole> FindTrappedPoles(const std::vector<LayerMaterial>& layer
     k_hi = std::max(k_hi, ratio * mat.ks.real());
     rel_width = std::min(rel_width, std::abs(mat.ks.imag()) / mat.ks.real());
   }
-  k_hi *= kUpperMargin;
+  k_hi *= kPoleSearchMargin;
   if (!(k_hi > k_lo) || !(rel_width > 0.0)) return poles;
   const double span = std::log(k_hi / k_lo);
   const int n = std::clamp(static_cast<int>(std::ceil(span / (kStepPerWidth * rel_width))), 8, kMaxGridPoints);

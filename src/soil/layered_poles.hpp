@@ -32,6 +32,11 @@
 
 namespace railvib::soil::internal {
 
+/// Upper end of the pole search: no trapped pole is sought (or lies) beyond this factor
+/// times the slowest material's Rayleigh wavenumber [-]. The mixed-domain remainder's
+/// smooth regime starts there too (GreensFunction::MixedRemainder's k_w).
+inline constexpr double kPoleSearchMargin = 1.15;
+
 /// The trapped poles of the layered kernel (layers surface first, over `half_space`) at the
 /// frequency of their materials, sorted by Re k_p. `rayleigh_ratios` are k_R/k_S of the
 /// layers then the half-space (RayleighSlownessRatio of each Poisson ratio).

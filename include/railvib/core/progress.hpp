@@ -34,4 +34,18 @@ class ProgressCounter {
   std::mutex mutex_;
 };
 
+/// Marks one item of a ProgressCounter done when it goes out of scope, on every path out
+/// of a loop body (early returns and exceptions included):
+/// `const ProgressTick tick{counter};` at the top of the body.
+class ProgressTick {
+ public:
+  explicit ProgressTick(ProgressCounter& counter) : counter_(counter) {}
+  ~ProgressTick() { counter_.Done(); }
+  ProgressTick(const ProgressTick&) = delete;
+  ProgressTick& operator=(const ProgressTick&) = delete;
+
+ private:
+  ProgressCounter& counter_;
+};
+
 }  // namespace railvib

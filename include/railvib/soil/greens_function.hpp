@@ -51,7 +51,11 @@
 //   by the search of layered_poles.hpp, Newton on 1/g at complex k, residues by circle
 //   integrals) are subtracted the same way; poles the search leaves (modes at cut-off,
 //   heavily damped ones) are resolved by the adaptive bisection, which needs material
-//   damping > 0 (checked).
+//   damping > 0 (checked). A layered soil's remainder h is evaluated, in every panel and
+//   plan and in MixedRemainder, from one piecewise Chebyshev interpolant per frequency
+//   (remainder_interpolant.hpp: built on first use from one adaptive scan of the kernel,
+//   to 1e-10 of the largest |g| on each panel or the kernel's own round-off; the direct
+//   kernel beyond its end or where its build gives up).
 //   Error: the absolute error of G is about rel_tol * scale / (2 pi); with the defaults
 //   it is below 1e-5 (|G| + G_static(r)) over 0.5-150 m and 0.05-150 Hz for the
 //   Mevergnies soil (test_greens_function.cpp pins this against a reference with
@@ -74,6 +78,11 @@
 #include "railvib/soil/soil_params.hpp"
 
 namespace railvib::soil {
+
+/// Version of a layered soil's wavenumber method, in the cache keys of the Green's tables
+/// and of the screening's transfers (homogeneous keys do not carry it): 2 the trapped poles
+/// in the split; 3 the remainder interpolant (remainder_interpolant.hpp).
+inline constexpr int kLayeredMethodVersion = 3;
 
 /// Numerical controls of the wavenumber integral (see the file comment for their role).
 struct GreensOptions {
@@ -149,6 +158,15 @@ class GreensFunction {
 
   /// Kernel g(k, omega) [m^3/N] at real wavenumber k [rad/m] >= 0.
   Complex Kernel(double k, double omega) const;
+
+  /// The remainder h(k) = g(k) - s(k) [m^3/N] at real k >= 0 as the wavenumber integrals
+  /// (Evaluate, MixedRemainder) use it: for a layered soil from the frequency's piecewise
+  /// Chebyshev interpolant (built on first use, one per frequency; error <= 1e-10 max |g|
+  /// per panel, or the kernel's round-off), where it covers k; otherwise Kernel - Split.
+  Complex Remainder(double k, double omega) const;
+  /// Panels of the layered remainder interpolant at omega (0: a half-space, or its build
+  /// gave up and h is evaluated directly), and its upper end k_top [rad/m] in *k_top.
+  std::size_t RemainderInterpolantPanels(double omega, double* k_top = nullptr) const;
 
   /// Wavenumber that carries the far field at omega: the Rayleigh wavenumber of the
   /// half-space (homogeneous) or of the top material (layered: a phase reference only).

@@ -282,14 +282,7 @@ TEST_CASE("FloquetRing converges in the remainder's reach", "[soil][transfer][ri
   const SoilParams soil = test::Mevergnies();
   const TrackFootprint track{0.6, 1.435};
   const double df = 0.5;
-  std::vector<GroundTransfer> reaches;
-  for (double scale : {1.0, 2.0, 4.0}) {
-    GroundTransferSettings s;
-    s.remainder_reach_m *= scale;
-    s.remainder_reach_wavelengths *= scale;
-    s.max_receiver_distance_m = 150.0;
-    reaches.emplace_back(soil, track, df, 101, s);
-  }
+  const std::vector<GroundTransfer> reaches = test::ReachLadder(soil, track, df, 101, 150.0);
   constexpr int kRing = 1024;
   // Where a body wave's phase is stationary along the track (kappa = its wavenumber's
   // projection) the tail beyond R is ~ int_R^inf x^-2 dx: first order, a ratio of 2 per
@@ -302,15 +295,7 @@ TEST_CASE("FloquetRing converges in the remainder's reach", "[soil][transfer][ri
   constexpr double kMaxError = 0.07;
   for (std::size_t k : {2, 10, 40, 100})
     for (double d : {5.0, 40.0, 150.0}) {
-      std::vector<std::vector<Complex>> w(3, std::vector<Complex>(kRing));
-      const double kappa0 = -kPi / track.sleeper_spacing;
-      for (int i = 0; i < 3; ++i) reaches[i].FloquetRing(k, d, kappa0, w[i]);
-      double peak = 0.0, first = 0.0, second = 0.0;
-      for (int i = 0; i < kRing; ++i) {
-        peak = std::max(peak, std::abs(w[2][i]));
-        first = std::max(first, std::abs(w[0][i] - w[1][i]));
-        second = std::max(second, std::abs(w[1][i] - w[2][i]));
-      }
+      const auto [peak, first, second] = test::RingReachChange(reaches, k, d, kRing);
       INFO("f = " << df * k << " Hz, d = " << d << " m: changes " << first / peak << ", " << second / peak);
       CHECK(first < kMaxError * peak);
       CHECK(first > kMinRatio * second);

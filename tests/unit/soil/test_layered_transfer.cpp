@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <vector>
 
 #include "railvib/oracles/adaptive_quadrature.hpp"
@@ -220,14 +221,7 @@ TEST_CASE("Layered FloquetRing converges in the remainder's reach", "[soil][laye
   const SoilParams soil = SoftOverStiff();
   const TrackFootprint track{0.6, 1.435};
   const double df = 2.5;
-  std::vector<GroundTransfer> reaches;
-  for (double scale : {1.0, 2.0, 4.0}) {
-    GroundTransferSettings s;
-    s.remainder_reach_m *= scale;
-    s.remainder_reach_wavelengths *= scale;
-    s.max_receiver_distance_m = 100.0;
-    reaches.emplace_back(soil, track, df, 33, s);
-  }
+  const std::vector<GroundTransfer> reaches = test::ReachLadder(soil, track, df, 33, 100.0);
   constexpr int kRing = 512;
   constexpr double kMinRatio = 1.3;  // [-] as for the half-space: a quarter removed per doubling
   constexpr double kMaxError = 0.07; // [-] of the peak W, as for the half-space
@@ -241,11 +235,10 @@ TEST_CASE("Layered FloquetRing converges in the remainder's reach", "[soil][laye
     std::vector<double> peak(bins.size()), first(bins.size()), second(bins.size());
     double band_peak = 0.0;
     for (std::size_t b = 0; b < bins.size(); ++b) {
-      std::vector<std::vector<Complex>> w(3, std::vector<Complex>(kRing));
-      for (int i = 0; i < 3; ++i) reaches[i].FloquetRing(bins[b], d, -kPi / track.sleeper_spacing, w[i]);
-      peak[b] = MaxAbs(w[2]);
-      first[b] = MaxAbsDiff(w[0], w[1]);
-      second[b] = MaxAbsDiff(w[1], w[2]);
+      const test::ReachChange c = test::RingReachChange(reaches, bins[b], d, kRing);
+      peak[b] = c.peak;
+      first[b] = c.first;
+      second[b] = c.second;
       band_peak = std::max(band_peak, peak[b]);
     }
     for (std::size_t b = 0; b < bins.size(); ++b) {
@@ -254,6 +247,60 @@ TEST_CASE("Layered FloquetRing converges in the remainder's reach", "[soil][laye
                   << " of the band's");
       CHECK((first[b] < kMaxError * peak[b] || first[b] < kBandFloor * band_peak));
       CHECK((first[b] > kMinRatio * second[b] || second[b] < kBandFloor * band_peak));
+    }
+  }
+}
+
+TEST_CASE("Layered remainder interpolant equals the direct remainder at random wavenumbers",
+          "[soil][layered][interpolant]") {
+  // A layered soil's wavenumber integrals (the moving-load transfer's q-integrals, the
+  // remainder table's Hankel plans) evaluate h = g - s from one piecewise Chebyshev
+  // interpolant per frequency (remainder_interpolant.hpp: 16 nodes a panel, built to 1e-10
+  // of the panel's largest |g|, or to the kernel's round-off 1e-12 (1 + (k/|k_S|)^2)).
+  // Checked against the direct h = Kernel - Split at random k: uniform over the waves'
+  // range (where the branch points and the trapped poles are), within 5 |Im k_p| of each
+  // pole (where g peaks and h is the difference of two large terms), and log-uniform up
+  // to the interpolant's end.
+  // The bound is relative to |g(k)| times the round-off growth: 1e-8, a hundred times the
+  // build's own tolerance, because the build's is relative to the panel's largest |g|, up
+  // to about 30 times |g(k)| on a panel beside a pole peak (measured worst: see INFO) [-].
+  constexpr double kTol = 1e-8;
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const SoilParams& soil : {SoftOverStiff(), Contrast()}) {
+    const GreensFunction g(soil);
+    for (double f_hz : {0.5, 2.0, 10.0, 40.0, 100.0}) {
+      const double omega = kTwoPi * f_hz;
+      double k_top = 0.0;
+      const std::size_t panels = g.RemainderInterpolantPanels(omega, &k_top);
+      INFO("f = " << f_hz << " Hz: " << panels << " panels up to k = " << k_top << " rad/m");
+      REQUIRE(panels > 0);  // else the integrals fall back to the direct kernel
+      const GreensSplit split = g.Split(omega);
+      double ks_max = 0.0, ks_min = 1e300;
+      for (const SoilLayerParams* l : {&soil.half_space, &soil.layers.front()}) {
+        const Complex ks = MakeComplexMaterial(*l, soil.damping_model, omega).ks;
+        ks_max = std::max(ks_max, ks.real());
+        ks_min = std::min(ks_min, std::abs(ks));
+      }
+      std::vector<double> ks;
+      for (int i = 0; i < 300; ++i) ks.push_back(1.5 * ks_max * unit(rng));
+      for (const GreensPole& p : split.poles)
+        for (int i = 0; i < 40; ++i)
+          ks.push_back(p.wavenumber.real() + 5.0 * p.wavenumber.imag() * (2.0 * unit(rng) - 1.0));
+      for (int i = 0; i < 200; ++i) ks.push_back(1.5 * ks_max * std::pow(k_top / (1.5 * ks_max), unit(rng)));
+      double worst = 0.0, worst_k = 0.0;
+      for (double k : ks) {
+        const Complex gk = g.Kernel(k, omega);
+        const Complex direct = gk - split.AtK(k);
+        const double cond = 1.0 + (k / ks_min) * (k / ks_min);
+        const double e = std::abs(g.Remainder(k, omega) - direct) / (cond * std::abs(gk));
+        if (e > worst) {
+          worst = e;
+          worst_k = k;
+        }
+      }
+      INFO("worst error " << worst << " of |g| (1 + (k/|k_S|)^2) at k = " << worst_k << " rad/m");
+      CHECK(worst < kTol);
     }
   }
 }
