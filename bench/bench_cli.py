@@ -3,13 +3,13 @@
 median of repeats, and peak memory, against the targets.
 
   python3 bench/bench_cli.py [--railvib build/railvib] [--repeat 5] [--cold] [--layered]
-                             [--receivers]
+                             [--receivers] [--no-warm]
 
 Warm runs share one cache directory, filled by a first untimed run of each command; --cold
 also times first runs in a fresh cache directory (homogeneous site), --layered the first
 run on the layered test site (mevergnies_layered, 10/40/100 m, fresh cache each repeat:
 issue 12's layered speed item), and --receivers the 200-receiver memory case (long when
-cold: every receiver is built). CPU time (user + system, all threads) is reported beside
+cold: every receiver is built); --no-warm skips the warm commands. CPU time (user + system, all threads) is reported beside
 the wall time: on a shared machine it varies less. Nothing here is a
 test: the targets are reported, not asserted (timed tests would fail on a busy machine).
 """
@@ -44,6 +44,7 @@ def main():
     ap.add_argument("--layered", action="store_true",
                     help="also time first runs on the layered test site (--repeat fresh caches)")
     ap.add_argument("--receivers", action="store_true", help="also the 200-receiver memory case")
+    ap.add_argument("--no-warm", action="store_true", help="skip the warm commands")
     a = ap.parse_args()
     exe = os.path.abspath(a.railvib)
     warm_dir = tempfile.mkdtemp(prefix="railvib_bench_warm_")
@@ -71,7 +72,7 @@ def main():
                 shutil.rmtree(cold_dir, ignore_errors=True)
             rows.append(("cold first run (layered, 3 recv.)", statistics.median(s[0] for s in samples),
                          max(s[1] for s in samples), 5.0, "s", statistics.median(s[2] for s in samples)))
-        for name, args, target in warm:
+        for name, args, target in ([] if a.no_warm else warm):
             run([exe] + args, env)  # fills the cache
             samples = [run([exe] + args, env) for _ in range(a.repeat)]
             rows.append((name, statistics.median(s[0] for s in samples), max(s[1] for s in samples), target, "s",

@@ -262,8 +262,8 @@ TEST_CASE("Layered remainder interpolant equals the direct remainder at random w
   // pole (where g peaks and h is the difference of two large terms), and log-uniform up
   // to the interpolant's end.
   // The bound is relative to |g(k)| times the round-off growth: 1e-8, a hundred times the
-  // build's own tolerance, because the build's is relative to the panel's largest |g|, up
-  // to about 30 times |g(k)| on a panel beside a pole peak (measured worst: see INFO) [-].
+  // build's own tolerance, because the build's is relative to the panel's largest |g|,
+  // which beside a pole's peak exceeds |g(k)| (measured worst 4e-11, at 0.5 Hz; INFO) [-].
   constexpr double kTol = 1e-8;
   std::mt19937 rng(12);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
