@@ -2,7 +2,8 @@
 # docs/robustness.md).
 #
 # The targets need only the preset and CSV readers: the io files below, the
-# parameter structs' Serialize/Validate (src/*/*_params.cpp) and core/error.cpp.
+# parameter structs' Serialize/Validate (src/*/*_params.cpp, the screening settings'
+# src/screening/screening_settings.cpp) and core's error, format and atomic_file.
 # They are compiled here into railvib_fuzz_io with coverage instrumentation
 # (-fsanitize=fuzzer-no-link), instead of linking railvib_io, which would
 # rebuild every layer with clang (minutes in CI for code the targets never
@@ -26,11 +27,14 @@ if(RAILVIB_FUZZ_LINK_ALL_LAYERS)
 else()
   file(GLOB param_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*/*_params.cpp)
   add_library(railvib_fuzz_io STATIC
+    ${PROJECT_SOURCE_DIR}/src/core/atomic_file.cpp
     ${PROJECT_SOURCE_DIR}/src/core/error.cpp
+    ${PROJECT_SOURCE_DIR}/src/core/format.cpp
     ${PROJECT_SOURCE_DIR}/src/io/atomic_file.cpp
     ${PROJECT_SOURCE_DIR}/src/io/csv.cpp
     ${PROJECT_SOURCE_DIR}/src/io/preset_loader.cpp
     ${PROJECT_SOURCE_DIR}/src/io/toml_archive.cpp
+    ${PROJECT_SOURCE_DIR}/src/screening/screening_settings.cpp
     ${PROJECT_BINARY_DIR}/generated/builtin_presets_data.cpp
     ${param_sources})
   target_include_directories(railvib_fuzz_io PUBLIC ${PROJECT_SOURCE_DIR}/include

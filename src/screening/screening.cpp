@@ -500,19 +500,6 @@ void AddComb(CVec& comb, double amplitude, double delay, double df) {
 
 }  // namespace
 
-void Validate(const ScreeningSettings& s) {
-  ScreeningSettings copy = s;
-  ValidateArchive check("screening");
-  Serialize(check, copy);
-  if (!(s.sample_rate_hz > 2.0 * s.max_freq_hz)) {
-    std::ostringstream m;
-    m << "key 'screening.sample_rate_Hz' = " << s.sample_rate_hz
-      << ": the sample rate must exceed twice the highest frequency (screening.max_freq_Hz = " << s.max_freq_hz
-      << " Hz), i.e. be above " << 2.0 * s.max_freq_hz << " Hz";
-    throw ConfigError(m.str());
-  }
-}
-
 ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const ScreeningCase& c) const {
   const Impl& im = *impl_;
   std::lock_guard<std::mutex> lock(im.mutex);

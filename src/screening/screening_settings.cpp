@@ -1,0 +1,24 @@
+// Validate(ScreeningSettings): its own file, so that the preset readers (and the fuzz
+// targets, fuzz/CMakeLists.txt) link it without the screening itself.
+#include <sstream>
+
+#include "railvib/core/archive.hpp"
+#include "railvib/core/error.hpp"
+#include "railvib/screening/screening.hpp"
+
+namespace railvib::screening {
+
+void Validate(const ScreeningSettings& s) {
+  ScreeningSettings copy = s;
+  ValidateArchive check("screening");
+  Serialize(check, copy);
+  if (!(s.sample_rate_hz > 2.0 * s.max_freq_hz)) {
+    std::ostringstream m;
+    m << "key 'screening.sample_rate_Hz' = " << s.sample_rate_hz
+      << ": the sample rate must exceed twice the highest frequency (screening.max_freq_Hz = " << s.max_freq_hz
+      << " Hz), i.e. be above " << 2.0 * s.max_freq_hz << " Hz";
+    throw ConfigError(m.str());
+  }
+}
+
+}  // namespace railvib::screening
