@@ -18,14 +18,14 @@ int HalfBandwidth(const SpMat& a) {
   return bw;
 }
 
-NewmarkIntegrator::NewmarkIntegrator(SpMat mass, SpMat damping, SpMat stiffness, double dt)
+NewmarkIntegrator::NewmarkIntegrator(SpMat mass, SpMat damping, SpMat stiffness, double dt, int num_threads)
     : m_(std::move(mass)), c_(std::move(damping)), k_(std::move(stiffness)), dt_(dt) {
   const auto n = m_.rows();
   if (n == 0 || m_.cols() != n || c_.rows() != n || c_.cols() != n || k_.rows() != n || k_.cols() != n)
     throw ConfigError("Newmark: M, C and K must be square and of the same size");
   if (!(dt > 0.0) || !std::isfinite(dt)) throw ConfigError("Newmark: time step must be > 0, got " + std::to_string(dt));
   const int bw = std::max({HalfBandwidth(m_), HalfBandwidth(c_), HalfBandwidth(k_)});
-  lu_ = RealBandedLU(static_cast<int>(n), bw);
+  lu_ = SplitBandedLU(static_cast<int>(n), bw, num_threads);
   const double a0 = 4.0 / (dt * dt), a1 = 2.0 / dt;
   auto add = [&](const SpMat& s, double f) {
     for (int col = 0; col < s.outerSize(); ++col)

@@ -7,6 +7,7 @@
 #include <memory>
 #include <numbers>
 #include <sstream>
+#include <thread>
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
@@ -166,6 +167,7 @@ void CheckTrainTrackSettings(const vehicle::VehicleParams& vehicle, double speed
   if (s.elements_per_bay < 0 || s.elements_per_bay > 32)
     fail("elements_per_bay", s.elements_per_bay, "[1, 32] (0: the site's)");
   if (s.max_newton_iterations < 1) fail("max_newton_iterations", s.max_newton_iterations, "[1, inf)");
+  if (s.num_threads < 0) fail("num_threads", s.num_threads, "[0, inf) (0: the machine's, at most 2)");
   if (!(s.max_mean_newton_fraction > 0.0 && s.max_mean_newton_fraction <= 1.0))
     fail("max_mean_newton_fraction", s.max_mean_newton_fraction, "(0, 1]");
   if (!(s.statistics_clearance >= 0.0)) fail("statistics_clearance [m]", s.statistics_clearance, "[0, inf)");
@@ -430,7 +432,9 @@ TrainTrackResult RunTrainTrack(const site::SiteParams& site, const vehicle::Vehi
   r.static_rail_state = q_static;
 
   // ---- dynamic run ----
-  NewmarkIntegrator track_int(model.mass_matrix(), model.damping_matrix(), k_track, r.dt);
+  const int solve_threads = s.num_threads > 0 ? std::min(s.num_threads, 2)
+                                              : (std::thread::hardware_concurrency() >= 2 ? 2 : 1);
+  NewmarkIntegrator track_int(model.mass_matrix(), model.damping_matrix(), k_track, r.dt, solve_threads);
   // Element blocks of A_track^{-1} for the point compliances.
   const int num_nodes = model.num_rail_nodes();
   std::vector<Eigen::Matrix4d> blocks(num_nodes - 1, Eigen::Matrix4d::Zero());

@@ -8,8 +8,10 @@
 //   A q_{n+1} = f_{n+1} + h_n,   A = K + (2/dt) C + (4/dt^2) M   (constant),
 //   h_n       = M (4/dt^2 q_n + 4/dt q'_n + q''_n) + C (2/dt q_n + q'_n).
 // A is assembled once into banded storage and factorised once (real banded LU
-// without pivoting; A is symmetric positive definite for M > 0, C, K >= 0, and a
-// pivot below kPivotTolerance times the largest diagonal is a NumericalError).
+// without pivoting, split at a separator so that a large system's solve runs on two
+// threads: core/split_banded_lu.hpp; A is symmetric positive definite for M > 0,
+// C, K >= 0, and a pivot below kPivotTolerance times the largest diagonal is a
+// NumericalError).
 // A nonlinear force (the Hertz contacts) is handled by the caller through
 // PrepareStep() / SolveEffective() / Advance(): Newton on the few contact
 // unknowns with the point compliances b^T A^{-1} b (a Schur complement on the
@@ -30,6 +32,7 @@
 #include <vector>
 
 #include "railvib/core/banded_solver.hpp"
+#include "railvib/core/split_banded_lu.hpp"
 #include "railvib/core/types.hpp"
 
 namespace railvib::timedomain {
@@ -44,8 +47,10 @@ class NewmarkIntegrator {
  public:
   /// @param mass, damping, stiffness: M, C, K (square, same size, symmetric).
   /// @param dt time step [s] > 0.
+  /// @param num_threads threads of each solve with A: 1, or 2 for a large system (the
+  ///        results are bit-identical either way).
   /// @throws ConfigError on bad sizes or dt; NumericalError if A is not factorisable.
-  NewmarkIntegrator(SpMat mass, SpMat damping, SpMat stiffness, double dt);
+  NewmarkIntegrator(SpMat mass, SpMat damping, SpMat stiffness, double dt, int num_threads = 1);
 
   int size() const { return static_cast<int>(q_.size()); }
   double dt() const { return dt_; }
@@ -103,7 +108,7 @@ class NewmarkIntegrator {
   SpMat m_, c_, k_;
   double dt_;
   double time_ = 0.0;
-  RealBandedLU lu_;
+  SplitBandedLU lu_;
   Vec q_, q_dot_, q_ddot_, force_, history_;
   Vec scratch_, v_avg_, cv_;  // work space (no allocation per step)
   double dissipated_ = 0.0, work_ = 0.0;

@@ -124,6 +124,9 @@ struct TrainTrackSettings {
   int energy_check_interval = 200;    ///< steps between energy checks
   double divergence_displacement = 0.05;  ///< |displacement| beyond this is divergence [m]
   double penalty_stiffness = 1e12;    ///< rail end clamps (w [N/m] and theta [N m/rad]) [-]
+  /// Threads of the track's solves (core/split_banded_lu.hpp): 1, or 2 (more are not
+  /// used); 0: 2 when the machine has two cores. The results are bit-identical either way.
+  int num_threads = 0;
   /// Called with the fraction done (0..1) every few hundred steps; may be empty.
   std::function<void(double)> progress{};
 };

@@ -1,0 +1,259 @@
+#include "railvib/core/split_banded_lu.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <sstream>
+#include <thread>
+
+#include "railvib/core/error.hpp"
+
+namespace railvib {
+
+namespace {
+
+/// Busy-wait polls before sleeping on the futex: a half solve takes about 100 us, the
+/// hand-over a few; spinning a little avoids a sleep/wake round trip when both cores
+/// are free, and the sleep keeps a loaded machine's other core usable.
+constexpr int kSpinPolls = 4000;
+
+/// Waits until a != old; returns the new value.
+unsigned WaitChange(const std::atomic<unsigned>& a, unsigned old) {
+  for (int i = 0; i < kSpinPolls; ++i) {
+    const unsigned v = a.load(std::memory_order_acquire);
+    if (v != old) return v;
+  }
+  for (;;) {
+    a.wait(old, std::memory_order_acquire);
+    const unsigned v = a.load(std::memory_order_acquire);
+    if (v != old) return v;
+  }
+}
+
+/// Waits until a == target (a only grows towards it).
+void WaitFor(const std::atomic<unsigned>& a, unsigned target) {
+  unsigned v = a.load(std::memory_order_acquire);
+  while (v != target) v = WaitChange(a, v);
+}
+
+}  // namespace
+
+/// The helper thread: on an odd job number it runs the bottom half's forward sweep, on
+/// an even one its backward sweep, then posts the job number to `done`.
+struct SplitBandedLU::Worker {
+  std::atomic<unsigned> go{0};
+  std::atomic<unsigned> done{0};
+  const SplitBandedLU* lu = nullptr;  // set with each job (the solver may have moved)
+  double* x = nullptr;
+  double* c_bottom = nullptr;
+  bool stop = false;
+  std::thread thread;
+
+  Worker() : thread([this] { Run(); }) {}
+  ~Worker() {
+    stop = true;
+    go.fetch_add(1, std::memory_order_release);
+    go.notify_one();
+    thread.join();
+  }
+  void Run() {
+    unsigned seen = 0;
+    for (;;) {
+      seen = WaitChange(go, seen);
+      if (stop) return;
+      if (seen % 2 == 1)
+        lu->ForwardBottom(x, c_bottom);
+      else
+        lu->BackwardBottom(x);
+      done.store(seen, std::memory_order_release);
+      done.notify_one();
+    }
+  }
+};
+
+SplitBandedLU::SplitBandedLU() = default;
+SplitBandedLU::~SplitBandedLU() = default;
+SplitBandedLU::SplitBandedLU(SplitBandedLU&&) noexcept = default;
+SplitBandedLU& SplitBandedLU::operator=(SplitBandedLU&&) noexcept = default;
+
+SplitBandedLU::SplitBandedLU(int n, int half_bandwidth, int num_threads)
+    : n_(n), bw_(half_bandwidth),
+      data_(static_cast<std::size_t>(n) * static_cast<std::size_t>(2 * half_bandwidth + 1), 0.0) {
+  RAILVIB_DEMAND(n >= 0 && half_bandwidth >= 0, "SplitBandedLU: size and half-bandwidth must be >= 0");
+  if (n >= kMinSplitSize && bw_ >= 1 && n >= 4 * bw_ + 4) {
+    s_ = bw_;
+    m_ = (n - s_) / 2;
+  } else {
+    s_ = 0;
+    m_ = n;
+  }
+  if (num_threads >= 2 && s_ > 0) {
+    worker_ = std::make_unique<Worker>();
+    worker_mutex_ = std::make_unique<std::mutex>();
+  }
+}
+
+bool SplitBandedLU::parallel() const { return worker_ != nullptr; }
+
+void SplitBandedLU::CheckPivot(int k, double scale) const {
+  const double mag = std::abs(data_[Index(k, k)]);
+  if (!(mag > kPivotTolerance * scale) || !std::isfinite(mag)) {
+    std::ostringstream s;
+    s << "banded LU: pivot " << mag << " at row " << k << " is negligible against the largest diagonal "
+      << scale << " (matrix singular or nearly so: a free rigid-body motion, or a bad frequency or time step)";
+    throw NumericalError(s.str());
+  }
+}
+
+void SplitBandedLU::Factorize() {
+  double scale = 0.0;
+  for (int i = 0; i < n_; ++i) scale = std::max(scale, std::abs(At(i, i)));
+  // Top block, top-down (rows up to m + s - 1 receive updates).
+  for (int k = 0; k < m_; ++k) {
+    CheckPivot(k, scale);
+    const double inv = 1.0 / At(k, k);
+    const int last = std::min(n_ - 1, k + bw_);
+    for (int i = k + 1; i <= last; ++i) {
+      double& lik = Ref(i, k);
+      if (lik == 0.0) continue;
+      lik *= inv;
+      const double l = lik;
+      for (int j = k + 1; j <= last; ++j) Ref(i, j) -= l * At(k, j);
+    }
+  }
+  if (s_ == 0) return;
+  // Bottom block, bottom-up (rows down to m receive updates).
+  for (int k = n_ - 1; k >= m_ + s_; --k) {
+    CheckPivot(k, scale);
+    const double inv = 1.0 / At(k, k);
+    const int first = std::max(m_, k - bw_);
+    for (int i = k - 1; i >= first; --i) {
+      double& uik = Ref(i, k);
+      if (uik == 0.0) continue;
+      uik *= inv;
+      const double u = uik;
+      for (int j = first; j < k; ++j) Ref(i, j) -= u * At(k, j);
+    }
+  }
+  // The separator's Schur complement, dense within the band.
+  const int end = m_ + s_;
+  for (int k = m_; k < end; ++k) {
+    CheckPivot(k, scale);
+    const double inv = 1.0 / At(k, k);
+    for (int i = k + 1; i < end; ++i) {
+      double& lik = Ref(i, k);
+      lik *= inv;
+      const double l = lik;
+      for (int j = k + 1; j < end; ++j) Ref(i, j) -= l * At(k, j);
+    }
+  }
+}
+
+void SplitBandedLU::ForwardTop(double* x, double* c_top) const {
+  const int w = 2 * bw_ + 1;
+  for (int i = 0; i < m_; ++i) {
+    const double* row = &data_[static_cast<std::size_t>(i) * w];
+    double sum = x[i];
+    for (int j = std::max(0, i - bw_); j < i; ++j) sum -= row[j - i + bw_] * x[j];
+    x[i] = sum;
+  }
+  for (int i = m_; i < m_ + s_; ++i) {
+    const double* row = &data_[static_cast<std::size_t>(i) * w];
+    double c = 0.0;
+    for (int j = std::max(0, i - bw_); j < m_; ++j) c += row[j - i + bw_] * x[j];
+    c_top[i - m_] = c;
+  }
+}
+
+void SplitBandedLU::ForwardBottom(double* x, double* c_bottom) const {
+  const int w = 2 * bw_ + 1;
+  const int first = m_ + s_;
+  for (int k = n_ - 1; k >= first; --k) {
+    const double* row = &data_[static_cast<std::size_t>(k) * w];
+    double sum = x[k];
+    const int jmax = std::min(n_ - 1, k + bw_);
+    for (int j = k + 1; j <= jmax; ++j) sum -= row[j - k + bw_] * x[j];
+    x[k] = sum;
+  }
+  for (int i = m_; i < first; ++i) {
+    const double* row = &data_[static_cast<std::size_t>(i) * w];
+    double c = 0.0;
+    const int jmax = std::min(n_ - 1, i + bw_);
+    for (int j = first; j <= jmax; ++j) c += row[j - i + bw_] * x[j];
+    c_bottom[i - m_] = c;
+  }
+}
+
+void SplitBandedLU::SolveSeparator(double* x, const double* c_top, const double* c_bottom) const {
+  const int end = m_ + s_;
+  for (int i = m_; i < end; ++i) {  // unit lower
+    double r = x[i] - c_top[i - m_] - c_bottom[i - m_];
+    for (int j = m_; j < i; ++j) r -= At(i, j) * x[j];
+    x[i] = r;
+  }
+  for (int i = end - 1; i >= m_; --i) {  // upper
+    double r = x[i];
+    for (int j = i + 1; j < end; ++j) r -= At(i, j) * x[j];
+    x[i] = r / At(i, i);
+  }
+}
+
+void SplitBandedLU::BackwardTop(double* x) const {
+  const int w = 2 * bw_ + 1;
+  for (int i = m_ - 1; i >= 0; --i) {
+    const double* row = &data_[static_cast<std::size_t>(i) * w];
+    double sum = x[i];
+    const int jmax = std::min(n_ - 1, i + bw_);
+    for (int j = i + 1; j <= jmax; ++j) sum -= row[j - i + bw_] * x[j];
+    x[i] = sum / row[bw_];
+  }
+}
+
+void SplitBandedLU::BackwardBottom(double* x) const {
+  const int w = 2 * bw_ + 1;
+  for (int k = m_ + s_; k < n_; ++k) {
+    const double* row = &data_[static_cast<std::size_t>(k) * w];
+    double sum = x[k];
+    for (int j = std::max(m_, k - bw_); j < k; ++j) sum -= row[j - k + bw_] * x[j];
+    x[k] = sum / row[bw_];
+  }
+}
+
+void SplitBandedLU::Solve(double* b) const {
+  // The separator rows' sums: on the stack for the usual half-bandwidths.
+  constexpr int kStackSums = 64;
+  double stack_sums[2 * kStackSums];
+  std::vector<double> heap_sums;
+  double* c_top = stack_sums;
+  if (s_ > kStackSums) {
+    heap_sums.resize(static_cast<std::size_t>(2 * s_));
+    c_top = heap_sums.data();
+  }
+  double* c_bottom = c_top + s_;
+  std::unique_lock<std::mutex> lock;
+  if (worker_) lock = std::unique_lock<std::mutex>(*worker_mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    ForwardTop(b, c_top);
+    ForwardBottom(b, c_bottom);
+    SolveSeparator(b, c_top, c_bottom);
+    BackwardTop(b);
+    BackwardBottom(b);
+    return;
+  }
+  Worker& w = *worker_;
+  const unsigned job = w.go.load(std::memory_order_relaxed);
+  w.lu = this;
+  w.x = b;
+  w.c_bottom = c_bottom;
+  w.go.store(job + 1, std::memory_order_release);
+  w.go.notify_one();
+  ForwardTop(b, c_top);
+  WaitFor(w.done, job + 1);
+  SolveSeparator(b, c_top, c_bottom);
+  w.go.store(job + 2, std::memory_order_release);
+  w.go.notify_one();
+  BackwardTop(b);
+  WaitFor(w.done, job + 2);
+}
+
+}  // namespace railvib
