@@ -8,6 +8,7 @@
 
 #include "railvib/contact/hertz.hpp"
 #include "railvib/core/error.hpp"
+#include "railvib/core/split_banded_lu.hpp"
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/screening/track_receptance.hpp"
 #include "railvib/timedomain/train_track_run.hpp"
@@ -270,4 +271,26 @@ TEST_CASE("Train/track: contact statistics cover the flexible section away from 
   // The static state is written for every wheel: its position is v t_start - a_k.
   REQUIRE(r.static_wheel_position.size() == static_cast<Eigen::Index>(r.wheel_offset.size()));
   CHECK_THAT(r.static_wheel_position(0), WithinRel(speed * r.t_start - r.wheel_offset[0], 1e-12));
+}
+
+TEST_CASE("Train/track: the track solves on one thread and on two give the same run bit for bit",
+          "[timedomain][threads]") {
+  const auto site = io::LoadSite("mevergnies");
+  const auto veh = OneBogie();
+  auto s = ShortSection();  // about 700 track DOFs: split (core/split_banded_lu.hpp)
+  s.max_duration = 0.05;
+  s.num_threads = 1;
+  const auto one = timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kFull, 1, s);
+  s.num_threads = 2;
+  const auto two = timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kFull, 1, s);
+  REQUIRE(one.num_records() > 10);
+  REQUIRE(one.static_rail_state.size() >= SplitBandedLU::kMinSplitSize);  // the split is used
+  REQUIRE(one.ballast_force.rows() == two.ballast_force.rows());
+  REQUIRE(one.ballast_force.cols() == two.ballast_force.cols());
+  // Exact equality: the split fixes every operation's order, the threads only who runs it.
+  CHECK((one.ballast_force.array() == two.ballast_force.array()).all());
+  CHECK((one.contact_force.array() == two.contact_force.array()).all());
+  CHECK((one.rail_deflection.array() == two.rail_deflection.array()).all());
+  s.num_threads = -1;
+  CHECK_THROWS_AS(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kFull, 1, s), ConfigError);
 }
