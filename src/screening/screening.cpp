@@ -559,11 +559,8 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   res.t0 = record.t0;
   res.freq_hz.resize(bins);
   for (int k = 0; k < bins; ++k) res.freq_hz[k] = k * sp.df;
-  std::vector<ReceiverTransfer*> receivers;
   const double d_far = *std::max_element(c.distances.begin(), c.distances.end());
   const bool dynamic_loads = c.excitation != Excitation::kAxleLoads;
-  im.LoadReceivers(sp, c.distances, c.dynamic_section);
-  for (double d : c.distances) receivers.push_back(&im.Receiver(sp, d, d_far, c.dynamic_section, dynamic_loads));
   // The static field of the axle loads (one-rail wheel loads N/2 at each rail seat),
   // taken out of the spectra before the inverse FFT and added back sample by sample.
   std::vector<double> static_delays;
@@ -572,7 +569,6 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
     static_delays.push_back(axles[a].position / v);
     wheel_loads(static_cast<Eigen::Index>(a)) = 0.5 * axles[a].static_load;
   }
-  for (ReceiverTransfer* r : receivers) im.StaticShapes(*r, static_delays, v, num_samples, sp.dt, res.t0);
 
   // ---- passage spectrum and frequencies (Eqs. 6-9)
   // Static comb of the one-rail wheel loads P_k = N_k / 2; the passage spectrum
@@ -692,7 +688,6 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
     if (s < sources.size()) value += sources[s].comb(k) * WindowDot(w, psi, source_lines[s]);
     return value;
   };
-  std::vector<CVec> spectra(receivers.size(), CVec::Zero(static_cast<Eigen::Index>(one_sided)));
   if (c.track_spectra) {
     res.rail_deflection = CVec::Zero(bins);
     res.ballast_force = CVec::Zero(bins);
@@ -712,59 +707,85 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
       internal::ZoneLines(sp, k, sp.zones[k].ballast, tp.support.sleeper_spacing, sp.track_lines_ballast[k]);
     });
   }
-  constexpr int kBinChunks = 4;
-  const int num_units = static_cast<int>(receivers.size()) + (c.track_spectra ? 1 : 0);
-  ParallelFor(num_units * kBinChunks, im.num_threads, [&](int task) {
-    const auto unit = static_cast<std::size_t>(task / kBinChunks);
-    const int chunk = task % kBinChunks;
-    const int k_begin = bins * chunk / kBinChunks, k_end = bins * (chunk + 1) / kBinChunks;
-    if (unit < receivers.size()) {
-      const auto& tr = *receivers[unit];
-      for (int k = std::max(k_begin, 1); k < k_end; ++k) {
-        Complex dynamic_part = 0.0;
-        if (!sources.empty()) {
-          const internal::Window& w = tr.windows[k];
-          dynamic_part = value_at(k, w, tr.values.data() + w.offset);
+  // The receivers in batches of at most max_receivers_in_memory (all at once when that
+  // is 0 or not exceeded): a batch's transfers are read or built, its spectra and time
+  // histories computed, and, when the run is batched, its transfers let go before the
+  // next batch (each receiver's arithmetic is the same either way).
+  const std::size_t num_receivers = c.distances.size();
+  const std::size_t batch = st.max_receivers_in_memory > 0
+                                ? std::min(num_receivers, static_cast<std::size_t>(st.max_receivers_in_memory))
+                                : num_receivers;
+  const bool batched = batch < num_receivers;
+  res.receivers.resize(num_receivers);
+  for (std::size_t first = 0; first < num_receivers; first += batch) {
+    const std::size_t last = std::min(num_receivers, first + batch);
+    const std::vector<double> batch_distances(c.distances.begin() + static_cast<std::ptrdiff_t>(first),
+                                              c.distances.begin() + static_cast<std::ptrdiff_t>(last));
+    std::vector<ReceiverTransfer*> receivers;
+    im.LoadReceivers(sp, batch_distances, c.dynamic_section);
+    for (double d : batch_distances) receivers.push_back(&im.Receiver(sp, d, d_far, c.dynamic_section, dynamic_loads));
+    for (ReceiverTransfer* r : receivers) im.StaticShapes(*r, static_delays, v, num_samples, sp.dt, res.t0);
+    std::vector<CVec> spectra(receivers.size(), CVec::Zero(static_cast<Eigen::Index>(one_sided)));
+    const bool with_track = c.track_spectra && first == 0;
+    constexpr int kBinChunks = 4;
+    const int num_units = static_cast<int>(receivers.size()) + (with_track ? 1 : 0);
+    ParallelFor(num_units * kBinChunks, im.num_threads, [&](int task) {
+      const auto unit = static_cast<std::size_t>(task / kBinChunks);
+      const int chunk = task % kBinChunks;
+      const int k_begin = bins * chunk / kBinChunks, k_end = bins * (chunk + 1) / kBinChunks;
+      if (unit < receivers.size()) {
+        const auto& tr = *receivers[unit];
+        for (int k = std::max(k_begin, 1); k < k_end; ++k) {
+          Complex dynamic_part = 0.0;
+          if (!sources.empty()) {
+            const internal::Window& w = tr.windows[k];
+            dynamic_part = value_at(k, w, tr.values.data() + w.offset);
+          }
+          spectra[unit](k) = (comb_static(k) * tr.psi_static(k) + dynamic_part) * to_t0(k);
         }
-        spectra[unit](k) = (comb_static(k) * tr.psi_static(k) + dynamic_part) * to_t0(k);
+        return;
       }
-      return;
-    }
-    const bool stored = !sp.track_lines_rail.empty();
-    CVec rail, ballast;
-    for (int k = k_begin; k < k_end; ++k) {  // track spectra at the sleeper at x = 0 (paper Fig. 8)
-      const internal::Window full{sp.first_line[k], N, 0};
-      if (!stored) {
-        internal::ZoneLines(sp, k, sp.zones[k].rail, tp.support.sleeper_spacing, rail);
-        internal::ZoneLines(sp, k, sp.zones[k].ballast, tp.support.sleeper_spacing, ballast);
+      const bool stored = !sp.track_lines_rail.empty();
+      CVec rail, ballast;
+      for (int k = k_begin; k < k_end; ++k) {  // track spectra at the sleeper at x = 0 (paper Fig. 8)
+        const internal::Window full{sp.first_line[k], N, 0};
+        if (!stored) {
+          internal::ZoneLines(sp, k, sp.zones[k].rail, tp.support.sleeper_spacing, rail);
+          internal::ZoneLines(sp, k, sp.zones[k].ballast, tp.support.sleeper_spacing, ballast);
+        }
+        const Complex* rail_lines = stored ? sp.track_lines_rail[k].data() : rail.data();
+        const Complex* ballast_lines = stored ? sp.track_lines_ballast[k].data() : ballast.data();
+        res.rail_deflection(k) = comb_static(k) * sp.phi_static_rail(k) + value_at(k, full, rail_lines);
+        res.ballast_force(k) = comb_static(k) * sp.phi_static_ballast(k) + value_at(k, full, ballast_lines);
       }
-      const Complex* rail_lines = stored ? sp.track_lines_rail[k].data() : rail.data();
-      const Complex* ballast_lines = stored ? sp.track_lines_ballast[k].data() : ballast.data();
-      res.rail_deflection(k) = comb_static(k) * sp.phi_static_rail(k) + value_at(k, full, rail_lines);
-      res.ballast_force(k) = comb_static(k) * sp.phi_static_ballast(k) + value_at(k, full, ballast_lines);
-    }
-  });
-  // Then the receivers' time histories and indicators, one receiver per thread.
-  res.receivers.resize(receivers.size());
-  ParallelFor(static_cast<int>(receivers.size()), im.num_threads, [&](int r) {
-    fft::OneSidedSpectrum spec;
-    spec.values = std::move(spectra[static_cast<std::size_t>(r)]);
-    spec.num_samples = static_cast<std::size_t>(num_samples);
-    spec.dt = sp.dt;
-    const ReceiverTransfer& tr = *receivers[static_cast<std::size_t>(r)];
-    ReceiverResult rr;
-    rr.distance = tr.distance;
-    rr.spectrum = spec.values.head(bins);
-    fft::OneSidedSpectrum rest = spec;
-    for (int k = 1; k < bins; ++k)
-      rest.values(k) -= Complex(0.0, units::kTwoPi * res.freq_hz[k]) * comb_static(k) * tr.static_spectrum(k) * to_t0(k);
-    rr.velocity = fft::InverseFft(rest) + tr.static_shapes * wheel_loads;
-    if (!rr.velocity.allFinite()) throw NumericalError("screening produced a non-finite ground velocity");
-    rr.indicators = indicators::ComputeVibrationIndicators(rr.velocity, sp.dt);
-    rr.ppv_per_axle_load = rr.indicators.ppv / res.axle_load;
-    rr.band_rms = bands::BandRms(spec, res.bands);
-    res.receivers[static_cast<std::size_t>(r)] = std::move(rr);
-  });
+    });
+    // Then the receivers' time histories and indicators, one receiver per thread.
+    ParallelFor(static_cast<int>(receivers.size()), im.num_threads, [&](int r) {
+      fft::OneSidedSpectrum spec;
+      spec.values = std::move(spectra[static_cast<std::size_t>(r)]);
+      spec.num_samples = static_cast<std::size_t>(num_samples);
+      spec.dt = sp.dt;
+      const ReceiverTransfer& tr = *receivers[static_cast<std::size_t>(r)];
+      ReceiverResult rr;
+      rr.distance = tr.distance;
+      rr.spectrum = spec.values.head(bins);
+      fft::OneSidedSpectrum rest = spec;
+      for (int k = 1; k < bins; ++k)
+        rest.values(k) -=
+            Complex(0.0, units::kTwoPi * res.freq_hz[k]) * comb_static(k) * tr.static_spectrum(k) * to_t0(k);
+      rr.velocity = fft::InverseFft(rest) + tr.static_shapes * wheel_loads;
+      if (!rr.velocity.allFinite()) throw NumericalError("screening produced a non-finite ground velocity");
+      rr.indicators = indicators::ComputeVibrationIndicators(rr.velocity, sp.dt);
+      rr.ppv_per_axle_load = rr.indicators.ppv / res.axle_load;
+      rr.band_rms = bands::BandRms(spec, res.bands);
+      res.receivers[first + static_cast<std::size_t>(r)] = std::move(rr);
+    });
+    if (batched)
+      std::erase_if(sp.receivers, [&](const ReceiverTransfer& t) {
+        return t.section == c.dynamic_section &&
+               std::find(batch_distances.begin(), batch_distances.end(), t.distance) != batch_distances.end();
+      });
+  }
   return res;
 }
 
@@ -794,8 +815,12 @@ CostEstimate Screening::EstimateCost(const vehicle::VehicleParams& vehicle, cons
   const double greens = 16.0 * e.num_bins * (st.ground.remainder_reach_m / kGreensSpacing);
   // An axle-loads run builds no dynamic lines (its receivers hold a few values per bin).
   const double receiver_lines = c.excitation == Excitation::kAxleLoads ? 0.0 : bins_lines;
+  // A run holds at most max_receivers_in_memory receivers' transfers at once.
+  const std::size_t held = st.max_receivers_in_memory > 0
+                               ? std::min(e.num_receivers, static_cast<std::size_t>(st.max_receivers_in_memory))
+                               : e.num_receivers;
   e.cache_bytes = kTrackBytesPerBin * e.num_bins + kBuildBytesPerBinLine * receiver_lines +
-                  kReceiverBytesPerBinLine * receiver_lines * static_cast<double>(e.num_receivers) + greens;
+                  kReceiverBytesPerBinLine * receiver_lines * static_cast<double>(held) + greens;
   // CPU seconds, calibrated on the Thalys at 150 km/h (1601 bins x 1024 lines, axle
   // loads, 4 to 160 receivers; measured 1.3 s + 0.13 s per receiver of user time, and
   // 7.6 MB per receiver against the 13 MB bound above): both parts scale with

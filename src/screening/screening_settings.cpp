@@ -1,6 +1,7 @@
 // Validate(ScreeningSettings): its own file, so that the preset readers (and the fuzz
 // targets, fuzz/CMakeLists.txt) link it without the screening itself.
 #include <sstream>
+#include <string>
 
 #include "railvib/core/archive.hpp"
 #include "railvib/core/error.hpp"
@@ -19,6 +20,9 @@ void Validate(const ScreeningSettings& s) {
       << " Hz), i.e. be above " << 2.0 * s.max_freq_hz << " Hz";
     throw ConfigError(m.str());
   }
+  if (s.max_receivers_in_memory < 0)
+    throw ConfigError("screening setting max_receivers_in_memory = " + std::to_string(s.max_receivers_in_memory) +
+                      " is outside the allowed range [0, inf) (0: no limit)");
 }
 
 }  // namespace railvib::screening

@@ -101,6 +101,12 @@ struct ScreeningSettings {
   /// identical either way.
   bool use_disk_cache = true;
   std::string cache_dir{};           ///< empty: soil::DefaultGreensCacheDir() ($RAILVIB_CACHE_DIR, ...)
+  /// Receivers whose ground transfers a run keeps in memory (several MB each: 6-17 MB for
+  /// the Thalys at 150 km/h, more for nearer receivers): a run with more receivers takes
+  /// them in batches of this many and lets each batch's transfers go before the next (a
+  /// later run, or a retune, reads them again from the disk cache); 0: no limit. Not a
+  /// numerical setting: it changes no result (each receiver's arithmetic is the same).
+  int max_receivers_in_memory = 64;
   /// Called during the first run on a site and speed, which builds the transfers (a
   /// warm run reads them): the stage ("Green's table", "receiver at 40 m") and the
   /// fraction of it done. Not a numerical setting: it changes no result.
@@ -110,7 +116,7 @@ struct ScreeningSettings {
 /// The numerical settings as the [screening] preset table (presets/screening/default.toml,
 /// `railvib preset dump default`, `--screening` and `--set-screening`): every field that
 /// can change a result. Not listed: the disk cache (RAILVIB_CACHE_DIR, identical results
-/// either way) and the progress callback.
+/// either way), max_receivers_in_memory and the progress callback.
 template <class Archive>
 void Serialize(Archive& a, ScreeningSettings& s) {
   a.Value("max_freq_Hz", s.max_freq_hz, Bound::OpenClosed(0.0, 1000.0), "highest frequency of the ground response");

@@ -251,3 +251,30 @@ TEST_CASE("Bad screening cases are rejected with the allowed range", "[screening
   CHECK_THROWS_WITH(screening::ParseExcitation("dynamic"),
                     Catch::StartsWith("excitation 'dynamic'") && !Catch::Contains("--"));
 }
+
+TEST_CASE("A run over more receivers than it keeps in memory gives the same answers bit for bit",
+          "[screening][cache]") {
+  auto settings = Quick();
+  settings.use_disk_cache = false;  // the batches rebuild what they let go: the same arithmetic
+  const std::vector<double> distances{5.0, 10.0, 15.0, 20.0, 30.0};
+  const screening::Screening all(Site(), settings);
+  const auto a = all.Run(Thalys(), Case(150, distances, Excitation::kFull));
+  CHECK(all.cache_stats().num_receiver_transfers == distances.size());
+  settings.max_receivers_in_memory = 2;  // batches of 2, 2 and 1
+  const screening::Screening lean(Site(), settings);
+  const auto b = lean.Run(Thalys(), Case(150, distances, Excitation::kFull));
+  // A batched run lets each batch's transfers go, the last one's too.
+  CHECK(lean.cache_stats().num_receiver_transfers == 0);
+  REQUIRE(b.receivers.size() == distances.size());
+  for (std::size_t r = 0; r < distances.size(); ++r) {
+    INFO("receiver at " << distances[r] << " m");
+    CHECK(b.receivers[r].distance == distances[r]);
+    CHECK((a.receivers[r].velocity.array() == b.receivers[r].velocity.array()).all());
+    CHECK((a.receivers[r].spectrum.array() == b.receivers[r].spectrum.array()).all());
+    CHECK((a.receivers[r].band_rms.array() == b.receivers[r].band_rms.array()).all());
+    CHECK(a.receivers[r].indicators.ppv == b.receivers[r].indicators.ppv);
+  }
+  CHECK((a.rail_deflection.array() == b.rail_deflection.array()).all());
+  settings.max_receivers_in_memory = -1;
+  CHECK_THROWS_AS(screening::Screening(Site(), settings), ConfigError);
+}
