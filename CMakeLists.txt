@@ -47,8 +47,9 @@ railvib_add_layer(vehicle)
 railvib_add_layer(track)
 railvib_add_layer(unevenness)
 railvib_add_layer(soil)
-# Closed-form solutions (header-only) for the tests and `railvib validate`.
-railvib_add_layer(oracles)
+# Closed-form solutions (header-only) for the tests and `railvib validate`: test code,
+# kept with the tests (tests/oracles/, included as "oracles/..."), not installed.
+railvib_add_layer(oracles INTERNAL ${CMAKE_CURRENT_SOURCE_DIR}/tests)
 # The site and the case description both paths share.
 railvib_add_layer(site)
 # The two paths, which never include each other.
@@ -64,6 +65,10 @@ railvib_add_layer(optimisation PUBLIC_DEPS Ceres::ceres)
 # histories, needing only core; io reads their criteria files, cli reports them.
 railvib_add_layer(assessment)
 railvib_add_layer(io PRIVATE_DEPS tomlplusplus::tomlplusplus)
+# The validation runner of `railvib validate` (src/validation/, private headers included
+# as "validation/..."): linked into the executable, not installed.
+railvib_add_layer(validation INTERNAL ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_definitions(railvib_validation PRIVATE RAILVIB_VERSION="${PROJECT_VERSION}")
 railvib_check_layers_defined()
 
 # Built-in presets are compiled into the io library, so a preset name works

@@ -49,14 +49,17 @@ function(railvib_layer_links name out)
   set(${out} ${links} PARENT_SCOPE)
 endfunction()
 
-# railvib_add_layer(<name> [DIRS <src subfolders>] [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# railvib_add_layer(<name> [INTERNAL <include root>] [DIRS <src subfolders>] [PUBLIC_DEPS ...]
+#                   [PRIVATE_DEPS ...])
 # Builds the static library railvib_<name> from src/<dir>/*.cpp (DIRS: <name>; globbed,
 # so a new file pair needs no CMake edit), linking the layers below it as layers.txt
 # lists them plus the third-party PUBLIC_DEPS / PRIVATE_DEPS. A layer without sources
-# (header-only) is an INTERFACE target.
+# (header-only) is an INTERFACE target. INTERNAL: a layer of the build tree only (the
+# oracles, the validation runner), neither installed nor exported; its headers are found
+# under <include root> (besides include/), not in the installed include/railvib/.
 set(RAILVIB_LAYER_TARGETS "")
 function(railvib_add_layer name)
-  cmake_parse_arguments(L "" "" "DIRS;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(L "" "INTERNAL" "DIRS;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   if(NOT L_DIRS)
     set(L_DIRS ${name})
   endif()
@@ -67,11 +70,15 @@ function(railvib_add_layer name)
     list(APPEND sources ${s})
   endforeach()
   set(t railvib_${name})
+  set(include_dirs $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+  if(L_INTERNAL)
+    list(APPEND include_dirs $<BUILD_INTERFACE:${L_INTERNAL}>)
+  else()
+    list(APPEND include_dirs $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  endif()
   if(sources)
     add_library(${t} STATIC ${sources})
-    target_include_directories(${t} PUBLIC
-      $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+    target_include_directories(${t} PUBLIC ${include_dirs})
     target_link_libraries(${t} PUBLIC ${layer_links} ${L_PUBLIC_DEPS})
     if(L_PRIVATE_DEPS)
       # Static libraries carry private deps in their link interface anyway;
@@ -81,14 +88,14 @@ function(railvib_add_layer name)
     target_compile_options(${t} PRIVATE -Wall -Wextra -Wpedantic)
   else()
     add_library(${t} INTERFACE)
-    target_include_directories(${t} INTERFACE
-      $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+    target_include_directories(${t} INTERFACE ${include_dirs})
     target_link_libraries(${t} INTERFACE ${layer_links} ${L_PUBLIC_DEPS} ${L_PRIVATE_DEPS})
   endif()
-  set_target_properties(${t} PROPERTIES EXPORT_NAME ${name})
   add_library(railvib::${name} ALIAS ${t})
-  set(RAILVIB_LAYER_TARGETS ${RAILVIB_LAYER_TARGETS} ${t} PARENT_SCOPE)
+  if(NOT L_INTERNAL)
+    set_target_properties(${t} PROPERTIES EXPORT_NAME ${name})
+    set(RAILVIB_LAYER_TARGETS ${RAILVIB_LAYER_TARGETS} ${t} PARENT_SCOPE)
+  endif()
 endfunction()
 
 # railvib_check_layers_defined(): every library layer of layers.txt has its target.

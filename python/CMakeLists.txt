@@ -41,7 +41,8 @@ pybind11_add_module(railvib_python MODULE NO_EXTRAS ${railvib_python_sources}
   # The CLI's report code (summary.csv, bands.csv, ... and --json of `railvib screen`),
   # so that write_screen() and ScreenResult.to_json() are the CLI's own.
   ${PROJECT_SOURCE_DIR}/src/cli/screen_report.cpp ${PROJECT_SOURCE_DIR}/src/cli/run_output.cpp
-  ${PROJECT_SOURCE_DIR}/src/cli/verify_report.cpp ${PROJECT_SOURCE_DIR}/src/cli/screen_assessment.cpp)
+  ${PROJECT_SOURCE_DIR}/src/cli/verify_report.cpp ${PROJECT_SOURCE_DIR}/src/cli/screen_assessment.cpp
+  ${PROJECT_SOURCE_DIR}/src/cli/screen_realisations.cpp)
 # Its layer `python` (cmake/layers.txt) links what the CLI links.
 railvib_layer_links(python railvib_python_links)
 target_link_libraries(railvib_python PRIVATE ${railvib_python_links})

@@ -3,11 +3,12 @@
 
     scripts/check_layers.py [--root DIR] [--layers FILE]
 
-Scans include/railvib/<layer>/, src/<layer>/ and (if the layering lists `python`)
-python/src/. An include of "railvib/<layer>/..." belongs to <layer>; any other quoted
-include is resolved like the compiler does (the including file's folder, then src/ and
-include/, then a unique file name among the src/<layer>/ folders) and belongs to the
-layer of the file it finds. A file may include its own layer and the layers below it
+Scans include/railvib/<layer>/, src/<layer>/, the test code that is a layer of its own
+(tests/oracles/: the oracles, kept with the tests and not installed) and (if the
+layering lists `python`) python/src/. An include of "railvib/<layer>/..." belongs to
+<layer>; any other quoted include is resolved like the compiler does (the including
+file's folder, then src/, include/ and tests/, then a unique file name among the
+src/<layer>/ folders) and belongs to the layer of the file it finds. A file may include its own layer and the layers below it
 (the transitive closure of layers.txt). Each include against that is reported with
 file, line, the include and the rule it breaks; the exit status is then 1 (2 for a
 broken layers file or an include that cannot be resolved).
@@ -57,11 +58,18 @@ def closure(deps):
     return out
 
 
+# Layers whose folder lies under tests/ (test code that `railvib validate` uses too):
+# tests/<layer>/, included as "<layer>/...". Every other folder of tests/ is no layer.
+TEST_LAYERS = ("oracles",)
+
+
 def layer_of(root, path):
     """The layer a file belongs to, from its path relative to root, or None."""
     rel = os.path.relpath(path, root).split(os.sep)
     if len(rel) >= 4 and rel[0] == "include" and rel[1] == "railvib":
         return rel[2]
+    if len(rel) >= 3 and rel[0] == "tests" and rel[1] in TEST_LAYERS:
+        return rel[1]
     if len(rel) >= 3 and rel[0] == "src":
         return rel[1]
     if len(rel) >= 3 and rel[0] == "python" and rel[1] == "src":
@@ -74,6 +82,7 @@ def scanned_files(root, layers):
     for base in (os.path.join(root, "include", "railvib"), os.path.join(root, "src")):
         if os.path.isdir(base):
             dirs += [os.path.join(base, d) for d in sorted(os.listdir(base)) if os.path.isdir(os.path.join(base, d))]
+    dirs += [os.path.join(root, "tests", t) for t in TEST_LAYERS if os.path.isdir(os.path.join(root, "tests", t))]
     if "python" in layers and os.path.isdir(os.path.join(root, "python", "src")):
         dirs.append(os.path.join(root, "python", "src"))
     for d in dirs:
@@ -86,7 +95,7 @@ def scanned_files(root, layers):
 def resolve(root, path, inc):
     """The file a quoted include names, or None."""
     candidates = [os.path.join(os.path.dirname(path), inc), os.path.join(root, "src", inc),
-                  os.path.join(root, "include", inc)]
+                  os.path.join(root, "include", inc), os.path.join(root, "tests", inc)]
     for c in candidates:
         if os.path.isfile(c):
             return os.path.normpath(c)

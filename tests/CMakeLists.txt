@@ -1,6 +1,7 @@
 # One Catch2 executable per subsystem folder tests/unit/<subsystem>/test_*.cpp,
-# registered test by test with catch_discover_tests. Oracles (closed-form
-# solutions) live in include/railvib/oracles/ with their own tests.
+# registered test by test with catch_discover_tests. The oracles (closed-form
+# solutions, the layer `oracles`: target railvib_oracles, not installed) live in
+# tests/oracles/, tested in tests/unit/soil/test_oracles.cpp and beside their users.
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 

@@ -55,8 +55,6 @@ std::string JoinPath(const std::vector<Segment>& segments) {
 
 namespace {
 
-const char* KindWord(io::PresetKind k) { return k == io::PresetKind::kVehicle ? "vehicle" : "site"; }
-
 // ------------------------------------------------------------------ actions
 
 // Reads the node: a leaf's value, or what kind of node it is.
@@ -267,7 +265,7 @@ void Visit(const Preset& preset, Params& root, const std::vector<Segment>& path,
   if (v.found()) return;
   const std::size_t at = v.missing_at();
   const std::vector<Segment> parent(path.begin(), path.begin() + static_cast<long>(at));
-  const std::string where = KindWord(preset.kind()) + std::string(" '") + preset.name() + "'";
+  const std::string where = io::KindWord(preset.kind()) + std::string(" '") + preset.name() + "'";
   if (v.bad_index()) {
     const std::string array = JoinPath(parent) + (parent.empty() ? "" : ".") + path[at].name;
     throw py::index_error("index [" + std::to_string(path[at].index) + "] is outside the allowed range [0, " +
@@ -663,7 +661,7 @@ void RegisterPresets(py::module_& m) {
       "Setting a key checks its type and bound at once; validate() adds the cross-field checks.");
   AddKeyAccess(preset);
   preset
-      .def_property_readonly("kind", [](const Preset& p) { return std::string(KindWord(p.kind())); },
+      .def_property_readonly("kind", [](const Preset& p) { return std::string(io::KindWord(p.kind())); },
                              "'vehicle' or 'site'.")
       .def_property_readonly(
           "source", [](const Preset& p) { return p.source; },
@@ -740,7 +738,7 @@ void RegisterPresets(py::module_& m) {
   AddKeyAccess(node);
   node.def_property_readonly("path", [](const Node& n) { return JoinPath(n.path); }, "The table's key path.")
       .def("__repr__", [](Node& n) {
-        return "<railvib.PresetTable '" + JoinPath(n.path) + "' of " + KindWord(n.root->kind()) + " '" +
+        return "<railvib.PresetTable '" + JoinPath(n.path) + "' of " + io::KindWord(n.root->kind()) + " '" +
                n.root->name() + "': " + LeafSummary(*n.root, n.path) + ">";
       });
 
@@ -779,7 +777,7 @@ void RegisterPresets(py::module_& m) {
           },
           "The tables as a list of dicts.")
       .def("__repr__", [](const NodeList& l) {
-        return "<railvib.PresetTableArray '" + JoinPath(l.path) + "' of " + KindWord(l.root->kind()) + " '" +
+        return "<railvib.PresetTableArray '" + JoinPath(l.path) + "' of " + io::KindWord(l.root->kind()) + " '" +
                l.root->name() + "': " + std::to_string(l.root->ArraySize(l.path)) + " tables>";
       });
 

@@ -15,9 +15,12 @@
 #include "presets.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/units.hpp"
+#include "railvib/io/preset_loader.hpp"
 #include "railvib/optimisation/attenuation_fit.hpp"
 #include "railvib/screening/receiver_levels.hpp"
 #include "railvib/screening/screening.hpp"
+#include "railvib/io/json.hpp"
+#include "screen_realisations.hpp"
 #include "screen_report.hpp"
 #include "screening_access.hpp"
 
@@ -45,6 +48,7 @@ struct ScreenResult {
   const screening::Screening* screen = nullptr;
   screening::ScreeningCase first_case;    ///< the case of the first seed, as run
   int levels_ready = 0;                   ///< 0: none, 1: without the dynamic share, 2: all
+  std::shared_ptr<const cli::AssessmentPlan> plan;  ///< assess=: the criteria (report.assessment), or null
   std::size_t num_receivers() const { return outcome.result.receivers.size(); }
 };
 
@@ -70,20 +74,25 @@ const std::vector<screening::ReceiverLevels>& Levels(const ScreenResult& cs, boo
   return s.outcome.levels;
 }
 
-double Percentile(std::vector<double> x, double q) {  // as src/cli/cmd_screen.cpp
-  std::sort(x.begin(), x.end());
-  const double pos = q * (static_cast<double>(x.size()) - 1.0);
-  const auto i = static_cast<std::size_t>(std::floor(pos));
-  const double t = pos - static_cast<double>(i);
-  return i + 1 < x.size() ? (1 - t) * x[i] + t * x[i + 1] : x.back();
-}
-
 // ------------------------------------------------------------------ results of several cases
 
 std::vector<const ScreenResult*> Pointers(const std::vector<std::shared_ptr<ScreenResult>>& results) {
   std::vector<const ScreenResult*> p;
   for (const auto& r : results) p.push_back(r.get());
   return p;
+}
+
+// Whether two results were assessed against the same criteria (one `railvib screen --assess`).
+bool SamePlan(const cli::AssessmentPlan* a, const cli::AssessmentPlan* b) {
+  if (a == nullptr || b == nullptr) return a == b;
+  if (a->specs.size() != b->specs.size() || a->passages != b->passages) return false;
+  for (std::size_t i = 0; i < a->specs.size(); ++i)
+    if (a->specs[i].text != b->specs[i].text) return false;
+  const auto sources = [](const cli::AssessmentPlan& p) {
+    return std::vector<std::string>{p.criteria.ns8176.source, p.criteria.din4150_2.source, p.criteria.din4150_3.source,
+                                    p.criteria.fta.source};
+  };
+  return sources(*a) == sources(*b);
 }
 
 // The outcomes as the CLI reports them, the levels computed: case_index the position in
@@ -96,10 +105,11 @@ std::vector<cli::CaseOutcome> Outcomes(const std::vector<const ScreenResult*>& r
   std::vector<cli::CaseOutcome> out;
   for (const auto& r : results) {
     const auto& q = r->report;
-    if (q.excitation != rs.excitation || q.seed != rs.seed || q.realisations != rs.realisations || q.fit != rs.fit)
+    if (q.excitation != rs.excitation || q.seed != rs.seed || q.realisations != rs.realisations || q.fit != rs.fit ||
+        !SamePlan(r->plan.get(), results.front()->plan.get()))
       throw ConfigError(
-          "results: the CLI's report files share one excitation, seed, realisations and fit setting; these results "
-          "differ (write them into separate directories)");
+          "results: the CLI's report files share one excitation, seed, realisations, fit and assess setting; these "
+          "results differ (write them into separate directories)");
     Levels(*r);
     out.push_back(r->outcome);
     out.back().spec.index = out.back().key.case_index = static_cast<int>(out.size()) - 1;
@@ -111,13 +121,15 @@ std::vector<cli::CaseOutcome> Outcomes(const std::vector<const ScreenResult*>& r
 // ------------------------------------------------------------------ tables (screen --out)
 
 // The tables of `railvib screen --out`, by the name of their file without ".csv".
-const char* kTables = "summary, bands, time_histories, ground_spectra, track_spectra, contact_forces, attenuation_fit";
+const char* kTables =
+    "summary, bands, time_histories, ground_spectra, track_spectra, contact_forces, attenuation_fit, assessment";
 
 // The rows of one of the CLI's files, parsed from the text the CLI's own report code
 // (cli::ScreenCsvFiles) writes for this result: the same columns, order and values.
 Table TableOf(const ScreenResult& s, const std::string& name) {
-  static const std::vector<std::string> kTextColumns{"vehicle", "site", "overrides", "excitation", "profile",
-                                                     "path",    "model"};
+  static const std::vector<std::string> kTextColumns{
+      "vehicle",  "site",   "overrides", "excitation", "profile",         "path",
+      "model",    "criterion", "standard", "metric",  "pass", "reason", "vibration_class", "criteria_source"};
   static const std::vector<std::string> kIntegerColumns{"case_index", "seed", "realisations"};
   // "spectra" was the track spectra's file before issue 14 (now track_spectra.csv).
   const std::string file = (name == "spectra" ? std::string("track_spectra") : name) + ".csv";
@@ -125,6 +137,8 @@ Table TableOf(const ScreenResult& s, const std::string& name) {
   const auto outcomes = Outcomes({&s}, rs);
   if (name == "attenuation_fit" && !rs.fit)
     throw ConfigError("table 'attenuation_fit': the result has no attenuation fit (run with fit=True)");
+  if (name == "assessment" && rs.assessment == nullptr)
+    throw ConfigError("table 'assessment': the result has no assessment (run with assess=[...])");
   for (const auto& [n, text] : cli::ScreenCsvFiles(outcomes, rs))
     if (n == file) return Table::FromCsv(text, kTextColumns, kIntegerColumns);
   throw ConfigError("table '" + name + "' is not one of the accepted values: " + kTables);
@@ -171,9 +185,45 @@ py::dict CostDict(const screening::CostEstimate& e) {
   return d;
 }
 
+// The CLI's --assess, --criteria and --passages from run()'s assess (criteria specs, a
+// list or comma-separated), criteria (criteria files, a path or a list) and passages.
+cli::AssessOptions AssessOptionsOf(py::handle assess, py::handle criteria, py::handle passages) {
+  cli::AssessOptions o;
+  const auto strings = [](const char* what, py::handle v, bool split) {
+    std::vector<std::string> out;
+    if (v.is_none()) return out;
+    const auto add = [&](const std::string& text) {
+      if (!split) return out.push_back(text);
+      for (std::size_t at = 0; at <= text.size();) {
+        const std::size_t comma = std::min(text.find(',', at), text.size());
+        if (comma > at) out.push_back(text.substr(at, comma - at));
+        at = comma + 1;
+      }
+    };
+    if (PyUnicode_Check(v.ptr()) || py::isinstance(v, py::module_::import("os").attr("PathLike")))
+      add(py::str(py::module_::import("os").attr("fspath")(v)));
+    else
+      for (py::handle item : py::iter(v)) {
+        if (!PyUnicode_Check(item.ptr()) && !py::isinstance(item, py::module_::import("os").attr("PathLike")))
+          throw py::type_error(std::string(what) + ": a string or a list of strings");
+        add(py::str(py::module_::import("os").attr("fspath")(item)));
+      }
+    return out;
+  };
+  o.criteria_specs = strings("assess", assess, true);
+  o.criteria_files = strings("criteria", criteria, false);
+  if (!passages.is_none()) {
+    o.passages = passages.cast<double>();
+    if (!(o.passages >= 0.0) || !std::isfinite(o.passages))
+      throw ConfigError("passages " + GeneralNumber(o.passages) + " is outside the allowed range [0, inf)");
+  }
+  return o;
+}
+
 std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::handle speed, py::handle distances,
                                   const std::string& excitation, py::handle seed_arg, int realisations, bool fit,
-                                  bool track_spectra, double max_memory_gb, py::handle bands) {
+                                  bool track_spectra, double max_memory_gb, py::handle bands, py::handle assess,
+                                  py::handle criteria, py::handle passages) {
   PyScreening& s = self.cast<PyScreening&>();
   // Every argument is checked before anything is computed (as `railvib screen` does).
   if (realisations < 1 || realisations > 10000)
@@ -184,6 +234,7 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
                       ": the seeds seed .. seed + realisations - 1 must stay in [0, " + std::to_string(kMaxSeed) + "]");
   if (!(max_memory_gb > 0.0) || !std::isfinite(max_memory_gb))
     throw ConfigError("max_memory_gb " + GeneralNumber(max_memory_gb) + " is outside the allowed range (0, inf) GB");
+  auto plan = std::make_shared<cli::AssessmentPlan>(cli::PlanAssessment(AssessOptionsOf(assess, criteria, passages)));
   const auto vehicle_obj = VehicleObject(vehicle_arg);
   vehicle_obj->Validate();
   auto out = std::make_shared<ScreenResult>();
@@ -219,6 +270,10 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
   out->screening = self;
   out->screen = s.screen.get();
   out->first_case = sc;
+  if (!plan->empty()) {
+    out->plan = plan;
+    out->report.assessment = plan.get();
+  }
 
   const screening::CostEstimate cost = s.screen->EstimateCost(o.vehicle, sc);
   if (cost.cache_bytes > max_memory_gb * 1e9)
@@ -233,26 +288,7 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
     // run of a speed takes about a second, a what-if milliseconds).
     py::gil_scoped_release release;
     o.result = s.screen->Run(o.vehicle, sc);
-    const std::size_t nr = sc.distances.size();
-    o.ppv_samples.assign(nr, {});
-    for (std::size_t r = 0; r < nr; ++r) o.ppv_samples[r].push_back(o.result.receivers[r].indicators.ppv);
-    if (realisations > 1 && sc.excitation == screening::Excitation::kFull) {
-      sc.track_spectra = false;
-      for (int k = 1; k < realisations; ++k) {
-        sc.seed = seed + static_cast<std::uint64_t>(k);
-        const auto more = s.screen->Run(o.vehicle, sc);
-        for (std::size_t r = 0; r < nr; ++r) o.ppv_samples[r].push_back(more.receivers[r].indicators.ppv);
-      }
-    }
-    for (const auto& samples : o.ppv_samples) {  // as src/cli/cmd_screen.cpp
-      double mean = 0.0;
-      for (double x : samples) mean += x;
-      mean /= static_cast<double>(samples.size());
-      double var = 0.0;
-      for (double x : samples) var += (x - mean) * (x - mean);
-      const double sd = samples.size() > 1 ? std::sqrt(var / static_cast<double>(samples.size() - 1)) : 0.0;
-      o.ppv_stats.push_back({mean, sd, Percentile(samples, 0.95)});
-    }
+    cli::CompleteRealisations(*s.screen, sc, realisations, out->plan.get(), o);
     if (fit) {
       optimisation::AttenuationFitOptions fo;
       fo.reference_distance = 10.0;
@@ -370,18 +406,36 @@ py::object FitDict(const std::optional<optimisation::AttenuationFitResult>& f) {
 
 }  // namespace
 
-ScreeningRef::ScreeningRef(py::handle arg) {
+ScreeningSettings SettingsOf(py::handle settings, py::handle preset, py::handle overrides) {
+  const bool from_preset = !preset.is_none() || !overrides.is_none();
+  if (!settings.is_none()) {
+    if (from_preset)
+      throw ConfigError("settings (a railvib.ScreeningSettings) and screening / screening_overrides (a settings "
+                        "preset) both given: give one of them");
+    return settings.cast<ScreeningSettings>();
+  }
+  if (!from_preset) return ScreeningSettings{};
+  const std::string name =
+      preset.is_none() ? std::string("default") : py::str(py::module_::import("os").attr("fspath")(preset)).cast<std::string>();
+  return io::LoadScreeningSettings(name, OverrideAssignments(overrides));
+}
+
+ScreeningRef::ScreeningRef(py::handle arg, py::handle preset, py::handle overrides) {
   if (py::isinstance<PyScreening>(arg)) {
+    if (!preset.is_none() || !overrides.is_none())
+      throw ConfigError("site is a railvib.Screening, which keeps its own settings: screening / screening_overrides "
+                        "apply to a new one (give a railvib.Site or a preset name, or build the Screening with them)");
     keep_ = py::reinterpret_borrow<py::object>(arg);
     const PyScreening& s = arg.cast<const PyScreening&>();
     screen_ = s.screen.get();
     site_ = s.site;
     return;
   }
+  const ScreeningSettings settings = SettingsOf(py::none(), preset, overrides);
   site_ = SiteObject(arg);
   site_->Validate();
   site_ = std::static_pointer_cast<SitePreset>(site_->Clone());
-  own_ = std::make_unique<screening::Screening>(site_->params);
+  own_ = std::make_unique<screening::Screening>(site_->params, settings);
   screen_ = own_.get();
 }
 
@@ -607,6 +661,21 @@ void RegisterScreening(py::module_& m) {
       .def_property_readonly("warnings", [](const ScreenResult& s) { return s.outcome.result.warnings; },
                              "the run's warnings (also issued as RuntimeWarning)")
       .def_property_readonly(
+          "assessment",
+          [](const ScreenResult& s) -> py::object {
+            if (s.plan == nullptr) return py::none();
+            io::JsonWriter j;  // the CLI's own writer of `screen --assess --json`'s "assessment" array
+            j.BeginArray();
+            for (const auto& a : s.outcome.assessment) cli::AssessmentJson(j, a);
+            j.EndArray();
+            return py::module_::import("json").attr("loads")(j.str());
+          },
+          "with assess=[...]: one dict per receiver and criterion, as `railvib screen --assess --json` writes them "
+          "(path, distance_m, criterion, standard, metric, value_m_per_s and limit_m_per_s or value_vdb and "
+          "limit_vdb, pass, reason, criteria_source, and per standard: NS 8176 vibration_class, realisations, "
+          "v_w_mean/v_w_std/v_w95_m_per_s; DIN 4150-2 kb_fmax_m_per_s, kb_ftr_m_per_s, a_u/a_o/a_r_m_per_s, "
+          "passages; DIN 4150-3 ppv_m_per_s, dominant_frequency_hz; FTA vdb); None without assess")
+      .def_property_readonly(
           "estimate",
           [](const ScreenResult& s) {
             py::dict d;
@@ -653,9 +722,9 @@ void RegisterScreening(py::module_& m) {
       "reused, so a what-if with other vehicle parameters re-evaluates only the vehicle part (milliseconds).\n\n"
       "The Screening holds a copy of the site: after changing a Site, build a new Screening. Runs release the "
       "GIL; the object serialises its own use, so threads may share it.")
-      .def(py::init([](py::object site, py::object settings, py::kwargs kw) {
-             ScreeningSettings st;
-             if (!settings.is_none()) st = settings.cast<ScreeningSettings>();
+      .def(py::init([](py::object site, py::object settings, py::object preset, py::object overrides,
+                       py::kwargs kw) {
+             ScreeningSettings st = SettingsOf(settings, preset, overrides);
              if (kw.size() > 0) {
                py::object obj = py::cast(st);
                for (auto item : kw) {
@@ -673,9 +742,15 @@ void RegisterScreening(py::module_& m) {
              s->screen = std::make_unique<screening::Screening>(s->site->params, st);
              return s;
            }),
-           py::arg("site") = "mevergnies", py::arg("settings") = py::none(),
+           py::arg("site") = "mevergnies", py::arg("settings") = py::none(), py::kw_only(),
+           py::arg("screening") = py::none(), py::arg("screening_overrides") = py::none(),
            "site: a railvib.Site or a preset name or path. settings: railvib.ScreeningSettings, or its fields as "
-           "keyword arguments (Screening('mevergnies', max_freq_hz=80)).")
+           "keyword arguments (Screening('mevergnies', max_freq_hz=80)). Or the settings as data, as the CLI's "
+           "--screening and --set-screening: screening, a settings preset (a built-in name such as 'default', or a "
+           "path to a .toml file of kind = \"screening\"; `railvib preset dump default` lists its keys), and "
+           "screening_overrides, a dict {key: value} or a list of 'key=value' (keys under [screening], e.g. "
+           "'record_lead_m=300' or 'ground.remainder_reach_m=300'); keyword fields apply on top. settings and "
+           "screening/screening_overrides exclude each other (railvib.ConfigError).")
       .def_property_readonly(
           "site", [](const PyScreening& s) { return std::static_pointer_cast<SitePreset>(s.site->Clone()); },
           "a copy of the site it screens")
@@ -685,6 +760,7 @@ void RegisterScreening(py::module_& m) {
            py::arg("distances_m") = std::vector<double>{5.0, 10.0, 20.0, 40.0}, py::arg("excitation") = "full",
            py::arg("seed") = 1, py::arg("realisations") = 1, py::arg("fit") = false, py::arg("track_spectra") = true,
            py::arg("max_memory_gb") = kDefaultMaxMemoryGb, py::arg("bands") = py::none(),
+           py::arg("assess") = py::none(), py::arg("criteria") = py::none(), py::arg("passages") = py::none(),
            "Screens a vehicle (a railvib.Vehicle, or a preset name or path) at one speed: `railvib screen` for one "
            "case.\n\n"
            "speed_m_per_s: v [m/s] in [5, 150] (18-540 km/h; the site's Rayleigh speed may refuse or warn).\n"
@@ -699,7 +775,13 @@ void RegisterScreening(py::module_& m) {
            "max_memory_gb: refuse a case whose caches are estimated beyond this [GB] (the CLI's --max-memory-gb).\n"
            "bands: 'LOWEST:HIGHEST' or (lowest, highest) nominal one-third octave centres [Hz] of the band-max "
            "columns (the CLI's --bands; None: 8:80, checked when the band-max is read). The band-max and dynamic-share values (and summary.csv's columns of them) "
-           "are computed when first read; the dynamic share needs one more run, of the axle loads.\n\n"
+           "are computed when first read; the dynamic share needs one more run, of the axle loads.\n"
+           "assess: criteria as the CLI's --assess, a list or comma-separated: 'ns8176:CLASS' (v_w,95 over the "
+           "realisations, class A-D), 'din4150-2:CATEGORY:day|night' (KB_Fmax, KB_FTr; needs passages), "
+           "'din4150-3:BUILDING' (PPV at the dominant frequency), 'fta:CATEGORY:frequent|occasional|infrequent' "
+           "(L_v); criteria: criteria TOML files replacing the built-in table of their standard (--criteria); "
+           "passages: the train's passages in the DIN 4150-2 assessment time (--passages). The result's "
+           "assessment, to_records('assessment') and to_json() then hold them.\n\n"
            "The vehicle is validated first (railvib.PresetError). Releases the GIL; there is no cancel hook in the "
            "screening, so Ctrl-C takes effect when the run returns. Returns a railvib.ScreenResult.")
       .def(

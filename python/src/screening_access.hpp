@@ -19,11 +19,22 @@ struct PyScreening {
   std::shared_ptr<SitePreset> site;  ///< the copy it was built from (validated)
 };
 
-/// A site argument: a railvib.Screening (its caches are used and kept), or a railvib.Site
-/// or a preset name or path (a new Screening with the default settings, as the CLI's).
+/// The numerical settings of a new Screening: `settings` (a railvib.ScreeningSettings),
+/// or the settings preset `preset` (a built-in name such as "default", or a path to a
+/// .toml file of kind = "screening"; None: "default") with `overrides` (a dict {key:
+/// value} or a list of "key=value", keys under [screening], the prefix optional), as the
+/// CLI's --screening and --set-screening. Neither given: the defaults. @throws ConfigError
+/// for both given, io::OverrideError / ConfigError for a bad preset or override.
+screening::ScreeningSettings SettingsOf(py::handle settings, py::handle preset, py::handle overrides);
+
+/// A site argument: a railvib.Screening (its caches and settings are used and kept), or a
+/// railvib.Site or a preset name or path (a new Screening with the settings of the
+/// settings preset `preset` and its `overrides`, as SettingsOf; a Screening with either
+/// given is a ConfigError: it has its settings).
 class ScreeningRef {
  public:
-  explicit ScreeningRef(py::handle site_or_screening);
+  explicit ScreeningRef(py::handle site_or_screening, py::handle preset = py::none(),
+                        py::handle overrides = py::none());
   const screening::Screening& operator*() const { return *screen_; }
   const screening::Screening* operator->() const { return screen_; }
   const std::shared_ptr<SitePreset>& site_object() const { return site_; }
@@ -35,6 +46,9 @@ class ScreeningRef {
   std::shared_ptr<SitePreset> site_;
 };
 
-inline ScreeningRef ScreeningOf(py::handle site_or_screening) { return ScreeningRef(site_or_screening); }
+inline ScreeningRef ScreeningOf(py::handle site_or_screening, py::handle preset = py::none(),
+                                py::handle overrides = py::none()) {
+  return ScreeningRef(site_or_screening, preset, overrides);
+}
 
 }  // namespace railvib::python

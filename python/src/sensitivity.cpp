@@ -53,12 +53,13 @@ std::shared_ptr<SensitivityRun> Sensitivity(py::handle vehicle_arg, py::handle s
                                             py::handle distances, py::handle seeds_arg, py::handle params_arg,
                                             py::handle types_arg, py::handle track_params_arg,
                                             py::handle indicators_arg, py::handle bands, const std::string& excitation,
-                                            double step, bool absolute) {
+                                            double step, bool absolute, py::handle screening_preset,
+                                            py::handle screening_overrides) {
   auto out = std::make_shared<SensitivityRun>();
   const auto vehicle_obj = VehicleObject(vehicle_arg);
   vehicle_obj->Validate();
   const vehicle::VehicleParams vehicle = vehicle_obj->params;
-  ScreeningRef screen = ScreeningOf(site_arg);
+  ScreeningRef screen = ScreeningOf(site_arg, screening_preset, screening_overrides);
   out->vehicle = vehicle.name;
   out->site = screen->site().name;
 
@@ -263,10 +264,13 @@ void RegisterSensitivity(py::module_& m) {
         py::arg("params") = "all", py::arg("types") = "all", py::arg("track_params") = py::none(),
         py::arg("indicators") = "all", py::arg("bands") = "8:80", py::arg("excitation") = "full",
         py::arg("step") = opt::kDefaultSensitivityStep, py::arg("absolute") = false,
+        py::arg("screening") = py::none(), py::arg("screening_overrides") = py::none(),
         "`railvib sensitivity`: elasticities e = d ln L / d ln p of the screening's indicators L by central "
         "differences p e^{+-step} with the same seeds at both ends (optimisation/sensitivity.hpp); a doubling of p "
         "changes the level by 6.02 e dB.\n\n"
         "site: a railvib.Screening (its caches are reused and kept), a railvib.Site, or a preset name or path.\n"
+        "screening, screening_overrides: the numerical settings of a new Screening of the site, as "
+        "railvib.Screening takes them (the CLI's --screening and --set-screening).\n"
         "speeds_m_per_s [m/s], distances_m [m], seeds: unevenness seeds.\n"
         "params: 'all', 'none', or names of m_c, m_b, I_b, m_w, k1, d1, k2, d2, R_w (a list or comma-separated); "
         "types: 'all' or bogie type names whose parameters vary; track_params: k_p, d_p, m_s, k_b, d_b (each "

@@ -268,13 +268,14 @@ std::shared_ptr<TuneResult> Tune(py::handle vehicle_arg, py::handle site_arg, py
                                  py::object car_body_hz, py::object bogie_max_hz, py::object max_secondary_deflection,
                                  py::object penalty_weight, const std::string& indicator, py::handle bands,
                                  const std::string& excitation, int max_iterations, double step, bool verbose,
-                                 bool verify, py::object progress) {
+                                 bool verify, py::object progress, py::handle screening_preset,
+                                 py::handle screening_overrides) {
   auto out = std::make_shared<TuneResult>();
   const auto vehicle_obj = VehicleObject(vehicle_arg);
   vehicle_obj->Validate();
   const vehicle::VehicleParams vehicle = vehicle_obj->params;
   out->vehicle_source = vehicle_obj->source;
-  ScreeningRef screen = ScreeningOf(site_arg);
+  ScreeningRef screen = ScreeningOf(site_arg, screening_preset, screening_overrides);
 
   // The options of `railvib tune`, checked as it checks them.
   opt::TuningSetup& setup = out->setup;
@@ -525,11 +526,14 @@ void RegisterTune(py::module_& m) {
         py::arg("indicator") = "band-max", py::arg("bands") = "8:80", py::arg("excitation") = "full",
         py::arg("max_iterations") = opt::LogLeastSquaresOptions{}.max_iterations, py::arg("step") = opt::kDefaultLogStep,
         py::arg("verbose") = false, py::arg("verify") = false, py::arg("progress") = py::none(),
+        py::arg("screening") = py::none(), py::arg("screening_overrides") = py::none(),
         "`railvib tune`: suspension tuning for low ground vibration (optimisation/vehicle_tuning.hpp). Minimises "
         "sum_sd w_sd (q_sd / q_sd,start)^2 + ride-constraint penalties over the chosen bogie parameters "
         "(log-parameters, bounds, Levenberg-Marquardt, finite differences), q the mean over the seeds of the "
         "level indicator / N.\n\n"
         "site: a railvib.Screening (its caches are reused and kept), a railvib.Site, or a preset name or path.\n"
+        "screening, screening_overrides: the numerical settings of a new Screening of the site, as "
+        "railvib.Screening takes them (the CLI's --screening and --set-screening).\n"
         "speeds_m_per_s [m/s], distances_m [m]; params: of 'k1', 'd1', 'k2', 'd2', 'm_w', 'm_b', 'I_b', 'm_c', 'R_w'.\n"
         "bounds: {name: (lower, upper)} of the first bogie type's value in SI units (default: start x [1/4, 4]).\n"
         "weights: per (speed, distance), speed-major. seeds: unevenness seeds averaged at every evaluation.\n"

@@ -138,11 +138,12 @@ void ApplyRunOptions(TrainTrackSettings& ts, const py::kwargs& kw) {
 
 std::shared_ptr<VerifyResult> Verify(py::handle vehicle_arg, py::handle site_arg, py::handle speed_arg,
                                      py::handle distances_arg, const std::string& excitation, py::handle seed_arg,
-                                     bool compare, py::object settings, py::object progress, py::kwargs kw) {
+                                     bool compare, py::object settings, py::object progress,
+                                     py::handle screening_preset, py::handle screening_overrides, py::kwargs kw) {
   auto out = std::make_shared<VerifyResult>();
   const std::uint64_t seed = SeedArg("seed", seed_arg);
   out->vehicle = VehicleArg(vehicle_arg);
-  ScreeningRef screen = ScreeningOf(site_arg);
+  ScreeningRef screen = ScreeningOf(site_arg, screening_preset, screening_overrides);
   out->site_name = screen.site_object()->name();
   const std::vector<double> speed = NumbersArg("speed_m_per_s", speed_arg);
   if (speed.size() != 1) throw py::type_error("speed_m_per_s: one speed [m/s]");
@@ -388,11 +389,14 @@ void RegisterVerify(py::module_& m) {
   m.def("verify", &Verify, py::arg("vehicle") = "thalys", py::arg("site") = "mevergnies", py::kw_only(),
         py::arg("speed_m_per_s"), py::arg("distances_m") = std::vector<double>{10.0, 20.0},
         py::arg("excitation") = "full", py::arg("seed") = 1, py::arg("compare") = true,
-        py::arg("settings") = py::none(), py::arg("progress") = py::none(),
+        py::arg("settings") = py::none(), py::arg("progress") = py::none(), py::arg("screening") = py::none(),
+        py::arg("screening_overrides") = py::none(),
         "`railvib verify`: the whole train over a flexible FE track section (Newmark, nonlinear Hertz contact "
         "with loss of contact) and its ground vibration, compared with the screening of the same vehicle, site, "
         "speed, receivers, excitation and seed (comparison/verification.hpp).\n\n"
         "site: a railvib.Screening (its caches and settings are used), a railvib.Site, or a preset name or path.\n"
+        "screening, screening_overrides: the numerical settings of a new Screening of the site, as "
+        "railvib.Screening takes them (the CLI's --screening and --set-screening).\n"
         "speed_m_per_s [m/s]; distances_m [m]; seed: the unevenness realisation of both paths.\n"
         "compare=False: the time domain alone (no screening, no comparison; the CLI's --no-compare).\n"
         "settings: railvib.TrainTrackSettings; its fields may also be given as keyword arguments, e.g. dt=5e-4, "

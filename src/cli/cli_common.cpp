@@ -49,13 +49,10 @@ std::string FailureMessage(const CLI::App* app, const CLI::Error& e) {
 }
 
 std::string OverrideMessage(const io::OverrideError& e) {
-  const char* flag = e.kind == io::PresetKind::kVehicle ? "--set-vehicle '"
-                     : e.kind == io::PresetKind::kSite  ? "--set-site '"
-                                                        : "--set-screening '";
-  const char* what = e.kind == io::PresetKind::kVehicle ? "vehicle "
-                     : e.kind == io::PresetKind::kSite  ? "site "
-                                                        : "screening settings ";
-  return std::string(flag) + e.assignment + "' (" + what + e.preset + "): " + e.reason;
+  // "--set-site 'key=value' (site <preset>): ...", "(screening settings <preset>)".
+  const std::string word = io::KindWord(e.kind);
+  const std::string what = e.kind == io::PresetKind::kScreening ? word + " settings" : word;
+  return "--set-" + word + " '" + e.assignment + "' (" + what + " " + e.preset + "): " + e.reason;
 }
 
 void AddScreeningOptions(CLI::App* cmd, ScreeningOptions& o) {
@@ -70,20 +67,7 @@ void AddScreeningOptions(CLI::App* cmd, ScreeningOptions& o) {
 }
 
 screening::ScreeningSettings LoadScreeningOptions(const ScreeningOptions& o) {
-  std::vector<std::string> overrides;
-  for (const auto& s : o.set) {
-    const auto start = s.find_first_not_of(' ');
-    const bool prefixed = start != std::string::npos && s.compare(start, 10, "screening.") == 0;
-    overrides.push_back(prefixed ? s : "screening." + s.substr(start == std::string::npos ? 0 : start));
-  }
-  try {
-    return io::LoadScreeningSettings(o.preset, overrides);
-  } catch (const io::OverrideError& e) {
-    // Name the override as the user gave it.
-    for (std::size_t i = 0; i < overrides.size(); ++i)
-      if (overrides[i] == e.assignment) throw io::OverrideError(e.kind, e.preset, o.set[i], e.reason);
-    throw;
-  }
+  return io::LoadScreeningSettings(o.preset, o.set);
 }
 
 std::string SpeedRangeHelp() {

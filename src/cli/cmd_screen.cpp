@@ -24,7 +24,6 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "profile_options.hpp"
-#include "railvib/assessment/ns8176.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/format.hpp"
 #include "railvib/core/units.hpp"
@@ -33,6 +32,7 @@
 #include "railvib/io/json.hpp"
 #include "railvib/screening/screening.hpp"
 #include "railvib/unevenness/profile.hpp"
+#include "screen_realisations.hpp"
 #include "screen_report.hpp"
 #include "tuning_cli.hpp"
 
@@ -161,6 +161,8 @@ struct ResolvedCases {
 ResolvedCases ResolveCases(const ScreenOptions& o, const std::vector<CaseSpec>& cases,
                            const std::vector<double>& distances, screening::Excitation excitation) {
   ResolvedCases rc;
+  // One set of numerical settings for every site, read once.
+  const screening::ScreeningSettings settings = LoadScreeningOptions(o.screening_settings);
   for (const CaseSpec& c : cases) {
     // Where a case comes from, for messages: the case list row, or the command line.
     const std::string where =
@@ -171,10 +173,11 @@ ResolvedCases ResolveCases(const ScreenOptions& o, const std::vector<CaseSpec>& 
       auto& screen = rc.screens[ResolvedCases::SiteKey(c)];
       if (!screen) {
         // The first run on a site and speed builds the transfers (seconds, minutes on a
-        // layered soil): a bar per stage on a terminal; warm runs never show one.
-        screening::ScreeningSettings settings = LoadScreeningOptions(o.screening_settings);
-        settings.progress = StageProgress("first run on this site and speed: ", true);
-        screen = std::make_unique<screening::Screening>(io::LoadSite(c.site, c.set_site), std::move(settings));
+        // layered soil): a bar per stage on a terminal, one progress state per site;
+        // warm runs never show one.
+        screening::ScreeningSettings site_settings = settings;
+        site_settings.progress = StageProgress("first run on this site and speed: ", true);
+        screen = std::make_unique<screening::Screening>(io::LoadSite(c.site, c.set_site), std::move(site_settings));
       }
       screening::ScreeningCase sc;
       sc.speed = c.speed;
@@ -183,8 +186,8 @@ ResolvedCases ResolveCases(const ScreenOptions& o, const std::vector<CaseSpec>& 
       screening::CheckCase(screen->site(), screen->settings(), sc);
     } catch (const io::OverrideError& e) {
       if (o.cases.empty()) throw;
-      throw ConfigError(where + "override '" + std::string(e.kind == io::PresetKind::kVehicle ? "vehicle:" : "site:") +
-                        e.assignment + "' (" + e.preset + "): " + e.reason);
+      throw ConfigError(where + "override '" + io::KindWord(e.kind) + ":" + e.assignment + "' (" + e.preset +
+                        "): " + e.reason);
     } catch (const ConfigError& e) {
       if (o.cases.empty()) throw;
       throw ConfigError(where + e.what());
@@ -254,83 +257,79 @@ void CheckResources(const ScreenOptions& o, const RunEstimate& e) {
   if (e.memory_bytes > kNoteMemoryBytes || e.seconds > kNoteSeconds) std::cerr << "note: " << line << "\n";
 }
 
-double Percentile(std::vector<double> x, double q) {
-  std::sort(x.begin(), x.end());
-  const double pos = q * (static_cast<double>(x.size()) - 1.0);
-  const auto i = static_cast<std::size_t>(std::floor(pos));
-  const double t = pos - static_cast<double>(i);
-  return i + 1 < x.size() ? (1 - t) * x[i] + t * x[i + 1] : x.back();
-}
+// The options of a run, checked and parsed (every option before any preset or case).
+struct ScreenInputs {
+  std::uint64_t seed = 0;
+  screening::Excitation excitation{};
+  std::vector<double> distances;
+  screening::BandRange band_range{};
+  AssessmentPlan assessment_plan;
+};
 
-void RunScreen(const ScreenOptions& o) {
-  // Every option, preset and case is checked here, before any computation.
+ScreenInputs CheckOptions(const ScreenOptions& o) {
   if (o.realisations < 1 || o.realisations > 10000)
     throw ConfigError("--realisations " + std::to_string(o.realisations) + ": must be in [1, 10000]");
   if (o.plot && o.out.empty()) throw ConfigError("--plot writes its figures into --out DIR: give --out");
-  const std::uint64_t seed = ParseSeed("--seed", o.seed);
-  if (seed > kMaxSeed - static_cast<std::uint64_t>(o.realisations - 1))
+  ScreenInputs in;
+  in.seed = ParseSeed("--seed", o.seed);
+  if (in.seed > kMaxSeed - static_cast<std::uint64_t>(o.realisations - 1))
     throw ConfigError("--seed " + o.seed + " with --realisations " + std::to_string(o.realisations) +
                       ": the seeds seed .. seed + realisations - 1 must stay in [0, " + std::to_string(kMaxSeed) + "]");
-  const screening::Excitation excitation = screening::ParseExcitation(o.excitation);
+  in.excitation = screening::ParseExcitation(o.excitation);
   o.profile.Check(o.excitation);
   if (o.profile.given() && o.realisations > 1)
     throw ConfigError("--realisations " + std::to_string(o.realisations) +
                       " with --profile: a measured profile is one deterministic excitation, with no realisations to "
                       "average over; give --realisations 1 or leave out --profile");
-  const std::vector<double> distances = ParsePositiveList("--distances", o.distances);
-  if (o.fit && distances.size() < 3)
+  in.distances = ParsePositiveList("--distances", o.distances);
+  if (o.fit && in.distances.size() < 3)
     throw ConfigError("--fit needs at least 3 --distances (2 parameters and 1 degree of freedom), got " +
-                      std::to_string(distances.size()));
-  const screening::BandRange band_range = ParseBandRange("--bands", o.bands);
-  const AssessmentPlan assessment_plan = PlanAssessment(o.assess);
-  std::vector<CaseSpec> cases = BuildCases(o);
-  // Every case of a list, not only this shard's: a bad row fails every task at once
-  // rather than one task hours later.
-  ResolvedCases resolved = ResolveCases(o, cases, distances, excitation);
-  if (!o.shard.empty()) {
-    const auto [i, n] = ParseShard(o.shard);
-    std::vector<CaseSpec> mine;
-    for (const auto& c : cases)
-      if (c.index % n == i) mine.push_back(c);
-    cases = std::move(mine);
-  }
-  const RunEstimate estimate = EstimateRun(o, resolved, cases, distances, excitation);
-  CheckResources(o, estimate);
-  // The rail profile of each site: --profile conditioned onto the site's period over the
-  // stretch the receivers feel, or the site's realisation of the seed (for --profile-out).
-  std::map<std::string, unevenness::PeriodicProfile> profiles;
-  std::map<std::string, double> profile_min_wavelength;
-  if (excitation == screening::Excitation::kFull && (o.profile.given() || !o.profile.out.empty()))
+                      std::to_string(in.distances.size()));
+  in.band_range = ParseBandRange("--bands", o.bands);
+  in.assessment_plan = PlanAssessment(o.assess);
+  return in;
+}
+
+// The rail profile of each site: --profile conditioned onto the site's period over the
+// stretch the receivers feel, or the site's realisation of the seed (for --profile-out).
+struct SiteProfiles {
+  std::map<std::string, unevenness::PeriodicProfile> profiles;  // by site key
+  std::map<std::string, double> min_wavelength;
+};
+
+SiteProfiles ResolveProfiles(const ScreenOptions& o, const ScreenInputs& in, const ResolvedCases& resolved) {
+  SiteProfiles sp;
+  if (in.excitation == screening::Excitation::kFull && (o.profile.given() || !o.profile.out.empty()))
     for (const auto& [key, screen] : resolved.screens) {
       if (o.profile.given()) {
         screening::ScreeningCase sc;
-        sc.distances = distances;
+        sc.distances = in.distances;
         const auto conditioned =
             LoadRunProfile(o.profile, screen->site(), screening::ProfileSpan(screen->settings(), sc));
-        profiles[key] = conditioned.profile;
-        profile_min_wavelength[key] = conditioned.min_wavelength;
+        sp.profiles[key] = conditioned.profile;
+        sp.min_wavelength[key] = conditioned.min_wavelength;
       } else {
-        profiles[key] = unevenness::RandomProfile(screen->site().unevenness, seed);
-        profile_min_wavelength[key] = screen->site().unevenness.min_wavelength;
+        sp.profiles[key] = unevenness::RandomProfile(screen->site().unevenness, in.seed);
+        sp.min_wavelength[key] = screen->site().unevenness.min_wavelength;
       }
     }
-  if (!o.profile.out.empty() && profiles.size() > 1) {
-    const auto& first = profiles.begin()->second.lines();
-    for (const auto& [key, p] : profiles) {
+  if (!o.profile.out.empty() && sp.profiles.size() > 1) {
+    const auto& first = sp.profiles.begin()->second.lines();
+    for (const auto& [key, p] : sp.profiles) {
       bool same = p.lines().size() == first.size();
       for (std::size_t i = 0; same && i < first.size(); ++i)
         same = p.lines()[i].amplitude == first[i].amplitude && p.lines()[i].phase == first[i].phase;
       if (!same)
         throw ConfigError("--profile-out writes one profile, but the cases' sites have different rail profiles (" +
-                          profiles.begin()->first + " and " + key + "): screen one site at a time");
+                          sp.profiles.begin()->first + " and " + key + "): screen one site at a time");
     }
   }
-  OutputDir out_dir(o.out, o.force, "screen");
-  if (o.force && out_dir.Contains(o.profile.file))
-    throw ConfigError("--profile '" + o.profile.file + "' lies in --out '" + o.out +
-                      "', whose contents --force replaces: move it out first");
-  WarnIfCacheUnwritable();
+  return sp;
+}
 
+// The cases' runs, each with its realisations and assessment.
+std::vector<CaseOutcome> RunCases(const ScreenOptions& o, const ScreenInputs& in, const ResolvedCases& resolved,
+                                  const std::vector<CaseSpec>& cases, const SiteProfiles& sp) {
   std::vector<CaseOutcome> outcomes;
   std::set<std::string> warned;  // a warning shared by several cases (e.g. one speed's) is printed once
   for (const CaseSpec& c : cases) {
@@ -341,91 +340,62 @@ void RunScreen(const ScreenOptions& o) {
     out.site = screen->site();
     screening::ScreeningCase sc;
     sc.speed = c.speed;
-    sc.distances = distances;
-    sc.excitation = excitation;
-    sc.seed = seed;
-    if (o.profile.given() && excitation == screening::Excitation::kFull)
-      sc.profile = profiles.at(ResolvedCases::SiteKey(c));
+    sc.distances = in.distances;
+    sc.excitation = in.excitation;
+    sc.seed = in.seed;
+    if (o.profile.given() && in.excitation == screening::Excitation::kFull)
+      sc.profile = sp.profiles.at(ResolvedCases::SiteKey(c));
     out.key.case_index = c.index;
     out.key.vehicle = out.vehicle.name;
     out.key.site = out.site.name;
     out.key.overrides = OverridesText(c.set_vehicle, c.set_site);
     out.key.excitation = o.excitation;
-    if (excitation == screening::Excitation::kFull && !o.profile.given()) out.key.seed = seed;
+    if (in.excitation == screening::Excitation::kFull && !o.profile.given()) out.key.seed = in.seed;
     if (o.profile.given()) out.key.profile = o.profile.file;
     out.key.speed = c.speed;
     out.result = screen->Run(out.vehicle, sc);
-    out.levels = screening::ComputeReceiverLevels(*screen, out.vehicle, sc, out.result, band_range);
+    out.levels = screening::ComputeReceiverLevels(*screen, out.vehicle, sc, out.result, in.band_range);
     for (const auto& w : out.result.warnings)
       if (warned.insert(w).second) std::cerr << "warning: " << w << "\n";
-    // PPV statistics over realisations (seed, seed+1, ...).
-    out.ppv_samples.assign(distances.size(), {});
-    // --assess: NS 8176 v_w,max of every realisation (its v_w,95 is over them).
-    out.v_w_samples.assign(assessment_plan.empty() ? 0 : distances.size(), {});
-    auto add_samples = [&](const screening::ScreeningResult& res) {
-      for (std::size_t r = 0; r < distances.size(); ++r) {
-        out.ppv_samples[r].push_back(res.receivers[r].indicators.ppv);
-        if (!assessment_plan.empty())
-          out.v_w_samples[r].push_back(assessment::MaxWeightedVelocity(res.receivers[r].velocity, res.dt));
-      }
-    };
-    add_samples(out.result);
-    if (o.realisations > 1 && excitation == screening::Excitation::kFull) {
-      sc.track_spectra = false;
-      for (int k = 1; k < o.realisations; ++k) {
-        sc.seed = seed + static_cast<std::uint64_t>(k);
-        add_samples(screen->Run(out.vehicle, sc));
-      }
-    }
-    if (!assessment_plan.empty())
-      for (std::size_t r = 0; r < distances.size(); ++r) {
-        const auto& rr = out.result.receivers[r];
-        out.assessment.push_back(
-            AssessReceiver(assessment_plan, kPathScreening, rr.distance, rr.velocity, out.result.dt, rr.indicators,
-                           out.v_w_samples[r]));
-      }
-    for (auto& samples : out.ppv_samples) {
-      double mean = 0.0;
-      for (double x : samples) mean += x;
-      mean /= static_cast<double>(samples.size());
-      double var = 0.0;
-      for (double x : samples) var += (x - mean) * (x - mean);
-      const double sd = samples.size() > 1 ? std::sqrt(var / static_cast<double>(samples.size() - 1)) : 0.0;
-      out.ppv_stats.push_back({mean, sd, Percentile(samples, 0.95)});
-    }
+    CompleteRealisations(*screen, sc, o.realisations, &in.assessment_plan, out);
     outcomes.push_back(std::move(out));
   }
+  return outcomes;
+}
 
-  // --fit: PPV(d) = A (d/10 m)^-n per case, in log space (optimisation/attenuation_fit.hpp).
-  if (o.fit) {
-    optimisation::AttenuationFitOptions fo;
-    fo.reference_distance = 10.0;
-    for (auto& out : outcomes) {
-      std::vector<double> ppv;
-      for (const auto& s : out.ppv_stats) ppv.push_back(s.mean);
-      out.attenuation_fit = optimisation::FitAttenuation(distances, ppv, fo);
-    }
+// --fit: PPV(d) = A (d/10 m)^-n per case, in log space (optimisation/attenuation_fit.hpp).
+void FitAttenuations(const std::vector<double>& distances, std::vector<CaseOutcome>& outcomes) {
+  optimisation::AttenuationFitOptions fo;
+  fo.reference_distance = 10.0;
+  for (auto& out : outcomes) {
+    std::vector<double> ppv;
+    for (const auto& s : out.ppv_stats) ppv.push_back(s.mean);
+    out.attenuation_fit = optimisation::FitAttenuation(distances, ppv, fo);
   }
+}
 
+// The files, the profile and the table or JSON of a run.
+void Report(const ScreenOptions& o, const ScreenInputs& in, const ResolvedCases& resolved, const SiteProfiles& sp,
+            const RunEstimate& estimate, std::vector<CaseOutcome>& outcomes, OutputDir& out_dir) {
   LabelCases(outcomes);
   ReportSettings rs;
   rs.fit = o.fit;
   rs.excitation = o.excitation;
-  rs.seed = seed;
+  rs.seed = in.seed;
   rs.profile = o.profile.file;
   rs.realisations = o.realisations;
   rs.estimated_memory_bytes = estimate.memory_bytes;
   rs.estimated_cpu_seconds = estimate.seconds;
   const std::string profile_what =
       o.profile.given() ? "--profile " + o.profile.file + " as conditioned by railvib screen"
-                        : "the site's random profile, seed " + std::to_string(seed) + " (railvib screen)";
+                        : "the site's random profile, seed " + std::to_string(in.seed) + " (railvib screen)";
   auto write_profile = [&] {
-    if (o.profile.out.empty() || profiles.empty()) return;
-    WriteRunProfile(o.profile, profiles.begin()->second, profile_min_wavelength.begin()->second,
+    if (o.profile.out.empty() || sp.profiles.empty()) return;
+    WriteRunProfile(o.profile, sp.profiles.begin()->second, sp.min_wavelength.begin()->second,
                     profile_what + ", site " + resolved.screens.begin()->second->site().name);
   };
-  rs.band_range = band_range;
-  if (!assessment_plan.empty()) rs.assessment = &assessment_plan;
+  rs.band_range = in.band_range;
+  if (!in.assessment_plan.empty()) rs.assessment = &in.assessment_plan;
   if (!out_dir.empty()) {
     out_dir.Create();
     WriteScreenFiles(outcomes, rs, o.out, o.plot);
@@ -444,6 +414,34 @@ void RunScreen(const ScreenOptions& o) {
               << "track_spectra.csv, contact_forces.csv, the resolved presets" << (o.fit ? ", attenuation_fit.csv" : "")
               << (o.assess.given() ? ", assessment.csv" : "") << (o.plot ? ", *.png" : "") << ", manifest.json)\n";
   if (!o.profile.out.empty()) std::cout << "wrote " << o.profile.out << " (the rail profile of the run)\n";
+}
+
+void RunScreen(const ScreenOptions& o) {
+  // Every option, preset and case is checked here, before any computation.
+  const ScreenInputs in = CheckOptions(o);
+  std::vector<CaseSpec> cases = BuildCases(o);
+  // Every case of a list, not only this shard's: a bad row fails every task at once
+  // rather than one task hours later.
+  ResolvedCases resolved = ResolveCases(o, cases, in.distances, in.excitation);
+  if (!o.shard.empty()) {
+    const auto [i, n] = ParseShard(o.shard);
+    std::vector<CaseSpec> mine;
+    for (const auto& c : cases)
+      if (c.index % n == i) mine.push_back(c);
+    cases = std::move(mine);
+  }
+  const RunEstimate estimate = EstimateRun(o, resolved, cases, in.distances, in.excitation);
+  CheckResources(o, estimate);
+  const SiteProfiles sp = ResolveProfiles(o, in, resolved);
+  OutputDir out_dir(o.out, o.force, "screen");
+  if (o.force && out_dir.Contains(o.profile.file))
+    throw ConfigError("--profile '" + o.profile.file + "' lies in --out '" + o.out +
+                      "', whose contents --force replaces: move it out first");
+  WarnIfCacheUnwritable();
+
+  std::vector<CaseOutcome> outcomes = RunCases(o, in, resolved, cases, sp);
+  if (o.fit) FitAttenuations(in.distances, outcomes);
+  Report(o, in, resolved, sp, estimate, outcomes, out_dir);
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <utility>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -39,6 +40,7 @@ namespace opt = optimisation;
 
 struct SensitivityOptions {
   CaseOptions c;
+  ScreeningOptions screening_settings;
   std::string speeds_kmh{"100,150"};
   std::string distances{"10,20"};
   std::string seeds{"1,2,3"};
@@ -200,6 +202,7 @@ void RunSensitivity(const SensitivityOptions& o) {
   if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
   const auto vehicle = io::LoadVehicle(o.c.vehicle, o.c.set_vehicle);
   const auto site = io::LoadSite(o.c.site, o.c.set_site);
+  screening::ScreeningSettings screening_settings = LoadScreeningOptions(o.screening_settings);
 
   opt::SensitivitySetup s;
   for (double v : ParsePositiveList("--speeds", o.speeds_kmh)) s.speeds.push_back(units::KmhToMps(v));
@@ -240,7 +243,7 @@ void RunSensitivity(const SensitivityOptions& o) {
     throw ConfigError("--params none and no --track-params: nothing to differentiate");
 
   const auto t0 = std::chrono::steady_clock::now();
-  const screening::Screening screen(site);
+  const screening::Screening screen(site, std::move(screening_settings));
   const auto r = opt::ComputeSensitivities(screen, vehicle, s);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -322,6 +325,7 @@ void RegisterSensitivity(CLI::App& app) {
       "indicator, with the spread over unevenness seeds; ranked table, JSON, CSV and tornado plots");
   AddVehicleOption(cmd, o.c);
   AddSiteOption(cmd, o.c);
+  AddScreeningOptions(cmd, o.screening_settings);
   cmd->add_option("--speeds", o.speeds_kmh, "train speeds [km/h], comma-separated")->capture_default_str();
   cmd->add_option("--distances", o.distances, "receiver distances [m], comma-separated")->capture_default_str();
   cmd->add_option("--seeds", o.seeds, "unevenness seeds (the same at p e^h and p e^-h)")->capture_default_str();

@@ -31,6 +31,7 @@
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <utility>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -54,6 +55,7 @@ namespace opt = optimisation;
 
 struct TuneOptions {
   CaseOptions c;
+  ScreeningOptions screening_settings;
   std::string speeds_kmh{"100,150"};
   std::string distances{"10,20"};
   std::string params{"k1,d1,k2,d2"};
@@ -266,6 +268,7 @@ void RunTune(const TuneOptions& o) {
   if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
   const auto vehicle = io::LoadVehicle(o.c.vehicle, o.c.set_vehicle);
   const auto site = io::LoadSite(o.c.site, o.c.set_site);
+  screening::ScreeningSettings screening_settings = LoadScreeningOptions(o.screening_settings);
 
   opt::TuningSetup setup;
   for (const auto& name : SplitNonEmpty(o.params, ',')) setup.parameters.push_back(opt::ParseSuspensionParameter(name));
@@ -325,7 +328,7 @@ void RunTune(const TuneOptions& o) {
 
   const auto t0 = std::chrono::steady_clock::now();
   WarnIfCacheUnwritable();
-  const screening::Screening screen(site);
+  const screening::Screening screen(site, std::move(screening_settings));
   const screening::TrackReceptance track(site.track);
   const auto res = opt::TuneSuspension(screen, track, vehicle, setup, bounds, lo);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -589,6 +592,7 @@ void RegisterTune(CLI::App& app) {
       "screening per site). Exit 1 if it does not converge or a constraint is violated at the optimum");
   AddVehicleOption(cmd, o.c);
   AddSiteOption(cmd, o.c);
+  AddScreeningOptions(cmd, o.screening_settings);
   cmd->add_option("--speed", o.speeds_kmh, "train speeds [km/h] in " + SpeedRangeHelp() + ", comma-separated")
       ->capture_default_str();
   cmd->add_option("--speeds", o.speeds_kmh, "old spelling of --speed")->group("");  // hidden alias

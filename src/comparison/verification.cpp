@@ -22,17 +22,6 @@ double SecondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Band energies from a path's exact spectrum V(f_k) (not from an FFT of its finite record:
-// the quasi-static field's 1/t^2 tail outlasts any record, and its cut ends would leak
-// into the weak bands). Both paths share the frequency grid f_k = k df.
-Vec BandEnergiesOf(const CVec& spectrum, double df, const std::vector<bands::ThirdOctaveBand>& b) {
-  fft::OneSidedSpectrum s;
-  s.values = spectrum;
-  s.num_samples = 2 * static_cast<std::size_t>(spectrum.size());  // every bin is an interior one (weight 2)
-  s.dt = 1.0 / (static_cast<double>(s.num_samples) * df);
-  return bands::BandEnergies(s, b);
-}
-
 // A velocity record v(t_j), t_j = t0 + j dt.
 struct Record {
   const Vec& velocity;
@@ -52,6 +41,14 @@ CVec ComparisonSpectrum(const Record& td, const Record& scr, const CVec& scr_spe
          fft::WindowTransform(scr.velocity, scr.t0, scr.dt, begin, end, df, bins);
 }
 }  // namespace
+
+Vec BandEnergiesOf(const CVec& spectrum, double df, const std::vector<bands::ThirdOctaveBand>& b) {
+  fft::OneSidedSpectrum s;
+  s.values = spectrum;
+  s.num_samples = 2 * static_cast<std::size_t>(spectrum.size());  // every bin is an interior one (weight 2)
+  s.dt = 1.0 / (static_cast<double>(s.num_samples) * df);
+  return bands::BandEnergies(s, b);
+}
 
 VerificationResult RunVerification(const screening::Screening& screen, const vehicle::VehicleParams& vehicle,
                                    const VerificationCase& c) {

@@ -4,6 +4,7 @@
 
 #include <cctype>
 #include <filesystem>
+#include <string_view>
 
 #include "railvib/core/error.hpp"
 #include "railvib/io/atomic_file.hpp"
@@ -13,12 +14,20 @@
 namespace railvib::io {
 namespace {
 
-const char* KindFolder(PresetKind k) {
-  return k == PresetKind::kVehicle ? "vehicles" : k == PresetKind::kSite ? "sites" : "screening";
+// The word and the folder under presets/ of each kind: the one place they are spelled.
+struct KindNames {
+  const char* word;
+  const char* folder;
+};
+KindNames NamesOf(PresetKind k) {
+  switch (k) {
+    case PresetKind::kVehicle: return {"vehicle", "vehicles"};
+    case PresetKind::kSite: return {"site", "sites"};
+    case PresetKind::kScreening: return {"screening", "screening"};
+  }
+  throw InternalError("preset kind " + std::to_string(static_cast<int>(k)) + " has no names");
 }
-const char* KindWord(PresetKind k) {
-  return k == PresetKind::kVehicle ? "vehicle" : k == PresetKind::kSite ? "site" : "screening";
-}
+const char* KindFolder(PresetKind k) { return NamesOf(k).folder; }
 
 // A screening-settings preset: its one table [screening].
 struct ScreeningPreset {
@@ -107,6 +116,8 @@ T ParseAs(PresetKind kind, const std::string& text, const std::string& display,
 
 }  // namespace
 
+const char* KindWord(PresetKind kind) { return NamesOf(kind).word; }
+
 OverrideError::OverrideError(PresetKind k, std::string p, std::string a, std::string r)
     : ConfigError(p + ": override '" + a + "': " + r),
       kind(k),
@@ -156,7 +167,22 @@ SiteParams LoadSite(const std::string& name_or_path, const std::vector<std::stri
 
 screening::ScreeningSettings ParseScreeningSettings(const std::string& text, const std::string& display,
                                                     const std::vector<std::string>& overrides) {
-  return ParseAs<ScreeningPreset>(PresetKind::kScreening, text, display, overrides).screening;
+  // Every key lies under [screening]: the prefix "screening." may be left out.
+  constexpr std::string_view kPrefix = "screening.";
+  std::vector<std::string> prefixed;
+  for (const auto& o : overrides) {
+    const auto start = o.find_first_not_of(' ');
+    const bool has = start != std::string::npos && o.compare(start, kPrefix.size(), kPrefix) == 0;
+    prefixed.push_back(has ? o : std::string(kPrefix) + o.substr(start == std::string::npos ? 0 : start));
+  }
+  try {
+    return ParseAs<ScreeningPreset>(PresetKind::kScreening, text, display, prefixed).screening;
+  } catch (const OverrideError& e) {
+    // Name the override as it was given.
+    for (std::size_t i = 0; i < prefixed.size(); ++i)
+      if (prefixed[i] == e.assignment) throw OverrideError(e.kind, e.preset, overrides[i], e.reason);
+    throw;
+  }
 }
 screening::ScreeningSettings LoadScreeningSettings(const std::string& name_or_path,
                                                    const std::vector<std::string>& overrides) {

@@ -29,6 +29,24 @@ endif()
 if(EXISTS "${prefix}/share/railvib/validation/CMakeLists.txt")
   message(FATAL_ERROR "the build's validation/CMakeLists.txt was installed with the cases")
 endif()
+# The test and validation code is not the library's API: no oracle headers (tests/oracles/)
+# and no validation runner (src/validation/) among the installed headers, libraries and
+# exported targets.
+file(GLOB_RECURSE shipped_test_code "${prefix}/*railvib_oracles*" "${prefix}/*railvib_validation*")
+file(GLOB_RECURSE exported "${prefix}/*railvibTargets*.cmake")
+set(exported_text "")
+foreach(f IN LISTS exported)
+  file(READ "${f}" t)
+  string(APPEND exported_text "${t}")
+endforeach()
+if(NOT EXISTS "${prefix}/include/railvib/core/types.hpp" OR NOT exported)
+  message(FATAL_ERROR "cmake --install installed no headers or no exported targets under ${prefix}")
+endif()
+if(IS_DIRECTORY "${prefix}/include/railvib/oracles" OR IS_DIRECTORY "${prefix}/include/oracles"
+   OR IS_DIRECTORY "${prefix}/include/railvib/validation" OR shipped_test_code
+   OR exported_text MATCHES "oracles|railvib_validation|railvib::validation")
+  message(FATAL_ERROR "the install ships test or validation code: ${shipped_test_code}")
+endif()
 
 set(report "${WORK_DIR}/report")
 run(0 "installed validate" "${railvib}" validate ${case} --quick --out "${report}")

@@ -22,6 +22,8 @@ site: track soil
 screening: site
 timedomain: site
 comparison: screening timedomain
+oracles: core
+validation: comparison oracles
 """
 
 failures = []
@@ -62,6 +64,12 @@ GOOD = {
                                    '#include "railvib/core/types.hpp"\n',
     "include/railvib/timedomain/run.hpp": '#pragma once\n#include "railvib/site/site.hpp"\n',
     "src/comparison/compare.cpp": '#include "railvib/screening/screening.hpp"\n#include "railvib/timedomain/run.hpp"\n',
+    # A layer kept with the tests (tests/oracles/, included as "oracles/..."), and a layer
+    # of private headers only (src/validation/), used from above.
+    "tests/oracles/exact.hpp": '#pragma once\n#include "railvib/core/types.hpp"\n',
+    "tests/support/runner.hpp": "#pragma once\n",
+    "src/validation/runner.hpp": '#pragma once\n#include "oracles/exact.hpp"\n',
+    "src/validation/runner.cpp": '#include "validation/runner.hpp"\n#include "railvib/comparison/compare.hpp"\n',
 }
 
 # A tree that follows the layering passes.
@@ -115,6 +123,24 @@ bad = dict(GOOD)
 bad["src/core/x.cpp"] = '#include "nowhere.hpp"\n'
 rc, out = run(tree(bad))
 expect(rc == 2 and "cannot be resolved" in out, f"an unresolvable include fails (rc {rc}): {out}")
+
+# The oracles are a layer though they live in tests/: one of them including a layer above
+# fails, and so does a physics layer including an oracle (found through tests/), or a
+# layer including test code that is no layer (tests/support/).
+bad = dict(GOOD)
+bad["tests/oracles/exact.hpp"] = '#pragma once\n#include "railvib/screening/screening.hpp"\n'
+rc, out = run(tree(bad))
+expect(rc == 1 and "tests/oracles/exact.hpp:2:" in out and "sideways from oracles to screening" in out,
+       f"an oracle including a layer above it fails (rc {rc}): {out}")
+bad = dict(GOOD)
+bad["src/track/track.cpp"] = '#include "oracles/exact.hpp"\n'
+rc, out = run(tree(bad))
+expect(rc == 1 and "src/track/track.cpp:1:" in out and "sideways from track to oracles" in out,
+       f"the physics including an oracle fails (rc {rc}): {out}")
+bad = dict(GOOD)
+bad["src/validation/runner.cpp"] = '#include "support/runner.hpp"\n'
+rc, out = run(tree(bad))
+expect(rc == 2 and "resolves outside the layers" in out, f"an include of tests/support fails (rc {rc}): {out}")
 
 # A layers file naming a layer before it is listed (which is also how a cycle shows).
 rc, out = run(tree(GOOD, LAYERS.replace("core:\n", "core: comparison\n")))

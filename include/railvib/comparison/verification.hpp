@@ -112,4 +112,11 @@ struct VerificationResult {
 VerificationResult RunVerification(const screening::Screening& screen, const vehicle::VehicleParams& vehicle,
                                    const VerificationCase& c);
 
+/// Band energies E_b = integral over band b of |V(f)|^2 df from a spectrum V(f_k) on the
+/// grid f_k = k df (both paths share it; every bin counts as an interior one), the
+/// comparison's measure of each path. Not from an FFT of a finite record: the
+/// quasi-static field's 1/t^2 tail outlasts any record, and its cut ends would leak into
+/// the weak bands.
+Vec BandEnergiesOf(const CVec& spectrum, double df, const std::vector<bands::ThirdOctaveBand>& b);
+
 }  // namespace railvib::comparison

@@ -19,8 +19,12 @@ namespace railvib::io {
 using site::SiteParams;
 using vehicle::VehicleParams;
 
-/// "vehicle" or "site".
+/// What a preset describes: a vehicle, a site, or the screening's numerical settings.
 enum class PresetKind { kVehicle, kSite, kScreening };
+
+/// The kind as its presets' `kind` key spells it: "vehicle", "site" or "screening" (the
+/// word messages and the CLI's --set-<kind> options use).
+const char* KindWord(PresetKind kind);
 
 /// The text and a display name for a preset name or path.
 struct PresetSource {
@@ -68,8 +72,9 @@ std::string ToToml(const SiteParams& p, const std::string& header = {});
 
 /// The screening's numerical settings from a preset of kind = "screening" (one table
 /// [screening], keys as screening::Serialize; presets/screening/default.toml holds the
-/// defaults). Overrides "key=value" name keys under screening., e.g.
-/// "screening.record_lead_m=300". @throws ConfigError / OverrideError naming the key.
+/// defaults). Overrides "key=value" name keys under [screening], with or without the
+/// prefix "screening.": "record_lead_m=300" or "screening.record_lead_m=300".
+/// @throws ConfigError / OverrideError naming the key (the override as given).
 screening::ScreeningSettings ParseScreeningSettings(const std::string& text, const std::string& display,
                                                     const std::vector<std::string>& overrides = {});
 screening::ScreeningSettings LoadScreeningSettings(const std::string& name_or_path,

@@ -11,6 +11,8 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <fstream>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -215,4 +217,53 @@ TEST_CASE("screen: band-max and the dynamic share in the table, summary.csv and 
   const double hz = JsonNumber(j.out, "band_max_centre_hz");
   CHECK(hz >= 16.0);
   CHECK(hz <= 63.0);
+}
+
+// The screening's numerical settings are data in tune and sensitivity too (issue 17): the
+// settings preset (--screening) and its overrides (--set-screening), as in screen and
+// verify. The same settings from a file and from flags give the same run, which differs
+// from the default settings' run; a bad override fails before any computation.
+TEST_CASE("tune and sensitivity: --screening and --set-screening set the screening's settings",
+          "[cli][tune][settings]") {
+  const TempDir tmp;
+  // The JSON without its wall time ("seconds": ...), the one field that differs between runs.
+  const auto without_seconds = [](const std::string& json) {
+    return std::regex_replace(json, std::regex("\"seconds\": *[-+0-9.eE]+"), "\"seconds\": X");
+  };
+  // A coarser band limit (50 Hz at 128 Hz sampling), a setting every result feels (the
+  // band-max range, checked against it, then 8-40 Hz).
+  const std::string flags = " --set-screening max_freq_Hz=50 --set-screening screening.sample_rate_Hz=128";
+  std::string text = tmp.RunCli("preset show default").out;
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"max_freq_Hz = 100.0", "max_freq_Hz = 50.0"},
+                                 {"sample_rate_Hz = 256.0", "sample_rate_Hz = 128.0"}}) {
+    REQUIRE(text.find(from) != std::string::npos);
+    text.replace(text.find(from), from.size(), to);
+  }
+  const fs::path file = tmp.path() / "coarse.toml";
+  std::ofstream(file) << text;
+  const std::string from_file = " --screening '" + file.string() + "'";
+
+  const std::string sens = "sensitivity --vehicle '" + kOneBogie +
+                           "' --speeds 300 --distances 10 --seeds 1 --params k1 --indicators ppv --bands 8:40 --json";
+  const std::string tune =
+      "tune" + kFast + "--params k1 --seeds 1 --max-iterations 1 --indicator ppv --bands 8:40 --json";
+  for (const std::string& run : {sens, tune}) {
+    INFO(run);
+    const Run by_flags = tmp.RunCli(run + flags), by_file = tmp.RunCli(run + from_file), plain = tmp.RunCli(run);
+    // tune: one iteration may end unconverged (exit 1) with its report printed all the same.
+    for (const Run* r : {&by_flags, &by_file, &plain}) REQUIRE((r->exit_code == 0 || r->exit_code == 1));
+    CHECK_FALSE(HasNonFinite(by_flags.out));
+    CHECK(without_seconds(by_flags.out) == without_seconds(by_file.out));
+    CHECK(without_seconds(by_flags.out) != without_seconds(plain.out));
+  }
+  for (const std::string command : {"tune", "sensitivity"}) {
+    const Run bad = tmp.RunCli(command + " --set-screening record_lead_per_distance=-1");
+    CHECK(bad.exit_code == 2);
+    CHECK(Contains(bad.err, "error: --set-screening 'record_lead_per_distance=-1' (screening settings built-in "
+                            "preset 'default'"));
+    CHECK(Contains(bad.err, "[0, inf)"));
+    const Run unknown = tmp.RunCli(command + " --screening coarse");
+    CHECK(unknown.exit_code == 2);
+    CHECK(Contains(unknown.err, "unknown screening preset 'coarse'"));
+  }
 }

@@ -45,15 +45,8 @@ comparison::VerificationResult RunBoth(const site::SiteParams& site, screening::
   return comparison::RunVerification(screen, OneBogie(), c);
 }
 
-// Band energies of a spectrum V(f_k) on f_k = k df (both paths share the grid; the
-// records' FFT would add the leakage of the quasi-static tail's cut ends).
-Vec Energies(const CVec& spectrum, double df, const std::vector<bands::ThirdOctaveBand>& b) {
-  fft::OneSidedSpectrum s;
-  s.values = spectrum;
-  s.num_samples = 2 * static_cast<std::size_t>(spectrum.size());
-  s.dt = 1.0 / (static_cast<double>(s.num_samples) * df);
-  return bands::BandEnergies(s, b);
-}
+// Band energies of a spectrum V(f_k) on f_k = k df: the comparison's own measure.
+using comparison::BandEnergiesOf;
 double Db(double a, double b) { return 10.0 * std::log10(a / b); }
 
 // Moving constant axle loads: both paths solve the same linear problem (the screening
@@ -68,8 +61,8 @@ void CheckAxleLoadsAgree(const site::SiteParams& site, double speed) {
     constexpr double kPpvTolerance = 0.005;
     const double ratio = p.ground.receivers[r].indicators.ppv / p.screening_section.receivers[r].indicators.ppv;
     CHECK_THAT(ratio, WithinAbs(1.0, kPpvTolerance));
-    const Vec et = Energies(p.ground.receivers[r].spectrum, p.ground.df, b);
-    const Vec es = Energies(p.screening_section.receivers[r].spectrum, p.screening_section.df, b);
+    const Vec et = BandEnergiesOf(p.ground.receivers[r].spectrum, p.ground.df, b);
+    const Vec es = BandEnergiesOf(p.screening_section.receivers[r].spectrum, p.screening_section.df, b);
     // Band levels within 0.1 dB (measured: < 0.013 dB) where the band holds at least
     // 1e-4 of the largest band energy (weaker bands are dominated by the two paths'
     // different record edges) [dB].
@@ -117,8 +110,8 @@ TEST_CASE("Verify vs screening: with a small unevenness the nonlinear run reduce
     INFO("d = " << kDistances[r] << " m");
     const CVec dt_td = full.ground.receivers[r].spectrum - smooth.ground.receivers[r].spectrum;
     const CVec dt_scr = full.screening_section.receivers[r].spectrum - smooth.screening_section.receivers[r].spectrum;
-    const Vec et = Energies(dt_td, full.ground.df, b);
-    const Vec es = Energies(dt_scr, full.screening_section.df, b);
+    const Vec et = BandEnergiesOf(dt_td, full.ground.df, b);
+    const Vec es = BandEnergiesOf(dt_scr, full.screening_section.df, b);
     // The screening's moving dynamic load is the fixed-point receptance at midspan
     // (its documented approximation), the time domain's the exact moving contact, and
     // the Hertz law is linear only to ~1 %: band levels of the unevenness response
@@ -156,9 +149,9 @@ TEST_CASE("RunVerification: PPV ratios and band level differences are those of i
     // -38 dB [dB].
     REQUIRE(std::abs(v.ground.df - v.screening_section.df) < 1e-9 * v.screening_section.df);
     REQUIRE(rc.spectrum.size() == v.screening_section.receivers[r].spectrum.size());
-    const Vec et = Energies(rc.spectrum, v.screening_section.df, v.comparison_bands);
-    const Vec es = Energies(v.screening_section.receivers[r].spectrum, v.screening_section.df, v.comparison_bands);
-    const Vec e_own = Energies(v.ground.receivers[r].spectrum.head(
+    const Vec et = BandEnergiesOf(rc.spectrum, v.screening_section.df, v.comparison_bands);
+    const Vec es = BandEnergiesOf(v.screening_section.receivers[r].spectrum, v.screening_section.df, v.comparison_bands);
+    const Vec e_own = BandEnergiesOf(v.ground.receivers[r].spectrum.head(
                                    std::min(rc.spectrum.size(), v.ground.receivers[r].spectrum.size())), v.ground.df,
                                v.comparison_bands);
     constexpr double kOwnSpectrumToleranceDb = 0.05;      // bands within kStrongBandDb of the largest

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "railvib/oracles/moving_load_winkler.hpp"
+#include "oracles/moving_load_winkler.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/track/floquet_bay.hpp"
 

@@ -7,7 +7,7 @@
 #include <numbers>
 #include <vector>
 
-#include "railvib/oracles/boussinesq.hpp"
+#include "oracles/boussinesq.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/soil/greens_function.hpp"
 #include "soil_test_util.hpp"

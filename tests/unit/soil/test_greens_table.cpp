@@ -9,7 +9,7 @@
 #include <numbers>
 #include <random>
 
-#include "railvib/oracles/boussinesq.hpp"
+#include "oracles/boussinesq.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/soil/greens_cache.hpp"
 #include "railvib/soil/greens_table.hpp"

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "soil/bessel.hpp"
-#include "railvib/oracles/adaptive_quadrature.hpp"
-#include "railvib/oracles/moving_load_half_space.hpp"
+#include "oracles/adaptive_quadrature.hpp"
+#include "oracles/moving_load_half_space.hpp"
 #include "railvib/soil/greens_function.hpp"
 #include "railvib/soil/ground_transfer.hpp"
 #include "railvib/soil/static_moving_load.hpp"

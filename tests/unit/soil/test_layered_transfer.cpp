@@ -11,7 +11,7 @@
 #include <random>
 #include <vector>
 
-#include "railvib/oracles/adaptive_quadrature.hpp"
+#include "oracles/adaptive_quadrature.hpp"
 #include "railvib/soil/greens_function.hpp"
 #include "railvib/soil/ground_transfer.hpp"
 #include "soil_test_util.hpp"

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "railvib/oracles/boussinesq.hpp"
-#include "railvib/oracles/lamb_pekeris.hpp"
+#include "oracles/boussinesq.hpp"
+#include "oracles/lamb_pekeris.hpp"
 
 using railvib::oracles::Boussinesq;
 using railvib::oracles::LambPekeris;

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "railvib/oracles/lamb_pekeris.hpp"
+#include "oracles/lamb_pekeris.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/soil/greens_function.hpp"
 #include "railvib/soil/time_response.hpp"

@@ -1,12 +1,12 @@
 // Newmark average acceleration against the exact single-DOF oscillator
-// (include/railvib/oracles/sdof_oscillator.hpp): accuracy, second-order convergence, the
+// (tests/oracles/sdof_oscillator.hpp): accuracy, second-order convergence, the
 // discrete energy balance, the banded LU and the generic Newton step.
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <numbers>
 
-#include "railvib/oracles/sdof_oscillator.hpp"
+#include "oracles/sdof_oscillator.hpp"
 #include "railvib/contact/hertz.hpp"
 #include "railvib/timedomain/newmark.hpp"
 

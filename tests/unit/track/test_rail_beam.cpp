@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "railvib/oracles/winkler_beam.hpp"
+#include "oracles/winkler_beam.hpp"
 #include "railvib/screening/track_receptance.hpp"
 #include "railvib/track/rail_beam_element.hpp"
 #include "railvib/track/track_model.hpp"

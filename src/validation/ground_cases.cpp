@@ -16,9 +16,9 @@
 #include "railvib/screening/receiver_levels.hpp"
 #include "railvib/screening/screening.hpp"
 #include "railvib/comparison/verification.hpp"
-#include "validate_case.hpp"
+#include "case_context.hpp"
 
-namespace railvib::cli::validate {
+namespace railvib::validation {
 namespace {
 
 using screening::Excitation;
@@ -644,4 +644,4 @@ void RunVerification(CaseContext& c) {
   c.Plot(fig, "verification_bands.png", "time domain - screening band level differences per train");
 }
 
-}  // namespace railvib::cli::validate
+}  // namespace railvib::validation

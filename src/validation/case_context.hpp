@@ -1,10 +1,9 @@
-// The validation suite (issue 7; STYLE.md section 7): shared types of
-// `railvib validate`. A case lives in validation/<case_id>/ with case.toml (its
-// inputs, and `runner`, the function below that computes it) and expected.toml
-// (a [[check]] per quantity: metric, kind, bounds or a pinned value with a
-// tolerance, reason). A runner computes named metrics, figures and CSVs into a
-// CaseContext; cmd_validate.cpp compares the metrics with the checks and
-// writes report.md.
+// The validation suite (issue 7; STYLE.md section 7): the layer `validation`, the
+// studies behind `railvib validate`. A case lives in validation/<case_id>/ with
+// case.toml (its inputs, and `runner`, the function below that computes it) and
+// expected.toml (a [[check]] per quantity: metric, kind, bounds or a pinned value with
+// a tolerance, reason). A runner computes named metrics, figures and CSVs into a
+// CaseContext; report.hpp compares the metrics with the checks and writes report.md.
 #pragma once
 
 #include <filesystem>
@@ -18,7 +17,7 @@
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/io/toml_table.hpp"
 
-namespace railvib::cli::validate {
+namespace railvib::validation {
 
 struct Metric {
   std::string name;
@@ -75,7 +74,7 @@ using Runner = std::function<void(CaseContext&)>;
 /// The runner named by case.toml's `runner`. @throws ConfigError listing the names.
 Runner FindRunner(const std::string& name);
 
-// Runners (validate_vehicle.cpp, validate_ground.cpp, validate_oracles.cpp).
+// Runners (vehicle_cases.cpp, ground_cases.cpp, oracle_cases.cpp).
 void RunModes(CaseContext& c);          // Table 2
 void RunReceptance(CaseContext& c);     // Figs. 5-6
 void RunDeflection(CaseContext& c);     // Fig. 8
@@ -85,4 +84,4 @@ void RunPpvSpeed(CaseContext& c);       // Fig. 13
 void RunVerification(CaseContext& c);   // screening vs time domain
 void RunOracles(CaseContext& c);        // closed forms
 
-}  // namespace railvib::cli::validate
+}  // namespace railvib::validation

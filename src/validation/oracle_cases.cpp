@@ -1,27 +1,27 @@
-// Validation runner: the closed-form oracles of include/railvib/oracles/ as figures.
+// Validation runner: the closed-form oracles of tests/oracles/ as figures.
 //  - moving load on a Winkler beam (Fryba 1972) vs the Floquet track bay with
 //    dense supports;
 //  - Lamb's problem (Pekeris 1955) vs the inverse FFT of the half-space G;
 //  - Boussinesq vs G at low frequency;
 //  - a single-DOF oscillator under Newmark (average acceleration).
-// The oracle headers are header-only test code; they are included from the
-// source tree (the CLI links nothing of the test suite).
+// The oracle headers are header-only test code (tests/oracles/, the layer `oracles`,
+// not installed); the validation runner includes them from the source tree.
 #include <algorithm>
 #include <cmath>
 
-#include "railvib/oracles/boussinesq.hpp"
-#include "railvib/oracles/lamb_pekeris.hpp"
-#include "railvib/oracles/moving_load_winkler.hpp"
-#include "railvib/oracles/sdof_oscillator.hpp"
+#include "oracles/boussinesq.hpp"
+#include "oracles/lamb_pekeris.hpp"
+#include "oracles/moving_load_winkler.hpp"
+#include "oracles/sdof_oscillator.hpp"
 #include "railvib/core/format.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/soil/greens_function.hpp"
 #include "railvib/soil/time_response.hpp"
 #include "railvib/timedomain/newmark.hpp"
 #include "railvib/track/floquet_bay.hpp"
-#include "validate_case.hpp"
+#include "case_context.hpp"
 
-namespace railvib::cli::validate {
+namespace railvib::validation {
 namespace {
 
 SpMat Scalar(double v) {
@@ -217,4 +217,4 @@ void RunOracles(CaseContext& c) {
   Sdof(c);
 }
 
-}  // namespace railvib::cli::validate
+}  // namespace railvib::validation

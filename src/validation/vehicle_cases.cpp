@@ -6,9 +6,9 @@
 #include "railvib/screening/coupled_bogie.hpp"
 #include "railvib/screening/receptance_curves.hpp"
 #include "railvib/core/format.hpp"
-#include "validate_case.hpp"
+#include "case_context.hpp"
 
-namespace railvib::cli::validate {
+namespace railvib::validation {
 namespace {
 
 const std::vector<std::string> kTrains{"thalys", "eurostar", "ice", "freight"};
@@ -250,4 +250,4 @@ void RunReceptance(CaseContext& c) {
   c.Plot(fig6, "fig6_wheel_receptance.png", "first wheel receptance including the track, 0-100 Hz");
 }
 
-}  // namespace railvib::cli::validate
+}  // namespace railvib::validation

@@ -37,7 +37,7 @@
 #include <numbers>
 #include <vector>
 
-#include "railvib/oracles/adaptive_quadrature.hpp"
+#include "oracles/adaptive_quadrature.hpp"
 
 namespace railvib::oracles {
 
