@@ -264,13 +264,19 @@ void WritePaired(io::JsonWriter& j, const char* key, const opt::PairedChange& p)
 // spread of a few seeds usually exceeds [-].
 constexpr double kFlatObjectiveElasticity = 0.02;
 
-void RunTune(const TuneOptions& o) {
-  if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
-  const auto vehicle = io::LoadVehicle(o.c.vehicle, o.c.set_vehicle);
-  const auto site = io::LoadSite(o.c.site, o.c.set_site);
-  screening::ScreeningSettings screening_settings = LoadScreeningOptions(o.screening_settings);
-
+// The tuning problem of the options: the setup (parameters, cases, indicator, ride
+// constraints), the vehicle class, the bounds and the optimiser's options; checked
+// before anything is computed.
+struct TunePlan {
   opt::TuningSetup setup;
+  opt::VehicleClass vclass{};
+  std::vector<std::pair<double, double>> bounds;
+  opt::LogLeastSquaresOptions lo;
+};
+
+TunePlan PlanTune(const TuneOptions& o, const io::VehicleParams& vehicle) {
+  TunePlan p;
+  opt::TuningSetup& setup = p.setup;
   for (const auto& name : SplitNonEmpty(o.params, ',')) setup.parameters.push_back(opt::ParseSuspensionParameter(name));
   if (o.scope != "all" && o.scope != "first")
     throw ConfigError("--scope '" + o.scope + "': accepted values are all, first");
@@ -292,7 +298,8 @@ void RunTune(const TuneOptions& o) {
   if (o.verify && setup.indicator == screening::Indicator::kDynamicShare)
     throw ConfigError("--verify: the dynamic-share indicator has no time-domain counterpart (the nonlinear run "
                       "has no separate axle-load part); verify another --indicator");
-  opt::VehicleClass vclass = opt::GuessVehicleClass(vehicle);
+  opt::VehicleClass& vclass = p.vclass;
+  vclass = opt::GuessVehicleClass(vehicle);
   if (o.vehicle_class == "passenger") vclass = opt::VehicleClass::kPassenger;
   else if (o.vehicle_class == "freight") vclass = opt::VehicleClass::kFreight;
   else if (o.vehicle_class != "auto")
@@ -309,7 +316,8 @@ void RunTune(const TuneOptions& o) {
   }
   if (o.max_iterations < 1) throw ConfigError("--max-iterations must be >= 1");
 
-  std::vector<std::pair<double, double>> bounds(setup.parameters.size(), {0.0, 0.0});
+  std::vector<std::pair<double, double>>& bounds = p.bounds;
+  bounds.assign(setup.parameters.size(), {0.0, 0.0});
   for (const auto& item : SplitNonEmpty(o.bounds, ',')) {
     const auto eq = item.find('=');
     if (eq == std::string::npos) throw ConfigError("--bounds '" + item + "': expected NAME=LOWER:UPPER");
@@ -321,33 +329,48 @@ void RunTune(const TuneOptions& o) {
     bounds[j] = ParseRange("--bounds " + item.substr(0, eq), item.substr(eq + 1));
   }
 
-  opt::LogLeastSquaresOptions lo;
+  opt::LogLeastSquaresOptions& lo = p.lo;
   lo.max_iterations = o.max_iterations;
   lo.log_step = o.step;
   lo.verbose = o.verbose;
+  return p;
+}
 
-  const auto t0 = std::chrono::steady_clock::now();
-  WarnIfCacheUnwritable();
-  const screening::Screening screen(site, std::move(screening_settings));
-  const screening::TrackReceptance track(site.track);
-  const auto res = opt::TuneSuspension(screen, track, vehicle, setup, bounds, lo);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const auto& r = res.optimiser;
-  if (setup.weights.empty()) setup.weights.assign(setup.speeds.size() * setup.distances.size(), 1.0);
-  const std::string ind = screening::IndicatorName(setup.indicator);
-  const bool per_n = screening::IndicatorPerAxleLoad(setup.indicator);
-  const std::string per = per_n ? "/N" : "";
-  const char* level_unit = per_n ? "m/s/N" : "-";
+// A finished tuning run and what its report needs.
+struct TuneRun {
+  const TuneOptions& o;
+  const io::VehicleParams& vehicle;
+  const io::SiteParams& site;
+  const opt::TuningSetup& setup;  ///< with the weights filled in
+  opt::VehicleClass vclass;
+  const opt::TuningResult& res;
+  double seconds;          ///< wall time of the tuning [s]
+  std::string ind, per;    ///< the indicator's name; "/N" for a per-axle-load indicator
+  bool per_n;
+  const char* level_unit;  ///< of the objective's levels: "m/s/N" or "-"
+};
 
-  // Before/after table rows: (section, quantity, unit, before, after, std errors, in dB?).
-  struct Row {
-    std::string section, quantity, unit;
-    double before, after;
-    double before_se = 0.0, after_se = 0.0;
-    bool db = false;  // before/after are levels in dB: the change is their difference
-    bool no_change = false;  // a label-like value (a band centre): no change column
-  };
-  std::vector<Row> rows;
+// Before/after table rows: (section, quantity, unit, before, after, std errors, in dB?).
+struct TuneRow {
+  std::string section, quantity, unit;
+  double before, after;
+  double before_se = 0.0, after_se = 0.0;
+  bool db = false;  // before/after are levels in dB: the change is their difference
+  bool no_change = false;  // a label-like value (a band centre): no change column
+};
+
+// The rows of the before/after table (without those of --verify).
+std::vector<TuneRow> TuneRows(const TuneRun& t) {
+  const io::VehicleParams& vehicle = t.vehicle;
+  const opt::TuningSetup& setup = t.setup;
+  const opt::TuningResult& res = t.res;
+  const auto& r = t.res.optimiser;
+  const std::string& ind = t.ind;
+  const std::string& per = t.per;
+  const bool per_n = t.per_n;
+  const char* level_unit = t.level_unit;
+  const std::size_t num_terms = t.res.before.reported.size();
+  std::vector<TuneRow> rows;
   for (std::size_t j = 0; j < res.parameters.size(); ++j)
     rows.push_back({"parameter",
                     std::string(opt::SuspensionParameterName(res.parameters[j])) + " (" +
@@ -364,7 +387,6 @@ void RunTune(const TuneOptions& o) {
                       b.modes[m].f0_hz, a.modes[m].f0_hz});
     rows.push_back({"static", "m_c g / k2 (" + b.type + ")", "m", b.secondary_deflection, a.secondary_deflection});
   }
-  const std::size_t num_terms = res.before.reported.size();
   for (std::size_t i = 0; i < num_terms; ++i) {
     // The reported indicator in report units (mean over seeds of the amplitude).
     const double ab = res.before.reported[i] * (per_n ? res.before.axle_load : 1.0);
@@ -391,18 +413,12 @@ void RunTune(const TuneOptions& o) {
     rows.push_back({"objective", "PPV/N at " + Term(setup, i), "m/s/N", res.before.ppv_per_axle_load[i],
                     res.after.ppv_per_axle_load[i]});
   rows.push_back({"objective", "cost 1/2 sum r^2 (with penalties)", "-", r.initial_cost, r.final_cost});
+  return rows;
+}
 
-  std::optional<Confirmation> conf;
-  if (o.verify) {
-    conf = ConfirmInTimeDomain(screen, res, setup, res.before.reported, !o.quiet);
-    for (std::size_t i = 0; i < num_terms; ++i)
-      rows.push_back({"verify", ind + per + " time domain at " + Term(setup, i), level_unit, conf->td_before_mean[i],
-                      conf->td_after_mean[i]});
-    rows.push_back({"verify", "loss-of-contact events (time domain)", "-",
-                    static_cast<double>(conf->loss_of_contact_before), static_cast<double>(conf->loss_of_contact_after)});
-  }
-
-  // Why the run fails, if it does (exit 1 after the report).
+// Why the run fails, if it does (exit 1 after the report).
+std::vector<std::string> TuneFailures(const opt::TuningResult& res) {
+  const auto& r = res.optimiser;
   std::vector<std::string> failures;
   if (!res.converged)
     failures.push_back("the optimisation did not converge (Ceres: " +
@@ -425,152 +441,221 @@ void RunTune(const TuneOptions& o) {
     for (std::size_t k = 0; k < violated.size(); ++k) m += (k ? "; " : "") + violated[k];
     failures.push_back(m);
   }
+  return failures;
+}
 
-  if (!o.out.empty()) {
-    namespace fs = std::filesystem;
-    auto tuned = res.tuned_vehicle;
-    tuned.description += " (suspension tuned by railvib tune)";
-    const fs::path preset = fs::path(o.out) / ("tuned_" + vehicle.name + ".toml");
-    io::WriteFileAtomic(preset, io::ToToml(tuned, "tuned vehicle preset written by railvib tune (" +
-                                                      std::to_string(res.num_objective_evaluations) + " evaluations)"));
-    io::CsvTable table({"section", "quantity", "unit", "before", "after", "before_std_error", "after_std_error",
-                        "change_percent", "change_db"});
-    for (const auto& row : rows)
-      table.AddRow({row.section, row.quantity, row.unit, row.before, row.after, row.before_se, row.after_se,
-                    !row.db && !row.no_change && row.before != 0.0 ? 100.0 * (row.after - row.before) / row.before
-                                                                   : 0.0,
-                    row.db ? row.after - row.before : 0.0});
-    table.Write(fs::path(o.out) / "before_after.csv");
-    io::WriteFileAtomic(fs::path(o.out) / "ceres_report.txt", r.full_report);
-    PlotSpectra(RunsForPlots(screen, res.initial_vehicle, setup), RunsForPlots(screen, res.tuned_vehicle, setup),
-                res.initial_vehicle, res.tuned_vehicle, setup, o.out);
-  }
+// --out: the tuned preset, before_after.csv, the Ceres report and the spectra plot.
+void WriteTuneFiles(const TuneRun& t, const screening::Screening& screen, const std::vector<TuneRow>& rows) {
+  const TuneOptions& o = t.o;
+  const io::VehicleParams& vehicle = t.vehicle;
+  const opt::TuningSetup& setup = t.setup;
+  const opt::TuningResult& res = t.res;
+  const auto& r = t.res.optimiser;
+  namespace fs = std::filesystem;
+  auto tuned = res.tuned_vehicle;
+  tuned.description += " (suspension tuned by railvib tune)";
+  const fs::path preset = fs::path(o.out) / ("tuned_" + vehicle.name + ".toml");
+  io::WriteFileAtomic(preset, io::ToToml(tuned, "tuned vehicle preset written by railvib tune (" +
+                                                    std::to_string(res.num_objective_evaluations) + " evaluations)"));
+  io::CsvTable table({"section", "quantity", "unit", "before", "after", "before_std_error", "after_std_error",
+                      "change_percent", "change_db"});
+  for (const auto& row : rows)
+    table.AddRow({row.section, row.quantity, row.unit, row.before, row.after, row.before_se, row.after_se,
+                  !row.db && !row.no_change && row.before != 0.0 ? 100.0 * (row.after - row.before) / row.before
+                                                                 : 0.0,
+                  row.db ? row.after - row.before : 0.0});
+  table.Write(fs::path(o.out) / "before_after.csv");
+  io::WriteFileAtomic(fs::path(o.out) / "ceres_report.txt", r.full_report);
+  PlotSpectra(RunsForPlots(screen, res.initial_vehicle, setup), RunsForPlots(screen, res.tuned_vehicle, setup),
+              res.initial_vehicle, res.tuned_vehicle, setup, o.out);
+}
 
-  if (o.json) {
-    io::JsonWriter j;
-    j.BeginObject().Field("vehicle", vehicle.name).Field("site", site.name);
-    j.Field("class", opt::VehicleClassName(vclass)).Field("scope", o.scope).Field("indicator", ind);
-    j.Field("band_lowest_hz", setup.band_range.lowest_hz).Field("band_highest_hz", setup.band_range.highest_hz);
-    j.Key("evaluations").Integer(res.num_objective_evaluations).Key("iterations").Integer(r.num_iterations);
-    j.FieldBool("converged", res.converged).FieldBool("constraints_met", res.constraints_met);
-    j.Field("max_constraint_violation", res.after.max_constraint_violation())
-        .Field("constraint_tolerance", opt::kRideConstraintTolerance)
-        .Key("penalty_rounds")
-        .Integer(res.penalty_rounds)
-        .Field("final_penalty_weight", res.final_penalty_weight);
-    j.Field("seconds", seconds).Field("ceres", r.brief_report);
-    j.Key("start_elasticities").BeginObject();
-    for (std::size_t p = 0; p < res.parameters.size(); ++p)
-      j.Field(opt::SuspensionParameterName(res.parameters[p]), res.start_elasticities[p]);
+// --json.
+void PrintTuneJson(const TuneRun& t, const std::optional<Confirmation>& conf, const std::vector<TuneRow>& rows,
+                   const std::vector<std::string>& failures) {
+  const TuneOptions& o = t.o;
+  const io::VehicleParams& vehicle = t.vehicle;
+  const io::SiteParams& site = t.site;
+  const opt::TuningSetup& setup = t.setup;
+  const opt::VehicleClass vclass = t.vclass;
+  const opt::TuningResult& res = t.res;
+  const auto& r = t.res.optimiser;
+  const double seconds = t.seconds;
+  const std::string& ind = t.ind;
+  io::JsonWriter j;
+  j.BeginObject().Field("vehicle", vehicle.name).Field("site", site.name);
+  j.Field("class", opt::VehicleClassName(vclass)).Field("scope", o.scope).Field("indicator", ind);
+  j.Field("band_lowest_hz", setup.band_range.lowest_hz).Field("band_highest_hz", setup.band_range.highest_hz);
+  j.Key("evaluations").Integer(res.num_objective_evaluations).Key("iterations").Integer(r.num_iterations);
+  j.FieldBool("converged", res.converged).FieldBool("constraints_met", res.constraints_met);
+  j.Field("max_constraint_violation", res.after.max_constraint_violation())
+      .Field("constraint_tolerance", opt::kRideConstraintTolerance)
+      .Key("penalty_rounds")
+      .Integer(res.penalty_rounds)
+      .Field("final_penalty_weight", res.final_penalty_weight);
+  j.Field("seconds", seconds).Field("ceres", r.brief_report);
+  j.Key("start_elasticities").BeginObject();
+  for (std::size_t p = 0; p < res.parameters.size(); ++p)
+    j.Field(opt::SuspensionParameterName(res.parameters[p]), res.start_elasticities[p]);
+  j.EndObject();
+  WritePaired(j, "significance", res.significance);
+  if (conf) {
+    j.Key("verification").BeginObject();
+    WritePaired(j, "time_domain", conf->td);
+    WritePaired(j, "screening_same_runs", conf->scr);
+    j.FieldBool("confirmed", conf->td.significant && conf->td.mean_db < 0.0).Field("seconds", conf->seconds);
     j.EndObject();
-    WritePaired(j, "significance", res.significance);
-    if (conf) {
-      j.Key("verification").BeginObject();
-      WritePaired(j, "time_domain", conf->td);
-      WritePaired(j, "screening_same_runs", conf->scr);
-      j.FieldBool("confirmed", conf->td.significant && conf->td.mean_db < 0.0).Field("seconds", conf->seconds);
-      j.EndObject();
-    }
-    j.Key("failures").BeginArray();
-    for (const auto& f : failures) j.String(f);
-    j.EndArray();
-    j.Key("rows").BeginArray();
-    for (const auto& row : rows)
-      j.BeginObject()
-          .Field("section", row.section)
-          .Field("quantity", row.quantity)
-          .Field("unit", row.unit)
-          .Field("before", row.before)
-          .Field("after", row.after)
-          .Field("before_std_error", row.before_se)
-          .Field("after_std_error", row.after_se)
-          .EndObject();
-    j.EndArray().EndObject();
-    std::cout << j.str();
-  } else {
-    std::cout << CaseHeader(vehicle, site) << "\n";
-    std::printf("tuning %s of %s (%s class); objective %s%s (%s), mean over seeds", o.params.c_str(),
-                setup.scope == opt::BogieScope::kAll ? "all bogie types (scaled together)" : "the first bogie type",
-                opt::VehicleClassName(vclass), ind.c_str(), per.c_str(),
-                setup.indicator == screening::Indicator::kBandMax
-                    ? ("largest one-third octave band " + io::FormatDouble(setup.band_range.lowest_hz) + "-" +
-                       io::FormatDouble(setup.band_range.highest_hz) + " Hz")
-                          .c_str()
-                    : screening::IndicatorReportUnit(setup.indicator));
-    for (auto s : setup.seeds) std::printf(" %llu", static_cast<unsigned long long>(s));
-    std::printf("\nconstraints: car body %.2f-%.2f Hz, bogie modes <= %s, m_c g/k2 <= %s (tolerance %g%%)\n\n",
-                setup.constraints.car_body_min_hz, setup.constraints.car_body_max_hz,
-                setup.constraints.bogie_max_hz > 0 ? (io::FormatDouble(setup.constraints.bogie_max_hz) + " Hz").c_str()
-                                                   : "(none)",
-                setup.constraints.max_secondary_deflection > 0
-                    ? (io::FormatDouble(setup.constraints.max_secondary_deflection) + " m").c_str()
-                    : "(none)",
-                100.0 * opt::kRideConstraintTolerance);
-    std::printf("%-50s %-14s %12s %12s %10s  %s\n", "quantity", "unit", "before", "after", "change",
-                "(+- std error over seeds)");
-    std::string section;
-    for (const auto& row : rows) {
-      if (row.section != section && !section.empty()) std::printf("\n");
-      section = row.section;
-      // PPV/N is printed in um/s/kN, as screen and verify print it (files and JSON: m/s/N).
-      const bool per_n_row = row.unit == "m/s/N";
-      const double scale = per_n_row ? PpvPerNPrinted(1.0) : 1.0;
-      std::printf("%-50s %-14s %12.5g %12.5g %10s", row.quantity.c_str(), per_n_row ? "um/s/kN" : row.unit.c_str(),
-                  scale * row.before, scale * row.after,
-                  row.no_change ? "" : Change(row.before, row.after, row.db).c_str());
-      if (row.before_se > 0.0 || row.after_se > 0.0)
-        std::printf("  (+- %.2g, +- %.2g)", scale * row.before_se, scale * row.after_se);
-      std::printf("\n");
-    }
-    for (const auto& m : res.after.ride)
-      for (const auto& md : m.modes) {
-        if (!md.converged)
-          std::printf("note: the %s mode (%s) did not converge; its frequency is an estimate\n",
-                      screening::ModeLabelName(md.label), m.type.c_str());
-        if (md.kind != screening::ModeKind::kOscillatory)
-          std::printf("note: the %s mode (%s) is %s after tuning\n", screening::ModeLabelName(md.label),
-                      m.type.c_str(), screening::ModeKindName(md.kind));
-      }
-    for (std::size_t j = 0; j < r.names.size(); ++j)
-      if (r.at_bound[j]) std::printf("note: %s ended at a bound [%g, %g]\n", r.names[j].c_str(), r.lower[j], r.upper[j]);
-
-    std::printf("\nelasticities of the objective at the start, d ln(%s%s) / d ln p:", ind.c_str(), per.c_str());
-    double largest = 0.0;
-    for (std::size_t p = 0; p < res.parameters.size(); ++p) {
-      std::printf(" %s %+.3f", opt::SuspensionParameterName(res.parameters[p]), res.start_elasticities[p]);
-      largest = std::max(largest, std::abs(res.start_elasticities[p]));
-    }
-    std::printf("\n");
-    if (largest < kFlatObjectiveElasticity)
-      std::printf("note: %s barely responds to these parameters (a doubling moves it by %.2f dB at most): see "
-                  "`railvib sensitivity` for the parameters and indicators that matter\n",
-                  ind.c_str(), DbPerDoubling(largest));
-    std::printf("change of the objective (screening, %s%s combined over %zu speed x distance terms): %s\n",
-                ind.c_str(), per.c_str(), num_terms, res.significance.verdict.c_str());
-    if (conf) {
-      std::printf("time domain (%zu runs, same seeds, %.1f s): %s\n", 2 * setup.speeds.size() * setup.seeds.size(),
-                  conf->seconds, conf->td.verdict.c_str());
-      std::printf("  (the screening of the same runs: %s)\n", conf->scr.verdict.c_str());
-      std::printf("the improvement is %s in the time domain\n",
-                  conf->td.significant && conf->td.mean_db < 0.0 ? "confirmed" : "NOT confirmed");
-    }
-    std::printf("ride constraints: %s\n",
-                res.constraints_met ? ("met within " + io::FormatDouble(100.0 * opt::kRideConstraintTolerance) +
-                                       "% (" + std::to_string(res.penalty_rounds) + " penalty round" +
-                                       (res.penalty_rounds > 1 ? "s" : "") + ")")
-                                          .c_str()
-                                    : "NOT met (see the error below)");
-    std::printf("\n%s: %d Levenberg-Marquardt iterations in %zu active-set pass%s (last: %s)\n",
-                res.converged ? "converged" : "NOT converged", r.num_iterations, r.termination.size(),
-                r.termination.size() == 1 ? "" : "es", r.brief_report.c_str());
-    std::printf("%d objective evaluations (each: %zu speed%s x %zu seed%s screening re-evaluations and the modes), "
-                "%.1f s\n",
-                res.num_objective_evaluations, setup.speeds.size(), setup.speeds.size() == 1 ? "" : "s",
-                setup.seeds.size(), setup.seeds.size() == 1 ? "" : "s", seconds);
-    if (!o.out.empty())
-      std::printf("wrote %s/ (tuned_%s.toml, before_after.csv, ceres_report.txt, spectra_before_after.png)\n",
-                  o.out.c_str(), vehicle.name.c_str());
   }
+  j.Key("failures").BeginArray();
+  for (const auto& f : failures) j.String(f);
+  j.EndArray();
+  j.Key("rows").BeginArray();
+  for (const auto& row : rows)
+    j.BeginObject()
+        .Field("section", row.section)
+        .Field("quantity", row.quantity)
+        .Field("unit", row.unit)
+        .Field("before", row.before)
+        .Field("after", row.after)
+        .Field("before_std_error", row.before_se)
+        .Field("after_std_error", row.after_se)
+        .EndObject();
+  j.EndArray().EndObject();
+  std::cout << j.str();
+}
+
+// The printed report.
+void PrintTuneTable(const TuneRun& t, const std::optional<Confirmation>& conf, const std::vector<TuneRow>& rows) {
+  const TuneOptions& o = t.o;
+  const io::VehicleParams& vehicle = t.vehicle;
+  const io::SiteParams& site = t.site;
+  const opt::TuningSetup& setup = t.setup;
+  const opt::VehicleClass vclass = t.vclass;
+  const opt::TuningResult& res = t.res;
+  const auto& r = t.res.optimiser;
+  const double seconds = t.seconds;
+  const std::string& ind = t.ind;
+  const std::string& per = t.per;
+  const std::size_t num_terms = t.res.before.reported.size();
+  std::cout << CaseHeader(vehicle, site) << "\n";
+  std::printf("tuning %s of %s (%s class); objective %s%s (%s), mean over seeds", o.params.c_str(),
+              setup.scope == opt::BogieScope::kAll ? "all bogie types (scaled together)" : "the first bogie type",
+              opt::VehicleClassName(vclass), ind.c_str(), per.c_str(),
+              setup.indicator == screening::Indicator::kBandMax
+                  ? ("largest one-third octave band " + io::FormatDouble(setup.band_range.lowest_hz) + "-" +
+                     io::FormatDouble(setup.band_range.highest_hz) + " Hz")
+                        .c_str()
+                  : screening::IndicatorReportUnit(setup.indicator));
+  for (auto s : setup.seeds) std::printf(" %llu", static_cast<unsigned long long>(s));
+  std::printf("\nconstraints: car body %.2f-%.2f Hz, bogie modes <= %s, m_c g/k2 <= %s (tolerance %g%%)\n\n",
+              setup.constraints.car_body_min_hz, setup.constraints.car_body_max_hz,
+              setup.constraints.bogie_max_hz > 0 ? (io::FormatDouble(setup.constraints.bogie_max_hz) + " Hz").c_str()
+                                                 : "(none)",
+              setup.constraints.max_secondary_deflection > 0
+                  ? (io::FormatDouble(setup.constraints.max_secondary_deflection) + " m").c_str()
+                  : "(none)",
+              100.0 * opt::kRideConstraintTolerance);
+  std::printf("%-50s %-14s %12s %12s %10s  %s\n", "quantity", "unit", "before", "after", "change",
+              "(+- std error over seeds)");
+  std::string section;
+  for (const auto& row : rows) {
+    if (row.section != section && !section.empty()) std::printf("\n");
+    section = row.section;
+    // PPV/N is printed in um/s/kN, as screen and verify print it (files and JSON: m/s/N).
+    const bool per_n_row = row.unit == "m/s/N";
+    const double scale = per_n_row ? PpvPerNPrinted(1.0) : 1.0;
+    std::printf("%-50s %-14s %12.5g %12.5g %10s", row.quantity.c_str(), per_n_row ? "um/s/kN" : row.unit.c_str(),
+                scale * row.before, scale * row.after,
+                row.no_change ? "" : Change(row.before, row.after, row.db).c_str());
+    if (row.before_se > 0.0 || row.after_se > 0.0)
+      std::printf("  (+- %.2g, +- %.2g)", scale * row.before_se, scale * row.after_se);
+    std::printf("\n");
+  }
+  for (const auto& m : res.after.ride)
+    for (const auto& md : m.modes) {
+      if (!md.converged)
+        std::printf("note: the %s mode (%s) did not converge; its frequency is an estimate\n",
+                    screening::ModeLabelName(md.label), m.type.c_str());
+      if (md.kind != screening::ModeKind::kOscillatory)
+        std::printf("note: the %s mode (%s) is %s after tuning\n", screening::ModeLabelName(md.label),
+                    m.type.c_str(), screening::ModeKindName(md.kind));
+    }
+  for (std::size_t j = 0; j < r.names.size(); ++j)
+    if (r.at_bound[j]) std::printf("note: %s ended at a bound [%g, %g]\n", r.names[j].c_str(), r.lower[j], r.upper[j]);
+
+  std::printf("\nelasticities of the objective at the start, d ln(%s%s) / d ln p:", ind.c_str(), per.c_str());
+  double largest = 0.0;
+  for (std::size_t p = 0; p < res.parameters.size(); ++p) {
+    std::printf(" %s %+.3f", opt::SuspensionParameterName(res.parameters[p]), res.start_elasticities[p]);
+    largest = std::max(largest, std::abs(res.start_elasticities[p]));
+  }
+  std::printf("\n");
+  if (largest < kFlatObjectiveElasticity)
+    std::printf("note: %s barely responds to these parameters (a doubling moves it by %.2f dB at most): see "
+                "`railvib sensitivity` for the parameters and indicators that matter\n",
+                ind.c_str(), DbPerDoubling(largest));
+  std::printf("change of the objective (screening, %s%s combined over %zu speed x distance terms): %s\n",
+              ind.c_str(), per.c_str(), num_terms, res.significance.verdict.c_str());
+  if (conf) {
+    std::printf("time domain (%zu runs, same seeds, %.1f s): %s\n", 2 * setup.speeds.size() * setup.seeds.size(),
+                conf->seconds, conf->td.verdict.c_str());
+    std::printf("  (the screening of the same runs: %s)\n", conf->scr.verdict.c_str());
+    std::printf("the improvement is %s in the time domain\n",
+                conf->td.significant && conf->td.mean_db < 0.0 ? "confirmed" : "NOT confirmed");
+  }
+  std::printf("ride constraints: %s\n",
+              res.constraints_met ? ("met within " + io::FormatDouble(100.0 * opt::kRideConstraintTolerance) +
+                                     "% (" + std::to_string(res.penalty_rounds) + " penalty round" +
+                                     (res.penalty_rounds > 1 ? "s" : "") + ")")
+                                        .c_str()
+                                  : "NOT met (see the error below)");
+  std::printf("\n%s: %d Levenberg-Marquardt iterations in %zu active-set pass%s (last: %s)\n",
+              res.converged ? "converged" : "NOT converged", r.num_iterations, r.termination.size(),
+              r.termination.size() == 1 ? "" : "es", r.brief_report.c_str());
+  std::printf("%d objective evaluations (each: %zu speed%s x %zu seed%s screening re-evaluations and the modes), "
+              "%.1f s\n",
+              res.num_objective_evaluations, setup.speeds.size(), setup.speeds.size() == 1 ? "" : "s",
+              setup.seeds.size(), setup.seeds.size() == 1 ? "" : "s", seconds);
+  if (!o.out.empty())
+    std::printf("wrote %s/ (tuned_%s.toml, before_after.csv, ceres_report.txt, spectra_before_after.png)\n",
+                o.out.c_str(), vehicle.name.c_str());
+}
+
+void RunTune(const TuneOptions& o) {
+  if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
+  const auto vehicle = io::LoadVehicle(o.c.vehicle, o.c.set_vehicle);
+  const auto site = io::LoadSite(o.c.site, o.c.set_site);
+  screening::ScreeningSettings screening_settings = LoadScreeningOptions(o.screening_settings);
+
+  TunePlan plan = PlanTune(o, vehicle);
+  opt::TuningSetup& setup = plan.setup;
+
+  const auto t0 = std::chrono::steady_clock::now();
+  WarnIfCacheUnwritable();
+  const screening::Screening screen(site, std::move(screening_settings));
+  const screening::TrackReceptance track(site.track);
+  const auto res = opt::TuneSuspension(screen, track, vehicle, setup, plan.bounds, plan.lo);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (setup.weights.empty()) setup.weights.assign(setup.speeds.size() * setup.distances.size(), 1.0);
+  const bool per_n = screening::IndicatorPerAxleLoad(setup.indicator);
+  const TuneRun t{o, vehicle, site, setup, plan.vclass, res, seconds, screening::IndicatorName(setup.indicator),
+                  per_n ? "/N" : "", per_n, per_n ? "m/s/N" : "-"};
+  std::vector<TuneRow> rows = TuneRows(t);
+
+  std::optional<Confirmation> conf;
+  if (o.verify) {
+    conf = ConfirmInTimeDomain(screen, res, setup, res.before.reported, !o.quiet);
+    for (std::size_t i = 0; i < res.before.reported.size(); ++i)
+      rows.push_back({"verify", t.ind + t.per + " time domain at " + Term(setup, i), t.level_unit,
+                      conf->td_before_mean[i], conf->td_after_mean[i]});
+    rows.push_back({"verify", "loss-of-contact events (time domain)", "-",
+                    static_cast<double>(conf->loss_of_contact_before), static_cast<double>(conf->loss_of_contact_after)});
+  }
+
+  const std::vector<std::string> failures = TuneFailures(res);
+  if (!o.out.empty()) WriteTuneFiles(t, screen, rows);
+  if (o.json) PrintTuneJson(t, conf, rows, failures);
+  else PrintTuneTable(t, conf, rows);
   std::cout.flush();
   if (!failures.empty()) {
     std::string m = "tune: ";

@@ -196,6 +196,109 @@ std::string KeyHeader() {
   return h + ",";
 }
 
+// comparison.csv and band_comparison.csv: the paths' PPV ratios and band level
+// differences, receiver by receiver.
+void WriteComparisonFiles(const comparison::VerificationResult& v, const std::string& prefix,
+                          const std::filesystem::path& dir) {
+  const auto& cmp_bands = v.comparison_bands;
+  std::string cmp = KeyHeader() + "distance_m,ppv_ratio,section_ppv_ratio,max_abs_level_difference_db,"
+                                  "worst_band_nominal_hz\n";
+  std::string bc = KeyHeader() + "distance_m,band_nominal_hz,band_lower_hz,band_upper_hz,"
+                                 "time_domain_energy_m2_per_s,screening_section_energy_m2_per_s,"
+                                 "level_difference_db\n";
+  for (const auto& rc : v.receivers) {
+    double worst_nominal = 0.0;
+    for (const auto& b : cmp_bands)
+      if (b.center_hz == rc.worst_band_hz) worst_nominal = b.nominal_hz;
+    cmp += prefix + io::CsvNumber(rc.distance) + "," + io::CsvNumber(rc.ppv_ratio) + "," +
+           io::CsvNumber(rc.section_ppv_ratio) + "," + io::CsvNumber(rc.max_abs_level_difference_db) + "," +
+           (worst_nominal > 0.0 ? io::CsvNumber(worst_nominal) : std::string()) + "\n";
+    for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
+      const auto i = static_cast<Eigen::Index>(b);
+      const double d = rc.level_difference_db(i);
+      bc += prefix + io::CsvNumber(rc.distance) + "," + io::CsvNumber(cmp_bands[b].nominal_hz) + "," +
+            io::CsvNumber(cmp_bands[b].lower_hz) + "," + io::CsvNumber(cmp_bands[b].upper_hz) + "," +
+            io::CsvNumber(rc.band_energy(i)) + "," + io::CsvNumber(rc.screening_band_energy(i)) + "," +
+            (std::isfinite(d) ? io::CsvNumber(d) : std::string()) + "\n";
+    }
+  }
+  io::WriteFileAtomic(dir / "comparison.csv", cmp);
+  io::WriteFileAtomic(dir / "band_comparison.csv", bc);
+}
+
+// contact_forces.csv: the rail deflection at x = 0 and each wheel's contact force.
+void WriteContactForces(const timedomain::TrainTrackResult& run, const std::string& prefix,
+                        const std::filesystem::path& path) {
+  std::string cf = KeyHeader() + "path,time_s,rail_deflection_x0_m";
+  for (std::size_t k = 0; k < run.wheel_offset.size(); ++k)
+    cf += ",contact_force_wheel" + std::to_string(k + 1) + "_N";
+  cf += "\n";
+  for (std::size_t i = 0; i < run.num_records(); ++i) {
+    cf += prefix + kPathTimeDomain + "," + io::CsvNumber(run.record_time(i)) + "," +
+          io::CsvNumber(run.rail_deflection(static_cast<Eigen::Index>(i)));
+    for (std::size_t k = 0; k < run.wheel_offset.size(); ++k)
+      cf += "," + io::CsvNumber(run.contact_force(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)));
+    cf += "\n";
+  }
+  io::WriteFileAtomic(path, cf);
+}
+
+// --plot: time_histories.png and spectra.png, the time domain against the screening.
+void PlotVerify(const VerifyOptions& o, const comparison::VerificationResult& v, const std::string& vehicle_name,
+                const std::string& site_name, const std::vector<double>& distances, bool compare, double max_freq_hz) {
+  const auto& ground = v.ground;
+  const auto& scr = v.screening;
+  io::Figure th;
+  th.title = "verify: " + vehicle_name + " at " + FormatNumber("%g", o.speed_kmh) + " km/h, " + site_name +
+             (compare ? " (time domain vs screening)" : " (time domain)");
+  io::Figure spf;
+  spf.title = th.title;
+  for (std::size_t r = 0; r < distances.size(); ++r) {
+    io::PlotPanel p;
+    p.title = "d = " + FormatNumber("%g", distances[r]) + " m";
+    p.x_axis.label = "time [s] (nose at x = 0 at t = 0)";
+    p.y_axis.label = "vertical velocity [mm/s]";
+    io::PlotSeries a{"time domain", {}, {}}, b{"screening", {}, {}};
+    for (Eigen::Index i = 0; i < ground.receivers[r].velocity.size(); ++i) {
+      a.x.push_back(ground.time_s(static_cast<std::size_t>(i)));
+      a.y.push_back(units::MpsToMmps(ground.receivers[r].velocity(i)));
+    }
+    p.series = {a};
+    if (compare) {
+      for (Eigen::Index i = 0; i < scr.receivers[r].velocity.size(); ++i) {
+        b.x.push_back(scr.time_s(static_cast<std::size_t>(i)));
+        b.y.push_back(units::MpsToMmps(scr.receivers[r].velocity(i)));
+      }
+      p.series.push_back(b);
+    }
+    th.panels.push_back(p);
+    io::PlotPanel q;
+    q.title = p.title;
+    q.x_axis.label = "frequency [Hz]";
+    q.x_axis.log_scale = true;
+    q.x_axis.min = 1.0;
+    q.x_axis.max = max_freq_hz;
+    q.y_axis.label = "|V(f)| [m/s/Hz]";
+    q.y_axis.log_scale = true;
+    io::PlotSeries c{"time domain", {}, {}}, d{"screening", {}, {}};
+    for (std::size_t k = 1; k < ground.freq_hz.size(); ++k) {
+      c.x.push_back(ground.freq_hz[k]);
+      c.y.push_back(std::abs(ground.receivers[r].spectrum(static_cast<Eigen::Index>(k))));
+    }
+    q.series = {c};
+    if (compare) {
+      for (std::size_t k = 1; k < scr.freq_hz.size(); ++k) {
+        d.x.push_back(scr.freq_hz[k]);
+        d.y.push_back(std::abs(scr.receivers[r].spectrum(static_cast<Eigen::Index>(k))));
+      }
+      q.series.push_back(d);
+    }
+    spf.panels.push_back(q);
+  }
+  io::RenderFigure(th, std::filesystem::path(o.out) / "time_histories.png");
+  io::RenderFigure(spf, std::filesystem::path(o.out) / "spectra.png");
+}
+
 void RunVerify(const VerifyOptions& o) {
   // Every option and preset is checked here, before any computation.
   if (o.plot && o.out.empty()) throw ConfigError("--plot writes its figures into --out DIR: give --out");
@@ -282,102 +385,14 @@ void RunVerify(const VerifyOptions& o) {
     tables.Write(dir);
     if (!assessment.empty()) io::WriteFileAtomic(dir / "assessment.csv", AssessmentCsv(key, assessment));
     const std::string prefix = KeyPrefix(key);
-    if (compare) {
-      std::string cmp = KeyHeader() + "distance_m,ppv_ratio,section_ppv_ratio,max_abs_level_difference_db,"
-                                      "worst_band_nominal_hz\n";
-      std::string bc = KeyHeader() + "distance_m,band_nominal_hz,band_lower_hz,band_upper_hz,"
-                                     "time_domain_energy_m2_per_s,screening_section_energy_m2_per_s,"
-                                     "level_difference_db\n";
-      for (const auto& rc : v.receivers) {
-        double worst_nominal = 0.0;
-        for (const auto& b : cmp_bands)
-          if (b.center_hz == rc.worst_band_hz) worst_nominal = b.nominal_hz;
-        cmp += prefix + io::CsvNumber(rc.distance) + "," + io::CsvNumber(rc.ppv_ratio) + "," +
-               io::CsvNumber(rc.section_ppv_ratio) + "," + io::CsvNumber(rc.max_abs_level_difference_db) + "," +
-               (worst_nominal > 0.0 ? io::CsvNumber(worst_nominal) : std::string()) + "\n";
-        for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
-          const auto i = static_cast<Eigen::Index>(b);
-          const double d = rc.level_difference_db(i);
-          bc += prefix + io::CsvNumber(rc.distance) + "," + io::CsvNumber(cmp_bands[b].nominal_hz) + "," +
-                io::CsvNumber(cmp_bands[b].lower_hz) + "," + io::CsvNumber(cmp_bands[b].upper_hz) + "," +
-                io::CsvNumber(rc.band_energy(i)) + "," + io::CsvNumber(rc.screening_band_energy(i)) + "," +
-                (std::isfinite(d) ? io::CsvNumber(d) : std::string()) + "\n";
-        }
-      }
-      io::WriteFileAtomic(dir / "comparison.csv", cmp);
-      io::WriteFileAtomic(dir / "band_comparison.csv", bc);
-    }
-    {
-      std::string cf = KeyHeader() + "path,time_s,rail_deflection_x0_m";
-      for (std::size_t k = 0; k < run.wheel_offset.size(); ++k)
-        cf += ",contact_force_wheel" + std::to_string(k + 1) + "_N";
-      cf += "\n";
-      for (std::size_t i = 0; i < run.num_records(); ++i) {
-        cf += prefix + kPathTimeDomain + "," + io::CsvNumber(run.record_time(i)) + "," +
-              io::CsvNumber(run.rail_deflection(static_cast<Eigen::Index>(i)));
-        for (std::size_t k = 0; k < run.wheel_offset.size(); ++k)
-          cf += "," + io::CsvNumber(run.contact_force(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)));
-        cf += "\n";
-      }
-      io::WriteFileAtomic(dir / "contact_forces.csv", cf);
-    }
+    if (compare) WriteComparisonFiles(v, prefix, dir);
+    WriteContactForces(run, prefix, dir / "contact_forces.csv");
     WriteStaticState(run, prefix, dir / "static_state.csv");
     if (o.ballast_forces) WriteBallastForces(run, prefix, dir / "ballast_forces.csv");
     std::set<std::string> written;
     WriteResolvedPresets(dir, "verify", key.case_index, vehicle, o.c.set_vehicle, site, o.c.set_site, written);
   }
-  if (o.plot) {
-    const auto& scr = v.screening;
-    io::Figure th;
-    th.title = "verify: " + vehicle.name + " at " + FormatNumber("%g", o.speed_kmh) + " km/h, " + site.name +
-               (compare ? " (time domain vs screening)" : " (time domain)");
-    io::Figure spf;
-    spf.title = th.title;
-    for (std::size_t r = 0; r < distances.size(); ++r) {
-      io::PlotPanel p;
-      p.title = "d = " + FormatNumber("%g", distances[r]) + " m";
-      p.x_axis.label = "time [s] (nose at x = 0 at t = 0)";
-      p.y_axis.label = "vertical velocity [mm/s]";
-      io::PlotSeries a{"time domain", {}, {}}, b{"screening", {}, {}};
-      for (Eigen::Index i = 0; i < ground.receivers[r].velocity.size(); ++i) {
-        a.x.push_back(ground.time_s(static_cast<std::size_t>(i)));
-        a.y.push_back(units::MpsToMmps(ground.receivers[r].velocity(i)));
-      }
-      p.series = {a};
-      if (compare) {
-        for (Eigen::Index i = 0; i < scr.receivers[r].velocity.size(); ++i) {
-          b.x.push_back(scr.time_s(static_cast<std::size_t>(i)));
-          b.y.push_back(units::MpsToMmps(scr.receivers[r].velocity(i)));
-        }
-        p.series.push_back(b);
-      }
-      th.panels.push_back(p);
-      io::PlotPanel q;
-      q.title = p.title;
-      q.x_axis.label = "frequency [Hz]";
-      q.x_axis.log_scale = true;
-      q.x_axis.min = 1.0;
-      q.x_axis.max = scr_settings.max_freq_hz;
-      q.y_axis.label = "|V(f)| [m/s/Hz]";
-      q.y_axis.log_scale = true;
-      io::PlotSeries c{"time domain", {}, {}}, d{"screening", {}, {}};
-      for (std::size_t k = 1; k < ground.freq_hz.size(); ++k) {
-        c.x.push_back(ground.freq_hz[k]);
-        c.y.push_back(std::abs(ground.receivers[r].spectrum(static_cast<Eigen::Index>(k))));
-      }
-      q.series = {c};
-      if (compare) {
-        for (std::size_t k = 1; k < scr.freq_hz.size(); ++k) {
-          d.x.push_back(scr.freq_hz[k]);
-          d.y.push_back(std::abs(scr.receivers[r].spectrum(static_cast<Eigen::Index>(k))));
-        }
-        q.series.push_back(d);
-      }
-      spf.panels.push_back(q);
-    }
-    io::RenderFigure(th, std::filesystem::path(o.out) / "time_histories.png");
-    io::RenderFigure(spf, std::filesystem::path(o.out) / "spectra.png");
-  }
+  if (o.plot) PlotVerify(o, v, vehicle.name, site.name, distances, compare, scr_settings.max_freq_hz);
   WriteRunProfile(o.profile,
                   excitation == screening::Excitation::kFull
                       ? unevenness::RunProfile(site.unevenness, seed, vc.profile)

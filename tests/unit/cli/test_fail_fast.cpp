@@ -14,6 +14,7 @@
 #include <string>
 
 #include "support/cli_runner.hpp"
+#include "unit/cli/coarse_screening.hpp"
 
 namespace fs = std::filesystem;
 using namespace railvib::test;  // TempDir, Run, ReadFile, Contains, FirstLine, NumLines, StartsWith, NumEntries
@@ -490,16 +491,9 @@ TEST_CASE("screening settings: preset dump lists them, --set-screening and --scr
 
   // A lower band limit, from a flag and from a file (the default's text, `preset show`,
   // edited): the same run, and no band above it.
-  std::string text = tmp.RunCli("preset show default").out;
-  for (const auto& [from, to] : {std::pair<std::string, std::string>{"max_freq_Hz = 100.0", "max_freq_Hz = 50.0"},
-                                 {"sample_rate_Hz = 256.0", "sample_rate_Hz = 128.0"}}) {
-    REQUIRE(text.find(from) != std::string::npos);
-    text.replace(text.find(from), from.size(), to);
-  }
-  const fs::path file = tmp.path() / "coarse.toml";
-  std::ofstream(file) << text;
+  const fs::path file = WriteCoarseScreening(tmp);
   const std::string run = "screen --excitation axle-loads --distances 10 --json";
-  const Run flag = tmp.RunCli(run + " --set-screening max_freq_Hz=50 --set-screening screening.sample_rate_Hz=128");
+  const Run flag = tmp.RunCli(run + kCoarseScreeningFlags);
   const Run from_file = tmp.RunCli(run + " --screening '" + file.string() + "'");
   REQUIRE(flag.exit_code == 0);
   REQUIRE(from_file.exit_code == 0);

@@ -11,13 +11,13 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
-#include <fstream>
 #include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "support/cli_runner.hpp"
+#include "unit/cli/coarse_screening.hpp"
 
 namespace fs = std::filesystem;
 using namespace railvib::test;  // TempDir, Run, ReadFile, Contains, HasNonFinite
@@ -232,16 +232,8 @@ TEST_CASE("tune and sensitivity: --screening and --set-screening set the screeni
   };
   // A coarser band limit (50 Hz at 128 Hz sampling), a setting every result feels (the
   // band-max range, checked against it, then 8-40 Hz).
-  const std::string flags = " --set-screening max_freq_Hz=50 --set-screening screening.sample_rate_Hz=128";
-  std::string text = tmp.RunCli("preset show default").out;
-  for (const auto& [from, to] : {std::pair<std::string, std::string>{"max_freq_Hz = 100.0", "max_freq_Hz = 50.0"},
-                                 {"sample_rate_Hz = 256.0", "sample_rate_Hz = 128.0"}}) {
-    REQUIRE(text.find(from) != std::string::npos);
-    text.replace(text.find(from), from.size(), to);
-  }
-  const fs::path file = tmp.path() / "coarse.toml";
-  std::ofstream(file) << text;
-  const std::string from_file = " --screening '" + file.string() + "'";
+  const std::string flags = kCoarseScreeningFlags;
+  const std::string from_file = " --screening '" + WriteCoarseScreening(tmp).string() + "'";
 
   const std::string sens = "sensitivity --vehicle '" + kOneBogie +
                            "' --speeds 300 --distances 10 --seeds 1 --params k1 --indicators ppv --bands 8:40 --json";
