@@ -361,15 +361,9 @@ struct TuneRow {
 
 // The rows of the before/after table (without those of --verify).
 std::vector<TuneRow> TuneRows(const TuneRun& t) {
-  const io::VehicleParams& vehicle = t.vehicle;
-  const opt::TuningSetup& setup = t.setup;
-  const opt::TuningResult& res = t.res;
-  const auto& r = t.res.optimiser;
-  const std::string& ind = t.ind;
-  const std::string& per = t.per;
-  const bool per_n = t.per_n;
-  const char* level_unit = t.level_unit;
-  const std::size_t num_terms = t.res.before.reported.size();
+  const auto& [o, vehicle, site, setup, vclass, res, seconds, ind, per, per_n, level_unit] = t;
+  const auto& r = res.optimiser;
+  const std::size_t num_terms = res.before.reported.size();
   std::vector<TuneRow> rows;
   for (std::size_t j = 0; j < res.parameters.size(); ++j)
     rows.push_back({"parameter",
@@ -446,11 +440,8 @@ std::vector<std::string> TuneFailures(const opt::TuningResult& res) {
 
 // --out: the tuned preset, before_after.csv, the Ceres report and the spectra plot.
 void WriteTuneFiles(const TuneRun& t, const screening::Screening& screen, const std::vector<TuneRow>& rows) {
-  const TuneOptions& o = t.o;
-  const io::VehicleParams& vehicle = t.vehicle;
-  const opt::TuningSetup& setup = t.setup;
-  const opt::TuningResult& res = t.res;
-  const auto& r = t.res.optimiser;
+  const auto& [o, vehicle, site, setup, vclass, res, seconds, ind, per, per_n, level_unit] = t;
+  const auto& r = res.optimiser;
   namespace fs = std::filesystem;
   auto tuned = res.tuned_vehicle;
   tuned.description += " (suspension tuned by railvib tune)";
@@ -473,15 +464,8 @@ void WriteTuneFiles(const TuneRun& t, const screening::Screening& screen, const 
 // --json.
 void PrintTuneJson(const TuneRun& t, const std::optional<Confirmation>& conf, const std::vector<TuneRow>& rows,
                    const std::vector<std::string>& failures) {
-  const TuneOptions& o = t.o;
-  const io::VehicleParams& vehicle = t.vehicle;
-  const io::SiteParams& site = t.site;
-  const opt::TuningSetup& setup = t.setup;
-  const opt::VehicleClass vclass = t.vclass;
-  const opt::TuningResult& res = t.res;
-  const auto& r = t.res.optimiser;
-  const double seconds = t.seconds;
-  const std::string& ind = t.ind;
+  const auto& [o, vehicle, site, setup, vclass, res, seconds, ind, per, per_n, level_unit] = t;
+  const auto& r = res.optimiser;
   io::JsonWriter j;
   j.BeginObject().Field("vehicle", vehicle.name).Field("site", site.name);
   j.Field("class", opt::VehicleClassName(vclass)).Field("scope", o.scope).Field("indicator", ind);
@@ -526,17 +510,9 @@ void PrintTuneJson(const TuneRun& t, const std::optional<Confirmation>& conf, co
 
 // The printed report.
 void PrintTuneTable(const TuneRun& t, const std::optional<Confirmation>& conf, const std::vector<TuneRow>& rows) {
-  const TuneOptions& o = t.o;
-  const io::VehicleParams& vehicle = t.vehicle;
-  const io::SiteParams& site = t.site;
-  const opt::TuningSetup& setup = t.setup;
-  const opt::VehicleClass vclass = t.vclass;
-  const opt::TuningResult& res = t.res;
-  const auto& r = t.res.optimiser;
-  const double seconds = t.seconds;
-  const std::string& ind = t.ind;
-  const std::string& per = t.per;
-  const std::size_t num_terms = t.res.before.reported.size();
+  const auto& [o, vehicle, site, setup, vclass, res, seconds, ind, per, per_n, level_unit] = t;
+  const auto& r = res.optimiser;
+  const std::size_t num_terms = res.before.reported.size();
   std::cout << CaseHeader(vehicle, site) << "\n";
   std::printf("tuning %s of %s (%s class); objective %s%s (%s), mean over seeds", o.params.c_str(),
               setup.scope == opt::BogieScope::kAll ? "all bogie types (scaled together)" : "the first bogie type",
