@@ -49,28 +49,29 @@ void CaseContext::Csv(const io::CsvTable& table, const std::string& file, const 
   table.Write(out_dir_ / file);
   csvs_.emplace_back(file, caption);
 }
+namespace {
+// Writes a loaded preset's resolved TOML to <out>/presets/<kind>_<name>.toml once per
+// case, and records it with the preset it came from.
+template <class Params>
+void RecordPreset(const fs::path& out_dir, const std::string& id, io::PresetKind kind, const std::string& name,
+                  const Params& p, std::vector<std::pair<std::string, std::string>>& presets) {
+  const std::string file = "presets/" + std::string(io::KindWord(kind)) + "_" + p.name + ".toml";
+  for (const auto& q : presets)
+    if (q.first == file) return;
+  fs::create_directories(out_dir / "presets");
+  io::WriteFileAtomic(out_dir / file, io::ToToml(p, "# resolved by railvib validate " + id + "\n"));
+  presets.emplace_back(file, io::ResolvePreset(kind, name).display);
+}
+}  // namespace
+
 io::VehicleParams CaseContext::Vehicle(const std::string& name) {
   auto v = io::LoadVehicle(name);
-  const std::string file = "presets/vehicle_" + v.name + ".toml";
-  bool seen = false;
-  for (const auto& p : presets_) seen = seen || p.first == file;
-  if (!seen) {
-    fs::create_directories(out_dir_ / "presets");
-    io::WriteFileAtomic(out_dir_ / file, io::ToToml(v, "# resolved by railvib validate " + id_ + "\n"));
-    presets_.emplace_back(file, io::ResolvePreset(io::PresetKind::kVehicle, name).display);
-  }
+  RecordPreset(out_dir_, id_, io::PresetKind::kVehicle, name, v, presets_);
   return v;
 }
 io::SiteParams CaseContext::Site(const std::string& name) {
   auto s = io::LoadSite(name);
-  const std::string file = "presets/site_" + s.name + ".toml";
-  bool seen = false;
-  for (const auto& p : presets_) seen = seen || p.first == file;
-  if (!seen) {
-    fs::create_directories(out_dir_ / "presets");
-    io::WriteFileAtomic(out_dir_ / file, io::ToToml(s, "# resolved by railvib validate " + id_ + "\n"));
-    presets_.emplace_back(file, io::ResolvePreset(io::PresetKind::kSite, name).display);
-  }
+  RecordPreset(out_dir_, id_, io::PresetKind::kSite, name, s, presets_);
   return s;
 }
 
