@@ -220,6 +220,20 @@ cli::AssessOptions AssessOptionsOf(py::handle assess, py::handle criteria, py::h
   return o;
 }
 
+// The CLI's plan of the criteria, its messages naming run()'s keywords, not the CLI's flags.
+cli::AssessmentPlan PlanOf(const cli::AssessOptions& o) {
+  try {
+    return cli::PlanAssessment(o);
+  } catch (const ConfigError& e) {
+    std::string m = e.what();
+    for (const auto& [flag, keyword] : {std::pair<std::string, std::string>{"--assess", "assess"},
+                                        {"--criteria", "criteria"},
+                                        {"--passages", "passages"}})
+      for (auto at = m.find(flag); at != std::string::npos; at = m.find(flag, at)) m.replace(at, flag.size(), keyword);
+    throw ConfigError(m);
+  }
+}
+
 std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::handle speed, py::handle distances,
                                   const std::string& excitation, py::handle seed_arg, int realisations, bool fit,
                                   bool track_spectra, double max_memory_gb, py::handle bands, py::handle assess,
@@ -234,7 +248,7 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
                       ": the seeds seed .. seed + realisations - 1 must stay in [0, " + std::to_string(kMaxSeed) + "]");
   if (!(max_memory_gb > 0.0) || !std::isfinite(max_memory_gb))
     throw ConfigError("max_memory_gb " + GeneralNumber(max_memory_gb) + " is outside the allowed range (0, inf) GB");
-  auto plan = std::make_shared<cli::AssessmentPlan>(cli::PlanAssessment(AssessOptionsOf(assess, criteria, passages)));
+  auto plan = std::make_shared<cli::AssessmentPlan>(PlanOf(AssessOptionsOf(assess, criteria, passages)));
   const auto vehicle_obj = VehicleObject(vehicle_arg);
   vehicle_obj->Validate();
   auto out = std::make_shared<ScreenResult>();

@@ -87,8 +87,11 @@ def test_assess_options_are_checked(screening):
     assert res.assessment is None
     with pytest.raises(railvib.ConfigError, match="no assessment"):
         res.to_records("assessment")
-    with pytest.raises(railvib.ConfigError, match="passages"):
+    with pytest.raises(railvib.ConfigError, match="needs passages N >= 0") as e:
         screening.run("thalys", speed_m_per_s=150 / 3.6, distances_m=[10], assess="din4150-2:residential:night")
+    assert "--" not in str(e.value)  # the keywords, not the CLI's flags
+    with pytest.raises(railvib.ConfigError, match="passages is used by din4150-2 criteria only"):
+        screening.run("thalys", speed_m_per_s=150 / 3.6, distances_m=[10], assess="ns8176:C", passages=3)
     with pytest.raises(railvib.ConfigError, match="passages -1 is outside the allowed range"):
         screening.run("thalys", speed_m_per_s=150 / 3.6, distances_m=[10], assess="ns8176:C", passages=-1)
     with pytest.raises(railvib.ConfigError):
