@@ -18,5 +18,6 @@ void RegisterTune(CLI::App& app);
 void RegisterSensitivity(CLI::App& app);
 void RegisterValidate(CLI::App& app);
 void RegisterProfile(CLI::App& app);
+void RegisterAssess(CLI::App& app);
 
 }  // namespace railvib::cli

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   railvib::cli::RegisterSensitivity(app);
   railvib::cli::RegisterValidate(app);
   railvib::cli::RegisterProfile(app);
+  railvib::cli::RegisterAssess(app);
   railvib::cli::RegisterPreset(app);
 
   using railvib::cli::kExitOk, railvib::cli::kExitRunFailure, railvib::cli::kExitUsage;

@@ -1,0 +1,482 @@
+// railvib assess: how sure is a prediction? A Monte Carlo or Latin-hypercube study of
+// the screening over uncertain inputs (issue 19, uncertainty): per metric and distance the
+// mean, sd and percentiles; per criterion the probability that it is exceeded with its
+// sampling error; the inputs ranked by their share of the variance.
+//
+//   railvib assess --uncertainty soil_track_vehicle --samples 200 --distances 10,20
+//   railvib assess --uncertainty vehicle_unevenness --samples 1000 --assess ns8176:C,fta:residential:frequent
+//   railvib assess --uncertainty my.toml --method mc --samples 400 --shard 0/4 --out part0
+//   railvib assess --combine part0,part1,part2,part3 --out study --plot
+//
+// Method: the inputs (io/uncertainty_loader.hpp) are drawn by assessment/
+// uncertainty_sampling.hpp (reproducible per sample), each sample's case runs on the
+// screening (optimisation/uncertainty_evaluation.hpp: one Screening per distinct site,
+// the level factor and soil scale exact shortcuts), and the statistics come from the
+// sample table alone (assess_study.hpp), so shards combine exactly.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <set>
+
+#include "assess_study.hpp"
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "railvib/assessment/ns8176.hpp"
+#include "railvib/core/error.hpp"
+#include "railvib/core/units.hpp"
+#include "railvib/io/atomic_file.hpp"
+#include "railvib/io/plot.hpp"
+#include "railvib/io/uncertainty_loader.hpp"
+
+namespace railvib::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct AssessCliOptions {
+  CaseOptions c;
+  ScreeningOptions screening;
+  AssessOptions assess;
+  std::string uncertainty;
+  std::string method{"lhs"};
+  long long samples{100};
+  std::string sample_seed{"1"};
+  double speed_kmh{300.0};
+  std::string distances{"10,20"};
+  std::string excitation{"full"};
+  std::string seed{"1"};
+  std::string shard;
+  std::string combine;
+  int threads{0};
+  std::string out;
+  bool force{false};
+  bool json{false};
+  bool plot{false};
+  bool quiet{false};
+};
+
+// The per-sample value of a criterion: NS 8176's v_w,max of the one passage (v_w,95 over
+// the samples is the study's statistical maximum), DIN 4150-2's KB_FTr.
+const char* CriterionMetric(assessment::Standard s) {
+  switch (s) {
+    case assessment::Standard::kNs8176: return "v_w_max";
+    case assessment::Standard::kDin41502: return "KB_FTr";
+    case assessment::Standard::kDin41503: return "PPV";
+    case assessment::Standard::kFta: return "L_v";
+  }
+  return "?";
+}
+
+// What the run reports about itself (not part of the statistics).
+struct RunInfo {
+  double seconds{};
+  optimisation::UncertaintyRunStats stats{};
+  bool ran{false};
+};
+
+std::string Printed(double v, const std::string& unit) {
+  char buf[64];
+  if (unit == "m/s") std::snprintf(buf, sizeof buf, "%.4g", units::MpsToMmps(v));
+  else if (unit == "m/s/N") std::snprintf(buf, sizeof buf, "%.4g", PpvPerNPrinted(v));
+  else std::snprintf(buf, sizeof buf, "%.1f", v);
+  return buf;
+}
+std::string PrintedUnit(const std::string& unit) {
+  return unit == "m/s" ? "mm/s" : unit == "m/s/N" ? "um/s/kN" : unit;
+}
+
+void PrintReport(const StudyInfo& info, const StudyReport& rep, const RunInfo& run, std::ostream& out) {
+  char line[512];
+  std::snprintf(line, sizeof line, "uncertainty study %s: %zu samples (%s, seed %llu), %s on %s at %.0f km/h\n",
+                info.uncertainty.c_str(), info.samples_total, info.method == "mc" ? "Monte Carlo" : "Latin hypercube",
+                static_cast<unsigned long long>(info.sample_seed), info.vehicle.c_str(), info.site.c_str(),
+                units::MpsToKmh(info.speed));
+  out << line << "inputs:";
+  for (const auto& in : info.inputs) out << " " << in;
+  out << "\n";
+  if (run.ran) {
+    std::snprintf(line, sizeof line,
+                  "%.1f s: %zu distinct sites (%zu Screening objects), %zu samples on a soil scaled exactly "
+                  "(E, rho x s)\n",
+                  run.seconds, run.stats.num_sites, run.stats.num_screenings, run.stats.num_soil_scaled);
+    out << line;
+  }
+  std::snprintf(line, sizeof line, "\n%-44s %6s %10s %10s %10s %10s %10s %10s  %s\n", "metric", "d [m]", "mean", "sd",
+                "p5", "p50", "p95", "mean+1.8sd", "unit");
+  out << line;
+  for (const auto& s : rep.summary) {
+    std::snprintf(line, sizeof line, "%-44s %6.1f %10s %10s %10s %10s %10s %10s  %s\n", s.metric.c_str(), s.distance,
+                  Printed(s.s.mean, s.unit).c_str(), Printed(s.s.std_dev, s.unit).c_str(),
+                  Printed(s.s.p05, s.unit).c_str(), Printed(s.s.p50, s.unit).c_str(), Printed(s.s.p95, s.unit).c_str(),
+                  Printed(s.s.statistical_maximum, s.unit).c_str(), PrintedUnit(s.unit).c_str());
+    out << line;
+  }
+  out << "(v_w_max: NS 8176 v_w,max of each sample; its mean+1.8sd is v_w,95 over the samples)\n";
+  if (!rep.exceedance.empty()) {
+    std::snprintf(line, sizeof line, "\n%-34s %6s %12s %12s %10s  %s\n", "criterion", "d [m]", "P(exceed)", "std err",
+                  "limit", "note");
+    out << line;
+    for (const auto& e : rep.exceedance) {
+      const std::string unit = info.criteria_in_vdb[e.criterion] ? "VdB" : "m/s";
+      std::string note;
+      if (e.has_statistical_maximum)
+        note = "v_w,95 over the samples " + Printed(e.statistical_maximum, "m/s") + " mm/s: " +
+               (e.statistical_maximum_exceeds ? "exceeds" : "within") + " the class limit";
+      if (e.limit_min != e.limit_max) note = "limit varies with the dominant frequency: " + Printed(e.limit_min, unit) +
+                                            "-" + Printed(e.limit_max, unit) + " " + PrintedUnit(unit);
+      std::snprintf(line, sizeof line, "%-34s %6.1f %12.4f %12.4f %10s  %s\n", info.criteria[e.criterion].c_str(),
+                    e.distance, e.e.probability, e.e.std_error,
+                    (Printed(e.limit_max, unit) + " " + PrintedUnit(unit)).c_str(), note.c_str());
+      out << line;
+    }
+    out << (info.method == "mc" ? "(std err: binomial sqrt(p(1-p)/n))\n"
+                                : "(std err: binomial x sqrt(n/(n-1)), an upper bound for a Latin hypercube)\n");
+  }
+  out << "\nranking of the inputs by share of the variance of ln(PPV) (standardised regression coefficients on ln "
+         "inputs; seeds not regressed)\n";
+  for (double d : info.distances) {
+    double r2 = 0.0;
+    std::string note;
+    std::snprintf(line, sizeof line, "  %g m:", d);
+    out << line;
+    for (const auto& k : rep.ranking) {
+      if (k.distance != d || k.metric != "ppv") continue;
+      r2 = k.r_squared;
+      note = k.note;
+      if (!k.valid) continue;
+      std::snprintf(line, sizeof line, "  %d. %s %.0f%% (SRC %+.2f)", k.rank, k.input.c_str(), 100.0 * k.share,
+                    k.coefficient);
+      out << line;
+    }
+    if (!note.empty()) out << "  " << note;
+    else {
+      std::snprintf(line, sizeof line, "  [R^2 %.2f]", r2);
+      out << line;
+    }
+    out << "\n";
+  }
+}
+
+// Exceedance curves P(value > x) per distance, one panel per criterion (or PPV without
+// criteria), the limit drawn as a vertical line.
+void PlotExceedance(const StudyInfo& info, const std::vector<SampleRow>& rows, const fs::path& path) {
+  io::Figure fig;
+  fig.title = "exceedance: " + info.uncertainty + ", " + info.vehicle + " on " + info.site;
+  auto panel_for = [&](const std::string& title, const std::string& unit,
+                       const std::function<double(const SampleRow&)>& value, const std::vector<double>& limits) {
+    io::PlotPanel p;
+    p.title = title;
+    const bool vdb = unit == "VdB";
+    p.x_axis = {vdb ? "value [VdB]" : "value [mm/s]", !vdb, {}, {}};
+    p.y_axis = {"P(value > x) [-]", false, 0.0, 1.0};
+    for (double d : info.distances) {
+      std::vector<double> v;
+      for (const SampleRow* r : RowsAt(rows, d)) v.push_back(vdb ? value(*r) : units::MpsToMmps(value(*r)));
+      std::sort(v.begin(), v.end());
+      io::PlotSeries s;
+      s.title = io::CsvNumber(d) + " m";
+      const double n = static_cast<double>(v.size());
+      for (std::size_t k = 0; k < v.size(); ++k) {  // a step: 1 - k/n just below, 1 - (k+1)/n at x_(k)
+        s.x.insert(s.x.end(), {v[k], v[k]});
+        s.y.insert(s.y.end(), {1.0 - static_cast<double>(k) / n, 1.0 - static_cast<double>(k + 1) / n});
+      }
+      p.series.push_back(std::move(s));
+    }
+    for (double l : limits) p.markers.push_back({vdb ? l : units::MpsToMmps(l), "limit"});
+    fig.panels.push_back(std::move(p));
+  };
+  if (info.criteria.empty()) {
+    panel_for("PPV", "m/s", [](const SampleRow& r) { return r.metrics[0]; }, {});
+  }
+  for (std::size_t c = 0; c < info.criteria.size(); ++c) {
+    std::set<double> limits;
+    for (const auto& r : rows) limits.insert(r.crit_limit[c]);
+    std::vector<double> drawn(limits.begin(), limits.end());
+    if (drawn.size() > 2) drawn = {drawn.front(), drawn.back()};
+    panel_for(info.criteria[c] + " (" + info.criteria_metric[c] + ")",
+              info.criteria_in_vdb[c] ? "VdB" : "m/s", [c](const SampleRow& r) { return r.crit_value[c]; }, drawn);
+  }
+  io::RenderFigure(fig, path);
+}
+
+// The percentile band (5, 50, 95 %) and the mean against distance, one panel per metric
+// and per criterion, each criterion's limit drawn as a line.
+void PlotBands(const StudyInfo& info, const StudyReport& rep, const fs::path& path) {
+  io::Figure fig;
+  fig.title = "distribution against distance: " + info.uncertainty + ", " + info.vehicle + " on " + info.site;
+  std::vector<std::string> metrics;
+  for (const auto& s : rep.summary)
+    if (std::find(metrics.begin(), metrics.end(), s.metric) == metrics.end()) metrics.push_back(s.metric);
+  for (const auto& m : metrics) {
+    io::PlotPanel p;
+    p.title = m + " (p5, p50, p95 and mean over the samples)";
+    std::string unit;
+    io::PlotSeries p5{"p5", {}, {}, io::PlotStyle::kLinesPoints, 1.0}, p50{"p50", {}, {}, io::PlotStyle::kLinesPoints, 2.0},
+        p95{"p95", {}, {}, io::PlotStyle::kLinesPoints, 1.0}, mean{"mean", {}, {}, io::PlotStyle::kLines, 1.0};
+    for (const auto& s : rep.summary) {
+      if (s.metric != m) continue;
+      unit = s.unit;
+      const double f = unit == "VdB" ? 1.0 : unit == "m/s/N" ? PpvPerNPrinted(1.0) : units::MpsToMmps(1.0);
+      for (auto [series, v] : {std::pair{&p5, s.s.p05}, {&p50, s.s.p50}, {&p95, s.s.p95}, {&mean, s.s.mean}}) {
+        series->x.push_back(s.distance);
+        series->y.push_back(v * f);
+      }
+    }
+    p.x_axis = {"distance [m]", true, {}, {}};
+    p.y_axis = {m + " [" + PrintedUnit(unit) + "]", unit != "VdB", {}, {}};
+    p.series = {p5, p50, p95, mean};
+    for (const auto& e : rep.exceedance) {
+      if (m != info.criteria[e.criterion] + " " + info.criteria_metric[e.criterion]) continue;
+      const double f = unit == "VdB" ? 1.0 : units::MpsToMmps(1.0);
+      if (p.series.size() == 4) p.series.push_back({"limit", {}, {}, io::PlotStyle::kLinesPoints, 2.5});
+      p.series.back().x.push_back(e.distance);
+      p.series.back().y.push_back(e.limit_max * f);
+    }
+    fig.panels.push_back(std::move(p));
+  }
+  fig.panel_height_px = 320;
+  io::RenderFigure(fig, path);
+}
+
+void WriteStudy(const AssessCliOptions& o, const StudyInfo& info, const std::vector<SampleRow>& rows,
+                const StudyReport* rep, const std::string& command) {
+  OutputDir dir(o.out, o.force, command);
+  if (dir.empty()) return;
+  dir.Create();
+  const fs::path p(o.out);
+  io::WriteFileAtomic(p / "study.csv", StudyCsv(info));
+  io::WriteFileAtomic(p / "samples.csv", SamplesCsv(info, rows));
+  if (rep) {
+    io::WriteFileAtomic(p / "summary.csv", SummaryCsv(info, *rep));
+    io::WriteFileAtomic(p / "exceedance.csv", ExceedanceCsv(info, *rep));
+    io::WriteFileAtomic(p / "ranking.csv", RankingCsv(*rep));
+    if (o.plot) {
+      PlotExceedance(info, rows, p / "exceedance.png");
+      PlotBands(info, *rep, p / "distribution.png");
+    }
+  }
+  dir.Commit();
+}
+
+void Report(const AssessCliOptions& o, const StudyInfo& info, const std::vector<SampleRow>& rows, const RunInfo& run,
+            const std::string& command) {
+  const StudyReport rep = ComputeReport(info, rows);
+  WriteStudy(o, info, rows, &rep, command);
+  if (o.json) {
+    io::JsonWriter j;
+    j.BeginObject().Key("schema_version").Integer(kSchemaVersion);
+    ReportJson(j, info, rep);
+    if (run.ran) {
+      j.Field("seconds", run.seconds).Key("distinct_sites").Integer(static_cast<long long>(run.stats.num_sites));
+      j.Key("screenings").Integer(static_cast<long long>(run.stats.num_screenings));
+      j.Key("soil_scaled_samples").Integer(static_cast<long long>(run.stats.num_soil_scaled));
+    }
+    j.EndObject();
+    std::cout << j.str();
+    return;
+  }
+  PrintReport(info, rep, run, std::cout);
+  if (!o.out.empty())
+    std::printf("wrote %s/ (study.csv, samples.csv, summary.csv, exceedance.csv, ranking.csv%s)\n", o.out.c_str(),
+                o.plot ? ", exceedance.png, distribution.png" : "");
+}
+
+void RunCombine(const AssessCliOptions& o) {
+  for (const char* opt : {"--uncertainty", "--shard"})
+    if ((std::string(opt) == "--uncertainty" && !o.uncertainty.empty()) ||
+        (std::string(opt) == "--shard" && !o.shard.empty()))
+      throw ConfigError(std::string("--combine recomputes the statistics of finished shards: ") + opt +
+                        " does not apply");
+  if (o.plot && o.out.empty()) throw ConfigError("--plot writes into --out DIR: give --out");
+  if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
+  std::vector<fs::path> dirs;
+  for (const auto& d : SplitNonEmpty(o.combine, ',')) dirs.emplace_back(d);
+  for (const auto& d : dirs)
+    if (fs::absolute(d) == fs::absolute(o.out)) throw ConfigError("--out " + o.out + " is one of the --combine shards");
+  StudyInfo info;
+  std::vector<SampleRow> rows;
+  CombineShards(dirs, info, rows);
+  Report(o, info, rows, RunInfo{}, "assess --combine");
+}
+
+void RunAssess(const AssessCliOptions& o) {
+  if (!o.combine.empty()) return RunCombine(o);
+  if (o.uncertainty.empty()) throw ConfigError("give --uncertainty NAME|FILE (built-in: " + [] {
+    std::string s;
+    for (const auto& n : io::BuiltinUncertaintyNames()) s += (s.empty() ? "" : ", ") + n;
+    return s;
+  }() + ") or --combine DIR,...");
+  if (o.samples < 1) throw ConfigError("--samples " + std::to_string(o.samples) + ": give at least 1 sample");
+  const auto method = assessment::ParseSamplingMethod(o.method);
+  const std::uint64_t sample_seed = ParseSeed("--sample-seed", o.sample_seed);
+  const auto excitation = screening::ParseExcitation(o.excitation);
+  const std::vector<double> distances = ParsePositiveList("--distances", o.distances);
+  std::pair<int, int> shard{0, 1};
+  if (!o.shard.empty()) {
+    shard = ParseShard(o.shard);
+    if (o.out.empty()) throw ConfigError("--shard " + o.shard + " writes its part into --out DIR: give --out");
+  }
+  if (o.plot && o.out.empty()) throw ConfigError("--plot writes into --out DIR: give --out");
+  if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
+  const AssessmentPlan plan = PlanAssessment(o.assess);
+  const io::UncertaintySpec spec = io::LoadUncertainty(o.uncertainty);
+
+  io::StudyBase base;
+  base.vehicle = io::ResolvePreset(io::PresetKind::kVehicle, o.c.vehicle);
+  base.site = io::ResolvePreset(io::PresetKind::kSite, o.c.site);
+  base.set_vehicle = o.c.set_vehicle;
+  base.set_site = o.c.set_site;
+  base.seed = ParseSeed("--seed", o.seed);
+  const auto base_vehicle = io::ParseVehicle(base.vehicle.text, base.vehicle.display, base.set_vehicle);
+  const auto base_site = io::ParseSite(base.site.text, base.site.display, base.set_site);
+  for (const auto& in : spec.inputs)
+    if ((in.target == io::InputTarget::kLevelFactor || in.target == io::InputTarget::kSeed) &&
+        excitation != screening::Excitation::kFull)
+      throw ConfigError(in.where + ": the unevenness varies only with --excitation full (given: " + o.excitation + ")");
+  io::CheckInputs(spec, base);
+
+  optimisation::UncertaintyRunSetup setup;
+  setup.settings = LoadScreeningOptions(o.screening);
+  setup.speed = units::KmhToMps(o.speed_kmh);
+  setup.distances = distances;
+  setup.excitation = excitation;
+  setup.num_workers = o.threads;
+  setup.reference_density = base_site.soil.half_space.density;
+  {
+    screening::ScreeningCase c;
+    c.speed = setup.speed;
+    c.distances = distances;
+    c.excitation = excitation;
+    screening::CheckCase(base_site, setup.settings, c);
+  }
+
+  // ---- the samples of this shard, all drawn and checked before any screening run
+  const auto n_total = static_cast<std::size_t>(o.samples);
+  const assessment::UnitDesign design(method, n_total, spec.inputs.size(), sample_seed);
+  std::vector<std::size_t> indices;
+  for (std::size_t i = static_cast<std::size_t>(shard.first); i < n_total; i += static_cast<std::size_t>(shard.second))
+    indices.push_back(i);
+  if (indices.empty()) throw ConfigError("--shard " + o.shard + ": no sample of the " + std::to_string(n_total) + " falls in it");
+  std::vector<std::vector<double>> values(indices.size());
+  std::vector<optimisation::UncertainSample> samples;
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    for (std::size_t j = 0; j < spec.inputs.size(); ++j)
+      values[k].push_back(assessment::Quantile(spec.inputs[j].distribution, design.At(indices[k], j)));
+    samples.push_back(io::SampleCase(spec, base, base_site, base_vehicle, values[k], indices[k]));
+  }
+
+  StudyInfo info;
+  info.uncertainty = spec.display;
+  info.vehicle = base_vehicle.name;
+  info.site = base_site.name;
+  info.overrides = OverridesText(o.c.set_vehicle, o.c.set_site);
+  info.screening = o.screening.preset;
+  for (const auto& s : o.screening.set) info.screening += ";" + s;
+  info.excitation = o.excitation;
+  info.method = assessment::SamplingMethodName(method);
+  info.samples_total = n_total;
+  info.sample_seed = sample_seed;
+  info.speed = setup.speed;
+  info.distances = distances;
+  for (const auto& in : spec.inputs) info.inputs.push_back(in.key);
+  for (const auto& s : plan.specs) {
+    info.criteria.push_back(s.text);
+    info.criteria_standard.push_back(assessment::StandardName(s.standard));
+    info.criteria_metric.push_back(CriterionMetric(s.standard));
+    info.criteria_in_vdb.push_back(s.standard == assessment::Standard::kFta ? 1 : 0);
+  }
+  info.shard = o.shard;
+
+  // ---- the screening runs; each sample's metrics into its own rows
+  std::vector<SampleRow> rows(indices.size() * distances.size());
+  ProgressBar bar("assess: " + std::to_string(indices.size()) + " samples", !o.quiet);
+  setup.progress = [&bar](double f) { bar(f); };
+  WarnIfCacheUnwritable();
+  const auto t0 = std::chrono::steady_clock::now();
+  RunInfo run;
+  run.ran = true;
+  run.stats = optimisation::EvaluateSamples(samples, setup, [&](std::size_t k, const screening::ScreeningResult& r) {
+    for (std::size_t d = 0; d < r.receivers.size(); ++d) {
+      const auto& rr = r.receivers[d];
+      SampleRow& row = rows[k * distances.size() + d];
+      row.sample = indices[k];
+      row.distance = distances[d];
+      row.inputs = values[k];
+      const double v_w = assessment::MaxWeightedVelocity(rr.velocity, r.dt);
+      row.metrics = {rr.indicators.ppv, rr.ppv_per_axle_load, v_w, rr.indicators.kb_fmax, rr.indicators.vdb};
+      if (plan.empty()) continue;
+      const ReceiverAssessment a = AssessReceiver(plan, kPathScreening, rr.distance, rr.velocity, r.dt, rr.indicators, {v_w});
+      for (const auto& c : a.results) {
+        // DIN 4150-2: the verdict is the standard's (KB_Fmax against A_u, A_o, then KB_FTr
+        // against A_r); the value summarised is KB_FTr against A_r in every sample.
+        const bool din2 = c.standard == assessment::Standard::kDin41502;
+        row.crit_value.push_back(din2 ? c.kb_ftr : c.value);
+        row.crit_limit.push_back(din2 ? c.din_limits.mean : c.limit);
+        row.crit_exceeded.push_back(c.pass ? 0 : 1);
+      }
+    }
+  });
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The soil scale of each sample, as the evaluation applied it.
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    site::SiteParams s = samples[k].site;
+    const double scale = optimisation::NormaliseSoil(s, setup.reference_density);
+    for (std::size_t d = 0; d < distances.size(); ++d) rows[k * distances.size() + d].soil_scale = scale;
+  }
+
+  if (!o.shard.empty()) {
+    WriteStudy(o, info, rows, nullptr, "assess --shard");
+    if (!o.quiet)
+      std::printf("shard %s: %zu of %zu samples in %.1f s (%zu distinct sites); wrote %s/ (study.csv, samples.csv): "
+                  "combine the shards with railvib assess --combine DIR,...\n",
+                  o.shard.c_str(), indices.size(), n_total, run.seconds, run.stats.num_sites, o.out.c_str());
+    return;
+  }
+  Report(o, info, rows, run, "assess");
+}
+
+}  // namespace
+
+void RegisterAssess(CLI::App& app) {
+  static AssessCliOptions o;
+  auto* cmd = app.add_subcommand(
+      "assess",
+      "uncertainty study: Monte Carlo or Latin-hypercube samples of uncertain site, vehicle and unevenness inputs\n"
+      "(--uncertainty), each screened; per metric and distance mean, sd and percentiles, per criterion (--assess)\n"
+      "the probability of exceedance with its sampling error, and the inputs ranked by share of the variance");
+  AddVehicleOption(cmd, o.c);
+  AddSiteOption(cmd, o.c);
+  AddScreeningOptions(cmd, o.screening);
+  cmd->add_option("--uncertainty,-u", o.uncertainty,
+                  "the uncertain inputs: a built-in name (soil_track_vehicle, vehicle_unevenness) or a .toml file of "
+                  "kind = \"uncertainty\" (docs/output-formats.md, io/uncertainty_loader.hpp)");
+  cmd->add_option("--method", o.method, "mc (Monte Carlo) or lhs (Latin hypercube)")
+      ->check(CLI::IsMember({"mc", "lhs"}))
+      ->capture_default_str();
+  cmd->add_option("--samples,-n", o.samples, "number of samples N (>= 1)")->capture_default_str();
+  cmd->add_option("--sample-seed", o.sample_seed, "seed of the sampling design (not the unevenness)")
+      ->capture_default_str();
+  cmd->add_option("--speed", o.speed_kmh, "train speed [km/h] in " + SpeedRangeHelp())->capture_default_str();
+  cmd->add_option("--distances", o.distances, "receiver distances [m], comma-separated, in " + DistanceRangeHelp())
+      ->capture_default_str();
+  cmd->add_option("--excitation", o.excitation, "full | smooth | axle-loads")
+      ->check(CLI::IsMember({"axle-loads", "smooth", "full"}))
+      ->capture_default_str();
+  cmd->add_option("--seed", o.seed, "the unevenness seed when no input varies it")->capture_default_str();
+  AddAssessOptions(cmd, o.assess);
+  cmd->add_option("--shard", o.shard, "run only samples with index % N == i, given as i/N (needs --out)");
+  cmd->add_option("--combine", o.combine,
+                  "recompute the statistics from the shards' directories DIR1,DIR2,... (their samples.csv)");
+  cmd->add_option("--threads", o.threads, "worker threads (0: the hardware's)")->capture_default_str();
+  cmd->add_option("--out,-o", o.out,
+                  "output directory: study.csv, samples.csv, summary.csv, exceedance.csv, ranking.csv");
+  cmd->add_flag("--force", o.force, "allow --out to replace a directory railvib wrote");
+  cmd->add_flag("--json", o.json, "print JSON instead of the table");
+  cmd->add_flag("--plot", o.plot, "with --out: exceedance.png and distribution.png");
+  cmd->add_flag("--quiet,-q", o.quiet, "no progress bar");
+  cmd->callback([] { RunAssess(o); });
+}
+
+}  // namespace railvib::cli
