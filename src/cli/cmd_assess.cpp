@@ -266,7 +266,7 @@ void Report(const AssessCliOptions& o, const StudyInfo& info, const std::vector<
   WriteStudy(o, info, rows, &rep, command);
   if (o.json) {
     io::JsonWriter j;
-    j.BeginObject().Key("schema_version").Integer(kSchemaVersion);
+    j.BeginObject().Key("schema_version").Integer(kSchemaVersion).Field("command", "assess");
     ReportJson(j, info, rep);
     if (run.ran) {
       j.Field("seconds", run.seconds).Key("distinct_sites").Integer(static_cast<long long>(run.stats.num_sites));

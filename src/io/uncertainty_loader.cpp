@@ -208,15 +208,24 @@ optimisation::UncertainSample SampleCase(const UncertaintySpec& spec, const Stud
         throw ConfigError(SampleWhere(spec.inputs[j], sample_index, values[j]) + ": " + e.reason);
     throw ConfigError(e.what());
   };
+  // A cross-field rule the sample breaks (e.g. a layer thinner than allowed by another key)
+  // names no override: name the sample.
+  auto sample_error = [&](const ConfigError& e) -> void {
+    throw ConfigError(spec.display + ", sample " + std::to_string(sample_index) + ": " + e.what());
+  };
   try {
     s.site = site_inputs.empty() ? base_site : ParseSite(base.site.text, base.site.display, set_site);
   } catch (const OverrideError& e) {
     rethrow(e, site_inputs);
+  } catch (const ConfigError& e) {
+    sample_error(e);
   }
   try {
     s.vehicle = vehicle_inputs.empty() ? base_vehicle : ParseVehicle(base.vehicle.text, base.vehicle.display, set_vehicle);
   } catch (const OverrideError& e) {
     rethrow(e, vehicle_inputs);
+  } catch (const ConfigError& e) {
+    sample_error(e);
   }
   return s;
 }
