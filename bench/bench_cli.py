@@ -3,13 +3,17 @@
 median of repeats, and peak memory, against the targets.
 
   python3 bench/bench_cli.py [--railvib build/railvib] [--repeat 5] [--cold] [--layered]
-                             [--receivers] [--no-warm]
+                             [--receivers] [--no-warm] [--assess] [--assess-samples N]
 
 Warm runs share one cache directory, filled by a first untimed run of each command; --cold
 also times first runs in a fresh cache directory (homogeneous site), --layered the first
 run on the layered test site (mevergnies_layered, 10/40/100 m, fresh cache each repeat:
 issue 12's layered speed item), and --receivers the 200-receiver memory case (long when
-cold: every receiver is built); --no-warm skips the warm commands. CPU time (user + system, all threads) is reported beside
+cold: every receiver is built); --no-warm skips the warm commands. --assess times `railvib assess`
+(issue 19): 1000 samples of the vehicle keys, unevenness level and seed (one site, warm cache),
+and the issue's target study on the homogeneous site varying E, rho, pad stiffness, m_w and the
+level (presets/uncertainty/soil_track_vehicle.toml: every sample a new site) with
+--assess-samples samples (default 1000), its time scaled to 1000 samples when fewer are run. CPU time (user + system, all threads) is reported beside
 the wall time: on a shared machine it varies less. Nothing here is a
 test: the targets are reported, not asserted (timed tests would fail on a busy machine).
 """
@@ -45,6 +49,9 @@ def main():
                     help="also time first runs on the layered test site (--repeat fresh caches)")
     ap.add_argument("--receivers", action="store_true", help="also the 200-receiver memory case")
     ap.add_argument("--no-warm", action="store_true", help="skip the warm commands")
+    ap.add_argument("--assess", action="store_true", help="also the railvib assess studies (issue 19)")
+    ap.add_argument("--assess-samples", type=int, default=1000,
+                    help="samples of the site-varying assess study (scaled to 1000 in the report)")
     a = ap.parse_args()
     exe = os.path.abspath(a.railvib)
     warm_dir = tempfile.mkdtemp(prefix="railvib_bench_warm_")
@@ -77,6 +84,17 @@ def main():
             samples = [run([exe] + args, env) for _ in range(a.repeat)]
             rows.append((name, statistics.median(s[0] for s in samples), max(s[1] for s in samples), target, "s",
                          statistics.median(s[2] for s in samples)))
+        if a.assess:
+            fast = [exe, "assess", "--uncertainty", "vehicle_unevenness", "--quiet"]
+            run(fast + ["--samples", "2"], env)  # fills the cache for the site
+            wall, rss, cpu = run(fast + ["--samples", "1000"], env)
+            rows.append(("assess 1000 (vehicle, level, seed)", wall, rss, 60.0, "s", cpu))
+            n = max(1, a.assess_samples)
+            wall, rss, cpu = run([exe, "assess", "--uncertainty", "soil_track_vehicle", "--quiet",
+                                  "--samples", str(n)], env)
+            scale = 1000.0 / n
+            label = "assess 1000 (E,rho,k_p,m_w,level)" + ("" if n == 1000 else f" x{scale:g}")
+            rows.append((label, wall * scale, rss, 60.0, "s", cpu * scale))
         if a.receivers:
             d = ",".join(f"{2.0 + i * 0.5:g}" for i in range(200))
             wall, rss, cpu = run([exe, "screen", "--distances", d, "--max-memory-gb", "8"], env)

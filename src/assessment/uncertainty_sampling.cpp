@@ -275,8 +275,8 @@ UnitDesign::UnitDesign(SamplingMethod method, std::size_t num_samples, std::size
     // (seed, j, N) only.
     for (std::size_t k = num_samples; k-- > 1;) {
       const std::uint64_t r = CounterBits(seed, k, j, kStreamPermutation);
-      // Lemire's multiply-shift onto 0..k (bias below 2^-32 for k < 2^32).
-      const auto pick = static_cast<std::size_t>((static_cast<unsigned __int128>(r) * (k + 1)) >> 64);
+      // Onto 0..k by the remainder: a bias of at most (k + 1) / 2^64 < 2^-32 for k < 2^32.
+      const auto pick = static_cast<std::size_t>(r % (static_cast<std::uint64_t>(k) + 1));
       std::swap(p[k], p[pick]);
     }
   }
