@@ -19,6 +19,14 @@ std::string Num(double x) {
   return s.str();
 }
 
+// "(lo, <rest>" (GCC 12 warns, falsely, of an overlapping memcpy in "(" + std::string).
+std::string Interval(char open, double lo, const char* rest) {
+  std::ostringstream s;
+  s.precision(10);
+  s << open << lo << ", " << rest;
+  return s.str();
+}
+
 [[noreturn]] void Fail(const std::string& where, const Distribution& d, const std::string& field, double value,
                        const std::string& range) {
   throw ConfigError(where + ": distribution '" + DistributionKindName(d.kind) + "': '" + field + "' = " + Num(value) +
@@ -108,7 +116,7 @@ void Validate(const Distribution& d, const std::string& where) {
   if (std::isnan(d.lower_bound)) Fail(where, d, "bounds[0]", d.lower_bound, "[-inf, inf]");
   if (std::isnan(d.upper_bound)) Fail(where, d, "bounds[1]", d.upper_bound, "[-inf, inf]");
   if (!(d.lower_bound < d.upper_bound))
-    Fail(where, d, "bounds[1]", d.upper_bound, "(" + Num(d.lower_bound) + ", inf]: above bounds[0]");
+    Fail(where, d, "bounds[1]", d.upper_bound, Interval('(', d.lower_bound, "inf]: above bounds[0]"));
   double retained = 1.0;
   switch (d.kind) {
     case DistributionKind::kNormal:
@@ -133,7 +141,7 @@ void Validate(const Distribution& d, const std::string& where) {
       if (!std::isfinite(d.low) || (integer && d.low != std::floor(d.low)))
         Fail(where, d, "low", d.low, integer ? "the integers" : "(-inf, inf)");
       if (!std::isfinite(d.high) || d.high < d.low || (integer && d.high != std::floor(d.high)))
-        Fail(where, d, "high", d.high, "[" + Num(d.low) + ", inf)" + (integer ? ", an integer" : ""));
+        Fail(where, d, "high", d.high, Interval('[', d.low, integer ? "inf), an integer" : "inf)"));
       if (integer && (d.low < 0.0 || d.high > 9007199254740992.0))
         Fail(where, d, d.low < 0.0 ? "low" : "high", d.low < 0.0 ? d.low : d.high, "[0, 2^53]");
       const double lo = std::max(d.low, d.lower_bound), hi = std::min(d.high, d.upper_bound);

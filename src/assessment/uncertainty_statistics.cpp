@@ -82,6 +82,10 @@ RegressionRanking StandardisedRegression(const std::vector<std::vector<double>>&
     sds[j] = StdDev(x[j], means[j]);
     if (sds[j] > 0.0) varying.push_back(j);
   }
+  if (varying.empty()) {
+    r.note = "no input varies";
+    return r;
+  }
   if (n < varying.size() + 2) {
     r.note = "too few samples for the regression (" + std::to_string(n) + " for " + std::to_string(varying.size()) +
              " varying inputs: at least " + std::to_string(varying.size() + 2) + ")";

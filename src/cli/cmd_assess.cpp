@@ -13,6 +13,7 @@
 // screening (optimisation/uncertainty_evaluation.hpp: one Screening per distinct site,
 // the level factor and soil scale exact shortcuts), and the statistics come from the
 // sample table alone (assess_study.hpp), so shards combine exactly.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -150,7 +151,9 @@ void PrintReport(const StudyInfo& info, const StudyReport& rep, const RunInfo& r
                     k.coefficient);
       out << line;
     }
-    if (!note.empty()) out << "  " << note;
+    if (std::none_of(rep.ranking.begin(), rep.ranking.end(), [&](const RankingRow& k) { return k.distance == d; }))
+      out << "  (no input to rank: seeds are not regressed on)";
+    else if (!note.empty()) out << "  " << note;
     else {
       std::snprintf(line, sizeof line, "  [R^2 %.2f]", r2);
       out << line;
@@ -294,7 +297,7 @@ void RunCombine(const AssessCliOptions& o) {
   std::vector<fs::path> dirs;
   for (const auto& d : SplitNonEmpty(o.combine, ',')) dirs.emplace_back(d);
   for (const auto& d : dirs)
-    if (fs::absolute(d) == fs::absolute(o.out)) throw ConfigError("--out " + o.out + " is one of the --combine shards");
+    if (!o.out.empty() && fs::absolute(d) == fs::absolute(o.out)) throw ConfigError("--out " + o.out + " is one of the --combine shards");
   StudyInfo info;
   std::vector<SampleRow> rows;
   CombineShards(dirs, info, rows);

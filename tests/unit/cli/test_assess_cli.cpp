@@ -17,9 +17,10 @@
 #include <vector>
 
 #include "support/cli_runner.hpp"
+#include "support/csv_rows.hpp"
 
 namespace fs = std::filesystem;
-using namespace railvib::test;  // TempDir, Run, ReadFile, Contains, HasNonFinite
+using namespace railvib::test;  // TempDir, Run, ReadFile, Contains, HasNonFinite, Rows
 
 namespace {
 
@@ -27,40 +28,6 @@ const std::string kOneBogie = std::string(RAILVIB_TEST_DATA_DIR) + "/thalys_one_
 const std::string kAllCriteria =
     "--assess ns8176:C,din4150-2:residential:night,din4150-3:dwellings,fta:residential:frequent --passages 40";
 
-std::vector<std::string> SplitLine(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) {
-      out.push_back(cell);
-      cell.clear();
-    } else {
-      cell += c;
-    }
-  }
-  out.push_back(cell);
-  return out;
-}
-
-// The rows of a CSV text as maps column -> cell.
-std::vector<std::map<std::string, std::string>> Rows(const std::string& text) {
-  std::stringstream ss(text);
-  std::string line;
-  std::getline(ss, line);
-  const auto header = SplitLine(line);
-  std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(ss, line)) {
-    if (line.empty()) continue;
-    const auto cells = SplitLine(line);
-    REQUIRE(cells.size() == header.size());
-    std::map<std::string, std::string> row;
-    for (std::size_t i = 0; i < header.size(); ++i) row[header[i]] = cells[i];
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 double Num(const std::map<std::string, std::string>& row, const std::string& column) {
   const auto it = row.find(column);

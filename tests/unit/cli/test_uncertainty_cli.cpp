@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "support/cli_runner.hpp"
+#include "support/csv_rows.hpp"
 
 namespace fs = std::filesystem;
 using namespace railvib::test;
@@ -33,39 +34,6 @@ void WriteText(const fs::path& p, const std::string& text) {
   out << text;
 }
 
-std::vector<std::string> SplitLine(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) {
-      out.push_back(cell);
-      cell.clear();
-    } else {
-      cell += c;
-    }
-  }
-  out.push_back(cell);
-  return out;
-}
-
-std::vector<std::map<std::string, std::string>> Rows(const std::string& text) {
-  std::stringstream ss(text);
-  std::string line;
-  std::getline(ss, line);
-  const auto header = SplitLine(line);
-  std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(ss, line)) {
-    if (line.empty()) continue;
-    const auto cells = SplitLine(line);
-    REQUIRE(cells.size() == header.size());
-    std::map<std::string, std::string> row;
-    for (std::size_t i = 0; i < header.size(); ++i) row[header[i]] = cells[i];
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 void CheckInputError(const Run& r, const std::vector<std::string>& parts) {
   INFO(r.output());
@@ -80,10 +48,10 @@ std::string Input(const std::string& body) { return "[[input]]\n" + body + "\n";
 TEST_CASE("assess: bad uncertainty inputs exit 2 naming the file, input, field, value and range", "[cli][assess]") {
   TempDir tmp;
   const std::string head = "kind = \"uncertainty\"\nname = \"bad\"\n";
-  auto run_with = [&](const std::string& name, const std::string& inputs, const std::string& extra = "") {
+  auto run_with = [&](const std::string& name, const std::string& inputs, const std::string& extra = " --samples 4") {
     const fs::path f = tmp.path() / (name + ".toml");
     WriteText(f, head + inputs);
-    return tmp.RunCli("assess --uncertainty " + f.string() + " --samples 4" + kCoarse + extra);
+    return tmp.RunCli("assess --uncertainty " + f.string() + kCoarse + extra);
   };
   CheckInputError(run_with("unknown_key", Input("key = \"site:soil.half_space.stiffness_Pa\"\ndistribution = \"normal\"\nmean = 1\nsd = 0.1")),
                   {"unknown_key.toml: input[0] (site:soil.half_space.stiffness_Pa)", "stiffness_Pa", "does not exist"});
@@ -107,7 +75,7 @@ TEST_CASE("assess: bad uncertainty inputs exit 2 naming the file, input, field, 
                   {"field.toml: input[0]", "unknown field 'sd'"});
   const std::string good = Input("key = \"unevenness:level_factor\"\ndistribution = \"uniform\"\nlow = 0.5\nhigh = 1.5");
   CheckInputError(run_with("zero", good, " --samples 0"), {"--samples 0", "at least 1"});
-  CheckInputError(run_with("method", good, " --method sobol"), {"--method"});
+  CheckInputError(run_with("method", good, " --samples 4 --method sobol"), {"--method"});
   const Run missing = tmp.RunCli("assess --uncertainty no_such_study" + kCoarse);
   CheckInputError(missing, {"unknown uncertainty preset 'no_such_study'", "soil_track_vehicle"});
   // Nothing was written by any of them.

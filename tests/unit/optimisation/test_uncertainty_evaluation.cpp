@@ -88,8 +88,9 @@ TEST_CASE("Soil scale: E and rho times s give 1/s times the velocity of the unsc
   CHECK(stats.num_sites == 1);
   CHECK(stats.num_soil_scaled == 1);
   // The Green's tables of the two soils are computed numerically on their own grids: their
-  // agreement is the tables' accuracy, not round-off (measured 2026-12-17: see the INFO).
-  constexpr double kGreensAccuracy = 1e-6;
+  // agreement is the tables' accuracy, not round-off: measured 9.0e-9 of the PPV
+  // (2026-12-17), so 1e-7 leaves a margin of 11.
+  constexpr double kGreensAccuracy = 1e-7;
   const double diff = MaxAbsDiff(direct.velocity, via[1].velocity) / direct.indicators.ppv;
   INFO("max |v_direct - v_scaled| / PPV = " << diff);
   CHECK(diff < kGreensAccuracy);
@@ -219,6 +220,7 @@ TEST_CASE("1 % spreads on E and the wheelset mass: mean and variance of ln(PPV) 
   constexpr double kLinearisationVar = 0.02, kLinearisationMean = 1e-3;
   const double mean_fo = ln_ppv(kN) + el_e * (mean_of(ln_e) - std::log(e0)) + el_m * (mean_of(ln_m) - std::log(m0));
   const double var_fo_s = el_e * el_e * cov(ln_e, ln_e) + el_m * el_m * cov(ln_m, ln_m) + 2 * el_e * el_m * cov(ln_e, ln_m);
+  INFO("first order with the samples' input moments: mean " << mean_fo << ", var " << var_fo_s);
   CHECK(std::abs(mean_mc - mean_fo) <= kLinearisationMean);
   CHECK(var_mc == Approx(var_fo_s).epsilon(kLinearisationVar));
 }
