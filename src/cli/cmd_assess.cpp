@@ -198,7 +198,9 @@ void PlotExceedance(const StudyInfo& info, const std::vector<SampleRow>& rows, c
     for (const auto& r : rows) limits.insert(r.crit_limit[c]);
     std::vector<double> drawn(limits.begin(), limits.end());
     if (drawn.size() > 2) drawn = {drawn.front(), drawn.back()};
-    panel_for(info.criteria[c] + " (" + info.criteria_metric[c] + ")",
+    const bool din2 = info.criteria_standard[c] == "din4150-2";
+    panel_for(info.criteria[c] + " (" + info.criteria_metric[c] +
+                  (din2 ? "; the verdict is the whole rule: KB_Fmax against A_u, A_o, then KB_FTr against A_r)" : ")"),
               info.criteria_in_vdb[c] ? "VdB" : "m/s", [c](const SampleRow& r) { return r.crit_value[c]; }, drawn);
   }
   io::RenderFigure(fig, path);

@@ -183,6 +183,7 @@ optimisation::UncertainSample SampleCase(const UncertaintySpec& spec, const Stud
   if (values.size() != spec.inputs.size()) throw InternalError("SampleCase: one value per input");
   optimisation::UncertainSample s;
   s.seed = base.seed;
+  s.index = sample_index;
   std::vector<std::string> set_site = base.set_site, set_vehicle = base.set_vehicle;
   std::vector<std::size_t> site_inputs, vehicle_inputs;
   for (std::size_t j = 0; j < values.size(); ++j) {

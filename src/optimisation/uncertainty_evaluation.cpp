@@ -124,7 +124,12 @@ UncertaintyRunStats EvaluateSamples(
     c.seed = s.seed;
     c.track_spectra = false;
     if (full && s.level_factor != 1.0) c.profile = ScaledProfile(g.site, s.seed, s.level_factor);
-    screening::ScreeningResult r = screen.Run(s.vehicle, c);
+    screening::ScreeningResult r;
+    try {
+      r = screen.Run(s.vehicle, c);
+    } catch (const ConfigError& e) {  // e.g. a soil so soft that the speed exceeds its Rayleigh speed
+      throw ConfigError("sample " + std::to_string(s.index) + ": " + e.what());
+    }
     ScaleReceiverResponse(r, g.scales[k]);
     on_result(g.samples[k], r);
   };

@@ -54,6 +54,7 @@ struct UncertainSample {
   vehicle::VehicleParams vehicle{};  ///< validated
   double level_factor{1.0};       ///< a: profile amplitudes times a, PSD times a² [-]
   std::uint64_t seed{1};          ///< the unevenness realisation
+  std::size_t index{};            ///< the study's sample index, for messages
 };
 
 struct UncertaintyRunSetup {
