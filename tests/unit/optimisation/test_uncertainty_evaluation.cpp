@@ -101,7 +101,7 @@ TEST_CASE("Soil scale: E and rho times s give 1/s times the velocity of the unsc
   CHECK(MaxAbsDiff(via[1].velocity * kS, via[0].velocity) <= kRoundOff * via[0].indicators.ppv);
 }
 
-TEST_CASE("Level factor: the PSD times a^2 and the response affine in a; a = 1 is the plain run",
+TEST_CASE("Level factor: the PSD times a^2 and the response affine in a, and a = 1 is the plain run",
           "[optimisation][uncertainty]") {
   const auto site = railvib::io::LoadSite("mevergnies");
   const auto vehicle = OneBogie();
