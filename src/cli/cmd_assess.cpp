@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <set>
 
 #include "assess_study.hpp"
@@ -402,7 +403,13 @@ void RunAssess(const AssessCliOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   RunInfo run;
   run.ran = true;
+  std::set<std::string> warnings;  // the screening's, e.g. a speed near a sample soil's Rayleigh speed
+  std::mutex warnings_mutex;
   run.stats = optimisation::EvaluateSamples(samples, setup, [&](std::size_t k, const screening::ScreeningResult& r) {
+    if (!r.warnings.empty()) {
+      const std::lock_guard lock(warnings_mutex);
+      for (const auto& w : r.warnings) warnings.insert(w);
+    }
     for (std::size_t d = 0; d < r.receivers.size(); ++d) {
       const auto& rr = r.receivers[d];
       SampleRow& row = rows[k * distances.size() + d];
@@ -424,6 +431,7 @@ void RunAssess(const AssessCliOptions& o) {
     }
   });
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const auto& w : warnings) std::cerr << "warning (some samples): " << w << "\n";
   // The soil scale of each sample, as the evaluation applied it.
   for (std::size_t k = 0; k < indices.size(); ++k) {
     site::SiteParams s = samples[k].site;
