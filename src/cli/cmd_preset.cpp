@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "railvib/io/uncertainty_loader.hpp"
 #include "commands.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/io/atomic_file.hpp"
@@ -79,6 +80,11 @@ void RegisterPreset(CLI::App& app) {
       assessment::CriteriaSet set;
       const auto standard = io::ParseCriteriaInto(io::ReadTextFile(check_file), check_file, set);
       std::cout << check_file << ": valid criteria file for standard " << assessment::StandardName(standard) << "\n";
+      return;
+    }
+    if (io::IsUncertaintyFile(check_file)) {  // presets/uncertainty/*.toml, `railvib assess --uncertainty`
+      const auto u = io::LoadUncertainty(check_file);
+      std::cout << u.display << ": valid uncertainty file '" << u.name << "' (" << u.inputs.size() << " inputs; their keys are checked against the presets by railvib assess)\n";
       return;
     }
     const Resolved r = ResolveAnyKind(check_file);

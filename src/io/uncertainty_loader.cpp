@@ -132,6 +132,17 @@ std::vector<std::string> BuiltinUncertaintyNames() {
   return out;
 }
 
+bool IsUncertaintyFile(const std::string& name_or_path) {
+  const auto names = BuiltinUncertaintyNames();
+  if (std::find(names.begin(), names.end(), name_or_path) != names.end()) return true;
+  if (!std::filesystem::is_regular_file(name_or_path)) return false;
+  try {
+    return TomlTable::FromText(ReadTextFile(name_or_path), name_or_path).String("kind", "") == "uncertainty";
+  } catch (const ConfigError&) {
+    return false;
+  }
+}
+
 UncertaintySpec LoadUncertainty(const std::string& name_or_path) {
   if (name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".toml") ||
       std::filesystem::exists(name_or_path)) {

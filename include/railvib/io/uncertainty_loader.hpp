@@ -61,6 +61,9 @@ UncertaintySpec ParseUncertainty(const std::string& text, const std::string& dis
 /// @throws ConfigError listing the built-in names.
 UncertaintySpec LoadUncertainty(const std::string& name_or_path);
 std::vector<std::string> BuiltinUncertaintyNames();
+/// Whether `name_or_path` is a built-in uncertainty preset or a file that declares
+/// kind = "uncertainty" (for `railvib preset check`); false for anything unreadable.
+bool IsUncertaintyFile(const std::string& name_or_path);
 
 /// The study's base case: the presets and the command's own overrides.
 struct StudyBase {

@@ -78,6 +78,13 @@ TEST_CASE("assess: bad uncertainty inputs exit 2 naming the file, input, field, 
   CheckInputError(run_with("method", good, " --samples 4 --method sobol"), {"--method"});
   const Run missing = tmp.RunCli("assess --uncertainty no_such_study" + kCoarse);
   CheckInputError(missing, {"unknown uncertainty preset 'no_such_study'", "soil_track_vehicle"});
+  // The built-in examples are valid uncertainty files (preset check), a bad one is not.
+  for (const char* name : {"soil_track_vehicle", "vehicle_unevenness"}) {
+    const Run ok = tmp.RunCli(std::string("preset check ") + name);
+    CHECK(ok.exit_code == 0);
+    CHECK(Contains(ok.out, "valid uncertainty file"));
+  }
+  CHECK(tmp.RunCli("preset check " + (tmp.path() / "negative_sd.toml").string()).exit_code == 2);
   // Nothing was written by any of them.
   CHECK(!fs::exists(tmp.path() / "out"));
 }
