@@ -52,6 +52,7 @@ struct AssessCliOptions {
   std::string shard;
   std::string combine;
   int threads{0};
+  bool cache_every_site{false};
   std::string out;
   bool force{false};
   bool json{false};
@@ -349,6 +350,7 @@ void RunAssess(const AssessCliOptions& o) {
   setup.distances = distances;
   setup.excitation = excitation;
   setup.num_workers = o.threads;
+  setup.cache_single_sample_sites = o.cache_every_site;
   setup.reference_density = base_site.soil.half_space.density;
   {
     screening::ScreeningCase c;
@@ -483,6 +485,9 @@ void RegisterAssess(CLI::App& app) {
   cmd->add_option("--combine", o.combine,
                   "recompute the statistics from the shards' directories DIR1,DIR2,... (their samples.csv)");
   cmd->add_option("--threads", o.threads, "worker threads (0: the hardware's)")->capture_default_str();
+  cmd->add_flag("--cache-every-site", o.cache_every_site,
+                "also keep the disk cache for sites that only one sample uses (tens of MB each; off: they "
+                "are built without reading or writing it)");
   cmd->add_option("--out,-o", o.out,
                   "output directory: study.csv, samples.csv, summary.csv, exceedance.csv, ranking.csv");
   cmd->add_flag("--force", o.force, "allow --out to replace a directory railvib wrote");

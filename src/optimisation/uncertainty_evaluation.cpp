@@ -149,7 +149,9 @@ UncertaintyRunStats EvaluateSamples(
         }
         if (screen_group != ch.group) {
           screen.reset();
-          screen = std::make_unique<screening::Screening>(g.site, settings);
+          screening::ScreeningSettings st = settings;
+          st.use_disk_cache = settings.use_disk_cache && (setup.cache_single_sample_sites || g.samples.size() > 1);
+          screen = std::make_unique<screening::Screening>(g.site, st);
           screen_group = ch.group;
           ++screenings;
         }

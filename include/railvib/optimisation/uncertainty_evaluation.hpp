@@ -31,6 +31,11 @@
 // Not used (not exact): interpolation between sites; a study that varies E, rho or the
 // pad stiffness continuously builds one Screening per sample.
 //
+// Disk cache. A site that only one sample uses runs without the disk cache (unless
+// cache_single_sample_sites): nothing is read or written for it, so its Green's table is
+// built even when the soil is the base site's (a track-only study pays that, about 3 s a
+// sample). Results are the same either way (screening.hpp).
+//
 // Determinism. Every Screening runs on one thread (num_threads = 1) and a worker builds
 // its own for its share of a group, so a sample's result does not depend on the number
 // of workers, on the order of the samples or on sharding.
@@ -67,6 +72,10 @@ struct UncertaintyRunSetup {
   /// half-space density, a constant of the study (not of the samples drawn).
   double reference_density{};
   bool soil_scaling{true};                  ///< use the soil-scale shortcut
+  /// Keep the disk cache (settings.use_disk_cache) for sites that only one sample uses
+  /// too. Off by default: such a site's Green's table and transfers (tens of MB) would be
+  /// written once and never read, and a study of 1000 soils would leave tens of GB.
+  bool cache_single_sample_sites{false};
   ProgressFn progress{};                    ///< fraction of the samples done
 };
 
