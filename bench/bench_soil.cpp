@@ -2,7 +2,8 @@
 // Mevergnies soil ([Kouroussis2015] Table 4: E = 129 MPa, rho = 1600 kg/m^3, nu = 0.3,
 // viscous beta = 4e-4 s) over 0.5-150 m and 0-100 Hz at df = 0.05 Hz (target < 2 s on
 // 2 cores), its load from the disk cache (target < 20 ms), and the screening's hot call
-// (G at ~300 sleeper distances for one frequency).
+// (G at ~300 sleeper distances for one frequency); and one frequency's row of the layered
+// test site's remainder table (the layered cold run's inner loop).
 //
 //   build-soil/bench/bench_soil --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -11,6 +12,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "railvib/soil/greens_function.hpp"
 #include "railvib/soil/greens_table.hpp"
 
 using namespace railvib;
@@ -85,6 +87,37 @@ void BM_GreensTableLookup(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<long long>(state.iterations() * r.size()));
 }
 BENCHMARK(BM_GreensTableLookup)->Unit(benchmark::kMicrosecond);
+
+/// The layered test site's soil (presets/sites/mevergnies_layered.toml): a 3 m top layer,
+/// c_S = 105 m/s, over the Mevergnies half-space.
+SoilParams MevergniesLayered() {
+  SoilParams s = Mevergnies();
+  SoilLayerParams top = s.half_space;
+  top.thickness = 3.0;
+  top.young_modulus = 50e6;
+  top.density = 1700.0;
+  top.poisson_ratio = 0.33;
+  s.layers.push_back(top);
+  return s;
+}
+
+// One row of the layered site's remainder table at the top frequency, 100 Hz: its 6000
+// distances (0.5-250 m at the table's step, c_R / (24 f)) by the Hankel sums of
+// EvaluateUniform (the transform of uniform_hankel_sum.hpp), the inner loop of the
+// layered cold run's table. The remainder interpolant of the frequency is rebuilt each
+// time (EvaluateUniform drops it), as in a table build.
+void BM_LayeredRemainderRow(benchmark::State& state) {
+  const GreensFunction g(MevergniesLayered());
+  const double f = static_cast<double>(state.range(0));
+  const double dr = 98.0 / f / 24.0;
+  std::vector<Complex> out(static_cast<std::size_t>(250.0 / dr));
+  for (auto _ : state) {
+    g.EvaluateUniform(2.0 * 3.141592653589793 * f, 0.5, dr, out, GreensPart::kRemainder);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["rows"] = static_cast<double>(out.size());
+}
+BENCHMARK(BM_LayeredRemainderRow)->Arg(25)->Arg(100)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -11,12 +11,11 @@
 #include <numbers>
 #include <sstream>
 
-#include <Eigen/Dense>
-
 #include "bessel.hpp"
 #include "layered_kernel.hpp"
 #include "layered_poles.hpp"
 #include "remainder_interpolant.hpp"
+#include "uniform_hankel_sum.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/soil/greens_split.hpp"
 
@@ -648,9 +647,20 @@ GreensSplit GreensFunction::Split(double omega) const {
 }
 
 Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const {
+  Complex out;
+  MixedRemainder(kx, std::span<const double>(&y, 1), omega, std::span<Complex>(&out, 1));
+  return out;
+}
+
+void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, double omega,
+                                    std::span<Complex> out) const {
   CheckOmega(omega);
-  if (!(y > 0.0) || !std::isfinite(y)) CheckDistance(y);
-  if (omega == 0.0 && !layered()) return 0.0;  // Boussinesq: the split is all of g
+  RAILVIB_DEMAND(ys.size() == out.size() && !ys.empty() && ys.size() <= kMaxMixedDistances,
+                 "MixedRemainder: 1 .. kMaxMixedDistances distances, as many outputs");
+  for (double y : ys)
+    if (!(y > 0.0) || !std::isfinite(y)) CheckDistance(y);
+  std::fill(out.begin(), out.end(), Complex(0.0, 0.0));
+  if (omega == 0.0 && !layered()) return;  // Boussinesq: the split is all of g
   const Impl& im = *impl_;
   const auto f = im.MakeFrequency(im.EffectiveOmega(omega));
   kx = std::abs(kx);
@@ -660,7 +670,18 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
   double k_w = f.layers.empty() ? f.max_kr_re : internal::kPoleSearchMargin * f.max_kr_re;
   for (const GreensPole& p : f.sub.poles) k_w = std::max(k_w, p.wavenumber.real());
   constexpr double kEvanescentExponent = 40.0;  // e^{-40} = 4e-18 of the static scale
-  if (kx > k_w && std::sqrt(kx * kx - k_w * k_w) * y > kEvanescentExponent) return 0.0;
+  // The distances whose integral is not negligible (`at[n]`: their index in ys).
+  std::array<double, kMaxMixedDistances> yv{};
+  std::array<std::size_t, kMaxMixedDistances> at{};
+  std::size_t ny = 0;
+  for (std::size_t n = 0; n < ys.size(); ++n)
+    if (!(kx > k_w && std::sqrt(kx * kx - k_w * k_w) * ys[n] > kEvanescentExponent)) {
+      yv[ny] = ys[n];
+      at[ny++] = n;
+    }
+  if (ny == 0) return;
+  const double y_min = *std::min_element(yv.begin(), yv.begin() + ny);
+  const double y_max = *std::max_element(yv.begin(), yv.begin() + ny);
   auto h_at = [&](double q) { return im.Remainder(std::sqrt(kx * kx + q * q), f); };
   // Breakpoints: the half-space's branch points (square-root type in q too).
   std::vector<std::pair<double, bool>> bp = {{0.0, false}};  // (q, singular)
@@ -668,7 +689,7 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
     if (kc > kx) bp.push_back({std::sqrt(kc * kc - kx * kx), true});
   // Q: where h has decayed (h = O(k^-5) beyond a few k_S), and Q y >= 30 so that the
   // integration-by-parts tail is asymptotic.
-  double q_max = std::max(12.0 * std::max(kx, f.max_ks_re), 30.0 / y);
+  double q_max = std::max(12.0 * std::max(kx, f.max_ks_re), 30.0 / y_min);
   if (!f.layers.empty()) {
     double h_min = f.layers.front().thickness;
     for (const auto& l : f.layers) h_min = std::min(h_min, l.thickness);
@@ -688,7 +709,8 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
   // A Gauss rule of n nodes integrates e^{i q y} over a width W to round-off once
   // n > W y / 2 + 15, so W y <= kWidePanelPhase keeps a wide panel and its halves
   // accurate; W is also held below the distance to the nearest singularity. Elsewhere
-  // panels of pi/y.
+  // panels of pi/y. With several distances, the panels are the largest one's (finer
+  // than the others need) and a panel is accepted when every distance's integral is.
   double wide_from = q_max, wide_distance = 0.0;
   if (bp.size() == 2 && kx > kSmoothMargin * k_w) {
     wide_from = 0.0;
@@ -698,50 +720,79 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
     wide_from = 2.0 * wide_distance;
     bp.insert(bp.end() - 1, {wide_from, false});
   }
-  const double wide_width = std::min(kWidePanelPhase / y, std::max(kPi / y, wide_distance));
-  Complex sum = 0.0;
+  const double wide_width = std::min(kWidePanelPhase / y_max, std::max(kPi / y_max, wide_distance));
+  using Vals = std::array<Complex, kMaxMixedDistances>;
+  using Abs = std::array<double, kMaxMixedDistances>;
+  Vals sum{};
   std::vector<double> k_nodes, w_nodes;
   // Integrates h(sqrt(kx^2+q^2)) cos(q y) over a panel (nodes of Impl::PanelNodes in q).
   // A layered kernel carries round-off of about kLayeredRoundOff relative to |g| (the
   // P/SV basis, layered_kernel.hpp), which the subtraction h = g - s keeps: a panel whose
   // halves agree to that level of sum |w g| is converged as far as double precision allows.
-  // (A half-space's closed form has no such floor: abs_g stays 0.)
+  // (A half-space's closed form has no such floor.)
   constexpr double kLayeredRoundOff = 1e-12;  // [-]
   const bool layered_floor = !f.layers.empty();
-  double abs_g = 0.0;  // sum |w g cos| of the last panel (layered only)
-  auto panel = [&](const Panel& p) {
+  auto nodes_of = [&](const Panel& p) {
     k_nodes.clear();
     w_nodes.clear();
     Impl::PanelNodes(p, p.a >= wide_from ? im.gauss_wide : im.gauss, k_nodes, w_nodes);
-    Complex v = 0.0;
-    abs_g = 0.0;
+  };
+  auto panel = [&](const Panel& p) {
+    nodes_of(p);
+    Vals v{};
     for (std::size_t i = 0; i < k_nodes.size(); ++i) {
-      const double c = std::cos(k_nodes[i] * y);
-      double g_abs = 0.0;
-      v += w_nodes[i] * im.Remainder(std::sqrt(kx * kx + k_nodes[i] * k_nodes[i]), f, layered_floor ? &g_abs : nullptr) * c;
-      if (layered_floor) abs_g += w_nodes[i] * g_abs * std::abs(c);
+      const Complex wh = w_nodes[i] * im.Remainder(std::sqrt(kx * kx + k_nodes[i] * k_nodes[i]), f);
+      for (std::size_t n = 0; n < ny; ++n) v[n] += wh * std::cos(k_nodes[i] * yv[n]);
     }
     return v;
   };
-  std::function<Complex(const Panel&, Complex, int)> refine = [&](const Panel& p, Complex whole, int depth) {
+  // sum |w g cos| over a panel's nodes: the round-off floor, needed only where a panel
+  // misses the absolute tolerance (so computed then).
+  auto abs_g_of = [&](const Panel& p) {
+    nodes_of(p);
+    Abs a{};
+    for (std::size_t i = 0; i < k_nodes.size(); ++i) {
+      double g_abs = 0.0;
+      (void)im.Remainder(std::sqrt(kx * kx + k_nodes[i] * k_nodes[i]), f, &g_abs);
+      for (std::size_t n = 0; n < ny; ++n) a[n] += w_nodes[i] * g_abs * std::abs(std::cos(k_nodes[i] * yv[n]));
+    }
+    return a;
+  };
+  std::function<Vals(const Panel&, const Vals&, int)> refine = [&](const Panel& p, const Vals& whole, int depth) {
     const auto [l, r] = Impl::Split(p);
-    const Complex a = panel(l);
-    const double abs_a = abs_g;
-    const Complex b = panel(r);
-    const double err_tol = std::max(tol * (p.b - p.a) / q_max, kLayeredRoundOff * (abs_a + abs_g));
-    if (std::norm(a + b - whole) <= err_tol * err_tol || depth >= im.opt.max_bisections) return a + b;
-    return refine(l, a, depth + 1) + refine(r, b, depth + 1);
+    const Vals a = panel(l);
+    const Vals b = panel(r);
+    Vals ab{};
+    const double abs_tol = tol * (p.b - p.a) / q_max;
+    bool converged = true;
+    for (std::size_t n = 0; n < ny; ++n) {
+      ab[n] = a[n] + b[n];
+      converged = converged && std::norm(ab[n] - whole[n]) <= abs_tol * abs_tol;
+    }
+    if (!converged && layered_floor) {
+      const Abs abs_a = abs_g_of(l), abs_b = abs_g_of(r);
+      converged = true;
+      for (std::size_t n = 0; n < ny; ++n) {
+        const double err_tol = std::max(abs_tol, kLayeredRoundOff * (abs_a[n] + abs_b[n]));
+        converged = converged && std::norm(ab[n] - whole[n]) <= err_tol * err_tol;
+      }
+    }
+    if (converged || depth >= im.opt.max_bisections) return ab;
+    const Vals left = refine(l, a, depth + 1), right = refine(r, b, depth + 1);
+    for (std::size_t n = 0; n < ny; ++n) ab[n] = left[n] + right[n];
+    return ab;
   };
   for (std::size_t i = 0; i + 1 < bp.size(); ++i) {
     const double a = bp[i].first, b = bp[i + 1].first;
     if (!(b > a)) continue;
-    const double max_width = a >= wide_from ? wide_width : kPi / y;
+    const double max_width = a >= wide_from ? wide_width : kPi / y_max;
     const int n = std::max(1, static_cast<int>(std::ceil((b - a) / max_width)));
     for (int j = 0; j < n; ++j) {
       Panel p{a + (b - a) * j / n, j == n - 1 ? b : a + (b - a) * (j + 1) / n, 0};
       if (j == 0 && bp[i].second) p.sing = -1;
       if (j == n - 1 && bp[i + 1].second) p.sing = +1;
-      sum += refine(p, panel(p), 0);
+      const Vals v = refine(p, panel(p), 0);
+      for (std::size_t m = 0; m < ny; ++m) sum[m] += v[m];
     }
   }
   // Tail beyond Q by two integrations by parts: -h(Q) sin(Qy)/y - h'(Q) cos(Qy)/y^2
@@ -749,8 +800,11 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
   constexpr double kStep = 1e-4;
   const Complex h_q = h_at(q_max);
   const Complex dh = (h_at(q_max * (1.0 + kStep)) - h_at(q_max * (1.0 - kStep))) / (2.0 * kStep * q_max);
-  sum += -h_q * std::sin(q_max * y) / y - dh * std::cos(q_max * y) / (y * y);
-  return sum / kPi;
+  for (std::size_t n = 0; n < ny; ++n) {
+    const double y = yv[n];
+    sum[n] += -h_q * std::sin(q_max * y) / y - dh * std::cos(q_max * y) / (y * y);
+    out[at[n]] = sum[n] / kPi;
+  }
 }
 
 void GreensFunction::Evaluate(double omega, std::span<const double> r, std::span<Complex> out,
@@ -801,91 +855,20 @@ void GreensFunction::EvaluateUniform(double omega, double r0, double dr, std::sp
   constexpr std::size_t kRowsPerBlockMin = 24;
   constexpr std::size_t kMaxBlocks = 8;
   const std::size_t num_blocks = std::clamp<std::size_t>(n / kRowsPerBlockMin, 1, kMaxBlocks);
-  using Eigen::ArrayXd;
   const auto set = impl_->MakePanelSet(f, r0, r0 + static_cast<double>(n - 1) * dr);
   for (std::size_t b = 0; b < num_blocks; ++b) {
     const std::size_t i0 = n * b / num_blocks, i1 = n * (b + 1) / num_blocks;
     const double rb0 = r0 + static_cast<double>(i0) * dr;
     const double rb1 = r0 + static_cast<double>(i1 - 1) * dr;
     const Plan plan = impl_->MakePlan(f, set, rb0, rb1);
-    const Eigen::Index m = static_cast<Eigen::Index>(plan.k.size());
-    ArrayXd k = Eigen::Map<const ArrayXd>(plan.k.data(), m);
-    ArrayXd cr(m), ci(m);
-    for (Eigen::Index j = 0; j < m; ++j) {
-      cr[j] = plan.c[j].real();
-      ci[j] = plan.c[j].imag();
-    }
-    const ArrayXd inv_k = k.inverse();
-    const ArrayXd amp = inv_k.sqrt() / std::sqrt(kPi);  // sqrt(2/(pi k)) / sqrt(2)
-    ArrayXd wr(m), wi(m), zr(m), zi(m), jv(m), tmp(m);
-    for (Eigen::Index j = 0; j < m; ++j) {
-      wr[j] = std::cos(k[j] * dr);  // cos and sin of one argument: fused into sincos
-      wi[j] = std::sin(k[j] * dr);
-    }
-    // Nodes are sorted in k; those with k r < threshold use the series.
-    std::size_t split = plan.k.size();
-    constexpr std::size_t kResync = 64;  // rows between exact re-evaluations of e^{ikr}
+    const std::span<Complex> rows = out.subspan(i0, i1 - i0);
+    for (std::size_t i = i0; i < i1; ++i) rows[i - i0] = plan.Tail(r0 + static_cast<double>(i) * dr);
+    // A layered soil's rows by the transform (uniform_hankel_sum.hpp); a half-space's
+    // directly, which keeps their values bit for bit.
+    internal::UniformHankelSum(plan.k, plan.c, r0, dr, i0, rows, layered());
     for (std::size_t i = i0; i < i1; ++i) {
       const double r = r0 + static_cast<double>(i) * dr;
-      if ((i - i0) % kResync == 0) {
-        for (Eigen::Index j = 0; j < m; ++j) {
-          zr[j] = std::cos(k[j] * r);
-          zi[j] = std::sin(k[j] * r);
-        }
-      }
-      const double kt = internal::kAsymptoticThreshold / r;
-      while (split > 0 && plan.k[split - 1] >= kt) --split;
-      Complex sum = plan.Tail(r);
-      const Eigen::Index s = static_cast<Eigen::Index>(split);
-      if (s > 0) {
-        // Series part (k r < 12), Horner in t = (k r)^2 on the whole segment.
-        auto t = tmp.head(s);
-        t = k.head(s) * r;
-        t = t * t;
-        auto acc = jv.head(s);
-        acc.setConstant(internal::kJ0Series.c[internal::kJ0SeriesTerms - 1]);
-        for (int q = internal::kJ0SeriesTerms - 2; q >= 0; --q) acc = acc * t + internal::kJ0Series.c[q];
-        sum += Complex((cr.head(s) * acc).sum(), (ci.head(s) * acc).sum());
-      }
-      // Asymptotic part (k r >= 12), fused with the phasor update; four partial sums.
-      {
-        const double inv_r = 1.0 / r, amp_r = 1.0 / std::sqrt(r);
-        double* zr_p = zr.data();
-        double* zi_p = zi.data();
-        const double *wr_p = wr.data(), *wi_p = wi.data(), *ik_p = inv_k.data(),
-                     *am_p = amp.data(), *cr_p = cr.data(), *ci_p = ci.data();
-        using internal::kHankelA;
-        auto j0_at = [&](Eigen::Index j) {
-          const double ix = ik_p[j] * inv_r, u = ix * ix;
-          const double p = 1.0 + u * (-kHankelA[2] + u * (kHankelA[4] + u * (-kHankelA[6] + u * kHankelA[8])));
-          const double q = ix * (-kHankelA[1] + u * (kHankelA[3] + u * (-kHankelA[5] + u * (kHankelA[7] - u * kHankelA[9]))));
-          const double c = zr_p[j], sn = zi_p[j];
-          // cos(x - pi/4) = (cos x + sin x)/sqrt2, sin(x - pi/4) = (sin x - cos x)/sqrt2;
-          // the 1/sqrt2 is folded into amp.
-          return am_p[j] * amp_r * (p * (c + sn) - q * (sn - c));
-        };
-        double sr0 = 0.0, sr1 = 0.0, si0 = 0.0, si1 = 0.0;  // two independent partial sums
-        Eigen::Index j = s;
-        for (; j + 1 < m; j += 2) {
-          const double a0 = j0_at(j), a1 = j0_at(j + 1);
-          sr0 += cr_p[j] * a0;
-          si0 += ci_p[j] * a0;
-          sr1 += cr_p[j + 1] * a1;
-          si1 += ci_p[j + 1] * a1;
-        }
-        if (j < m) {
-          const double a0 = j0_at(j);
-          sr0 += cr_p[j] * a0;
-          si0 += ci_p[j] * a0;
-        }
-        sum += Complex(sr0 + sr1, si0 + si1);
-        for (Eigen::Index j = 0; j < m; ++j) {  // e^{ik(r+dr)} = e^{ikr} e^{ik dr}
-          const double c = zr_p[j];
-          zr_p[j] = c * wr_p[j] - zi_p[j] * wi_p[j];
-          zi_p[j] = c * wi_p[j] + zi_p[j] * wr_p[j];
-        }
-      }
-      out[i] = sum / kTwoPi;
+      out[i] = out[i] / kTwoPi;
       if (part == GreensPart::kFull) out[i] += f.sub.RealSpace(r);
     }
   }

@@ -107,19 +107,19 @@ struct GroundTransfer::Impl {
     }
   }
 
-  /// (1/L) sum_m [T(kappa_m, y+) + T(kappa_m, y-)] over the aliases kappa_m = kappa +
-  /// 2 pi m / L that are not negligible, for a mixed-domain term T.
+  /// (1/L) sum_m T(kappa_m) over the aliases kappa_m = kappa + 2 pi m / L that are not
+  /// negligible at the near seat y_near, for T(k_x) = a mixed-domain term summed over both seats.
   template <class Term>
-  Complex AliasSum(std::size_t k, double kappa, double y_near, double y_far, const Term& t) const {
+  Complex AliasSum(std::size_t k, double kappa, double y_near, const Term& t) const {
     const double l = track.sleeper_spacing, step = 2.0 * kPi / l;
-    Complex sum = t(kappa, y_near) + t(kappa, y_far);
+    Complex sum = t(kappa);
     const double limit = wave_re[k] + kAliasExponent / y_near;  // |kappa_m| beyond: negligible
     for (int m = 1;; ++m) {
       const double kp = kappa + m * step, km = kappa - m * step;
       const bool use_p = std::abs(kp) < limit, use_m = std::abs(km) < limit;
       if (!use_p && !use_m) break;
-      if (use_p) sum += t(kp, y_near) + t(kp, y_far);
-      if (use_m) sum += t(km, y_near) + t(km, y_far);
+      if (use_p) sum += t(kp);
+      if (use_m) sum += t(km);
     }
     return sum / l;
   }
@@ -128,7 +128,7 @@ struct GroundTransfer::Impl {
     const GreensSplit& s = splits[k];
     if (std::abs(kappa) > wave_re[k] + cut_exponent / y_near && std::abs(kappa) < kPi / track.sleeper_spacing)
       return 0.0;
-    return AliasSum(k, kappa, y_near, y_far, [&](double kx, double y) { return s.Mixed(kx, y); });
+    return AliasSum(k, kappa, y_near, [&](double kx) { return s.Mixed(kx, y_near) + s.Mixed(kx, y_far); });
   }
 
 };
@@ -260,8 +260,14 @@ Complex GroundTransfer::Floquet(std::size_t k, double d, double kappa) const {
   im.CheckCall(k, d);
   const double omega = 2.0 * kPi * im.df * static_cast<double>(k);
   const double y_near = d - 0.5 * im.track.track_gauge, y_far = d + 0.5 * im.track.track_gauge;
-  const Complex remainder = im.AliasSum(k, kappa, y_near, y_far, [&](double kx, double y) {
-    return im.greens->MixedRemainder(kx, y, omega);
+  // A layered soil's remainder at both seats from one pass over the q nodes (its kernel
+  // is the cost); a half-space's seat by seat.
+  const Complex remainder = im.AliasSum(k, kappa, y_near, [&](double kx) {
+    if (!im.greens->layered()) return im.greens->MixedRemainder(kx, y_near, omega) + im.greens->MixedRemainder(kx, y_far, omega);
+    const double y[2] = {y_near, y_far};
+    Complex w[2];
+    im.greens->MixedRemainder(kx, y, omega, w);
+    return w[0] + w[1];
   });
   return im.Analytic(k, kappa, y_near, y_far) + remainder;
 }

@@ -155,6 +155,13 @@ class GreensFunction {
   /// is smooth, whereas a real-space sum of G_h cancels to a few per mille of its terms.
   /// @param y > 0 [m]; omega > 0 [rad/s].
   Complex MixedRemainder(double kx, double y, double omega) const;
+  /// The same at several distances y[n] and one k_x (the two rail seats of a sleeper):
+  /// the remainder is evaluated once per node, on the panels of the largest y (finer than
+  /// the others need), and a panel is accepted once every distance's integral is.
+  /// Equal to the single-distance form for one y. @pre 1 <= y.size() <= kMaxMixedDistances,
+  /// out.size() == y.size().
+  static constexpr std::size_t kMaxMixedDistances = 2;
+  void MixedRemainder(double kx, std::span<const double> y, double omega, std::span<Complex> out) const;
 
   /// Kernel g(k, omega) [m^3/N] at real wavenumber k [rad/m] >= 0.
   Complex Kernel(double k, double omega) const;

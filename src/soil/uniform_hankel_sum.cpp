@@ -1,0 +1,316 @@
+// Fast Hankel sums on a uniform distance grid; see uniform_hankel_sum.hpp.
+#include "uniform_hankel_sum.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "bessel.hpp"
+#include "railvib/core/complex_fft.hpp"
+
+namespace railvib::soil::internal {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+constexpr int kTerms = 10;  // Hankel's expansion to the x^-9 term (bessel.hpp)
+
+// Gaussian gridding: oversampling ratio R = 2 and kSpread grid points on each side of a
+// node; Greengard & Lee's error estimate e^{-pi kSpread (R - 1)/(R - 1/2)} is 1e-11 for 12
+// (measured against the direct sum: test_greens_function.cpp).
+constexpr int kSpread = 12;
+constexpr double kOversampling = 2.0;
+// A term m of the expansion is dropped for a node where a_m (k r_a)^-m, relative to the
+// leading term 1, is below this (the expansion itself stops at 1e-9 relative at x = 12).
+constexpr double kTermFloor = 1e-15;
+// Rows between exact re-evaluations of the recurred phasors e^{ikr} of the direct sum.
+constexpr std::size_t kResync = 64;
+// The transform pays where its cost (spreading, FFTs) is below the direct sum's; these
+// are the relative costs per node-row pair of the direct sum, per grid point of the
+// spreading and per N log2 N of an FFT (measured ratios on x86-64, bench_soil) [-].
+constexpr double kDirectCost = 6.0;
+constexpr double kSpreadCost = 1.0;
+constexpr double kFftCost = 2.5;
+// Smallest block of rows given to the transform [-].
+constexpr std::size_t kMinTransformRows = 64;
+
+/// The coefficients beta_m of P0 + i Q0 = sum_m beta_m x^-m (bessel.hpp's kHankelA, signs
+/// of A&S 9.2.9-10): m even p_m = (-1)^{m/2} a_m, m odd q_m = (-1)^{(m+1)/2} a_m.
+Complex Beta(int m) {
+  const double a = kHankelA[m];
+  if (m % 2 == 0) return (m / 2) % 2 == 0 ? a : -a;
+  return Complex(0.0, ((m + 1) / 2) % 2 == 0 ? a : -a);
+}
+
+/// Smallest 2^a 3^b 5^c >= n, even.
+std::size_t NiceSize(std::size_t n) {
+  n = std::max<std::size_t>(n, 2);
+  for (std::size_t m = n + (n % 2);; m += 2) {
+    std::size_t r = m;
+    for (std::size_t p : {2u, 3u, 5u})
+      while (r % p == 0) r /= p;
+    if (r == 1) return m;
+  }
+}
+
+struct Nodes {
+  const double* k;
+  const double* cr;
+  const double* ci;
+  const double* inv_k;
+  const double* amp;  ///< sqrt(1/(pi k))
+};
+
+/// out[i - a] += sum over nodes [0, m) of c_j J0(k_j r_i), rows a <= i < b: the series
+/// below k r = 12, the expansion with recurred phasors above (the operations, and so the
+/// round-off, of the table build before the transform: a half-space's tables use this alone).
+void DirectRows(const Nodes& nd, std::size_t m_nodes, double r0, double dr, std::size_t a, std::size_t b,
+                Complex* out) {
+  if (m_nodes == 0 || b <= a) return;
+  using Eigen::ArrayXd;
+  const auto m = static_cast<Eigen::Index>(m_nodes);
+  const Eigen::Map<const ArrayXd> k(nd.k, m), cr(nd.cr, m), ci(nd.ci, m);
+  ArrayXd wr(m), wi(m), zr(m), zi(m), jv(m), tmp(m);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    wr[j] = std::cos(k[j] * dr);  // cos and sin of one argument: fused into sincos
+    wi[j] = std::sin(k[j] * dr);
+  }
+  // Nodes [0, split) use the series at this row (k r < 12).
+  std::size_t split = m_nodes;
+  for (std::size_t i = a; i < b; ++i) {
+    const double r = r0 + static_cast<double>(i) * dr;
+    if ((i - a) % kResync == 0) {
+      for (Eigen::Index j = 0; j < m; ++j) {
+        zr[j] = std::cos(k[j] * r);
+        zi[j] = std::sin(k[j] * r);
+      }
+    }
+    const double kt = kAsymptoticThreshold / r;
+    while (split > 0 && nd.k[split - 1] >= kt) --split;
+    Complex sum = out[i - a];
+    const Eigen::Index s = static_cast<Eigen::Index>(split);
+    if (s > 0) {
+      // Series part (k r < 12), Horner in t = (k r)^2 on the whole segment.
+      auto t = tmp.head(s);
+      t = k.head(s) * r;
+      t = t * t;
+      auto acc = jv.head(s);
+      acc.setConstant(kJ0Series.c[kJ0SeriesTerms - 1]);
+      for (int q = kJ0SeriesTerms - 2; q >= 0; --q) acc = acc * t + kJ0Series.c[q];
+      sum += Complex((cr.head(s) * acc).sum(), (ci.head(s) * acc).sum());
+    }
+    // Asymptotic part (k r >= 12), fused with the phasor update; two partial sums.
+    {
+      const double inv_r = 1.0 / r, amp_r = 1.0 / std::sqrt(r);
+      double* zr_p = zr.data();
+      double* zi_p = zi.data();
+      const double *wr_p = wr.data(), *wi_p = wi.data(), *ik_p = nd.inv_k, *am_p = nd.amp, *cr_p = nd.cr,
+                   *ci_p = nd.ci;
+      auto j0_at = [&](Eigen::Index j) {
+        const double ix = ik_p[j] * inv_r, u = ix * ix;
+        const double p = 1.0 + u * (-kHankelA[2] + u * (kHankelA[4] + u * (-kHankelA[6] + u * kHankelA[8])));
+        const double q = ix * (-kHankelA[1] + u * (kHankelA[3] + u * (-kHankelA[5] + u * (kHankelA[7] - u * kHankelA[9]))));
+        const double c = zr_p[j], sn = zi_p[j];
+        // cos(x - pi/4) = (cos x + sin x)/sqrt2, sin(x - pi/4) = (sin x - cos x)/sqrt2;
+        // the 1/sqrt2 is folded into amp.
+        return am_p[j] * amp_r * (p * (c + sn) - q * (sn - c));
+      };
+      double sr0 = 0.0, sr1 = 0.0, si0 = 0.0, si1 = 0.0;  // two independent partial sums
+      Eigen::Index j = s;
+      for (; j + 1 < m; j += 2) {
+        const double a0 = j0_at(j), a1 = j0_at(j + 1);
+        sr0 += cr_p[j] * a0;
+        si0 += ci_p[j] * a0;
+        sr1 += cr_p[j + 1] * a1;
+        si1 += ci_p[j + 1] * a1;
+      }
+      if (j < m) {
+        const double a0 = j0_at(j);
+        sr0 += cr_p[j] * a0;
+        si0 += ci_p[j] * a0;
+      }
+      sum += Complex(sr0 + sr1, si0 + si1);
+      for (Eigen::Index j = 0; j < m; ++j) {  // e^{ik(r+dr)} = e^{ikr} e^{ik dr}
+        const double c = zr_p[j];
+        zr_p[j] = c * wr_p[j] - zi_p[j] * wi_p[j];
+        zi_p[j] = c * wi_p[j] + zi_p[j] * wr_p[j];
+      }
+    }
+    out[i - a] = sum;
+  }
+}
+
+/// out[i - a] += the expansion's sum over the nodes `far` (all with k r_a >= 12) at rows
+/// a <= i < b, by Gaussian gridding (file comment).
+void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double r0, double dr, std::size_t a,
+                   std::size_t b, Complex* out) {
+  const std::size_t rows = b - a;
+  const std::size_t modes = NiceSize(rows);
+  const auto grid_n = static_cast<std::size_t>(kOversampling * static_cast<double>(modes));
+  const double h = kTwoPi / static_cast<double>(grid_n);
+  const double tau = kPi * kSpread / (static_cast<double>(modes) * static_cast<double>(modes) * kOversampling *
+                                      (kOversampling - 0.5));
+  const double half = static_cast<double>(modes / 2);
+  const double r_c = r0 + (static_cast<double>(a) + half) * dr;  // row of mode 0
+  const double r_a = r0 + static_cast<double>(a) * dr;
+  const std::size_t nf = far.size();
+  constexpr int kWidth = 2 * kSpread;
+  // Spreading weights e^{-(xi_l - x_j)^2/(4 tau)} at l = l0_j + p, p = 1 - kSpread .. kSpread.
+  std::vector<double> weight(nf * kWidth);
+  std::vector<std::size_t> start(nf);
+  std::vector<double> e3(kWidth);
+  for (int p = 0; p < kWidth; ++p) {
+    const double s = (p + 1 - kSpread) * h;
+    e3[static_cast<std::size_t>(p)] = std::exp(-s * s / (4.0 * tau));
+  }
+  // Base strengths c_j e^{i k_j r_c} k_j^-1/2 (and with conj(c_j)), and the per-term factor.
+  std::vector<Complex> base_a(nf), base_b(nf);
+  std::vector<double> xa(nf);  // k_j r_a: the terms each node needs
+  for (std::size_t n = 0; n < nf; ++n) {
+    const std::size_t j = far[n];
+    double x = std::fmod(nd.k[j] * dr, kTwoPi);
+    if (x < 0.0) x += kTwoPi;
+    auto l0 = static_cast<std::size_t>(x / h);
+    if (l0 >= grid_n) l0 = grid_n - 1;
+    const double delta = x - static_cast<double>(l0) * h;  // in [0, h)
+    const double e1 = std::exp(-delta * delta / (4.0 * tau)), e2 = std::exp(delta * h / (2.0 * tau));
+    // p = 1 - kSpread .. kSpread: w = e1 e2^p e3(p); e2^p by powers from p = 0 both ways.
+    double* w = weight.data() + n * kWidth;
+    double up = 1.0;
+    for (int p = 0; p <= kSpread; ++p) {
+      w[p + kSpread - 1] = e1 * up * e3[static_cast<std::size_t>(p + kSpread - 1)];
+      up *= e2;
+    }
+    double down = 1.0 / e2;
+    for (int p = -1; p >= 1 - kSpread; --p) {
+      w[p + kSpread - 1] = e1 * down * e3[static_cast<std::size_t>(p + kSpread - 1)];
+      down /= e2;
+    }
+    start[n] = (l0 + grid_n - (kSpread - 1)) % grid_n;
+    const Complex z = std::polar(nd.amp[j] * std::sqrt(kPi), nd.k[j] * r_c);  // k^-1/2 e^{ik r_c}
+    const Complex c(nd.cr[j], nd.ci[j]);
+    base_a[n] = c * z;
+    base_b[n] = std::conj(c) * z;
+    xa[n] = nd.k[j] * r_a;
+  }
+  std::vector<Complex> grid_a(grid_n), grid_b(grid_n);
+  std::vector<Complex> fa(rows), fb(rows);  // F_m^+ and F_m^- at the block's rows
+  std::vector<Complex> sum_m(rows, Complex(0.0, 0.0));
+  // r^-m for the rows, updated term by term.
+  std::vector<double> inv_r(rows), r_pow(rows, 1.0);
+  for (std::size_t i = 0; i < rows; ++i) inv_r[i] = 1.0 / (r0 + static_cast<double>(a + i) * dr);
+  std::vector<double> deconv(rows);
+  for (std::size_t i = 0; i < rows; ++i) {
+    const double mode = static_cast<double>(i) - half;
+    deconv[i] = std::exp(mode * mode * tau) / (static_cast<double>(grid_n) * std::sqrt(tau / kPi));
+  }
+  const Complex rot_p = std::polar(1.0, -0.25 * kPi), rot_m = std::polar(1.0, 0.25 * kPi);
+  std::vector<double> inv_k_pow(nf, 1.0);  // k_j^-m
+  for (int m = 0; m < kTerms; ++m) {
+    if (m > 0)
+      for (std::size_t n = 0; n < nf; ++n) inv_k_pow[n] *= nd.inv_k[far[n]];
+    std::fill(grid_a.begin(), grid_a.end(), Complex(0.0, 0.0));
+    std::fill(grid_b.begin(), grid_b.end(), Complex(0.0, 0.0));
+    bool any = false;
+    const double am = kHankelA[m];
+    for (std::size_t n = 0; n < nf; ++n) {
+      if (m > 0 && am * std::pow(xa[n], -m) < kTermFloor) continue;
+      any = true;
+      const Complex sa = base_a[n] * inv_k_pow[n], sb = base_b[n] * inv_k_pow[n];
+      const double* w = weight.data() + n * kWidth;
+      const std::size_t l0 = start[n];
+      if (l0 + kWidth <= grid_n) {
+        Complex* ga = grid_a.data() + l0;
+        Complex* gb = grid_b.data() + l0;
+        for (int p = 0; p < kWidth; ++p) {
+          ga[p] += w[p] * sa;
+          gb[p] += w[p] * sb;
+        }
+      } else {
+        for (int p = 0; p < kWidth; ++p) {
+          const std::size_t l = (l0 + static_cast<std::size_t>(p)) % grid_n;
+          grid_a[l] += w[p] * sa;
+          grid_b[l] += w[p] * sb;
+        }
+      }
+    }
+    if (!any) break;  // the terms' floors fall with m: no node needs a higher one
+    fft::ComplexDft(grid_a.data(), grid_n, fft::Direction::kBackward);
+    fft::ComplexDft(grid_b.data(), grid_n, fft::Direction::kBackward);
+    const Complex cp = rot_p * Beta(m), cm = rot_m * std::conj(Beta(m));
+    for (std::size_t i = 0; i < rows; ++i) {
+      const auto mode = static_cast<std::ptrdiff_t>(i) - static_cast<std::ptrdiff_t>(modes / 2);
+      const std::size_t l = mode >= 0 ? static_cast<std::size_t>(mode) : grid_n - static_cast<std::size_t>(-mode);
+      const Complex f_plus = grid_a[l] * deconv[i], f_minus = std::conj(grid_b[l]) * deconv[i];
+      sum_m[i] += r_pow[i] * (cp * f_plus + cm * f_minus);
+      r_pow[i] *= inv_r[i];
+    }
+  }
+  const double scale = std::sqrt(2.0 / kPi) * 0.5;
+  for (std::size_t i = 0; i < rows; ++i) out[i] += scale * std::sqrt(inv_r[i]) * sum_m[i];
+}
+
+}  // namespace
+
+void UniformHankelSum(std::span<const double> k, std::span<const Complex> c, double r0, double dr,
+                      std::size_t first, std::span<Complex> out, bool fast) {
+  const std::size_t m = k.size(), n = first + out.size();
+  if (m == 0 || out.empty()) return;
+  auto row = [&](std::size_t i) { return out.data() + (i - first); };
+  std::vector<double> cr(m), ci(m), inv_k(m), amp(m);
+  for (std::size_t j = 0; j < m; ++j) {
+    cr[j] = c[j].real();
+    ci[j] = c[j].imag();
+    inv_k[j] = 1.0 / k[j];
+    amp[j] = std::sqrt(inv_k[j]) / std::sqrt(kPi);  // sqrt(2/(pi k)) / sqrt(2)
+  }
+  const Nodes nd{k.data(), cr.data(), ci.data(), inv_k.data(), amp.data()};
+  if (!fast) {
+    DirectRows(nd, m, r0, dr, first, n, row(first));
+    return;
+  }
+  // Blocks of rows [a, b) with r_b <= 2 r_a (at least kMinTransformRows rows).
+  std::vector<std::size_t> far;
+  for (std::size_t a = first; a < n;) {
+    const double r_a = r0 + static_cast<double>(a) * dr;
+    std::size_t b = a + std::max<std::size_t>(kMinTransformRows, static_cast<std::size_t>(std::ceil(r_a / dr)));
+    if (b + kMinTransformRows > n) b = n;
+    b = std::min(b, n);
+    // Nodes with k r_a >= 12 (the expansion at every row of the block) go to the
+    // transform, the others stay direct.
+    const double kt = kAsymptoticThreshold / r_a;
+    far.clear();
+    std::vector<std::size_t> direct;
+    for (std::size_t j = 0; j < m; ++j) (k[j] >= kt ? far : direct).push_back(j);
+    const std::size_t rows = b - a;
+    const double modes = static_cast<double>(NiceSize(rows));
+    const double transform_cost =
+        static_cast<double>(far.size()) * kTerms * 2.0 * (2 * kSpread) * kSpreadCost +
+        kTerms * 2.0 * kFftCost * kOversampling * modes * std::log2(kOversampling * modes);
+    const double direct_cost = kDirectCost * static_cast<double>(far.size()) * static_cast<double>(rows);
+    if (rows < kMinTransformRows || far.empty() || transform_cost >= direct_cost) {
+      DirectRows(nd, m, r0, dr, a, b, row(a));
+    } else {
+      // The direct nodes: gathered in their order (the series switch is per node).
+      std::vector<double> dk(direct.size()), dcr(direct.size()), dci(direct.size()), dik(direct.size()),
+          damp(direct.size());
+      for (std::size_t q = 0; q < direct.size(); ++q) {
+        const std::size_t j = direct[q];
+        dk[q] = k[j];
+        dcr[q] = cr[j];
+        dci[q] = ci[j];
+        dik[q] = inv_k[j];
+        damp[q] = amp[j];
+      }
+      const Nodes dn{dk.data(), dcr.data(), dci.data(), dik.data(), damp.data()};
+      DirectRows(dn, direct.size(), r0, dr, a, b, row(a));
+      TransformRows(nd, far, r0, dr, a, b, row(a));
+    }
+    a = b;
+  }
+}
+
+}  // namespace railvib::soil::internal
