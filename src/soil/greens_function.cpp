@@ -204,16 +204,6 @@ struct GreensFunction::Impl {
     return f.interp && f.interp->ok() ? f.interp.get() : nullptr;
   }
 
-  /// Drops the interpolant of f's frequency from the memo (f keeps its own reference): for
-  /// callers that visit each frequency once (the table's EvaluateUniform), so that a
-  /// table build does not hold one interpolant per frequency.
-  void ForgetInterp(const Frequency& f) const {
-    if (f.layers.empty()) return;
-    std::lock_guard lock(interp_mutex);
-    auto it = interp_memo.lower_bound(f.omega * (1.0 - kSameOmega));
-    if (it != interp_memo.end() && it->first <= f.omega * (1.0 + kSameOmega)) interp_memo.erase(it);
-  }
-
   internal::RemainderInterpolant BuildInterp(const Frequency& f) const {
     std::vector<internal::RemainderInterpolant::Breakpoint> bp = {{f.half_space.kp.real(), true},
                                                                   {f.half_space.ks.real(), true}};
@@ -872,7 +862,6 @@ void GreensFunction::EvaluateUniform(double omega, double r0, double dr, std::sp
       if (part == GreensPart::kFull) out[i] += f.sub.RealSpace(r);
     }
   }
-  impl_->ForgetInterp(f);
 }
 
 }  // namespace railvib::soil

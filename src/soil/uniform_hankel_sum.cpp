@@ -19,13 +19,14 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr int kTerms = 10;  // Hankel's expansion to the x^-9 term (bessel.hpp)
 
 // Gaussian gridding: oversampling ratio R = 2 and kSpread grid points on each side of a
-// node; Greengard & Lee's error estimate e^{-pi kSpread (R - 1)/(R - 1/2)} is 1e-11 for 12
-// (measured against the direct sum: test_greens_function.cpp).
-constexpr int kSpread = 12;
+// node; Greengard & Lee's error estimate e^{-pi kSpread (R - 1)/(R - 1/2)} is 8e-10 for 10
+// (measured against the direct sum: test_uniform_hankel_sum.cpp), 1e4 times below the
+// wavenumber quadrature's tolerance (1e-6 of its scale).
+constexpr int kSpread = 10;
 constexpr double kOversampling = 2.0;
 // A term m of the expansion is dropped for a node where a_m (k r_a)^-m, relative to the
 // leading term 1, is below this (the expansion itself stops at 1e-9 relative at x = 12).
-constexpr double kTermFloor = 1e-15;
+constexpr double kTermFloor = 1e-13;
 // Rows between exact re-evaluations of the recurred phasors e^{ikr} of the direct sum.
 constexpr std::size_t kResync = 64;
 // The transform pays where its cost (spreading, FFTs) is below the direct sum's; these
@@ -35,7 +36,7 @@ constexpr double kDirectCost = 6.0;
 constexpr double kSpreadCost = 1.0;
 constexpr double kFftCost = 2.5;
 // Smallest block of rows given to the transform [-].
-constexpr std::size_t kMinTransformRows = 64;
+constexpr std::size_t kMinTransformRows = 32;
 
 /// The coefficients beta_m of P0 + i Q0 = sum_m beta_m x^-m (bessel.hpp's kHankelA, signs
 /// of A&S 9.2.9-10): m even p_m = (-1)^{m/2} a_m, m odd q_m = (-1)^{(m+1)/2} a_m.
@@ -209,15 +210,19 @@ void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double 
   }
   const Complex rot_p = std::polar(1.0, -0.25 * kPi), rot_m = std::polar(1.0, 0.25 * kPi);
   std::vector<double> inv_k_pow(nf, 1.0);  // k_j^-m
+  std::vector<double> inv_x_pow(nf, 1.0);  // (k_j r_a)^-m
   for (int m = 0; m < kTerms; ++m) {
     if (m > 0)
-      for (std::size_t n = 0; n < nf; ++n) inv_k_pow[n] *= nd.inv_k[far[n]];
+      for (std::size_t n = 0; n < nf; ++n) {
+        inv_k_pow[n] *= nd.inv_k[far[n]];
+        inv_x_pow[n] /= xa[n];
+      }
     std::fill(grid_a.begin(), grid_a.end(), Complex(0.0, 0.0));
     std::fill(grid_b.begin(), grid_b.end(), Complex(0.0, 0.0));
     bool any = false;
     const double am = kHankelA[m];
     for (std::size_t n = 0; n < nf; ++n) {
-      if (m > 0 && am * std::pow(xa[n], -m) < kTermFloor) continue;
+      if (m > 0 && am * inv_x_pow[n] < kTermFloor) continue;
       any = true;
       const Complex sa = base_a[n] * inv_k_pow[n], sb = base_b[n] * inv_k_pow[n];
       const double* w = weight.data() + n * kWidth;

@@ -36,8 +36,8 @@ TEST_CASE("Uniform Hankel sum: the transform equals the direct sum", "[soil][gre
   std::mt19937 rng(12);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   // The transform's error relative to the terms' scale: Greengard & Lee's estimate for
-  // 12 grid points a side at oversampling 2 is about 1e-11; measured 2e-12 (this case).
-  constexpr double kTol = 2e-11;
+  // 10 grid points a side at oversampling 2 is about 8e-10; measured 1.8e-11 (these cases).
+  constexpr double kTol = 1e-10;
   struct Case {
     double k_max, r0, dr;
     std::size_t rows;
