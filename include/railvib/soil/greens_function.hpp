@@ -81,8 +81,10 @@ namespace railvib::soil {
 
 /// Version of a layered soil's wavenumber method, in the cache keys of the Green's tables
 /// and of the screening's transfers (homogeneous keys do not carry it): 2 the trapped poles
-/// in the split; 3 the remainder interpolant (remainder_interpolant.hpp).
-inline constexpr int kLayeredMethodVersion = 3;
+/// in the split; 3 the remainder interpolant (remainder_interpolant.hpp); 4 the table's
+/// Hankel sums by transform (uniform_hankel_sum.hpp) and the moving loads' q-integrals at
+/// both rail seats on shared panels (changes within the quadrature tolerance).
+inline constexpr int kLayeredMethodVersion = 4;
 
 /// Numerical controls of the wavenumber integral (see the file comment for their role).
 struct GreensOptions {
