@@ -36,6 +36,12 @@ struct GaussRule {
 constexpr int kWideGaussPoints = 48;
 constexpr double kWidePanelPhase = 60.0;
 constexpr double kSmoothMargin = 1.02;
+// MixedRemainder's upper end Q, in units of max(k_x, the largest Re k_S) [-]: beyond it the
+// two-term integration-by-parts tail (error O(h(Q) (5/Q)^2 / y^3)). A layered soil's is
+// lower (its q nodes cost the interpolant; measured on the test site: halving it from 12
+// moves the screening's PPV by < 1e-9, docs/ground-transfer.md).
+constexpr double kQMaxOverKs = 12.0;
+constexpr double kLayeredQMaxOverKs = 6.0;
 // The remainder interpolant of a layered soil (remainder_interpolant.hpp): its widest
 // panel below the breakpoints, in units of the largest Re k_S [-], and its upper end beyond
 // the table's largest cutoff (max_cutoff_over_ks Re k_S, or 40 / h_min) [-].
@@ -679,7 +685,8 @@ void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, doubl
     if (kc > kx) bp.push_back({std::sqrt(kc * kc - kx * kx), true});
   // Q: where h has decayed (h = O(k^-5) beyond a few k_S), and Q y >= 30 so that the
   // integration-by-parts tail is asymptotic.
-  double q_max = std::max(12.0 * std::max(kx, f.max_ks_re), 30.0 / y_min);
+  const double q_factor = f.layers.empty() ? kQMaxOverKs : kLayeredQMaxOverKs;
+  double q_max = std::max(q_factor * std::max(kx, f.max_ks_re), 30.0 / y_min);
   if (!f.layers.empty()) {
     double h_min = f.layers.front().thickness;
     for (const auto& l : f.layers) h_min = std::min(h_min, l.thickness);
@@ -711,6 +718,12 @@ void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, doubl
     bp.insert(bp.end() - 1, {wide_from, false});
   }
   const double wide_width = std::min(kWidePanelPhase / y_max, std::max(kPi / y_max, wide_distance));
+  // Narrow panels: half a period of cos(q y); a layered soil's (whose h costs the
+  // interpolant) up to a whole period where that stays below the interpolant's widest
+  // panel (its resolution of h's own structure).
+  const double narrow_width =
+      f.layers.empty() ? kPi / y_max
+                       : std::min(kTwoPi / y_max, std::max(kPi / y_max, kInterpWidthOverKs * f.max_ks_re));
   using Vals = std::array<Complex, kMaxMixedDistances>;
   using Abs = std::array<double, kMaxMixedDistances>;
   Vals sum{};
@@ -775,7 +788,7 @@ void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, doubl
   for (std::size_t i = 0; i + 1 < bp.size(); ++i) {
     const double a = bp[i].first, b = bp[i + 1].first;
     if (!(b > a)) continue;
-    const double max_width = a >= wide_from ? wide_width : kPi / y_max;
+    const double max_width = a >= wide_from ? wide_width : narrow_width;
     const int n = std::max(1, static_cast<int>(std::ceil((b - a) / max_width)));
     for (int j = 0; j < n; ++j) {
       Panel p{a + (b - a) * j / n, j == n - 1 ? b : a + (b - a) * (j + 1) / n, 0};
