@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "railvib/io/preset_loader.hpp"
 #include "railvib/soil/greens_function.hpp"
 #include "railvib/soil/greens_table.hpp"
 
@@ -88,26 +89,13 @@ void BM_GreensTableLookup(benchmark::State& state) {
 }
 BENCHMARK(BM_GreensTableLookup)->Unit(benchmark::kMicrosecond);
 
-/// The layered test site's soil (presets/sites/mevergnies_layered.toml): a 3 m top layer,
-/// c_S = 105 m/s, over the Mevergnies half-space.
-SoilParams MevergniesLayered() {
-  SoilParams s = Mevergnies();
-  SoilLayerParams top = s.half_space;
-  top.thickness = 3.0;
-  top.young_modulus = 50e6;
-  top.density = 1700.0;
-  top.poisson_ratio = 0.33;
-  s.layers.push_back(top);
-  return s;
-}
-
 // One row of the layered site's remainder table at the top frequency, 100 Hz: its 6000
 // distances (0.5-250 m at the table's step, c_R / (24 f)) by the Hankel sums of
 // EvaluateUniform (the transform of uniform_hankel_sum.hpp), the inner loop of the
 // layered cold run's table. The remainder interpolant of the frequency is rebuilt each
 // time (EvaluateUniform drops it), as in a table build.
 void BM_LayeredRemainderRow(benchmark::State& state) {
-  const GreensFunction g(MevergniesLayered());
+  const GreensFunction g(io::LoadSite("mevergnies_layered").soil);
   const double f = static_cast<double>(state.range(0));
   const double dr = 98.0 / f / 24.0;
   std::vector<Complex> out(static_cast<std::size_t>(250.0 / dr));

@@ -46,7 +46,8 @@
 //       from min_cutoff_over_ks * Re k_S) until the estimated remaining tail error is
 //       <= rel_tol * scale at the smallest distance.
 //   The uniform-grid path splits the distances into blocks with their own K and panel
-//   width, and recurs e^{i k r} along r (J0 by its Hankel expansion for k r >= 12).
+//   width, and recurs e^{i k r} along r (J0 by its Hankel expansion for k r >= 12); for a
+//   layered soil the expansion's sums go by non-uniform FFTs (uniform_hankel_sum.hpp).
 //   For layered soils the trapped surface-wave poles (dispersive: found at each frequency
 //   by the search of layered_poles.hpp, Newton on 1/g at complex k, residues by circle
 //   integrals) are subtracted the same way; poles the search leaves (modes at cut-off,
@@ -148,10 +149,10 @@ class GreensFunction {
 
   /// The remainder's mixed-domain transform G~_h(k_x, y) = (1/pi) int_0^inf h(sqrt(k_x^2 +
   /// q^2)) cos(q y) dq [m^2/N] (G~ = GreensSplit::Mixed + G~_h), by Gauss-Legendre panels
-  /// in q (width <= pi/y, square-root maps at the branch points q_c = sqrt(Re k_c^2 -
-  /// k_x^2) of the half-space, adaptive bisection to an absolute error rel_tol |C|), up to
-  /// Q = max(12 max(|k_x|, Re k_S), 30/y) (and 10/h_min for layers) with a two-term
-  /// integration-by-parts tail. Exactly 0 where it is below e^{-40} of the static scale
+  /// in q (width <= pi/y, for layers up to 2 pi/y within 0.1 Re k_S; square-root maps at
+  /// the branch points q_c = sqrt(Re k_c^2 - k_x^2) of the half-space, adaptive bisection to
+  /// an absolute error rel_tol |C|), up to Q = max(12 max(|k_x|, Re k_S), 30/y) (layers: 6
+  /// instead of 12, and at least 10/h_min) with a two-term integration-by-parts tail. Exactly 0 where it is below e^{-40} of the static scale
   /// (evanescent: sqrt(k_x^2 - k_w^2) y > 40, k_w the largest wavenumber of the soil).
   /// Beyond the shear wavenumber (the moving constant load's k_x = omega/v) its integrand
   /// is smooth, whereas a real-space sum of G_h cancels to a few per mille of its terms.

@@ -23,6 +23,20 @@ inline SoilParams Mevergnies() {
   return s;
 }
 
+/// The layered test site's soil (presets/sites/mevergnies_layered.toml): a 3 m layer with
+/// c_S = 105 m/s over the Mevergnies half-space (c_S = 176 m/s), viscous damping.
+inline SoilParams SoftOverStiff() {
+  SoilParams s = Mevergnies();
+  SoilLayerParams l;
+  l.thickness = 3.0;
+  l.young_modulus = 50e6;
+  l.density = 1700.0;
+  l.poisson_ratio = 0.33;
+  l.viscous_damping = 4e-4;
+  s.layers.push_back(l);
+  return s;
+}
+
 /// Hysteretic material with shear modulus mu [Pa], density 1600 kg/m^3, nu = 0.3.
 inline SoilLayerParams Hysteretic(double mu, double xi, double thickness = 0.0) {
   SoilLayerParams l;

@@ -34,20 +34,6 @@ SoilParams EqualLayers() {
   return s;
 }
 
-/// The layered test site's soil (presets/sites/mevergnies_layered.toml): a 3 m layer with
-/// c_S = 105 m/s over the Mevergnies half-space (c_S = 176 m/s), viscous damping.
-SoilParams SoftOverStiff() {
-  SoilParams s = test::Mevergnies();
-  SoilLayerParams l;
-  l.thickness = 3.0;
-  l.young_modulus = 50e6;
-  l.density = 1700.0;
-  l.poisson_ratio = 0.33;
-  l.viscous_damping = 4e-4;
-  s.layers.push_back(l);
-  return s;
-}
-
 /// A hysteretic two-layer soil with a strong contrast (c_S 97 over 217 m/s, xi = 3 %).
 SoilParams Contrast() {
   SoilParams s;
@@ -98,7 +84,7 @@ TEST_CASE("Layered poles: the remainder is regular at every trapped pole", "[soi
   // all but 9-17 %).
   constexpr double kCurvatureFraction = 0.05;  // [-] of the peak, light damping
   constexpr double kCurvatureRemoved = 0.2;    // [-] of g's second difference, any damping
-  for (const SoilParams& soil : {SoftOverStiff(), Contrast()}) {
+  for (const SoilParams& soil : {test::SoftOverStiff(), Contrast()}) {
     const bool light = soil.damping_model == "hysteretic";
     const GreensFunction g(soil);
     std::size_t total = 0;
@@ -162,7 +148,7 @@ TEST_CASE("Layered ground transfer: a thin soft top layer at low frequency is th
   // At 1-2 Hz the Rayleigh wavelength (~90-180 m) is 180-360 times the 0.5 m layer: the
   // moving load's field is that of the half-space below, to a few per cent, and much
   // nearer to it than to a half-space of the top material.
-  SoilParams thin = SoftOverStiff();
+  SoilParams thin = test::SoftOverStiff();
   thin.layers[0].thickness = 0.5;
   SoilParams top = test::Mevergnies();
   top.half_space = thin.layers[0];
@@ -218,7 +204,7 @@ TEST_CASE("Layered FloquetRing converges in the remainder's reach", "[soil][laye
   // its real-space sum converges in the reach R as for the half-space (test_ground_transfer).
   // Without the poles the modes' r^-1/2 field would be cut at R and the changes would not
   // fall with R.
-  const SoilParams soil = SoftOverStiff();
+  const SoilParams soil = test::SoftOverStiff();
   const TrackFootprint track{0.6, 1.435};
   const double df = 2.5;
   const std::vector<GroundTransfer> reaches = test::ReachLadder(soil, track, df, 33, 100.0);
@@ -267,7 +253,7 @@ TEST_CASE("Layered remainder interpolant equals the direct remainder at random w
   constexpr double kTol = 1e-8;
   std::mt19937 rng(12);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (const SoilParams& soil : {SoftOverStiff(), Contrast()}) {
+  for (const SoilParams& soil : {test::SoftOverStiff(), Contrast()}) {
     const GreensFunction g(soil);
     for (double f_hz : {0.5, 2.0, 10.0, 40.0, 100.0}) {
       const double omega = kTwoPi * f_hz;

@@ -91,13 +91,7 @@ TEST_CASE("Uniform Hankel sum: the transform equals the direct sum", "[soil][gre
 }
 
 TEST_CASE("Uniform-grid evaluation of a layered soil equals pointwise evaluation", "[soil][greens][layered]") {
-  SoilParams s = test::Mevergnies();
-  SoilLayerParams top = s.half_space;
-  top.thickness = 3.0;
-  top.young_modulus = 50e6;
-  top.density = 1700.0;
-  top.poisson_ratio = 0.33;
-  s.layers.push_back(top);
+  const SoilParams s = test::SoftOverStiff();  // the layered test site's soil
   const GreensFunction g(s);
   const double omega = 2.0 * kPi * 60.0;
   std::vector<Complex> uni(3000);
