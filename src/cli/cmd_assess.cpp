@@ -45,7 +45,7 @@ struct AssessCliOptions {
   std::string method{"lhs"};
   long long samples{100};
   std::string sample_seed{"1"};
-  double speed_kmh{300.0};
+  double speed_kmh{150.0};
   std::string distances{"10,20"};
   std::string excitation{"full"};
   std::string seed{"1"};
