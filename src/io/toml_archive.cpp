@@ -106,49 +106,73 @@ namespace {
 // toml++ 3.3.0 (Debian 12) reaches __builtin_unreachable in its
 // is_non_ascii_horizontal_whitespace() for many non-ASCII code points (e.g.
 // U+00E9) when one stands where the parser looks for whitespace, i.e. outside a
-// string or comment; found by fuzz/fuzz_preset_loader. Such text is never valid
-// TOML (bare keys are ASCII), so it is refused here, before toml++ sees it.
-// Non-ASCII text inside strings and comments is fine.
+// string or comment (marzer/tomlplusplus#190 and #295, fixed upstream by PR 305
+// in 2026, after Debian 12's 3.3.0); found by fuzz/fuzz_preset_loader. Such text
+// is never valid TOML (bare keys are ASCII), so it is refused here, before
+// toml++ sees it. Non-ASCII text inside strings and comments is fine.
+//
+// The scan must see strings where toml++ does: a quote opens a string only where
+// TOML lets a string stand (a key at the start of a line or after '.', a value
+// after '=', '[', ',' or '{'). A quote inside another token (the fuzzer's
+// "a=197'-05-27T14:3~2''/:\u020C") is part of that token, which toml++ scans up
+// to its terminator with the faulty whitespace test. A single-line string ends
+// at the end of its line (toml++ stops there with an error).
 void RejectNonAsciiOutsideStrings(std::string_view t, const std::string& source) {
   enum class State { kCode, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral } st = State::kCode;
   int line = 1;
+  std::size_t line_start = 0;
+  char prev = '\0';  // the last character of code on this line that is not blank
+  const auto where = [&](std::size_t i) {
+    return source + ":" + std::to_string(line) + ":" + std::to_string(i - line_start + 1);
+  };
+  const auto opens_string = [&] {
+    return prev == '\0' || prev == '=' || prev == '[' || prev == ',' || prev == '{' || prev == '.';
+  };
   for (std::size_t i = 0; i < t.size(); ++i) {
     const char c = t[i];
     if (c == '\n') {
       ++line;
-      if (st == State::kComment) st = State::kCode;
+      line_start = i + 1;
+      prev = '\0';
+      if (st == State::kComment || st == State::kBasic || st == State::kLiteral) st = State::kCode;
       continue;
     }
     switch (st) {
       case State::kCode:
         if (static_cast<unsigned char>(c) >= 0x80)
-          throw ConfigError(source + ":" + std::to_string(line) +
-                            ": TOML syntax error: a non-ASCII character outside a string or comment");
-        if (c == '#') st = State::kComment;
-        else if (t.compare(i, 3, "\"\"\"") == 0) { st = State::kMultiBasic; i += 2; }
-        else if (t.compare(i, 3, "\'\'\'") == 0) { st = State::kMultiLiteral; i += 2; }
-        else if (c == '"') st = State::kBasic;
-        else if (c == '\'') st = State::kLiteral;
+          throw ConfigError(where(i) +
+                            ": TOML syntax error: a non-ASCII character outside a quoted string or a comment"
+                            " (TOML allows them only there; quote the key or the value)");
+        if (c == '#') {
+          st = State::kComment;
+        } else if ((c == '"' || c == '\'') && opens_string()) {
+          const bool multi = t.compare(i, 3, std::string(3, c)) == 0;
+          st = c == '"' ? (multi ? State::kMultiBasic : State::kBasic)
+                        : (multi ? State::kMultiLiteral : State::kLiteral);
+          if (multi) i += 2;
+        } else if (c != ' ' && c != '\t' && c != '\r') {
+          prev = c;
+        }
         break;
       case State::kComment: break;
       case State::kBasic:
         if (c == '\\') ++i;
-        else if (c == '"') st = State::kCode;
+        else if (c == '"') { st = State::kCode; prev = c; }
         break;
       case State::kLiteral:
-        if (c == '\'') st = State::kCode;
+        if (c == '\'') { st = State::kCode; prev = c; }
         break;
       case State::kMultiBasic:
         // A line-ending backslash makes toml++ skip whitespace (with the same
         // faulty test), so non-ASCII text is refused in multi-line basic strings.
         if (static_cast<unsigned char>(c) >= 0x80)
-          throw ConfigError(source + ":" + std::to_string(line) +
-                            ": non-ASCII characters are not supported in multi-line \"\"\" strings; use '\'\'\''");
+          throw ConfigError(where(i) +
+                            ": non-ASCII characters are not supported in multi-line \"\"\" strings; use \'\'\'");
         if (c == '\\') ++i;
-        else if (t.compare(i, 3, "\"\"\"") == 0) { st = State::kCode; i += 2; }
+        else if (t.compare(i, 3, "\"\"\"") == 0) { st = State::kCode; prev = c; i += 2; }
         break;
       case State::kMultiLiteral:
-        if (t.compare(i, 3, "\'\'\'") == 0) { st = State::kCode; i += 2; }
+        if (t.compare(i, 3, "\'\'\'") == 0) { st = State::kCode; prev = c; i += 2; }
         break;
     }
   }

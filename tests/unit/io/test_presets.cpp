@@ -59,6 +59,29 @@ TEST_CASE("Wrong type and bad choice are errors", "[io][preset][error]") {
   REQUIRE_THROWS_WITH(io::ParseVehicle("x = [1,", "t.toml"), Contains("t.toml:1") && Contains("syntax"));
 }
 
+TEST_CASE("Non-ASCII text outside strings and comments is refused before toml++ parses it", "[io][preset][error]") {
+  // toml++ 3.3.0 reaches __builtin_unreachable on such text (src/io/toml_archive.cpp);
+  // each case here is an input of that kind, several found by fuzz/fuzz_preset_loader.
+  const std::string e_acute = "\xC3\xA9";  // U+00E9
+  REQUIRE_THROWS_WITH(io::ParseVehicle("name = 150" + e_acute + "\n", "t.toml"),
+                      Contains("t.toml:1:11") && Contains("non-ASCII"));
+  REQUIRE_THROWS_WITH(io::ParseVehicle("\nname" + e_acute + " = 1\n", "t.toml"), Contains("t.toml:2:5"));
+  // A quote inside a token opens no string: the character after it is still code.
+  REQUIRE_THROWS_WITH(io::ParseVehicle("a=197'-05-27T14:3~2''/:\xC8\x8Cs_Nxl", "t.toml"),
+                      Contains("t.toml:1:24") && Contains("non-ASCII"));
+  // A single-line string ends with its line.
+  REQUIRE_THROWS_WITH(io::ParseVehicle("a = \"open\nb = 1" + e_acute + "\n", "t.toml"), Contains("t.toml:2:6"));
+  // Inside strings, quoted keys and comments it is accepted: the error is the preset's own.
+  for (const std::string& ok : {"name = \"M" + e_acute + "vergnies\" # " + e_acute + "\n",
+                                "name = 'M" + e_acute + "vergnies'\n", "\"k" + e_acute + "\" = 1\n",
+                                "a = [\n  \"" + e_acute + "\",\n  '" + e_acute + "' ]\n",
+                                "t = { \"" + e_acute + "\" = 1 }\n", "s = '''\n" + e_acute + "'''\n"}) {
+    INFO(ok);
+    REQUIRE_THROWS_AS(io::ParseVehicle(ok, "t.toml"), ConfigError);
+    REQUIRE_THROWS_WITH(io::ParseVehicle(ok, "t.toml"), !Contains("non-ASCII"));
+  }
+}
+
 TEST_CASE("Cross-field checks: undefined bogie type, overlapping bogies", "[io][preset][error]") {
   REQUIRE_THROWS_WITH(io::ParseVehicle(Replace(ThalysText(), "type = \"standard\"", "type = \"power\""), "t.toml"),
                       Contains("bogies[0].type") && Contains("\"power\""));
