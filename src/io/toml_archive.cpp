@@ -121,19 +121,20 @@ void RejectNonAsciiOutsideStrings(std::string_view t, const std::string& source)
   enum class State { kCode, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral } st = State::kCode;
   int line = 1;
   std::size_t line_start = 0;
-  char prev = '\0';  // the last character of code on this line that is not blank
+  constexpr int kLineStart = -1;  // no code yet on this line (a NUL byte is code)
+  int prev = kLineStart;          // the last character of code on this line that is not blank
   const auto where = [&](std::size_t i) {
     return source + ":" + std::to_string(line) + ":" + std::to_string(i - line_start + 1);
   };
   const auto opens_string = [&] {
-    return prev == '\0' || prev == '=' || prev == '[' || prev == ',' || prev == '{' || prev == '.';
+    return prev == kLineStart || prev == '=' || prev == '[' || prev == ',' || prev == '{' || prev == '.';
   };
   for (std::size_t i = 0; i < t.size(); ++i) {
     const char c = t[i];
     if (c == '\n') {
       ++line;
       line_start = i + 1;
-      prev = '\0';
+      prev = kLineStart;
       if (st == State::kComment || st == State::kBasic || st == State::kLiteral) st = State::kCode;
       continue;
     }

@@ -69,6 +69,9 @@ TEST_CASE("Non-ASCII text outside strings and comments is refused before toml++ 
   // A quote inside a token opens no string: the character after it is still code.
   REQUIRE_THROWS_WITH(io::ParseVehicle("a=197'-05-27T14:3~2''/:\xC8\x8Cs_Nxl", "t.toml"),
                       Contains("t.toml:1:24") && Contains("non-ASCII"));
+  // A NUL byte is code, not the start of a line: the quote after it opens no string.
+  REQUIRE_THROWS_WITH(io::ParseVehicle(std::string("a=394'-05-241T7u':2\0':\xC8\x8Cs_Nxl", 29), "t.toml"),
+                      Contains("t.toml:1:23") && Contains("non-ASCII"));
   // A single-line string ends with its line.
   REQUIRE_THROWS_WITH(io::ParseVehicle("a = \"open\nb = 1" + e_acute + "\n", "t.toml"), Contains("t.toml:2:6"));
   // Inside strings, quoted keys and comments it is accepted: the error is the preset's own.
