@@ -68,8 +68,9 @@ TransferCache::TransferCache(const site::SiteParams& site, const ScreeningSettin
     << ";rate=" << st.sample_rate_hz << ";kernel_tol=" << st.kernel_tolerance << ";ground=" << g.remainder_reach_m
     << "," << g.remainder_reach_wavelengths << "," << g.taper_fraction << "," << g.points_per_wavelength << ","
     << g.ring_cut_exponent << ";site:" << CanonicalText(s);
-  // Layered soils: their wavenumber method's version (homogeneous keys are unchanged).
+  // The soil's wavenumber method's version (greens_function.hpp).
   if (!site.soil.layers.empty()) k << ";layered_method=" << soil::kLayeredMethodVersion;
+  else k << ";halfspace_method=" << soil::kHalfSpaceMethodVersion;
   site_key_ = k.str();
 }
 

@@ -866,9 +866,8 @@ void GreensFunction::EvaluateUniform(double omega, double r0, double dr, std::sp
     const Plan plan = impl_->MakePlan(f, set, rb0, rb1);
     const std::span<Complex> rows = out.subspan(i0, i1 - i0);
     for (std::size_t i = i0; i < i1; ++i) rows[i - i0] = plan.Tail(r0 + static_cast<double>(i) * dr);
-    // A layered soil's rows by the transform (uniform_hankel_sum.hpp); a half-space's
-    // directly, which keeps their values bit for bit.
-    internal::UniformHankelSum(plan.k, plan.c, r0, dr, i0, rows, layered());
+    // The rows by the transform (uniform_hankel_sum.hpp), for layered soils and half-spaces.
+    internal::UniformHankelSum(plan.k, plan.c, r0, dr, i0, rows, true);
     for (std::size_t i = i0; i < i1; ++i) {
       const double r = r0 + static_cast<double>(i) * dr;
       out[i] = out[i] / kTwoPi;

@@ -45,9 +45,10 @@ std::string KeyText(const SoilParams& s, const GreensGridSpec& g, const GreensOp
   mat(s.half_space);
   t << ";layers=" << s.layers.size();
   for (const auto& l : s.layers) mat(l);
-  // Layered kernels: the method's version (kLayeredMethodVersion: the trapped poles in the
-  // split, the remainder interpolant). Homogeneous keys are unchanged, so their files stay valid.
+  // The method's version (kLayeredMethodVersion: the trapped poles in the split, the
+  // remainder interpolant, the sums by transform; kHalfSpaceMethodVersion: the sums by transform).
   if (!s.layers.empty()) t << ";layered_method=" << kLayeredMethodVersion;
+  else t << ";halfspace_method=" << kHalfSpaceMethodVersion;
   t << ";grid=" << g.df_hz << "," << g.num_freqs << "," << g.r_min_m << "," << g.r_max_m << ","
     << g.points_per_wavelength << "," << g.max_spacing_m << "," << g.frequency_stride << ",part="
     << (g.part == GreensPart::kFull ? "full" : "remainder") << "," << g.reach_wavelengths << "," << g.r_cap_m << "," << g.r_extra_m;

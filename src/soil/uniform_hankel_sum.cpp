@@ -67,7 +67,7 @@ struct Nodes {
 
 /// out[i - a] += sum over nodes [0, m) of c_j J0(k_j r_i), rows a <= i < b: the series
 /// below k r = 12, the expansion with recurred phasors above (the operations, and so the
-/// round-off, of the table build before the transform: a half-space's tables use this alone).
+/// round-off, of the table build before the transform).
 void DirectRows(const Nodes& nd, std::size_t m_nodes, double r0, double dr, std::size_t a, std::size_t b,
                 Complex* out) {
   if (m_nodes == 0 || b <= a) return;

@@ -33,7 +33,7 @@ namespace railvib::soil::internal {
 /// out[i - first] += sum_j c[j] J0(k[j] r_i), r_i = r0 + i dr, for rows i = first ..
 /// first + out.size() - 1. k[j] > 0, nodes in any order (the series/expansion switch is
 /// decided per node). @param fast false: every row summed directly (the reference the
-/// transform is tested against, and a half-space's tables, whose values it keeps bit for bit).
+/// transform is tested against).
 void UniformHankelSum(std::span<const double> k, std::span<const Complex> c, double r0, double dr,
                       std::size_t first, std::span<Complex> out, bool fast = true);
 

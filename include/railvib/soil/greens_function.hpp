@@ -87,6 +87,12 @@ namespace railvib::soil {
 /// both rail seats on shared panels (changes within the quadrature tolerance).
 inline constexpr int kLayeredMethodVersion = 4;
 
+/// Version of a half-space's table method, in the same cache keys (homogeneous soils):
+/// 1 (unversioned keys) the Hankel sums of the table summed directly; 2 those sums by
+/// transform (uniform_hankel_sum.hpp), as for a layered soil since its method 4
+/// (changes within the quadrature tolerance: PPV by < 1e-10, docs/ground-transfer.md).
+inline constexpr int kHalfSpaceMethodVersion = 2;
+
 /// Numerical controls of the wavenumber integral (see the file comment for their role).
 struct GreensOptions {
   double rel_tol = 1e-6;           ///< adaptive panel and tail tolerance [-]
