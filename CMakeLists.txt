@@ -35,6 +35,19 @@ find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(Threads REQUIRED)
 
+# Build time (CI runs two full builds): the command line's, the tests' and the Python
+# binding's own code is glue around the layer libraries, so in a Release build it is
+# compiled at -O1 (the libraries keep -O3; the numbers do not change), and each of those
+# targets precompiles the third-party headers all its files include (CLI11, Catch2,
+# pybind11, Eigen). RAILVIB_FAST_BUILD=OFF compiles everything as the libraries are.
+option(RAILVIB_FAST_BUILD "Glue code (CLI, tests, Python binding) at -O1 with precompiled headers" ON)
+function(railvib_glue_target target)
+  if(RAILVIB_FAST_BUILD)
+    target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:-O1>)
+    target_precompile_headers(${target} PRIVATE ${ARGN})
+  endif()
+endfunction()
+
 # One library per layer (docs/architecture.md). Which layers each one links is read from
 # cmake/layers.txt, the one written layering, which the ctest test layering/includes
 # also checks every #include against; here only the third-party libraries are added.
@@ -81,6 +94,7 @@ add_executable(railvib ${RAILVIB_CLI_SOURCES})
 railvib_layer_links(cli railvib_cli_links)
 target_link_libraries(railvib PRIVATE ${railvib_cli_links} CLI11::CLI11)
 target_compile_definitions(railvib PRIVATE RAILVIB_VERSION="${PROJECT_VERSION}")
+railvib_glue_target(railvib <CLI/CLI.hpp> <Eigen/Dense> <cmath> <filesystem> <iostream> <sstream> <string> <vector>)
 # The installed validation cases relative to the installed binary (`railvib validate`
 # finds them from its own path, whatever the prefix given to `cmake --install`).
 file(RELATIVE_PATH RAILVIB_VALIDATION_FROM_BINDIR "/prefix/${CMAKE_INSTALL_BINDIR}"

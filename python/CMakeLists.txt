@@ -48,6 +48,7 @@ railvib_layer_links(python railvib_python_links)
 target_link_libraries(railvib_python PRIVATE ${railvib_python_links})
 target_include_directories(railvib_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src/cli)
 target_compile_definitions(railvib_python PRIVATE RAILVIB_VERSION="${PROJECT_VERSION}")
+railvib_glue_target(railvib_python <pybind11/pybind11.h> <pybind11/numpy.h> <pybind11/stl.h> <Eigen/Dense>)
 set_target_properties(railvib_python PROPERTIES
   OUTPUT_NAME _core
   CXX_VISIBILITY_PRESET hidden

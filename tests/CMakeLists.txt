@@ -7,6 +7,9 @@ include(Catch)
 
 add_library(railvib_test_main OBJECT test_main.cpp)
 target_link_libraries(railvib_test_main PUBLIC Catch2::Catch2)
+# Catch2's runner (CATCH_CONFIG_MAIN): the costliest file of the build at -O3, and none of
+# its speed matters.
+target_compile_options(railvib_test_main PRIVATE -O0)
 # tests/support/ (the CLI runner): header-only, no railvib layer.
 add_library(railvib_test_support INTERFACE)
 target_include_directories(railvib_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -46,6 +49,7 @@ foreach(dir IN LISTS subsystems)
         RAILVIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         RAILVIB_BINARY="$<TARGET_FILE:railvib>")
       add_dependencies(test_${sub} railvib)
+      railvib_glue_target(test_${sub} <catch2/catch.hpp> <Eigen/Dense> <cmath> <string> <vector>)
       # --warn NoTests: a test whose name ctest cannot pass back to Catch (a name with a
       # ';', which catch_discover_tests cuts there) fails instead of running nothing.
       catch_discover_tests(test_${sub} TEST_PREFIX "${sub}/" EXTRA_ARGS --warn NoTests PROPERTIES LABELS "unit;${sub}")
