@@ -28,9 +28,7 @@ set(railvib_slow_tests
   "cli/sensitivity: ranked table, JSON, CSV with units and tornado plots"
   "cli/tune: a running-rms tune of k1,d1,k2,d2,m_w does not freeze"
   "cli/screen: band-max and the dynamic share in the table, summary.csv and JSON"
-  "cli/tune and sensitivity: --screening and --set-screening set the screening's settings"
-  # Builds 12 sites (each sample its own soil E) on a cold cache: 16 s in the normal build.
-  "optimisation/1 % spreads on E and the wheelset mass: mean and variance of ln(PPV) match the first-order estimate")
+  "cli/tune and sensitivity: --screening and --set-screening set the screening's settings")
 foreach(t IN LISTS railvib_slow_tests)
   string(REGEX REPLACE "/.*" "" sub "${t}")
   set_tests_properties("${t}" PROPERTIES LABELS "unit;${sub};slow")

@@ -256,6 +256,61 @@ double Quantile(const Distribution& d, double u) {
   return 0.0;
 }
 
+namespace {
+
+double StandardNormalPdf(double z) {
+  if (!std::isfinite(z)) return 0.0;
+  return std::exp(-0.5 * z * z) / std::sqrt(2.0 * 3.14159265358979323846);
+}
+// z φ(z), 0 at ±inf.
+double ZPdf(double z) { return std::isfinite(z) ? z * StandardNormalPdf(z) : 0.0; }
+
+}  // namespace
+
+DistributionMoments Moments(const Distribution& d) {
+  switch (d.kind) {
+    case DistributionKind::kNormal:
+    case DistributionKind::kLognormal: {
+      const NormalSpace n = NormalSpaceOf(d);
+      if (n.sigma == 0.0) return {d.mean, 0.0};
+      const auto [lo, hi] = NormalSpaceBounds(d);
+      const double alpha = lo == -kInf ? -kInf : (lo - n.mu) / n.sigma;
+      const double beta = hi == kInf ? kInf : (hi - n.mu) / n.sigma;
+      const double z = CdfAt(n, hi) - CdfAt(n, lo);
+      if (d.kind == DistributionKind::kNormal) {
+        const double r = (StandardNormalPdf(alpha) - StandardNormalPdf(beta)) / z;
+        const double var = n.sigma * n.sigma * (1.0 + (ZPdf(alpha) - ZPdf(beta)) / z - r * r);
+        return {n.mu + n.sigma * r, std::sqrt(std::max(0.0, var))};
+      }
+      auto moment = [&](double k) {
+        const double p = StandardNormalCdf(beta - k * n.sigma) - StandardNormalCdf(alpha - k * n.sigma);
+        return std::exp(k * n.mu + 0.5 * k * k * n.sigma * n.sigma) * p / z;
+      };
+      const double m1 = moment(1.0), m2 = moment(2.0);
+      return {m1, std::sqrt(std::max(0.0, m2 - m1 * m1))};
+    }
+    case DistributionKind::kUniform: {
+      const double lo = std::max(d.low, d.lower_bound), hi = std::min(d.high, d.upper_bound);
+      return {0.5 * (lo + hi), (hi - lo) / std::sqrt(12.0)};
+    }
+    case DistributionKind::kUniformInteger: {
+      const double lo = std::ceil(std::max(d.low, d.lower_bound)), hi = std::floor(std::min(d.high, d.upper_bound));
+      const double m = hi - lo + 1.0;
+      return {0.5 * (lo + hi), std::sqrt((m * m - 1.0) / 12.0)};
+    }
+    case DistributionKind::kDiscrete: {
+      std::vector<double> v, w;
+      RetainedDiscrete(d, v, w);
+      const double total = std::accumulate(w.begin(), w.end(), 0.0);
+      double mean = 0.0, var = 0.0;
+      for (std::size_t k = 0; k < v.size(); ++k) mean += w[k] * v[k] / total;
+      for (std::size_t k = 0; k < v.size(); ++k) var += w[k] * (v[k] - mean) * (v[k] - mean) / total;
+      return {mean, std::sqrt(var)};
+    }
+  }
+  return {};
+}
+
 SamplingMethod ParseSamplingMethod(const std::string& name) {
   if (name == "mc") return SamplingMethod::kMonteCarlo;
   if (name == "lhs") return SamplingMethod::kLatinHypercube;

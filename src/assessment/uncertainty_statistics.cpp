@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "railvib/assessment/ns8176.hpp"
 #include "railvib/core/error.hpp"
@@ -110,6 +111,39 @@ RegressionRanking StandardisedRegression(const std::vector<std::vector<double>>&
   r.valid = src.allFinite();
   if (!r.valid) r.note = "the regression is singular (inputs that move together)";
   return r;
+}
+
+double CentralElasticity(double y_plus, double y_minus, double step) {
+  if (!(y_plus > 0.0 && y_minus > 0.0 && std::isfinite(y_plus) && std::isfinite(y_minus) && step > 0.0))
+    return std::numeric_limits<double>::quiet_NaN();
+  return (std::log(y_plus) - std::log(y_minus)) / (2.0 * step);
+}
+
+FirstOrderEstimate FirstOrderShares(const std::vector<double>& elasticity, const std::vector<double>& cov) {
+  if (elasticity.size() != cov.size()) throw InternalError("first-order shares: one CoV per elasticity");
+  FirstOrderEstimate f;
+  f.shares.assign(elasticity.size(), 0.0);
+  f.terms.assign(elasticity.size(), 0.0);
+  double total = 0.0;
+  bool any = false;
+  for (std::size_t j = 0; j < elasticity.size(); ++j) {
+    if (!std::isfinite(elasticity[j]) || !std::isfinite(cov[j])) continue;
+    any = true;
+    f.terms[j] = elasticity[j] * cov[j] * elasticity[j] * cov[j];
+    total += f.terms[j];
+  }
+  f.relative_std = std::sqrt(total);
+  if (!any) {
+    f.note = "no input has an elasticity (seeds and discrete inputs have none)";
+    return f;
+  }
+  if (!(total > 0.0)) {
+    f.note = "every elasticity times CoV is 0";
+    return f;
+  }
+  for (std::size_t j = 0; j < elasticity.size(); ++j) f.shares[j] = f.terms[j] / total;
+  f.valid = true;
+  return f;
 }
 
 }  // namespace railvib::assessment

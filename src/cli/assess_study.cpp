@@ -2,11 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <chrono>
+#include <mutex>
 #include <set>
 
 #include "railvib/core/error.hpp"
+#include "railvib/assessment/ns8176.hpp"
 #include "railvib/io/atomic_file.hpp"
+#include "railvib/optimisation/sensitivity.hpp"
 
 namespace railvib::cli {
 namespace {
@@ -52,6 +57,12 @@ std::string CritLimitColumn(const StudyInfo& info, std::size_t c) {
 }
 std::string CritExceededColumn(const StudyInfo& info, std::size_t c) { return info.criteria[c] + ":exceeded"; }
 
+// A number, or an empty cell for NaN (no value).
+CsvTable::Cell OrEmpty(double v) { return std::isfinite(v) ? CsvTable::Cell{v} : CsvTable::Cell{std::string()}; }
+double NumberOrNan(const io::CsvData& d, std::size_t row, std::size_t col) {
+  return d.rows[row][col].empty() ? std::numeric_limits<double>::quiet_NaN() : d.Number(row, col);
+}
+
 // Seeds are categories, not magnitudes: not regressed on.
 bool Rankable(const std::string& input) { return input != "unevenness:seed"; }
 
@@ -76,13 +87,268 @@ std::vector<const SampleRow*> RowsAt(const std::vector<SampleRow>& rows, double 
   return out;
 }
 
-StudyReport ComputeReport(const StudyInfo& info, const std::vector<SampleRow>& rows) {
+namespace {
+
+// The per-sample value of a criterion: NS 8176's v_w,max of the one passage (v_w,95 over
+// the samples is the study's statistical maximum), DIN 4150-2's KB_FTr.
+const char* CriterionMetric(assessment::Standard s) {
+  switch (s) {
+    case assessment::Standard::kNs8176: return "v_w_max";
+    case assessment::Standard::kDin41502: return "KB_FTr";
+    case assessment::Standard::kDin41503: return "PPV";
+    case assessment::Standard::kFta: return "L_v";
+  }
+  return "?";
+}
+
+}  // namespace
+
+io::UncertaintySpec StudyInputs(const io::StudyBase& base, const std::string& uncertainty, bool preset_sections) {
+  std::vector<io::UncertaintySpec> parts;
+  if (preset_sections) {
+    parts.push_back(io::ParsePresetUncertainty(base.site.text, base.site.display, io::PresetKind::kSite));
+    parts.push_back(io::ParsePresetUncertainty(base.vehicle.text, base.vehicle.display, io::PresetKind::kVehicle));
+  }
+  if (!uncertainty.empty()) parts.push_back(io::LoadUncertainty(uncertainty));
+  io::UncertaintySpec spec = io::MergeUncertainty(parts);
+  if (spec.inputs.empty()) {
+    std::string names;
+    for (const auto& n : io::BuiltinUncertaintyNames()) names += (names.empty() ? "" : ", ") + n;
+    throw ConfigError("no uncertain inputs: give --uncertainty NAME|FILE (built-in: " + names +
+                      "), a --site or --vehicle preset with an [uncertainty] section" +
+                      (preset_sections ? "" : " (ignored: --no-preset-uncertainty)") + ", or --combine DIR,...");
+  }
+  return spec;
+}
+
+StudyRun RunStudy(const StudyRequest& q) {
+  const io::UncertaintySpec& spec = q.spec;
+  const io::StudyBase& base = q.base;
+  const AssessmentPlan& plan = q.plan;
+  const std::vector<double>& distances = q.distances;
+  const auto excitation = screening::ParseExcitation(q.excitation_name);
+  if (q.samples < 1) throw ConfigError("--samples 0: give at least 1 sample");
+  const auto base_vehicle = io::ParseVehicle(base.vehicle.text, base.vehicle.display, base.set_vehicle);
+  const auto base_site = io::ParseSite(base.site.text, base.site.display, base.set_site);
+  for (const auto& in : spec.inputs)
+    if ((in.target == io::InputTarget::kLevelFactor || in.target == io::InputTarget::kSeed) &&
+        excitation != screening::Excitation::kFull)
+      throw ConfigError(in.where + ": the unevenness varies only with --excitation full (given: " + q.excitation_name +
+                        ")");
+  io::CheckInputs(spec, base);
+
+  optimisation::UncertaintyRunSetup setup;
+  setup.settings = q.settings;
+  setup.speed = q.speed;
+  setup.distances = distances;
+  setup.excitation = excitation;
+  setup.num_workers = q.threads;
+  setup.cache_single_sample_sites = q.cache_every_site;
+  setup.reference_density = base_site.soil.half_space.density;
+  {
+    screening::ScreeningCase c;
+    c.speed = setup.speed;
+    c.distances = distances;
+    c.excitation = excitation;
+    screening::CheckCase(base_site, setup.settings, c);
+  }
+
+  // ---- the samples of this shard, all drawn and checked before any screening run
+  const std::size_t n_total = q.samples;
+  const assessment::UnitDesign design(q.method, n_total, spec.inputs.size(), q.sample_seed);
+  std::vector<std::size_t> indices;
+  for (std::size_t i = static_cast<std::size_t>(q.shard.first); i < n_total; i += static_cast<std::size_t>(q.shard.second))
+    indices.push_back(i);
+  if (indices.empty())
+    throw ConfigError("--shard " + q.shard_text + ": no sample of the " + std::to_string(n_total) + " falls in it");
+  std::vector<std::vector<double>> values(indices.size());
+  std::vector<optimisation::UncertainSample> samples;
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    for (std::size_t j = 0; j < spec.inputs.size(); ++j)
+      values[k].push_back(assessment::Quantile(spec.inputs[j].distribution, design.At(indices[k], j)));
+    samples.push_back(io::SampleCase(spec, base, base_site, base_vehicle, values[k], indices[k]));
+  }
+
+  StudyRun out;
+  StudyInfo& info = out.info;
+  info.uncertainty = spec.display;
+  info.vehicle = base_vehicle.name;
+  info.site = base_site.name;
+  info.overrides = OverridesText(base.set_vehicle, base.set_site);
+  info.screening = q.screening_text;
+  info.excitation = q.excitation_name;
+  info.method = assessment::SamplingMethodName(q.method);
+  info.samples_total = n_total;
+  info.sample_seed = q.sample_seed;
+  info.speed = setup.speed;
+  info.distances = distances;
+  for (const auto& in : spec.inputs) info.inputs.push_back(in.key);
+  for (const auto& s : plan.specs) {
+    info.criteria.push_back(s.text);
+    info.criteria_standard.push_back(assessment::StandardName(s.standard));
+    info.criteria_metric.push_back(CriterionMetric(s.standard));
+    info.criteria_in_vdb.push_back(s.standard == assessment::Standard::kFta ? 1 : 0);
+  }
+  info.shard = q.shard_text;
+  // ---- the first-order probes (the whole study, or shard 0 of a sharded one): every
+  // input at its mean (a discrete input at its median, a seed at --seed), then each
+  // continuous input in turn at mean e^{+h} and mean e^{-h} (assess_study.hpp ElasticityRow)
+  const double step = optimisation::kDefaultSensitivityStep;
+  const std::size_t num_inputs = spec.inputs.size();
+  std::vector<assessment::DistributionMoments> moments(num_inputs);
+  std::vector<double> centre(num_inputs);
+  std::vector<std::string> no_elasticity(num_inputs);
+  std::vector<std::size_t> probed;
+  for (std::size_t j = 0; j < num_inputs; ++j) {
+    const auto& in = spec.inputs[j];
+    moments[j] = assessment::Moments(in.distribution);
+    const auto kind = in.distribution.kind;
+    if (in.target == io::InputTarget::kSeed) {
+      centre[j] = static_cast<double>(base.seed);
+      no_elasticity[j] = "a seed: no elasticity (the probes use --seed)";
+    } else if (kind == assessment::DistributionKind::kDiscrete || kind == assessment::DistributionKind::kUniformInteger) {
+      centre[j] = assessment::Quantile(in.distribution, 0.5);
+      no_elasticity[j] = "a discrete input: no elasticity (the probes use its median)";
+    } else if (moments[j].mean == 0.0) {
+      centre[j] = 0.0;
+      no_elasticity[j] = "mean 0: no elasticity in ln x";
+    } else {
+      centre[j] = moments[j].mean;
+      probed.push_back(j);
+    }
+  }
+  const bool probe = q.elasticities && q.shard.first == 0;
+  if (probe) {
+    auto add = [&](const std::vector<double>& v) {
+      try {
+        samples.push_back(io::SampleCase(spec, base, base_site, base_vehicle, v, n_total + samples.size() - indices.size()));
+      } catch (const ConfigError& e) {
+        throw ConfigError("the first-order probes (every input at its mean, each in turn times e^+-" + CsvNumber(step) +
+                          "; --no-elasticities skips them): " + e.what());
+      }
+    };
+    add(centre);
+    for (std::size_t j : probed)
+      for (double sign : {1.0, -1.0}) {
+        auto v = centre;
+        v[j] *= std::exp(sign * step);
+        add(v);
+      }
+  }
+  std::vector<std::vector<std::vector<double>>> probe_metrics(samples.size() - indices.size());  // [probe][distance]
+
+  // ---- the screening runs; each sample's metrics into its own rows
+  std::vector<SampleRow>& rows = out.rows;
+  rows.resize(indices.size() * distances.size());
+  setup.progress = q.progress;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::set<std::string>& warnings = out.warnings;  // the screening's, e.g. a speed near a sample soil's Rayleigh speed
+  std::mutex warnings_mutex;
+  out.stats = optimisation::EvaluateSamples(samples, setup, [&](std::size_t k, const screening::ScreeningResult& r) {
+    if (!r.warnings.empty()) {
+      const std::lock_guard lock(warnings_mutex);
+      for (const auto& w : r.warnings) warnings.insert(w);
+    }
+    if (k >= indices.size()) {  // a probe: its metrics only
+      auto& pm = probe_metrics[k - indices.size()];
+      for (const auto& rr : r.receivers)
+        pm.push_back({rr.indicators.ppv, rr.ppv_per_axle_load, assessment::MaxWeightedVelocity(rr.velocity, r.dt),
+                      rr.indicators.kb_fmax, rr.indicators.vdb});
+      return;
+    }
+    for (std::size_t d = 0; d < r.receivers.size(); ++d) {
+      const auto& rr = r.receivers[d];
+      SampleRow& row = rows[k * distances.size() + d];
+      row.sample = indices[k];
+      row.distance = distances[d];
+      row.inputs = values[k];
+      const double v_w = assessment::MaxWeightedVelocity(rr.velocity, r.dt);
+      row.metrics = {rr.indicators.ppv, rr.ppv_per_axle_load, v_w, rr.indicators.kb_fmax, rr.indicators.vdb};
+      if (plan.empty()) continue;
+      const ReceiverAssessment a = AssessReceiver(plan, kPathScreening, rr.distance, rr.velocity, r.dt, rr.indicators, {v_w});
+      for (const auto& c : a.results) {
+        // DIN 4150-2: the verdict is the standard's (KB_Fmax against A_u, A_o, then KB_FTr
+        // against A_r); the value summarised is KB_FTr against A_r in every sample.
+        const bool din2 = c.standard == assessment::Standard::kDin41502;
+        row.crit_value.push_back(din2 ? c.kb_ftr : c.value);
+        row.crit_limit.push_back(din2 ? c.din_limits.mean : c.limit);
+        row.crit_exceeded.push_back(c.pass ? 0 : 1);
+      }
+    }
+  });
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // The soil scale of each sample, as the evaluation applied it.
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    site::SiteParams s = samples[k].site;
+    const double scale = optimisation::NormaliseSoil(s, setup.reference_density);
+    for (std::size_t d = 0; d < distances.size(); ++d) rows[k * distances.size() + d].soil_scale = scale;
+  }
+
+  // ---- the elasticities at the means from the probes
+  StudyElasticities& el = out.elasticities;
+  if (probe) {
+    el.present = true;
+    el.step = step;
+    const auto& metrics = StudyMetrics();
+    for (std::size_t d = 0; d < distances.size(); ++d)
+      for (std::size_t m = 0; m < metrics.size(); ++m) {
+        // L_v = 20 log10(v_rms / v_ref): the elasticity of v_rms, 10^(L_v / 20) up to a constant.
+        auto y = [&](std::size_t p) {
+          const double v = probe_metrics[p][d][m];
+          return metrics[m].logarithmic ? v : std::pow(10.0, v / 20.0);
+        };
+        for (std::size_t j = 0; j < num_inputs; ++j) {
+          ElasticityRow er;
+          er.distance = distances[d];
+          er.metric = metrics[m].name;
+          er.input = spec.inputs[j].key;
+          er.input_mean = moments[j].mean;
+          er.input_sd = moments[j].std_dev;
+          er.value_at_mean = probe_metrics[0][d][m];
+          er.elasticity = std::numeric_limits<double>::quiet_NaN();
+          er.note = no_elasticity[j];
+          const auto q = std::find(probed.begin(), probed.end(), j);
+          if (q != probed.end()) {
+            const std::size_t p = 1 + 2 * static_cast<std::size_t>(q - probed.begin());
+            er.elasticity = assessment::CentralElasticity(y(p), y(p + 1), step);
+            if (!std::isfinite(er.elasticity)) er.note = "the metric is not positive at a probe: no elasticity";
+          }
+          el.rows.push_back(std::move(er));
+        }
+      }
+  }
+
+  return out;
+}
+
+namespace {
+
+// The elasticity rows of one receiver and metric, by input key.
+std::map<std::string, const ElasticityRow*> ElasticitiesAt(const StudyElasticities& el, double distance,
+                                                           const std::string& metric) {
+  std::map<std::string, const ElasticityRow*> out;
+  for (const auto& r : el.rows)
+    if (r.distance == distance && r.metric == metric) out[r.input] = &r;
+  return out;
+}
+
+constexpr double kDbPerLn = 20.0 / 2.302585092994045684;  // L_v = 20 log10(v / v_ref): dL/d ln v [dB]
+
+}  // namespace
+
+StudyReport ComputeReport(const StudyInfo& info, const std::vector<SampleRow>& rows,
+                          const StudyElasticities& elasticities) {
   StudyReport rep;
   const auto method = assessment::ParseSamplingMethod(info.method);
   const auto& metrics = StudyMetrics();
   rep.ranking_method =
       "standardised regression coefficients of ln(metric) (L_v: the level itself) on the inputs (ln of inputs "
       "positive in every sample; seeds left out), share = SRC^2; R^2 = sum of the shares for independent inputs";
+  if (elasticities.present)
+    rep.first_order_method =
+        "first-order shares (e c)^2 / sum (e c)^2: e = d ln(metric) / d ln(input) by central differences at the "
+        "inputs' means (step " + CsvNumber(elasticities.step) + " in ln x; L_v: of its rms velocity), c = sd / |mean| "
+        "of the input's distribution; seeds and discrete inputs have no elasticity";
   for (double d : info.distances) {
     const auto at = RowsAt(rows, d);
     if (at.empty()) throw ConfigError("assess: no samples at " + CsvNumber(d) + " m");
@@ -143,10 +409,53 @@ StudyReport ComputeReport(const StudyInfo& info, const std::vector<SampleRow>& r
       for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
       std::stable_sort(order.begin(), order.end(),
                        [&](std::size_t a, std::size_t b) { return reg.shares[a] > reg.shares[b]; });
+      // The first-order shares from the elasticities at the means, over the same inputs.
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      std::vector<double> e(used.size(), nan), c(used.size(), nan);
+      std::vector<std::string> fo_note(used.size());
+      assessment::FirstOrderEstimate fo;
+      if (elasticities.present) {
+        const auto at_el = ElasticitiesAt(elasticities, d, metrics[m].name);
+        for (std::size_t k = 0; k < used.size(); ++k) {
+          const auto it = at_el.find(info.inputs[used[k]]);
+          if (it == at_el.end()) {
+            fo_note[k] = "not in elasticities.csv";
+            continue;
+          }
+          const ElasticityRow& er = *it->second;
+          c[k] = er.input_mean != 0.0 ? er.input_sd / std::abs(er.input_mean) : nan;
+          e[k] = er.elasticity;
+          fo_note[k] = er.note;
+        }
+        fo = assessment::FirstOrderShares(e, c);
+        if (!at_el.empty()) {
+          SummaryRow& srow = rep.summary[rep.summary.size() - (metrics.size() + info.criteria.size()) + m];
+          srow.has_first_order = true;
+          srow.value_at_mean = at_el.begin()->second->value_at_mean;
+          srow.first_order_std = metrics[m].logarithmic ? srow.value_at_mean * fo.relative_std : kDbPerLn * fo.relative_std;
+        }
+      } else {
+        for (auto& n : fo_note) n = "no elasticities (assess --no-elasticities, or combined shards without shard 0)";
+      }
+      std::vector<std::size_t> fo_order;
+      for (std::size_t k = 0; k < used.size(); ++k)
+        if (std::isfinite(e[k]) && std::isfinite(c[k])) fo_order.push_back(k);
+      std::stable_sort(fo_order.begin(), fo_order.end(),
+                       [&](std::size_t a, std::size_t b) { return fo.shares[a] > fo.shares[b]; });
+      std::vector<int> fo_rank(used.size(), 0);
+      if (fo.valid)
+        for (std::size_t r = 0; r < fo_order.size(); ++r) fo_rank[fo_order[r]] = static_cast<int>(r + 1);
       int rank = 0;
-      for (std::size_t k : order)
-        rep.ranking.push_back({d, metrics[m].name, info.inputs[used[k]], reg.coefficients[k], reg.shares[k],
-                               reg.r_squared, reg.valid, reg.note, ++rank});
+      for (std::size_t k : order) {
+        RankingRow row{d, metrics[m].name, info.inputs[used[k]], reg.coefficients[k], reg.shares[k],
+                       reg.r_squared, reg.valid, reg.note, ++rank};
+        row.elasticity = e[k];
+        row.input_cov = c[k];
+        row.first_order_share = fo_rank[k] > 0 ? fo.shares[k] : nan;
+        row.first_order_rank = fo_rank[k];
+        row.first_order_note = fo_rank[k] > 0 ? "" : !fo_note[k].empty() ? fo_note[k] : fo.note;
+        rep.ranking.push_back(std::move(row));
+      }
     }
   }
   return rep;
@@ -276,9 +585,26 @@ std::vector<SampleRow> ReadSamplesCsv(const std::filesystem::path& file, const S
   return rows;
 }
 
-void CombineShards(const std::vector<std::filesystem::path>& dirs, StudyInfo& info, std::vector<SampleRow>& rows) {
+void CombineShards(const std::vector<std::filesystem::path>& dirs, StudyInfo& info, std::vector<SampleRow>& rows,
+                   StudyElasticities& elasticities) {
   if (dirs.empty()) throw ConfigError("--combine: give the shards' directories, comma-separated");
   rows.clear();
+  elasticities = {};
+  std::string elasticities_text;
+  std::filesystem::path elasticities_dir;
+  for (const auto& dir : dirs) {
+    const auto f = dir / "elasticities.csv";
+    if (!std::filesystem::exists(f)) continue;
+    const std::string text = io::ReadTextFile(f);
+    if (elasticities.present && text != elasticities_text)
+      throw ConfigError("--combine: " + f.string() + " differs from " + (elasticities_dir / "elasticities.csv").string() +
+                        ": the shards are not of one study");
+    if (!elasticities.present) {
+      elasticities = ReadElasticitiesCsv(f);
+      elasticities_text = text;
+      elasticities_dir = dir;
+    }
+  }
   std::string first_text;
   for (std::size_t k = 0; k < dirs.size(); ++k) {
     StudyInfo s = ReadStudyCsv(dirs[k] / "study.csv");
@@ -325,10 +651,14 @@ void CombineShards(const std::vector<std::filesystem::path>& dirs, StudyInfo& in
 
 std::string SummaryCsv(const StudyInfo& info, const StudyReport& r) {
   CsvTable t({"distance_m", "metric", "unit", "samples", "mean_in_unit", "std_in_unit", "p05_in_unit", "p50_in_unit",
-              "p95_in_unit", "min_in_unit", "max_in_unit", "mean_plus_1_8_std_in_unit", "method"});
+              "p95_in_unit", "min_in_unit", "max_in_unit", "mean_plus_1_8_std_in_unit", "method",
+              "at_input_means_in_unit", "first_order_std_in_unit"});
+  const CsvTable::Cell empty = std::string();
   for (const auto& s : r.summary)
     t.AddRow({s.distance, s.metric, s.unit, static_cast<double>(s.s.n), s.s.mean, s.s.std_dev, s.s.p05, s.s.p50,
-              s.s.p95, s.s.min, s.s.max, s.s.statistical_maximum, info.method});
+              s.s.p95, s.s.min, s.s.max, s.s.statistical_maximum, info.method,
+              s.has_first_order ? CsvTable::Cell{s.value_at_mean} : empty,
+              s.has_first_order ? OrEmpty(s.first_order_std) : empty});
   return t.ToString();
 }
 
@@ -351,11 +681,53 @@ std::string ExceedanceCsv(const StudyInfo& info, const StudyReport& r) {
 }
 
 std::string RankingCsv(const StudyReport& r) {
-  CsvTable t({"distance_m", "metric", "rank", "input", "src", "share_of_variance", "r_squared", "valid", "note"});
+  CsvTable t({"distance_m", "metric", "rank", "input", "src", "share_of_variance", "r_squared", "valid", "note",
+              "elasticity_at_mean_dlny_dlnx", "input_cov_sd_per_mean", "first_order_share_of_variance",
+              "first_order_rank", "first_order_note"});
   for (const auto& k : r.ranking)
     t.AddRow({k.distance, k.metric, static_cast<double>(k.rank), k.input, k.coefficient, k.share, k.r_squared,
-              k.valid ? 1.0 : 0.0, k.note});
+              k.valid ? 1.0 : 0.0, k.note, OrEmpty(k.elasticity), OrEmpty(k.input_cov), OrEmpty(k.first_order_share),
+              k.first_order_rank > 0 ? CsvTable::Cell{static_cast<double>(k.first_order_rank)}
+                                     : CsvTable::Cell{std::string()},
+              k.first_order_note});
   return t.ToString();
+}
+
+std::string ElasticitiesCsv(const StudyElasticities& e) {
+  CsvTable t({"distance_m", "metric", "unit", "input", "input_mean_in_input_unit", "input_sd_in_input_unit",
+              "metric_at_means_in_unit", "elasticity_at_mean_dlny_dlnx", "step_in_ln_input", "note"});
+  for (const auto& r : e.rows) {
+    std::string unit;
+    for (const auto& m : StudyMetrics())
+      if (r.metric == m.name) unit = m.unit;
+    t.AddRow({r.distance, r.metric, unit, r.input, r.input_mean, r.input_sd, r.value_at_mean, OrEmpty(r.elasticity),
+              e.step, r.note});
+  }
+  return t.ToString();
+}
+
+StudyElasticities ReadElasticitiesCsv(const std::filesystem::path& file) {
+  const io::CsvData d = io::ReadCsv(file);
+  const std::size_t cd = d.Column("distance_m"), cm = d.Column("metric"), ci = d.Column("input"),
+                    cmean = d.Column("input_mean_in_input_unit"), csd = d.Column("input_sd_in_input_unit"),
+                    cv = d.Column("metric_at_means_in_unit"), ce = d.Column("elasticity_at_mean_dlny_dlnx"),
+                    ch = d.Column("step_in_ln_input"), cn = d.Column("note");
+  StudyElasticities e;
+  e.present = true;
+  for (std::size_t i = 0; i < d.rows.size(); ++i) {
+    ElasticityRow r;
+    r.distance = d.Number(i, cd);
+    r.metric = d.rows[i][cm];
+    r.input = d.rows[i][ci];
+    r.input_mean = d.Number(i, cmean);
+    r.input_sd = d.Number(i, csd);
+    r.value_at_mean = d.Number(i, cv);
+    r.elasticity = NumberOrNan(d, i, ce);
+    r.note = d.rows[i][cn];
+    e.step = d.Number(i, ch);
+    e.rows.push_back(std::move(r));
+  }
+  return e;
 }
 
 void ReportJson(io::JsonWriter& j, const StudyInfo& info, const StudyReport& r) {
@@ -368,7 +740,7 @@ void ReportJson(io::JsonWriter& j, const StudyInfo& info, const StudyReport& r) 
   for (const auto& in : info.inputs) j.String(in);
   j.EndArray();
   j.Key("summary").BeginArray();
-  for (const auto& s : r.summary)
+  for (const auto& s : r.summary) {
     j.BeginObject()
         .Field("distance_m", s.distance)
         .Field("metric", s.metric)
@@ -380,8 +752,10 @@ void ReportJson(io::JsonWriter& j, const StudyInfo& info, const StudyReport& r) 
         .Field("p95", s.s.p95)
         .Field("min", s.s.min)
         .Field("max", s.s.max)
-        .Field("mean_plus_1_8_std", s.s.statistical_maximum)
-        .EndObject();
+        .Field("mean_plus_1_8_std", s.s.statistical_maximum);
+    if (s.has_first_order) j.Field("at_input_means", s.value_at_mean).Field("first_order_std", s.first_order_std);
+    j.EndObject();
+  }
   j.EndArray();
   j.Key("exceedance").BeginArray();
   for (const auto& e : r.exceedance) {
@@ -397,11 +771,20 @@ void ReportJson(io::JsonWriter& j, const StudyInfo& info, const StudyReport& r) 
   }
   j.EndArray();
   j.Field("ranking_method", r.ranking_method);
+  if (r.first_order_method.empty()) j.Key("first_order_method").Null();
+  else j.Field("first_order_method", r.first_order_method);
   j.Key("ranking").BeginArray();
   for (const auto& k : r.ranking) {
     j.BeginObject().Field("distance_m", k.distance).Field("metric", k.metric).Key("rank").Integer(k.rank);
     j.Field("input", k.input).Field("src", k.coefficient).Field("share_of_variance", k.share);
-    j.Field("r_squared", k.r_squared).FieldBool("valid", k.valid).Field("note", k.note).EndObject();
+    j.Field("r_squared", k.r_squared).FieldBool("valid", k.valid).Field("note", k.note);
+    if (std::isfinite(k.elasticity)) j.Field("elasticity_at_mean", k.elasticity);
+    else j.Key("elasticity_at_mean").Null();
+    if (std::isfinite(k.input_cov)) j.Field("input_cov", k.input_cov);
+    else j.Key("input_cov").Null();
+    if (k.first_order_rank > 0) j.Field("first_order_share", k.first_order_share).Key("first_order_rank").Integer(k.first_order_rank);
+    else j.Key("first_order_share").Null().Key("first_order_rank").Null();
+    j.Field("first_order_note", k.first_order_note).EndObject();
   }
   j.EndArray();
 }

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <iostream>
 #include <mutex>
 #include <set>
@@ -31,6 +32,7 @@
 #include "railvib/io/atomic_file.hpp"
 #include "railvib/io/plot.hpp"
 #include "railvib/io/uncertainty_loader.hpp"
+#include "railvib/optimisation/sensitivity.hpp"
 
 namespace railvib::cli {
 namespace {
@@ -53,24 +55,14 @@ struct AssessCliOptions {
   std::string combine;
   int threads{0};
   bool cache_every_site{false};
+  bool no_elasticities{false};
+  bool no_preset_uncertainty{false};
   std::string out;
   bool force{false};
   bool json{false};
   bool plot{false};
   bool quiet{false};
 };
-
-// The per-sample value of a criterion: NS 8176's v_w,max of the one passage (v_w,95 over
-// the samples is the study's statistical maximum), DIN 4150-2's KB_FTr.
-const char* CriterionMetric(assessment::Standard s) {
-  switch (s) {
-    case assessment::Standard::kNs8176: return "v_w_max";
-    case assessment::Standard::kDin41502: return "KB_FTr";
-    case assessment::Standard::kDin41503: return "PPV";
-    case assessment::Standard::kFta: return "L_v";
-  }
-  return "?";
-}
 
 // What the run reports about itself (not part of the statistics).
 struct RunInfo {
@@ -117,6 +109,21 @@ void PrintReport(const StudyInfo& info, const StudyReport& rep, const RunInfo& r
     out << line;
   }
   out << "(v_w_max: NS 8176 v_w,max of each sample; its mean+1.8sd is v_w,95 over the samples)\n";
+  if (std::any_of(rep.summary.begin(), rep.summary.end(), [](const SummaryRow& s) { return s.has_first_order; })) {
+    std::snprintf(line, sizeof line, "\nfirst-order estimate (elasticities at the inputs' means):\n%-44s %6s %10s %10s %10s %10s  %s\n",
+                  "metric", "d [m]", "at means", "mean", "1st-ord sd", "sd", "unit");
+    out << line;
+    for (const auto& s : rep.summary) {
+      if (!s.has_first_order) continue;
+      std::snprintf(line, sizeof line, "%-44s %6.1f %10s %10s %10s %10s  %s\n", s.metric.c_str(), s.distance,
+                    Printed(s.value_at_mean, s.unit).c_str(), Printed(s.s.mean, s.unit).c_str(),
+                    Printed(s.first_order_std, s.unit).c_str(), Printed(s.s.std_dev, s.unit).c_str(),
+                    PrintedUnit(s.unit).c_str());
+      out << line;
+    }
+    out << "(1st-ord sd = value at means x sqrt(sum (e c)^2), e the elasticity, c = sd/mean of each input; it leaves\n"
+           " out the seeds, discrete inputs and second-order terms, so it is below the sampled sd by their part)\n";
+  }
   if (!rep.exceedance.empty()) {
     std::snprintf(line, sizeof line, "\n%-34s %6s %12s %12s %10s  %s\n", "criterion", "d [m]", "P(exceed)", "std err",
                   "limit", "note");
@@ -161,6 +168,30 @@ void PrintReport(const StudyInfo& info, const StudyReport& rep, const RunInfo& r
       out << line;
     }
     out << "\n";
+  }
+  if (!rep.first_order_method.empty()) {
+    out << "ranking by first-order share (e c)^2 / sum (e c)^2 of ln(PPV) (e: elasticity at the inputs' means, c: CoV "
+           "of the input)\n";
+    for (double d : info.distances) {
+      std::snprintf(line, sizeof line, "  %g m:", d);
+      out << line;
+      std::vector<const RankingRow*> fo;
+      std::string without;
+      for (const auto& k : rep.ranking) {
+        if (k.distance != d || k.metric != "ppv") continue;
+        if (k.first_order_rank > 0) fo.push_back(&k);
+        else without += (without.empty() ? "" : ", ") + k.input;
+      }
+      std::sort(fo.begin(), fo.end(),
+                [](const RankingRow* a, const RankingRow* b) { return a->first_order_rank < b->first_order_rank; });
+      for (const RankingRow* k : fo) {
+        std::snprintf(line, sizeof line, "  %d. %s %.0f%% (e %+.3f, CoV %.1f%%)", k->first_order_rank, k->input.c_str(),
+                      100.0 * k->first_order_share, k->elasticity, 100.0 * k->input_cov);
+        out << line;
+      }
+      if (!without.empty()) out << "  (no elasticity: " << without << ")";
+      out << "\n";
+    }
   }
 }
 
@@ -248,13 +279,14 @@ void PlotBands(const StudyInfo& info, const StudyReport& rep, const fs::path& pa
 }
 
 void WriteStudy(const AssessCliOptions& o, const StudyInfo& info, const std::vector<SampleRow>& rows,
-                const StudyReport* rep, const std::string& command) {
+                const StudyElasticities& el, const StudyReport* rep, const std::string& command) {
   OutputDir dir(o.out, o.force, command);
   if (dir.empty()) return;
   dir.Create();
   const fs::path p(o.out);
   io::WriteFileAtomic(p / "study.csv", StudyCsv(info));
   io::WriteFileAtomic(p / "samples.csv", SamplesCsv(info, rows));
+  if (el.present) io::WriteFileAtomic(p / "elasticities.csv", ElasticitiesCsv(el));
   if (rep) {
     io::WriteFileAtomic(p / "summary.csv", SummaryCsv(info, *rep));
     io::WriteFileAtomic(p / "exceedance.csv", ExceedanceCsv(info, *rep));
@@ -267,10 +299,10 @@ void WriteStudy(const AssessCliOptions& o, const StudyInfo& info, const std::vec
   dir.Commit();
 }
 
-void Report(const AssessCliOptions& o, const StudyInfo& info, const std::vector<SampleRow>& rows, const RunInfo& run,
-            const std::string& command) {
-  const StudyReport rep = ComputeReport(info, rows);
-  WriteStudy(o, info, rows, &rep, command);
+void Report(const AssessCliOptions& o, const StudyInfo& info, const std::vector<SampleRow>& rows,
+            const StudyElasticities& el, const RunInfo& run, const std::string& command) {
+  const StudyReport rep = ComputeReport(info, rows, el);
+  WriteStudy(o, info, rows, el, &rep, command);
   if (o.json) {
     io::JsonWriter j;
     j.BeginObject().Key("schema_version").Integer(kSchemaVersion).Field("command", "assess");
@@ -286,8 +318,8 @@ void Report(const AssessCliOptions& o, const StudyInfo& info, const std::vector<
   }
   PrintReport(info, rep, run, std::cout);
   if (!o.out.empty())
-    std::printf("wrote %s/ (study.csv, samples.csv, summary.csv, exceedance.csv, ranking.csv%s)\n", o.out.c_str(),
-                o.plot ? ", exceedance.png, distribution.png" : "");
+    std::printf("wrote %s/ (study.csv, samples.csv, summary.csv, exceedance.csv, ranking.csv%s%s)\n", o.out.c_str(),
+                el.present ? ", elasticities.csv" : "", o.plot ? ", exceedance.png, distribution.png" : "");
 }
 
 void RunCombine(const AssessCliOptions& o) {
@@ -304,152 +336,60 @@ void RunCombine(const AssessCliOptions& o) {
     if (!o.out.empty() && fs::absolute(d) == fs::absolute(o.out)) throw ConfigError("--out " + o.out + " is one of the --combine shards");
   StudyInfo info;
   std::vector<SampleRow> rows;
-  CombineShards(dirs, info, rows);
-  Report(o, info, rows, RunInfo{}, "assess --combine");
+  StudyElasticities el;
+  CombineShards(dirs, info, rows, el);
+  Report(o, info, rows, el, RunInfo{}, "assess --combine");
 }
 
 void RunAssess(const AssessCliOptions& o) {
   if (!o.combine.empty()) return RunCombine(o);
-  if (o.uncertainty.empty()) throw ConfigError("give --uncertainty NAME|FILE (built-in: " + [] {
-    std::string s;
-    for (const auto& n : io::BuiltinUncertaintyNames()) s += (s.empty() ? "" : ", ") + n;
-    return s;
-  }() + ") or --combine DIR,...");
   if (o.samples < 1) throw ConfigError("--samples " + std::to_string(o.samples) + ": give at least 1 sample");
-  const auto method = assessment::ParseSamplingMethod(o.method);
-  const std::uint64_t sample_seed = ParseSeed("--sample-seed", o.sample_seed);
-  const auto excitation = screening::ParseExcitation(o.excitation);
-  const std::vector<double> distances = ParsePositiveList("--distances", o.distances);
-  std::pair<int, int> shard{0, 1};
+  StudyRequest q;
+  q.method = assessment::ParseSamplingMethod(o.method);
+  q.sample_seed = ParseSeed("--sample-seed", o.sample_seed);
+  q.excitation_name = o.excitation;
+  q.distances = ParsePositiveList("--distances", o.distances);
   if (!o.shard.empty()) {
-    shard = ParseShard(o.shard);
+    q.shard = ParseShard(o.shard);
+    q.shard_text = o.shard;
     if (o.out.empty()) throw ConfigError("--shard " + o.shard + " writes its part into --out DIR: give --out");
   }
   if (o.plot && o.out.empty()) throw ConfigError("--plot writes into --out DIR: give --out");
   if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
-  const AssessmentPlan plan = PlanAssessment(o.assess);
-  const io::UncertaintySpec spec = io::LoadUncertainty(o.uncertainty);
-
-  io::StudyBase base;
-  base.vehicle = io::ResolvePreset(io::PresetKind::kVehicle, o.c.vehicle);
-  base.site = io::ResolvePreset(io::PresetKind::kSite, o.c.site);
-  base.set_vehicle = o.c.set_vehicle;
-  base.set_site = o.c.set_site;
-  base.seed = ParseSeed("--seed", o.seed);
-  const auto base_vehicle = io::ParseVehicle(base.vehicle.text, base.vehicle.display, base.set_vehicle);
-  const auto base_site = io::ParseSite(base.site.text, base.site.display, base.set_site);
-  for (const auto& in : spec.inputs)
-    if ((in.target == io::InputTarget::kLevelFactor || in.target == io::InputTarget::kSeed) &&
-        excitation != screening::Excitation::kFull)
-      throw ConfigError(in.where + ": the unevenness varies only with --excitation full (given: " + o.excitation + ")");
-  io::CheckInputs(spec, base);
-
-  optimisation::UncertaintyRunSetup setup;
-  setup.settings = LoadScreeningOptions(o.screening);
-  setup.speed = units::KmhToMps(o.speed_kmh);
-  setup.distances = distances;
-  setup.excitation = excitation;
-  setup.num_workers = o.threads;
-  setup.cache_single_sample_sites = o.cache_every_site;
-  setup.reference_density = base_site.soil.half_space.density;
-  {
-    screening::ScreeningCase c;
-    c.speed = setup.speed;
-    c.distances = distances;
-    c.excitation = excitation;
-    screening::CheckCase(base_site, setup.settings, c);
-  }
-
-  // ---- the samples of this shard, all drawn and checked before any screening run
-  const auto n_total = static_cast<std::size_t>(o.samples);
-  const assessment::UnitDesign design(method, n_total, spec.inputs.size(), sample_seed);
-  std::vector<std::size_t> indices;
-  for (std::size_t i = static_cast<std::size_t>(shard.first); i < n_total; i += static_cast<std::size_t>(shard.second))
-    indices.push_back(i);
-  if (indices.empty()) throw ConfigError("--shard " + o.shard + ": no sample of the " + std::to_string(n_total) + " falls in it");
-  std::vector<std::vector<double>> values(indices.size());
-  std::vector<optimisation::UncertainSample> samples;
-  for (std::size_t k = 0; k < indices.size(); ++k) {
-    for (std::size_t j = 0; j < spec.inputs.size(); ++j)
-      values[k].push_back(assessment::Quantile(spec.inputs[j].distribution, design.At(indices[k], j)));
-    samples.push_back(io::SampleCase(spec, base, base_site, base_vehicle, values[k], indices[k]));
-  }
-
-  StudyInfo info;
-  info.uncertainty = spec.display;
-  info.vehicle = base_vehicle.name;
-  info.site = base_site.name;
-  info.overrides = OverridesText(o.c.set_vehicle, o.c.set_site);
-  info.screening = o.screening.preset;
-  for (const auto& s : o.screening.set) info.screening += ";" + s;
-  info.excitation = o.excitation;
-  info.method = assessment::SamplingMethodName(method);
-  info.samples_total = n_total;
-  info.sample_seed = sample_seed;
-  info.speed = setup.speed;
-  info.distances = distances;
-  for (const auto& in : spec.inputs) info.inputs.push_back(in.key);
-  for (const auto& s : plan.specs) {
-    info.criteria.push_back(s.text);
-    info.criteria_standard.push_back(assessment::StandardName(s.standard));
-    info.criteria_metric.push_back(CriterionMetric(s.standard));
-    info.criteria_in_vdb.push_back(s.standard == assessment::Standard::kFta ? 1 : 0);
-  }
-  info.shard = o.shard;
-
-  // ---- the screening runs; each sample's metrics into its own rows
-  std::vector<SampleRow> rows(indices.size() * distances.size());
-  ProgressBar bar("assess: " + std::to_string(indices.size()) + " samples", !o.quiet);
-  setup.progress = [&bar](double f) { bar(f); };
+  q.plan = PlanAssessment(o.assess);
+  q.base.vehicle = io::ResolvePreset(io::PresetKind::kVehicle, o.c.vehicle);
+  q.base.site = io::ResolvePreset(io::PresetKind::kSite, o.c.site);
+  q.base.set_vehicle = o.c.set_vehicle;
+  q.base.set_site = o.c.set_site;
+  q.base.seed = ParseSeed("--seed", o.seed);
+  q.spec = StudyInputs(q.base, o.uncertainty, !o.no_preset_uncertainty);
+  q.settings = LoadScreeningOptions(o.screening);
+  q.screening_text = o.screening.preset;
+  for (const auto& s : o.screening.set) q.screening_text += ";" + s;
+  q.speed = units::KmhToMps(o.speed_kmh);
+  q.samples = static_cast<std::size_t>(o.samples);
+  q.threads = o.threads;
+  q.cache_every_site = o.cache_every_site;
+  q.elasticities = !o.no_elasticities;
+  ProgressBar bar("assess: samples", !o.quiet);
+  q.progress = [&bar](double f) { bar(f); };
   WarnIfCacheUnwritable();
-  const auto t0 = std::chrono::steady_clock::now();
-  RunInfo run;
-  run.ran = true;
-  std::set<std::string> warnings;  // the screening's, e.g. a speed near a sample soil's Rayleigh speed
-  std::mutex warnings_mutex;
-  run.stats = optimisation::EvaluateSamples(samples, setup, [&](std::size_t k, const screening::ScreeningResult& r) {
-    if (!r.warnings.empty()) {
-      const std::lock_guard lock(warnings_mutex);
-      for (const auto& w : r.warnings) warnings.insert(w);
-    }
-    for (std::size_t d = 0; d < r.receivers.size(); ++d) {
-      const auto& rr = r.receivers[d];
-      SampleRow& row = rows[k * distances.size() + d];
-      row.sample = indices[k];
-      row.distance = distances[d];
-      row.inputs = values[k];
-      const double v_w = assessment::MaxWeightedVelocity(rr.velocity, r.dt);
-      row.metrics = {rr.indicators.ppv, rr.ppv_per_axle_load, v_w, rr.indicators.kb_fmax, rr.indicators.vdb};
-      if (plan.empty()) continue;
-      const ReceiverAssessment a = AssessReceiver(plan, kPathScreening, rr.distance, rr.velocity, r.dt, rr.indicators, {v_w});
-      for (const auto& c : a.results) {
-        // DIN 4150-2: the verdict is the standard's (KB_Fmax against A_u, A_o, then KB_FTr
-        // against A_r); the value summarised is KB_FTr against A_r in every sample.
-        const bool din2 = c.standard == assessment::Standard::kDin41502;
-        row.crit_value.push_back(din2 ? c.kb_ftr : c.value);
-        row.crit_limit.push_back(din2 ? c.din_limits.mean : c.limit);
-        row.crit_exceeded.push_back(c.pass ? 0 : 1);
-      }
-    }
-  });
-  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  for (const auto& w : warnings) std::cerr << "warning (some samples): " << w << "\n";
-  // The soil scale of each sample, as the evaluation applied it.
-  for (std::size_t k = 0; k < indices.size(); ++k) {
-    site::SiteParams s = samples[k].site;
-    const double scale = optimisation::NormaliseSoil(s, setup.reference_density);
-    for (std::size_t d = 0; d < distances.size(); ++d) rows[k * distances.size() + d].soil_scale = scale;
-  }
-
+  const StudyRun run = RunStudy(q);
+  for (const auto& w : run.warnings) std::cerr << "warning (some samples): " << w << "\n";
+  RunInfo info;
+  info.ran = true;
+  info.seconds = run.seconds;
+  info.stats = run.stats;
   if (!o.shard.empty()) {
-    WriteStudy(o, info, rows, nullptr, "assess --shard");
+    WriteStudy(o, run.info, run.rows, run.elasticities, nullptr, "assess --shard");
     if (!o.quiet)
-      std::printf("shard %s: %zu of %zu samples in %.1f s (%zu distinct sites); wrote %s/ (study.csv, samples.csv): "
+      std::printf("shard %s: %zu of %zu samples in %.1f s (%zu distinct sites); wrote %s/ (study.csv, samples.csv%s): "
                   "combine the shards with railvib assess --combine DIR,...\n",
-                  o.shard.c_str(), indices.size(), n_total, run.seconds, run.stats.num_sites, o.out.c_str());
+                  o.shard.c_str(), run.rows.size() / q.distances.size(), q.samples, run.seconds, run.stats.num_sites,
+                  o.out.c_str(), run.elasticities.present ? ", elasticities.csv" : "");
     return;
   }
-  Report(o, info, rows, run, "assess");
+  Report(o, run.info, run.rows, run.elasticities, info, "assess");
 }
 
 }  // namespace
@@ -466,7 +406,10 @@ void RegisterAssess(CLI::App& app) {
   AddScreeningOptions(cmd, o.screening);
   cmd->add_option("--uncertainty,-u", o.uncertainty,
                   "the uncertain inputs: a built-in name (soil_track_vehicle, vehicle_unevenness) or a .toml file of "
-                  "kind = \"uncertainty\" (docs/output-formats.md, io/uncertainty_loader.hpp)");
+                  "kind = \"uncertainty\" (docs/output-formats.md, io/uncertainty_loader.hpp); added to the inputs "
+                  "of the site and vehicle presets' [uncertainty] sections (a key in both is an error)");
+  cmd->add_flag("--no-preset-uncertainty", o.no_preset_uncertainty,
+                "ignore the [uncertainty] sections of the site and vehicle presets (only --uncertainty)");
   cmd->add_option("--method", o.method, "mc (Monte Carlo) or lhs (Latin hypercube)")
       ->check(CLI::IsMember({"mc", "lhs"}))
       ->capture_default_str();
@@ -488,8 +431,12 @@ void RegisterAssess(CLI::App& app) {
   cmd->add_flag("--cache-every-site", o.cache_every_site,
                 "also keep the disk cache for sites that only one sample uses (tens of MB each; off: they "
                 "are built without reading or writing it)");
+  cmd->add_flag("--no-elasticities", o.no_elasticities,
+                "skip the first-order probes (1 + 2 k extra runs for k continuous inputs, each a new Screening for "
+                "a site input): no first-order estimate or ranking");
   cmd->add_option("--out,-o", o.out,
-                  "output directory: study.csv, samples.csv, summary.csv, exceedance.csv, ranking.csv");
+                  "output directory: study.csv, samples.csv, summary.csv, exceedance.csv, ranking.csv, "
+                  "elasticities.csv");
   cmd->add_flag("--force", o.force, "allow --out to replace a directory railvib wrote");
   cmd->add_flag("--json", o.json, "print JSON instead of the table");
   cmd->add_flag("--plot", o.plot, "with --out: exceedance.png and distribution.png");

@@ -4,6 +4,7 @@
 //   railvib preset check my_train.toml        # exit 0 if valid, else the error and exit 2
 //   railvib preset dump thalys                # every key with unit, range, value, meaning
 //   railvib preset show mevergnies > site.toml  # the preset's text, to copy and edit
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -40,6 +41,32 @@ std::vector<io::KeyInfo> Dump(const T& p) {
   io::DumpArchive a;
   Serialize(a, const_cast<T&>(p));
   return a.rows();
+}
+
+// A site or vehicle preset's [uncertainty] section (io/uncertainty_loader.hpp), checked
+// against the preset itself: "" without one, else ", [uncertainty]: N inputs".
+std::string CheckUncertaintySection(const Resolved& r) {
+  const auto spec = io::ParsePresetUncertainty(r.source.text, r.source.display, r.kind);
+  if (spec.inputs.empty()) return "";
+  io::StudyBase base;
+  (r.kind == io::PresetKind::kSite ? base.site : base.vehicle) = r.source;
+  io::CheckInputs(spec, base);
+  return ", [uncertainty]: " + std::to_string(spec.inputs.size()) + " uncertain inputs for railvib assess";
+}
+
+// The section's inputs after the key table of `preset dump`.
+void PrintUncertaintySection(const Resolved& r) {
+  const auto spec = io::ParsePresetUncertainty(r.source.text, r.source.display, r.kind);
+  if (spec.inputs.empty()) return;
+  std::cout << "\n# [uncertainty]: the uncertain inputs `railvib assess` takes from this preset\n";
+  for (const auto& in : spec.inputs) {
+    const auto m = assessment::Moments(in.distribution);
+    std::cout << in.key << "  " << assessment::DistributionKindName(in.distribution.kind) << "  mean " << m.mean
+              << "  sd " << m.std_dev;
+    if (std::isfinite(in.distribution.lower_bound) || std::isfinite(in.distribution.upper_bound))
+      std::cout << "  bounds [" << in.distribution.lower_bound << ", " << in.distribution.upper_bound << "]";
+    std::cout << "  (after truncation)\n";
+  }
 }
 
 void PrintDump(const std::vector<io::KeyInfo>& rows) {
@@ -90,11 +117,14 @@ void RegisterPreset(CLI::App& app) {
     const Resolved r = ResolveAnyKind(check_file);
     if (r.kind == io::PresetKind::kVehicle) {
       const auto v = io::ParseVehicle(r.source.text, r.source.display);
+      const std::string u = CheckUncertaintySection(r);
       std::cout << r.source.display << ": valid vehicle preset '" << v.name << "' (" << v.bogies.size()
-                << " bogies, " << 2 * v.bogies.size() << " axles)\n";
+                << " bogies, " << 2 * v.bogies.size() << " axles" << u << ")\n";
     } else if (r.kind == io::PresetKind::kSite) {
       const auto s = io::ParseSite(r.source.text, r.source.display);
-      std::cout << r.source.display << ": valid site preset '" << s.name << "'\n";
+      const std::string u = CheckUncertaintySection(r);
+      std::cout << r.source.display << ": valid site preset '" << s.name << "'" << (u.empty() ? "" : " (" + u.substr(2) + ")")
+                << "\n";
     } else {
       io::ParseScreeningSettings(r.source.text, r.source.display);
       std::cout << r.source.display << ": valid screening settings\n";
@@ -107,11 +137,13 @@ void RegisterPreset(CLI::App& app) {
   dump->callback([] {
     const Resolved r = ResolveAnyKind(dump_name);
     std::cout << "# " << r.source.display << "\n";
-    if (r.kind == io::PresetKind::kVehicle)
+    if (r.kind == io::PresetKind::kVehicle) {
       PrintDump(Dump(io::ParseVehicle(r.source.text, r.source.display)));
-    else if (r.kind == io::PresetKind::kSite)
+      PrintUncertaintySection(r);
+    } else if (r.kind == io::PresetKind::kSite) {
       PrintDump(Dump(io::ParseSite(r.source.text, r.source.display)));
-    else
+      PrintUncertaintySection(r);
+    } else
       PrintDump(io::DumpScreeningSettings(io::ParseScreeningSettings(r.source.text, r.source.display)));
   });
 

@@ -78,6 +78,10 @@ T ParseAs(PresetKind kind, const std::string& text, const std::string& display,
           const std::vector<std::string>& overrides) {
   TomlDocument doc(text, display);
   TakeKind(doc, kind);
+  // A site or vehicle preset may carry the uncertain inputs of `railvib assess` in a
+  // section [uncertainty] (io/uncertainty_loader.hpp ParsePresetUncertainty, which
+  // validates it): not a parameter, so the parameters' reader does not see it.
+  if (kind != PresetKind::kScreening) doc.impl().root.erase("uncertainty");
   for (const auto& o : overrides) {
     try {
       doc.Set(o);

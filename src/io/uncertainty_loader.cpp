@@ -15,6 +15,8 @@ namespace railvib::io {
 namespace {
 
 constexpr const char* kFolder = "uncertainty";
+// The section of a site or vehicle preset that lists its uncertain inputs.
+constexpr const char* kPresetSection = "uncertainty";
 // The largest seed an input may give: doubles hold integers exactly up to 2^53.
 constexpr double kMaxInputSeed = 9007199254740992.0;
 // Unit variates at the ends of the support, for the range checks of CheckInputs.
@@ -28,10 +30,27 @@ const std::set<std::string>& FieldsOf(assessment::DistributionKind k) {
   return k == K::kNormal || k == K::kLognormal ? normal : k == K::kDiscrete ? discrete : uniform;
 }
 
-UncertainInput ParseInput(const TomlTable& t, std::size_t j, const std::string& display) {
+// `section`: the [uncertainty] section of a preset of kind `section_kind` (keys without a
+// prefix are that preset's), or nullptr for an uncertainty file.
+UncertainInput ParseInput(const TomlTable& t, std::size_t j, const std::string& display,
+                          const PresetKind* section_kind = nullptr) {
   UncertainInput in;
   in.key = t.String("key");
-  in.where = display + ": input[" + std::to_string(j) + "] (" + in.key + ")";
+  if (section_kind) {
+    const std::string own = KindWord(*section_kind);
+    const std::string given = in.key;
+    const auto c = in.key.find(':');
+    if (c == std::string::npos) in.key = own + ":" + in.key;
+    in.where = display + ": [uncertainty] input[" + std::to_string(j) + "] (" + in.key + ")";
+    const std::string prefix = in.key.substr(0, in.key.find(':'));
+    if (prefix != own && prefix != "unevenness")
+      throw ConfigError(in.where + ": key '" + given + "': the [uncertainty] section of a " + own +
+                        " preset varies that preset's keys (written as in `railvib preset dump`, or as " + own +
+                        ":<key>) and unevenness:level_factor, unevenness:seed; give '" + given +
+                        "' in the other preset's section or in an --uncertainty file");
+  } else {
+    in.where = display + ": input[" + std::to_string(j) + "] (" + in.key + ")";
+  }
   const auto colon = in.key.find(':');
   const std::string prefix = colon == std::string::npos ? std::string() : in.key.substr(0, colon);
   const std::string rest = colon == std::string::npos ? in.key : in.key.substr(colon + 1);
@@ -123,6 +142,52 @@ UncertaintySpec ParseUncertainty(const std::string& text, const std::string& dis
                         "' is given twice: one distribution per key");
   }
   return spec;
+}
+
+UncertaintySpec ParsePresetUncertainty(const std::string& text, const std::string& display, PresetKind kind) {
+  UncertaintySpec spec;
+  spec.display = display;
+  const TomlTable root = TomlTable::FromText(text, display);
+  if (!root.Has(kPresetSection)) return spec;
+  spec.display = display + " [uncertainty]";
+  const TomlTable section = root.Table(kPresetSection);
+  for (const auto& k : section.Keys())
+    if (k != "description" && k != "input")
+      throw ConfigError(display + ": [uncertainty]: unknown key '" + k + "' (accepted: description, [[uncertainty.input]])");
+  spec.name = root.String("name", std::filesystem::path(display).stem().string());
+  spec.description = section.String("description", "");
+  const auto inputs = section.TableArray("input");
+  if (inputs.empty())
+    throw ConfigError(display + ": [uncertainty] has no [[uncertainty.input]] table: list at least one uncertain input "
+                                "or remove the section");
+  for (std::size_t j = 0; j < inputs.size(); ++j) {
+    UncertainInput in = ParseInput(inputs[j], j, display, &kind);
+    for (const auto& prev : spec.inputs)
+      if (prev.key == in.key)
+        throw ConfigError(in.where + ": key '" + in.key + "' is given twice (also " + prev.where +
+                          "): one distribution per key");
+    spec.inputs.push_back(std::move(in));
+  }
+  return spec;
+}
+
+UncertaintySpec MergeUncertainty(const std::vector<UncertaintySpec>& parts) {
+  UncertaintySpec out;
+  for (const auto& p : parts) {
+    if (p.inputs.empty()) continue;
+    out.display += (out.display.empty() ? "" : " + ") + p.display;
+    out.name += (out.name.empty() ? "" : "+") + p.name;
+    if (out.description.empty()) out.description = p.description;
+    for (const auto& in : p.inputs) {
+      for (const auto& prev : out.inputs)
+        if (prev.key == in.key)
+          throw ConfigError(in.where + ": key '" + in.key + "' is also given by " + prev.where +
+                            ": one distribution per key (assess --no-preset-uncertainty ignores the presets' "
+                            "[uncertainty] sections)");
+      out.inputs.push_back(in);
+    }
+  }
+  return out;
 }
 
 std::vector<std::string> BuiltinUncertaintyNames() {

@@ -66,6 +66,23 @@ void Validate(const Distribution& d, const std::string& where);
 /// @pre Validate(d) passed.
 double Quantile(const Distribution& d, double u);
 
+/// The mean and standard deviation of a distribution after its truncation (exact):
+///   normal on [a, b] (standardised α, β; Z = Φ(β) - Φ(α)):
+///     mean = μ + σ (φ(α) - φ(β)) / Z,
+///     var  = σ² [1 + (α φ(α) - β φ(β)) / Z - ((φ(α) - φ(β)) / Z)²];
+///   lognormal (ln x ~ N(μ, s²)) on [a, b]: E[x^k] = exp(k μ + k² s²/2)
+///     (Φ(β - k s) - Φ(α - k s)) / Z for k = 1, 2, α and β standardised in ln x;
+///   uniform on [max(low, lower), min(high, upper)]: the midpoint, width/√12;
+///   uniform_integer on the m integers a..b kept: (a + b)/2, sd √((m² - 1)/12);
+///   discrete: the weighted mean and sd of the values kept.
+/// The first-order estimate of `railvib assess` expands about this mean with this sd.
+/// @pre Validate(d) passed.
+struct DistributionMoments {
+  double mean{};     ///< [unit of x]
+  double std_dev{};  ///< [unit of x]
+};
+DistributionMoments Moments(const Distribution& d);
+
 /// The standard normal CDF Φ(z) and its inverse Φ⁻¹(p), p in (0, 1) (Acklam's rational
 /// approximation refined by one Halley step on erfc: ~1e-15 relative).
 double StandardNormalCdf(double z);

@@ -70,4 +70,31 @@ struct RegressionRanking {
 /// logarithms. Needs n >= k + 2 samples for k varying columns.
 RegressionRanking StandardisedRegression(const std::vector<std::vector<double>>& x, const std::vector<double>& y);
 
+// ---- first-order estimate from elasticities (issue 19: "the elasticities from
+// `sensitivity` weighted by the input spread")
+//
+// With y > 0 a metric, x_j the inputs with means μ_j and standard deviations σ_j, and
+// e_j = ∂ln y/∂ln x_j at the means (the elasticity), the first-order (delta-method)
+// expansion ln y ≈ ln y(μ) + Σ_j e_j (x_j - μ_j)/μ_j gives, for independent inputs,
+//   E[y] ≈ y(μ),   Var(ln y) ≈ Var(y)/y(μ)² ≈ Σ_j (e_j c_j)²,   c_j = σ_j/|μ_j| (CoV),
+// and input j's first-order share of the variance s_j = (e_j c_j)² / Σ_k (e_k c_k)².
+// The neglected terms are of relative order c² (the curvature of ln y in ln x) and the
+// inputs without an elasticity (seeds, discrete inputs): what the first order does not
+// explain shows as the gap between its sd and the sampled one.
+
+/// e = (ln y₊ - ln y₋) / (2 h): the central difference in ln x with y₊ = y(μ e^h),
+/// y₋ = y(μ e^-h) (as optimisation/sensitivity.hpp). NaN unless both are > 0 and finite.
+double CentralElasticity(double y_plus, double y_minus, double step);
+
+struct FirstOrderEstimate {
+  bool valid{};                 ///< false: no input with an elasticity, or Σ (e c)² = 0
+  std::string note{};           ///< why not valid
+  std::vector<double> shares;   ///< s_j; 0 for an input without an elasticity
+  std::vector<double> terms;    ///< (e_j c_j)²; 0 without an elasticity [-]
+  double relative_std{};        ///< √Σ (e_j c_j)²: the first-order sd of ln y (of y / y(μ)) [-]
+};
+/// The first-order estimate (comment above). @param elasticity e_j, NaN for an input
+/// without one; @param cov c_j. @throws InternalError on different lengths.
+FirstOrderEstimate FirstOrderShares(const std::vector<double>& elasticity, const std::vector<double>& cov);
+
 }  // namespace railvib::assessment

@@ -57,6 +57,23 @@ struct UncertaintySpec {
 /// @throws ConfigError naming the file, the input, the field, the value and the range
 /// (unknown fields, keys without a known prefix, a repeated key, bad distributions).
 UncertaintySpec ParseUncertainty(const std::string& text, const std::string& display);
+/// The [uncertainty] section of a site or vehicle preset (its text): the same [[input]]
+/// tables as an uncertainty file, written [[uncertainty.input]], with an optional
+/// `description`. A key without a prefix is the preset's own (a site preset's
+/// "soil.half_space.young_modulus_Pa" is "site:soil.half_space.young_modulus_Pa"); the
+/// preset's own prefix and unevenness:level_factor / unevenness:seed may be written too;
+/// the other kind's prefix is refused. The strict preset loaders (ParseSite,
+/// ParseVehicle) skip the section; `railvib assess` with that preset uses it.
+/// @returns no inputs if the preset has no section.
+/// @throws ConfigError naming the file, "[uncertainty] input[j]", the key, the field, the
+/// value and the range.
+UncertaintySpec ParsePresetUncertainty(const std::string& text, const std::string& display, PresetKind kind);
+
+/// The inputs of several specs in order (those without inputs left out): the study of
+/// `assess` is the site preset's section, then the vehicle preset's, then the
+/// --uncertainty file's. @throws ConfigError naming both places when a key is given twice.
+UncertaintySpec MergeUncertainty(const std::vector<UncertaintySpec>& parts);
+
 /// A built-in name (presets/uncertainty/<name>.toml) or a path.
 /// @throws ConfigError listing the built-in names.
 UncertaintySpec LoadUncertainty(const std::string& name_or_path);

@@ -33,10 +33,10 @@ std::vector<double> Draw(const Distribution& d, SamplingMethod m, std::size_t n,
   return x;
 }
 
-struct Moments {
+struct SampleMoments {
   double mean, var, se_mean, se_var;
 };
-Moments MomentsOf(const std::vector<double>& x) {
+SampleMoments MomentsOf(const std::vector<double>& x) {
   const double n = static_cast<double>(x.size());
   double m = 0.0;
   for (double v : x) m += v;
@@ -53,7 +53,7 @@ Moments MomentsOf(const std::vector<double>& x) {
 }
 
 void CheckMoments(const Distribution& d, double mean, double var, SamplingMethod method) {
-  const Moments m = MomentsOf(Draw(d, method, kN, 12345));
+  const SampleMoments m = MomentsOf(Draw(d, method, kN, 12345));
   INFO("mean " << m.mean << " (expected " << mean << ", SE " << m.se_mean << "), var " << m.var << " (expected "
                << var << ", SE " << m.se_var << ")");
   CHECK(std::abs(m.mean - mean) <= kSigmas * m.se_mean);
@@ -112,7 +112,7 @@ TEST_CASE("Truncation: every draw inside the bounds, and the truncated normal's 
   auto phi = [](double z) { return std::exp(-0.5 * z * z) / std::sqrt(2.0 * M_PI); };
   const double z = StandardNormalCdf(2.0) - StandardNormalCdf(-0.5);
   const double mean = 10.0 + 2.0 * (phi(-0.5) - phi(2.0)) / z;
-  const Moments m = MomentsOf(x);
+  const SampleMoments m = MomentsOf(x);
   CHECK(std::abs(m.mean - mean) <= kSigmas * m.se_mean);
   // The lognormal, uniform and discrete ones too.
   Distribution ln;
@@ -235,4 +235,76 @@ TEST_CASE("Bad distributions are refused naming the input, the field, the value 
   Distribution inf_bounds = Normal(0.0, 1.0);
   inf_bounds.lower_bound = -kInf;
   CHECK(message(inf_bounds) == "no error");
+}
+
+TEST_CASE("Moments of the truncated distributions against closed forms and against quadrature of the quantile",
+          "[assessment][uncertainty]") {
+  // Closed forms evaluated in double with erfc: a few ulps each.
+  constexpr double kClosedForm = 1e-12;
+  Distribution n;
+  n.kind = DistributionKind::kNormal;
+  n.mean = 3.0;
+  n.sd = 0.5;
+  auto m = railvib::assessment::Moments(n);
+  CHECK(m.mean == Approx(3.0).epsilon(kClosedForm));
+  CHECK(m.std_dev == Approx(0.5).epsilon(kClosedForm));
+  // Symmetric truncation at +-1 sd: mean unchanged, var = sd² (1 - 2 φ(1) / (2 Φ(1) - 1)).
+  n.lower_bound = 2.5;
+  n.upper_bound = 3.5;
+  m = railvib::assessment::Moments(n);
+  const double phi1 = std::exp(-0.5) / std::sqrt(2.0 * M_PI), z = std::erf(1.0 / std::sqrt(2.0));
+  CHECK(m.mean == Approx(3.0).epsilon(kClosedForm));
+  CHECK(m.std_dev == Approx(0.5 * std::sqrt(1.0 - 2.0 * phi1 / z)).epsilon(kClosedForm));
+  Distribution ln;
+  ln.kind = DistributionKind::kLognormal;
+  ln.mean = 2.0e6;
+  ln.sd = 0.3e6;
+  m = railvib::assessment::Moments(ln);  // the given mean and sd are the value's
+  CHECK(m.mean == Approx(2.0e6).epsilon(kClosedForm));
+  CHECK(m.std_dev == Approx(0.3e6).epsilon(kClosedForm));
+  Distribution u;
+  u.kind = DistributionKind::kUniform;
+  u.low = 1.0;
+  u.high = 5.0;
+  u.upper_bound = 3.0;  // U[1, 3]
+  m = railvib::assessment::Moments(u);
+  CHECK(m.mean == Approx(2.0).epsilon(kClosedForm));
+  CHECK(m.std_dev == Approx(2.0 / std::sqrt(12.0)).epsilon(kClosedForm));
+  Distribution ui;
+  ui.kind = DistributionKind::kUniformInteger;
+  ui.low = 1;
+  ui.high = 6;  // a die: mean 3.5, var 35/12
+  m = railvib::assessment::Moments(ui);
+  CHECK(m.mean == 3.5);
+  CHECK(m.std_dev == Approx(std::sqrt(35.0 / 12.0)).epsilon(kClosedForm));
+  Distribution d;
+  d.kind = DistributionKind::kDiscrete;
+  d.values = {1.0, 2.0, 10.0};
+  d.weights = {1.0, 3.0, 1.0};
+  d.upper_bound = 5.0;  // keeps 1 (w 1) and 2 (w 3): mean 1.75, var 3/16
+  m = railvib::assessment::Moments(d);
+  CHECK(m.mean == Approx(1.75).epsilon(kClosedForm));
+  CHECK(m.std_dev == Approx(std::sqrt(3.0) / 4.0).epsilon(kClosedForm));
+  // A truncated lognormal (no simple closed form to compare with): against the midpoint
+  // rule on the quantile, E[x^k] = ∫_0^1 Q(u)^k du with M points. Q is smooth on the
+  // bounded support, so the midpoint rule's error is ~ (1/M)² times Q'' (1e-8 relative
+  // at M = 20000); kQuadrature allows 1e-7.
+  ln.lower_bound = 1.7e6;
+  ln.upper_bound = 2.9e6;
+  constexpr int kM = 20000;
+  constexpr double kQuadrature = 1e-7;
+  double s1 = 0.0, s2 = 0.0;
+  for (int i = 0; i < kM; ++i) {
+    const double x = Quantile(ln, (i + 0.5) / kM);
+    s1 += x / kM;
+    s2 += x * x / kM;
+  }
+  m = railvib::assessment::Moments(ln);
+  CHECK(m.mean == Approx(s1).epsilon(kQuadrature));
+  // The sd from the quadrature is a difference of moments, sqrt(E[x²] - E[x]²), whose
+  // relative error is kQuadrature times E[x²] / Var(x) ~ 1 / CoV² = 1e2 here.
+  constexpr double kQuadratureSd = 1e2 * kQuadrature;
+  CHECK(m.std_dev == Approx(std::sqrt(s2 - s1 * s1)).epsilon(kQuadratureSd));
+  CHECK(m.mean > 1.7e6);
+  CHECK(m.std_dev < 0.3e6);  // the truncation narrows it
 }

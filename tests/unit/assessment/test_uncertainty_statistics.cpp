@@ -108,3 +108,35 @@ TEST_CASE("Standardised regression coefficients of an exactly linear model: b_j 
   const auto flat = StandardisedRegression({{1, 2, 3, 4, 5}}, {2, 2, 2, 2, 2});
   CHECK(!flat.valid);
 }
+
+TEST_CASE("First-order shares: a power law's elasticities are its exponents, and its shares (e c)² / Σ (e c)²",
+          "[assessment][uncertainty]") {
+  // y = A x1^a x2^b x3^c: ln y is linear in ln x, so the central difference in ln x is
+  // exact up to round-off (of ln y ~ 10, ~1e-15, over 2h = 0.02: ~1e-13).
+  constexpr double kDifferenceRoundOff = 1e-12;
+  constexpr double a = 0.8, b = -0.3, c = 2.0;
+  auto y = [&](double x1, double x2, double x3) { return 7.0 * std::pow(x1, a) * std::pow(x2, b) * std::pow(x3, c); };
+  const double x1 = 2e6, x2 = 1800.0, x3 = 1.0, h = 0.01;
+  const double e1 = CentralElasticity(y(x1 * std::exp(h), x2, x3), y(x1 * std::exp(-h), x2, x3), h);
+  const double e2 = CentralElasticity(y(x1, x2 * std::exp(h), x3), y(x1, x2 * std::exp(-h), x3), h);
+  const double e3 = CentralElasticity(y(x1, x2, x3 * std::exp(h)), y(x1, x2, x3 * std::exp(-h)), h);
+  CHECK(e1 == Approx(a).margin(kDifferenceRoundOff));
+  CHECK(e2 == Approx(b).margin(kDifferenceRoundOff));
+  CHECK(e3 == Approx(c).margin(kDifferenceRoundOff));
+  CHECK(std::isnan(CentralElasticity(0.0, 1.0, h)));  // ln 0: no elasticity
+  CHECK(std::isnan(CentralElasticity(1.0, -1.0, h)));
+  // CoVs 10 %, 20 %, 1 %: terms (0.08)², (0.06)², (0.02)² = 0.0064, 0.0036, 0.0004, total 0.0104.
+  const auto f = FirstOrderShares({a, b, c, std::nan("")}, {0.1, 0.2, 0.01, 0.5});
+  REQUIRE(f.valid);
+  CHECK(f.relative_std == Approx(std::sqrt(0.0104)).epsilon(kRoundOff));
+  CHECK(f.shares[0] == Approx(0.0064 / 0.0104).epsilon(kRoundOff));
+  CHECK(f.shares[1] == Approx(0.0036 / 0.0104).epsilon(kRoundOff));
+  CHECK(f.shares[2] == Approx(0.0004 / 0.0104).epsilon(kRoundOff));
+  CHECK(f.shares[3] == 0.0);  // the input without an elasticity (a seed) has no share
+  CHECK(f.terms[3] == 0.0);
+  const auto none = FirstOrderShares({std::nan("")}, {0.1});
+  CHECK_FALSE(none.valid);
+  CHECK(none.note.find("no input has an elasticity") != std::string::npos);
+  CHECK_FALSE(FirstOrderShares({0.0, 0.0}, {0.1, 0.1}).valid);
+  CHECK_THROWS_AS(FirstOrderShares({1.0}, {}), InternalError);
+}

@@ -4,8 +4,8 @@
 //    the plain run, bit for bit);
 //  - results independent of the number of workers, bit for bit, and one Screening per
 //    distinct site;
-//  - for 1 % spreads on E and a wheelset mass, the sample mean and variance of ln(PPV)
-//    against the first-order estimate from central-difference elasticities.
+//  - for 2 % spreads on four inputs that share a Screening, the sample mean and variance
+//    of PPV against the first-order estimate from central-difference elasticities.
 // One Thalys bogie at 300 km/h on a coarse screening (40 Hz, 128 Hz sampling), 10 m.
 #include <catch2/catch.hpp>
 
@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "railvib/assessment/uncertainty_sampling.hpp"
+#include "railvib/assessment/uncertainty_statistics.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/optimisation/uncertainty_evaluation.hpp"
@@ -149,81 +150,144 @@ TEST_CASE("Results do not depend on the number of workers, and vehicle-only samp
   CHECK(a[0].indicators.ppv != a[4].indicators.ppv);
 }
 
-TEST_CASE("1 % spreads on E and the wheelset mass: mean and variance of ln(PPV) match the first-order estimate",
+// The issue's check: "for small input spreads, the Monte Carlo mean and variance agree
+// with the first-order estimate from the elasticities".
+//
+// What the earlier version of this test did, and why it was 34 % off: it varied the soil's
+// E (1 % CoV) and the wheelset mass with N = 10 Latin-hypercube samples, because a sample
+// with its own E needs its own Screening (seconds). Its sampled Var(ln PPV) was 1.685e-4
+// against the first order's 2.562e-4 from the population spreads (ratio 0.66), but
+// 1.669e-4 (0.95 % off) from the same first order with the ten samples' own input
+// variances and covariance (measured 2026-12-17, elasticities -1.49 for E and 0.58 for
+// m_w). So the 34 % was the design's sampling error at N = 10 (about sqrt(2/(N - 1)) =
+// 47 % for a variance), not the first order's, and a tolerance wide enough for it (4 SE =
+// 190 %) could not catch a wrong elasticity.
+//
+// Here the inputs are ones that share the site's Screening (the bogie's masses and the
+// unevenness level factor: milliseconds a sample), so N can be large enough for the
+// sampling error to be small; the unevenness seed is fixed (it would add variance that no
+// elasticity describes); the spreads are 2 % CoV (normal); the elasticities are central
+// differences at the inputs' means (the same kernel and step as `railvib assess`). The
+// comparisons:
+//  1. population: the sample mean of PPV against PPV(mean), and the sample variance of
+//     PPV against PPV(mean)² Σ (e_j c_j)² (FirstOrderShares), within the sampling error;
+//  2. per sample, with the samples' own inputs (the sampling noise cancels):
+//     ln PPV_i - [ln PPV(mean) + Σ_j e_j δ_ij], δ_ij = x_ij/μ_j - 1, must be small
+//     against the spread of ln PPV: what is left is second order in δ (~ c²) and the
+//     finite-difference error, so a wrong elasticity shows at once.
+TEST_CASE("2 % spreads on four vehicle and unevenness inputs: the sampled mean and variance of PPV match the first-order "
+          "estimate from the elasticities at the mean",
           "[optimisation][uncertainty]") {
+  namespace as = railvib::assessment;
   const auto site = railvib::io::LoadSite("mevergnies");
   const auto vehicle = OneBogie();
-  namespace as = railvib::assessment;
-  as::Distribution e_dist, m_dist;
-  e_dist.kind = m_dist.kind = as::DistributionKind::kLognormal;
-  e_dist.mean = site.soil.half_space.young_modulus;
-  e_dist.sd = 0.01 * e_dist.mean;
-  m_dist.mean = vehicle.bogie_types[0].wheelset_mass;
-  m_dist.sd = 0.01 * m_dist.mean;
-  constexpr std::size_t kN = 10;
-  constexpr std::uint64_t kSeed = 5;  // the unevenness realisation, the same in every sample
-  const as::UnitDesign design(as::SamplingMethod::kLatinHypercube, kN, 2, 77);
-  std::vector<opt::UncertainSample> samples;
-  std::vector<double> ln_e, ln_m;
-  auto make = [&](double e, double m) {
-    opt::UncertainSample s{site, vehicle, 1.0, kSeed};
-    s.site.soil.half_space.young_modulus = e;
-    s.vehicle.bogie_types[0].wheelset_mass = m;
+  constexpr double kCov = 0.02;                // sd / mean of every input [-]
+  constexpr std::size_t kN = 1000;             // Monte Carlo samples
+  constexpr std::uint64_t kSampleSeed = 77;    // the design
+  constexpr std::uint64_t kUnevennessSeed = 5; // the same realisation in every sample
+  constexpr double kStep = 0.01;               // central-difference step in ln x (as assess)
+  using Setter = void (*)(opt::UncertainSample&, double);
+  struct Input {
+    const char* name;
+    double mean;
+    Setter set;
+  };
+  const auto& bt = vehicle.bogie_types[0];
+  const std::vector<Input> inputs{
+      {"wheelset mass", bt.wheelset_mass, [](opt::UncertainSample& s, double v) { s.vehicle.bogie_types[0].wheelset_mass = v; }},
+      {"bogie mass", bt.bogie_mass, [](opt::UncertainSample& s, double v) { s.vehicle.bogie_types[0].bogie_mass = v; }},
+      {"car body mass", bt.car_body_mass, [](opt::UncertainSample& s, double v) { s.vehicle.bogie_types[0].car_body_mass = v; }},
+      {"level factor", 1.0, [](opt::UncertainSample& s, double v) { s.level_factor = v; }},
+  };
+  const std::size_t k = inputs.size();
+  std::vector<as::Distribution> dist(k);
+  std::vector<double> cov(k);
+  for (std::size_t j = 0; j < k; ++j) {
+    dist[j].kind = as::DistributionKind::kNormal;
+    dist[j].mean = inputs[j].mean;
+    dist[j].sd = kCov * inputs[j].mean;
+    const auto m = as::Moments(dist[j]);
+    REQUIRE(m.mean == inputs[j].mean);
+    cov[j] = m.std_dev / m.mean;
+  }
+  auto make = [&](const std::vector<double>& x) {
+    opt::UncertainSample s{site, vehicle, 1.0, kUnevennessSeed};
+    for (std::size_t j = 0; j < k; ++j) inputs[j].set(s, x[j]);
     return s;
   };
+  const as::UnitDesign design(as::SamplingMethod::kMonteCarlo, kN, k, kSampleSeed);
+  std::vector<std::vector<double>> x(kN, std::vector<double>(k));
+  std::vector<opt::UncertainSample> samples;
   for (std::size_t i = 0; i < kN; ++i) {
-    const double e = as::Quantile(e_dist, design.At(i, 0)), m = as::Quantile(m_dist, design.At(i, 1));
-    ln_e.push_back(std::log(e));
-    ln_m.push_back(std::log(m));
-    samples.push_back(make(e, m));
+    for (std::size_t j = 0; j < k; ++j) x[i][j] = as::Quantile(dist[j], design.At(i, j));
+    samples.push_back(make(x[i]));
   }
-  // Central differences in ln p at the medians, step h.
-  constexpr double kH = 0.01;
-  const double e0 = as::Quantile(e_dist, 0.5), m0 = as::Quantile(m_dist, 0.5);
-  samples.push_back(make(e0, m0));
-  samples.push_back(make(e0 * std::exp(kH), m0));
-  samples.push_back(make(e0 * std::exp(-kH), m0));
-  samples.push_back(make(e0, m0 * std::exp(kH)));
-  samples.push_back(make(e0, m0 * std::exp(-kH)));
-  const auto r = Evaluate(samples, Setup(site));
-  auto ln_ppv = [&](std::size_t i) { return std::log(r[i].indicators.ppv); };
-  const double el_e = (ln_ppv(kN + 1) - ln_ppv(kN + 2)) / (2 * kH), el_m = (ln_ppv(kN + 3) - ln_ppv(kN + 4)) / (2 * kH);
-  INFO("elasticities: E " << el_e << ", m_w " << el_m);
-  REQUIRE(std::abs(el_e) > 0.05);  // both inputs matter
-  REQUIRE(std::abs(el_m) > 0.005);
-  // Sample moments of ln PPV and of the inputs.
-  auto mean_of = [](const std::vector<double>& v) {
-    double s = 0.0;
-    for (double x : v) s += x;
-    return s / static_cast<double>(v.size());
-  };
-  auto cov = [&](const std::vector<double>& a, const std::vector<double>& b) {
-    const double ma = mean_of(a), mb = mean_of(b);
-    double s = 0.0;
-    for (std::size_t i = 0; i < a.size(); ++i) s += (a[i] - ma) * (b[i] - mb);
-    return s / static_cast<double>(a.size() - 1);
-  };
-  std::vector<double> y;
-  for (std::size_t i = 0; i < kN; ++i) y.push_back(ln_ppv(i));
-  const double mean_mc = mean_of(y), var_mc = cov(y, y);
-  // First order with the population spreads (sigma of ln p from the lognormal's parameters).
-  const double s2_e = std::log1p(0.01 * 0.01), s2_m = s2_e;
-  const double var_fo = el_e * el_e * s2_e + el_m * el_m * s2_m;
-  INFO("mean " << mean_mc << " vs " << ln_ppv(kN) << "; var " << var_mc << " vs " << var_fo);
-  // Monte Carlo sampling errors of the mean and the variance (normal theory; a Latin
-  // hypercube does no worse), 4 SE.
-  CHECK(std::abs(mean_mc - ln_ppv(kN)) <= 4.0 * std::sqrt(var_fo / kN));
-  CHECK(std::abs(var_mc - var_fo) <= 4.0 * var_fo * std::sqrt(2.0 / (kN - 1)));
-  // The same first order with the samples' own input moments: the design's noise cancels
-  // and what remains is the linearisation. PPV is a maximum over time, whose slope changes
-  // where the maximum moves to another peak (sensitivity.hpp), so the central difference
-  // at the medians is not the slope everywhere within +-2 sigma: allowed 3 % of the
-  // variance and a tenth of the first-order sd in the mean (measured 2026-12-17: 0.95 %
-  // and 0.06 sd).
-  constexpr double kLinearisationVar = 0.03, kLinearisationMeanInSd = 0.1;
-  const double mean_fo = ln_ppv(kN) + el_e * (mean_of(ln_e) - std::log(e0)) + el_m * (mean_of(ln_m) - std::log(m0));
-  const double var_fo_s = el_e * el_e * cov(ln_e, ln_e) + el_m * el_m * cov(ln_m, ln_m) + 2 * el_e * el_m * cov(ln_e, ln_m);
-  INFO("first order with the samples' input moments: mean " << mean_fo << ", var " << var_fo_s);
-  CHECK(std::abs(mean_mc - mean_fo) <= kLinearisationMeanInSd * std::sqrt(var_fo_s));
-  CHECK(var_mc == Approx(var_fo_s).epsilon(kLinearisationVar));
+  // The probes: the means, then each input at mean e^{+h} and mean e^{-h}.
+  std::vector<double> mu(k);
+  for (std::size_t j = 0; j < k; ++j) mu[j] = inputs[j].mean;
+  samples.push_back(make(mu));
+  for (std::size_t j = 0; j < k; ++j)
+    for (double sign : {1.0, -1.0}) {
+      auto p = mu;
+      p[j] *= std::exp(sign * kStep);
+      samples.push_back(make(p));
+    }
+  opt::UncertaintyRunStats stats;
+  const auto r = Evaluate(samples, Setup(site), &stats);
+  REQUIRE(stats.num_sites == 1);  // every sample on the site's one Screening
+  auto ppv = [&](std::size_t i) { return r[i].indicators.ppv; };
+  const double y0 = ppv(kN);
+  std::vector<double> e(k);
+  for (std::size_t j = 0; j < k; ++j) {
+    e[j] = as::CentralElasticity(ppv(kN + 1 + 2 * j), ppv(kN + 2 + 2 * j), kStep);
+    INFO(inputs[j].name << ": elasticity " << e[j]);
+    // Every input matters, so the check sees each one's elasticity (measured 2026-12-17:
+    // wheelset mass 0.583, level factor 0.489, car body mass 0.363, bogie mass 0.056).
+    CHECK(std::abs(e[j]) > 0.02);
+  }
+  const auto fo = as::FirstOrderShares(e, cov);
+  REQUIRE(fo.valid);
+
+  std::vector<double> y(kN), ln_y(kN), resid(kN);
+  for (std::size_t i = 0; i < kN; ++i) {
+    y[i] = ppv(i);
+    ln_y[i] = std::log(y[i]);
+    double lin = std::log(y0);
+    for (std::size_t j = 0; j < k; ++j) lin += e[j] * (x[i][j] / mu[j] - 1.0);
+    resid[i] = ln_y[i] - lin;
+  }
+  const auto sy = as::Summarise(y), sl = as::Summarise(ln_y), sr = as::Summarise(resid);
+  const double n = static_cast<double>(kN);
+  const double sd_fo = y0 * fo.relative_std;  // first-order sd of PPV [m/s]
+  INFO("PPV(mean) " << y0 << " m/s, sampled mean " << sy.mean << "; first-order sd " << sd_fo << ", sampled sd "
+                    << sy.std_dev << " (ratio of variances " << sy.std_dev * sy.std_dev / (sd_fo * sd_fo)
+                    << "); residual of the linearisation: mean " << sr.mean << ", sd " << sr.std_dev
+                    << " against sd(ln PPV) " << sl.std_dev);
+  // 1. Population. Four standard errors of the Monte Carlo estimates (normal theory: the
+  // mean's SE is sd/sqrt(N), a variance's relative SE sqrt(2/(N - 1)) = 4.5 % at N = 1000),
+  // plus the second-order terms the first order leaves out: the mean moves by
+  // ½ Σ ∂²y/∂δ_j² c_j², of relative size ~ Σ c_j² (each ∂² ln y/∂δ² and e(e - 1) below 1 in
+  // size here), and the variance by a relative ~ Σ c_j² as well.
+  constexpr double kStandardErrors = 4.0;
+  const double second_order = static_cast<double>(k) * kCov * kCov;  // Σ c_j² [-]
+  CHECK(std::abs(sy.mean - y0) <= kStandardErrors * sd_fo / std::sqrt(n) + second_order * y0);
+  const double var_ratio = sy.std_dev * sy.std_dev / (sd_fo * sd_fo);
+  CHECK(std::abs(var_ratio - 1.0) <= kStandardErrors * std::sqrt(2.0 / (n - 1.0)) + second_order);
+  // 2. Per sample. The residual is second order in δ (~ c² = 4e-4 a sample against
+  // sd(ln PPV) ~ 2e-2) plus the central difference's O(h²) error: its sd must stay below
+  // 5 % of sd(ln PPV), i.e. the first order explains over 99.7 % of the sampled variance
+  // (measured 2026-12-17: 1.06 %, residual sd 1.79e-4 against 1.70e-2; sampled variance
+  // of PPV / first order 1.0074; mean off by 3.3e-7 m/s of 5.61e-4). The dominant input
+  // has a share s >= 1/4 of the first-order variance, so its elasticity 20 % off leaves a
+  // residual sd of at least 0.2 sqrt(s) sd(ln PPV) >= 0.1 sd(ln PPV): it fails (below).
+  constexpr double kLinearisationResidual = 0.05;  // sd(residual) / sd(ln PPV) [-]
+  CHECK(sr.std_dev <= kLinearisationResidual * sl.std_dev);
+  CHECK(std::abs(sr.mean) <= second_order);
+  // The check has power: the same residual with the dominant elasticity 20 % off fails it.
+  std::size_t dom = 0;
+  for (std::size_t j = 1; j < k; ++j)
+    if (fo.terms[j] > fo.terms[dom]) dom = j;
+  std::vector<double> wrong(kN);
+  for (std::size_t i = 0; i < kN; ++i) wrong[i] = resid[i] - 0.2 * e[dom] * (x[i][dom] / mu[dom] - 1.0);
+  CHECK(as::Summarise(wrong).std_dev > kLinearisationResidual * sl.std_dev);
 }
