@@ -184,3 +184,207 @@ TEST_CASE("assess: fixed seeds reproduce the samples bit for bit, and two shards
   CHECK(Contains(j.out, "\"ranking\""));
   CHECK(!HasNonFinite(j.out));
 }
+
+TEST_CASE("assess: the first-order ranking's elasticities, CoVs and shares against closed forms", "[cli][assess]") {
+  TempDir tmp;
+  const fs::path f = tmp.path() / "fo.toml";
+  WriteText(f, "kind = \"uncertainty\"\n" +
+                   Input("key = \"vehicle:bogie_types[0].wheelset_mass_kg\"\ndistribution = \"normal\"\nmean = 2020\nsd = 60") +
+                   Input("key = \"unevenness:level_factor\"\ndistribution = \"uniform\"\nlow = 0.8\nhigh = 1.2") +
+                   Input("key = \"unevenness:seed\"\ndistribution = \"uniform_integer\"\nlow = 1\nhigh = 50"));
+  const fs::path out = tmp.path() / "out";
+  const Run r = tmp.RunCli("assess --uncertainty " + f.string() + " --samples 8 --distances 10" + kCoarse +
+                           " --out " + out.string());
+  INFO(r.output());
+  REQUIRE(r.exit_code == 0);
+  CHECK(Contains(r.out, "ranking by first-order share"));
+  CHECK(Contains(r.out, "1st-ord sd"));
+  // The inputs' CoVs: sd / mean of N(2020, 60) and of U[0.8, 1.2] (0.4 / sqrt(12) / 1).
+  constexpr double kRoundOff = 1e-14;
+  const std::map<std::string, double> cov{{"vehicle:bogie_types[0].wheelset_mass_kg", 60.0 / 2020.0},
+                                          {"unevenness:level_factor", 0.4 / std::sqrt(12.0)}};
+  std::map<std::string, std::map<std::string, double>> e;  // metric -> input -> elasticity
+  for (const std::string metric : {"ppv", "ppv_per_axle_load"}) {
+    double total = 0.0, share_sum = 0.0;
+    std::vector<std::map<std::string, std::string>> rows;
+    for (const auto& k : Rows(ReadFile(out / "ranking.csv")))
+      if (k.at("metric") == metric) rows.push_back(k);
+    REQUIRE(rows.size() == 2);  // the seed is not ranked
+    for (const auto& k : rows) {
+      const double c = std::stod(k.at("input_cov_sd_per_mean")), el = std::stod(k.at("elasticity_at_mean_dlny_dlnx"));
+      CHECK(c == Approx(cov.at(k.at("input"))).epsilon(kRoundOff));
+      e[metric][k.at("input")] = el;
+      total += el * c * el * c;
+      share_sum += std::stod(k.at("first_order_share_of_variance"));
+    }
+    CHECK(share_sum == Approx(1.0).epsilon(kRoundOff));
+    for (const auto& k : rows) {
+      const double c = cov.at(k.at("input")), el = e[metric][k.at("input")];
+      CHECK(std::stod(k.at("first_order_share_of_variance")) == Approx(el * c * el * c / total).epsilon(1e-12));
+    }
+  }
+  // PPV/N = PPV / N with N = g (m_c + m_b + 2 m_w) / 2 (DESIGN.md, the axle load): the
+  // same probes give e(PPV/N) = e(PPV) - e(N), and e(N) for m_w is the central difference
+  // of ln(m_c + m_b + 2 m_w) in ln m_w (h = 0.01, at the mean 2020; m_c = 20450, m_b =
+  // 4200 in thalys_one_bogie.toml). The level factor does not change N. Round-off of the
+  // logarithms' differences over 2h: ~1e-13.
+  constexpr double kDifferenceRoundOff = 1e-10;
+  const double h = 0.01, m_w = 2020.0, rest = 20450.0 + 4200.0;
+  const double e_n = (std::log(rest + 2 * m_w * std::exp(h)) - std::log(rest + 2 * m_w * std::exp(-h))) / (2 * h);
+  const std::string mw = "vehicle:bogie_types[0].wheelset_mass_kg", lf = "unevenness:level_factor";
+  CHECK(e["ppv"][mw] - e["ppv_per_axle_load"][mw] == Approx(e_n).margin(kDifferenceRoundOff));
+  CHECK(e["ppv"][lf] == Approx(e["ppv_per_axle_load"][lf]).margin(kDifferenceRoundOff));
+  // elasticities.csv: every input, the seed without an elasticity and saying why.
+  bool seed_row = false;
+  for (const auto& k : Rows(ReadFile(out / "elasticities.csv")))
+    if (k.at("input") == "unevenness:seed") {
+      seed_row = true;
+      CHECK(k.at("elasticity_at_mean_dlny_dlnx").empty());
+      CHECK(Contains(k.at("note"), "a seed"));
+    }
+  CHECK(seed_row);
+  // summary.csv: the first-order sd is the value at the means times sqrt(sum (e c)^2).
+  for (const auto& s : Rows(ReadFile(out / "summary.csv")))
+    if (s.at("metric") == "ppv") {
+      double t = 0.0;
+      for (const auto& [in, el] : e["ppv"]) t += el * cov.at(in) * el * cov.at(in);
+      CHECK(std::stod(s.at("first_order_std_in_unit")) ==
+            Approx(std::stod(s.at("at_input_means_in_unit")) * std::sqrt(t)).epsilon(1e-12));
+    }
+  // The JSON carries them too; --no-elasticities drops them (and the probe runs).
+  const Run j = tmp.RunCli("assess --uncertainty " + f.string() + " --samples 8 --distances 10 --json" + kCoarse);
+  REQUIRE(j.exit_code == 0);
+  CHECK(Contains(j.out, "\"first_order_share\":"));
+  CHECK(Contains(j.out, "\"first_order_std\":"));
+  CHECK(!HasNonFinite(j.out));
+  const Run n = tmp.RunCli("assess --uncertainty " + f.string() + " --samples 8 --distances 10 --no-elasticities" +
+                           kCoarse + " --out " + (tmp.path() / "n").string());
+  REQUIRE(n.exit_code == 0);
+  CHECK(!fs::exists(tmp.path() / "n" / "elasticities.csv"));
+  CHECK(!Contains(n.out, "ranking by first-order share"));
+  // The sampled statistics do not depend on the probes.
+  CHECK(ReadFile(tmp.path() / "n" / "samples.csv") == ReadFile(out / "samples.csv"));
+}
+
+namespace {
+
+// mevergnies and thalys_one_bogie with [uncertainty] sections, and the same inputs as an
+// uncertainty file (qualified keys, the same order: the site's, then the vehicle's).
+const std::string kSiteSection =
+    "\n[uncertainty]\ndescription = \"the site's own spreads\"\n"
+    "[[uncertainty.input]]\nkey = \"unevenness:level_factor\"\ndistribution = \"lognormal\"\nmean = 1\nsd = 0.2\n"
+    "[[uncertainty.input]]\nkey = \"soil.half_space.density_kg_per_m3\"   # relative to the site preset\n"
+    "distribution = \"discrete\"\nvalues = [1600]\n";
+const std::string kVehicleSection =
+    "\n[uncertainty]\n"
+    "[[uncertainty.input]]\nkey = \"bogie_types[0].wheelset_mass_kg\"\ndistribution = \"normal\"\nmean = 2020\nsd = 80\n"
+    "[[uncertainty.input]]\nkey = \"vehicle:bogie_types[0].bogie_mass_kg\"\ndistribution = \"uniform\"\nlow = 4000\nhigh = 4400\n";
+const std::string kSameAsFile =
+    "kind = \"uncertainty\"\n" + Input("key = \"unevenness:level_factor\"\ndistribution = \"lognormal\"\nmean = 1\nsd = 0.2") +
+    Input("key = \"site:soil.half_space.density_kg_per_m3\"\ndistribution = \"discrete\"\nvalues = [1600]") +
+    Input("key = \"vehicle:bogie_types[0].wheelset_mass_kg\"\ndistribution = \"normal\"\nmean = 2020\nsd = 80") +
+    Input("key = \"vehicle:bogie_types[0].bogie_mass_kg\"\ndistribution = \"uniform\"\nlow = 4000\nhigh = 4400");
+
+}  // namespace
+
+TEST_CASE("assess: [uncertainty] sections of the site and vehicle presets give the same study as a file",
+          "[cli][assess]") {
+  TempDir tmp;
+  const std::string site_text = ReadFile(fs::path(RAILVIB_SOURCE_DIR) / "presets/sites/mevergnies.toml");
+  const std::string vehicle_text = ReadFile(kOneBogie);
+  const fs::path site = tmp.path() / "site.toml", vehicle = tmp.path() / "vehicle.toml", file = tmp.path() / "u.toml";
+  WriteText(site, site_text + kSiteSection);
+  WriteText(vehicle, vehicle_text + kVehicleSection);
+  WriteText(file, kSameAsFile);
+  const std::string coarse = " --set-screening max_freq_Hz=40 --set-screening sample_rate_Hz=128 --quiet";
+  const std::string common = " --samples 6 --distances 10 --assess ns8176:C" + coarse;
+  const fs::path a = tmp.path() / "a", b = tmp.path() / "b";
+  const Run ra = tmp.RunCli("assess --site " + site.string() + " --vehicle " + vehicle.string() + common + " --out " +
+                            a.string());
+  INFO(ra.output());
+  REQUIRE(ra.exit_code == 0);
+  CHECK(Contains(ra.out, "site.toml [uncertainty] + "));
+  const Run rb = tmp.RunCli("assess --uncertainty " + file.string() + " --vehicle " + kOneBogie + common + " --out " +
+                            b.string());
+  INFO(rb.output());
+  REQUIRE(rb.exit_code == 0);
+  for (const char* f : {"samples.csv", "summary.csv", "exceedance.csv", "ranking.csv", "elasticities.csv"}) {
+    INFO(f);
+    CHECK(ReadFile(a / f) == ReadFile(b / f));
+  }
+  // An --uncertainty file adds to the sections; a key in both is refused, naming both.
+  const fs::path extra = tmp.path() / "extra.toml", dup = tmp.path() / "dup.toml";
+  WriteText(extra, "kind = \"uncertainty\"\n" +
+                       Input("key = \"vehicle:bogie_types[0].primary_stiffness_N_per_m\"\ndistribution = \"lognormal\"\nmean = 2.09e6\nsd = 0.2e6"));
+  WriteText(dup, "kind = \"uncertainty\"\n" +
+                     Input("key = \"vehicle:bogie_types[0].wheelset_mass_kg\"\ndistribution = \"normal\"\nmean = 2000\nsd = 10"));
+  const std::string presets = " --site " + site.string() + " --vehicle " + vehicle.string();
+  const Run rx = tmp.RunCli("assess" + presets + " --uncertainty " + extra.string() + common + " --no-elasticities");
+  INFO(rx.output());
+  REQUIRE(rx.exit_code == 0);
+  CHECK(Contains(rx.out, "inputs: unevenness:level_factor site:soil.half_space.density_kg_per_m3 "
+                         "vehicle:bogie_types[0].wheelset_mass_kg vehicle:bogie_types[0].bogie_mass_kg "
+                         "vehicle:bogie_types[0].primary_stiffness_N_per_m"));
+  CheckInputError(tmp.RunCli("assess" + presets + " --uncertainty " + dup.string() + common),
+                  {"dup.toml: input[0] (vehicle:bogie_types[0].wheelset_mass_kg)", "also given by",
+                   "vehicle.toml: [uncertainty] input[0]", "--no-preset-uncertainty"});
+  // --no-preset-uncertainty: the file alone.
+  const Run rn = tmp.RunCli("assess" + presets + " --uncertainty " + dup.string() + common +
+                            " --no-preset-uncertainty --no-elasticities");
+  INFO(rn.output());
+  CHECK(rn.exit_code == 0);
+  CHECK(Contains(rn.out, "inputs: vehicle:bogie_types[0].wheelset_mass_kg\n"));
+  // Other commands ignore the section and say nothing of it.
+  const Run screen = tmp.RunCli("screen" + presets +
+                                " --speed 150 --distances 10 --set-screening max_freq_Hz=40 --set-screening sample_rate_Hz=128");
+  INFO(screen.output());
+  CHECK(screen.exit_code == 0);
+  CHECK(!Contains(screen.output(), "uncertainty"));
+  // preset check validates it; preset dump lists it after the keys, which are the plain preset's.
+  const Run check = tmp.RunCli("preset check " + site.string());
+  CHECK(check.exit_code == 0);
+  CHECK(Contains(check.out, "[uncertainty]: 2 uncertain inputs"));
+  const Run dump = tmp.RunCli("preset dump " + vehicle.string()), plain = tmp.RunCli("preset dump " + kOneBogie);
+  REQUIRE(dump.exit_code == 0);
+  CHECK(Contains(dump.out, "# [uncertainty]"));
+  CHECK(Contains(dump.out, "vehicle:bogie_types[0].bogie_mass_kg  uniform  mean 4200"));
+  const auto body = [](const std::string& s) {
+    return s.substr(s.find('\n'), s.find("\n\n# [uncertainty]") + 1 - s.find('\n'));
+  };
+  CHECK(body(dump.out) == plain.out.substr(plain.out.find('\n')));
+}
+
+TEST_CASE("assess and preset check: a bad [uncertainty] entry names the file, the key, the value and the range",
+          "[cli][assess]") {
+  TempDir tmp;
+  const std::string site_text = ReadFile(fs::path(RAILVIB_SOURCE_DIR) / "presets/sites/mevergnies.toml");
+  auto site_with = [&](const std::string& name, const std::string& section) {
+    const fs::path p = tmp.path() / (name + ".toml");
+    WriteText(p, site_text + "\n[uncertainty]\n" + section);
+    return p.string();
+  };
+  const std::string sd = site_with("sd", "[[uncertainty.input]]\nkey = \"soil.half_space.young_modulus_Pa\"\n"
+                                         "distribution = \"normal\"\nmean = 129e6\nsd = -5\n");
+  for (const std::string cmd : {"preset check " + sd, "assess --site " + sd + kCoarse + " --samples 2"})
+    CheckInputError(tmp.RunCli(cmd), {"sd.toml: [uncertainty] input[0] (site:soil.half_space.young_modulus_Pa)",
+                                      "'sd' = -5", "[0, inf)"});
+  const std::string range = site_with("range", "[[uncertainty.input]]\nkey = \"soil.half_space.poisson_ratio\"\n"
+                                               "distribution = \"uniform\"\nlow = 0.6\nhigh = 0.7\n");
+  for (const std::string cmd : {"preset check " + range, "assess --site " + range + kCoarse + " --samples 2"})
+    CheckInputError(tmp.RunCli(cmd), {"range.toml: [uncertainty] input[0] (site:soil.half_space.poisson_ratio)",
+                                      "0.65", "allowed range"});
+  const std::string other = site_with("other", "[[uncertainty.input]]\nkey = \"vehicle:bogie_types[0].wheelset_mass_kg\"\n"
+                                               "distribution = \"normal\"\nmean = 2020\nsd = 10\n");
+  CheckInputError(tmp.RunCli("preset check " + other),
+                  {"other.toml: [uncertainty] input[0]", "vehicle:bogie_types[0].wheelset_mass_kg",
+                   "a site preset varies that preset's keys"});
+  const std::string field = site_with("field", "typo = 1\n[[uncertainty.input]]\nkey = \"unevenness:level_factor\"\n"
+                                               "distribution = \"uniform\"\nlow = 0.5\nhigh = 1.5\n");
+  CheckInputError(tmp.RunCli("preset check " + field), {"field.toml: [uncertainty]: unknown key 'typo'"});
+  const std::string twice = site_with("twice", "[[uncertainty.input]]\nkey = \"unevenness:level_factor\"\n"
+                                               "distribution = \"uniform\"\nlow = 0.5\nhigh = 1.5\n"
+                                               "[[uncertainty.input]]\nkey = \"unevenness:level_factor\"\n"
+                                               "distribution = \"uniform\"\nlow = 0.5\nhigh = 1.5\n");
+  CheckInputError(tmp.RunCli("preset check " + twice), {"twice.toml: [uncertainty] input[1] (unevenness:level_factor)",
+                                                         "given twice", "input[0]"});
+}
