@@ -241,6 +241,7 @@ StudyRun RunStudy(const StudyRequest& q) {
   std::vector<SampleRow>& rows = out.rows;
   rows.resize(indices.size() * distances.size());
   setup.progress = q.progress;
+  setup.cancel = q.cancel;
   const auto t0 = std::chrono::steady_clock::now();
   std::set<std::string>& warnings = out.warnings;  // the screening's, e.g. a speed near a sample soil's Rayleigh speed
   std::mutex warnings_mutex;
@@ -787,6 +788,19 @@ void ReportJson(io::JsonWriter& j, const StudyInfo& info, const StudyReport& r) 
     j.Field("first_order_note", k.first_order_note).EndObject();
   }
   j.EndArray();
+}
+
+std::string StudyJson(const StudyInfo& info, const StudyReport& r, const StudyRun* run) {
+  io::JsonWriter j;
+  j.BeginObject().Key("schema_version").Integer(kSchemaVersion).Field("command", "assess");
+  ReportJson(j, info, r);
+  if (run) {
+    j.Field("seconds", run->seconds).Key("distinct_sites").Integer(static_cast<long long>(run->stats.num_sites));
+    j.Key("screenings").Integer(static_cast<long long>(run->stats.num_screenings));
+    j.Key("soil_scaled_samples").Integer(static_cast<long long>(run->stats.num_soil_scaled));
+  }
+  j.EndObject();
+  return j.str();
 }
 
 }  // namespace railvib::cli

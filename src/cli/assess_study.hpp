@@ -148,6 +148,7 @@ struct StudyRequest {
   bool cache_every_site{false};
   bool elasticities{true};                   ///< the first-order probes (shard 0 only)
   ProgressFn progress{};
+  std::function<bool()> cancel{};            ///< optimisation::UncertaintyRunSetup::cancel
 };
 /// What a run produced.
 struct StudyRun {
@@ -188,6 +189,10 @@ std::string ElasticitiesCsv(const StudyElasticities& e);
 /// @throws ConfigError naming the file for anything malformed.
 StudyElasticities ReadElasticitiesCsv(const std::filesystem::path& file);
 void ReportJson(io::JsonWriter& j, const StudyInfo& info, const StudyReport& r);
+/// The whole `assess --json` document: schema_version, command, ReportJson's fields and,
+/// for a run (`run` not null), its seconds, distinct_sites, screenings and
+/// soil_scaled_samples.
+std::string StudyJson(const StudyInfo& info, const StudyReport& r, const StudyRun* run);
 
 /// Reads a directory that `railvib assess --out` (a shard or a whole study) wrote.
 /// @throws ConfigError naming the file for anything malformed.

@@ -300,23 +300,20 @@ void WriteStudy(const AssessCliOptions& o, const StudyInfo& info, const std::vec
 }
 
 void Report(const AssessCliOptions& o, const StudyInfo& info, const std::vector<SampleRow>& rows,
-            const StudyElasticities& el, const RunInfo& run, const std::string& command) {
+            const StudyElasticities& el, const StudyRun* run, const std::string& command) {
   const StudyReport rep = ComputeReport(info, rows, el);
   WriteStudy(o, info, rows, el, &rep, command);
   if (o.json) {
-    io::JsonWriter j;
-    j.BeginObject().Key("schema_version").Integer(kSchemaVersion).Field("command", "assess");
-    ReportJson(j, info, rep);
-    if (run.ran) {
-      j.Field("seconds", run.seconds).Key("distinct_sites").Integer(static_cast<long long>(run.stats.num_sites));
-      j.Key("screenings").Integer(static_cast<long long>(run.stats.num_screenings));
-      j.Key("soil_scaled_samples").Integer(static_cast<long long>(run.stats.num_soil_scaled));
-    }
-    j.EndObject();
-    std::cout << j.str();
+    std::cout << StudyJson(info, rep, run);
     return;
   }
-  PrintReport(info, rep, run, std::cout);
+  RunInfo ri;
+  if (run) {
+    ri.ran = true;
+    ri.seconds = run->seconds;
+    ri.stats = run->stats;
+  }
+  PrintReport(info, rep, ri, std::cout);
   if (!o.out.empty())
     std::printf("wrote %s/ (study.csv, samples.csv, summary.csv, exceedance.csv, ranking.csv%s%s)\n", o.out.c_str(),
                 el.present ? ", elasticities.csv" : "", o.plot ? ", exceedance.png, distribution.png" : "");
@@ -338,7 +335,7 @@ void RunCombine(const AssessCliOptions& o) {
   std::vector<SampleRow> rows;
   StudyElasticities el;
   CombineShards(dirs, info, rows, el);
-  Report(o, info, rows, el, RunInfo{}, "assess --combine");
+  Report(o, info, rows, el, nullptr, "assess --combine");
 }
 
 void RunAssess(const AssessCliOptions& o) {
@@ -376,10 +373,6 @@ void RunAssess(const AssessCliOptions& o) {
   WarnIfCacheUnwritable();
   const StudyRun run = RunStudy(q);
   for (const auto& w : run.warnings) std::cerr << "warning (some samples): " << w << "\n";
-  RunInfo info;
-  info.ran = true;
-  info.seconds = run.seconds;
-  info.stats = run.stats;
   if (!o.shard.empty()) {
     WriteStudy(o, run.info, run.rows, run.elasticities, nullptr, "assess --shard");
     if (!o.quiet)
@@ -389,7 +382,7 @@ void RunAssess(const AssessCliOptions& o) {
                   o.out.c_str(), run.elasticities.present ? ", elasticities.csv" : "");
     return;
   }
-  Report(o, run.info, run.rows, run.elasticities, info, "assess");
+  Report(o, run.info, run.rows, run.elasticities, &run, "assess");
 }
 
 }  // namespace

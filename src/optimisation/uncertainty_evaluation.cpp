@@ -156,6 +156,7 @@ UncertaintyRunStats EvaluateSamples(
           ++screenings;
         }
         for (std::size_t k = ch.begin; k < ch.end && !failed; ++k) {
+          if (setup.cancel && setup.cancel()) throw Cancelled("uncertainty study: cancelled");
           const ProgressTick tick{progress};
           run_one(*screen, g, k);
           if (first && k == ch.begin) {

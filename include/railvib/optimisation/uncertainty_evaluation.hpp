@@ -47,6 +47,7 @@
 #include <vector>
 
 #include "railvib/core/progress.hpp"
+#include "railvib/optimisation/suspension_tuning.hpp"
 #include "railvib/screening/screening.hpp"
 #include "railvib/site/site_params.hpp"
 #include "railvib/vehicle/vehicle_params.hpp"
@@ -77,6 +78,10 @@ struct UncertaintyRunSetup {
   /// written once and never read, and a study of 1000 soils would leave tens of GB.
   bool cache_single_sample_sites{false};
   ProgressFn progress{};                    ///< fraction of the samples done
+  /// Polled before every sample, from any worker; when it returns true the run stops and
+  /// EvaluateSamples throws Cancelled (suspension_tuning.hpp). Empty: never polled. (The
+  /// Python binding polls Ctrl-C with it.)
+  std::function<bool()> cancel{};
 };
 
 struct UncertaintyRunStats {
@@ -100,7 +105,8 @@ unevenness::PeriodicProfile ScaledProfile(const site::SiteParams& site, std::uin
 
 /// Runs every sample (file comment) and calls on_result(i, result) once per sample i,
 /// from any worker thread (one call at a time per sample; calls for different samples
-/// may overlap). @throws ConfigError / NumericalError from the screening (the first).
+/// may overlap). @throws ConfigError / NumericalError from the screening (the first),
+/// Cancelled when setup.cancel says stop.
 UncertaintyRunStats EvaluateSamples(
     const std::vector<UncertainSample>& samples, const UncertaintyRunSetup& setup,
     const std::function<void(std::size_t, const screening::ScreeningResult&)>& on_result);
