@@ -39,10 +39,11 @@ file(GLOB railvib_python_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/s
 # into the static libraries) and no stripping.
 pybind11_add_module(railvib_python MODULE NO_EXTRAS ${railvib_python_sources}
   # The CLI's report code (summary.csv, bands.csv, ... and --json of `railvib screen`),
-  # so that write_screen() and ScreenResult.to_json() are the CLI's own.
+  # so that write_screen() and ScreenResult.to_json() are the CLI's own; and the study of
+  # `railvib assess`, so that railvib.assess() is the CLI's.
   ${PROJECT_SOURCE_DIR}/src/cli/screen_report.cpp ${PROJECT_SOURCE_DIR}/src/cli/run_output.cpp
   ${PROJECT_SOURCE_DIR}/src/cli/verify_report.cpp ${PROJECT_SOURCE_DIR}/src/cli/screen_assessment.cpp
-  ${PROJECT_SOURCE_DIR}/src/cli/screen_realisations.cpp)
+  ${PROJECT_SOURCE_DIR}/src/cli/screen_realisations.cpp ${PROJECT_SOURCE_DIR}/src/cli/assess_study.cpp)
 # Its layer `python` (cmake/layers.txt) links what the CLI links.
 railvib_layer_links(python railvib_python_links)
 target_link_libraries(railvib_python PRIVATE ${railvib_python_links})

@@ -20,12 +20,13 @@ Screening, warm (the site's tables are built on the first run of a speed, then r
     res.ppv_m_per_s, res.band_rms_m_per_s, res.to_dataframe("summary")
 
 The other commands: modes, receptance, greens, fit_attenuation (and fit, over a table),
-sensitivity, tune, verify. Errors are railvib.ConfigError / railvib.PresetError (ValueError
-subclasses) and railvib.NumericalError. See README.md, "Python".
+sensitivity, tune, verify, assess (an uncertainty study). Errors are railvib.ConfigError /
+railvib.PresetError (ValueError subclasses) and railvib.NumericalError. See README.md, "Python".
 """
 
 from ._core import (  # noqa: F401  (the public API)
     __version__,
+    AssessResult,
     ConfigError,
     Error,
     GroundTransferSettings,
@@ -44,6 +45,7 @@ from ._core import (  # noqa: F401  (the public API)
     TuneResult,
     Vehicle,
     VerifyResult,
+    assess,
     builtin_presets,
     fit_attenuation,
     greens,
@@ -60,7 +62,7 @@ from ._core import (  # noqa: F401  (the public API)
 )
 
 __all__ = [
-    "ConfigError", "Error", "GroundTransferSettings", "InternalError", "NumericalError", "Preset",
+    "AssessResult", "assess", "ConfigError", "Error", "GroundTransferSettings", "InternalError", "NumericalError", "Preset",
     "PresetError", "PresetTable", "PresetTableArray", "Screening", "ScreeningSettings", "ScreenResult", "SensitivityResult",
     "Site", "TrainTrackSettings", "TuneResult", "Vehicle", "VerifyResult", "builtin_presets", "fit",
     "fit_attenuation", "greens", "load_site", "load_vehicle", "modes", "preset_text", "receptance",

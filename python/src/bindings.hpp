@@ -15,6 +15,7 @@ void RegisterCommands(py::module_& m);   // commands.cpp: modes, receptance, gre
 void RegisterTune(py::module_& m);       // tune.cpp: tune
 void RegisterVerify(py::module_& m);     // verify.cpp: verify, TrainTrackSettings
 void RegisterSensitivity(py::module_& m);  // sensitivity.cpp: sensitivity, SensitivityResult
+void RegisterAssess(py::module_& m);       // assess.cpp: assess, AssessResult
 
 /// An attenuation fit as a dict with the keys of `railvib fit --json` (one group).
 py::dict FitResultDict(const optimisation::AttenuationFitResult& f);

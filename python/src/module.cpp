@@ -26,5 +26,6 @@ PYBIND11_MODULE(_core, m) {
   rp::RegisterCommands(m);
   rp::RegisterTune(m);
   rp::RegisterSensitivity(m);
+  rp::RegisterAssess(m);
   rp::RegisterVerify(m);
 }

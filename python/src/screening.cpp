@@ -185,6 +185,8 @@ py::dict CostDict(const screening::CostEstimate& e) {
   return d;
 }
 
+}  // namespace
+
 // The CLI's --assess, --criteria and --passages from run()'s assess (criteria specs, a
 // list or comma-separated), criteria (criteria files, a path or a list) and passages.
 cli::AssessOptions AssessOptionsOf(py::handle assess, py::handle criteria, py::handle passages) {
@@ -233,6 +235,8 @@ cli::AssessmentPlan PlanOf(const cli::AssessOptions& o) {
     throw ConfigError(m);
   }
 }
+
+namespace {
 
 std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::handle speed, py::handle distances,
                                   const std::string& excitation, py::handle seed_arg, int realisations, bool fit,

@@ -8,6 +8,7 @@
 
 #include "presets.hpp"
 #include "railvib/screening/screening.hpp"
+#include "screen_assessment.hpp"
 
 namespace railvib::python {
 
@@ -45,6 +46,12 @@ class ScreeningRef {
   const screening::Screening* screen_ = nullptr;
   std::shared_ptr<SitePreset> site_;
 };
+
+/// The CLI's --assess, --criteria and --passages from the keywords assess (criteria specs,
+/// a list or comma-separated), criteria (files) and passages (screening.cpp).
+cli::AssessOptions AssessOptionsOf(py::handle assess, py::handle criteria, py::handle passages);
+/// The CLI's plan of the criteria, its messages naming the keywords, not the CLI's flags.
+cli::AssessmentPlan PlanOf(const cli::AssessOptions& o);
 
 inline ScreeningRef ScreeningOf(py::handle site_or_screening, py::handle preset = py::none(),
                                 py::handle overrides = py::none()) {
