@@ -388,3 +388,38 @@ TEST_CASE("assess and preset check: a bad [uncertainty] entry names the file, th
   CheckInputError(tmp.RunCli("preset check " + twice), {"twice.toml: [uncertainty] input[1] (unevenness:level_factor)",
                                                          "given twice", "input[0]"});
 }
+
+TEST_CASE("assess: the elasticities of E and rho at the means sum to -1 for every metric (the soil-scale law)",
+          "[cli][assess]") {
+  // E and rho of the soil times s at fixed nu and damping keep every wave speed and divide
+  // every Green's function, hence the receiver velocity, by s
+  // (optimisation/uncertainty_evaluation.hpp): y(s E, s rho) = y(E, rho) / s for every
+  // metric, which is homogeneous of degree 1 in the velocity (L_v: its rms velocity), so
+  // e_E + e_rho = d ln y / d ln s = -1. The central differences obey it exactly: the
+  // probe at rho e^h is the probe at E e^-h scaled by e^-h (the shortcut puts both on one
+  // site), and likewise rho e^-h and E e^h; so the sum is -1 to round-off over 2h
+  // (measured 2026-12-17: 1.3e-11).
+  constexpr double kRoundOverStep = 1e-9;
+  TempDir tmp;
+  const fs::path f = tmp.path() / "soil.toml";
+  WriteText(f, "kind = \"uncertainty\"\n" +
+                   Input("key = \"site:soil.half_space.young_modulus_Pa\"\ndistribution = \"lognormal\"\nmean = 129e6\nsd = 13e6") +
+                   Input("key = \"site:soil.half_space.density_kg_per_m3\"\ndistribution = \"normal\"\nmean = 1600\nsd = 50"));
+  const fs::path out = tmp.path() / "out";
+  const Run r = tmp.RunCli("assess --uncertainty " + f.string() + " --samples 2 --distances 10" + kCoarse + " --out " +
+                           out.string());
+  INFO(r.output());
+  REQUIRE(r.exit_code == 0);
+  std::map<std::string, double> sum;
+  std::map<std::string, int> count;
+  for (const auto& k : Rows(ReadFile(out / "elasticities.csv"))) {
+    sum[k.at("metric")] += std::stod(k.at("elasticity_at_mean_dlny_dlnx"));
+    ++count[k.at("metric")];
+  }
+  REQUIRE(sum.size() == 5);
+  for (const auto& [metric, s] : sum) {
+    INFO(metric);
+    CHECK(count[metric] == 2);
+    CHECK(s == Approx(-1.0).margin(kRoundOverStep));
+  }
+}
