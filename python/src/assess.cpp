@@ -53,7 +53,7 @@ std::string OptionalText(const char* what, py::handle v) {
 
 std::shared_ptr<AssessRun> Assess(py::handle vehicle, py::handle site, py::handle uncertainty, long long samples,
                                   const std::string& method, py::handle sample_seed, py::handle speed_m_per_s,
-                                  py::handle speed_kmh, py::handle distances, py::handle assess, py::handle criteria,
+                                  py::handle distances, py::handle assess, py::handle criteria,
                                   py::handle passages, const std::string& excitation, py::handle seed,
                                   py::handle set_vehicle, py::handle set_site, py::handle screening_preset,
                                   py::handle screening_overrides, int threads, bool elasticities,
@@ -67,12 +67,9 @@ std::shared_ptr<AssessRun> Assess(py::handle vehicle, py::handle site, py::handl
   (void)screening::ParseExcitation(excitation);
   q.distances = NumbersArg("distances_m", distances);
   CheckPositive("distances_m", q.distances);
-  if (!speed_m_per_s.is_none() && !speed_kmh.is_none())
-    throw ConfigError("speed_m_per_s and speed_kmh: give one of them");
-  q.speed = !speed_m_per_s.is_none() ? speed_m_per_s.cast<double>()
-            : !speed_kmh.is_none()   ? units::KmhToMps(speed_kmh.cast<double>())
-                                     : units::KmhToMps(150.0);  // the CLI's default --speed
-  CheckPositive(!speed_kmh.is_none() ? "speed_kmh" : "speed_m_per_s", {q.speed});
+  // SI, as every command of the module (the CLI's --speed is in km/h; its default 150 km/h).
+  q.speed = speed_m_per_s.is_none() ? units::KmhToMps(150.0) : speed_m_per_s.cast<double>();
+  CheckPositive("speed_m_per_s", {q.speed});
   q.plan = PlanOf(AssessOptionsOf(assess, criteria, passages));
   q.base.vehicle = PresetArg(io::PresetKind::kVehicle, vehicle);
   q.base.site = PresetArg(io::PresetKind::kSite, site);
@@ -200,7 +197,7 @@ void RegisterAssess(py::module_& m) {
 
   m.def("assess", &Assess, py::arg("vehicle") = "thalys", py::arg("site") = "mevergnies", py::kw_only(),
         py::arg("uncertainty") = py::none(), py::arg("samples") = 100, py::arg("method") = "lhs",
-        py::arg("sample_seed") = 1, py::arg("speed_m_per_s") = py::none(), py::arg("speed_kmh") = py::none(),
+        py::arg("sample_seed") = 1, py::arg("speed_m_per_s") = py::none(),
         py::arg("distances_m") = std::vector<double>{10.0, 20.0}, py::arg("assess") = py::none(),
         py::arg("criteria") = py::none(), py::arg("passages") = py::none(), py::arg("excitation") = "full",
         py::arg("seed") = 1, py::arg("set_vehicle") = py::none(), py::arg("set_site") = py::none(),
@@ -214,7 +211,7 @@ void RegisterAssess(py::module_& m) {
         "presets' sections; a key in both is a railvib.ConfigError.\n"
         "samples: N; method: 'mc' | 'lhs'; sample_seed: the design's seed; seed: the unevenness seed when no "
         "input varies it.\n"
-        "speed_m_per_s [m/s] or speed_kmh [km/h] (one of them; default 150 km/h), distances_m [m].\n"
+        "speed_m_per_s [m/s] (default 150 km/h, the CLI's), distances_m [m].\n"
         "assess: criteria specs (a list or comma-separated, as --assess); criteria: criteria files; passages: "
         "DIN 4150-2's.\n"
         "set_vehicle, set_site: overrides (a dict or 'key=value' strings); screening, screening_overrides: the "

@@ -25,7 +25,7 @@ ARGS = (f"assess --vehicle {ONE_BOGIE} --uncertainty vehicle_unevenness --sample
 
 
 def kwargs(**extra):
-    k = dict(uncertainty="vehicle_unevenness", samples=SAMPLES, method="mc", sample_seed=7, speed_kmh=160,
+    k = dict(uncertainty="vehicle_unevenness", samples=SAMPLES, method="mc", sample_seed=7, speed_m_per_s=160 / 3.6,
              distances_m=[10, 20], assess=CRITERIA, threads=2, screening_overrides=SCREENING)
     k.update(extra)
     return k
@@ -129,8 +129,8 @@ def test_a_presets_uncertainty_section_is_used_as_by_the_cli(cli, tmp_path):
 def test_bad_arguments_raise_config_errors(tmp_path):
     with pytest.raises(railvib.ConfigError, match="samples 0"):
         railvib.assess(ONE_BOGIE, **kwargs(samples=0))
-    with pytest.raises(railvib.ConfigError, match="give one of them"):
-        railvib.assess(ONE_BOGIE, **kwargs(speed_m_per_s=40.0))
+    with pytest.raises(railvib.ConfigError, match="speed_m_per_s"):
+        railvib.assess(ONE_BOGIE, **kwargs(speed_m_per_s=-40.0))
     with pytest.raises(railvib.ConfigError, match="mc .Monte Carlo"):
         railvib.assess(ONE_BOGIE, **kwargs(method="sobol"))
     bad = tmp_path / "bad.toml"

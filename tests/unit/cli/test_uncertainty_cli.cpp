@@ -4,8 +4,12 @@
 //  - with a seed-only input, v_w,95 over the samples is mean + 1.8 sd of the per-sample
 //    v_w,max of samples.csv, computed here independently;
 //  - fixed seeds reproduce samples.csv byte for byte, and a study run in two shards and
-//    combined gives the same samples.csv, summary.csv, exceedance.csv and ranking.csv as
-//    the unsharded run, byte for byte.
+//    combined gives the same samples.csv, summary.csv, exceedance.csv, ranking.csv and
+//    elasticities.csv as the unsharded run, byte for byte;
+//  - the first-order columns (elasticities at the means, CoVs, shares) against closed
+//    forms, and the soil-scale law e_E + e_rho = -1;
+//  - the site and vehicle presets' [uncertainty] sections: the same study as a file, the
+//    merge rule, screen ignoring them, preset check and dump, bad entries.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -159,7 +163,10 @@ TEST_CASE("assess: fixed seeds reproduce the samples bit for bit, and two shards
   const Run rc = tmp.RunCli("assess --combine " + s0.string() + "," + s1.string() + " --out " + c.string() + " --plot");
   INFO(rc.output());
   REQUIRE(rc.exit_code == 0);
-  for (const char* file : {"samples.csv", "summary.csv", "exceedance.csv", "ranking.csv"}) {
+  // The first-order probes run in shard 0 only, and --combine takes its elasticities.csv.
+  CHECK(fs::exists(s0 / "elasticities.csv"));
+  CHECK(!fs::exists(s1 / "elasticities.csv"));
+  for (const char* file : {"samples.csv", "summary.csv", "exceedance.csv", "ranking.csv", "elasticities.csv"}) {
     INFO(file);
     CHECK(ReadFile(a / file) == ReadFile(c / file));
   }
