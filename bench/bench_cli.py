@@ -90,8 +90,10 @@ def main():
             wall, rss, cpu = run(fast + ["--samples", "1000"], env)
             rows.append(("assess 1000 (vehicle, level, seed)", wall, rss, 60.0, "s", cpu))
             n = max(1, a.assess_samples)
+            # --no-elasticities: the first-order probes are a fixed cost per study (7 sites here),
+            # not a per-sample one, so they must not be scaled by 1000 / n.
             wall, rss, cpu = run([exe, "assess", "--uncertainty", "soil_track_vehicle", "--quiet",
-                                  "--samples", str(n)], env)
+                                  "--no-elasticities", "--samples", str(n)], env)
             scale = 1000.0 / n
             label = "assess 1000 (E,rho,k_p,m_w,level)" + ("" if n == 1000 else f" x{scale:g}")
             rows.append((label, wall * scale, rss, 60.0, "s", cpu * scale))
