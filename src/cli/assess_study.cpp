@@ -121,10 +121,145 @@ io::UncertaintySpec StudyInputs(const io::StudyBase& base, const std::string& un
   return spec;
 }
 
+namespace {
+
+// The first-order probes (the whole study, or shard 0 of a sharded one): every input at
+// its mean (a discrete input at its median, a seed at --seed), then each continuous input
+// in turn at mean e^{+h} and mean e^{-h} (assess_study.hpp ElasticityRow).
+struct ProbePlan {
+  double step{optimisation::kDefaultSensitivityStep};  ///< h in ln x
+  std::vector<assessment::DistributionMoments> moments;  ///< per input
+  std::vector<double> centre;                           ///< per input: its value in every probe but its own
+  std::vector<std::string> no_elasticity;               ///< per input: why it has none (empty: it has one)
+  std::vector<std::size_t> probed;                      ///< the inputs with an elasticity, in order
+};
+
+ProbePlan PlanProbes(const io::UncertaintySpec& spec, const io::StudyBase& base) {
+  ProbePlan p;
+  const std::size_t n = spec.inputs.size();
+  p.moments.resize(n);
+  p.centre.resize(n);
+  p.no_elasticity.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto& in = spec.inputs[j];
+    p.moments[j] = assessment::Moments(in.distribution);
+    const auto kind = in.distribution.kind;
+    if (in.target == io::InputTarget::kSeed) {
+      p.centre[j] = static_cast<double>(base.seed);
+      p.no_elasticity[j] = "a seed: no elasticity (the probes use --seed)";
+    } else if (kind == assessment::DistributionKind::kDiscrete || kind == assessment::DistributionKind::kUniformInteger) {
+      p.centre[j] = assessment::Quantile(in.distribution, 0.5);
+      p.no_elasticity[j] = "a discrete input: no elasticity (the probes use its median)";
+    } else if (p.moments[j].mean == 0.0) {
+      p.centre[j] = 0.0;
+      p.no_elasticity[j] = "mean 0: no elasticity in ln x";
+    } else {
+      p.centre[j] = p.moments[j].mean;
+      p.probed.push_back(j);
+    }
+  }
+  return p;
+}
+
+// The probes' input values: the centre, then + and - for each probed input.
+std::vector<std::vector<double>> ProbeValues(const ProbePlan& p) {
+  std::vector<std::vector<double>> out{p.centre};
+  for (std::size_t j : p.probed)
+    for (double sign : {1.0, -1.0}) {
+      out.push_back(p.centre);
+      out.back()[j] *= std::exp(sign * p.step);
+    }
+  return out;
+}
+
+// The elasticities of every fixed metric at every receiver; metrics[probe][distance][metric].
+StudyElasticities ProbeElasticities(const ProbePlan& p, const io::UncertaintySpec& spec,
+                                    const std::vector<double>& distances,
+                                    const std::vector<std::vector<std::vector<double>>>& metrics) {
+  StudyElasticities el;
+  el.present = true;
+  el.step = p.step;
+  const auto& defs = StudyMetrics();
+  for (std::size_t d = 0; d < distances.size(); ++d)
+    for (std::size_t m = 0; m < defs.size(); ++m) {
+      // L_v = 20 log10(v_rms / v_ref): the elasticity of v_rms, 10^(L_v / 20) up to a constant.
+      auto y = [&](std::size_t probe) {
+        const double v = metrics[probe][d][m];
+        return defs[m].logarithmic ? v : std::pow(10.0, v / 20.0);
+      };
+      for (std::size_t j = 0; j < spec.inputs.size(); ++j) {
+        ElasticityRow er;
+        er.distance = distances[d];
+        er.metric = defs[m].name;
+        er.input = spec.inputs[j].key;
+        er.input_mean = p.moments[j].mean;
+        er.input_sd = p.moments[j].std_dev;
+        er.value_at_mean = metrics[0][d][m];
+        er.elasticity = std::numeric_limits<double>::quiet_NaN();
+        er.note = p.no_elasticity[j];
+        const auto at = std::find(p.probed.begin(), p.probed.end(), j);
+        if (at != p.probed.end()) {
+          const std::size_t probe = 1 + 2 * static_cast<std::size_t>(at - p.probed.begin());
+          er.elasticity = assessment::CentralElasticity(y(probe), y(probe + 1), p.step);
+          if (!std::isfinite(er.elasticity)) er.note = "the metric is not positive at a probe: no elasticity";
+        }
+        el.rows.push_back(std::move(er));
+      }
+    }
+  return el;
+}
+
+// The fixed metrics of one receiver (StudyMetrics() order).
+std::vector<double> ReceiverMetrics(const screening::ReceiverResult& rr, double dt) {
+  return {rr.indicators.ppv, rr.ppv_per_axle_load, assessment::MaxWeightedVelocity(rr.velocity, dt),
+          rr.indicators.kb_fmax, rr.indicators.vdb};
+}
+
+// One sample's row at one receiver: its metrics and each criterion's value and verdict.
+void FillRow(SampleRow& row, const AssessmentPlan& plan, const screening::ReceiverResult& rr, double dt) {
+  row.metrics = ReceiverMetrics(rr, dt);
+  if (plan.empty()) return;
+  const ReceiverAssessment a = AssessReceiver(plan, kPathScreening, rr.distance, rr.velocity, dt, rr.indicators,
+                                              {row.metrics[2]});
+  for (const auto& c : a.results) {
+    // DIN 4150-2: the verdict is the standard's (KB_Fmax against A_u, A_o, then KB_FTr
+    // against A_r); the value summarised is KB_FTr against A_r in every sample.
+    const bool din2 = c.standard == assessment::Standard::kDin41502;
+    row.crit_value.push_back(din2 ? c.kb_ftr : c.value);
+    row.crit_limit.push_back(din2 ? c.din_limits.mean : c.limit);
+    row.crit_exceeded.push_back(c.pass ? 0 : 1);
+  }
+}
+
+StudyInfo DescribeStudy(const StudyRequest& q, const std::string& vehicle, const std::string& site) {
+  StudyInfo info;
+  info.uncertainty = q.spec.display;
+  info.vehicle = vehicle;
+  info.site = site;
+  info.overrides = OverridesText(q.base.set_vehicle, q.base.set_site);
+  info.screening = q.screening_text;
+  info.excitation = q.excitation_name;
+  info.method = assessment::SamplingMethodName(q.method);
+  info.samples_total = q.samples;
+  info.sample_seed = q.sample_seed;
+  info.speed = q.speed;
+  info.distances = q.distances;
+  for (const auto& in : q.spec.inputs) info.inputs.push_back(in.key);
+  for (const auto& s : q.plan.specs) {
+    info.criteria.push_back(s.text);
+    info.criteria_standard.push_back(assessment::StandardName(s.standard));
+    info.criteria_metric.push_back(CriterionMetric(s.standard));
+    info.criteria_in_vdb.push_back(s.standard == assessment::Standard::kFta ? 1 : 0);
+  }
+  info.shard = q.shard_text;
+  return info;
+}
+
+}  // namespace
+
 StudyRun RunStudy(const StudyRequest& q) {
   const io::UncertaintySpec& spec = q.spec;
   const io::StudyBase& base = q.base;
-  const AssessmentPlan& plan = q.plan;
   const std::vector<double>& distances = q.distances;
   const auto excitation = screening::ParseExcitation(q.excitation_name);
   if (q.samples < 1) throw ConfigError("--samples 0: give at least 1 sample");
@@ -145,6 +280,8 @@ StudyRun RunStudy(const StudyRequest& q) {
   setup.num_workers = q.threads;
   setup.cache_single_sample_sites = q.cache_every_site;
   setup.reference_density = base_site.soil.half_space.density;
+  setup.progress = q.progress;
+  setup.cancel = q.cancel;
   {
     screening::ScreeningCase c;
     c.speed = setup.speed;
@@ -153,7 +290,7 @@ StudyRun RunStudy(const StudyRequest& q) {
     screening::CheckCase(base_site, setup.settings, c);
   }
 
-  // ---- the samples of this shard, all drawn and checked before any screening run
+  // ---- the samples of this shard and the probes, all drawn and checked before any run
   const std::size_t n_total = q.samples;
   const assessment::UnitDesign design(q.method, n_total, spec.inputs.size(), q.sample_seed);
   std::vector<std::size_t> indices;
@@ -168,113 +305,41 @@ StudyRun RunStudy(const StudyRequest& q) {
       values[k].push_back(assessment::Quantile(spec.inputs[j].distribution, design.At(indices[k], j)));
     samples.push_back(io::SampleCase(spec, base, base_site, base_vehicle, values[k], indices[k]));
   }
-
-  StudyRun out;
-  StudyInfo& info = out.info;
-  info.uncertainty = spec.display;
-  info.vehicle = base_vehicle.name;
-  info.site = base_site.name;
-  info.overrides = OverridesText(base.set_vehicle, base.set_site);
-  info.screening = q.screening_text;
-  info.excitation = q.excitation_name;
-  info.method = assessment::SamplingMethodName(q.method);
-  info.samples_total = n_total;
-  info.sample_seed = q.sample_seed;
-  info.speed = setup.speed;
-  info.distances = distances;
-  for (const auto& in : spec.inputs) info.inputs.push_back(in.key);
-  for (const auto& s : plan.specs) {
-    info.criteria.push_back(s.text);
-    info.criteria_standard.push_back(assessment::StandardName(s.standard));
-    info.criteria_metric.push_back(CriterionMetric(s.standard));
-    info.criteria_in_vdb.push_back(s.standard == assessment::Standard::kFta ? 1 : 0);
-  }
-  info.shard = q.shard_text;
-  // ---- the first-order probes (the whole study, or shard 0 of a sharded one): every
-  // input at its mean (a discrete input at its median, a seed at --seed), then each
-  // continuous input in turn at mean e^{+h} and mean e^{-h} (assess_study.hpp ElasticityRow)
-  const double step = optimisation::kDefaultSensitivityStep;
-  const std::size_t num_inputs = spec.inputs.size();
-  std::vector<assessment::DistributionMoments> moments(num_inputs);
-  std::vector<double> centre(num_inputs);
-  std::vector<std::string> no_elasticity(num_inputs);
-  std::vector<std::size_t> probed;
-  for (std::size_t j = 0; j < num_inputs; ++j) {
-    const auto& in = spec.inputs[j];
-    moments[j] = assessment::Moments(in.distribution);
-    const auto kind = in.distribution.kind;
-    if (in.target == io::InputTarget::kSeed) {
-      centre[j] = static_cast<double>(base.seed);
-      no_elasticity[j] = "a seed: no elasticity (the probes use --seed)";
-    } else if (kind == assessment::DistributionKind::kDiscrete || kind == assessment::DistributionKind::kUniformInteger) {
-      centre[j] = assessment::Quantile(in.distribution, 0.5);
-      no_elasticity[j] = "a discrete input: no elasticity (the probes use its median)";
-    } else if (moments[j].mean == 0.0) {
-      centre[j] = 0.0;
-      no_elasticity[j] = "mean 0: no elasticity in ln x";
-    } else {
-      centre[j] = moments[j].mean;
-      probed.push_back(j);
-    }
-  }
   const bool probe = q.elasticities && q.shard.first == 0;
-  if (probe) {
-    auto add = [&](const std::vector<double>& v) {
+  const ProbePlan probes = PlanProbes(spec, base);
+  if (probe)
+    for (const auto& v : ProbeValues(probes)) {
       try {
         samples.push_back(io::SampleCase(spec, base, base_site, base_vehicle, v, n_total + samples.size() - indices.size()));
       } catch (const ConfigError& e) {
-        throw ConfigError("the first-order probes (every input at its mean, each in turn times e^+-" + CsvNumber(step) +
-                          "; --no-elasticities skips them): " + e.what());
+        throw ConfigError("the first-order probes (every input at its mean, each in turn times e^+-" +
+                          CsvNumber(probes.step) + "; --no-elasticities skips them): " + e.what());
       }
-    };
-    add(centre);
-    for (std::size_t j : probed)
-      for (double sign : {1.0, -1.0}) {
-        auto v = centre;
-        v[j] *= std::exp(sign * step);
-        add(v);
-      }
-  }
-  std::vector<std::vector<std::vector<double>>> probe_metrics(samples.size() - indices.size());  // [probe][distance]
+    }
 
-  // ---- the screening runs; each sample's metrics into its own rows
+  // ---- the screening runs: each sample's rows, each probe's metrics
+  StudyRun out;
+  out.info = DescribeStudy(q, base_vehicle.name, base_site.name);
   std::vector<SampleRow>& rows = out.rows;
   rows.resize(indices.size() * distances.size());
-  setup.progress = q.progress;
-  setup.cancel = q.cancel;
+  std::vector<std::vector<std::vector<double>>> probe_metrics(samples.size() - indices.size());  // [probe][distance]
+  std::mutex warnings_mutex;  // the screening's warnings, e.g. a speed near a sample soil's Rayleigh speed
   const auto t0 = std::chrono::steady_clock::now();
-  std::set<std::string>& warnings = out.warnings;  // the screening's, e.g. a speed near a sample soil's Rayleigh speed
-  std::mutex warnings_mutex;
   out.stats = optimisation::EvaluateSamples(samples, setup, [&](std::size_t k, const screening::ScreeningResult& r) {
     if (!r.warnings.empty()) {
       const std::lock_guard lock(warnings_mutex);
-      for (const auto& w : r.warnings) warnings.insert(w);
+      out.warnings.insert(r.warnings.begin(), r.warnings.end());
     }
-    if (k >= indices.size()) {  // a probe: its metrics only
-      auto& pm = probe_metrics[k - indices.size()];
-      for (const auto& rr : r.receivers)
-        pm.push_back({rr.indicators.ppv, rr.ppv_per_axle_load, assessment::MaxWeightedVelocity(rr.velocity, r.dt),
-                      rr.indicators.kb_fmax, rr.indicators.vdb});
+    if (k >= indices.size()) {
+      for (const auto& rr : r.receivers) probe_metrics[k - indices.size()].push_back(ReceiverMetrics(rr, r.dt));
       return;
     }
     for (std::size_t d = 0; d < r.receivers.size(); ++d) {
-      const auto& rr = r.receivers[d];
       SampleRow& row = rows[k * distances.size() + d];
       row.sample = indices[k];
       row.distance = distances[d];
       row.inputs = values[k];
-      const double v_w = assessment::MaxWeightedVelocity(rr.velocity, r.dt);
-      row.metrics = {rr.indicators.ppv, rr.ppv_per_axle_load, v_w, rr.indicators.kb_fmax, rr.indicators.vdb};
-      if (plan.empty()) continue;
-      const ReceiverAssessment a = AssessReceiver(plan, kPathScreening, rr.distance, rr.velocity, r.dt, rr.indicators, {v_w});
-      for (const auto& c : a.results) {
-        // DIN 4150-2: the verdict is the standard's (KB_Fmax against A_u, A_o, then KB_FTr
-        // against A_r); the value summarised is KB_FTr against A_r in every sample.
-        const bool din2 = c.standard == assessment::Standard::kDin41502;
-        row.crit_value.push_back(din2 ? c.kb_ftr : c.value);
-        row.crit_limit.push_back(din2 ? c.din_limits.mean : c.limit);
-        row.crit_exceeded.push_back(c.pass ? 0 : 1);
-      }
+      FillRow(row, q.plan, r.receivers[d], r.dt);
     }
   });
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -284,41 +349,7 @@ StudyRun RunStudy(const StudyRequest& q) {
     const double scale = optimisation::NormaliseSoil(s, setup.reference_density);
     for (std::size_t d = 0; d < distances.size(); ++d) rows[k * distances.size() + d].soil_scale = scale;
   }
-
-  // ---- the elasticities at the means from the probes
-  StudyElasticities& el = out.elasticities;
-  if (probe) {
-    el.present = true;
-    el.step = step;
-    const auto& metrics = StudyMetrics();
-    for (std::size_t d = 0; d < distances.size(); ++d)
-      for (std::size_t m = 0; m < metrics.size(); ++m) {
-        // L_v = 20 log10(v_rms / v_ref): the elasticity of v_rms, 10^(L_v / 20) up to a constant.
-        auto y = [&](std::size_t p) {
-          const double v = probe_metrics[p][d][m];
-          return metrics[m].logarithmic ? v : std::pow(10.0, v / 20.0);
-        };
-        for (std::size_t j = 0; j < num_inputs; ++j) {
-          ElasticityRow er;
-          er.distance = distances[d];
-          er.metric = metrics[m].name;
-          er.input = spec.inputs[j].key;
-          er.input_mean = moments[j].mean;
-          er.input_sd = moments[j].std_dev;
-          er.value_at_mean = probe_metrics[0][d][m];
-          er.elasticity = std::numeric_limits<double>::quiet_NaN();
-          er.note = no_elasticity[j];
-          const auto q = std::find(probed.begin(), probed.end(), j);
-          if (q != probed.end()) {
-            const std::size_t p = 1 + 2 * static_cast<std::size_t>(q - probed.begin());
-            er.elasticity = assessment::CentralElasticity(y(p), y(p + 1), step);
-            if (!std::isfinite(er.elasticity)) er.note = "the metric is not positive at a probe: no elasticity";
-          }
-          el.rows.push_back(std::move(er));
-        }
-      }
-  }
-
+  if (probe) out.elasticities = ProbeElasticities(probes, spec, distances, probe_metrics);
   return out;
 }
 

@@ -1,26 +1,26 @@
 // railvib assess: how sure is a prediction? A Monte Carlo or Latin-hypercube study of
 // the screening over uncertain inputs (issue 19, uncertainty): per metric and distance the
 // mean, sd and percentiles; per criterion the probability that it is exceeded with its
-// sampling error; the inputs ranked by their share of the variance.
+// sampling error; the inputs ranked by their share of the variance (SRC² from the
+// samples, and first-order shares from the elasticities at the inputs' means).
 //
 //   railvib assess --uncertainty soil_track_vehicle --samples 200 --distances 10,20
 //   railvib assess --uncertainty vehicle_unevenness --samples 1000 --assess ns8176:C,fta:residential:frequent
 //   railvib assess --uncertainty my.toml --method mc --samples 400 --shard 0/4 --out part0
 //   railvib assess --combine part0,part1,part2,part3 --out study --plot
+//   railvib assess --site my_site.toml --vehicle my_train.toml   # their [uncertainty] sections
 //
 // Method: the inputs (io/uncertainty_loader.hpp) are drawn by assessment/
 // uncertainty_sampling.hpp (reproducible per sample), each sample's case runs on the
 // screening (optimisation/uncertainty_evaluation.hpp: one Screening per distinct site,
 // the level factor and soil scale exact shortcuts), and the statistics come from the
-// sample table alone (assess_study.hpp), so shards combine exactly.
+// sample table alone and the probes' elasticities.csv (assess_study.hpp, which runs the
+// study for this command and for the Python module alike), so shards combine exactly.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <limits>
 #include <iostream>
-#include <mutex>
 #include <set>
 
 #include "assess_study.hpp"
@@ -32,7 +32,6 @@
 #include "railvib/io/atomic_file.hpp"
 #include "railvib/io/plot.hpp"
 #include "railvib/io/uncertainty_loader.hpp"
-#include "railvib/optimisation/sensitivity.hpp"
 
 namespace railvib::cli {
 namespace {
@@ -368,7 +367,8 @@ void RunAssess(const AssessCliOptions& o) {
   q.threads = o.threads;
   q.cache_every_site = o.cache_every_site;
   q.elasticities = !o.no_elasticities;
-  ProgressBar bar("assess: samples", !o.quiet);
+  ProgressBar bar("assess: " + std::to_string(q.samples) + " samples" + (o.shard.empty() ? "" : " (shard " + o.shard + ")"),
+                  !o.quiet);
   q.progress = [&bar](double f) { bar(f); };
   WarnIfCacheUnwritable();
   const StudyRun run = RunStudy(q);
