@@ -51,6 +51,21 @@ std::string OptionalText(const char* what, py::handle v) {
   throw py::type_error(std::string(what) + ": a string (a built-in name or a path) or None");
 }
 
+// The library's messages name the CLI's flags: name this function's keywords instead.
+std::string Keywords(std::string m) {
+  for (const auto& [flag, keyword] : std::initializer_list<std::pair<std::string, std::string>>{
+           {"--uncertainty NAME|FILE", "uncertainty=NAME|PATH"},
+           {"a --site or --vehicle preset", "a site or vehicle preset"},
+           {", or --combine DIR,...", ""},
+           {"--no-preset-uncertainty", "preset_uncertainty=False"},
+           {"--no-elasticities", "elasticities=False"},
+           {"--excitation full", "excitation='full'"},
+           {"--seed", "seed"}})
+    for (auto at = m.find(flag); at != std::string::npos; at = m.find(flag, at + keyword.size()))
+      m.replace(at, flag.size(), keyword);
+  return m;
+}
+
 std::shared_ptr<AssessRun> Assess(py::handle vehicle, py::handle site, py::handle uncertainty, long long samples,
                                   const std::string& method, py::handle sample_seed, py::handle speed_m_per_s,
                                   py::handle distances, py::handle assess, py::handle criteria,
@@ -76,7 +91,13 @@ std::shared_ptr<AssessRun> Assess(py::handle vehicle, py::handle site, py::handl
   q.base.set_vehicle = OverrideAssignments(set_vehicle);
   q.base.set_site = OverrideAssignments(set_site);
   q.base.seed = SeedArg("seed", seed);
-  q.spec = cli::StudyInputs(q.base, OptionalText("uncertainty", uncertainty), preset_uncertainty);
+  try {
+    q.spec = cli::StudyInputs(q.base, OptionalText("uncertainty", uncertainty), preset_uncertainty);
+  } catch (const io::OverrideError&) {
+    throw;
+  } catch (const ConfigError& e) {
+    throw ConfigError(Keywords(e.what()));
+  }
   q.settings = SettingsOf(py::none(), screening_preset, screening_overrides);
   q.screening_text = screening_preset.is_none() ? std::string("default") : OptionalText("screening", screening_preset);
   for (const auto& s : OverrideAssignments(screening_overrides)) q.screening_text += ";" + s;
@@ -95,6 +116,10 @@ std::shared_ptr<AssessRun> Assess(py::handle vehicle, py::handle site, py::handl
   } catch (const optimisation::Cancelled&) {
     interrupt.Rethrow();
     throw;
+  } catch (const io::OverrideError&) {
+    throw;
+  } catch (const ConfigError& e) {
+    throw ConfigError(Keywords(e.what()));
   }
   if (!out->run.warnings.empty()) {
     std::string w;

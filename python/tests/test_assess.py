@@ -122,8 +122,9 @@ def test_a_presets_uncertainty_section_is_used_as_by_the_cli(cli, tmp_path):
     assert mine.inputs == ["vehicle:bogie_types[0].wheelset_mass_kg"]
     assert without_seconds(mine.to_json()) == without_seconds(ref)
     # Without the section there is no input at all.
-    with pytest.raises(railvib.ConfigError, match="no uncertain inputs"):
+    with pytest.raises(railvib.ConfigError, match="no uncertain inputs") as err:
         railvib.assess(str(vehicle), samples=5, distances_m=[10], preset_uncertainty=False)
+    assert "uncertainty=NAME|PATH" in str(err.value) and "--" not in str(err.value)  # the keywords, not flags
 
 
 def test_bad_arguments_raise_config_errors(tmp_path):
