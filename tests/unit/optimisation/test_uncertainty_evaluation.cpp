@@ -237,13 +237,15 @@ TEST_CASE("2 % spreads on four vehicle and unevenness inputs: the sampled mean a
   REQUIRE(stats.num_sites == 1);  // every sample on the site's one Screening
   auto ppv = [&](std::size_t i) { return r[i].indicators.ppv; };
   const double y0 = ppv(kN);
+  // Every input matters, so the checks below see each one's elasticity (measured
+  // 2026-12-17: wheelset mass 0.583, level factor 0.489, car body mass 0.363, bogie mass
+  // 0.056): each must exceed a bound far above the differences' round-off (~1e-11).
+  constexpr double kInputMatters = 0.02;  // |e| [-]
   std::vector<double> e(k);
   for (std::size_t j = 0; j < k; ++j) {
     e[j] = as::CentralElasticity(ppv(kN + 1 + 2 * j), ppv(kN + 2 + 2 * j), kStep);
     INFO(inputs[j].name << ": elasticity " << e[j]);
-    // Every input matters, so the check sees each one's elasticity (measured 2026-12-17:
-    // wheelset mass 0.583, level factor 0.489, car body mass 0.363, bogie mass 0.056).
-    CHECK(std::abs(e[j]) > 0.02);
+    CHECK(std::abs(e[j]) > kInputMatters);
   }
   const auto fo = as::FirstOrderShares(e, cov);
   REQUIRE(fo.valid);
@@ -288,6 +290,7 @@ TEST_CASE("2 % spreads on four vehicle and unevenness inputs: the sampled mean a
   for (std::size_t j = 1; j < k; ++j)
     if (fo.terms[j] > fo.terms[dom]) dom = j;
   std::vector<double> wrong(kN);
-  for (std::size_t i = 0; i < kN; ++i) wrong[i] = resid[i] - 0.2 * e[dom] * (x[i][dom] / mu[dom] - 1.0);
+  constexpr double kWrongBy = 0.2;  // the relative error put into the dominant elasticity [-]
+  for (std::size_t i = 0; i < kN; ++i) wrong[i] = resid[i] - kWrongBy * e[dom] * (x[i][dom] / mu[dom] - 1.0);
   CHECK(as::Summarise(wrong).std_dev > kLinearisationResidual * sl.std_dev);
 }
