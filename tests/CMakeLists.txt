@@ -49,7 +49,13 @@ foreach(dir IN LISTS subsystems)
         RAILVIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         RAILVIB_BINARY="$<TARGET_FILE:railvib>")
       add_dependencies(test_${sub} railvib)
-      railvib_glue_target(test_${sub} <catch2/catch.hpp> <Eigen/Dense> <cmath> <string> <vector>)
+      set(pch <catch2/catch.hpp> <cmath> <string> <vector>)
+      foreach(l IN LISTS links)  # a layer, and so Eigen (not the CLI's tests)
+        if(l IN_LIST RAILVIB_LAYER_TARGETS AND NOT "<Eigen/Dense>" IN_LIST pch)
+          list(APPEND pch <Eigen/Dense>)
+        endif()
+      endforeach()
+      railvib_glue_target(test_${sub} ${pch})
       # --warn NoTests: a test whose name ctest cannot pass back to Catch (a name with a
       # ';', which catch_discover_tests cuts there) fails instead of running nothing.
       catch_discover_tests(test_${sub} TEST_PREFIX "${sub}/" EXTRA_ARGS --warn NoTests PROPERTIES LABELS "unit;${sub}")
