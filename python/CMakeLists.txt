@@ -79,8 +79,11 @@ if(RAILVIB_BUILD_TESTS)
       add_test(NAME python/${name}
         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+      # COST 30: each file is a whole pytest session of up to a minute, started early
+      # (tests/slow_tests.cmake says why).
       set_tests_properties(python/${name} PROPERTIES
         LABELS python
+        COST 30
         TIMEOUT 900
         ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RAILVIB_BINARY=$<TARGET_FILE:railvib>;RAILVIB_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
     endforeach()

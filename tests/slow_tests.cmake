@@ -28,8 +28,20 @@ set(railvib_slow_tests
   "cli/sensitivity: ranked table, JSON, CSV with units and tornado plots"
   "cli/tune: a running-rms tune of k1,d1,k2,d2,m_w does not freeze"
   "cli/screen: band-max and the dynamic share in the table, summary.csv and JSON"
-  "cli/tune and sensitivity: --screening and --set-screening set the screening's settings")
+  "cli/tune and sensitivity: --screening and --set-screening set the screening's settings"
+  # Over 19 s under the sanitizers in the fresh-clone CI of 2026-12-17 (cold cache: the
+  # half-space's method version 2 is a new cache key); the same reasoning as above.
+  "screening/A run over more receivers than it keeps in memory gives the same answers bit for bit"
+  "screening/a new Screening reads the transfers an earlier one wrote, and runs identically"
+  "screening/cache_stats counts what the caches built: a what-if builds nothing, a new speed or receiver does"
+  "screening/a receiver cached by an axle-loads run gains its dynamic lines later"
+  "cli/assess: the elasticities of E and rho at the means sum to -1 for every metric (the soil-scale law)"
+  "comparison/Verify vs screening: with a small unevenness the nonlinear run reduces to the linear model"
+  "comparison/Verify vs screening: moving constant axle loads agree in PPV and band levels"
+  "cli/verify reports the flexible section apart from the transitions, the static state, and skips the screening with --no-compare")
+# COST: with no timings of an earlier run (a fresh clone), ctest -j starts the tests in
+# descending COST, so the slow ones start first instead of leaving one core busy at the end.
 foreach(t IN LISTS railvib_slow_tests)
   string(REGEX REPLACE "/.*" "" sub "${t}")
-  set_tests_properties("${t}" PROPERTIES LABELS "unit;${sub};slow")
+  set_tests_properties("${t}" PROPERTIES LABELS "unit;${sub};slow" COST 30)
 endforeach()

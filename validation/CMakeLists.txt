@@ -18,3 +18,7 @@ foreach(id IN LISTS RAILVIB_VALIDATION_CASES)
             --cases ${CMAKE_CURRENT_SOURCE_DIR} --out ${CMAKE_BINARY_DIR}/validation-report --force)
   set_tests_properties(validation/${id} PROPERTIES LABELS validation SKIP_RETURN_CODE 77 TIMEOUT 600)
 endforeach()
+# The longest tests of a fresh clone's ctest (cold cache: about 100 s and 25 s) start first
+# (tests/slow_tests.cmake says why).
+set_tests_properties(validation/kouroussis2015_fig11_12_ppv_distance PROPERTIES COST 100)
+set_tests_properties(validation/kouroussis2015_fig13_ppv_speed PROPERTIES COST 30)
