@@ -82,6 +82,12 @@ railvib_add_layer(io PRIVATE_DEPS tomlplusplus::tomlplusplus)
 # as "validation/..."): linked into the executable, not installed.
 railvib_add_layer(validation INTERNAL ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(railvib_validation PRIVATE RAILVIB_VERSION="${PROJECT_VERSION}")
+# The studies the commands run and the reports they write (screen's and verify's CSV and
+# JSON, the receivers' criteria, the realisations, the uncertainty study of `assess`):
+# shared by the CLI and the Python module, so both give the same files. Glue around the
+# layers below it (their libraries do the numerics), compiled like the CLI.
+railvib_add_layer(study)
+railvib_glue_target(railvib_study <Eigen/Dense> <filesystem> <sstream> <string> <vector>)
 railvib_check_layers_defined()
 
 # Built-in presets are compiled into the io library, so a preset name works

@@ -37,17 +37,13 @@ message(STATUS "Python module railvib: ${Python3_EXECUTABLE} (${Python3_VERSION}
 file(GLOB railvib_python_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 # NO_EXTRAS: no link-time optimisation (a slow link for nothing: the module only calls
 # into the static libraries) and no stripping.
-pybind11_add_module(railvib_python MODULE NO_EXTRAS ${railvib_python_sources}
-  # The CLI's report code (summary.csv, bands.csv, ... and --json of `railvib screen`),
-  # so that write_screen() and ScreenResult.to_json() are the CLI's own; and the study of
-  # `railvib assess`, so that railvib.assess() is the CLI's.
-  ${PROJECT_SOURCE_DIR}/src/cli/screen_report.cpp ${PROJECT_SOURCE_DIR}/src/cli/run_output.cpp
-  ${PROJECT_SOURCE_DIR}/src/cli/verify_report.cpp ${PROJECT_SOURCE_DIR}/src/cli/screen_assessment.cpp
-  ${PROJECT_SOURCE_DIR}/src/cli/screen_realisations.cpp ${PROJECT_SOURCE_DIR}/src/cli/assess_study.cpp)
-# Its layer `python` (cmake/layers.txt) links what the CLI links.
+# The reports and studies are the study layer's, which the CLI uses too: write_screen(),
+# ScreenResult.to_json() and railvib.assess() give the CLI's files.
+pybind11_add_module(railvib_python MODULE NO_EXTRAS ${railvib_python_sources})
+# Its layer `python` (cmake/layers.txt): the study layer and everything below it.
 railvib_layer_links(python railvib_python_links)
 target_link_libraries(railvib_python PRIVATE ${railvib_python_links})
-target_include_directories(railvib_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src/cli)
+target_include_directories(railvib_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(railvib_python PRIVATE RAILVIB_VERSION="${PROJECT_VERSION}")
 railvib_glue_target(railvib_python <pybind11/pybind11.h> <pybind11/numpy.h> <pybind11/stl.h> <Eigen/Dense>)
 set_target_properties(railvib_python PROPERTIES

@@ -1,5 +1,5 @@
 // railvib.assess: `railvib assess` (issue 19, uncertainty) from Python. The study is the
-// CLI's own code (src/cli/assess_study.hpp RunStudy, ComputeReport, StudyJson), so the
+// CLI's own code (study/assess_study.hpp RunStudy, ComputeReport, StudyJson), so the
 // numbers are the CLI's: to_json() is the document of `assess --json`, and the tables
 // (summary, exceedance, ranking, samples, elasticities) are the CLI's CSV files read back
 // (doubles in shortest round-trip form: exact) as numpy columns or records.
@@ -12,7 +12,7 @@
 
 #include <pybind11/stl.h>
 
-#include "assess_study.hpp"
+#include "railvib/study/assess_study.hpp"
 #include "bindings.hpp"
 #include "common.hpp"
 #include "presets.hpp"
@@ -25,8 +25,8 @@ namespace railvib::python {
 namespace {
 
 struct AssessRun {
-  cli::StudyRun run;
-  cli::StudyReport report;
+  study::StudyRun run;
+  study::StudyReport report;
 };
 
 // A preset argument: a name or a path (its text, so its [uncertainty] section counts), or
@@ -75,7 +75,7 @@ std::shared_ptr<AssessRun> Assess(py::handle vehicle, py::handle site, py::handl
                                   bool preset_uncertainty, bool cache_every_site) {
   if (samples < 1) throw ConfigError("samples " + std::to_string(samples) + ": give at least 1 sample");
   if (threads < 0) throw ConfigError("threads " + std::to_string(threads) + ": give 0 (the hardware's) or more");
-  cli::StudyRequest q;
+  study::StudyRequest q;
   q.method = assessment::ParseSamplingMethod(method);
   q.sample_seed = SeedArg("sample_seed", sample_seed);
   q.excitation_name = excitation;
@@ -92,7 +92,7 @@ std::shared_ptr<AssessRun> Assess(py::handle vehicle, py::handle site, py::handl
   q.base.set_site = OverrideAssignments(set_site);
   q.base.seed = SeedArg("seed", seed);
   try {
-    q.spec = cli::StudyInputs(q.base, OptionalText("uncertainty", uncertainty), preset_uncertainty);
+    q.spec = study::StudyInputs(q.base, OptionalText("uncertainty", uncertainty), preset_uncertainty);
   } catch (const io::OverrideError&) {
     throw;
   } catch (const ConfigError& e) {
@@ -111,8 +111,8 @@ std::shared_ptr<AssessRun> Assess(py::handle vehicle, py::handle site, py::handl
   q.cancel = [&interrupt] { return interrupt.Poll(); };  // before every sample
   try {
     py::gil_scoped_release release;
-    out->run = cli::RunStudy(q);
-    out->report = cli::ComputeReport(out->run.info, out->run.rows, out->run.elasticities);
+    out->run = study::RunStudy(q);
+    out->report = study::ComputeReport(out->run.info, out->run.rows, out->run.elasticities);
   } catch (const optimisation::Cancelled&) {
     interrupt.Rethrow();
     throw;
@@ -131,24 +131,24 @@ std::shared_ptr<AssessRun> Assess(py::handle vehicle, py::handle site, py::handl
 
 // The CLI's files, read back as tables.
 Table SummaryTable(const AssessRun& a) {
-  return Table::FromCsv(cli::SummaryCsv(a.run.info, a.report), {"metric", "unit", "method"}, {"samples"});
+  return Table::FromCsv(study::SummaryCsv(a.run.info, a.report), {"metric", "unit", "method"}, {"samples"});
 }
 Table ExceedanceTable(const AssessRun& a) {
-  return Table::FromCsv(cli::ExceedanceCsv(a.run.info, a.report),
+  return Table::FromCsv(study::ExceedanceCsv(a.run.info, a.report),
                         {"criterion", "standard", "metric", "unit", "std_error_method"},
                         {"samples", "exceeded", "v_w95_over_samples_exceeds"});
 }
 Table RankingTable(const AssessRun& a) {
-  return Table::FromCsv(cli::RankingCsv(a.report), {"metric", "input", "note", "first_order_note"},
+  return Table::FromCsv(study::RankingCsv(a.report), {"metric", "input", "note", "first_order_note"},
                         {"rank", "valid", "first_order_rank"});
 }
 Table SamplesTable(const AssessRun& a) {
   std::vector<std::string> integers{"sample_index"};
   for (const auto& c : a.run.info.criteria) integers.push_back(c + ":exceeded");
-  return Table::FromCsv(cli::SamplesCsv(a.run.info, a.run.rows), {}, integers);
+  return Table::FromCsv(study::SamplesCsv(a.run.info, a.run.rows), {}, integers);
 }
 Table ElasticitiesTable(const AssessRun& a) {
-  return Table::FromCsv(cli::ElasticitiesCsv(a.run.elasticities), {"metric", "unit", "input", "note"}, {});
+  return Table::FromCsv(study::ElasticitiesCsv(a.run.elasticities), {"metric", "unit", "input", "note"}, {});
 }
 Table TableNamed(const AssessRun& a, const std::string& name) {
   if (name == "summary") return SummaryTable(a);
@@ -201,7 +201,7 @@ void RegisterAssess(py::module_& m) {
       .def(
           "to_json",
           [](const AssessRun& a) {
-            return py::module_::import("json").attr("loads")(cli::StudyJson(a.run.info, a.report, &a.run));
+            return py::module_::import("json").attr("loads")(study::StudyJson(a.run.info, a.report, &a.run));
           },
           "the dict of `railvib assess --json`")
       .def(
@@ -229,7 +229,7 @@ void RegisterAssess(py::module_& m) {
         py::arg("screening") = py::none(), py::arg("screening_overrides") = py::none(), py::arg("threads") = 0,
         py::arg("elasticities") = true, py::arg("preset_uncertainty") = true, py::arg("cache_every_site") = false,
         "`railvib assess`: a Monte Carlo ('mc') or Latin-hypercube ('lhs') study of the screening over uncertain "
-        "inputs, with the CLI's code and numbers (src/cli/assess_study.hpp).\n\n"
+        "inputs, with the CLI's code and numbers (study/assess_study.hpp).\n\n"
         "vehicle, site: preset names or paths (their [uncertainty] sections are inputs unless "
         "preset_uncertainty=False), or a railvib.Vehicle / railvib.Site (parameters only).\n"
         "uncertainty: a built-in uncertainty preset name or a .toml path (the CLI's --uncertainty), added to the "

@@ -1,6 +1,6 @@
 // railvib.Screening: the screening path (screening/screening.hpp) with its caches kept
 // between calls, and its results as numpy arrays and the long tables of `railvib screen
-// --out` (the CLI's report code, src/cli/screen_report.cpp, writes the files and the
+// --out` (the CLI's report code, study/screen_report.cpp, writes the files and the
 // JSON, so they are the CLI's own).
 #include <algorithm>
 #include <cmath>
@@ -20,8 +20,8 @@
 #include "railvib/screening/receiver_levels.hpp"
 #include "railvib/screening/screening.hpp"
 #include "railvib/io/json.hpp"
-#include "screen_realisations.hpp"
-#include "screen_report.hpp"
+#include "railvib/study/screen_realisations.hpp"
+#include "railvib/study/screen_report.hpp"
 #include "screening_access.hpp"
 
 namespace railvib::python {
@@ -42,13 +42,13 @@ constexpr double kDefaultMaxMemoryGb = 4.0;
 // PPV or the spectra pays for neither, and one that reads the band maximum does not pay
 // for the axle-load run.
 struct ScreenResult {
-  cli::CaseOutcome outcome;
-  cli::ReportSettings report;
+  study::CaseOutcome outcome;
+  study::ReportSettings report;
   py::object screening;                   ///< the railvib.Screening that ran the case
   const screening::Screening* screen = nullptr;
   screening::ScreeningCase first_case;    ///< the case of the first seed, as run
   int levels_ready = 0;                   ///< 0: none, 1: without the dynamic share, 2: all
-  std::shared_ptr<const cli::AssessmentPlan> plan;  ///< assess=: the criteria (report.assessment), or null
+  std::shared_ptr<const study::AssessmentPlan> plan;  ///< assess=: the criteria (report.assessment), or null
   std::size_t num_receivers() const { return outcome.result.receivers.size(); }
 };
 
@@ -83,12 +83,12 @@ std::vector<const ScreenResult*> Pointers(const std::vector<std::shared_ptr<Scre
 }
 
 // Whether two results were assessed against the same criteria (one `railvib screen --assess`).
-bool SamePlan(const cli::AssessmentPlan* a, const cli::AssessmentPlan* b) {
+bool SamePlan(const study::AssessmentPlan* a, const study::AssessmentPlan* b) {
   if (a == nullptr || b == nullptr) return a == b;
   if (a->specs.size() != b->specs.size() || a->passages != b->passages) return false;
   for (std::size_t i = 0; i < a->specs.size(); ++i)
     if (a->specs[i].text != b->specs[i].text) return false;
-  const auto sources = [](const cli::AssessmentPlan& p) {
+  const auto sources = [](const study::AssessmentPlan& p) {
     return std::vector<std::string>{p.criteria.ns8176.source, p.criteria.din4150_2.source, p.criteria.din4150_3.source,
                                     p.criteria.fta.source};
   };
@@ -97,12 +97,12 @@ bool SamePlan(const cli::AssessmentPlan* a, const cli::AssessmentPlan* b) {
 
 // The outcomes as the CLI reports them, the levels computed: case_index the position in
 // `results` (as a case list's rows), the labels the CLI's.
-std::vector<cli::CaseOutcome> Outcomes(const std::vector<const ScreenResult*>& results, cli::ReportSettings& rs) {
+std::vector<study::CaseOutcome> Outcomes(const std::vector<const ScreenResult*>& results, study::ReportSettings& rs) {
   for (const auto* r : results)
     if (r == nullptr) throw ConfigError("results: None is not a railvib.ScreenResult");
   if (results.empty()) throw ConfigError("results: give at least one railvib.ScreenResult");
   rs = results.front()->report;
-  std::vector<cli::CaseOutcome> out;
+  std::vector<study::CaseOutcome> out;
   for (const auto& r : results) {
     const auto& q = r->report;
     if (q.excitation != rs.excitation || q.seed != rs.seed || q.realisations != rs.realisations || q.fit != rs.fit ||
@@ -114,7 +114,7 @@ std::vector<cli::CaseOutcome> Outcomes(const std::vector<const ScreenResult*>& r
     out.push_back(r->outcome);
     out.back().spec.index = out.back().key.case_index = static_cast<int>(out.size()) - 1;
   }
-  cli::LabelCases(out);
+  study::LabelCases(out);
   return out;
 }
 
@@ -125,7 +125,7 @@ const char* kTables =
     "summary, bands, time_histories, ground_spectra, track_spectra, contact_forces, attenuation_fit, assessment";
 
 // The rows of one of the CLI's files, parsed from the text the CLI's own report code
-// (cli::ScreenCsvFiles) writes for this result: the same columns, order and values.
+// (study::ScreenCsvFiles) writes for this result: the same columns, order and values.
 Table TableOf(const ScreenResult& s, const std::string& name) {
   static const std::vector<std::string> kTextColumns{
       "vehicle",  "site",   "overrides", "excitation", "profile",         "path",
@@ -133,20 +133,20 @@ Table TableOf(const ScreenResult& s, const std::string& name) {
   static const std::vector<std::string> kIntegerColumns{"case_index", "seed", "realisations"};
   // "spectra" was the track spectra's file before issue 14 (now track_spectra.csv).
   const std::string file = (name == "spectra" ? std::string("track_spectra") : name) + ".csv";
-  cli::ReportSettings rs;
+  study::ReportSettings rs;
   const auto outcomes = Outcomes({&s}, rs);
   if (name == "attenuation_fit" && !rs.fit)
     throw ConfigError("table 'attenuation_fit': the result has no attenuation fit (run with fit=True)");
   if (name == "assessment" && rs.assessment == nullptr)
     throw ConfigError("table 'assessment': the result has no assessment (run with assess=[...])");
-  for (const auto& [n, text] : cli::ScreenCsvFiles(outcomes, rs))
+  for (const auto& [n, text] : study::ScreenCsvFiles(outcomes, rs))
     if (n == file) return Table::FromCsv(text, kTextColumns, kIntegerColumns);
   throw ConfigError("table '" + name + "' is not one of the accepted values: " + kTables);
 }
 
 void WriteScreen(const std::vector<std::shared_ptr<ScreenResult>>& results, const std::string& dir, bool plot,
                  bool force) {
-  cli::ReportSettings rs;
+  study::ReportSettings rs;
   const auto outcomes = Outcomes(Pointers(results), rs);
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -156,7 +156,7 @@ void WriteScreen(const std::vector<std::shared_ptr<ScreenResult>>& results, cons
       throw ConfigError("out '" + dir + "' already holds files; pass force=True to overwrite them");
   }
   py::gil_scoped_release release;
-  cli::WriteScreenFiles(outcomes, rs, dir, plot);
+  study::WriteScreenFiles(outcomes, rs, dir, plot);
 }
 
 // ------------------------------------------------------------------ Screening
@@ -189,8 +189,8 @@ py::dict CostDict(const screening::CostEstimate& e) {
 
 // The CLI's --assess, --criteria and --passages from run()'s assess (criteria specs, a
 // list or comma-separated), criteria (criteria files, a path or a list) and passages.
-cli::AssessOptions AssessOptionsOf(py::handle assess, py::handle criteria, py::handle passages) {
-  cli::AssessOptions o;
+study::AssessOptions AssessOptionsOf(py::handle assess, py::handle criteria, py::handle passages) {
+  study::AssessOptions o;
   const auto strings = [](const char* what, py::handle v, bool split) {
     std::vector<std::string> out;
     if (v.is_none()) return out;
@@ -223,9 +223,9 @@ cli::AssessOptions AssessOptionsOf(py::handle assess, py::handle criteria, py::h
 }
 
 // The CLI's plan of the criteria, its messages naming run()'s keywords, not the CLI's flags.
-cli::AssessmentPlan PlanOf(const cli::AssessOptions& o) {
+study::AssessmentPlan PlanOf(const study::AssessOptions& o) {
   try {
-    return cli::PlanAssessment(o);
+    return study::PlanAssessment(o);
   } catch (const ConfigError& e) {
     std::string m = e.what();
     for (const auto& [flag, keyword] : {std::pair<std::string, std::string>{"--assess", "assess"},
@@ -252,11 +252,11 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
                       ": the seeds seed .. seed + realisations - 1 must stay in [0, " + std::to_string(kMaxSeed) + "]");
   if (!(max_memory_gb > 0.0) || !std::isfinite(max_memory_gb))
     throw ConfigError("max_memory_gb " + GeneralNumber(max_memory_gb) + " is outside the allowed range (0, inf) GB");
-  auto plan = std::make_shared<cli::AssessmentPlan>(PlanOf(AssessOptionsOf(assess, criteria, passages)));
+  auto plan = std::make_shared<study::AssessmentPlan>(PlanOf(AssessOptionsOf(assess, criteria, passages)));
   const auto vehicle_obj = VehicleObject(vehicle_arg);
   vehicle_obj->Validate();
   auto out = std::make_shared<ScreenResult>();
-  cli::CaseOutcome& o = out->outcome;
+  study::CaseOutcome& o = out->outcome;
   o.vehicle = vehicle_obj->params;  // a copy: the run below does not hold the GIL
   o.site = s.screen->site();
   screening::ScreeningCase sc = CaseOf(s, speed, distances, excitation);
@@ -306,7 +306,7 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
     // run of a speed takes about a second, a what-if milliseconds).
     py::gil_scoped_release release;
     o.result = s.screen->Run(o.vehicle, sc);
-    cli::CompleteRealisations(*s.screen, sc, realisations, out->plan.get(), o);
+    study::CompleteRealisations(*s.screen, sc, realisations, out->plan.get(), o);
     if (fit) {
       optimisation::AttenuationFitOptions fo;
       fo.reference_distance = 10.0;
@@ -684,7 +684,7 @@ void RegisterScreening(py::module_& m) {
             if (s.plan == nullptr) return py::none();
             io::JsonWriter j;  // the CLI's own writer of `screen --assess --json`'s "assessment" array
             j.BeginArray();
-            for (const auto& a : s.outcome.assessment) cli::AssessmentJson(j, a);
+            for (const auto& a : s.outcome.assessment) study::AssessmentJson(j, a);
             j.EndArray();
             return py::module_::import("json").attr("loads")(j.str());
           },
@@ -719,9 +719,9 @@ void RegisterScreening(py::module_& m) {
       .def(
           "to_json",
           [](const ScreenResult& s) {
-            cli::ReportSettings rs;
+            study::ReportSettings rs;
             const auto outcomes = Outcomes({&s}, rs);
-            return cli::ScreenJson(outcomes, rs);
+            return study::ScreenJson(outcomes, rs);
           },
           "The CLI's `railvib screen --json` for this case (its estimate: this case's caches).")
       .def("__repr__", [](const ScreenResult& s) {
@@ -841,9 +841,9 @@ void RegisterScreening(py::module_& m) {
   m.def(
       "screen_json",
       [](const std::vector<std::shared_ptr<ScreenResult>>& results) {
-        cli::ReportSettings rs;
+        study::ReportSettings rs;
         const auto outcomes = Outcomes(Pointers(results), rs);
-        return cli::ScreenJson(outcomes, rs);
+        return study::ScreenJson(outcomes, rs);
       },
       py::arg("results"), "The CLI's `railvib screen --json` for a list of railvib.ScreenResult.");
 }

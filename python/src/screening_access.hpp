@@ -8,7 +8,7 @@
 
 #include "presets.hpp"
 #include "railvib/screening/screening.hpp"
-#include "screen_assessment.hpp"
+#include "railvib/study/screen_assessment.hpp"
 
 namespace railvib::python {
 
@@ -49,9 +49,9 @@ class ScreeningRef {
 
 /// The CLI's --assess, --criteria and --passages from the keywords assess (criteria specs,
 /// a list or comma-separated), criteria (files) and passages (screening.cpp).
-cli::AssessOptions AssessOptionsOf(py::handle assess, py::handle criteria, py::handle passages);
+study::AssessOptions AssessOptionsOf(py::handle assess, py::handle criteria, py::handle passages);
 /// The CLI's plan of the criteria, its messages naming the keywords, not the CLI's flags.
-cli::AssessmentPlan PlanOf(const cli::AssessOptions& o);
+study::AssessmentPlan PlanOf(const study::AssessOptions& o);
 
 inline ScreeningRef ScreeningOf(py::handle site_or_screening, py::handle preset = py::none(),
                                 py::handle overrides = py::none()) {

@@ -15,7 +15,7 @@
 #include "railvib/io/toml_archive.hpp"
 #include "railvib/optimisation/vehicle_tuning.hpp"
 #include "railvib/screening/receiver_levels.hpp"
-#include "railvib/comparison/verification.hpp"
+#include "railvib/study/tuning_confirmation.hpp"
 #include "screening_access.hpp"
 
 namespace railvib::python {
@@ -52,14 +52,6 @@ struct Row {  // a row of the before/after table (src/cli/cmd_tune.cpp RunTune)
   double change_db() const { return db ? after - before : 0.0; }
 };
 
-struct Confirmation {  // src/cli/cmd_tune.cpp ConfirmInTimeDomain
-  std::vector<std::vector<double>> td_before, td_after, scr_before, scr_after;  // [seed][term]
-  std::vector<double> td_before_mean, td_after_mean;
-  opt::PairedChange td, scr;
-  int loss_of_contact_before = 0, loss_of_contact_after = 0;
-  double seconds = 0.0;
-  bool confirmed() const { return td.significant && td.mean_db < 0.0; }
-};
 
 struct TuneResult {
   opt::TuningResult result;
@@ -68,72 +60,9 @@ struct TuneResult {
   std::string vehicle_class, scope, indicator;
   double seconds = 0.0;
   std::vector<Row> rows;
-  std::optional<Confirmation> confirmation;
+  std::optional<study::Confirmation> confirmation;  // --verify of `railvib tune`
   std::vector<std::string> failures;  // why `railvib tune` would exit 1
 };
-
-std::vector<double> MeanOverSeeds(const std::vector<std::vector<double>>& x) {
-  std::vector<double> m(x.front().size(), 0.0);
-  for (const auto& row : x)
-    for (std::size_t i = 0; i < row.size(); ++i) m[i] += row[i] / static_cast<double>(x.size());
-  return m;
-}
-
-// --verify of `railvib tune`: the initial and the tuned vehicle through the time-domain
-// verification at every speed and seed, the two runs of a (speed, seed) on two threads.
-Confirmation Confirm(const screening::Screening& screen, const opt::TuningResult& res, const opt::TuningSetup& setup,
-                     const std::vector<double>& reference, Interrupt& interrupt) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t nd = setup.distances.size(), nt = setup.speeds.size() * nd, nk = setup.seeds.size();
-  Confirmation c;
-  c.td_before.assign(nk, std::vector<double>(nt, 0.0));
-  c.td_after = c.scr_before = c.scr_after = c.td_before;
-  const bool per_n = screening::IndicatorPerAxleLoad(setup.indicator);
-  const double share = 1.0 / static_cast<double>(setup.speeds.size() * nk);
-  std::size_t done = 0;
-  for (std::size_t s = 0; s < setup.speeds.size(); ++s)
-    for (std::size_t k = 0; k < nk; ++k, ++done) {
-      const double speed = setup.speeds[s];
-      std::vector<comparison::VerificationResult> runs(2);
-      ParallelFor(2, 2, [&](int which) {
-        comparison::VerificationCase vc;
-        vc.speed = speed;
-        vc.distances = setup.distances;
-        vc.excitation = setup.excitation;
-        vc.seed = setup.seeds[k];
-        vc.train_track.progress = [&, done](double f) {
-          interrupt.Check(share * (static_cast<double>(done) + f));
-        };
-        runs[static_cast<std::size_t>(which)] =
-            comparison::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
-      });
-      for (int which = 0; which < 2; ++which) {
-        const auto& ver = runs[static_cast<std::size_t>(which)];
-        const auto& v = which == 0 ? res.initial_vehicle : res.tuned_vehicle;
-        const double tp = screening::PassageTime(v, speed);
-        const auto scr = screening::ComputeReceiverLevels(ver.screening, nullptr, tp, setup.band_range);
-        const double scale = per_n ? 1.0 / ver.screening.axle_load : 1.0;
-        for (std::size_t d = 0; d < nd; ++d) {
-          const auto& g = ver.ground.receivers[d];
-          const auto td = screening::LevelsOfVelocity(g.velocity, ver.ground.dt, g.distance, tp, ver.screening.bands,
-                                                      setup.band_range);
-          (which == 0 ? c.td_before : c.td_after)[k][s * nd + d] =
-              screening::IndicatorAmplitude(td, setup.indicator) * scale;
-          (which == 0 ? c.scr_before : c.scr_after)[k][s * nd + d] =
-              screening::IndicatorAmplitude(scr[d], setup.indicator) * scale;
-        }
-        (which == 0 ? c.loss_of_contact_before : c.loss_of_contact_after) += ver.run.total_loss_of_contact_events;
-      }
-    }
-  c.td_before_mean = MeanOverSeeds(c.td_before);
-  c.td_after_mean = MeanOverSeeds(c.td_after);
-  c.td = opt::ComparePairedLevels(opt::CombinedLevelsDb(c.td_before, setup.weights, reference),
-                                  opt::CombinedLevelsDb(c.td_after, setup.weights, reference));
-  c.scr = opt::ComparePairedLevels(opt::CombinedLevelsDb(c.scr_before, setup.weights, reference),
-                                   opt::CombinedLevelsDb(c.scr_after, setup.weights, reference));
-  c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return c;
-}
 
 std::string Term(const opt::TuningSetup& s, std::size_t i) {
   const std::size_t nd = s.distances.size();
@@ -339,7 +268,12 @@ std::shared_ptr<TuneResult> Tune(py::handle vehicle_arg, py::handle site_arg, py
     out->result = opt::TuneSuspension(*screen, track, vehicle, setup, bounds, lo);
     out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (setup.weights.empty()) setup.weights.assign(setup.speeds.size() * setup.distances.size(), 1.0);
-    if (verify) out->confirmation = Confirm(*screen, out->result, setup, out->result.before.reported, interrupt);
+    if (verify)
+      out->confirmation = study::ConfirmInTimeDomain(
+          *screen, out->result, setup, out->result.before.reported,
+          [&interrupt](std::size_t pair, std::size_t num_pairs, const std::string&, double f) {
+            interrupt.Check((static_cast<double>(pair) + f) / static_cast<double>(num_pairs));
+          });
   } catch (const opt::Cancelled&) {
     interrupt.Rethrow();
     throw;

@@ -5,7 +5,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
-#include "verify_report.hpp"
+#include "railvib/study/verify_report.hpp"
 #include "common.hpp"
 #include "presets.hpp"
 #include "railvib/core/error.hpp"
@@ -43,16 +43,16 @@ py::array_t<std::complex<double>> CRows(const std::vector<R>& receivers, F f) {
 
 py::object FiniteOrNone(double x) { return std::isfinite(x) ? py::object(py::float_(x)) : py::object(py::none()); }
 
-// `railvib verify --json` (the CLI's own code, src/cli/verify_report.cpp) as a dict.
+// `railvib verify --json` (the CLI's own code, study/verify_report.cpp) as a dict.
 py::dict Summary(const VerifyResult& r) {
   const auto& run = r.v.run;
-  cli::CaseKey key;
+  study::CaseKey key;
   key.vehicle = r.vehicle.name;
   key.site = r.site_name;
   key.excitation = screening::ExcitationName(run.excitation);
   if (run.excitation == screening::Excitation::kFull) key.seed = r.seed;
   key.speed = run.speed;
-  return py::module_::import("json").attr("loads")(cli::VerifyJson(key, r.v, r.compare));
+  return py::module_::import("json").attr("loads")(study::VerifyJson(key, r.v, r.compare));
 }
 
 // The verify --out summary.csv and bands.csv (src/cli/cmd_verify.cpp).

@@ -314,7 +314,7 @@ DistributionMoments Moments(const Distribution& d) {
 SamplingMethod ParseSamplingMethod(const std::string& name) {
   if (name == "mc") return SamplingMethod::kMonteCarlo;
   if (name == "lhs") return SamplingMethod::kLatinHypercube;
-  throw ConfigError("--method " + name + ": not one of the accepted values: mc (Monte Carlo), lhs (Latin hypercube)");
+  throw ConfigError("sampling method '" + name + "' is not one of the accepted values: mc (Monte Carlo), lhs (Latin hypercube)");
 }
 
 const char* SamplingMethodName(SamplingMethod m) { return m == SamplingMethod::kMonteCarlo ? "mc" : "lhs"; }
@@ -326,8 +326,9 @@ double CounterUniform(std::uint64_t seed, std::uint64_t sample, std::uint64_t in
 
 UnitDesign::UnitDesign(SamplingMethod method, std::size_t num_samples, std::size_t num_inputs, std::uint64_t seed)
     : method_(method), num_samples_(num_samples), num_inputs_(num_inputs), seed_(seed) {
-  if (num_samples < 1) throw ConfigError("--samples 0: give at least 1 sample");
-  if (num_samples > 0xffffffffULL) throw ConfigError("--samples " + std::to_string(num_samples) + ": at most 2^32 - 1");
+  if (num_samples < 1) throw ConfigError("number of samples 0: give at least 1 sample");
+  if (num_samples > 0xffffffffULL)
+    throw ConfigError("number of samples " + std::to_string(num_samples) + ": at most 2^32 - 1");
   if (method != SamplingMethod::kLatinHypercube) return;
   permutations_.resize(num_inputs);
   for (std::size_t j = 0; j < num_inputs; ++j) {

@@ -1,5 +1,5 @@
 #include "cli_common.hpp"
-#include "run_output.hpp"
+#include "railvib/study/run_output.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -151,15 +151,6 @@ std::uint64_t ParseSeed(const std::string& option, const std::string& text) {
   if (err == std::errc::result_out_of_range || ptr != end || v > kMaxSeed)
     throw ConfigError(option + " " + text + " is outside the allowed range " + range);
   return v;
-}
-
-std::vector<std::string> SplitNonEmpty(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, sep))
-    if (!item.empty()) out.push_back(item);
-  return out;
 }
 
 void WriteOutput(const std::string& path, const std::string& content) {

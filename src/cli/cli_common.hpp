@@ -10,10 +10,15 @@
 
 #include <CLI/CLI.hpp>
 
+#include "railvib/core/format.hpp"  // SplitNonEmpty
 #include "railvib/io/preset_loader.hpp"
-#include "screen_assessment.hpp"
+#include "railvib/study/screen_assessment.hpp"
 
 namespace railvib::cli {
+
+// The commands parse options and print; what they run and the files they write are the
+// study layer's (include/railvib/study/), whose names they use unqualified.
+using namespace railvib::study;
 
 /// The exit codes of every command: the one place they are defined (README "Exit
 /// codes"; main.cpp maps exceptions onto them, STYLE.md section 8).
@@ -77,8 +82,6 @@ inline constexpr std::uint64_t kMaxSeed = 9223372036854775807ULL;
 /// the option, the value and the range.
 std::uint64_t ParseSeed(const std::string& option, const std::string& text);
 
-/// Splits at `sep`, dropping empty items ("a,,b" -> {"a", "b"}).
-std::vector<std::string> SplitNonEmpty(const std::string& s, char sep);
 
 /// Writes `content` to `path` atomically, or to stdout if path is "-".
 void WriteOutput(const std::string& path, const std::string& content);

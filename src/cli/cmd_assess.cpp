@@ -23,7 +23,7 @@
 #include <iostream>
 #include <set>
 
-#include "assess_study.hpp"
+#include "railvib/study/assess_study.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "railvib/assessment/ns8176.hpp"

@@ -25,7 +25,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "run_output.hpp"
+#include "railvib/study/run_output.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/format.hpp"
 #include "railvib/core/units.hpp"

@@ -32,8 +32,8 @@
 #include "railvib/io/json.hpp"
 #include "railvib/screening/screening.hpp"
 #include "railvib/unevenness/profile.hpp"
-#include "screen_realisations.hpp"
-#include "screen_report.hpp"
+#include "railvib/study/screen_realisations.hpp"
+#include "railvib/study/screen_report.hpp"
 #include "tuning_cli.hpp"
 
 namespace railvib::cli {
@@ -80,66 +80,18 @@ constexpr double kProcessBytes = 64e6;
 
 // Cases from the command line (vehicles x speeds) or from --cases FILE.csv.
 std::vector<CaseSpec> BuildCases(const ScreenOptions& o) {
-  std::vector<CaseSpec> cases;
   if (!o.cases.empty()) {
     for (const CLI::Option* opt : o.case_options)
       if (opt->count() > 0)
         throw ConfigError(opt->get_name() + " cannot be combined with --cases " + o.cases +
                           ": the case list gives every case's vehicle, site, speed and overrides");
-    const io::CsvData csv = io::ReadCsv(o.cases);
-    // Columns by name: vehicle, site, the speed as speed_kmh or speed_m_per_s (one of
-    // them), and optionally overrides; any other column is an error (a typo must not
-    // leave a setting out silently).
-    for (const auto& col : csv.columns)
-      if (col != "vehicle" && col != "site" && col != "speed_m_per_s" && col != "speed_kmh" && col != "overrides")
-        throw ConfigError(o.cases + ": column '" + col +
-                          "' is not one of vehicle, site, speed_m_per_s or speed_kmh, overrides");
-    const bool mps = csv.HasColumn("speed_m_per_s"), kmh = csv.HasColumn("speed_kmh");
-    if (mps == kmh)
-      throw ConfigError(o.cases + ": give the speed in exactly one column, speed_m_per_s or speed_kmh (" +
-                        std::string(mps ? "both are there" : "neither is there") + ")");
-    const std::size_t cv = csv.Column("vehicle"), cs = csv.Column("site");
-    const std::size_t cp = csv.Column(mps ? "speed_m_per_s" : "speed_kmh");
-    const bool has_set = csv.HasColumn("overrides");
-    for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-      const std::string row = o.cases + ": data row " + std::to_string(r + 1) + ": ";
-      CaseSpec c;
-      c.index = static_cast<int>(r);
-      c.vehicle = csv.rows[r][cv];
-      c.site = csv.rows[r][cs];
-      if (c.vehicle.empty()) throw ConfigError(row + "column 'vehicle' is empty");
-      if (c.site.empty()) throw ConfigError(row + "column 'site' is empty");
-      c.speed = mps ? csv.Number(r, cp) : units::KmhToMps(csv.Number(r, cp));
-      if (has_set) {
-        // "vehicle:key=value;site:key=value"
-        for (const auto& item : SplitNonEmpty(csv.rows[r][csv.Column("overrides")], ';')) {
-          if (item.rfind("vehicle:", 0) == 0) c.set_vehicle.push_back(item.substr(8));
-          else if (item.rfind("site:", 0) == 0) c.set_site.push_back(item.substr(5));
-          else
-            throw ConfigError(row + "override '" + item + "' must start with vehicle: or site:");
-        }
-      }
-      cases.push_back(c);
-    }
-    if (cases.empty()) throw ConfigError(o.cases + ": no cases");
-    return cases;
+    return ReadCaseList(o.cases);
   }
   if (!o.shard.empty())
     throw ConfigError("--shard " + o.shard + " selects cases of a case list: give --cases FILE.csv");
-  const std::vector<double> speeds = ParsePositiveList("--speed", o.speeds_kmh);
-  int index = 0;
-  for (const auto& v : o.vehicles)
-    for (double s : speeds) {
-      CaseSpec c;
-      c.index = index++;
-      c.vehicle = v;
-      c.site = o.site;
-      c.speed = units::KmhToMps(s);
-      c.set_vehicle = o.set_vehicle;
-      c.set_site = o.set_site;
-      cases.push_back(c);
-    }
-  return cases;
+  std::vector<double> speeds_mps;
+  for (double kmh : ParsePositiveList("--speed", o.speeds_kmh)) speeds_mps.push_back(units::KmhToMps(kmh));
+  return CrossCases(o.vehicles, o.site, speeds_mps, o.set_vehicle, o.set_site);
 }
 
 std::string Join(const std::vector<std::string>& items) {
@@ -425,10 +377,7 @@ void RunScreen(const ScreenOptions& o) {
   ResolvedCases resolved = ResolveCases(o, cases, in.distances, in.excitation);
   if (!o.shard.empty()) {
     const auto [i, n] = ParseShard(o.shard);
-    std::vector<CaseSpec> mine;
-    for (const auto& c : cases)
-      if (c.index % n == i) mine.push_back(c);
-    cases = std::move(mine);
+    cases = ShardCases(cases, i, n);
   }
   const RunEstimate estimate = EstimateRun(o, resolved, cases, in.distances, in.excitation);
   CheckResources(o, estimate);

@@ -29,13 +29,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <utility>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "run_output.hpp"
+#include "railvib/study/run_output.hpp"
+#include "railvib/study/tuning_confirmation.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/parallel.hpp"
 #include "railvib/core/units.hpp"
@@ -161,85 +163,6 @@ void PlotSpectra(const std::vector<screening::ScreeningResult>& before,
   }
   fig.panel_height_px = 340;
   io::RenderFigure(fig, std::filesystem::path(dir) / "spectra_before_after.png");
-}
-
-// --verify: the initial and the tuned vehicle through the time-domain verification
-// (comparison/verification.hpp) at every tuning speed and seed; the reported
-// indicator / N of both paths per (seed, term), and the paired comparison of each.
-struct Confirmation {
-  std::vector<std::vector<double>> td_before, td_after, scr_before, scr_after;  // [seed][term]
-  std::vector<double> td_before_mean, td_after_mean;  // per term, over seeds
-  opt::PairedChange td, scr;
-  int loss_of_contact_before = 0, loss_of_contact_after = 0;
-  double seconds = 0.0;  // wall time of the runs [s]
-};
-
-std::vector<double> MeanOverSeeds(const std::vector<std::vector<double>>& x) {
-  std::vector<double> m(x.front().size(), 0.0);
-  for (const auto& row : x)
-    for (std::size_t i = 0; i < row.size(); ++i) m[i] += row[i] / static_cast<double>(x.size());
-  return m;
-}
-
-// The before and after runs of a (speed, seed) are independent and single-threaded:
-// they run side by side on two threads (the Screening object serialises its own use).
-Confirmation ConfirmInTimeDomain(const screening::Screening& screen, const opt::TuningResult& res,
-                                 const opt::TuningSetup& setup, const std::vector<double>& reference, bool progress) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t nd = setup.distances.size(), nt = setup.speeds.size() * nd, nk = setup.seeds.size();
-  Confirmation c;
-  c.td_before.assign(nk, std::vector<double>(nt, 0.0));
-  c.td_after = c.scr_before = c.scr_after = c.td_before;
-  const bool per_n = screening::IndicatorPerAxleLoad(setup.indicator);
-  std::size_t done = 0;
-  for (std::size_t s = 0; s < setup.speeds.size(); ++s)
-    for (std::size_t k = 0; k < nk; ++k) {
-      const double speed = setup.speeds[s];
-      char label[112];
-      std::snprintf(label, sizeof label, "verify before and after, %.0f km/h, seed %llu (%zu/%zu)",
-                    units::MpsToKmh(speed), static_cast<unsigned long long>(setup.seeds[k]), ++done,
-                    setup.speeds.size() * nk);
-      ProgressBar bar(label, progress);
-      std::vector<comparison::VerificationResult> runs(2);
-      ParallelFor(2, 2, [&](int which) {
-        comparison::VerificationCase vc;
-        vc.speed = speed;
-        vc.distances = setup.distances;
-        vc.excitation = setup.excitation;
-        vc.seed = setup.seeds[k];
-        if (which == 0) vc.train_track.progress = [&bar](double f) { bar(f); };  // one bar for the pair
-        runs[static_cast<std::size_t>(which)] =
-            comparison::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
-      });
-      for (int which = 0; which < 2; ++which) {
-        const auto& ver = runs[static_cast<std::size_t>(which)];
-        const auto& v = which == 0 ? res.initial_vehicle : res.tuned_vehicle;
-        for (const auto& w : ver.warnings)
-          std::cerr << "warning: verify " << (which == 0 ? "before" : "after") << ", "
-                    << io::FormatDouble(units::MpsToKmh(speed)) << " km/h: " << w << "\n";
-        const double tp = screening::PassageTime(v, speed);
-        const auto scr = screening::ComputeReceiverLevels(ver.screening, nullptr, tp, setup.band_range);
-        const double scale = per_n ? 1.0 / ver.screening.axle_load : 1.0;
-        for (std::size_t d = 0; d < nd; ++d) {
-          const auto& g = ver.ground.receivers[d];
-          const auto td = screening::LevelsOfVelocity(g.velocity, ver.ground.dt, g.distance, tp, ver.screening.bands,
-                                                      setup.band_range);
-          (which == 0 ? c.td_before : c.td_after)[k][s * nd + d] =
-              screening::IndicatorAmplitude(td, setup.indicator) * scale;
-          (which == 0 ? c.scr_before : c.scr_after)[k][s * nd + d] =
-              screening::IndicatorAmplitude(scr[d], setup.indicator) * scale;
-        }
-        (which == 0 ? c.loss_of_contact_before : c.loss_of_contact_after) += ver.run.total_loss_of_contact_events;
-      }
-    }
-  c.td_before_mean = MeanOverSeeds(c.td_before);
-  c.td_after_mean = MeanOverSeeds(c.td_after);
-  c.td = opt::ComparePairedLevels(opt::CombinedLevelsDb(c.td_before, setup.weights, reference),
-                                  opt::CombinedLevelsDb(c.td_after, setup.weights, reference));
-  c.scr = opt::ComparePairedLevels(opt::CombinedLevelsDb(c.scr_before, setup.weights, reference),
-                                   opt::CombinedLevelsDb(c.scr_after, setup.weights, reference));
-  c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return c;
 }
 
 void WritePaired(io::JsonWriter& j, const char* key, const opt::PairedChange& p) {
@@ -487,7 +410,7 @@ void PrintTuneJson(const TuneRun& t, const std::optional<Confirmation>& conf, co
     j.Key("verification").BeginObject();
     WritePaired(j, "time_domain", conf->td);
     WritePaired(j, "screening_same_runs", conf->scr);
-    j.FieldBool("confirmed", conf->td.significant && conf->td.mean_db < 0.0).Field("seconds", conf->seconds);
+    j.FieldBool("confirmed", conf->confirmed()).Field("seconds", conf->seconds);
     j.EndObject();
   }
   j.Key("failures").BeginArray();
@@ -577,7 +500,7 @@ void PrintTuneTable(const TuneRun& t, const std::optional<Confirmation>& conf, c
                 conf->seconds, conf->td.verdict.c_str());
     std::printf("  (the screening of the same runs: %s)\n", conf->scr.verdict.c_str());
     std::printf("the improvement is %s in the time domain\n",
-                conf->td.significant && conf->td.mean_db < 0.0 ? "confirmed" : "NOT confirmed");
+                conf->confirmed() ? "confirmed" : "NOT confirmed");
   }
   std::printf("ride constraints: %s\n",
               res.constraints_met ? ("met within " + io::FormatDouble(100.0 * opt::kRideConstraintTolerance) +
@@ -620,7 +543,19 @@ void RunTune(const TuneOptions& o) {
 
   std::optional<Confirmation> conf;
   if (o.verify) {
-    conf = ConfirmInTimeDomain(screen, res, setup, res.before.reported, !o.quiet);
+    // One bar per (speed, seed) pair, labelled by the study.
+    std::unique_ptr<ProgressBar> bar;
+    std::string bar_label;
+    conf = ConfirmInTimeDomain(screen, res, setup, res.before.reported,
+                               o.quiet ? ConfirmationProgress{}
+                                       : [&](std::size_t, std::size_t, const std::string& label, double f) {
+                                           if (!bar || label != bar_label) {
+                                             bar = std::make_unique<ProgressBar>(label, true);
+                                             bar_label = label;
+                                           }
+                                           (*bar)(f);
+                                         });
+    for (const auto& w : conf->warnings) std::cerr << "warning: " << w << "\n";
     for (std::size_t i = 0; i < res.before.reported.size(); ++i)
       rows.push_back({"verify", t.ind + t.per + " time domain at " + Term(setup, i), t.level_unit,
                       conf->td_before_mean[i], conf->td_after_mean[i]});

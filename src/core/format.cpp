@@ -1,5 +1,7 @@
 #include "railvib/core/format.hpp"
 
+#include <algorithm>
+
 #include <charconv>
 #include <cstdio>
 #include <sstream>
@@ -32,6 +34,17 @@ std::string FormatNumber(const char* format, double v) {
   std::string out(static_cast<std::size_t>(n) + 1, '\0');
   std::snprintf(out.data(), out.size(), format, v);
   out.resize(static_cast<std::size_t>(n));
+  return out;
+}
+
+std::vector<std::string> SplitNonEmpty(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::size_t begin = 0;
+  while (begin <= s.size()) {
+    const std::size_t end = std::min(s.find(sep, begin), s.size());
+    if (end > begin) out.push_back(s.substr(begin, end - begin));
+    begin = end + 1;
+  }
   return out;
 }
 

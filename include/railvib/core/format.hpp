@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace railvib {
 
@@ -23,5 +24,8 @@ std::string GeneralNumber(double v);
 /// `v` through one printf conversion, e.g. FormatNumber("%.2f", 3.14159) == "3.14"
 /// (tables, report text); however long the result. @pre `format` converts one double.
 std::string FormatNumber(const char* format, double v);
+
+/// The items of `s` between the separators `sep`, empty items left out ("a,,b" -> a, b).
+std::vector<std::string> SplitNonEmpty(const std::string& s, char sep);
 
 }  // namespace railvib

@@ -5,10 +5,10 @@
 #pragma once
 
 #include "railvib/screening/screening.hpp"
-#include "screen_assessment.hpp"
-#include "screen_report.hpp"
+#include "railvib/study/screen_assessment.hpp"
+#include "railvib/study/screen_report.hpp"
 
-namespace railvib::cli {
+namespace railvib::study {
 
 /// Completes `out` after its first run (out.result, seed sc.seed, with out.vehicle):
 /// with excitation full and `realisations` > 1 the runs of seeds sc.seed + 1 ..
@@ -23,4 +23,4 @@ void CompleteRealisations(const screening::Screening& screen, screening::Screeni
 /// The q-quantile of x by linear interpolation between order statistics (q in [0, 1]).
 double Percentile(std::vector<double> x, double q);
 
-}  // namespace railvib::cli
+}  // namespace railvib::study

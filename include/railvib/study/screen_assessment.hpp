@@ -15,9 +15,9 @@
 #include "railvib/assessment/criterion.hpp"
 #include "railvib/io/csv.hpp"
 #include "railvib/io/json.hpp"
-#include "run_output.hpp"
+#include "railvib/study/run_output.hpp"
 
-namespace railvib::cli {
+namespace railvib::study {
 
 /// The options of --assess, --criteria and --passages (cli_common.hpp adds them).
 struct AssessOptions {
@@ -70,4 +70,4 @@ void PrintAssessmentRows(const std::string& label, const ReceiverAssessment& a, 
 void PrintAssessment(const AssessmentPlan& plan, const std::vector<ReceiverAssessment>& receivers, std::ostream& out);
 void PrintAssessmentNotes(const AssessmentPlan& plan, std::ostream& out);
 
-}  // namespace railvib::cli
+}  // namespace railvib::study

@@ -1,4 +1,4 @@
-#include "screen_report.hpp"
+#include "railvib/study/screen_report.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -13,7 +13,7 @@
 #include "railvib/io/plot.hpp"
 #include "railvib/io/toml_archive.hpp"
 
-namespace railvib::cli {
+namespace railvib::study {
 
 namespace {
 const std::string& CaseLabel(const CaseOutcome& c) { return c.label; }
@@ -361,4 +361,4 @@ void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSetting
   if (plot && !cases.empty()) PlotFigures(cases, dir);
 }
 
-}  // namespace railvib::cli
+}  // namespace railvib::study

@@ -23,9 +23,9 @@
 #include "railvib/io/json.hpp"
 #include "railvib/io/uncertainty_loader.hpp"
 #include "railvib/optimisation/uncertainty_evaluation.hpp"
-#include "screen_assessment.hpp"
+#include "railvib/study/screen_assessment.hpp"
 
-namespace railvib::cli {
+namespace railvib::study {
 
 /// The per-receiver metrics of every sample (columns of samples.csv).
 struct MetricDef {
@@ -206,4 +206,4 @@ std::vector<SampleRow> ReadSamplesCsv(const std::filesystem::path& file, const S
 void CombineShards(const std::vector<std::filesystem::path>& dirs, StudyInfo& info, std::vector<SampleRow>& rows,
                    StudyElasticities& elasticities);
 
-}  // namespace railvib::cli
+}  // namespace railvib::study

@@ -7,10 +7,10 @@
 
 #include "railvib/screening/screening.hpp"
 #include "railvib/comparison/verification.hpp"
-#include "run_output.hpp"
-#include "screen_assessment.hpp"
+#include "railvib/study/run_output.hpp"
+#include "railvib/study/screen_assessment.hpp"
 
-namespace railvib::cli {
+namespace railvib::study {
 
 /// The receivers of a path as the tidy tables and the JSON take them.
 std::vector<ReceiverOutput> ScreeningReceivers(const screening::ScreeningResult& s, const char* path);
@@ -23,4 +23,4 @@ std::vector<ReceiverOutput> VerifyReceivers(const comparison::VerificationResult
 std::string VerifyJson(const CaseKey& key, const comparison::VerificationResult& v, bool compare,
                        const AssessmentPlan* plan = nullptr, const std::vector<ReceiverAssessment>* assessment = nullptr);
 
-}  // namespace railvib::cli
+}  // namespace railvib::study

@@ -12,17 +12,12 @@
 #include "railvib/optimisation/attenuation_fit.hpp"
 #include "railvib/screening/receiver_levels.hpp"
 #include "railvib/screening/screening.hpp"
-#include "run_output.hpp"
-#include "screen_assessment.hpp"
+#include "railvib/study/case_list.hpp"
+#include "railvib/study/run_output.hpp"
+#include "railvib/study/screen_assessment.hpp"
 
-namespace railvib::cli {
+namespace railvib::study {
 
-struct CaseSpec {
-  int index = 0;       ///< position in the case list (for --shard), the rows' case_index
-  std::string vehicle, site;
-  double speed = 0.0;  ///< [m/s]
-  std::vector<std::string> set_vehicle, set_site;
-};
 
 struct PpvStats {
   double mean = 0.0, std_dev = 0.0, p95 = 0.0;  ///< [m/s]
@@ -74,4 +69,4 @@ void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSetting
 std::vector<std::pair<std::string, std::string>> ScreenCsvFiles(const std::vector<CaseOutcome>& cases,
                                                                 const ReportSettings& rs);
 
-}  // namespace railvib::cli
+}  // namespace railvib::study

@@ -1,4 +1,4 @@
-#include "assess_study.hpp"
+#include "railvib/study/assess_study.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,7 +13,7 @@
 #include "railvib/io/atomic_file.hpp"
 #include "railvib/optimisation/sensitivity.hpp"
 
-namespace railvib::cli {
+namespace railvib::study {
 namespace {
 
 using io::CsvNumber;
@@ -262,7 +262,7 @@ StudyRun RunStudy(const StudyRequest& q) {
   const io::StudyBase& base = q.base;
   const std::vector<double>& distances = q.distances;
   const auto excitation = screening::ParseExcitation(q.excitation_name);
-  if (q.samples < 1) throw ConfigError("--samples 0: give at least 1 sample");
+  if (q.samples < 1) throw ConfigError("samples 0: give at least 1 sample");
   const auto base_vehicle = io::ParseVehicle(base.vehicle.text, base.vehicle.display, base.set_vehicle);
   const auto base_site = io::ParseSite(base.site.text, base.site.display, base.set_site);
   for (const auto& in : spec.inputs)
@@ -479,8 +479,16 @@ StudyReport ComputeReport(const StudyInfo& info, const std::vector<SampleRow>& r
         for (std::size_t r = 0; r < fo_order.size(); ++r) fo_rank[fo_order[r]] = static_cast<int>(r + 1);
       int rank = 0;
       for (std::size_t k : order) {
-        RankingRow row{d, metrics[m].name, info.inputs[used[k]], reg.coefficients[k], reg.shares[k],
-                       reg.r_squared, reg.valid, reg.note, ++rank};
+        RankingRow row;
+        row.distance = d;
+        row.metric = metrics[m].name;
+        row.input = info.inputs[used[k]];
+        row.coefficient = reg.coefficients[k];
+        row.share = reg.shares[k];
+        row.r_squared = reg.r_squared;
+        row.valid = reg.valid;
+        row.note = reg.note;
+        row.rank = ++rank;
         row.elasticity = e[k];
         row.input_cov = c[k];
         row.first_order_share = fo_rank[k] > 0 ? fo.shares[k] : nan;
@@ -834,4 +842,4 @@ std::string StudyJson(const StudyInfo& info, const StudyReport& r, const StudyRu
   return j.str();
 }
 
-}  // namespace railvib::cli
+}  // namespace railvib::study

@@ -1,10 +1,10 @@
-#include "verify_report.hpp"
+#include "railvib/study/verify_report.hpp"
 
 #include <cmath>
 
 #include "railvib/io/json.hpp"
 
-namespace railvib::cli {
+namespace railvib::study {
 
 // The receivers of a path as the tidy tables and the JSON take them.
 namespace {
@@ -138,4 +138,4 @@ std::string VerifyJson(const CaseKey& key, const comparison::VerificationResult&
   return j.str();
 }
 
-}  // namespace railvib::cli
+}  // namespace railvib::study

@@ -1,4 +1,4 @@
-#include "screen_assessment.hpp"
+#include "railvib/study/screen_assessment.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -8,7 +8,7 @@
 #include "railvib/core/units.hpp"
 #include "railvib/io/criteria_loader.hpp"
 
-namespace railvib::cli {
+namespace railvib::study {
 namespace {
 
 using assessment::CriterionResult;
@@ -224,4 +224,4 @@ void PrintAssessmentNotes(const AssessmentPlan& plan, std::ostream& out) {
   out << ")\n";
 }
 
-}  // namespace railvib::cli
+}  // namespace railvib::study

@@ -1,4 +1,4 @@
-#include "run_output.hpp"
+#include "railvib/study/run_output.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -8,7 +8,7 @@
 #include "railvib/io/atomic_file.hpp"
 #include "railvib/io/csv.hpp"
 
-namespace railvib::cli {
+namespace railvib::study {
 
 namespace {
 
@@ -240,4 +240,4 @@ std::string IndicatorRow(const std::string& label, const ReceiverOutput& r) {
   return row + line;
 }
 
-}  // namespace railvib::cli
+}  // namespace railvib::study

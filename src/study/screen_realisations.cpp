@@ -1,11 +1,11 @@
-#include "screen_realisations.hpp"
+#include "railvib/study/screen_realisations.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "railvib/assessment/ns8176.hpp"
 
-namespace railvib::cli {
+namespace railvib::study {
 
 double Percentile(std::vector<double> x, double q) {
   std::sort(x.begin(), x.end());
@@ -55,4 +55,4 @@ void CompleteRealisations(const screening::Screening& screen, screening::Screeni
   }
 }
 
-}  // namespace railvib::cli
+}  // namespace railvib::study

@@ -29,7 +29,7 @@
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/screening/receiver_levels.hpp"
 
-namespace railvib::cli {
+namespace railvib::study {
 
 /// The version of the output format (docs/output-formats.md); in every JSON document and
 /// in manifest.json.
@@ -124,4 +124,4 @@ void WriteResolvedPresets(const std::filesystem::path& dir, const std::string& c
 /// A band's level in dB re 1e-9 m/s, or nullopt for a band without energy.
 std::optional<double> BandLevelDb(double rms);
 
-}  // namespace railvib::cli
+}  // namespace railvib::study
