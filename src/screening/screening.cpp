@@ -112,6 +112,150 @@ struct BogieGroup {
   std::vector<double> front_axle_offsets;  ///< a of each bogie's front axle [m]
 };
 
+// The train as the screening sees it: its axles, its bogies grouped by identical
+// dynamics and wheelbase, its length and its largest static axle load.
+struct TrainLayout {
+  std::vector<vehicle::Axle> axles;
+  std::vector<BogieGroup> groups;
+  double length = 0.0;     ///< nose to last axle [m]
+  double axle_load = 0.0;  ///< [N]
+};
+
+TrainLayout LayoutOf(const vehicle::VehicleParams& vehicle) {
+  TrainLayout t;
+  t.axles = vehicle::Axles(vehicle);
+  for (const auto& a : t.axles) t.length = std::max(t.length, a.position);
+  for (const auto& b : vehicle.bogies) {
+    const vehicle::BogieTypeParams& type = vehicle::TypeOf(vehicle, b);
+    auto it = std::find_if(t.groups.begin(), t.groups.end(), [&](const BogieGroup& g) {
+      return g.type == &type && g.axle_spacing == b.axle_spacing;
+    });
+    if (it == t.groups.end()) {
+      t.groups.push_back({&type, b.axle_spacing, {}});
+      it = t.groups.end() - 1;
+    }
+    it->front_axle_offsets.push_back(b.centre_position - 0.5 * b.axle_spacing);
+  }
+  for (const auto& a : t.axles) t.axle_load = std::max(t.axle_load, a.static_load);
+  return t;
+}
+
+// Contact-force line responses R[n] over absolute line indices -n_max..n_max;
+// R[-n] = conj(R[n]) is the response to the conjugate (negative-frequency) part
+// of the real unevenness line.
+struct LineResponse {
+  long n_max = 0;
+  CVec values;  // index n + n_max
+  void Resize(long nmax) {
+    n_max = nmax;
+    values = CVec::Zero(2 * nmax + 1);
+  }
+  void Add(long n, Complex r) {
+    if (n <= 0 || n > n_max) return;
+    values(n + n_max) += r;
+    values(-n + n_max) += std::conj(r);
+  }
+};
+
+// The innermost loops of a screening (bins x window per receiver), written on the
+// real and imaginary parts (std::complex<double> is layout-compatible with
+// double[2]): std::complex's operator* carries an Annex G NaN/inf recovery branch
+// that keeps a plain loop scalar and serial (4x slower, measured). The sum order
+// differs from a plain loop only by round-off.
+
+// sum_i a_i b_i over m terms. The pragma lets the compiler keep the real and
+// imaginary sums in vector lanes (a reassociation of the sums: round-off only); it
+// needs -fopenmp-simd, which enables no OpenMP runtime (CMakeLists.txt).
+template <class T>
+Complex DotSpan(const Complex* ac, const std::complex<T>* bc, long m) {
+  const auto* a = reinterpret_cast<const double*>(ac);
+  const auto* b = reinterpret_cast<const T*>(bc);
+  double re = 0.0, im = 0.0;
+#pragma omp simd reduction(+ : re, im)
+  for (long i = 0; i < m; ++i) {
+    const double ar = a[2 * i], ai = a[2 * i + 1];
+    const double br = static_cast<double>(b[2 * i]), bi = static_cast<double>(b[2 * i + 1]);
+    re += ar * br - ai * bi;
+    im += ar * bi + ai * br;
+  }
+  return {re, im};
+}
+
+// sum_i a_i b_i and sum_i a_i c_i in one pass over a: Psi windows do not fit in the
+// cache for four receivers (~13 MB each), so the receiver sums are bound by reading
+// them, and a source pair should read them once.
+template <class T>
+std::pair<Complex, Complex> DotSpan2(const std::complex<T>* ac, const Complex* bc, const Complex* cc, long m) {
+  const auto* a = reinterpret_cast<const T*>(ac);
+  const auto* b = reinterpret_cast<const double*>(bc);
+  const auto* c = reinterpret_cast<const double*>(cc);
+  double re1 = 0.0, im1 = 0.0, re2 = 0.0, im2 = 0.0;
+#pragma omp simd reduction(+ : re1, im1, re2, im2)
+  for (long i = 0; i < m; ++i) {
+    const double ar = static_cast<double>(a[2 * i]), ai = static_cast<double>(a[2 * i + 1]);
+    const double br = b[2 * i], bi = b[2 * i + 1], cr = c[2 * i], ci = c[2 * i + 1];
+    re1 += ar * br - ai * bi;
+    im1 += ar * bi + ai * br;
+    re2 += ar * cr - ai * ci;
+    im2 += ar * ci + ai * cr;
+  }
+  return {{re1, im1}, {re2, im2}};
+}
+
+// Line amplitudes c[n] for lines n = lo .. hi (c points at n = lo).
+struct LineSpan {
+  long lo = 0, hi = -1;
+  const Complex* c = nullptr;
+};
+
+// sum_n Psi_n c_n over the lines both the window and the span hold.
+template <class T>
+Complex WindowDot(const internal::Window& w, const std::complex<T>* psi, const LineSpan& line) {
+  const long lo = std::max(w.begin, line.lo);
+  const long hi = std::min(w.begin + w.length - 1, line.hi);
+  if (hi < lo) return {0.0, 0.0};
+  return DotSpan(line.c + (lo - line.lo), psi + (lo - w.begin), hi - lo + 1);
+}
+
+// WindowDot for two line spans over the same lines, reading the window once.
+template <class T>
+std::pair<Complex, Complex> WindowDot2(const internal::Window& w, const std::complex<T>* psi, const LineSpan& line1,
+                                       const LineSpan& line2) {
+  const long lo = std::max(w.begin, line1.lo);
+  const long hi = std::min(w.begin + w.length - 1, line1.hi);
+  if (hi < lo) return {};
+  return DotSpan2(psi + (lo - w.begin), line1.c + (lo - line1.lo), line2.c + (lo - line2.lo), hi - lo + 1);
+}
+
+// comb(k) += amplitude * exp(-i 2 pi k df delay) for all k, by a complex
+// rotation (one exp per axle instead of one per bin; the recurrence's round-off
+// grows to ~bins * eps ~ 1e-12, far below the screening's tolerances).
+void AddComb(CVec& comb, double amplitude, double delay, double df) {
+  const Complex step = std::exp(Complex(0.0, -units::kTwoPi * df * delay));
+  Complex z(amplitude, 0.0);
+  for (Eigen::Index k = 0; k < comb.size(); ++k) {
+    comb(k) += z;
+    z *= step;
+  }
+}
+
+// One wheel position of a bogie group: its axle comb S(omega_k) and its contact-force
+// line responses R[n].
+struct WheelSource {
+  CVec comb;
+  LineResponse lines;
+};
+
+// The static field of the axle loads (one-rail wheel loads N/2 at each rail seat): taken
+// out of the spectra before the inverse FFT and added back sample by sample
+// (screening.hpp, step 4).
+struct StaticLoads {
+  CVec comb;                          ///< sum_k (N_k / 2) e^{-i omega t_k} on the bins
+  std::vector<double> delays;         ///< t_k = a_k / v [s]
+  Vec wheel_loads;                    ///< N_k / 2 [N]
+};
+
+
 }  // namespace
 
 struct Screening::Impl {
@@ -310,6 +454,30 @@ struct Screening::Impl {
     r.static_delays = delays;
     r.static_t0 = t0;
   }
+
+  // ---- the stages of Run (defined with it)
+  /// The speed against the soil's Rayleigh speed: refused at it, a warning from half of it.
+  void CheckSpeed(double v, std::vector<std::string>& warnings) const;
+  /// The dynamic wheel forces of every bogie group, folded onto the line grid (step 3),
+  /// and the first group's contact-force lines into `res`.
+  std::vector<WheelSource> DynamicSources(const vehicle::VehicleParams& vehicle, const ScreeningCase& c,
+                                          const std::vector<BogieGroup>& groups, const SpeedTransfer& sp,
+                                          ScreeningResult& res) const;
+  /// One bogie group's front and rear wheel sources.
+  std::pair<WheelSource, WheelSource> GroupSources(const vehicle::VehicleParams& vehicle, const BogieGroup& g,
+                                                   const unevenness::PeriodicProfile& profile, const SpeedTransfer& sp,
+                                                   double f_line_max, double v, bool first_group,
+                                                   ScreeningResult& res) const;
+  /// The receivers' spectra, records and indicators (step 4) and the track spectra, in
+  /// batches of at most max_receivers_in_memory.
+  void ComputeReceivers(const ScreeningCase& c, SpeedTransfer& sp, const StaticLoads& loads,
+                        const std::vector<WheelSource>& sources, int num_samples, ScreeningResult& res) const;
+  /// One batch of receivers, c.distances[first ..] (and the track spectra with the first):
+  /// their transfers read or built, spectra bin by bin, then records and indicators.
+  void ComputeBatch(const ScreeningCase& c, SpeedTransfer& sp, const StaticLoads& loads,
+                    const std::vector<WheelSource>& sources, const std::vector<LineSpan>& source_lines,
+                    const CVec& to_t0, int num_samples, std::size_t first,
+                    const std::vector<double>& batch_distances, ScreeningResult& res) const;
 };
 
 double ProfilePeriod(const site::SiteParams& site) {
@@ -398,105 +566,46 @@ double SlowestRayleighSpeed(const soil::SoilParams& s) {
   return c;
 }
 
-// Contact-force line responses R[n] over absolute line indices -n_max..n_max;
-// R[-n] = conj(R[n]) is the response to the conjugate (negative-frequency) part
-// of the real unevenness line.
-struct LineResponse {
-  long n_max = 0;
-  CVec values;  // index n + n_max
-  void Resize(long nmax) {
-    n_max = nmax;
-    values = CVec::Zero(2 * nmax + 1);
-  }
-  void Add(long n, Complex r) {
-    if (n <= 0 || n > n_max) return;
-    values(n + n_max) += r;
-    values(-n + n_max) += std::conj(r);
-  }
-};
+}  // namespace
 
-// The innermost loops of a screening (bins x window per receiver), written on the
-// real and imaginary parts (std::complex<double> is layout-compatible with
-// double[2]): std::complex's operator* carries an Annex G NaN/inf recovery branch
-// that keeps a plain loop scalar and serial (4x slower, measured). The sum order
-// differs from a plain loop only by round-off.
+namespace {
 
-// sum_i a_i b_i over m terms. The pragma lets the compiler keep the real and
-// imaginary sums in vector lanes (a reassociation of the sums: round-off only); it
-// needs -fopenmp-simd, which enables no OpenMP runtime (CMakeLists.txt).
+// The dynamic sources' sum over a Psi window at bin k (line n = 0, the constant loads,
+// carries no dynamic amplitude: LineResponse keeps n >= 1); the static comb's term is
+// added by the callers from the n = 0 line of every bin.
 template <class T>
-Complex DotSpan(const Complex* ac, const std::complex<T>* bc, long m) {
-  const auto* a = reinterpret_cast<const double*>(ac);
-  const auto* b = reinterpret_cast<const T*>(bc);
-  double re = 0.0, im = 0.0;
-#pragma omp simd reduction(+ : re, im)
-  for (long i = 0; i < m; ++i) {
-    const double ar = a[2 * i], ai = a[2 * i + 1];
-    const double br = static_cast<double>(b[2 * i]), bi = static_cast<double>(b[2 * i + 1]);
-    re += ar * br - ai * bi;
-    im += ar * bi + ai * br;
+Complex DynamicValue(int k, const internal::Window& w, const std::complex<T>* psi,
+                     const std::vector<WheelSource>& sources, const std::vector<LineSpan>& source_lines) {
+  Complex value(0.0, 0.0);
+  std::size_t s = 0;
+  for (; s + 1 < sources.size(); s += 2) {  // a bogie group's front and rear wheels: same lines
+    const auto [d1, d2] = WindowDot2(w, psi, source_lines[s], source_lines[s + 1]);
+    value += sources[s].comb(k) * d1 + sources[s + 1].comb(k) * d2;
   }
-  return {re, im};
+  if (s < sources.size()) value += sources[s].comb(k) * WindowDot(w, psi, source_lines[s]);
+  return value;
 }
 
-// sum_i a_i b_i and sum_i a_i c_i in one pass over a: Psi windows do not fit in the
-// cache for four receivers (~13 MB each), so the receiver sums are bound by reading
-// them, and a source pair should read them once.
-template <class T>
-std::pair<Complex, Complex> DotSpan2(const std::complex<T>* ac, const Complex* bc, const Complex* cc, long m) {
-  const auto* a = reinterpret_cast<const T*>(ac);
-  const auto* b = reinterpret_cast<const double*>(bc);
-  const auto* c = reinterpret_cast<const double*>(cc);
-  double re1 = 0.0, im1 = 0.0, re2 = 0.0, im2 = 0.0;
-#pragma omp simd reduction(+ : re1, im1, re2, im2)
-  for (long i = 0; i < m; ++i) {
-    const double ar = static_cast<double>(a[2 * i]), ai = static_cast<double>(a[2 * i + 1]);
-    const double br = b[2 * i], bi = b[2 * i + 1], cr = c[2 * i], ci = c[2 * i + 1];
-    re1 += ar * br - ai * bi;
-    im1 += ar * bi + ai * br;
-    re2 += ar * cr - ai * ci;
-    im2 += ar * ci + ai * cr;
+// The static comb, the axles' delays and wheel loads, and the passage spectrum and
+// frequencies (Eqs. 6-9) into `res`. The passage spectrum sum_k N_k e^{-i omega t_k}
+// (AxleCombSpectrum) is twice the static comb of the one-rail wheel loads on this
+// uniform grid, evaluated by the comb's rotation recurrence rather than one exp per axle
+// and bin.
+StaticLoads StaticLoadsOf(const vehicle::VehicleParams& vehicle, const TrainLayout& train, double v, double df,
+                          int bins, double sleeper_spacing, ScreeningResult& res) {
+  StaticLoads loads;
+  loads.wheel_loads.resize(static_cast<Eigen::Index>(train.axles.size()));
+  for (std::size_t a = 0; a < train.axles.size(); ++a) {
+    loads.delays.push_back(train.axles[a].position / v);
+    loads.wheel_loads(static_cast<Eigen::Index>(a)) = 0.5 * train.axles[a].static_load;
   }
-  return {{re1, im1}, {re2, im2}};
+  loads.comb = CVec::Zero(bins);
+  for (const auto& a : train.axles) AddComb(loads.comb, 0.5 * a.static_load, a.position / v, df);
+  res.passage_spectrum = 2.0 * loads.comb;
+  res.passage = ComputePassageFrequencies(v, vehicle.nominal.axle_spacing, vehicle.nominal.bogie_distance,
+                                          vehicle.nominal.carriage_length, sleeper_spacing);
+  return loads;
 }
-
-// Line amplitudes c[n] for lines n = lo .. hi (c points at n = lo).
-struct LineSpan {
-  long lo = 0, hi = -1;
-  const Complex* c = nullptr;
-};
-
-// sum_n Psi_n c_n over the lines both the window and the span hold.
-template <class T>
-Complex WindowDot(const internal::Window& w, const std::complex<T>* psi, const LineSpan& line) {
-  const long lo = std::max(w.begin, line.lo);
-  const long hi = std::min(w.begin + w.length - 1, line.hi);
-  if (hi < lo) return {0.0, 0.0};
-  return DotSpan(line.c + (lo - line.lo), psi + (lo - w.begin), hi - lo + 1);
-}
-
-// WindowDot for two line spans over the same lines, reading the window once.
-template <class T>
-std::pair<Complex, Complex> WindowDot2(const internal::Window& w, const std::complex<T>* psi, const LineSpan& line1,
-                                       const LineSpan& line2) {
-  const long lo = std::max(w.begin, line1.lo);
-  const long hi = std::min(w.begin + w.length - 1, line1.hi);
-  if (hi < lo) return {};
-  return DotSpan2(psi + (lo - w.begin), line1.c + (lo - line1.lo), line2.c + (lo - line2.lo), hi - lo + 1);
-}
-
-// comb(k) += amplitude * exp(-i 2 pi k df delay) for all k, by a complex
-// rotation (one exp per axle instead of one per bin; the recurrence's round-off
-// grows to ~bins * eps ~ 1e-12, far below the screening's tolerances).
-void AddComb(CVec& comb, double amplitude, double delay, double df) {
-  const Complex step = std::exp(Complex(0.0, -units::kTwoPi * df * delay));
-  Complex z(amplitude, 0.0);
-  for (Eigen::Index k = 0; k < comb.size(); ++k) {
-    comb(k) += z;
-    z *= step;
-  }
-}
-
 
 }  // namespace
 
@@ -504,15 +613,39 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   const Impl& im = *impl_;
   std::lock_guard<std::mutex> lock(im.mutex);
   const ScreeningSettings& st = im.settings;
-  const track::TrackParams& tp = im.site.track;
   const double v = c.speed;
   CheckCase(im.site, st, c);
 
   ScreeningResult res;
   res.speed = v;
   res.excitation = c.excitation;
-  const double c_s = SlowestShearSpeed(im.site.soil);
-  const double c_r = SlowestRayleighSpeed(im.site.soil);
+  im.CheckSpeed(v, res.warnings);
+  const TrainLayout train = LayoutOf(vehicle);
+  res.axle_load = train.axle_load;
+
+  // ---- record and cached transfers
+  const RecordPlan record = PlanRecord(train.length, st, c);
+  SpeedTransfer& sp = im.Speed(v, record.num_samples);
+  const int bins = sp.num_bins;
+  res.dt = sp.dt;
+  res.df = sp.df;
+  res.t0 = record.t0;
+  res.freq_hz.resize(bins);
+  for (int k = 0; k < bins; ++k) res.freq_hz[k] = k * sp.df;
+
+  const StaticLoads loads = StaticLoadsOf(vehicle, train, v, sp.df, bins, im.site.track.support.sleeper_spacing, res);
+  const std::vector<WheelSource> sources = c.excitation != Excitation::kAxleLoads
+                                               ? im.DynamicSources(vehicle, c, train.groups, sp, res)
+                                               : std::vector<WheelSource>{};
+  // One-third octave bands from 1 Hz to the last centre within the computed range.
+  for (const auto& b : bands::ThirdOctaveBands(1.0, 1000.0))
+    if (b.center_hz <= st.max_freq_hz * (1.0 + 1e-9)) res.bands.push_back(b);
+  im.ComputeReceivers(c, sp, loads, sources, record.num_samples, res);
+  return res;
+}
+
+void Screening::Impl::CheckSpeed(double v, std::vector<std::string>& warnings) const {
+  const double c_r = SlowestRayleighSpeed(site.soil);
   if (v >= kRefuseRayleighFraction * c_r) {
     std::ostringstream m;
     m << "speed " << units::MpsToKmh(v) << " km/h reaches the soil's Rayleigh wave speed ("
@@ -527,144 +660,106 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
       << " % of the soil's Rayleigh wave speed (" << units::MpsToKmh(c_r)
       << " km/h): the soil amplifies the quasi-static field, which the track's foundation model does not feel; "
       << "the linear screening holds below " << units::MpsToKmh(kWarnRayleighFraction * c_r) << " km/h here";
-    res.warnings.push_back(m.str());
+    warnings.push_back(m.str());
   }
+}
 
-  // ---- the train: axles and groups of identical bogies
-  const std::vector<vehicle::Axle> axles = vehicle::Axles(vehicle);
-  double train_length = 0.0;
-  for (const auto& a : axles) train_length = std::max(train_length, a.position);
-  std::vector<BogieGroup> groups;
-  for (const auto& b : vehicle.bogies) {
-    const vehicle::BogieTypeParams& t = vehicle::TypeOf(vehicle, b);
-    auto it = std::find_if(groups.begin(), groups.end(), [&](const BogieGroup& g) {
-      return g.type == &t && g.axle_spacing == b.axle_spacing;
-    });
-    if (it == groups.end()) {
-      groups.push_back({&t, b.axle_spacing, {}});
-      it = groups.end() - 1;
-    }
-    it->front_axle_offsets.push_back(b.centre_position - 0.5 * b.axle_spacing);
+std::vector<WheelSource> Screening::Impl::DynamicSources(const vehicle::VehicleParams& vehicle,
+                                                         const ScreeningCase& c, const std::vector<BogieGroup>& groups,
+                                                         const SpeedTransfer& sp, ScreeningResult& res) const {
+  const double v = c.speed;
+  const double l = site.track.support.sleeper_spacing;
+  const double f_line_max = settings.max_freq_hz * (1.0 + v / (0.9 * SlowestShearSpeed(site.soil))) + v / l;
+  // The rail profile: the given one or the site's realisation of the seed (one concept,
+  // unevenness::PeriodicProfile; the time domain reads the same).
+  const unevenness::PeriodicProfile profile = c.excitation == Excitation::kFull
+                                                  ? unevenness::RunProfile(site.unevenness, c.seed, c.profile)
+                                                  : unevenness::PeriodicProfile();
+  if (!profile.lines().empty()) {
+    const double lp = profile.period();
+    if (std::abs(lp - sp.period_bays * l) > 1e-9 * lp) throw InternalError("profile period differs from the screening's");
   }
-  for (const auto& a : axles) res.axle_load = std::max(res.axle_load, a.static_load);
+  std::vector<WheelSource> sources;
+  for (const BogieGroup& g : groups) {
+    auto [front, rear] = GroupSources(vehicle, g, profile, sp, f_line_max, v, &g == &groups.front(), res);
+    sources.push_back(std::move(front));
+    sources.push_back(std::move(rear));
+  }
+  return sources;
+}
 
-  // ---- record and cached transfers
-  const RecordPlan record = PlanRecord(train_length, st, c);
-  const int num_samples = record.num_samples;
-  SpeedTransfer& sp = im.Speed(v, num_samples);
+std::pair<WheelSource, WheelSource> Screening::Impl::GroupSources(const vehicle::VehicleParams& vehicle,
+                                                                  const BogieGroup& g,
+                                                                  const unevenness::PeriodicProfile& profile,
+                                                                  const SpeedTransfer& sp, double f_line_max, double v,
+                                                                  bool first_group, ScreeningResult& res) const {
   const int N = sp.period_bays;
   const int bins = sp.num_bins;
-  res.dt = sp.dt;
-  res.df = sp.df;
-  res.t0 = record.t0;
-  res.freq_hz.resize(bins);
-  for (int k = 0; k < bins; ++k) res.freq_hz[k] = k * sp.df;
-  const double d_far = *std::max_element(c.distances.begin(), c.distances.end());
-  const bool dynamic_loads = c.excitation != Excitation::kAxleLoads;
-  // The static field of the axle loads (one-rail wheel loads N/2 at each rail seat),
-  // taken out of the spectra before the inverse FFT and added back sample by sample.
-  std::vector<double> static_delays;
-  Vec wheel_loads(static_cast<Eigen::Index>(axles.size()));
-  for (std::size_t a = 0; a < axles.size(); ++a) {
-    static_delays.push_back(axles[a].position / v);
-    wheel_loads(static_cast<Eigen::Index>(a)) = 0.5 * axles[a].static_load;
+  const double l = site.track.support.sleeper_spacing;
+  const auto& alpha = ParametricAlpha();
+  const vehicle::BogieModel bogie(*g.type, g.axle_spacing);
+  const double k_h = vehicle::ContactStiffness(vehicle.contact, bogie);
+  const ContactTable& ct = Contact(g.axle_spacing, f_line_max);
+  const double p_wheel = bogie.static_wheel_load();
+  // Lines: (index n on the dphi grid, complex amplitude h_n of Re sum h_n e^{i phi_n x}).
+  std::vector<std::pair<long, Complex>> lines;
+  for (const auto& line : profile.lines()) {
+    if (v * line.wavenumber > units::kTwoPi * f_line_max) break;
+    lines.emplace_back(std::lround(line.wavenumber / sp.dphi), unevenness::LineComplexAmplitude(line, 0.0));
   }
-
-  // ---- passage spectrum and frequencies (Eqs. 6-9)
-  // Static comb of the one-rail wheel loads P_k = N_k / 2; the passage spectrum
-  // sum_k N_k e^{-i omega t_k} (AxleCombSpectrum) is twice it on this uniform grid,
-  // evaluated by the comb's rotation recurrence rather than one exp per axle and bin.
-  CVec comb_static = CVec::Zero(bins);
-  for (const auto& a : axles) AddComb(comb_static, 0.5 * a.static_load, a.position / v, sp.df);
-  res.passage_spectrum = 2.0 * comb_static;
-  res.passage = ComputePassageFrequencies(v, vehicle.nominal.axle_spacing, vehicle.nominal.bogie_distance,
-                                          vehicle.nominal.carriage_length, tp.support.sleeper_spacing);
-
-  // ---- dynamic contact forces, folded onto the N wavenumber offsets
-  struct WheelSource {
-    CVec comb;         // S_gw(omega_k)
-    LineResponse lines;  // R_gw[n]
-  };
-  std::vector<WheelSource> sources;
-  const bool dynamic = c.excitation != Excitation::kAxleLoads;
-  if (dynamic) {
-    const double l = tp.support.sleeper_spacing;
-    const double f_line_max = st.max_freq_hz * (1.0 + v / (0.9 * c_s)) + v / l;
-    // The rail profile: the given one or the site's realisation of the seed (one concept,
-    // unevenness::PeriodicProfile; the time domain reads the same).
-    const unevenness::PeriodicProfile profile = c.excitation == Excitation::kFull
-                                                    ? unevenness::RunProfile(im.site.unevenness, c.seed, c.profile)
-                                                    : unevenness::PeriodicProfile();
-    if (!profile.lines().empty()) {
-      const double lp = profile.period();
-      if (std::abs(lp - N * l) > 1e-9 * lp) throw InternalError("profile period differs from the screening's");
+  if (settings.parametric_excitation)
+    for (int p = 1; p <= kParametricHarmonics; ++p) {
+      if (v * p / l > f_line_max) break;
+      lines.emplace_back(static_cast<long>(p) * N, 2.0 * p_wheel * alpha[p]);
     }
-    const auto& alpha = im.ParametricAlpha();
-    for (const BogieGroup& g : groups) {
-      const vehicle::BogieModel bogie(*g.type, g.axle_spacing);
-      const double k_h = vehicle::ContactStiffness(vehicle.contact, bogie);
-      const ContactTable& ct = im.Contact(g.axle_spacing, f_line_max);
-      const double p_wheel = bogie.static_wheel_load();
-      // Lines: (index n on the dphi grid, complex amplitude h_n of Re sum h_n e^{i phi_n x}).
-      std::vector<std::pair<long, Complex>> lines;
-      for (const auto& line : profile.lines()) {
-        if (v * line.wavenumber > units::kTwoPi * f_line_max) break;
-        lines.emplace_back(std::lround(line.wavenumber / sp.dphi), unevenness::LineComplexAmplitude(line, 0.0));
-      }
-      if (st.parametric_excitation)
-        for (int p = 1; p <= kParametricHarmonics; ++p) {
-          if (v * p / l > f_line_max) break;
-          lines.emplace_back(static_cast<long>(p) * N, 2.0 * p_wheel * alpha[p]);
-        }
-      const long n_max = std::lround(units::kTwoPi * f_line_max / (v * sp.dphi));
-      WheelSource front{CVec::Zero(bins), {}}, rear{CVec::Zero(bins), {}};
-      front.lines.Resize(n_max);
-      rear.lines.Resize(n_max);
-      // Each line's dynamic wheel forces: a 5x5 solve per line, spread over the threads.
-      std::vector<std::pair<Complex, Complex>> line_forces(lines.size());  // (front, rear)
-      constexpr int kLinesPerTask = 128;
-      const int num_lines = static_cast<int>(lines.size());
-      ParallelFor((num_lines + kLinesPerTask - 1) / kLinesPerTask, im.num_threads, [&](int task) {
-        for (int i = task * kLinesPerTask; i < std::min(num_lines, (task + 1) * kLinesPerTask); ++i) {
-          const auto [n, h] = lines[static_cast<std::size_t>(i)];
-          const double phi = n * sp.dphi;
-          const double omega = v * phi;
-          const Eigen::Matrix2cd total =
-              contact::AddContactCompliance<Eigen::Matrix2cd>(bogie.WheelReceptance(omega) + ct.At(omega / units::kTwoPi), k_h);
-          const Eigen::Matrix2cd a = total.inverse();
-          // Unevenness at the wheels relative to each wheel's own position:
-          // front sees h e^{-i phi a_f}, rear h e^{-i phi (a_f + L_a)}.
-          const Complex rear_phase = std::exp(Complex(0.0, -phi * g.axle_spacing));
-          const Complex half = 0.5 * h;  // positive-frequency component of Re(h e^{i Omega t})
-          line_forces[static_cast<std::size_t>(i)] = {-(a(0, 0) + a(0, 1) * rear_phase) * half,
-                                                      -(a(1, 0) / rear_phase + a(1, 1)) * half};
-        }
-      });
-      for (std::size_t i = 0; i < lines.size(); ++i) {
-        const long n = lines[i].first;
-        const auto& [g_front, g_rear] = line_forces[i];
-        front.lines.Add(n, g_front);
-        rear.lines.Add(n, g_rear);
-        const double omega = v * (n * sp.dphi);
-        if (&g == &groups.front() && omega <= units::kTwoPi * st.max_freq_hz) {
-          res.contact_line_freq_hz.push_back(omega / units::kTwoPi);
-          res.contact_line_amplitude_N.push_back(2.0 * std::abs(g_front));
-        }
-      }
-      for (double a0 : g.front_axle_offsets) {
-        AddComb(front.comb, 1.0, a0 / v, sp.df);
-        AddComb(rear.comb, 1.0, (a0 + g.axle_spacing) / v, sp.df);
-      }
-      sources.push_back(std::move(front));
-      sources.push_back(std::move(rear));
+  const long n_max = std::lround(units::kTwoPi * f_line_max / (v * sp.dphi));
+  WheelSource front{CVec::Zero(bins), {}}, rear{CVec::Zero(bins), {}};
+  front.lines.Resize(n_max);
+  rear.lines.Resize(n_max);
+  // Each line's dynamic wheel forces: a 5x5 solve per line, spread over the threads.
+  std::vector<std::pair<Complex, Complex>> line_forces(lines.size());  // (front, rear)
+  constexpr int kLinesPerTask = 128;
+  const int num_lines = static_cast<int>(lines.size());
+  ParallelFor((num_lines + kLinesPerTask - 1) / kLinesPerTask, num_threads, [&](int task) {
+    for (int i = task * kLinesPerTask; i < std::min(num_lines, (task + 1) * kLinesPerTask); ++i) {
+      const auto [n, h] = lines[static_cast<std::size_t>(i)];
+      const double phi = n * sp.dphi;
+      const double omega = v * phi;
+      const Eigen::Matrix2cd total =
+          contact::AddContactCompliance<Eigen::Matrix2cd>(bogie.WheelReceptance(omega) + ct.At(omega / units::kTwoPi), k_h);
+      const Eigen::Matrix2cd a = total.inverse();
+      // Unevenness at the wheels relative to each wheel's own position:
+      // front sees h e^{-i phi a_f}, rear h e^{-i phi (a_f + L_a)}.
+      const Complex rear_phase = std::exp(Complex(0.0, -phi * g.axle_spacing));
+      const Complex half = 0.5 * h;  // positive-frequency component of Re(h e^{i Omega t})
+      line_forces[static_cast<std::size_t>(i)] = {-(a(0, 0) + a(0, 1) * rear_phase) * half,
+                                                  -(a(1, 0) / rear_phase + a(1, 1)) * half};
+    }
+  });
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const long n = lines[i].first;
+    const auto& [g_front, g_rear] = line_forces[i];
+    front.lines.Add(n, g_front);
+    rear.lines.Add(n, g_rear);
+    const double omega = v * (n * sp.dphi);
+    if (first_group && omega <= units::kTwoPi * settings.max_freq_hz) {
+      res.contact_line_freq_hz.push_back(omega / units::kTwoPi);
+      res.contact_line_amplitude_N.push_back(2.0 * std::abs(g_front));
     }
   }
+  for (double a0 : g.front_axle_offsets) {
+    AddComb(front.comb, 1.0, a0 / v, sp.df);
+    AddComb(rear.comb, 1.0, (a0 + g.axle_spacing) / v, sp.df);
+  }
+  return {std::move(front), std::move(rear)};
+}
 
-  // ---- receivers
-  // One-third octave bands from 1 Hz to the last centre within the computed range.
-  for (const auto& b : bands::ThirdOctaveBands(1.0, 1000.0))
-    if (b.center_hz <= st.max_freq_hz * (1.0 + 1e-9)) res.bands.push_back(b);
-  const std::size_t one_sided = fft::NumOneSidedBins(static_cast<std::size_t>(num_samples));
+void Screening::Impl::ComputeReceivers(const ScreeningCase& c, SpeedTransfer& sp, const StaticLoads& loads,
+                                       const std::vector<WheelSource>& sources, int num_samples,
+                                       ScreeningResult& res) const {
+  const ScreeningSettings& st = settings;
+  const track::TrackParams& tp = site.track;
+  const int bins = sp.num_bins;
   // Bin by bin, spread over the threads: each receiver's (and each track spectrum's)
   // value is the static comb times Psi at n = 0 plus, per source, its axle comb times
   // the dot product of its line amplitudes with the Psi window. (Summing the sources'
@@ -675,19 +770,6 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
     RAILVIB_DEMAND(s.lines.n_max == sources.front().lines.n_max, "wheel sources on different line grids");
     source_lines.push_back({-s.lines.n_max, s.lines.n_max, s.lines.values.data()});
   }
-  // value_at: the dynamic sources' sum over a window (line n = 0, the constant loads,
-  // carries no dynamic amplitude: LineResponse keeps n >= 1); the static comb's term
-  // is added by the callers from the n = 0 line of every bin.
-  auto value_at = [&](int k, const internal::Window& w, const auto* psi) {
-    Complex value(0.0, 0.0);
-    std::size_t s = 0;
-    for (; s + 1 < sources.size(); s += 2) {  // a bogie group's front and rear wheels: same lines
-      const auto [d1, d2] = WindowDot2(w, psi, source_lines[s], source_lines[s + 1]);
-      value += sources[s].comb(k) * d1 + sources[s + 1].comb(k) * d2;
-    }
-    if (s < sources.size()) value += sources[s].comb(k) * WindowDot(w, psi, source_lines[s]);
-    return value;
-  };
   if (c.track_spectra) {
     res.rail_deflection = CVec::Zero(bins);
     res.ballast_force = CVec::Zero(bins);
@@ -702,7 +784,7 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   if (c.track_spectra && sp.track_spectra_runs++ > 0 && sp.track_lines_rail.empty()) {
     sp.track_lines_rail.resize(bins);
     sp.track_lines_ballast.resize(bins);
-    ParallelFor(bins, im.num_threads, [&](int k) {
+    ParallelFor(bins, num_threads, [&](int k) {
       internal::ZoneLines(sp, k, sp.zones[k].rail, tp.support.sleeper_spacing, sp.track_lines_rail[k]);
       internal::ZoneLines(sp, k, sp.zones[k].ballast, tp.support.sleeper_spacing, sp.track_lines_ballast[k]);
     });
@@ -721,72 +803,87 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
     const std::size_t last = std::min(num_receivers, first + batch);
     const std::vector<double> batch_distances(c.distances.begin() + static_cast<std::ptrdiff_t>(first),
                                               c.distances.begin() + static_cast<std::ptrdiff_t>(last));
-    std::vector<ReceiverTransfer*> receivers;
-    im.LoadReceivers(sp, batch_distances, c.dynamic_section);
-    for (double d : batch_distances) receivers.push_back(&im.Receiver(sp, d, d_far, c.dynamic_section, dynamic_loads));
-    for (ReceiverTransfer* r : receivers) im.StaticShapes(*r, static_delays, v, num_samples, sp.dt, res.t0);
-    std::vector<CVec> spectra(receivers.size(), CVec::Zero(static_cast<Eigen::Index>(one_sided)));
-    const bool with_track = c.track_spectra && first == 0;
-    constexpr int kBinChunks = 4;
-    const int num_units = static_cast<int>(receivers.size()) + (with_track ? 1 : 0);
-    ParallelFor(num_units * kBinChunks, im.num_threads, [&](int task) {
-      const auto unit = static_cast<std::size_t>(task / kBinChunks);
-      const int chunk = task % kBinChunks;
-      const int k_begin = bins * chunk / kBinChunks, k_end = bins * (chunk + 1) / kBinChunks;
-      if (unit < receivers.size()) {
-        const auto& tr = *receivers[unit];
-        for (int k = std::max(k_begin, 1); k < k_end; ++k) {
-          Complex dynamic_part = 0.0;
-          if (!sources.empty()) {
-            const internal::Window& w = tr.windows[k];
-            dynamic_part = value_at(k, w, tr.values.data() + w.offset);
-          }
-          spectra[unit](k) = (comb_static(k) * tr.psi_static(k) + dynamic_part) * to_t0(k);
-        }
-        return;
-      }
-      const bool stored = !sp.track_lines_rail.empty();
-      CVec rail, ballast;
-      for (int k = k_begin; k < k_end; ++k) {  // track spectra at the sleeper at x = 0 (paper Fig. 8)
-        const internal::Window full{sp.first_line[k], N, 0};
-        if (!stored) {
-          internal::ZoneLines(sp, k, sp.zones[k].rail, tp.support.sleeper_spacing, rail);
-          internal::ZoneLines(sp, k, sp.zones[k].ballast, tp.support.sleeper_spacing, ballast);
-        }
-        const Complex* rail_lines = stored ? sp.track_lines_rail[k].data() : rail.data();
-        const Complex* ballast_lines = stored ? sp.track_lines_ballast[k].data() : ballast.data();
-        res.rail_deflection(k) = comb_static(k) * sp.phi_static_rail(k) + value_at(k, full, rail_lines);
-        res.ballast_force(k) = comb_static(k) * sp.phi_static_ballast(k) + value_at(k, full, ballast_lines);
-      }
-    });
-    // Then the receivers' time histories and indicators, one receiver per thread.
-    ParallelFor(static_cast<int>(receivers.size()), im.num_threads, [&](int r) {
-      fft::OneSidedSpectrum spec;
-      spec.values = std::move(spectra[static_cast<std::size_t>(r)]);
-      spec.num_samples = static_cast<std::size_t>(num_samples);
-      spec.dt = sp.dt;
-      const ReceiverTransfer& tr = *receivers[static_cast<std::size_t>(r)];
-      ReceiverResult rr;
-      rr.distance = tr.distance;
-      rr.spectrum = spec.values.head(bins);
-      fft::OneSidedSpectrum rest = spec;
-      for (int k = 1; k < bins; ++k)
-        rest.values(k) -=
-            Complex(0.0, units::kTwoPi * res.freq_hz[k]) * comb_static(k) * tr.static_spectrum(k) * to_t0(k);
-      rr.velocity = fft::InverseFft(rest) + tr.static_shapes * wheel_loads;
-      if (!rr.velocity.allFinite()) throw NumericalError("screening produced a non-finite ground velocity");
-      rr.indicators = indicators::ComputeVibrationIndicators(rr.velocity, sp.dt);
-      rr.ppv_per_axle_load = rr.indicators.ppv / res.axle_load;
-      rr.band_rms = bands::BandRms(spec, res.bands);
-      res.receivers[first + static_cast<std::size_t>(r)] = std::move(rr);
-    });
+    ComputeBatch(c, sp, loads, sources, source_lines, to_t0, num_samples, first, batch_distances, res);
     if (batched)
       std::erase_if(sp.receivers, [&](const ReceiverTransfer& t) {
         return t.section == c.dynamic_section &&
                std::find(batch_distances.begin(), batch_distances.end(), t.distance) != batch_distances.end();
       });
   }
-  return res;
+}
+
+void Screening::Impl::ComputeBatch(const ScreeningCase& c, SpeedTransfer& sp, const StaticLoads& loads,
+                                   const std::vector<WheelSource>& sources, const std::vector<LineSpan>& source_lines,
+                                   const CVec& to_t0, int num_samples, std::size_t first,
+                                   const std::vector<double>& batch_distances, ScreeningResult& res) const {
+  const track::TrackParams& tp = site.track;
+  const double v = c.speed;
+  const int N = sp.period_bays;
+  const int bins = sp.num_bins;
+  const double d_far = *std::max_element(c.distances.begin(), c.distances.end());
+  const bool dynamic_loads = c.excitation != Excitation::kAxleLoads;
+  const CVec& comb_static = loads.comb;
+  const std::size_t one_sided = fft::NumOneSidedBins(static_cast<std::size_t>(num_samples));
+  std::vector<ReceiverTransfer*> receivers;
+  LoadReceivers(sp, batch_distances, c.dynamic_section);
+  for (double d : batch_distances) receivers.push_back(&Receiver(sp, d, d_far, c.dynamic_section, dynamic_loads));
+  for (ReceiverTransfer* r : receivers) StaticShapes(*r, loads.delays, v, num_samples, sp.dt, res.t0);
+  std::vector<CVec> spectra(receivers.size(), CVec::Zero(static_cast<Eigen::Index>(one_sided)));
+  const bool with_track = c.track_spectra && first == 0;
+  constexpr int kBinChunks = 4;
+  const int num_units = static_cast<int>(receivers.size()) + (with_track ? 1 : 0);
+  ParallelFor(num_units * kBinChunks, num_threads, [&](int task) {
+    const auto unit = static_cast<std::size_t>(task / kBinChunks);
+    const int chunk = task % kBinChunks;
+    const int k_begin = bins * chunk / kBinChunks, k_end = bins * (chunk + 1) / kBinChunks;
+    if (unit < receivers.size()) {
+      const auto& tr = *receivers[unit];
+      for (int k = std::max(k_begin, 1); k < k_end; ++k) {
+        Complex dynamic_part = 0.0;
+        if (!sources.empty()) {
+          const internal::Window& w = tr.windows[k];
+          dynamic_part = DynamicValue(k, w, tr.values.data() + w.offset, sources, source_lines);
+        }
+        spectra[unit](k) = (comb_static(k) * tr.psi_static(k) + dynamic_part) * to_t0(k);
+      }
+      return;
+    }
+    const bool stored = !sp.track_lines_rail.empty();
+    CVec rail, ballast;
+    for (int k = k_begin; k < k_end; ++k) {  // track spectra at the sleeper at x = 0 (paper Fig. 8)
+      const internal::Window full{sp.first_line[k], N, 0};
+      if (!stored) {
+        internal::ZoneLines(sp, k, sp.zones[k].rail, tp.support.sleeper_spacing, rail);
+        internal::ZoneLines(sp, k, sp.zones[k].ballast, tp.support.sleeper_spacing, ballast);
+      }
+      const Complex* rail_lines = stored ? sp.track_lines_rail[k].data() : rail.data();
+      const Complex* ballast_lines = stored ? sp.track_lines_ballast[k].data() : ballast.data();
+      res.rail_deflection(k) = comb_static(k) * sp.phi_static_rail(k) + DynamicValue(k, full, rail_lines, sources, source_lines);
+      res.ballast_force(k) =
+          comb_static(k) * sp.phi_static_ballast(k) + DynamicValue(k, full, ballast_lines, sources, source_lines);
+    }
+  });
+  // Then the receivers' time histories and indicators, one receiver per thread.
+  ParallelFor(static_cast<int>(receivers.size()), num_threads, [&](int r) {
+    fft::OneSidedSpectrum spec;
+    spec.values = std::move(spectra[static_cast<std::size_t>(r)]);
+    spec.num_samples = static_cast<std::size_t>(num_samples);
+    spec.dt = sp.dt;
+    const ReceiverTransfer& tr = *receivers[static_cast<std::size_t>(r)];
+    ReceiverResult rr;
+    rr.distance = tr.distance;
+    rr.spectrum = spec.values.head(bins);
+    fft::OneSidedSpectrum rest = spec;
+    for (int k = 1; k < bins; ++k)
+      rest.values(k) -=
+          Complex(0.0, units::kTwoPi * res.freq_hz[k]) * comb_static(k) * tr.static_spectrum(k) * to_t0(k);
+    rr.velocity = fft::InverseFft(rest) + tr.static_shapes * loads.wheel_loads;
+    if (!rr.velocity.allFinite()) throw NumericalError("screening produced a non-finite ground velocity");
+    rr.indicators = indicators::ComputeVibrationIndicators(rr.velocity, sp.dt);
+    rr.ppv_per_axle_load = rr.indicators.ppv / res.axle_load;
+    rr.band_rms = bands::BandRms(spec, res.bands);
+    res.receivers[first + static_cast<std::size_t>(r)] = std::move(rr);
+  });
 }
 
 CostEstimate Screening::EstimateCost(const vehicle::VehicleParams& vehicle, const ScreeningCase& c) const {
