@@ -594,7 +594,8 @@ void RegisterScreening(py::module_& m) {
             const auto& lv = Levels(s, false);
             return PerReceiver(s, [&](std::size_t i) { return lv[i].band_max_db; });
           },
-          "band-max as a level [dB re 1e-9 m/s] per receiver")
+          "band-max as a level [dB re 1e-9 m/s] per receiver; NaN where it is below the screening's resolution "
+          "(1e-6 of the receiver's PPV)")
       .def_property_readonly(
           "band_max_centre_hz",
           [](const ScreenResult& s) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "railvib/core/error.hpp"
@@ -35,7 +36,9 @@ void FillBandLevels(ReceiverLevels& r, const Vec& band_energy, const std::vector
   const indicators::BandMaximum m = indicators::MaxOverBands(r.band_pass_by_rms, bands, range.lowest_hz, range.highest_hz);
   r.band_max = m.value;
   r.band_max_hz = m.nominal_hz;
-  r.band_max_db = r.band_max > 0.0 ? units::Decibel(r.band_max, units::kVelocityRefIso1683) : -999.0;
+  r.band_max_resolved = r.band_max > 0.0 && r.band_max >= kBandResolutionFraction * r.ppv;
+  r.band_max_db = r.band_max_resolved ? units::Decibel(r.band_max, units::kVelocityRefIso1683)
+                                      : std::numeric_limits<double>::quiet_NaN();
   // Smooth maximum, scaled by the largest band (no overflow).
   double sum = 0.0;
   for (std::size_t b = 0; b < bands.size(); ++b)

@@ -39,10 +39,10 @@ const std::vector<std::string> kSpectrumColumns{"path", "distance_m", "freq_hz",
 std::string LevelCells(const ReceiverOutput& r) {
   if (r.levels == nullptr) return ",,,,,,";
   const auto& lv = *r.levels;
-  const auto level = BandLevelDb(lv.band_max);
+  const auto level = BandMaxLevelDb(lv);
   std::string s = Cell(r.band_range.lowest_hz, "band_range_lowest_hz") + "," +
                   Cell(r.band_range.highest_hz, "band_range_highest_hz") + "," +
-                  Cell(lv.band_max, "band_max_pass_by_rms_m_per_s") + "," +
+                  (level ? Cell(lv.band_max, "band_max_pass_by_rms_m_per_s") : std::string()) + "," +
                   (level ? Cell(*level, "band_max_level_db_re_1e-9_m_per_s") : std::string()) + "," +
                   (level ? Cell(lv.band_max_hz, "band_max_centre_hz") : std::string()) + ",";
   if (lv.has_dynamic_share)
@@ -93,6 +93,11 @@ RunTables::RunTables()
       bands_(Header(KeyColumns(kBandColumns))),
       histories_(Header(KeyColumns(kHistoryColumns))),
       spectra_(Header(KeyColumns(kSpectrumColumns))) {}
+
+std::optional<double> BandMaxLevelDb(const screening::ReceiverLevels& lv) {
+  if (!lv.band_max_resolved) return std::nullopt;
+  return BandLevelDb(lv.band_max);
+}
 
 std::optional<double> BandLevelDb(double rms) {
   if (!(rms > 0.0)) return std::nullopt;
@@ -155,13 +160,15 @@ void ReceiverJson(io::JsonWriter& j, const ReceiverOutput& r) {
     j.Field("ppv_mean_m_per_s", r.ppv_mean).Field("ppv_std_m_per_s", r.ppv_std).Field("ppv_p95_m_per_s", r.ppv_p95);
   if (r.levels != nullptr) {
     const auto& lv = *r.levels;
-    j.Field("band_range_lowest_hz", r.band_range.lowest_hz)
-        .Field("band_range_highest_hz", r.band_range.highest_hz)
-        .Field("band_max_pass_by_rms_m_per_s", lv.band_max);
-    if (const auto level = BandLevelDb(lv.band_max))
-      j.Field("band_max_level_db_re_1e-9_m_per_s", *level).Field("band_max_centre_hz", lv.band_max_hz);
+    j.Field("band_range_lowest_hz", r.band_range.lowest_hz).Field("band_range_highest_hz", r.band_range.highest_hz);
+    // Null where the band maximum is below the screening's resolution (receiver_levels.hpp).
+    if (const auto level = BandMaxLevelDb(lv))
+      j.Field("band_max_pass_by_rms_m_per_s", lv.band_max)
+          .Field("band_max_level_db_re_1e-9_m_per_s", *level)
+          .Field("band_max_centre_hz", lv.band_max_hz);
     else
-      j.Key("band_max_level_db_re_1e-9_m_per_s").Null().Key("band_max_centre_hz").Null();
+      j.Key("band_max_pass_by_rms_m_per_s").Null().Key("band_max_level_db_re_1e-9_m_per_s").Null()
+          .Key("band_max_centre_hz").Null();
     j.Field("passage_time_s", lv.passage_time).FieldBool("has_dynamic_share", lv.has_dynamic_share);
     if (lv.has_dynamic_share)
       j.Field("dynamic_share_fraction", lv.dynamic_fraction)
@@ -229,7 +236,7 @@ std::string IndicatorRow(const std::string& label, const ReceiverOutput& r) {
                 units::MpsToMmps(r.indicators.ppv), PpvPerNPrinted(r.ppv_per_axle_load),
                 units::MpsToMmps(r.indicators.rms), r.indicators.vdb, units::MpsToMmps(r.indicators.kb_fmax));
   std::string row = line;
-  const auto level = r.levels ? BandLevelDb(r.levels->band_max) : std::nullopt;
+  const auto level = r.levels ? BandMaxLevelDb(*r.levels) : std::nullopt;
   if (level) std::snprintf(line, sizeof line, " %11.1f @%-4g", *level, r.levels->band_max_hz);
   else std::snprintf(line, sizeof line, " %17s", "-");
   row += line;

@@ -105,6 +105,12 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
                 "to the dynamic wheel loads against the moving axle loads, all bands)\n",
                 rs.band_range.lowest_hz, rs.band_range.highest_hz);
   out << note;
+  bool unresolved = false;
+  for (const auto& c : cases)
+    for (const auto& lv : c.levels) unresolved = unresolved || !lv.band_max_resolved;
+  if (unresolved)
+    out << "(band max '-': every band of the range is below the screening's resolution, "
+        << screening::kBandResolutionFraction << " of the receiver's PPV: no level is reported there)\n";
   if (rs.assessment) {
     PrintAssessmentHeader("case", out);
     for (const auto& c : cases)

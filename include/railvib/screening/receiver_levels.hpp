@@ -105,7 +105,12 @@ struct ReceiverLevels {
   Vec band_pass_by_rms{};      ///< sqrt(E_b / T_p) for every band of the result [m/s]
   double band_max{};           ///< the largest of band_pass_by_rms in the range [m/s]
   double band_max_hz{};        ///< its nominal centre [Hz]
-  double band_max_db{};        ///< 20 log10(band_max / 1e-9 m/s) [dB]
+  double band_max_db{};        ///< 20 log10(band_max / 1e-9 m/s) [dB]; NaN unless band_max_resolved
+  /// band_max is at least kBandResolutionFraction x PPV: above the ground transfer's
+  /// numerical floor. Below it (e.g. the moving axle loads' field above a few hertz far
+  /// from the track, which is evanescent: e^-700 at 300 m) the computed band is round-off
+  /// and reports no level.
+  bool band_max_resolved{};
   double band_smooth_max{};    ///< (sum_b A_b^12)^(1/12) over the range [m/s] (objective surrogate)
   bool has_dynamic_share{};    ///< false for the axle-loads excitation
   double quasi_static_energy{};  ///< E_qs over every band [(m/s)^2 s]
@@ -113,6 +118,12 @@ struct ReceiverLevels {
   double dynamic_rms_ratio{};  ///< sqrt(E_dyn / E_qs) [-]
   double dynamic_fraction{};   ///< E_dyn / (E_dyn + E_qs) [-]
 };
+
+/// A band's pass-by rms below this fraction of the receiver's PPV is below what the
+/// screening resolves: the ground transfer's quadrature and remainder sums carry an
+/// absolute error of about 1e-6 of the static field's scale (soil/greens_function.hpp
+/// rel_tol; docs/ground-transfer.md), and the PPV is of that scale or above [-].
+inline constexpr double kBandResolutionFraction = 1e-6;
 
 /// The amplitude of indicator i (file comment) [m/s] or [-].
 double IndicatorAmplitude(const ReceiverLevels& r, Indicator i);

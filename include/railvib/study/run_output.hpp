@@ -123,5 +123,8 @@ void WriteResolvedPresets(const std::filesystem::path& dir, const std::string& c
 
 /// A band's level in dB re 1e-9 m/s, or nullopt for a band without energy.
 std::optional<double> BandLevelDb(double rms);
+/// The receiver's band maximum in dB re 1e-9 m/s, or nullopt where it is below the
+/// screening's resolution (screening::ReceiverLevels::band_max_resolved) or zero.
+std::optional<double> BandMaxLevelDb(const screening::ReceiverLevels& lv);
 
 }  // namespace railvib::study

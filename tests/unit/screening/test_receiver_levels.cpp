@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "railvib/core/bands.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/indicators.hpp"
 #include "railvib/core/units.hpp"
@@ -159,4 +160,39 @@ TEST_CASE("the p-norm's integer fast path agrees with std::pow", "[core][indicat
   CHECK_THAT(railvib::indicators::PNorm(v, 12.0), WithinRel(railvib::indicators::PNorm(v, 12.0 + 1e-12), 1e-10));
   CHECK_THAT(railvib::indicators::PNorm(v, 1.0), WithinRel(v.cwiseAbs().mean(), 1e-14));
   CHECK(railvib::indicators::PNorm(v, 1e300) > 0.0);  // no integer cast of a huge p
+}
+
+TEST_CASE("band max below the screening's resolution reports no level", "[screening][levels]") {
+  // A synthetic record: a 1 mm/s pulse whose band rms values are set by hand, once just
+  // above and once just below kBandResolutionFraction x PPV (the ground transfer's
+  // numerical floor, e.g. the evanescent axle-load field above 8 Hz at 300 m).
+  constexpr double kPpv = 1e-3;               // [m/s]
+  constexpr double kMargin = 2.0;             // factor either side of the floor [-]
+  scr::ScreeningResult res;
+  res.dt = 1.0 / 256.0;
+  res.excitation = scr::Excitation::kAxleLoads;
+  for (const auto& b : railvib::bands::ThirdOctaveBands(1.0, 100.0)) res.bands.push_back(b);
+  scr::ReceiverResult rr;
+  rr.distance = 300.0;
+  rr.velocity = railvib::Vec::Zero(1024);
+  rr.velocity(512) = kPpv;
+  rr.indicators = railvib::indicators::ComputeVibrationIndicators(rr.velocity, res.dt);
+  const double tp = 1.0;  // passage time [s]
+  const double record = static_cast<double>(rr.velocity.size()) * res.dt;
+  for (const double factor : {kMargin, 1.0 / kMargin}) {
+    // Every band's pass-by rms at factor x the floor: band_rms = pass-by x sqrt(T_p / T).
+    const double pass_by = factor * scr::kBandResolutionFraction * kPpv;
+    rr.band_rms = railvib::Vec::Constant(static_cast<Eigen::Index>(res.bands.size()), pass_by * std::sqrt(tp / record));
+    res.receivers = {rr};
+    const auto lv = scr::ComputeReceiverLevels(res, nullptr, tp, {});
+    REQUIRE(lv.size() == 1);
+    CHECK_THAT(lv[0].band_max, WithinRel(pass_by, 1e-12));  // the amplitude itself is kept
+    if (factor > 1.0) {
+      CHECK(lv[0].band_max_resolved);
+      CHECK_THAT(lv[0].band_max_db, WithinRel(20.0 * std::log10(pass_by / 1e-9), 1e-12));
+    } else {
+      CHECK_FALSE(lv[0].band_max_resolved);
+      CHECK(std::isnan(lv[0].band_max_db));
+    }
+  }
 }
