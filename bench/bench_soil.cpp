@@ -10,8 +10,10 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <vector>
 
+#include "railvib/io/directory_store.hpp"
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/soil/greens_function.hpp"
 #include "railvib/soil/greens_table.hpp"
@@ -62,7 +64,7 @@ BENCHMARK(BM_GreensTableCold)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations
 void BM_GreensTableDiskCache(benchmark::State& state) {
   GreensTableOptions o;
   o.use_memory_cache = false;
-  o.cache_dir = BenchCacheDir();
+  o.store = std::make_shared<const railvib::io::DirectoryStore>(BenchCacheDir());
   { const GreensTable warm(Mevergnies(), ScreeningGrid(), {}, o); }  // make sure the file exists
   for (auto _ : state) {
     const GreensTable t(Mevergnies(), ScreeningGrid(), {}, o);
@@ -74,7 +76,7 @@ BENCHMARK(BM_GreensTableDiskCache)->Unit(benchmark::kMillisecond)->UseRealTime()
 
 void BM_GreensTableLookup(benchmark::State& state) {
   GreensTableOptions o;
-  o.cache_dir = BenchCacheDir();
+  o.store = std::make_shared<const railvib::io::DirectoryStore>(BenchCacheDir());
   const GreensTable t(Mevergnies(), ScreeningGrid(), {}, o);
   std::vector<double> r;
   for (int i = 0; i < 300; ++i) r.push_back(3.0 + 0.6 * i * 0.8);  // ~300 sleepers
@@ -109,4 +111,12 @@ BENCHMARK(BM_LayeredRemainderRow)->Arg(25)->Arg(100)->Unit(benchmark::kMilliseco
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// The benchmarks' tables are the programs': in the cache directory ($RAILVIB_CACHE_DIR, ...).
+int main(int argc, char** argv) {
+  railvib::io::InstallDefaultStore();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -15,6 +15,7 @@
 //   build/bench/bench_tune --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include "railvib/io/directory_store.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/optimisation/sensitivity.hpp"
@@ -143,4 +144,12 @@ BENCHMARK(BM_ObjectiveEvaluation)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// The benchmarks' tables are the programs': in the cache directory ($RAILVIB_CACHE_DIR, ...).
+int main(int argc, char** argv) {
+  railvib::io::InstallDefaultStore();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

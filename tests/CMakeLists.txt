@@ -43,6 +43,11 @@ foreach(dir IN LISTS subsystems)
         list(PREPEND links railvib_${sub})
       endif()
       target_link_libraries(test_${sub} PRIVATE ${links} Catch2::Catch2)
+      # Binaries that link io install io's directory store as the program's default store
+      # (core/blob_store.hpp), as the CLI does; the others build their tables in-process.
+      if(sub STREQUAL "io" OR "railvib_io" IN_LIST links)
+        target_sources(test_${sub} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support/default_store.cpp)
+      endif()
       target_include_directories(test_${sub} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
       target_compile_definitions(test_${sub} PRIVATE
         RAILVIB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

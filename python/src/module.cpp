@@ -7,6 +7,7 @@
 #include "bindings.hpp"
 #include "errors.hpp"
 #include "presets.hpp"
+#include "railvib/io/directory_store.hpp"
 #include "railvib/optimisation/attenuation_fit.hpp"
 
 #ifndef RAILVIB_VERSION
@@ -20,6 +21,9 @@ PYBIND11_MODULE(_core, m) {
   // Ceres' internal log would reach stderr before any failure is reported as an
   // exception (optimisation/attenuation_fit.hpp), as in the CLI.
   railvib::optimisation::SilenceCeresLogging();
+  // The physics' reusable tables go to the cache directory ($RAILVIB_CACHE_DIR, ...), as
+  // in the CLI.
+  railvib::io::InstallDefaultStore();
   rp::RegisterErrors(m);
   rp::RegisterPresets(m);
   rp::RegisterScreening(m);

@@ -17,10 +17,10 @@
 
 #include "railvib/core/error.hpp"
 #include "railvib/io/atomic_file.hpp"
+#include "railvib/io/directory_store.hpp"
 #include "railvib/io/json.hpp"
 #include "railvib/io/toml_archive.hpp"
 #include "railvib/screening/screening.hpp"
-#include "railvib/soil/greens_cache.hpp"
 #include "railvib/core/format.hpp"
 #include "railvib/core/units.hpp"
 
@@ -333,7 +333,7 @@ void WarnIfCacheUnwritable() {
   static bool checked = false;
   if (checked) return;
   checked = true;
-  const std::string dir = soil::DefaultGreensCacheDir();
+  const std::string dir = io::DefaultCacheDir();
   if (dir.empty()) {
     std::cerr << "warning: no Green's function cache directory (none of RAILVIB_CACHE_DIR, XDG_CACHE_HOME, HOME is "
                  "set): every run rebuilds its tables (seconds each); set RAILVIB_CACHE_DIR to a writable directory\n";
@@ -346,7 +346,7 @@ void WarnIfCacheUnwritable() {
   if (ec) {
     why = ec.message();
   } else {
-    // A probe file, as the cache writes its tables (soil/greens_cache.cpp): create, then remove.
+    // A probe file, as the store writes its tables (io/directory_store.cpp): create, then remove.
     const std::string probe = (fs::path(dir) / (".write-probe." + std::to_string(::getpid()))).string();
     const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
     if (fd < 0) {

@@ -299,120 +299,136 @@ void PlotVerify(const VerifyOptions& o, const comparison::VerificationResult& v,
   io::RenderFigure(spf, std::filesystem::path(o.out) / "spectra.png");
 }
 
-void RunVerify(const VerifyOptions& o) {
-  // Every option and preset is checked here, before any computation.
+// Every option and preset of a verify run, checked before any computation.
+struct VerifyPlan {
+  std::uint64_t seed = 0;
+  std::vector<double> distances;
+  screening::Excitation excitation{};
+  AssessmentPlan assessment_plan;
+  io::VehicleParams vehicle;
+  io::SiteParams site;
+  bool compare = true;
+  screening::ScreeningSettings scr_settings;
+  comparison::VerificationCase vc;
+  double profile_min_wavelength = 0.0;
+};
+
+VerifyPlan PlanVerify(const VerifyOptions& o) {
   if (o.plot && o.out.empty()) throw ConfigError("--plot writes its figures into --out DIR: give --out");
   if (o.ballast_forces && o.no_ballast_forces)
     throw ConfigError("--ballast-forces and --no-ballast-forces contradict each other");
   if (o.ballast_forces && o.out.empty()) throw ConfigError("--ballast-forces writes ballast_forces.csv into --out DIR: give --out");
-  const std::uint64_t seed = ParseSeed("--seed", o.seed);
-  const auto distances = ParsePositiveList("--distances", o.distances);
-  const auto excitation = screening::ParseExcitation(o.excitation);
+  VerifyPlan p;
+  p.seed = ParseSeed("--seed", o.seed);
+  p.distances = ParsePositiveList("--distances", o.distances);
+  p.excitation = screening::ParseExcitation(o.excitation);
   o.profile.Check(o.excitation);
-  const AssessmentPlan assessment_plan = PlanAssessment(o.assess);
-  const auto vehicle = io::LoadVehicle(o.c.vehicle, o.c.set_vehicle);
-  const auto site = io::LoadSite(o.c.site, o.c.set_site);
+  p.assessment_plan = PlanAssessment(o.assess);
+  p.vehicle = io::LoadVehicle(o.c.vehicle, o.c.set_vehicle);
+  p.site = io::LoadSite(o.c.site, o.c.set_site);
   const double speed = units::KmhToMps(o.speed_kmh);
-  const bool compare = !o.no_compare;
-
-  const screening::ScreeningSettings scr_settings = LoadScreeningOptions(o.screening_settings);
-  const screening::Screening screen(site, scr_settings);
-  comparison::VerificationCase vc;
+  p.compare = !o.no_compare;
+  p.scr_settings = LoadScreeningOptions(o.screening_settings);
+  comparison::VerificationCase& vc = p.vc;
   vc.speed = speed;
-  vc.distances = distances;
-  vc.excitation = excitation;
-  vc.seed = seed;
-  vc.compare = compare;
-  vc.train_track = TrainTrackSettingsOf(o, vehicle, excitation, scr_settings.max_freq_hz);
+  vc.distances = p.distances;
+  vc.excitation = p.excitation;
+  vc.seed = p.seed;
+  vc.compare = p.compare;
+  vc.train_track = TrainTrackSettingsOf(o, p.vehicle, p.excitation, p.scr_settings.max_freq_hz);
   screening::ScreeningCase sc;
   sc.speed = speed;
-  sc.distances = distances;
-  screening::CheckCase(site, scr_settings, sc);
-  timedomain::CheckTrainTrackSettings(vehicle, speed, excitation, vc.train_track);
+  sc.distances = p.distances;
+  screening::CheckCase(p.site, p.scr_settings, sc);
+  timedomain::CheckTrainTrackSettings(p.vehicle, speed, p.excitation, vc.train_track);
   // The rail profile: --profile conditioned over what both paths need, or the seed's.
-  double profile_min_wavelength = site.unevenness.min_wavelength;
+  p.profile_min_wavelength = p.site.unevenness.min_wavelength;
   if (o.profile.given()) {
-    auto needed = timedomain::ProfileSpan(site, vc.train_track);
-    if (compare) needed = SpanUnion(needed, screening::ProfileSpan(scr_settings, sc));
-    const auto conditioned = LoadRunProfile(o.profile, site, needed);
+    auto needed = timedomain::ProfileSpan(p.site, vc.train_track);
+    if (p.compare) needed = SpanUnion(needed, screening::ProfileSpan(p.scr_settings, sc));
+    const auto conditioned = LoadRunProfile(o.profile, p.site, needed);
     vc.profile = conditioned.profile;
-    profile_min_wavelength = conditioned.min_wavelength;
+    p.profile_min_wavelength = conditioned.min_wavelength;
   }
-  OutputDir out_dir(o.out, o.force, "verify");
-  if (o.force && out_dir.Contains(o.profile.file))
-    throw ConfigError("--profile '" + o.profile.file + "' lies in --out '" + o.out +
-                      "', whose contents --force replaces: move it out first");
-  WarnIfCacheUnwritable();
-  auto& ts = vc.train_track;
-  ProgressBar bar("time domain", !o.quiet);
-  ts.progress = [&bar](double f) { bar(f); };
-  const auto v = comparison::RunVerification(screen, vehicle, vc);
-  for (const auto& w : v.warnings) std::cerr << "warning: " << w << "\n";
-  const auto& run = v.run;
-  const auto& ground = v.ground;
-  const auto& cmp_bands = v.comparison_bands;
-  const double scr_time = v.screening_wall_time_s, ground_time = v.ground_wall_time_s;
+  return p;
+}
 
+CaseKey KeyOf(const VerifyOptions& o, const VerifyPlan& p) {
   CaseKey key;
-  key.vehicle = vehicle.name;
-  key.site = site.name;
+  key.vehicle = p.vehicle.name;
+  key.site = p.site.name;
   key.overrides = OverridesText(o.c.set_vehicle, o.c.set_site);
-  key.excitation = screening::ExcitationName(excitation);
-  if (excitation == screening::Excitation::kFull && !o.profile.given()) key.seed = seed;
+  key.excitation = screening::ExcitationName(p.excitation);
+  if (p.excitation == screening::Excitation::kFull && !o.profile.given()) key.seed = p.seed;
   key.profile = o.profile.file;
-  key.speed = speed;
-  // The paths' receivers: the time domain, then (compared) the screening on the infinite
-  // track and the like-for-like screening on the run's section.
-  std::vector<ReceiverOutput> receivers = GroundReceivers(ground, run.axle_load);
+  key.speed = p.vc.speed;
+  return key;
+}
+
+// The paths' receivers: the time domain, then (compared) the screening on the infinite
+// track and the like-for-like screening on the run's section.
+std::vector<ReceiverOutput> PathReceivers(const comparison::VerificationResult& v, bool compare) {
+  std::vector<ReceiverOutput> receivers = GroundReceivers(v.ground, v.run.axle_load);
   if (compare) {
     for (auto& r : ScreeningReceivers(v.screening, kPathScreening)) receivers.push_back(std::move(r));
     for (auto& r : ScreeningReceivers(v.screening_section, kPathScreeningSection)) receivers.push_back(std::move(r));
   }
-  // --assess: every path's receivers, each record one passage (NS 8176's v_w,95 is its v_w).
-  std::vector<ReceiverAssessment> assessment;
-  if (!assessment_plan.empty())
-    for (const auto& r : receivers)
-      assessment.push_back(AssessReceiver(assessment_plan, r.path, r.distance, *r.velocity, r.dt, r.indicators,
-                                          {assessment::MaxWeightedVelocity(*r.velocity, r.dt)}));
+  return receivers;
+}
 
-  // ---- files ----
-  if (!out_dir.empty()) {
-    namespace fs = std::filesystem;
-    out_dir.Create();
-    const fs::path dir(o.out);
-    RunTables tables;
-    for (const auto& r : receivers) tables.Add(key, r);
-    tables.Write(dir);
-    if (!assessment.empty()) io::WriteFileAtomic(dir / "assessment.csv", AssessmentCsv(key, assessment));
-    const std::string prefix = KeyPrefix(key);
-    if (compare) WriteComparisonFiles(v, prefix, dir);
-    WriteContactForces(run, prefix, dir / "contact_forces.csv");
-    WriteStaticState(run, prefix, dir / "static_state.csv");
-    if (o.ballast_forces) WriteBallastForces(run, prefix, dir / "ballast_forces.csv");
-    std::set<std::string> written;
-    WriteResolvedPresets(dir, "verify", key.case_index, vehicle, o.c.set_vehicle, site, o.c.set_site, written);
+// --out: the tables, the comparison, the contact forces, the static state, the ballast
+// forces and the resolved presets.
+void WriteVerifyFiles(const VerifyOptions& o, const VerifyPlan& p, const CaseKey& key,
+                      const comparison::VerificationResult& v, const std::vector<ReceiverOutput>& receivers,
+                      const std::vector<ReceiverAssessment>& assessment) {
+  namespace fs = std::filesystem;
+  const fs::path dir(o.out);
+  RunTables tables;
+  for (const auto& r : receivers) tables.Add(key, r);
+  tables.Write(dir);
+  if (!assessment.empty()) io::WriteFileAtomic(dir / "assessment.csv", AssessmentCsv(key, assessment));
+  const std::string prefix = KeyPrefix(key);
+  if (p.compare) WriteComparisonFiles(v, prefix, dir);
+  WriteContactForces(v.run, prefix, dir / "contact_forces.csv");
+  WriteStaticState(v.run, prefix, dir / "static_state.csv");
+  if (o.ballast_forces) WriteBallastForces(v.run, prefix, dir / "ballast_forces.csv");
+  std::set<std::string> written;
+  WriteResolvedPresets(dir, "verify", key.case_index, p.vehicle, o.c.set_vehicle, p.site, o.c.set_site, written);
+}
+
+// The PPV ratios and the band level differences of the two paths.
+void PrintComparison(const comparison::VerificationResult& v, const std::vector<double>& distances) {
+  const auto& cmp_bands = v.comparison_bands;
+  std::printf("\n%10s %12s %14s\n", "d [m]", "PPV ratio", "section ratio");
+  for (const auto& rc : v.receivers) std::printf("%10g %12.3f %14.3f\n", rc.distance, rc.ppv_ratio, rc.section_ppv_ratio);
+  std::printf("(PPV ratio: time domain / screening_section; section ratio: screening_section / screening)\n");
+  std::printf("\none-third octave band level difference, time domain - screening_section [dB]\n%10s", "band [Hz]");
+  for (double d : distances) std::printf(" %9s", (FormatNumber("%g", d) + " m").c_str());
+  std::printf("\n");
+  for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
+    std::printf("%10s", cmp_bands[b].label.c_str());
+    for (std::size_t r = 0; r < distances.size(); ++r) {
+      const double d = v.receivers[r].level_difference_db(static_cast<Eigen::Index>(b));
+      if (std::isfinite(d)) std::printf(" %9.2f", d);
+      else std::printf(" %9s", "-");
+    }
+    std::printf("\n");
   }
-  if (o.plot) PlotVerify(o, v, vehicle.name, site.name, distances, compare, scr_settings.max_freq_hz);
-  WriteRunProfile(o.profile,
-                  excitation == screening::Excitation::kFull
-                      ? unevenness::RunProfile(site.unevenness, seed, vc.profile)
-                      : unevenness::PeriodicProfile(),
-                  profile_min_wavelength,
-                  (o.profile.given() ? "--profile " + o.profile.file + " as conditioned by railvib verify"
-                                     : "the site's random profile, seed " + std::to_string(seed) + " (railvib verify)") +
-                      ", site " + site.name);
-  out_dir.Commit();
+  bool any_floor = false;
+  for (const auto& rc : v.receivers) any_floor = any_floor || !rc.level_difference_db.allFinite();
+  if (any_floor) std::printf("(-: the band is at the screening's numerical floor, no level to compare)\n");
+}
 
-  const auto& en = run.energy;
-  if (o.json) {
-    std::cout << VerifyJson(key, v, compare, assessment_plan.empty() ? nullptr : &assessment_plan, &assessment);
-    return;
-  }
-
-  std::cout << CaseHeader(vehicle, site) << "\n"
-            << "verify: " << FormatNumber("%g", o.speed_kmh) << " km/h, excitation " << screening::ExcitationName(excitation);
+// The printed report: the case, the run, the paths' indicators, the criteria, the
+// comparison, the contact statistics, the energy balance and the files written.
+void PrintVerifyReport(const VerifyOptions& o, const VerifyPlan& p, const CaseKey& key,
+                       const comparison::VerificationResult& v, const std::vector<ReceiverOutput>& receivers,
+                       const std::vector<ReceiverAssessment>& assessment) {
+  const auto& run = v.run;
+  std::cout << CaseHeader(p.vehicle, p.site) << "\n"
+            << "verify: " << FormatNumber("%g", o.speed_kmh) << " km/h, excitation " << screening::ExcitationName(p.excitation);
   if (o.profile.given()) std::cout << ", measured profile " << o.profile.file;
-  else if (excitation == screening::Excitation::kFull) std::cout << ", seed " << seed;
+  else if (p.excitation == screening::Excitation::kFull) std::cout << ", seed " << p.seed;
   if (!key.overrides.empty()) std::cout << ", overrides " << key.overrides;
   std::cout << "\n"
             << "time domain: " << run.num_steps << " steps of " << FormatNumber("%g", run.dt) << " s (records every "
@@ -420,41 +436,23 @@ void RunVerify(const VerifyOptions& o) {
             << FormatNumber("%g", run.transition_length) << " m transitions), " << run.elements_per_bay
             << " elements per bay, Newton iterations/step " << FormatNumber("%.2f", run.mean_newton_iterations) << " (max "
             << FormatNumber("%g", run.max_newton_iterations_used) << "), " << FormatNumber("%.1f", run.wall_time_s) << " s (+ ground "
-            << FormatNumber("%.1f", ground_time) << " s)"
-            << (compare ? "; screening " + FormatNumber("%.2f", scr_time) + " s" : std::string("; no screening (--no-compare)"))
+            << FormatNumber("%.1f", v.ground_wall_time_s) << " s)"
+            << (p.compare ? "; screening " + FormatNumber("%.2f", v.screening_wall_time_s) + " s"
+                          : std::string("; no screening (--no-compare)"))
             << "\n\n";
   std::cout << IndicatorHeader("path") << "\n";
   for (const auto& r : receivers) std::cout << IndicatorRow(r.path, r) << "\n";
   std::cout << "(screening: infinite track; screening_section: its dynamic loads on the run's section, the "
                "comparison's)\n";
-  if (!assessment.empty()) PrintAssessment(assessment_plan, assessment, std::cout);
-  if (compare) {
-    std::printf("\n%10s %12s %14s\n", "d [m]", "PPV ratio", "section ratio");
-    for (const auto& rc : v.receivers)
-      std::printf("%10g %12.3f %14.3f\n", rc.distance, rc.ppv_ratio, rc.section_ppv_ratio);
-    std::printf("(PPV ratio: time domain / screening_section; section ratio: screening_section / screening)\n");
-    std::printf("\none-third octave band level difference, time domain - screening_section [dB]\n%10s", "band [Hz]");
-    for (double d : distances) std::printf(" %9s", (FormatNumber("%g", d) + " m").c_str());
-    std::printf("\n");
-    for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
-      std::printf("%10s", cmp_bands[b].label.c_str());
-      for (std::size_t r = 0; r < distances.size(); ++r) {
-        const double d = v.receivers[r].level_difference_db(static_cast<Eigen::Index>(b));
-        if (std::isfinite(d)) std::printf(" %9.2f", d);
-        else std::printf(" %9s", "-");
-      }
-      std::printf("\n");
-    }
-    bool any_floor = false;
-    for (const auto& rc : v.receivers) any_floor = any_floor || !rc.level_difference_db.allFinite();
-    if (any_floor) std::printf("(-: the band is at the screening's numerical floor, no level to compare)\n");
-  }
+  if (!assessment.empty()) PrintAssessment(p.assessment_plan, assessment, std::cout);
+  if (p.compare) PrintComparison(v, p.distances);
   std::printf("\nflexible section |x| <= %g m (away from the transitions): contact force %s, loss of contact %d "
               "events; transitions: %s, %d events; static wheel load %.1f kN\n",
               run.statistics_half_length, KnRange(run.min_contact_force, run.max_contact_force).c_str(),
               run.flexible_loss_of_contact_events,
               KnRange(run.transition_min_contact_force, run.transition_max_contact_force).c_str(),
               run.transition_loss_of_contact_events, run.axle_load / 2e3);
+  const auto& en = run.energy;
   std::printf("energy: kinetic %.4g J, strain change %.4g J, dissipated %.4g J = gravity work %.4g J + contact work "
               "%.4g J (input through the moving contacts %.4g J); relative residual %.2e\n",
               en.kinetic, en.strain_change, en.dissipated, en.gravity_work, en.contact_work, en.input_work,
@@ -462,11 +460,53 @@ void RunVerify(const VerifyOptions& o) {
   std::fflush(stdout);
   if (!o.out.empty())
     std::cout << "\nwrote " << o.out << "/ (summary.csv, bands.csv, time_histories.csv, ground_spectra.csv"
-              << (compare ? ", comparison.csv, band_comparison.csv" : "")
+              << (p.compare ? ", comparison.csv, band_comparison.csv" : "")
               << ", contact_forces.csv, static_state.csv" << (o.ballast_forces ? ", ballast_forces.csv" : "")
               << (assessment.empty() ? "" : ", assessment.csv")
               << ", the resolved presets" << (o.plot ? ", time_histories.png, spectra.png" : "") << ", manifest.json)\n";
   if (!o.profile.out.empty()) std::cout << "wrote " << o.profile.out << " (the rail profile of the run)\n";
+}
+
+void RunVerify(const VerifyOptions& o) {
+  VerifyPlan p = PlanVerify(o);
+  const screening::Screening screen(p.site, p.scr_settings);
+  OutputDir out_dir(o.out, o.force, "verify");
+  if (o.force && out_dir.Contains(o.profile.file))
+    throw ConfigError("--profile '" + o.profile.file + "' lies in --out '" + o.out +
+                      "', whose contents --force replaces: move it out first");
+  WarnIfCacheUnwritable();
+  ProgressBar bar("time domain", !o.quiet);
+  p.vc.train_track.progress = [&bar](double f) { bar(f); };
+  const auto v = comparison::RunVerification(screen, p.vehicle, p.vc);
+  for (const auto& w : v.warnings) std::cerr << "warning: " << w << "\n";
+
+  const CaseKey key = KeyOf(o, p);
+  const std::vector<ReceiverOutput> receivers = PathReceivers(v, p.compare);
+  // --assess: every path's receivers, each record one passage (NS 8176's v_w,95 is its v_w).
+  std::vector<ReceiverAssessment> assessment;
+  if (!p.assessment_plan.empty())
+    for (const auto& r : receivers)
+      assessment.push_back(AssessReceiver(p.assessment_plan, r.path, r.distance, *r.velocity, r.dt, r.indicators,
+                                          {assessment::MaxWeightedVelocity(*r.velocity, r.dt)}));
+  if (!out_dir.empty()) {
+    out_dir.Create();
+    WriteVerifyFiles(o, p, key, v, receivers, assessment);
+  }
+  if (o.plot) PlotVerify(o, v, p.vehicle.name, p.site.name, p.distances, p.compare, p.scr_settings.max_freq_hz);
+  WriteRunProfile(o.profile,
+                  p.excitation == screening::Excitation::kFull
+                      ? unevenness::RunProfile(p.site.unevenness, p.seed, p.vc.profile)
+                      : unevenness::PeriodicProfile(),
+                  p.profile_min_wavelength,
+                  (o.profile.given() ? "--profile " + o.profile.file + " as conditioned by railvib verify"
+                                     : "the site's random profile, seed " + std::to_string(p.seed) + " (railvib verify)") +
+                      ", site " + p.site.name);
+  out_dir.Commit();
+  if (o.json) {
+    std::cout << VerifyJson(key, v, p.compare, p.assessment_plan.empty() ? nullptr : &p.assessment_plan, &assessment);
+    return;
+  }
+  PrintVerifyReport(o, p, key, v, receivers, assessment);
 }
 
 }  // namespace

@@ -15,9 +15,12 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "railvib/core/error.hpp"
+#include "railvib/io/directory_store.hpp"
 #include "railvib/optimisation/attenuation_fit.hpp"
 
 int main(int argc, char** argv) {
+  // The physics' reusable tables go to the cache directory ($RAILVIB_CACHE_DIR, ...).
+  railvib::io::InstallDefaultStore();
   CLI::App app{
       "railvib " RAILVIB_VERSION
       ": ground vibration next to a railway line from the vehicle/track/soil model of\n"

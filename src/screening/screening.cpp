@@ -339,7 +339,7 @@ struct Screening::Impl {
     soil::GreensTableOptions opt;
     opt.num_threads = static_cast<unsigned>(num_threads);
     opt.use_disk_cache = settings.use_disk_cache;
-    opt.cache_dir = settings.cache_dir;
+    opt.store = settings.store;
     if (settings.progress) opt.progress = [this](double f) { settings.progress("Green's table", f); };
     const soil::TrackFootprint footprint{site.track.support.sleeper_spacing, site.track.track_gauge};
     soil::GroundTransferSettings gs = settings.ground;

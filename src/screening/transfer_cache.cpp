@@ -2,7 +2,6 @@
 
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <sstream>
 
 #include "railvib/core/archive.hpp"
@@ -14,15 +13,15 @@ namespace {
 
 constexpr char kMagic[8] = {'R', 'V', 'X', 'F', 'E', 'R', '0', '1'};
 
-std::string CachePath(const std::string& dir, const std::string& key) {
+std::string BlobName(const std::string& key) {
   char name[64];
   std::snprintf(name, sizeof name, "transfer-%016llx.bin",
                 static_cast<unsigned long long>(soil::Fnv1a(key.data(), key.size())));
-  return (std::filesystem::path(dir) / name).string();
+  return name;
 }
 
 /// magic, key text, body, checksum of all before it.
-void WriteFile(const std::string& dir, const std::string& key, soil::CacheWriter body) {
+void WriteFile(const BlobStore& store, const std::string& key, soil::CacheWriter body) {
   soil::CacheWriter w;
   w.bytes.reserve(body.bytes.size() + key.size() + 64);
   w.PutRaw(kMagic, sizeof kMagic);
@@ -30,16 +29,16 @@ void WriteFile(const std::string& dir, const std::string& key, soil::CacheWriter
   w.PutCounted(body.bytes.data(), body.bytes.size());
   body.bytes = {};
   w.Put<std::uint64_t>(soil::WordChecksum(w.bytes.data(), w.bytes.size()));
-  soil::WriteCacheFileAtomic(CachePath(dir, key), w.bytes);
+  store.Save(BlobName(key), w.bytes);
 }
 
 /// The file of `key`, if it exists, is whole and is that key's, and where its body starts.
 struct CacheFile {
-  soil::CacheBytes bytes;
+  Blob bytes;
   std::span<const char> body;
 };
-std::optional<CacheFile> ReadFile(const std::string& dir, const std::string& key) {
-  auto bytes = soil::ReadCacheFile(CachePath(dir, key));
+std::optional<CacheFile> ReadFile(const BlobStore& store, const std::string& key) {
+  auto bytes = store.Load(BlobName(key));
   if (!bytes || bytes->size() < sizeof kMagic + 8 || std::memcmp(bytes->data(), kMagic, sizeof kMagic) != 0)
     return std::nullopt;
   const std::size_t end = bytes->size() - 8;
@@ -58,7 +57,7 @@ std::optional<CacheFile> ReadFile(const std::string& dir, const std::string& key
 
 TransferCache::TransferCache(const site::SiteParams& site, const ScreeningSettings& st) {
   if (!st.use_disk_cache) return;
-  dir_ = st.cache_dir.empty() ? soil::DefaultGreensCacheDir() : st.cache_dir;
+  store_ = st.store ? st.store : DefaultBlobStore();
   site::SiteParams s = site;
   s.name.clear();  // labels: not physics
   s.description.clear();
@@ -89,7 +88,7 @@ std::string TransferCache::ReceiverKey(const SpeedTransfer& s, const ReceiverTra
 
 bool TransferCache::LoadSpeed(SpeedTransfer& s) const {
   if (!enabled()) return false;
-  const auto file = ReadFile(dir_, SpeedKey(s));
+  const auto file = ReadFile(*store_, SpeedKey(s));
   if (!file) return false;
   soil::CacheReader r(file->body);
   std::vector<ZoneSamples> zones(s.num_bins);
@@ -120,13 +119,13 @@ void TransferCache::SaveSpeed(const SpeedTransfer& s) const {
   }
   put(s.phi_static_ballast);
   put(s.phi_static_rail);
-  WriteFile(dir_, SpeedKey(s), std::move(w));
+  WriteFile(*store_, SpeedKey(s), std::move(w));
   ++saves_;
 }
 
 bool TransferCache::LoadReceiver(const SpeedTransfer& s, ReceiverTransfer& out) const {
   if (!enabled()) return false;
-  const auto file = ReadFile(dir_, ReceiverKey(s, out));
+  const auto file = ReadFile(*store_, ReceiverKey(s, out));
   if (!file) return false;
   soil::CacheReader r(file->body);
   CVec psi_static;
@@ -160,7 +159,7 @@ void TransferCache::SaveReceiver(const SpeedTransfer& s, const ReceiverTransfer&
     w.PutCounted(r.windows.data(), r.windows.size());
     w.PutCounted(r.values.data(), r.values.size());
   }
-  WriteFile(dir_, ReceiverKey(s, r), std::move(w));
+  WriteFile(*store_, ReceiverKey(s, r), std::move(w));
   ++saves_;
 }
 
@@ -169,7 +168,7 @@ bool TransferCache::LoadContact(double wheelbase, double step_hz, std::size_t n,
   if (!enabled()) return false;
   std::ostringstream k;
   k << std::hexfloat << site_key_ << ";contact=" << wheelbase << "," << step_hz << "," << n;
-  const auto file = ReadFile(dir_, k.str());
+  const auto file = ReadFile(*store_, k.str());
   if (!file) return false;
   soil::CacheReader r(file->body);
   std::vector<Eigen::Matrix2cd> v;
@@ -186,7 +185,7 @@ void TransferCache::SaveContact(double wheelbase, double step_hz, const std::vec
   k << std::hexfloat << site_key_ << ";contact=" << wheelbase << "," << step_hz << "," << values.size();
   soil::CacheWriter w;
   w.PutCounted(values.data(), values.size());
-  WriteFile(dir_, k.str(), std::move(w));
+  WriteFile(*store_, k.str(), std::move(w));
   ++saves_;
 }
 

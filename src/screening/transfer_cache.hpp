@@ -1,7 +1,7 @@
 // Private to the screening: the on-disk cache of its site- and speed-dependent transfers
 // (moving_load_transfer.hpp), so that a new process (a `screen`, a `tune`, a Python
 // what-if) starts from the tables an earlier one built instead of rebuilding them; issue
-// 18. Beside the Green's tables (soil/greens_cache.hpp), in the same directory.
+// 18. Blobs of the program's store beside the Green's tables (core/blob_store.hpp).
 //
 // One file per track transfer (site, speed, record length) and per receiver transfer
 // (site, speed, record length, distance, dynamic section). Each file holds the canonical
@@ -15,6 +15,7 @@
 #pragma once
 
 #include <atomic>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@
 #include <Eigen/Core>
 
 #include "moving_load_transfer.hpp"
+#include "railvib/core/blob_store.hpp"
 #include "railvib/screening/screening.hpp"
 #include "railvib/site/site_params.hpp"
 
@@ -32,10 +34,10 @@ inline constexpr int kTransferCacheVersion = 3;
 class TransferCache {
  public:
   /// Disabled (every Load misses, Save does nothing) when settings.use_disk_cache is false
-  /// or no cache directory is known.
+  /// or there is no store (settings.store, else the program's DefaultBlobStore()).
   TransferCache(const site::SiteParams& site, const ScreeningSettings& settings);
 
-  bool enabled() const { return !dir_.empty(); }
+  bool enabled() const { return store_ != nullptr; }
   /// Fills s's track samples (zones, phi_static_*) from the cache; s.speed, num_samples
   /// and num_bins must be set. @return whether it did.
   bool LoadSpeed(SpeedTransfer& s) const;
@@ -57,7 +59,7 @@ class TransferCache {
  private:
   std::string SpeedKey(const SpeedTransfer& s) const;
   std::string ReceiverKey(const SpeedTransfer& s, const ReceiverTransfer& r) const;
-  std::string dir_;
+  std::shared_ptr<const BlobStore> store_;
   std::string site_key_;
   mutable std::atomic<int> loads_{0}, saves_{0};  // LoadReceiver runs on several threads
 };

@@ -308,11 +308,12 @@ GreensTable::GreensTable(const SoilParams& soil, const GreensGridSpec& grid,
       return;
     }
   }
-  const std::string dir = options.cache_dir.empty() ? DefaultGreensCacheDir() : options.cache_dir;
-  const std::string path = dir.empty() ? std::string() : GreensCachePath(dir, key);
+  const std::shared_ptr<const BlobStore> store =
+      options.use_disk_cache ? (options.store ? options.store : DefaultBlobStore()) : nullptr;
+  const std::string name = GreensBlobName(key);
   std::shared_ptr<const Data> data;
-  if (options.use_disk_cache && !path.empty()) {
-    if (auto bytes = ReadCacheFile(path)) {
+  if (store) {
+    if (auto bytes = store->Load(name)) {
       data = Deserialise(*bytes, grid, key, key_text);
       if (data) source_ = GreensTableSource::kDiskCache;
     }
@@ -321,7 +322,10 @@ GreensTable::GreensTable(const SoilParams& soil, const GreensGridSpec& grid,
     auto built = Build(soil, grid, method, options.num_threads, options.progress);
     built->key = key;
     built->key_text = key_text;
-    if (options.use_disk_cache && !path.empty()) WriteCacheFileAtomic(path, Serialise(*built));
+    if (store) {
+      const std::vector<char> bytes = Serialise(*built);
+      store->Save(name, bytes);
+    }
     data = std::move(built);
     source_ = GreensTableSource::kBuilt;
   }

@@ -66,6 +66,7 @@
 #include <vector>
 
 #include "railvib/core/bands.hpp"
+#include "railvib/core/blob_store.hpp"
 #include "railvib/core/indicators.hpp"
 #include "railvib/core/types.hpp"
 #include "railvib/screening/passage_spectrum.hpp"
@@ -96,11 +97,11 @@ struct ScreeningSettings {
   bool parametric_excitation = true; ///< include the sleeper-passage excitation (smooth, full)
   soil::GroundTransferSettings ground{};  ///< the remainder sum of the ground transfer
   int num_threads = 0;               ///< 0: hardware concurrency
-  /// Keep the Green's tables and the track and receiver transfers on disk for later
-  /// processes (soil/greens_cache.hpp, screening/transfer_cache.hpp); the runs are
-  /// identical either way.
+  /// Keep the Green's tables and the track and receiver transfers in a store for later
+  /// processes (core/blob_store.hpp: e.g. io's directory store; soil/greens_table.hpp,
+  /// screening/transfer_cache.hpp); the runs are identical either way.
   bool use_disk_cache = true;
-  std::string cache_dir{};           ///< empty: soil::DefaultGreensCacheDir() ($RAILVIB_CACHE_DIR, ...)
+  std::shared_ptr<const BlobStore> store{};  ///< that store; nullptr: the program's DefaultBlobStore()
   /// Receivers whose ground transfers a run keeps in memory (several MB each: 6-17 MB for
   /// the Thalys at 150 km/h, more for nearer receivers): a run with more receivers takes
   /// them in batches of this many and lets each batch's transfers go before the next (a

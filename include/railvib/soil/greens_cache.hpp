@@ -1,10 +1,8 @@
-// On-disk cache of Green's function tables: the only file I/O of the physics layer.
-//
-// Files are opaque byte blobs named by their key; the table code (greens_table.cpp)
-// serialises, validates and rejects them. Writes are atomic: the bytes go to a unique
-// temporary file in the cache directory, which is then renamed over the final name, so a
-// reader sees either no file or a complete one. Failures to read or write are not
-// errors: the table is rebuilt (and the write silently skipped).
+// The byte format of the soil's reusable tables (the Green's tables, greens_table.hpp;
+// the screening's transfers reuse it): what a table writes into a blob of the program's
+// store and reads back (core/blob_store.hpp; the store itself, e.g. a directory, is io's).
+// Blobs are named by a hash of their key; each holds its full key text and a checksum,
+// which the table code checks before it trusts a blob (a store may return anything).
 #pragma once
 
 #include <cstddef>
@@ -19,41 +17,8 @@
 
 namespace railvib::soil {
 
-/// $RAILVIB_CACHE_DIR if set and non-empty, else $XDG_CACHE_HOME/railvib, else
-/// $HOME/.cache/railvib; empty if none of these is available.
-std::string DefaultGreensCacheDir();
-
-/// Full path of the cache file of `key` in `dir`: <dir>/greens-<16 hex digits>.bin.
-std::string GreensCachePath(const std::string& dir, std::uint64_t key);
-
-/// A cache file mapped read-only into memory: read without a copy. The mapping outlives
-/// a rename of a newer file over the same name (the writers never change a file in place).
-class CacheBytes {
- public:
-  CacheBytes() = default;
-  CacheBytes(void* addr, std::size_t size) : addr_(addr), size_(size) {}
-  ~CacheBytes();
-  CacheBytes(CacheBytes&& o) noexcept : addr_(std::exchange(o.addr_, nullptr)), size_(std::exchange(o.size_, 0)) {}
-  CacheBytes& operator=(CacheBytes&& o) noexcept {
-    std::swap(addr_, o.addr_);
-    std::swap(size_, o.size_);
-    return *this;
-  }
-  const char* data() const { return static_cast<const char*>(addr_); }
-  std::size_t size() const { return size_; }
-  operator std::span<const char>() const { return {data(), size_}; }
-
- private:
-  void* addr_ = nullptr;
-  std::size_t size_ = 0;
-};
-
-/// The whole file, or nullopt if it cannot be read.
-std::optional<CacheBytes> ReadCacheFile(const std::string& path);
-
-/// Creates the directory if needed, writes to a temporary file and renames it to path.
-/// @returns false (and leaves no temporary file) on any failure.
-bool WriteCacheFileAtomic(const std::string& path, const std::vector<char>& bytes);
+/// The blob name of a Green's table: greens-<16 hex digits of its key hash>.bin.
+std::string GreensBlobName(std::uint64_t key);
 
 /// 64-bit FNV-1a hash of n bytes (cache keys), continuing from h.
 std::uint64_t Fnv1a(const void* data, std::size_t n, std::uint64_t h = 1469598103934665603ull);

@@ -32,9 +32,10 @@
 // Build and caching. Frequencies are computed in parallel on `num_threads` std::threads
 // (an atomic counter hands out frequency indices; every entry depends only on its own
 // frequency, so the result is bitwise independent of the thread count). A built table is
-// kept in a process-wide memory cache and written to disk (see greens_cache.hpp) keyed
-// by a hash of the soil parameters, the grid and the method tolerances; a matching
-// file is loaded instead of rebuilding.
+// kept in a process-wide memory cache and saved to the program's store of reusable tables
+// (core/blob_store.hpp; the format is greens_cache.hpp's), keyed by a hash of the soil
+// parameters, the grid and the method tolerances; a matching blob is loaded instead of
+// rebuilding.
 //
 // Hot path. operator() and Evaluate() do no allocation; out-of-range distances throw.
 #pragma once
@@ -46,6 +47,7 @@
 #include <string>
 #include <vector>
 
+#include "railvib/core/blob_store.hpp"
 #include "railvib/core/progress.hpp"
 #include "railvib/core/types.hpp"
 #include "railvib/soil/greens_function.hpp"
@@ -82,8 +84,8 @@ struct GreensGridSpec {
 struct GreensTableOptions {
   unsigned num_threads = 0;      ///< threads for the build; 0 = std::thread::hardware_concurrency()
   bool use_memory_cache = true;  ///< reuse a table built earlier in this process
-  bool use_disk_cache = true;    ///< read/write the on-disk cache
-  std::string cache_dir{};       ///< empty: DefaultGreensCacheDir() (env RAILVIB_CACHE_DIR, ...)
+  bool use_disk_cache = true;    ///< read/write the store of reusable tables (core/blob_store.hpp)
+  std::shared_ptr<const BlobStore> store{};  ///< that store; nullptr: the program's DefaultBlobStore()
   ProgressFn progress{};         ///< called with the fraction of a build's frequencies done
 };
 

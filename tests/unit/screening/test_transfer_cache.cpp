@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "railvib/core/units.hpp"
+#include "railvib/io/directory_store.hpp"
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/screening/screening.hpp"
 
@@ -40,7 +41,7 @@ screening::ScreeningSettings Settings(const CacheDir& dir) {
   screening::ScreeningSettings s;
   s.max_freq_hz = 40.0;  // a small grid: the test is about the cache, not the physics
   s.sample_rate_hz = 96.0;
-  s.cache_dir = dir.path.string();
+  s.store = std::make_shared<const io::DirectoryStore>(dir.path.string());
   return s;
 }
 

@@ -3,13 +3,13 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
+#include <map>
+#include <memory>
 #include <numbers>
 #include <random>
 
 #include "oracles/boussinesq.hpp"
+#include "railvib/core/blob_store.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/soil/greens_cache.hpp"
 #include "railvib/soil/greens_table.hpp"
@@ -17,15 +17,25 @@
 
 using namespace railvib;
 using namespace railvib::soil;
-namespace fs = std::filesystem;
 
 namespace {
-fs::path FreshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("railvib_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+// A store in memory (core/blob_store.hpp), whose blobs the tests can damage: the soil's
+// side of the interface, without files (io's directory store has its own tests).
+class MemoryStore final : public BlobStore {
+ public:
+  std::optional<Blob> Load(const std::string& name) const override {
+    const auto it = blobs.find(name);
+    if (it == blobs.end()) return std::nullopt;
+    auto copy = std::make_shared<const std::vector<char>>(it->second);
+    return Blob(copy, std::span<const char>(copy->data(), copy->size()));
+  }
+  bool Save(const std::string& name, std::span<const char> bytes) const override {
+    blobs[name].assign(bytes.begin(), bytes.end());
+    return true;
+  }
+  std::string Where() const override { return "memory"; }
+  mutable std::map<std::string, std::vector<char>> blobs;
+};
 GreensGridSpec SmallGrid() {
   GreensGridSpec g;
   g.df_hz = 2.5;
@@ -89,21 +99,19 @@ TEST_CASE("Table build is deterministic across thread counts", "[soil][table]") 
     for (double r : {0.5, 7.3, 59.9}) CHECK(a(r, k) == b(r, k));
 }
 
-TEST_CASE("Table caches: memory, disk, corrupt and mismatched files", "[soil][table][cache]") {
-  const fs::path dir = FreshDir("cache");
+TEST_CASE("Table caches: memory, store, corrupt and mismatched blobs", "[soil][table][cache]") {
+  const auto store = std::make_shared<MemoryStore>();
   GreensGridSpec grid = SmallGrid();
   grid.num_freqs = 6;
   GreensTableOptions opt;
-  opt.cache_dir = dir.string();
+  opt.store = store;
   ClearGreensMemoryCache();
   const GreensTable first(test::Mevergnies(), grid, {}, opt);
   CHECK(first.source() == GreensTableSource::kBuilt);
-  const fs::path file = GreensCachePath(dir.string(), first.key());
-  REQUIRE(fs::exists(file));
-  // No temporary file is left behind.
-  int num_files = 0;
-  for (const auto& e : fs::directory_iterator(dir)) { (void)e; ++num_files; }
-  CHECK(num_files == 1);
+  const std::string name = GreensBlobName(first.key());
+  REQUIRE(store->blobs.count(name) == 1);
+  CHECK(store->blobs.size() == 1);
+  std::vector<char>& blob = store->blobs[name];
 
   const GreensTable again(test::Mevergnies(), grid, {}, opt);
   CHECK(again.source() == GreensTableSource::kMemoryCache);
@@ -113,18 +121,14 @@ TEST_CASE("Table caches: memory, disk, corrupt and mismatched files", "[soil][ta
   CHECK(from_disk.source() == GreensTableSource::kDiskCache);
   for (std::size_t k = 0; k < grid.num_freqs; ++k) CHECK(from_disk(12.3, k) == first(12.3, k));
 
-  // Corrupt the file (flip a byte in the data): ignored and rebuilt.
-  {
-    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
-    f.seekp(static_cast<std::streamoff>(fs::file_size(file) / 2));
-    f.put('\x5a');
-  }
+  // Corrupt the blob (flip a byte in the data): ignored and rebuilt.
+  blob[blob.size() / 2] ^= 0x5a;
   ClearGreensMemoryCache();
   const GreensTable rebuilt(test::Mevergnies(), grid, {}, opt);
   CHECK(rebuilt.source() == GreensTableSource::kBuilt);
   CHECK(rebuilt(12.3, 3) == first(12.3, 3));
-  // Truncated file: ignored too.
-  fs::resize_file(file, 100);
+  // Truncated blob: ignored too.
+  store->blobs[name].resize(100);
   ClearGreensMemoryCache();
   CHECK(GreensTable(test::Mevergnies(), grid, {}, opt).source() == GreensTableSource::kBuilt);
 
@@ -139,25 +143,20 @@ TEST_CASE("Table caches: memory, disk, corrupt and mismatched files", "[soil][ta
   CHECK(GreensTable(other, grid, {}, opt).key() != first.key());
   CHECK(GreensTable(test::Mevergnies(), grid, tighter, opt).key() != first.key());
   CHECK(GreensTable(test::Mevergnies(), grid2, {}, opt).key() != first.key());
-  // A file of another key renamed to this key's name is rejected (key text inside).
-  fs::copy_file(GreensCachePath(dir.string(), GreensTable(other, grid, {}, opt).key()), file,
-                fs::copy_options::overwrite_existing);
+  // A blob of another key under this key's name is rejected (key text inside).
+  store->blobs[name] = store->blobs.at(GreensBlobName(GreensTable(other, grid, {}, opt).key()));
   ClearGreensMemoryCache();
   const GreensTable guarded(test::Mevergnies(), grid, {}, opt);
   CHECK(guarded.source() == GreensTableSource::kBuilt);
   CHECK(guarded(12.3, 3) == first(12.3, 3));
   ClearGreensMemoryCache();
-  fs::remove_all(dir);
-}
-
-TEST_CASE("Cache directory: RAILVIB_CACHE_DIR overrides XDG_CACHE_HOME", "[soil][cache]") {
-  ::setenv("RAILVIB_CACHE_DIR", "/tmp/rv_a", 1);
-  ::setenv("XDG_CACHE_HOME", "/tmp/rv_x", 1);
-  CHECK(DefaultGreensCacheDir() == "/tmp/rv_a");
-  ::unsetenv("RAILVIB_CACHE_DIR");
-  CHECK(DefaultGreensCacheDir() == "/tmp/rv_x/railvib");
-  ::unsetenv("XDG_CACHE_HOME");
-  if (std::getenv("HOME")) CHECK(DefaultGreensCacheDir() == std::string(std::getenv("HOME")) + "/.cache/railvib");
+  // use_disk_cache false: the store is neither read nor written.
+  GreensTableOptions off = opt;
+  off.use_disk_cache = false;
+  store->blobs.clear();
+  CHECK(GreensTable(test::Mevergnies(), grid, {}, off).source() == GreensTableSource::kBuilt);
+  CHECK(store->blobs.empty());
+  ClearGreensMemoryCache();
 }
 
 TEST_CASE("Table range and grid checks", "[soil][table]") {
