@@ -123,8 +123,12 @@ double AttenuationFitResult::Evaluate(double distance) const {
          std::exp(-attenuation * (distance - reference_distance));
 }
 
-AttenuationFitResult FitAttenuation(const std::vector<double>& distances, const std::vector<double>& values,
-                                    const AttenuationFitOptions& options) {
+namespace {
+
+// The fit's inputs checked (lengths, ranges, the model's free parameters against the
+// points and the distinct distances); returns the number of free parameters.
+int CheckFitInputs(const std::vector<double>& distances, const std::vector<double>& values,
+                   const AttenuationFitOptions& options) {
   const std::size_t num = distances.size();
   if (values.size() != num)
     throw ConfigError("attenuation fit: " + std::to_string(num) + " distances but " + std::to_string(values.size()) +
@@ -146,9 +150,7 @@ AttenuationFitResult FitAttenuation(const std::vector<double>& distances, const 
       throw ConfigError("attenuation fit: point " + std::to_string(i + 1) + ": value " + std::to_string(values[i]) +
                         " must be finite and > 0 (log fit)");
   }
-  const bool fit_n = !options.fixed_exponent.has_value();
-  const bool fit_alpha = options.model == AttenuationModel::kBornitz;
-  const int num_free = 1 + (fit_n ? 1 : 0) + (fit_alpha ? 1 : 0);
+  const int num_free = 1 + (options.fixed_exponent ? 0 : 1) + (options.model == AttenuationModel::kBornitz ? 1 : 0);
   if (static_cast<int>(num) <= num_free)
     throw ConfigError("attenuation fit: " + std::to_string(num) + " points for " + std::to_string(num_free) +
                       " free parameters; need at least " + std::to_string(num_free + 1) +
@@ -167,65 +169,23 @@ AttenuationFitResult FitAttenuation(const std::vector<double>& distances, const 
                         " free parameters need at least " + std::to_string(num_free));
   }
 
-  // Starting point: the log-log straight line through the first and last points.
-  const double d_ref = options.reference_distance;
-  double a = std::log(values.front()), n = options.fixed_exponent.value_or(1.0), alpha = 0.0;
-  {
-    const auto [imin, imax] = std::minmax_element(distances.begin(), distances.end());
-    const double span = std::log(*imax / *imin);
-    if (fit_n && span > 0.0)
-      n = -(std::log(values[imax - distances.begin()]) - std::log(values[imin - distances.begin()])) / span;
-    a = std::log(values[imin - distances.begin()]) + n * std::log(*imin / d_ref);
+  return num_free;
+}
+
+ceres::LossFunction* MakeLoss(const AttenuationFitOptions& options) {
+  switch (options.loss) {
+    case FitLoss::kNone: return nullptr;
+    case FitLoss::kHuber: return new ceres::HuberLoss(options.loss_scale);
+    case FitLoss::kCauchy: return new ceres::CauchyLoss(options.loss_scale);
   }
+  return nullptr;
+}
 
-  ceres::Problem::Options po;
-  po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  std::vector<ceres::ResidualBlockId> blocks;
-  auto make_loss = [&]() -> ceres::LossFunction* {
-    switch (options.loss) {
-      case FitLoss::kNone: return nullptr;
-      case FitLoss::kHuber: return new ceres::HuberLoss(options.loss_scale);
-      case FitLoss::kCauchy: return new ceres::CauchyLoss(options.loss_scale);
-    }
-    return nullptr;
-  };
-  for (std::size_t i = 0; i < num; ++i) {
-    auto* cost = new ceres::AutoDiffCostFunction<LogResidual, 1, 1, 1, 1>(
-        new LogResidual(std::log(distances[i] / d_ref), distances[i] - d_ref, std::log(values[i])));
-    blocks.push_back(problem.AddResidualBlock(cost, make_loss(), &a, &n, &alpha));
-  }
-  if (!fit_n) problem.SetParameterBlockConstant(&n);
-  if (!fit_alpha) problem.SetParameterBlockConstant(&alpha);
-
-  ceres::Solver::Options so;
-  // Ceres reports through the Summary; its own log would go to stderr before our message.
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = 200;
-  so.function_tolerance = 1e-14;
-  so.gradient_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-14;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  if (!summary.IsSolutionUsable() || !std::isfinite(a) || !std::isfinite(n) || !std::isfinite(alpha))
-    throw NumericalError("attenuation fit: Ceres failed: " + summary.BriefReport());
-
-  AttenuationFitResult res;
-  res.model = options.model;
-  res.reference_distance = d_ref;
-  res.amplitude = std::exp(a);
-  res.exponent = n;
-  res.attenuation = alpha;
-  res.num_points = static_cast<int>(num);
-  res.num_free_parameters = num_free;
-  res.dof = static_cast<int>(num) - num_free;
-  res.confidence = options.confidence;
-  res.solver_report = summary.BriefReport();
-
-  // Residuals, robust weights, s^2 and R^2.
-  ceres::LossFunction* loss = make_loss();
+// Residuals, robust weights, s and R^2 of the fitted model, into res; returns s^2.
+double FillResiduals(const std::vector<double>& distances, const std::vector<double>& values,
+                   const AttenuationFitOptions& options, AttenuationFitResult& res) {
+  const std::size_t num = distances.size();
+  ceres::LossFunction* loss = MakeLoss(options);
   double sum_wr2 = 0.0, sum_r2 = 0.0, mean_ly = 0.0;
   for (double y : values) mean_ly += std::log(y);
   mean_ly /= static_cast<double>(num);
@@ -251,8 +211,12 @@ AttenuationFitResult FitAttenuation(const std::vector<double>& distances, const 
   res.residual_std = std::sqrt(s2);
   res.r_squared = ss_tot > 0.0 ? 1.0 - sum_r2 / ss_tot : 1.0;
   res.t_quantile = StudentTQuantile(0.5 * (1.0 + options.confidence), res.dof);
+  return s2;
+}
 
-  // Covariance of the free parameters.
+// The covariance of the free parameters (scaled by s^2) and their confidence intervals.
+void FillCovariance(ceres::Problem& problem, double& a, double& n, double& alpha, bool fit_n, bool fit_alpha,
+                    double s2, const AttenuationFitOptions& options, std::size_t num, AttenuationFitResult& res) {
   std::vector<double*> free;
   free.push_back(&a);
   res.covariance_names.push_back("ln_A");
@@ -297,6 +261,68 @@ AttenuationFitResult FitAttenuation(const std::vector<double>& distances, const 
     const double se = std::sqrt(res.covariance(m - 1, m - 1));
     res.parameters.push_back({"alpha", "1/m", alpha, se, alpha - t * se, alpha + t * se, false});
   }
+}
+
+}  // namespace
+
+AttenuationFitResult FitAttenuation(const std::vector<double>& distances, const std::vector<double>& values,
+                                    const AttenuationFitOptions& options) {
+  const std::size_t num = distances.size();
+  const int num_free = CheckFitInputs(distances, values, options);
+  const bool fit_n = !options.fixed_exponent.has_value();
+  const bool fit_alpha = options.model == AttenuationModel::kBornitz;
+
+  // Starting point: the log-log straight line through the first and last points.
+  const double d_ref = options.reference_distance;
+  double a = std::log(values.front()), n = options.fixed_exponent.value_or(1.0), alpha = 0.0;
+  {
+    const auto [imin, imax] = std::minmax_element(distances.begin(), distances.end());
+    const double span = std::log(*imax / *imin);
+    if (fit_n && span > 0.0)
+      n = -(std::log(values[imax - distances.begin()]) - std::log(values[imin - distances.begin()])) / span;
+    a = std::log(values[imin - distances.begin()]) + n * std::log(*imin / d_ref);
+  }
+
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  std::vector<ceres::ResidualBlockId> blocks;
+  for (std::size_t i = 0; i < num; ++i) {
+    auto* cost = new ceres::AutoDiffCostFunction<LogResidual, 1, 1, 1, 1>(
+        new LogResidual(std::log(distances[i] / d_ref), distances[i] - d_ref, std::log(values[i])));
+    blocks.push_back(problem.AddResidualBlock(cost, MakeLoss(options), &a, &n, &alpha));
+  }
+  if (!fit_n) problem.SetParameterBlockConstant(&n);
+  if (!fit_alpha) problem.SetParameterBlockConstant(&alpha);
+
+  ceres::Solver::Options so;
+  // Ceres reports through the Summary; its own log would go to stderr before our message.
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = 200;
+  so.function_tolerance = 1e-14;
+  so.gradient_tolerance = 1e-14;
+  so.parameter_tolerance = 1e-14;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (!summary.IsSolutionUsable() || !std::isfinite(a) || !std::isfinite(n) || !std::isfinite(alpha))
+    throw NumericalError("attenuation fit: Ceres failed: " + summary.BriefReport());
+
+  AttenuationFitResult res;
+  res.model = options.model;
+  res.reference_distance = d_ref;
+  res.amplitude = std::exp(a);
+  res.exponent = n;
+  res.attenuation = alpha;
+  res.num_points = static_cast<int>(num);
+  res.num_free_parameters = num_free;
+  res.dof = static_cast<int>(num) - num_free;
+  res.confidence = options.confidence;
+  res.solver_report = summary.BriefReport();
+
+  const double s2 = FillResiduals(distances, values, options, res);
+  FillCovariance(problem, a, n, alpha, fit_n, fit_alpha, s2, options, num, res);
   return res;
 }
 
