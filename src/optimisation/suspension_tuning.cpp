@@ -159,9 +159,23 @@ class LogCentralDiffCost final : public ceres::CostFunction {
 
 }  // namespace
 
-LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals, int num_residuals,
-                                              const std::vector<BoundedParameter>& parameters,
-                                              const LogLeastSquaresOptions& options, const CheapResiduals* cheap) {
+namespace {
+
+// options.cancel, polled after every iteration: SOLVER_ABORT stops Ceres at once.
+struct CancelCallback : ceres::IterationCallback {
+  const std::function<bool()>* cancel = nullptr;
+  bool cancelled = false;
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    if (!cancelled && (*cancel)()) cancelled = true;
+    return cancelled ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
+  }
+};
+
+// The start point p0 (each initial value clamped into its bounds) and the names and
+// bounds into res, after the inputs are checked.
+std::vector<double> StartPoint(int num_residuals, const std::vector<BoundedParameter>& parameters,
+                               const LogLeastSquaresOptions& options, const CheapResiduals* cheap,
+                               LogLeastSquaresResult& res) {
   if (cheap && cheap->rows.size() != static_cast<std::size_t>(num_residuals))
     throw ConfigError("tuning: the cheap-row mask has " + std::to_string(cheap->rows.size()) + " entries for " +
                       std::to_string(num_residuals) + " residuals");
@@ -169,7 +183,6 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
   if (num_residuals < 1) throw ConfigError("tuning: no residuals");
   if (!(options.log_step > 0.0 && options.log_step < 0.5))
     throw ConfigError("tuning: finite-difference step " + std::to_string(options.log_step) + " must be in (0, 0.5)");
-  LogLeastSquaresResult res;
   std::vector<double> p0;
   for (const auto& q : parameters) {
     if (!(q.lower > 0.0) || !(q.upper >= q.lower) || !std::isfinite(q.upper))
@@ -184,37 +197,11 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
     res.upper.push_back(q.upper);
   }
   res.initial = p0;
-  const std::size_t n = p0.size();
+  return p0;
+}
 
-  int count = 0, cheap_count = 0;
-  std::vector<double> x(n, 0.0), lo(n), hi(n);
-  ceres::Problem problem;
-  auto* cost = new LogCentralDiffCost(residuals, num_residuals, p0, options.log_step, options.central_differences, cheap,
-                                      &count, &cheap_count);
-  std::vector<double*> blocks;
-  for (auto& xj : x) blocks.push_back(&xj);
-  problem.AddResidualBlock(cost, nullptr, blocks);
-  std::vector<bool> held(n, false);
-  for (std::size_t j = 0; j < n; ++j) {
-    lo[j] = std::log(parameters[j].lower / p0[j]);
-    hi[j] = std::log(parameters[j].upper / p0[j]);
-    if (hi[j] - lo[j] < 1e-12) {  // a degenerate box pins the parameter
-      problem.SetParameterBlockConstant(&x[j]);
-      held[j] = true;
-    } else {
-      problem.SetParameterLowerBound(&x[j], 0, lo[j]);
-      problem.SetParameterUpperBound(&x[j], 0, hi[j]);
-    }
-  }
-
-  res.initial_residuals.assign(static_cast<std::size_t>(num_residuals), 0.0);
-  ++count;
-  if (!residuals(p0, res.initial_residuals))
-    throw NumericalError("tuning: the objective cannot be evaluated at the start point");
-  for (double r : res.initial_residuals)
-    if (!std::isfinite(r)) throw NumericalError("tuning: the objective is not finite at the start point");
-  for (double r : res.initial_residuals) res.initial_cost += 0.5 * r * r;
-
+// Levenberg-Marquardt in x = ln(p/p0), with the choices explained here.
+ceres::Solver::Options SolverOptions(const LogLeastSquaresOptions& options) {
   ceres::Solver::Options so;
   so.minimizer_type = ceres::TRUST_REGION;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -247,70 +234,70 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
   so.jacobi_scaling = false;
   so.min_lm_diagonal = 1.0;
   so.max_lm_diagonal = 1.0;
+  return so;
+}
 
-  // Active set on top of Ceres' bounds. Ceres projects the unconstrained LM step onto
-  // the box, which crawls (tiny trust-region ratios) when a bound is active and the
-  // parameters are coupled; so after each solve, every free parameter at a bound whose
-  // cost gradient points out of the box is held there and the rest is re-solved, until
-  // no new parameter is held (at most n + 1 solves; those after the first start at
-  // the previous optimum).
-  // options.cancel, polled after every iteration: SOLVER_ABORT stops Ceres at once.
-  struct CancelCallback : ceres::IterationCallback {
-    const std::function<bool()>* cancel = nullptr;
-    bool cancelled = false;
-    ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
-      if (!cancelled && (*cancel)()) cancelled = true;
-      return cancelled ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
-    }
-  } cancel_callback;
-  cancel_callback.cancel = &options.cancel;
-  if (options.cancel) so.callbacks.push_back(&cancel_callback);
-  // The first trust region from the gradient g = J' r at the start: with the LM
-  // diagonal fixed at 1 the step is about R g for small J, so R = first_step / |g|_inf
-  // makes the first step first_step long in the most sensitive ln p (a fixed R would
-  // crawl for a flat objective and jump for a steep one). This Jacobian is the one
-  // Ceres asks for first (the cost function's cache), so it costs no extra calls.
-  so.initial_trust_region_radius = options.first_step;
-  {
-    const std::size_t m = static_cast<std::size_t>(num_residuals);
-    std::vector<double> r0(m);
-    std::vector<std::vector<double>> columns(n, std::vector<double>(m, 0.0));
-    std::vector<const double*> xs(n);
-    std::vector<double*> jac(n, nullptr);
+// The first trust region from the gradient g = J' r at the start: with the LM
+// diagonal fixed at 1 the step is about R g for small J, so R = first_step / |g|_inf
+// makes the first step first_step long in the most sensitive ln p (a fixed R would
+// crawl for a flat objective and jump for a steep one). This Jacobian is the one
+// Ceres asks for first (the cost function's cache), so it costs no extra calls.
+double FirstTrustRegion(LogCentralDiffCost& cost, const std::vector<double>& x, const std::vector<bool>& held,
+                        int num_residuals, const LogLeastSquaresOptions& options, const CheapResiduals* cheap,
+                        LogLeastSquaresResult& res) {
+  const std::size_t n = x.size();
+  double radius = options.first_step;
+  const std::size_t m = static_cast<std::size_t>(num_residuals);
+  std::vector<double> r0(m);
+  std::vector<std::vector<double>> columns(n, std::vector<double>(m, 0.0));
+  std::vector<const double*> xs(n);
+  std::vector<double*> jac(n, nullptr);
+  for (std::size_t j = 0; j < n; ++j) {
+    xs[j] = &x[j];
+    if (!held[j]) jac[j] = columns[j].data();
+  }
+  if (cost.Evaluate(xs.data(), r0.data(), jac.data())) {
+    double g_max = 0.0;
     for (std::size_t j = 0; j < n; ++j) {
-      xs[j] = &x[j];
-      if (!held[j]) jac[j] = columns[j].data();
+      if (held[j]) continue;
+      double g = 0.0;
+      for (std::size_t i = 0; i < m; ++i) g += columns[j][i] * r0[i];
+      g_max = std::max(g_max, std::abs(g));
     }
-    if (cost->Evaluate(xs.data(), r0.data(), jac.data())) {
-      double g_max = 0.0;
+    if (g_max > 0.0) radius = options.first_step / g_max;
+    res.initial_jacobian = columns;
+    // Columns whose expensive rows barely respond (header comment): freeze them.
+    res.frozen_columns.assign(n, false);
+    if (cheap) {
       for (std::size_t j = 0; j < n; ++j) {
         if (held[j]) continue;
-        double g = 0.0;
-        for (std::size_t i = 0; i < m; ++i) g += columns[j][i] * r0[i];
-        g_max = std::max(g_max, std::abs(g));
+        double largest = 0.0;
+        bool any = false;
+        for (std::size_t i = 0; i < m; ++i)
+          if (!cheap->rows[i] && r0[i] != 0.0) {
+            largest = std::max(largest, std::abs(columns[j][i] / r0[i]));
+            any = true;
+          }
+        res.frozen_columns[j] = any && largest < options.frozen_column_elasticity;
       }
-      if (g_max > 0.0) so.initial_trust_region_radius = options.first_step / g_max;
-      res.initial_jacobian = columns;
-      // Columns whose expensive rows barely respond (header comment): freeze them.
-      res.frozen_columns.assign(n, false);
-      if (cheap) {
-        for (std::size_t j = 0; j < n; ++j) {
-          if (held[j]) continue;
-          double largest = 0.0;
-          bool any = false;
-          for (std::size_t i = 0; i < m; ++i)
-            if (!cheap->rows[i] && r0[i] != 0.0) {
-              largest = std::max(largest, std::abs(columns[j][i] / r0[i]));
-              any = true;
-            }
-          res.frozen_columns[j] = any && largest < options.frozen_column_elasticity;
-        }
-        cost->Freeze(res.frozen_columns, columns);
-      }
+      cost.Freeze(res.frozen_columns, columns);
     }
-    so.initial_trust_region_radius = std::clamp(so.initial_trust_region_radius, kMinFirstRadius, kMaxFirstRadius);
   }
+  return std::clamp(radius, kMinFirstRadius, kMaxFirstRadius);
+}
 
+
+// Active set on top of Ceres' bounds. Ceres projects the unconstrained LM step onto
+// the box, which crawls (tiny trust-region ratios) when a bound is active and the
+// parameters are coupled; so after each solve, every free parameter at a bound whose
+// cost gradient points out of the box is held there and the rest is re-solved, until
+// no new parameter is held (at most n + 1 solves; those after the first start at
+// the previous optimum).
+ceres::Solver::Summary ActiveSetSolve(ceres::Problem& problem, ceres::Solver::Options& so, LogCentralDiffCost& cost,
+                                      std::vector<double>& x, const std::vector<double>& lo,
+                                      const std::vector<double>& hi, std::vector<bool>& held,
+                                      const CancelCallback& cancel_callback, LogLeastSquaresResult& res) {
+  const std::size_t n = x.size();
   ceres::Solver::Summary summary;
   for (std::size_t pass = 0; pass <= n; ++pass) {
     ceres::Solve(so, &problem, &summary);
@@ -330,7 +317,7 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
       const bool at_lo = x[j] <= lo[j] + tol, at_hi = x[j] >= hi[j] - tol;
       if (!at_lo && !at_hi) continue;
       double g = 0.0;
-      if (!cost->CostGradient(x, j, &g)) continue;
+      if (!cost.CostGradient(x, j, &g)) continue;
       if ((at_lo && g > 0.0) || (at_hi && g < 0.0)) {
         x[j] = at_lo ? lo[j] : hi[j];
         problem.SetParameterBlockConstant(&x[j]);
@@ -341,6 +328,54 @@ LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals,
     if (!newly_held) break;
     if (std::all_of(held.begin(), held.end(), [](bool b) { return b; })) break;
   }
+
+  return summary;
+}
+
+}  // namespace
+
+LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals, int num_residuals,
+                                              const std::vector<BoundedParameter>& parameters,
+                                              const LogLeastSquaresOptions& options, const CheapResiduals* cheap) {
+  LogLeastSquaresResult res;
+  const std::vector<double> p0 = StartPoint(num_residuals, parameters, options, cheap, res);
+  const std::size_t n = p0.size();
+
+  int count = 0, cheap_count = 0;
+  std::vector<double> x(n, 0.0), lo(n), hi(n);
+  ceres::Problem problem;
+  auto* cost = new LogCentralDiffCost(residuals, num_residuals, p0, options.log_step, options.central_differences, cheap,
+                                      &count, &cheap_count);
+  std::vector<double*> blocks;
+  for (auto& xj : x) blocks.push_back(&xj);
+  problem.AddResidualBlock(cost, nullptr, blocks);
+  std::vector<bool> held(n, false);
+  for (std::size_t j = 0; j < n; ++j) {
+    lo[j] = std::log(parameters[j].lower / p0[j]);
+    hi[j] = std::log(parameters[j].upper / p0[j]);
+    if (hi[j] - lo[j] < 1e-12) {  // a degenerate box pins the parameter
+      problem.SetParameterBlockConstant(&x[j]);
+      held[j] = true;
+    } else {
+      problem.SetParameterLowerBound(&x[j], 0, lo[j]);
+      problem.SetParameterUpperBound(&x[j], 0, hi[j]);
+    }
+  }
+
+  res.initial_residuals.assign(static_cast<std::size_t>(num_residuals), 0.0);
+  ++count;
+  if (!residuals(p0, res.initial_residuals))
+    throw NumericalError("tuning: the objective cannot be evaluated at the start point");
+  for (double r : res.initial_residuals)
+    if (!std::isfinite(r)) throw NumericalError("tuning: the objective is not finite at the start point");
+  for (double r : res.initial_residuals) res.initial_cost += 0.5 * r * r;
+
+  ceres::Solver::Options so = SolverOptions(options);
+  CancelCallback cancel_callback;
+  cancel_callback.cancel = &options.cancel;
+  if (options.cancel) so.callbacks.push_back(&cancel_callback);
+  so.initial_trust_region_radius = FirstTrustRegion(*cost, x, held, num_residuals, options, cheap, res);
+  const ceres::Solver::Summary summary = ActiveSetSolve(problem, so, *cost, x, lo, hi, held, cancel_callback, res);
 
   res.brief_report = summary.BriefReport();
   res.converged = summary.termination_type == ceres::CONVERGENCE;
