@@ -19,10 +19,12 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr int kTerms = 10;  // Hankel's expansion to the x^-9 term (bessel.hpp)
 
 // Gaussian gridding: oversampling ratio R = 2 and kSpread grid points on each side of a
-// node; Greengard & Lee's error estimate e^{-pi kSpread (R - 1)/(R - 1/2)} is 8e-10 for 10
-// (measured against the direct sum: test_uniform_hankel_sum.cpp), 1e4 times below the
-// wavenumber quadrature's tolerance (1e-6 of its scale).
-constexpr int kSpread = 10;
+// node; Greengard & Lee's error estimate e^{-pi kSpread (R - 1)/(R - 1/2)} is 5e-8 for 8
+// (8e-10 for 10, 4e-7 for 7). Measured against the direct sum (test_uniform_hankel_sum.cpp,
+// relative to the summed terms' scale): 1.6e-9 for 8, 600 times below the wavenumber
+// quadrature's tolerance (1e-6 of its scale); 2.6e-11 for 10 (the value before
+// kLayeredMethodVersion 5, with 25 % more spreading work); 1.4e-8 for 7 (only 70 times below).
+constexpr int kSpread = 8;
 constexpr double kOversampling = 2.0;
 // A term m of the expansion is dropped for a node where a_m (k r_a)^-m, relative to the
 // leading term 1, is below this (the expansion itself stops at 1e-9 relative at x = 12).

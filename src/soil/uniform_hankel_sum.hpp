@@ -18,8 +18,8 @@
 // nodes (k_j r_a < 12), and blocks too small for the transform to pay, are summed
 // directly (the series, or the expansion with phasors recurred along r).
 //
-// Accuracy: the transform's error is below 1e-10 of sum_j |c_j| min(1, (k_j r)^-1/2) (the
-// scale of the summed terms; kSpread in the .cpp), far below the quadrature tolerance of the Green's function
+// Accuracy: the transform's error is below 5e-9 of sum_j |c_j| min(1, (k_j r)^-1/2) (the
+// scale of the summed terms; measured 1.6e-9; kSpread in the .cpp), far below the quadrature tolerance of the Green's function
 // (1e-6 of its scale); tested against the direct sum (test_greens_function.cpp).
 #pragma once
 

@@ -84,14 +84,17 @@ namespace railvib::soil {
 /// and of the screening's transfers (homogeneous keys do not carry it): 2 the trapped poles
 /// in the split; 3 the remainder interpolant (remainder_interpolant.hpp); 4 the table's
 /// Hankel sums by transform (uniform_hankel_sum.hpp) and the moving loads' q-integrals at
-/// both rail seats on shared panels (changes within the quadrature tolerance).
-inline constexpr int kLayeredMethodVersion = 4;
+/// both rail seats on shared panels (changes within the quadrature tolerance); 5 the
+/// transform's Gaussian spreading over 8 grid points a side instead of 10 (its error 1.6e-9
+/// instead of 2.6e-11 of the summed terms).
+inline constexpr int kLayeredMethodVersion = 5;
 
 /// Version of a half-space's table method, in the same cache keys (homogeneous soils):
 /// 1 (unversioned keys) the Hankel sums of the table summed directly; 2 those sums by
 /// transform (uniform_hankel_sum.hpp), as for a layered soil since its method 4
-/// (changes within the quadrature tolerance: PPV by < 1e-10, docs/ground-transfer.md).
-inline constexpr int kHalfSpaceMethodVersion = 2;
+/// (changes within the quadrature tolerance: PPV by < 1e-10, docs/ground-transfer.md); 3 the
+/// transform's spreading over 8 grid points a side (as kLayeredMethodVersion 5).
+inline constexpr int kHalfSpaceMethodVersion = 3;
 
 /// Numerical controls of the wavenumber integral (see the file comment for their role).
 struct GreensOptions {

@@ -36,13 +36,16 @@ TEST_CASE("Uniform Hankel sum: the transform equals the direct sum", "[soil][gre
   std::mt19937 rng(12);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   // The transform's error relative to the terms' scale: Greengard & Lee's estimate for
-  // 10 grid points a side at oversampling 2 is about 8e-10; measured 1.8e-11 (these cases).
-  constexpr double kTol = 1e-10;
+  // 8 grid points a side at oversampling 2 is about 5e-8; measured 1.6e-9 (these cases,
+  // and a 100 Hz table row's nodes and spacing), so this bound holds the error 200 times
+  // below the quadrature's tolerance 1e-6 [-].
+  constexpr double kTol = 5e-9;
   struct Case {
     double k_max, r0, dr;
     std::size_t rows;
   };
-  for (const Case& cs : {Case{20.0, 0.5, 0.04, 6000}, Case{3.0, 30.5, 0.3, 900}, Case{60.0, 0.5, 0.011, 2500}}) {
+  for (const Case& cs : {Case{20.0, 0.5, 0.04, 6000}, Case{3.0, 30.5, 0.3, 900}, Case{60.0, 0.5, 0.011, 2500},
+                        Case{15.8, 0.5, 0.041, 6100}}) {
     std::vector<double> k;
     std::vector<Complex> c;
     const int panels = 300;
