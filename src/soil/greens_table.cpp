@@ -173,7 +173,12 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
   d->offset.resize(nf);
   d->phase_rate.resize(nf);
   const SoilLayerParams& slow = SlowestMaterial(soil);
-  const double ppw = grid.points_per_wavelength * (soil.layers.empty() ? 1.0 : 2.0);
+  // A layered soil's full G keeps its trapped modes, whose phase is not the reference's:
+  // twice the density. Its remainder has none (they are in the split) and runs at the
+  // body waves' k_S, as a half-space's does: the given density (since kLayeredMethodVersion 6;
+  // converged: test_layered_transfer.cpp, docs/ground-transfer.md).
+  const bool full_layered = !soil.layers.empty() && grid.part == GreensPart::kFull;
+  const double ppw = grid.points_per_wavelength * (full_layered ? 2.0 : 1.0);
   const double c_r = std::sqrt(ShearModulus(slow) / slow.density) /
                      RayleighSlownessRatio(slow.poisson_ratio);
   const double c_s_max = [&] {

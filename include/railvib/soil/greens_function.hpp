@@ -86,8 +86,10 @@ namespace railvib::soil {
 /// Hankel sums by transform (uniform_hankel_sum.hpp) and the moving loads' q-integrals at
 /// both rail seats on shared panels (changes within the quadrature tolerance); 5 the
 /// transform's Gaussian spreading over 8 grid points a side instead of 10 (its error 1.6e-9
-/// instead of 2.6e-11 of the summed terms).
-inline constexpr int kLayeredMethodVersion = 5;
+/// instead of 2.6e-11 of the summed terms); 6 the remainder table at the given
+/// points_per_wavelength (12 per Rayleigh wavelength of the slowest material) instead of
+/// twice that (PPV changes by 2e-5, docs/ground-transfer.md).
+inline constexpr int kLayeredMethodVersion = 6;
 
 /// Version of a half-space's table method, in the same cache keys (homogeneous soils):
 /// 1 (unversioned keys) the Hankel sums of the table summed directly; 2 those sums by

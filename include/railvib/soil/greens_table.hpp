@@ -11,8 +11,8 @@
 // distances are uniform,
 // r_i = r_min + i dr_k, i = 0 .. n_k-1, r_{n_k-1} >= r_max, with
 // dr_k = min(max_spacing_m, lambda_R(f_k) / points_per_wavelength) (lambda_R of the slowest
-// material; doubled density for layered soils, whose far-field wavenumber is not known
-// in closed form). The table stores A(r) = r G(r) e^{+i Re(k_R) r}, which is smooth in r
+// material; doubled density for a layered soil's full G, whose trapped modes do not run
+// at the reference wavenumber; not for its remainder, which holds no modes). The table stores A(r) = r G(r) e^{+i Re(k_R) r}, which is smooth in r
 // (the 1/r near field and the Rayleigh phase are removed), and G is recovered by 4-point
 // (cubic) Lagrange interpolation of A. With the defaults the interpolation error is below
 // about 1e-4 |G| (tested in test_greens_table.cpp).

@@ -290,3 +290,50 @@ TEST_CASE("Layered remainder interpolant equals the direct remainder at random w
     }
   }
 }
+
+TEST_CASE("Layered remainder table: 12 rows per Rayleigh wavelength converge the ring transfer",
+          "[soil][layered][transfer][convergence]") {
+  // The dynamic lines sum the remainder table G_h over the sleepers (FloquetRing). Its
+  // rows are 12 per Rayleigh wavelength of the slowest material (GroundTransferSettings::
+  // points_per_wavelength, as for a half-space: the trapped modes are in the split, and
+  // what remains runs at the body waves' k_S); before kLayeredMethodVersion 6 a layered
+  // soil's table had twice as many. Against a table of 48 rows per wavelength, on the
+  // layered test site's soil, at the screening's receivers and across its band.
+  const SoilParams soil = test::SoftOverStiff();
+  const TrackFootprint track{0.6, 1.435};
+  const double df = 2.5;
+  const std::size_t n = 41;  // to 100 Hz
+  GroundTransferSettings coarse, fine;
+  coarse.max_receiver_distance_m = fine.max_receiver_distance_m = 100.0;
+  fine.points_per_wavelength = 4.0 * coarse.points_per_wavelength;
+  REQUIRE(coarse.points_per_wavelength == 12.0);
+  const GroundTransfer a(soil, track, df, n, coarse), b(soil, track, df, n, fine);
+  // Cubic interpolation of an e^{-i k_S r} wave at 12 points per Rayleigh wavelength errs
+  // by up to (2 pi / 12)^4 / 24 * 9/16 = 2e-3 of it, and G_h is a part of W only: measured
+  // at most 1.1e-4 of the bin's peak |W| (INFO), and the screening's PPV on the test site
+  // moves by 2e-5 (docs/ground-transfer.md). Bound [-]:
+  constexpr double kTol = 5e-4;
+  // Where W is damped away (100 Hz at 40 and 100 m: the bin's peak is 1e-8 and 3e-9 of the
+  // band's at that distance on this soil, and the change 1 % and 2 % of it) the bin's
+  // peak is replaced by this share of the band's peak |W|, which is what a time history
+  // sums (measured changes there: 1e-10 of the band's peak) [-].
+  constexpr double kBandFloor = 1e-3;
+  constexpr int kRing = 256;
+  const std::vector<std::size_t> bins = {2, 8, 20, 40};
+  for (double d : {10.0, 40.0, 100.0}) {
+    std::vector<double> peak, diff;
+    for (std::size_t k : bins) {
+      std::vector<Complex> wa(kRing), wb(kRing);
+      a.FloquetRing(k, d, -kPi / track.sleeper_spacing, wa);
+      b.FloquetRing(k, d, -kPi / track.sleeper_spacing, wb);
+      peak.push_back(MaxAbs(wb));
+      diff.push_back(MaxAbsDiff(wa, wb));
+    }
+    const double band_peak = *std::max_element(peak.begin(), peak.end());
+    for (std::size_t i = 0; i < bins.size(); ++i) {
+      INFO("d = " << d << " m, f = " << df * bins[i] << " Hz: change " << diff[i] / peak[i] << " of the bin's peak |W|, "
+                  << diff[i] / band_peak << " of the band's; the bin's peak " << peak[i] / band_peak << " of the band's");
+      CHECK(diff[i] < kTol * std::max(peak[i], kBandFloor * band_peak));
+    }
+  }
+}
