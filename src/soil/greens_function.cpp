@@ -854,13 +854,26 @@ void GreensFunction::EvaluateUniform(double omega, double r0, double dr, std::sp
   }
   const auto f = impl_->MakeFrequency(impl_->EffectiveOmega(omega));
   // Blocks of rows, each with a plan for its own [r_min, r_max]: the panel count scales
-  // with r_max, so near rows do not pay for the far ones.
+  // with r_max (the panel width) and with the cutoff at r_min, so near rows do not pay for
+  // the far ones. The blocks double in distance (r_b ~ 2 r_a, at least kRowsPerBlockMin
+  // rows; the transform's blocks of uniform_hankel_sum.hpp are the same), so that the
+  // nodes of a block grow with its distance: a block of a fixed share of the rows (8 of
+  // them before method versions 7 / 4) gave its nearest rows the nodes of its farthest,
+  // summed directly at the near rows (k r < 12) or spread by the transform. The layered
+  // test site's table: 32 % less CPU time (docs/ground-transfer.md).
   constexpr std::size_t kRowsPerBlockMin = 24;
-  constexpr std::size_t kMaxBlocks = 8;
-  const std::size_t num_blocks = std::clamp<std::size_t>(n / kRowsPerBlockMin, 1, kMaxBlocks);
   const auto set = impl_->MakePanelSet(f, r0, r0 + static_cast<double>(n - 1) * dr);
-  for (std::size_t b = 0; b < num_blocks; ++b) {
-    const std::size_t i0 = n * b / num_blocks, i1 = n * (b + 1) / num_blocks;
+  std::vector<std::size_t> block_row = {0};  // first row of each block, then n
+  for (;;) {
+    const std::size_t a = block_row.back();
+    const double r_a = r0 + static_cast<double>(a) * dr;
+    const std::size_t b = a + std::max<std::size_t>(kRowsPerBlockMin, static_cast<std::size_t>(std::ceil(r_a / dr)));
+    if (b + kRowsPerBlockMin > n) break;  // the rest joins this block
+    block_row.push_back(b);
+  }
+  block_row.push_back(n);
+  for (std::size_t b = 0; b + 1 < block_row.size(); ++b) {
+    const std::size_t i0 = block_row[b], i1 = block_row[b + 1];
     const double rb0 = r0 + static_cast<double>(i0) * dr;
     const double rb1 = r0 + static_cast<double>(i1 - 1) * dr;
     const Plan plan = impl_->MakePlan(f, set, rb0, rb1);

@@ -45,9 +45,10 @@
 //       -h(K) K J1(K r)/r - K h'(K) J0(K r)/r^2 (for K r >= 12), and K is raised (x1.25
 //       from min_cutoff_over_ks * Re k_S) until the estimated remaining tail error is
 //       <= rel_tol * scale at the smallest distance.
-//   The uniform-grid path splits the distances into blocks with their own K and panel
-//   width, and recurs e^{i k r} along r (J0 by its Hankel expansion for k r >= 12); for a
-//   layered soil the expansion's sums go by non-uniform FFTs (uniform_hankel_sum.hpp).
+//   The uniform-grid path splits the distances into blocks that double in distance, each
+//   with its own K and panel width, and recurs e^{i k r} along r (J0 by its Hankel
+//   expansion for k r >= 12); the expansion's sums go by non-uniform FFTs
+//   (uniform_hankel_sum.hpp).
 //   For layered soils the trapped surface-wave poles (dispersive: found at each frequency
 //   by the search of layered_poles.hpp, Newton on 1/g at complex k, residues by circle
 //   integrals) are subtracted the same way; poles the search leaves (modes at cut-off,
@@ -88,15 +89,17 @@ namespace railvib::soil {
 /// transform's Gaussian spreading over 8 grid points a side instead of 10 (its error 1.6e-9
 /// instead of 2.6e-11 of the summed terms); 6 the remainder table at the given
 /// points_per_wavelength (12 per Rayleigh wavelength of the slowest material) instead of
-/// twice that (PPV changes by 2e-5, docs/ground-transfer.md).
-inline constexpr int kLayeredMethodVersion = 6;
+/// twice that (PPV changes by 2e-5, docs/ground-transfer.md); 7 the uniform-grid
+/// evaluation's plans on blocks of rows that double in distance (was 8 equal blocks).
+inline constexpr int kLayeredMethodVersion = 7;
 
 /// Version of a half-space's table method, in the same cache keys (homogeneous soils):
 /// 1 (unversioned keys) the Hankel sums of the table summed directly; 2 those sums by
 /// transform (uniform_hankel_sum.hpp), as for a layered soil since its method 4
 /// (changes within the quadrature tolerance: PPV by < 1e-10, docs/ground-transfer.md); 3 the
-/// transform's spreading over 8 grid points a side (as kLayeredMethodVersion 5).
-inline constexpr int kHalfSpaceMethodVersion = 3;
+/// transform's spreading over 8 grid points a side (as kLayeredMethodVersion 5); 4 the
+/// plans on blocks that double in distance (as kLayeredMethodVersion 7).
+inline constexpr int kHalfSpaceMethodVersion = 4;
 
 /// Numerical controls of the wavenumber integral (see the file comment for their role).
 struct GreensOptions {

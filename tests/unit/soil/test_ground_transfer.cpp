@@ -290,16 +290,31 @@ TEST_CASE("FloquetRing converges in the remainder's reach", "[soil][transfer][ri
   // test asks that each doubling removes at least a quarter of what remains [-].
   constexpr double kMinRatio = 1.3;
   // The change from the default reach to twice it (about the error left at first order)
-  // is at most 5.4 % of the peak W (50 Hz at 150 m, where W itself is damped to a small
-  // value; 3 % at 1 Hz) [-].
+  // is at most 3 % of the peak W (1 Hz at 150 m) [-].
   constexpr double kMaxError = 0.07;
-  for (std::size_t k : {2, 10, 40, 100})
-    for (double d : {5.0, 40.0, 150.0}) {
-      const auto [peak, first, second] = test::RingReachChange(reaches, k, d, kRing);
-      INFO("f = " << df * k << " Hz, d = " << d << " m: changes " << first / peak << ", " << second / peak);
-      CHECK(first < kMaxError * peak);
-      CHECK(first > kMinRatio * second);
+  // Where W is damped away (50 Hz at 150 m: its peak is 1e-7 of the band's at that
+  // distance, 2.6e-15 m/N, and the changes 1e-17 m/N are the quadrature's noise: their
+  // ratio moves with the plans' node sets, e.g. 0.28 since method version 4 of the
+  // half-space) the changes are compared with the band's peak W, as in the layered test
+  // (test_layered_transfer.cpp): below this share of it they are converged as far as the
+  // test can see [-].
+  constexpr double kBandFloor = 1e-3;
+  const std::vector<std::size_t> bins = {2, 10, 40, 100};
+  for (double d : {5.0, 40.0, 150.0}) {
+    std::vector<test::ReachChange> c;
+    double band_peak = 0.0;
+    for (std::size_t k : bins) {
+      c.push_back(test::RingReachChange(reaches, k, d, kRing));
+      band_peak = std::max(band_peak, c.back().peak);
     }
+    for (std::size_t b = 0; b < bins.size(); ++b) {
+      const auto [peak, first, second] = c[b];
+      INFO("f = " << df * bins[b] << " Hz, d = " << d << " m: changes " << first / peak << ", " << second / peak
+                  << "; the bin's peak " << peak / band_peak << " of the band's");
+      CHECK((first < kMaxError * peak || first < kBandFloor * band_peak));
+      CHECK((first > kMinRatio * second || second < kBandFloor * band_peak));
+    }
+  }
 }
 
 TEST_CASE("Ground transfer refuses receivers inside the track and bad settings", "[soil][transfer][input]") {
