@@ -89,15 +89,16 @@ void BM_GreensTableLookup(benchmark::State& state) {
 }
 BENCHMARK(BM_GreensTableLookup)->Unit(benchmark::kMicrosecond);
 
-// One row of the layered site's remainder table at the top frequency, 100 Hz: its 6000
-// distances (0.5-250 m at the table's step, c_R / (24 f)) by the Hankel sums of
+// One row of the layered site's remainder table at the top frequency, 100 Hz: its 3000
+// distances (0.5-250 m at the table's step, c_R / (12 f) since kLayeredMethodVersion 6;
+// c_R / (24 f) before) by the Hankel sums of
 // EvaluateUniform (the transform of uniform_hankel_sum.hpp), the inner loop of the
 // layered cold run's table. The remainder interpolant of the frequency is rebuilt each
 // time (EvaluateUniform drops it), as in a table build.
 void BM_LayeredRemainderRow(benchmark::State& state) {
   const GreensFunction g(io::LoadSite("mevergnies_layered").soil);
   const double f = static_cast<double>(state.range(0));
-  const double dr = 98.0 / f / 24.0;
+  const double dr = 98.0 / f / 12.0;
   std::vector<Complex> out(static_cast<std::size_t>(250.0 / dr));
   for (auto _ : state) {
     g.EvaluateUniform(2.0 * 3.141592653589793 * f, 0.5, dr, out, GreensPart::kRemainder);
