@@ -63,7 +63,11 @@ foreach(dir IN LISTS subsystems)
       railvib_glue_target(test_${sub} ${pch})
       # --warn NoTests: a test whose name ctest cannot pass back to Catch (a name with a
       # ';', which catch_discover_tests cuts there) fails instead of running nothing.
-      catch_discover_tests(test_${sub} TEST_PREFIX "${sub}/" EXTRA_ARGS --warn NoTests PROPERTIES LABELS "unit;${sub}")
+      # The label `unit`; the subsystem's label is added by name after discovery
+      # (tests/slow_tests.cmake, from the list TEST_LIST names): a list value in PROPERTIES
+      # reaches the generated file unquoted ("LABELS unit soil"), which sets `unit` only.
+      catch_discover_tests(test_${sub} TEST_PREFIX "${sub}/" EXTRA_ARGS --warn NoTests TEST_LIST railvib_tests_${sub}
+                           PROPERTIES LABELS unit)
     endif()
   endif()
 endforeach()

@@ -1,5 +1,6 @@
-# Included by ctest after the tests are discovered (tests/CMakeLists.txt): adds the label
-# `slow` to the slowest unit tests (ctest ignores a name that no longer exists: a renamed
+# Included by ctest after the tests are discovered (tests/CMakeLists.txt): gives every
+# discovered test its subsystem's label (below), and adds the label `slow` to the slowest
+# unit tests (ctest ignores a name that no longer exists: a renamed
 # test drops out of this list). Their labels are rewritten whole: unit, the subsystem (the
 # name's prefix, as catch_discover_tests gives it) and slow.
 set(railvib_slow_tests
@@ -39,6 +40,17 @@ set(railvib_slow_tests
   "comparison/Verify vs screening: with a small unevenness the nonlinear run reduces to the linear model"
   "comparison/Verify vs screening: moving constant axle loads agree in PPV and band levels"
   "cli/verify reports the flexible section apart from the transitions, the static state, and skips the screening with --no-compare")
+# Every discovered test's labels: unit and its subsystem (catch_discover_tests sets unit
+# only; its TEST_LIST variables railvib_tests_<subsystem> hold the names).
+get_cmake_property(railvib_all_variables VARIABLES)
+foreach(v IN LISTS railvib_all_variables)
+  if(v MATCHES "^railvib_tests_(.+)$")
+    set(sub ${CMAKE_MATCH_1})
+    foreach(t IN LISTS ${v})
+      set_tests_properties("${t}" PROPERTIES LABELS "unit;${sub}")
+    endforeach()
+  endif()
+endforeach()
 # COST: with no timings of an earlier run (a fresh clone), ctest -j starts the tests in
 # descending COST, so the slow ones start first instead of leaving one core busy at the end.
 foreach(t IN LISTS railvib_slow_tests)
