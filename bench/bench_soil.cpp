@@ -47,7 +47,7 @@ std::string BenchCacheDir() {
 }
 
 void BM_GreensTableCold(benchmark::State& state) {
-  GreensTableOptions o;
+  GreensTableSettings o;
   o.use_memory_cache = false;
   o.use_disk_cache = false;
   o.num_threads = static_cast<unsigned>(state.range(0));
@@ -62,7 +62,7 @@ void BM_GreensTableCold(benchmark::State& state) {
 BENCHMARK(BM_GreensTableCold)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 void BM_GreensTableDiskCache(benchmark::State& state) {
-  GreensTableOptions o;
+  GreensTableSettings o;
   o.use_memory_cache = false;
   o.store = std::make_shared<const railvib::io::DirectoryStore>(BenchCacheDir());
   { const GreensTable warm(Mevergnies(), ScreeningGrid(), {}, o); }  // make sure the file exists
@@ -75,7 +75,7 @@ void BM_GreensTableDiskCache(benchmark::State& state) {
 BENCHMARK(BM_GreensTableDiskCache)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_GreensTableLookup(benchmark::State& state) {
-  GreensTableOptions o;
+  GreensTableSettings o;
   o.store = std::make_shared<const railvib::io::DirectoryStore>(BenchCacheDir());
   const GreensTable t(Mevergnies(), ScreeningGrid(), {}, o);
   std::vector<double> r;

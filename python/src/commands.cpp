@@ -138,7 +138,7 @@ py::dict Greens(py::handle site_arg, py::handle r_arg, py::handle f, bool impuls
     }
     if (time) {  // no cancel hook inside: Ctrl-C takes effect when the responses are done
       const auto num_freqs = static_cast<std::size_t>(std::ceil(time_fmax / time_df - 1e-9)) + 1;
-      soil::TimeResponseOptions topt;
+      soil::TimeResponseSettings topt;
       topt.taper_fraction = taper;
       resp = soil::SurfaceTimeResponses(g, r, time_df, num_freqs, topt);
     }
@@ -167,7 +167,7 @@ py::dict Greens(py::handle site_arg, py::handle r_arg, py::handle f, bool impuls
 
 py::dict FitAttenuation(py::handle d_arg, py::handle y_arg, const std::string& model, py::object n_fixed, double d_ref,
                         const std::string& loss, double loss_scale, double confidence) {
-  optimisation::AttenuationFitOptions fo;
+  optimisation::AttenuationFitSettings fo;
   fo.model = optimisation::ParseAttenuationModel(model);
   fo.reference_distance = d_ref;
   fo.loss = optimisation::ParseFitLoss(loss);

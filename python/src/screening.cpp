@@ -189,8 +189,8 @@ py::dict CostDict(const screening::CostEstimate& e) {
 
 // The CLI's --assess, --criteria and --passages from run()'s assess (criteria specs, a
 // list or comma-separated), criteria (criteria files, a path or a list) and passages.
-study::AssessOptions AssessOptionsOf(py::handle assess, py::handle criteria, py::handle passages) {
-  study::AssessOptions o;
+study::AssessSettings AssessOptionsOf(py::handle assess, py::handle criteria, py::handle passages) {
+  study::AssessSettings o;
   const auto strings = [](const char* what, py::handle v, bool split) {
     std::vector<std::string> out;
     if (v.is_none()) return out;
@@ -223,7 +223,7 @@ study::AssessOptions AssessOptionsOf(py::handle assess, py::handle criteria, py:
 }
 
 // The CLI's plan of the criteria, its messages naming run()'s keywords, not the CLI's flags.
-study::AssessmentPlan PlanOf(const study::AssessOptions& o) {
+study::AssessmentPlan PlanOf(const study::AssessSettings& o) {
   try {
     return study::PlanAssessment(o);
   } catch (const ConfigError& e) {
@@ -308,7 +308,7 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
     o.result = s.screen->Run(o.vehicle, sc);
     study::CompleteRealisations(*s.screen, sc, realisations, out->plan.get(), o);
     if (fit) {
-      optimisation::AttenuationFitOptions fo;
+      optimisation::AttenuationFitSettings fo;
       fo.reference_distance = 10.0;
       std::vector<double> ppv;
       for (const auto& st : o.ppv_stats) ppv.push_back(st.mean);

@@ -49,9 +49,9 @@ class ScreeningRef {
 
 /// The CLI's --assess, --criteria and --passages from the keywords assess (criteria specs,
 /// a list or comma-separated), criteria (files) and passages (screening.cpp).
-study::AssessOptions AssessOptionsOf(py::handle assess, py::handle criteria, py::handle passages);
+study::AssessSettings AssessOptionsOf(py::handle assess, py::handle criteria, py::handle passages);
 /// The CLI's plan of the criteria, its messages naming the keywords, not the CLI's flags.
-study::AssessmentPlan PlanOf(const study::AssessOptions& o);
+study::AssessmentPlan PlanOf(const study::AssessSettings& o);
 
 inline ScreeningRef ScreeningOf(py::handle site_or_screening, py::handle preset = py::none(),
                                 py::handle overrides = py::none()) {

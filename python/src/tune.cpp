@@ -256,7 +256,7 @@ std::shared_ptr<TuneResult> Tune(py::handle vehicle_arg, py::handle site_arg, py
   out->indicator = screening::IndicatorName(setup.indicator);
 
   Interrupt interrupt(progress);
-  opt::LogLeastSquaresOptions lo;
+  opt::LogLeastSquaresSettings lo;
   lo.max_iterations = max_iterations;
   lo.log_step = step;
   lo.verbose = verbose;
@@ -458,7 +458,7 @@ void RegisterTune(py::module_& m) {
         py::arg("vehicle_class") = "auto", py::arg("car_body_hz") = py::none(), py::arg("bogie_max_hz") = py::none(),
         py::arg("max_secondary_deflection_m") = py::none(), py::arg("penalty_weight") = py::none(),
         py::arg("indicator") = "band-max", py::arg("bands") = "8:80", py::arg("excitation") = "full",
-        py::arg("max_iterations") = opt::LogLeastSquaresOptions{}.max_iterations, py::arg("step") = opt::kDefaultLogStep,
+        py::arg("max_iterations") = opt::LogLeastSquaresSettings{}.max_iterations, py::arg("step") = opt::kDefaultLogStep,
         py::arg("verbose") = false, py::arg("verify") = false, py::arg("progress") = py::none(),
         py::arg("screening") = py::none(), py::arg("screening_overrides") = py::none(),
         "`railvib tune`: suspension tuning for low ground vibration (optimisation/vehicle_tuning.hpp). Minimises "

@@ -410,7 +410,7 @@ std::function<void(const std::string&, double)> StageProgress(std::string prefix
   };
 }
 
-void AddAssessOptions(CLI::App* cmd, AssessOptions& o) {
+void AddAssessOptions(CLI::App* cmd, AssessSettings& o) {
   cmd->add_option("--assess", o.criteria_specs,
                   "assess each receiver against criteria, comma-separated: ns8176:CLASS (v_w,95, class A-D), "
                   "din4150-2:CATEGORY:day|night (KB_Fmax, KB_FTr; needs --passages), din4150-3:BUILDING (PPV "

@@ -180,6 +180,6 @@ std::function<void(const std::string&, double)> StageProgress(std::string prefix
 std::string CaseHeader(const io::VehicleParams& v, const io::SiteParams& s);
 
 /// --assess, --criteria and --passages of `screen` and `verify` (screen_assessment.hpp).
-void AddAssessOptions(CLI::App* cmd, AssessOptions& o);
+void AddAssessOptions(CLI::App* cmd, AssessSettings& o);
 
 }  // namespace railvib::cli

@@ -41,7 +41,7 @@ namespace fs = std::filesystem;
 struct AssessCliOptions {
   CaseOptions c;
   ScreeningOptions screening;
-  AssessOptions assess;
+  AssessSettings assess;
   std::string uncertainty;
   std::string method{"lhs"};
   long long samples{100};

@@ -106,7 +106,7 @@ std::vector<Group> ReadGroups(const FitOptions& o) {
 }
 
 void RunFit(FitOptions o) {
-  optimisation::AttenuationFitOptions fo;
+  optimisation::AttenuationFitSettings fo;
   fo.model = optimisation::ParseAttenuationModel(o.model);
   fo.reference_distance = o.d_ref;
   fo.loss = optimisation::ParseFitLoss(o.loss);

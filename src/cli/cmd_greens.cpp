@@ -157,7 +157,7 @@ void RegisterGreens(CLI::App& app) {
         throw ConfigError("--time-fmax / --time-df = " + std::to_string(o.time_fmax / o.time_df) +
                           " frequencies is outside the allowed range [1, 1048576]: raise --time-df or lower --time-fmax");
       const auto num_freqs = static_cast<std::size_t>(std::ceil(o.time_fmax / o.time_df - 1e-9)) + 1;
-      soil::TimeResponseOptions topt;
+      soil::TimeResponseSettings topt;
       topt.taper_fraction = o.taper;
       resp = soil::SurfaceTimeResponses(g, r, o.time_df, num_freqs, topt);
       for (std::size_t j = 0; j < r.size(); ++j)

@@ -65,7 +65,7 @@ struct ScreenOptions {
   // The options that a case list replaces: given together with --cases, an error.
   std::vector<const CLI::Option*> case_options;
   std::string bands{"8:80"};
-  AssessOptions assess;
+  AssessSettings assess;
 };
 
 // Above these, the estimate is printed on stderr before the run starts.
@@ -317,7 +317,7 @@ std::vector<CaseOutcome> RunCases(const ScreenOptions& o, const ScreenInputs& in
 
 // --fit: PPV(d) = A (d/10 m)^-n per case, in log space (optimisation/attenuation_fit.hpp).
 void FitAttenuations(const std::vector<double>& distances, std::vector<CaseOutcome>& outcomes) {
-  optimisation::AttenuationFitOptions fo;
+  optimisation::AttenuationFitSettings fo;
   fo.reference_distance = 10.0;
   for (auto& out : outcomes) {
     std::vector<double> ppv;

@@ -73,7 +73,7 @@ struct TuneOptions {
   std::string indicator{"band-max"};
   std::string bands{"8:80"};
   std::string excitation{"full"};
-  int max_iterations = opt::LogLeastSquaresOptions{}.max_iterations;
+  int max_iterations = opt::LogLeastSquaresSettings{}.max_iterations;
   double step = opt::kDefaultLogStep;
   std::string out;
   bool force = false;
@@ -194,7 +194,7 @@ struct TunePlan {
   opt::TuningSetup setup;
   opt::VehicleClass vclass{};
   std::vector<std::pair<double, double>> bounds;
-  opt::LogLeastSquaresOptions lo;
+  opt::LogLeastSquaresSettings lo;
 };
 
 TunePlan PlanTune(const TuneOptions& o, const io::VehicleParams& vehicle) {
@@ -252,7 +252,7 @@ TunePlan PlanTune(const TuneOptions& o, const io::VehicleParams& vehicle) {
     bounds[j] = ParseRange("--bounds " + item.substr(0, eq), item.substr(eq + 1));
   }
 
-  opt::LogLeastSquaresOptions& lo = p.lo;
+  opt::LogLeastSquaresSettings& lo = p.lo;
   lo.max_iterations = o.max_iterations;
   lo.log_step = o.step;
   lo.verbose = o.verbose;

@@ -82,7 +82,7 @@ struct VerifyOptions {
   bool no_ballast_forces = false;  // the old opt-out: now the default, accepted with a note
   bool no_compare = false;
   ProfileOptions profile;
-  AssessOptions assess;
+  AssessSettings assess;
 };
 
 // ballast_forces.csv (--ballast-forces): the one-rail ballast force (Eq. 5) at every

@@ -227,7 +227,7 @@ std::string GnuplotScript(const Figure& figure, ImageFormat format, const fs::pa
   return g.str();
 }
 
-void RenderFigure(const Figure& figure, const fs::path& output, const PlotOptions& options) {
+void RenderFigure(const Figure& figure, const fs::path& output, const PlotSettings& options) {
   const ImageFormat format = ImageFormatOf(output);
   CheckFigure(figure);
   const fs::path parent = output.has_parent_path() ? output.parent_path() : fs::path(".");

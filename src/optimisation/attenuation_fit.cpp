@@ -128,7 +128,7 @@ namespace {
 // The fit's inputs checked (lengths, ranges, the model's free parameters against the
 // points and the distinct distances); returns the number of free parameters.
 int CheckFitInputs(const std::vector<double>& distances, const std::vector<double>& values,
-                   const AttenuationFitOptions& options) {
+                   const AttenuationFitSettings& options) {
   const std::size_t num = distances.size();
   if (values.size() != num)
     throw ConfigError("attenuation fit: " + std::to_string(num) + " distances but " + std::to_string(values.size()) +
@@ -172,7 +172,7 @@ int CheckFitInputs(const std::vector<double>& distances, const std::vector<doubl
   return num_free;
 }
 
-ceres::LossFunction* MakeLoss(const AttenuationFitOptions& options) {
+ceres::LossFunction* MakeLoss(const AttenuationFitSettings& options) {
   switch (options.loss) {
     case FitLoss::kNone: return nullptr;
     case FitLoss::kHuber: return new ceres::HuberLoss(options.loss_scale);
@@ -183,7 +183,7 @@ ceres::LossFunction* MakeLoss(const AttenuationFitOptions& options) {
 
 // Residuals, robust weights, s and R^2 of the fitted model, into res; returns s^2.
 double FillResiduals(const std::vector<double>& distances, const std::vector<double>& values,
-                   const AttenuationFitOptions& options, AttenuationFitResult& res) {
+                   const AttenuationFitSettings& options, AttenuationFitResult& res) {
   const std::size_t num = distances.size();
   ceres::LossFunction* loss = MakeLoss(options);
   double sum_wr2 = 0.0, sum_r2 = 0.0, mean_ly = 0.0;
@@ -216,7 +216,7 @@ double FillResiduals(const std::vector<double>& distances, const std::vector<dou
 
 // The covariance of the free parameters (scaled by s^2) and their confidence intervals.
 void FillCovariance(ceres::Problem& problem, double& a, double& n, double& alpha, bool fit_n, bool fit_alpha,
-                    double s2, const AttenuationFitOptions& options, std::size_t num, AttenuationFitResult& res) {
+                    double s2, const AttenuationFitSettings& options, std::size_t num, AttenuationFitResult& res) {
   std::vector<double*> free;
   free.push_back(&a);
   res.covariance_names.push_back("ln_A");
@@ -266,7 +266,7 @@ void FillCovariance(ceres::Problem& problem, double& a, double& n, double& alpha
 }  // namespace
 
 AttenuationFitResult FitAttenuation(const std::vector<double>& distances, const std::vector<double>& values,
-                                    const AttenuationFitOptions& options) {
+                                    const AttenuationFitSettings& options) {
   const std::size_t num = distances.size();
   const int num_free = CheckFitInputs(distances, values, options);
   const bool fit_n = !options.fixed_exponent.has_value();

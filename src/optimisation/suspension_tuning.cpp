@@ -174,7 +174,7 @@ struct CancelCallback : ceres::IterationCallback {
 // The start point p0 (each initial value clamped into its bounds) and the names and
 // bounds into res, after the inputs are checked.
 std::vector<double> StartPoint(int num_residuals, const std::vector<BoundedParameter>& parameters,
-                               const LogLeastSquaresOptions& options, const CheapResiduals* cheap,
+                               const LogLeastSquaresSettings& options, const CheapResiduals* cheap,
                                LogLeastSquaresResult& res) {
   if (cheap && cheap->rows.size() != static_cast<std::size_t>(num_residuals))
     throw ConfigError("tuning: the cheap-row mask has " + std::to_string(cheap->rows.size()) + " entries for " +
@@ -201,7 +201,7 @@ std::vector<double> StartPoint(int num_residuals, const std::vector<BoundedParam
 }
 
 // Levenberg-Marquardt in x = ln(p/p0), with the choices explained here.
-ceres::Solver::Options SolverOptions(const LogLeastSquaresOptions& options) {
+ceres::Solver::Options SolverOptions(const LogLeastSquaresSettings& options) {
   ceres::Solver::Options so;
   so.minimizer_type = ceres::TRUST_REGION;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -243,7 +243,7 @@ ceres::Solver::Options SolverOptions(const LogLeastSquaresOptions& options) {
 // crawl for a flat objective and jump for a steep one). This Jacobian is the one
 // Ceres asks for first (the cost function's cache), so it costs no extra calls.
 double FirstTrustRegion(LogCentralDiffCost& cost, const std::vector<double>& x, const std::vector<bool>& held,
-                        int num_residuals, const LogLeastSquaresOptions& options, const CheapResiduals* cheap,
+                        int num_residuals, const LogLeastSquaresSettings& options, const CheapResiduals* cheap,
                         LogLeastSquaresResult& res) {
   const std::size_t n = x.size();
   double radius = options.first_step;
@@ -336,7 +336,7 @@ ceres::Solver::Summary ActiveSetSolve(ceres::Problem& problem, ceres::Solver::Op
 
 LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals, int num_residuals,
                                               const std::vector<BoundedParameter>& parameters,
-                                              const LogLeastSquaresOptions& options, const CheapResiduals* cheap) {
+                                              const LogLeastSquaresSettings& options, const CheapResiduals* cheap) {
   LogLeastSquaresResult res;
   const std::vector<double> p0 = StartPoint(num_residuals, parameters, options, cheap, res);
   const std::size_t n = p0.size();

@@ -475,7 +475,7 @@ PairedChange ComparePairedLevels(const std::vector<double>& before_db, const std
 TuningResult TuneSuspension(const screening::Screening& screen, const screening::TrackReceptance& track,
                             const vehicle::VehicleParams& vehicle, const TuningSetup& setup,
                             const std::vector<std::pair<double, double>>& bounds,
-                            const LogLeastSquaresOptions& options) {
+                            const LogLeastSquaresSettings& options) {
   SuspensionObjective objective(screen, track, vehicle, setup);
   if (!bounds.empty() && bounds.size() != setup.parameters.size())
     throw ConfigError("tune: " + std::to_string(bounds.size()) + " bounds for " +

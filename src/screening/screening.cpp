@@ -336,7 +336,7 @@ struct Screening::Impl {
       if (std::get<0>(key) == df && std::get<1>(key) == bins && std::get<2>(key) >= d_far) return *t;
     // Served distances rounded up to kGroundDistanceStep, so that what-ifs nearby share.
     const double extra = std::ceil(d_far / kGroundDistanceStep) * kGroundDistanceStep;
-    soil::GreensTableOptions opt;
+    soil::GreensTableSettings opt;
     opt.num_threads = static_cast<unsigned>(num_threads);
     opt.use_disk_cache = settings.use_disk_cache;
     opt.store = settings.store;

@@ -148,7 +148,7 @@ double RayleighSlownessRatio(double nu) {
 
 struct GreensFunction::Impl {
   SoilParams soil;
-  GreensOptions opt;
+  GreensSettings opt;
   GaussRule gauss;
   GaussRule gauss_wide;         ///< MixedRemainder's rule for wide panels of a smooth integrand
   double rayleigh_ratio = 1.0;  ///< k_R / k_S of the top material
@@ -555,7 +555,7 @@ void CheckOmega(double omega) {
 
 }  // namespace
 
-GreensFunction::GreensFunction(const SoilParams& soil, GreensOptions options)
+GreensFunction::GreensFunction(const SoilParams& soil, GreensSettings options)
     : impl_(std::make_unique<Impl>()) {
   Validate(soil);
   if (!soil.layers.empty()) {
@@ -578,7 +578,7 @@ GreensFunction::GreensFunction(const SoilParams& soil, GreensOptions options)
       !(options.min_cutoff_over_ks > 1.0) ||
       !(options.max_cutoff_over_ks >= options.min_cutoff_over_ks) || options.max_bisections < 0 ||
       options.max_panels < 1)
-    throw ConfigError("GreensOptions: rel_tol in (0, 1), gauss_points in [2, 64], "
+    throw ConfigError("GreensSettings: rel_tol in (0, 1), gauss_points in [2, 64], "
                       "periods_per_panel > 0, 1 < min_cutoff_over_ks <= max_cutoff_over_ks");
   impl_->soil = soil;
   impl_->opt = options;
@@ -596,7 +596,7 @@ GreensFunction& GreensFunction::operator=(GreensFunction&&) noexcept = default;
 
 bool GreensFunction::layered() const { return !impl_->soil.layers.empty(); }
 const SoilParams& GreensFunction::soil() const { return impl_->soil; }
-const GreensOptions& GreensFunction::options() const { return impl_->opt; }
+const GreensSettings& GreensFunction::options() const { return impl_->opt; }
 
 Complex GreensFunction::Kernel(double k, double omega) const {
   CheckOmega(omega);

@@ -34,7 +34,7 @@ constexpr std::uint32_t kFormatVersion = 3;
 constexpr char kMagic[8] = {'R', 'V', 'G', 'R', 'E', 'E', 'N', 'S'};
 
 /// Canonical text of everything the table depends on (doubles in hexfloat: exact).
-std::string KeyText(const SoilParams& s, const GreensGridSpec& g, const GreensOptions& o) {
+std::string KeyText(const SoilParams& s, const GreensGridSpec& g, const GreensSettings& o) {
   std::ostringstream t;
   t << std::hexfloat << "v" << kFormatVersion << ";damping=" << s.damping_model;
   auto mat = [&](const SoilLayerParams& l) {
@@ -161,7 +161,7 @@ inline Complex InterpolateA(const GreensTable::Data& d, std::size_t k, double x)
 }
 
 std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGridSpec& grid,
-                                         const GreensOptions& method, unsigned num_threads,
+                                         const GreensSettings& method, unsigned num_threads,
                                          const ProgressFn& progress) {
   const GreensFunction g(soil, method);
   auto d = std::make_shared<GreensTable::Data>();
@@ -300,7 +300,7 @@ void ClearGreensMemoryCache() {
 }
 
 GreensTable::GreensTable(const SoilParams& soil, const GreensGridSpec& grid,
-                         const GreensOptions& method, const GreensTableOptions& options) {
+                         const GreensSettings& method, const GreensTableSettings& options) {
   Validate(soil);
   ValidateGrid(grid);
   const std::string key_text = KeyText(soil, grid, method);

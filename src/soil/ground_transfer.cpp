@@ -62,7 +62,7 @@ struct GroundTransfer::Impl {
   std::vector<double> wave_re;  ///< largest real wavenumber of the split's terms, per bin [rad/m]
   // The remainder table, built on first use (Floquet alone does not need it).
   SoilParams soil;
-  GreensTableOptions table_options;
+  GreensTableSettings table_options;
   mutable std::once_flag table_once;
   mutable std::unique_ptr<GreensTable> table_ptr;
   std::unique_ptr<GreensFunction> greens;
@@ -80,7 +80,7 @@ struct GroundTransfer::Impl {
       grid.frequency_stride = 1;
       grid.part = GreensPart::kRemainder;
       grid.r_extra_m = settings.max_receiver_distance_m;
-      table_ptr = std::make_unique<GreensTable>(soil, grid, GreensOptions{}, table_options);
+      table_ptr = std::make_unique<GreensTable>(soil, grid, GreensSettings{}, table_options);
     });
     return *table_ptr;
   }
@@ -135,7 +135,7 @@ struct GroundTransfer::Impl {
 
 GroundTransfer::GroundTransfer(const SoilParams& soil, const TrackFootprint& track, double df_hz,
                                std::size_t num_freqs, const GroundTransferSettings& settings,
-                               const GreensTableOptions& table_options)
+                               const GreensTableSettings& table_options)
     : impl_(std::make_unique<Impl>()) {
   Validate(soil);
   CheckSettings(settings, track, df_hz, num_freqs);

@@ -11,7 +11,7 @@
 namespace railvib::soil {
 
 SurfaceTimeResponse TimeResponseFromSpectra(std::span<const double> distances, const CMat& spectra,
-                                            double df_hz, const TimeResponseOptions& options) {
+                                            double df_hz, const TimeResponseSettings& options) {
   const Eigen::Index nk = spectra.rows();
   if (nk < 2 || spectra.cols() != static_cast<Eigen::Index>(distances.size()))
     throw ConfigError("time response: need >= 2 frequencies and one spectrum column per distance");
@@ -58,7 +58,7 @@ SurfaceTimeResponse TimeResponseFromSpectra(std::span<const double> distances, c
 
 SurfaceTimeResponse SurfaceTimeResponses(const GreensFunction& g, std::span<const double> distances,
                                          double df_hz, std::size_t num_freqs,
-                                         const TimeResponseOptions& options) {
+                                         const TimeResponseSettings& options) {
   CMat spectra(static_cast<Eigen::Index>(num_freqs), static_cast<Eigen::Index>(distances.size()));
   std::vector<Complex> row(distances.size());
   for (std::size_t k = 0; k < num_freqs; ++k) {
@@ -70,7 +70,7 @@ SurfaceTimeResponse SurfaceTimeResponses(const GreensFunction& g, std::span<cons
 }
 
 SurfaceTimeResponse SurfaceTimeResponses(const GreensTable& table, std::span<const double> distances,
-                                         const TimeResponseOptions& options) {
+                                         const TimeResponseSettings& options) {
   const std::size_t nf = table.num_freqs();
   CMat spectra(static_cast<Eigen::Index>(nf), static_cast<Eigen::Index>(distances.size()));
   std::vector<Complex> row(distances.size());

@@ -58,7 +58,7 @@ const std::string& SourceOf(const AssessmentPlan& plan, Standard s) {
 
 }  // namespace
 
-AssessmentPlan PlanAssessment(const AssessOptions& o) {
+AssessmentPlan PlanAssessment(const AssessSettings& o) {
   AssessmentPlan plan;
   if (!o.given()) {
     if (!o.criteria_files.empty())

@@ -222,7 +222,7 @@ GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrac
   QuasiStaticPart(site, run, out, src);
   DynamicPart(run, gs, out, src);
 
-  soil::GreensTableOptions topt;
+  soil::GreensTableSettings topt;
   topt.num_threads = gs.num_threads;
   soil::GroundTransferSettings ground_settings = gs.ground;
   ground_settings.max_receiver_distance_m = *std::max_element(distances.begin(), distances.end());

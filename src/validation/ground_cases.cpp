@@ -434,7 +434,7 @@ void RunPpvDistance(CaseContext& c) {
       for (std::size_t i = 0; i < dist.size(); ++i)
         if (std::abs(dist[i] - d_ref) < 1e-9)
           c.AddMetric(key + ".ppv_per_N_at_" + FormatNumber("%g", d_ref) + "m", ppvn[i] * 1e9, "um/s/kN", "PPV/N");
-      optimisation::AttenuationFitOptions fo;
+      optimisation::AttenuationFitSettings fo;
       fo.reference_distance = d_ref;
       const auto fit = optimisation::FitAttenuation(dist, ppv, fo);
       const auto& np = fit.Parameter("n");
@@ -450,7 +450,7 @@ void RunPpvDistance(CaseContext& c) {
             pr.push_back(ppv[i]);
           }
         if (dr.size() < 3) continue;
-        optimisation::AttenuationFitOptions fr;
+        optimisation::AttenuationFitSettings fr;
         fr.reference_distance = dr.front();
         const auto rf = optimisation::FitAttenuation(dr, pr, fr);
         const auto& rn = rf.Parameter("n");

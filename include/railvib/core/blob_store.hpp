@@ -4,7 +4,7 @@
 // interface and never the file system; io/directory_store.hpp implements it on a
 // directory ($RAILVIB_CACHE_DIR, ...).
 //
-// Which store is used. A settings struct may name its own (GreensTableOptions::store,
+// Which store is used. A settings struct may name its own (GreensTableSettings::store,
 // ScreeningSettings::store); otherwise the program's default store is used, which the
 // program installs once at start-up (SetDefaultBlobStore: the CLI, the Python module,
 // the tests and the benchmarks install io's directory store). With none installed the

@@ -69,7 +69,7 @@ struct Figure {
 };
 
 /// Where gnuplot is; tests use this to simulate a missing or failing gnuplot.
-struct PlotOptions {
+struct PlotSettings {
   std::string gnuplot_executable{"gnuplot"};  ///< looked up on PATH unless it has a '/'
 };
 
@@ -93,6 +93,6 @@ std::string GnuplotScript(const Figure& figure, ImageFormat format,
 /// not found ("install gnuplot-nox"); std::runtime_error if gnuplot fails (with its
 /// exit status and stderr) or produces no image.
 void RenderFigure(const Figure& figure, const std::filesystem::path& output,
-                  const PlotOptions& options = {});
+                  const PlotSettings& options = {});
 
 }  // namespace railvib::io

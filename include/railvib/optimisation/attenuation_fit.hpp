@@ -46,7 +46,7 @@ FitLoss ParseFitLoss(const std::string& name);
 /// of 1.28 on PPV, about the scatter of repeated passages) are downweighted.
 inline constexpr double kDefaultLossScale = 0.25;
 
-struct AttenuationFitOptions {
+struct AttenuationFitSettings {
   AttenuationModel model{AttenuationModel::kPower};
   double reference_distance{1.0};          ///< d_ref [m] (> 0)
   std::optional<double> fixed_exponent{};  ///< Bornitz only: n held at this value [-]
@@ -97,7 +97,7 @@ struct AttenuationFitResult {
 /// not finite and > 0 (naming its index), N <= p, options are invalid or the
 /// distances cannot determine the parameters; NumericalError if Ceres fails.
 AttenuationFitResult FitAttenuation(const std::vector<double>& distances, const std::vector<double>& values,
-                                    const AttenuationFitOptions& options = {});
+                                    const AttenuationFitSettings& options = {});
 
 /// Student t quantile: t with P(T <= t) = p for `dof` degrees of freedom (dof >= 1,
 /// 0 < p < 1), by bisection on the regularised incomplete beta function.

@@ -96,7 +96,7 @@ struct CheapResiduals {
   ResidualFunction evaluate{};
 };
 
-struct LogLeastSquaresOptions {
+struct LogLeastSquaresSettings {
   double log_step{kDefaultLogStep};   ///< finite-difference step h in ln p
   /// Central differences (2 calls per free parameter and Jacobian) or forward ones
   /// (1 call: the residuals at x are Ceres' own evaluation of the point).
@@ -123,7 +123,7 @@ struct LogLeastSquaresOptions {
   std::function<bool()> cancel{};
 };
 
-/// A solve stopped by LogLeastSquaresOptions::cancel.
+/// A solve stopped by LogLeastSquaresSettings::cancel.
 class Cancelled : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -155,7 +155,7 @@ struct LogLeastSquaresResult {
 /// bad bounds or options; NumericalError if Ceres fails or r is not finite at the start.
 LogLeastSquaresResult MinimiseLogLeastSquares(const ResidualFunction& residuals, int num_residuals,
                                               const std::vector<BoundedParameter>& parameters,
-                                              const LogLeastSquaresOptions& options = {},
+                                              const LogLeastSquaresSettings& options = {},
                                               const CheapResiduals* cheap = nullptr);
 
 }  // namespace railvib::optimisation

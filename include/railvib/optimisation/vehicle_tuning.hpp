@@ -279,6 +279,6 @@ inline constexpr double kDefaultBoundFactor = 4.0;
 TuningResult TuneSuspension(const screening::Screening& screen, const screening::TrackReceptance& track,
                             const vehicle::VehicleParams& vehicle, const TuningSetup& setup,
                             const std::vector<std::pair<double, double>>& bounds = {},
-                            const LogLeastSquaresOptions& options = {});
+                            const LogLeastSquaresSettings& options = {});
 
 }  // namespace railvib::optimisation

@@ -102,7 +102,7 @@ inline constexpr int kLayeredMethodVersion = 7;
 inline constexpr int kHalfSpaceMethodVersion = 4;
 
 /// Numerical controls of the wavenumber integral (see the file comment for their role).
-struct GreensOptions {
+struct GreensSettings {
   double rel_tol = 1e-6;           ///< adaptive panel and tail tolerance [-]
   int gauss_points = 12;           ///< Gauss-Legendre nodes per panel [-]
   double periods_per_panel = 2.0;  ///< max panel width in periods 2 pi / r_max of J0 [-]
@@ -139,7 +139,7 @@ enum class GreensPart { kFull, kRemainder };
 class GreensFunction {
  public:
   /// @throws ConfigError if the soil is invalid (Validate) or layered without damping.
-  explicit GreensFunction(const SoilParams& soil, GreensOptions options = {});
+  explicit GreensFunction(const SoilParams& soil, GreensSettings options = {});
   ~GreensFunction();
   GreensFunction(GreensFunction&&) noexcept;
   GreensFunction& operator=(GreensFunction&&) noexcept;
@@ -198,7 +198,7 @@ class GreensFunction {
 
   bool layered() const;
   const SoilParams& soil() const;
-  const GreensOptions& options() const;
+  const GreensSettings& options() const;
 
   struct Impl;
 

@@ -81,7 +81,7 @@ struct GreensGridSpec {
 };
 
 /// How a table is built and cached.
-struct GreensTableOptions {
+struct GreensTableSettings {
   unsigned num_threads = 0;      ///< threads for the build; 0 = std::thread::hardware_concurrency()
   bool use_memory_cache = true;  ///< reuse a table built earlier in this process
   bool use_disk_cache = true;    ///< read/write the store of reusable tables (core/blob_store.hpp)
@@ -96,8 +96,8 @@ class GreensTable {
  public:
   /// Builds the table, or takes it from the memory or disk cache.
   /// @throws ConfigError on invalid soil or grid (message names the field and range).
-  GreensTable(const SoilParams& soil, const GreensGridSpec& grid, const GreensOptions& method = {},
-              const GreensTableOptions& options = {});
+  GreensTable(const SoilParams& soil, const GreensGridSpec& grid, const GreensSettings& method = {},
+              const GreensTableSettings& options = {});
 
   /// G(r, f_k) [m/N] (or its remainder, grid().part). @pre r_min_m <= r <= r_max(k),
   /// k < num_freqs (else ConfigError).

@@ -114,7 +114,7 @@ class GroundTransfer {
   /// Builds the splits and the remainder table (or takes it from the caches) for
   /// f_k = k df, k < num_freqs. @throws ConfigError on bad settings or soil.
   GroundTransfer(const SoilParams& soil, const TrackFootprint& track, double df_hz, std::size_t num_freqs,
-                 const GroundTransferSettings& settings = {}, const GreensTableOptions& table_options = {});
+                 const GroundTransferSettings& settings = {}, const GreensTableSettings& table_options = {});
   ~GroundTransfer();
   GroundTransfer(GroundTransfer&&) noexcept;
   GroundTransfer& operator=(GroundTransfer&&) noexcept;

@@ -21,7 +21,7 @@
 
 namespace railvib::soil {
 
-struct TimeResponseOptions {
+struct TimeResponseSettings {
   double taper_fraction = 0.2;  ///< share of the band with the cosine taper [-], in [0, 1]
 };
 
@@ -35,15 +35,15 @@ struct SurfaceTimeResponse {
 /// From spectra: column j of `spectra` holds G(r_j, f_k), k = 0 .. K (K >= 1).
 /// @throws ConfigError if sizes disagree, df <= 0 or taper_fraction is outside [0, 1].
 SurfaceTimeResponse TimeResponseFromSpectra(std::span<const double> distances, const CMat& spectra,
-                                            double df_hz, const TimeResponseOptions& options = {});
+                                            double df_hz, const TimeResponseSettings& options = {});
 
 /// Evaluates G(r_j, k df), k = 0 .. num_freqs-1, with `g` and inverts it.
 SurfaceTimeResponse SurfaceTimeResponses(const GreensFunction& g, std::span<const double> distances,
                                          double df_hz, std::size_t num_freqs,
-                                         const TimeResponseOptions& options = {});
+                                         const TimeResponseSettings& options = {});
 
 /// Same from a table (its own frequency grid).
 SurfaceTimeResponse SurfaceTimeResponses(const GreensTable& table, std::span<const double> distances,
-                                         const TimeResponseOptions& options = {});
+                                         const TimeResponseSettings& options = {});
 
 }  // namespace railvib::soil

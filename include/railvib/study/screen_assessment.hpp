@@ -20,7 +20,7 @@
 namespace railvib::study {
 
 /// The options of --assess, --criteria and --passages (cli_common.hpp adds them).
-struct AssessOptions {
+struct AssessSettings {
   std::vector<std::string> criteria_specs;  ///< --assess, e.g. "din4150-2:residential:night"
   std::vector<std::string> criteria_files;  ///< --criteria FILE...
   double passages = -1.0;                   ///< --passages (DIN 4150-2), < 0: not given
@@ -36,7 +36,7 @@ struct AssessmentPlan {
 };
 /// @throws ConfigError for a bad spec or file, --criteria or --passages without
 /// --assess, or a din4150-2 criterion without --passages.
-AssessmentPlan PlanAssessment(const AssessOptions& o);
+AssessmentPlan PlanAssessment(const AssessSettings& o);
 
 /// The metrics and criteria of one receiver.
 struct ReceiverAssessment {

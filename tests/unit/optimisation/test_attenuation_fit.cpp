@@ -71,7 +71,7 @@ TEST_CASE("Student t quantiles match tables", "[optimisation][fit]") {
 TEST_CASE("power fit recovers A and n within their confidence intervals", "[optimisation][fit]") {
   const double A = 2e-3, n = 1.3, d_ref = 10.0;
   const Data data = Synthetic(A, n, 0.0, d_ref, 0.08, 25, 42);
-  opt::AttenuationFitOptions o;
+  opt::AttenuationFitSettings o;
   o.reference_distance = d_ref;
   const auto fit = opt::FitAttenuation(data.d, data.y, o);
   CHECK(Within(fit.Parameter("A"), A));
@@ -87,7 +87,7 @@ TEST_CASE("power fit recovers A and n within their confidence intervals", "[opti
 TEST_CASE("Bornitz fit recovers A, n and alpha within their confidence intervals", "[optimisation][fit]") {
   const double A = 1e-3, n = 0.5, alpha = 0.02, d_ref = 10.0;
   const Data data = Synthetic(A, n, alpha, d_ref, 0.03, 30, 7);
-  opt::AttenuationFitOptions o;
+  opt::AttenuationFitSettings o;
   o.model = opt::AttenuationModel::kBornitz;
   o.reference_distance = d_ref;
   const auto fit = opt::FitAttenuation(data.d, data.y, o);
@@ -111,7 +111,7 @@ TEST_CASE("Bornitz fit recovers A, n and alpha within their confidence intervals
 TEST_CASE("power-law standard errors equal closed-form linear regression", "[optimisation][fit]") {
   const double d_ref = 10.0;
   const Data data = Synthetic(5e-4, 0.9, 0.0, d_ref, 0.2, 12, 2015);
-  opt::AttenuationFitOptions o;
+  opt::AttenuationFitSettings o;
   o.reference_distance = d_ref;
   const auto fit = opt::FitAttenuation(data.d, data.y, o);
 
@@ -159,7 +159,7 @@ TEST_CASE("robust losses downweight an outlier", "[optimisation][fit]") {
   Data data = Synthetic(1e-3, n, 0.0, d_ref, 0.02, 15, 99);
   const std::size_t outlier = 12;  // a far receiver, where it pulls the slope most
   data.y[outlier] *= 5.0;          // ln 5 = 1.6, 80 sigma
-  opt::AttenuationFitOptions o;
+  opt::AttenuationFitSettings o;
   o.reference_distance = d_ref;
   const auto plain = opt::FitAttenuation(data.d, data.y, o);
   const double plain_error = std::abs(plain.exponent - n);
@@ -180,7 +180,7 @@ TEST_CASE("robust losses downweight an outlier", "[optimisation][fit]") {
 TEST_CASE("bad inputs to the attenuation fit give clear errors", "[optimisation][fit]") {
   const std::vector<double> d{5, 10, 20, 40}, y{4e-4, 2e-4, 1e-4, 5e-5};
   SECTION("fewer points than parameters") {
-    opt::AttenuationFitOptions o;
+    opt::AttenuationFitSettings o;
     o.model = opt::AttenuationModel::kBornitz;
     CHECK_THROWS_WITH(opt::FitAttenuation({5, 10, 20}, {4e-4, 2e-4, 1e-4}, o),
                       Contains("3 points for 3 free parameters") && Contains("need at least 4"));
@@ -196,7 +196,7 @@ TEST_CASE("bad inputs to the attenuation fit give clear errors", "[optimisation]
   }
   SECTION("sizes and options") {
     CHECK_THROWS_WITH(opt::FitAttenuation(d, {1, 2}), Contains("4 distances but 2 values"));
-    opt::AttenuationFitOptions o;
+    opt::AttenuationFitSettings o;
     o.fixed_exponent = 1.0;
     CHECK_THROWS_WITH(opt::FitAttenuation(d, y, o), Contains("bornitz model only"));
     CHECK_THROWS_WITH(opt::ParseFitLoss("l1"), Contains("none, huber, cauchy"));

@@ -31,8 +31,8 @@ opt::ResidualFunction LogQuadratic(std::vector<double> target, std::vector<doubl
 }
 // The defaults (function 1e-4, parameter 1e-3) suit the expensive, flat physical
 // objective; these synthetic problems check the optimiser's answer tightly.
-opt::LogLeastSquaresOptions Tight() {
-  opt::LogLeastSquaresOptions o;
+opt::LogLeastSquaresSettings Tight() {
+  opt::LogLeastSquaresSettings o;
   o.function_tolerance = 1e-14;
   o.parameter_tolerance = 1e-12;
   o.gradient_tolerance = 1e-14;
@@ -69,7 +69,7 @@ TEST_CASE("optimiser converges to the optimum of a log-quadratic", "[optimisatio
 TEST_CASE("optimiser stops when cancel returns true", "[optimisation][tune]") {
   const auto f = LogQuadratic({2.0e6, 7.5e3}, {1.0, 1.0});
   std::vector<opt::BoundedParameter> params{{"k1", 1.0e6, 0.5e6, 8e6}, {"d1", 2e4, 1e3, 1e5}};
-  opt::LogLeastSquaresOptions o = Tight();
+  opt::LogLeastSquaresSettings o = Tight();
   int polls = 0;
   o.cancel = [&polls] { return ++polls >= 2; };  // cancel at the second iteration
   CHECK_THROWS_AS(opt::MinimiseLogLeastSquares(f, 3, params, o), opt::Cancelled);

@@ -136,7 +136,7 @@ TEST_CASE("renders a PNG and an SVG with gnuplot", "[plot][gnuplot]") {
 TEST_CASE("missing or failing gnuplot: clear errors, no output", "[plot]") {
   const fs::path d = FreshDir("fail");
   const fs::path out = d / "figure.png";
-  io::PlotOptions missing;
+  io::PlotSettings missing;
   missing.gnuplot_executable = "railvib-no-such-gnuplot";
   CHECK_THROWS_AS(io::RenderFigure(SampleFigure(), out, missing), railvib::ConfigError);
   CHECK_THROWS_WITH(io::RenderFigure(SampleFigure(), out, missing),
@@ -150,7 +150,7 @@ TEST_CASE("missing or failing gnuplot: clear errors, no output", "[plot]") {
     f << "#!/bin/sh\necho 'line 3: undefined variable: boom' >&2\nexit 1\n";
   }
   fs::permissions(fake, fs::perms::owner_all);
-  io::PlotOptions failing;
+  io::PlotSettings failing;
   failing.gnuplot_executable = fake.string();
   // A previous good file must survive a failed run untouched.
   { std::ofstream(out) << "previous"; }
@@ -158,7 +158,7 @@ TEST_CASE("missing or failing gnuplot: clear errors, no output", "[plot]") {
                     Catch::Contains("exit status 1") && Catch::Contains("undefined variable: boom"));
   CHECK(ReadBytes(out) == "previous");
   // A gnuplot that succeeds without writing the image is an error too.
-  io::PlotOptions silent;
+  io::PlotSettings silent;
   silent.gnuplot_executable = "true";
   CHECK_THROWS_WITH(io::RenderFigure(SampleFigure(), out, silent), Catch::Contains("no image"));
   int files = 0;

@@ -128,12 +128,12 @@ TEST_CASE("Far field decays as r^-1/2 times the material damping factor", "[soil
 TEST_CASE("Wavenumber integral converges in its numerical parameters", "[soil][greens][convergence]") {
   const SoilParams s = test::Mevergnies();
   const GreensFunction coarse(s);  // defaults
-  GreensOptions fine_opt;
+  GreensSettings fine_opt;
   fine_opt.rel_tol = 1e-10;
   fine_opt.gauss_points = 12;
   fine_opt.periods_per_panel = 0.5;
   const GreensFunction fine(s, fine_opt);
-  GreensOptions loose_opt;
+  GreensSettings loose_opt;
   loose_opt.rel_tol = 1e-3;
   const GreensFunction loose(s, loose_opt);
   const oracles::Boussinesq b(s.half_space.young_modulus, s.half_space.poisson_ratio);

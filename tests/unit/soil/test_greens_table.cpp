@@ -48,7 +48,7 @@ GreensGridSpec SmallGrid() {
 
 TEST_CASE("Table interpolation matches direct evaluation", "[soil][table]") {
   const SoilParams s = test::Mevergnies();
-  GreensTableOptions opt;
+  GreensTableSettings opt;
   opt.use_disk_cache = false;
   opt.use_memory_cache = false;
   const GreensTable table(s, SmallGrid(), {}, opt);
@@ -89,7 +89,7 @@ TEST_CASE("Table interpolation matches direct evaluation", "[soil][table]") {
 TEST_CASE("Table build is deterministic across thread counts", "[soil][table]") {
   GreensGridSpec grid = SmallGrid();
   grid.num_freqs = 9;
-  GreensTableOptions one, two;
+  GreensTableSettings one, two;
   one.use_disk_cache = two.use_disk_cache = false;
   one.use_memory_cache = two.use_memory_cache = false;
   one.num_threads = 1;
@@ -103,7 +103,7 @@ TEST_CASE("Table caches: memory, store, corrupt and mismatched blobs", "[soil][t
   const auto store = std::make_shared<MemoryStore>();
   GreensGridSpec grid = SmallGrid();
   grid.num_freqs = 6;
-  GreensTableOptions opt;
+  GreensTableSettings opt;
   opt.store = store;
   ClearGreensMemoryCache();
   const GreensTable first(test::Mevergnies(), grid, {}, opt);
@@ -135,7 +135,7 @@ TEST_CASE("Table caches: memory, store, corrupt and mismatched blobs", "[soil][t
   // Another soil, grid or tolerance is another key (and file).
   SoilParams other = test::Mevergnies();
   other.half_space.viscous_damping = 5e-4;
-  GreensOptions tighter;
+  GreensSettings tighter;
   tighter.rel_tol = 1e-7;
   GreensGridSpec grid2 = grid;
   grid2.r_max_m = 61.0;
@@ -151,7 +151,7 @@ TEST_CASE("Table caches: memory, store, corrupt and mismatched blobs", "[soil][t
   CHECK(guarded(12.3, 3) == first(12.3, 3));
   ClearGreensMemoryCache();
   // use_disk_cache false: the store is neither read nor written.
-  GreensTableOptions off = opt;
+  GreensTableSettings off = opt;
   off.use_disk_cache = false;
   store->blobs.clear();
   CHECK(GreensTable(test::Mevergnies(), grid, {}, off).source() == GreensTableSource::kBuilt);
@@ -162,7 +162,7 @@ TEST_CASE("Table caches: memory, store, corrupt and mismatched blobs", "[soil][t
 TEST_CASE("Table range and grid checks", "[soil][table]") {
   GreensGridSpec grid = SmallGrid();
   grid.num_freqs = 3;
-  GreensTableOptions opt;
+  GreensTableSettings opt;
   opt.use_disk_cache = false;
   const GreensTable t(test::Mevergnies(), grid, {}, opt);
   REQUIRE_THROWS_WITH(t(0.4, 0), Catch::Matchers::Contains("r = 0.4") && Catch::Matchers::Contains("[0.5, 60]"));
@@ -180,7 +180,7 @@ TEST_CASE("Frequency-interpolated rows match integrated ones", "[soil][table]") 
   grid.r_max_m = 40.0;
   GreensGridSpec exact_grid = grid;
   exact_grid.frequency_stride = 1;
-  GreensTableOptions opt;
+  GreensTableSettings opt;
   opt.use_disk_cache = opt.use_memory_cache = false;
   const GreensTable strided(test::Mevergnies(), grid, {}, opt), exact(test::Mevergnies(), exact_grid, {}, opt);
   // 4-point Lagrange in f of the phase-removed A(r): error ~(0.08)^4/24 of the beat.

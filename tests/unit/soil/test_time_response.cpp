@@ -79,7 +79,7 @@ TEST_CASE("Step response matches Pekeris (1955): arrivals and amplitude", "[soil
 TEST_CASE("Time response input checks", "[soil][time]") {
   CMat spectra = CMat::Zero(3, 1);
   const double r[] = {1.0};
-  TimeResponseOptions o;
+  TimeResponseSettings o;
   o.taper_fraction = 1.5;
   REQUIRE_THROWS_WITH(TimeResponseFromSpectra(r, spectra, 1.0, o), Catch::Matchers::Contains("taper_fraction = 1.5"));
   REQUIRE_THROWS_AS(TimeResponseFromSpectra(r, spectra, 0.0), ConfigError);
