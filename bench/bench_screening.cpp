@@ -6,7 +6,6 @@
 // Run: ./build/bench/bench_screening --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
-#include "railvib/io/directory_store.hpp"
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/screening/coupled_bogie.hpp"
 #include "railvib/screening/receptance_curves.hpp"
@@ -99,12 +98,4 @@ static void BM_ScreenRetune(benchmark::State& state) {
 }
 BENCHMARK(BM_ScreenRetune)->Unit(benchmark::kMillisecond);
 
-// The benchmarks' tables are the programs': in the cache directory ($RAILVIB_CACHE_DIR, ...).
-int main(int argc, char** argv) {
-  railvib::io::InstallDefaultStore();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+// main: bench/main.cpp (the program's store of reusable tables, then the benchmarks).

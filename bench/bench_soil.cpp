@@ -112,12 +112,4 @@ BENCHMARK(BM_LayeredRemainderRow)->Arg(25)->Arg(100)->Unit(benchmark::kMilliseco
 
 }  // namespace
 
-// The benchmarks' tables are the programs': in the cache directory ($RAILVIB_CACHE_DIR, ...).
-int main(int argc, char** argv) {
-  railvib::io::InstallDefaultStore();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+// main: bench/main.cpp (the program's store of reusable tables, then the benchmarks).

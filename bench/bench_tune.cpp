@@ -15,7 +15,6 @@
 //   build/bench/bench_tune --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
-#include "railvib/io/directory_store.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/optimisation/sensitivity.hpp"
@@ -144,12 +143,4 @@ BENCHMARK(BM_ObjectiveEvaluation)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-// The benchmarks' tables are the programs': in the cache directory ($RAILVIB_CACHE_DIR, ...).
-int main(int argc, char** argv) {
-  railvib::io::InstallDefaultStore();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+// main: bench/main.cpp (the program's store of reusable tables, then the benchmarks).

@@ -10,7 +10,6 @@
 //   build/bench/bench_verify --benchmark_filter=Thalys
 #include <benchmark/benchmark.h>
 
-#include "railvib/io/directory_store.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/io/preset_loader.hpp"
 #include "railvib/comparison/verification.hpp"
@@ -43,12 +42,4 @@ static void BM_VerifyEurostar150(benchmark::State& state) { RunVerification(stat
 BENCHMARK(BM_VerifyThalys150)->Unit(benchmark::kSecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK(BM_VerifyEurostar150)->Unit(benchmark::kSecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
 
-// The benchmarks' tables are the programs': in the cache directory ($RAILVIB_CACHE_DIR, ...).
-int main(int argc, char** argv) {
-  railvib::io::InstallDefaultStore();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+// main: bench/main.cpp (the program's store of reusable tables, then the benchmarks).
