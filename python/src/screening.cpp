@@ -457,15 +457,10 @@ ScreeningRef::ScreeningRef(py::handle arg, py::handle preset, py::handle overrid
   screen_ = own_.get();
 }
 
-void RegisterScreening(py::module_& m) {
-  BindSettings(m);
+using ScreenResultClass = py::class_<ScreenResult, std::shared_ptr<ScreenResult>>;
 
-  auto r = py::class_<ScreenResult, std::shared_ptr<ScreenResult>>(
-      m, "ScreenResult",
-      "One screening case: the CLI's `railvib screen` output for one vehicle, speed and receiver set. Arrays are "
-      "numpy copies in SI units; receivers are the rows of 2-D arrays, in the order of distances_m. to_records() "
-      "and to_dataframe() give the long tables of `railvib screen --out` (summary.csv, bands.csv, ...), to_json() "
-      "the CLI's --json.");
+// ScreenResult: the case: vehicle, site, speed, excitation, seed, grid.
+void BindResultCase(ScreenResultClass& r) {
   r.def_property_readonly("vehicle", [](const ScreenResult& s) { return s.outcome.vehicle.name; }, "vehicle name")
       .def_property_readonly("site", [](const ScreenResult& s) { return s.outcome.site.name; }, "site name")
       .def_property_readonly(
@@ -501,7 +496,12 @@ void RegisterScreening(py::module_& m) {
                              "f_k = k df [Hz], k = 0 .. K (K: highest bin <= max_freq_hz)")
       .def_property_readonly(
           "distances_m", [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.result.receivers[i].distance; }); },
-          "d [m] from the track centre line, one per receiver")
+          "d [m] from the track centre line, one per receiver");
+}
+
+// ScreenResult: the records, the spectra and the one-third octave bands.
+void BindResultRecords(ScreenResultClass& r) {
+  r
       .def_property_readonly(
           "velocity_m_per_s",
           [](const ScreenResult& s) {
@@ -569,7 +569,12 @@ void RegisterScreening(py::module_& m) {
       .def_property_readonly(
           "band_range_hz",
           [](const ScreenResult& s) { return py::make_tuple(s.report.band_range.lowest_hz, s.report.band_range.highest_hz); },
-          "(lowest, highest) nominal one-third octave centres [Hz] of the band-max values (run's `bands`)")
+          "(lowest, highest) nominal one-third octave centres [Hz] of the band-max values (run's `bands`)");
+}
+
+// ScreenResult: the band levels and the dynamic share (receiver_levels.hpp).
+void BindResultLevels(ScreenResultClass& r) {
+  r
       .def_property_readonly(
           "band_pass_by_rms_m_per_s",
           [](const ScreenResult& s) {
@@ -617,7 +622,12 @@ void RegisterScreening(py::module_& m) {
             const auto& lv = Levels(s);
             return PerReceiver(s, [&](std::size_t i) { return lv[i].dynamic_rms_ratio; });
           },
-          "sqrt(E_dyn / E_qs) [-] per receiver")
+          "sqrt(E_dyn / E_qs) [-] per receiver");
+}
+
+// ScreenResult: the indicators per receiver and their statistics over the realisations.
+void BindResultIndicators(ScreenResultClass& r) {
+  r
       .def_property_readonly(
           "ppv_m_per_s", [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.result.receivers[i].indicators.ppv; }); },
           "PPV = max |v(t)| [m/s] per receiver ([Kouroussis2015] Eq. 10)")
@@ -660,7 +670,12 @@ void RegisterScreening(py::module_& m) {
             for (const auto& x : rows) p.push_back(&x);
             return Stack(p);
           },
-          "PPV of every realisation [m/s], shape (receivers, realisations); seeds seed, seed + 1, ...")
+          "PPV of every realisation [m/s], shape (receivers, realisations); seeds seed, seed + 1, ...");
+}
+
+// ScreenResult: the passage, the track and contact lines, the fit, the warnings, the assessment and the estimate.
+void BindResultTrack(ScreenResultClass& r) {
+  r
       .def_property_readonly("passage_frequencies_hz", [](const ScreenResult& s) { return Passage(s.outcome.result.passage); },
                              "f_a, f_b, f_c, f_s [Hz] ([Kouroussis2015] Eqs. 6-9) as {axle, bogie, carriage, sleeper}")
       .def_property_readonly("passage_spectrum_N_s", [](const ScreenResult& s) { return Array(s.outcome.result.passage_spectrum); },
@@ -702,7 +717,12 @@ void RegisterScreening(py::module_& m) {
             d["cpu_seconds"] = s.report.estimated_cpu_seconds;
             return d;
           },
-          "the cost estimated before the run: the caches' memory (an upper bound) [B] and CPU time [s] of a first run")
+          "the cost estimated before the run: the caches' memory (an upper bound) [B] and CPU time [s] of a first run");
+}
+
+// ScreenResult: the CLI's tables and JSON, and the repr.
+void BindResultTables(ScreenResultClass& r) {
+  r
       .def(
           "to_records", [](const ScreenResult& s, const std::string& table) { return TableOf(s, table).Records(); },
           py::arg("table") = "summary",
@@ -732,7 +752,10 @@ void RegisterScreening(py::module_& m) {
                s.outcome.site.name + ", " + s.report.excitation + ", seed " + std::to_string(s.report.seed) +
                ", receivers at " + d + " m>";
       });
+}
 
+// railvib.Screening: a site's screening with its caches, run per vehicle and case.
+void BindScreeningClass(py::module_& m) {
   py::class_<PyScreening>(
       m, "Screening",
       "The screening path ([Kouroussis2015] in the frequency domain; `railvib screen`) on one site, keeping its "
@@ -831,7 +854,10 @@ void RegisterScreening(py::module_& m) {
       .def("__repr__", [](const PyScreening& s) {
         return "<railvib.Screening of site '" + s.site->name() + "' (" + s.site->source + ")>";
       });
+}
 
+// write_screen and screen_json: the CLI's files and JSON for a list of results.
+void BindScreenFiles(py::module_& m) {
   m.def("write_screen", &WriteScreen, py::arg("results"), py::arg("out"), py::arg("plot") = false,
         py::arg("force") = false,
         "Writes the files of `railvib screen --out DIR` for a list of railvib.ScreenResult (the CLI's own report "
@@ -847,6 +873,26 @@ void RegisterScreening(py::module_& m) {
         return study::ScreenJson(outcomes, rs);
       },
       py::arg("results"), "The CLI's `railvib screen --json` for a list of railvib.ScreenResult.");
+}
+
+void RegisterScreening(py::module_& m) {
+  BindSettings(m);
+
+  auto r = ScreenResultClass(
+      m, "ScreenResult",
+      "One screening case: the CLI's `railvib screen` output for one vehicle, speed and receiver set. Arrays are "
+      "numpy copies in SI units; receivers are the rows of 2-D arrays, in the order of distances_m. to_records() "
+      "and to_dataframe() give the long tables of `railvib screen --out` (summary.csv, bands.csv, ...), to_json() "
+      "the CLI's --json.");
+  BindResultCase(r);
+  BindResultRecords(r);
+  BindResultLevels(r);
+  BindResultIndicators(r);
+  BindResultTrack(r);
+  BindResultTables(r);
+
+  BindScreeningClass(m);
+  BindScreenFiles(m);
 }
 
 }  // namespace railvib::python
