@@ -81,8 +81,10 @@ struct GroundSources {
   CVec comb, phi;             // sum_w P_w e^{-i omega a_w / v}; ballast force per unit load at omega/v
   std::vector<double> xs;     // the flexible section's sleepers [m]
   std::vector<CVec> dforce;   // w_s dF_s(f_k), record origin t0
-  double omega(std::size_t k, const GroundResult& out) const { return kTwoPi * out.freq_hz[k]; }
 };
+
+// omega_k = 2 pi f_k of the result's grid [rad/s].
+double Omega(const GroundResult& out, std::size_t k) { return kTwoPi * out.freq_hz[k]; }
 
 // The steady quasi-static part: comb of the static wheel loads and Phi(omega/v).
 void QuasiStaticPart(const site::SiteParams& site, const TrainTrackResult& run, const GroundResult& out,
@@ -97,8 +99,8 @@ void QuasiStaticPart(const site::SiteParams& site, const TrainTrackResult& run, 
   for (std::size_t k = 1; k < src.bins; ++k) {
     const auto i = static_cast<Eigen::Index>(k);
     for (std::size_t w = 0; w < run.wheel_offset.size(); ++w)
-      src.comb(i) += run.static_wheel_load[w] * std::polar(1.0, -src.omega(k, out) * run.wheel_offset[w] / v);
-    src.phi(i) = bay.Solve(src.omega(k, out) / v, src.omega(k, out), v).ballast_force;
+      src.comb(i) += run.static_wheel_load[w] * std::polar(1.0, -Omega(out, k) * run.wheel_offset[w] / v);
+    src.phi(i) = bay.Solve(Omega(out, k) / v, Omega(out, k), v).ballast_force;
   }
 }
 
@@ -122,7 +124,7 @@ void DynamicPart(const TrainTrackResult& run, const GroundSettings& gs, const Gr
   const auto d_box = static_cast<int>(run.decimation);
   for (std::size_t k = 0; k < src.bins; ++k) {
     Complex acc(0.0, 0.0);
-    for (int m = 0; m < d_box; ++m) acc += std::polar(1.0, -src.omega(k, out) * m * run.dt);
+    for (int m = 0; m < d_box; ++m) acc += std::polar(1.0, -Omega(out, k) * m * run.dt);
     h_box(static_cast<Eigen::Index>(k)) = acc / static_cast<double>(d_box);
   }
   const std::size_t num_records = run.num_records();
@@ -136,7 +138,7 @@ void DynamicPart(const TrainTrackResult& run, const GroundSettings& gs, const Gr
     const double x = src.xs[static_cast<std::size_t>(i)];
     for (std::size_t k = 0; k < src.bins; ++k) {
       const auto j = static_cast<Eigen::Index>(k);
-      f(j) -= src.comb(j) * src.phi(j) * std::polar(1.0, -src.omega(k, out) * x / v) * src.to_t0(j);
+      f(j) -= src.comb(j) * src.phi(j) * std::polar(1.0, -Omega(out, k) * x / v) * src.to_t0(j);
     }
     src.dforce[static_cast<std::size_t>(i)] = weights[static_cast<std::size_t>(i)] * f;
   });
@@ -155,7 +157,7 @@ GroundReceiver ReceiverResponse(double d, const TrainTrackResult& run, const soi
   ParallelFor(static_cast<int>(src.bins) - 1, threads, [&](int km1) {
     const std::size_t k = static_cast<std::size_t>(km1) + 1;
     const auto j = static_cast<Eigen::Index>(k);
-    const double omega = src.omega(k, out);
+    const double omega = Omega(out, k);
     std::vector<Complex> g(src.xs.size());
     ground.SleeperGreens(k, d, src.xs, g);
     Complex acc(0.0, 0.0);
@@ -218,7 +220,7 @@ GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrac
   out.bands = bands::ThirdOctaveBands(1.0, 100.0);
   src.to_t0.resize(static_cast<Eigen::Index>(src.bins));
   for (std::size_t k = 0; k < src.bins; ++k)
-    src.to_t0(static_cast<Eigen::Index>(k)) = std::polar(1.0, src.omega(k, out) * out.t0);
+    src.to_t0(static_cast<Eigen::Index>(k)) = std::polar(1.0, Omega(out, k) * out.t0);
   QuasiStaticPart(site, run, out, src);
   DynamicPart(run, gs, out, src);
 
