@@ -48,7 +48,6 @@ std::string BenchCacheDir() {
 
 void BM_GreensTableCold(benchmark::State& state) {
   GreensTableSettings o;
-  o.use_memory_cache = false;
   o.use_disk_cache = false;
   o.num_threads = static_cast<unsigned>(state.range(0));
   std::size_t samples = 0;
@@ -63,7 +62,6 @@ BENCHMARK(BM_GreensTableCold)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations
 
 void BM_GreensTableDiskCache(benchmark::State& state) {
   GreensTableSettings o;
-  o.use_memory_cache = false;
   o.store = std::make_shared<const railvib::io::DirectoryStore>(BenchCacheDir());
   { const GreensTable warm(Mevergnies(), ScreeningGrid(), {}, o); }  // make sure the file exists
   for (auto _ : state) {

@@ -47,6 +47,7 @@ from ._core import (  # noqa: F401  (the public API)
     VerifyResult,
     assess,
     builtin_presets,
+    clear_table_cache,
     fit_attenuation,
     greens,
     load_site,
@@ -64,7 +65,7 @@ from ._core import (  # noqa: F401  (the public API)
 __all__ = [
     "AssessResult", "assess", "ConfigError", "Error", "GroundTransferSettings", "InternalError", "NumericalError", "Preset",
     "PresetError", "PresetTable", "PresetTableArray", "Screening", "ScreeningSettings", "ScreenResult", "SensitivityResult",
-    "Site", "TrainTrackSettings", "TuneResult", "Vehicle", "VerifyResult", "builtin_presets", "fit",
+    "Site", "TrainTrackSettings", "TuneResult", "Vehicle", "VerifyResult", "builtin_presets", "clear_table_cache", "fit",
     "fit_attenuation", "greens", "load_site", "load_vehicle", "modes", "preset_text", "receptance",
     "screen_json", "sensitivity", "to_dataframe", "tune", "verify", "write_screen",
 ]

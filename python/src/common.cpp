@@ -302,4 +302,9 @@ void Interrupt::Rethrow() {
   }
 }
 
+std::shared_ptr<soil::GreensTableCache> ModuleTables() {
+  static const auto tables = std::make_shared<soil::GreensTableCache>();
+  return tables;
+}
+
 }  // namespace railvib::python

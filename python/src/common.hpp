@@ -16,6 +16,7 @@
 
 #include "railvib/core/format.hpp"
 #include "railvib/core/types.hpp"
+#include "railvib/soil/greens_table.hpp"
 
 namespace railvib::python {
 
@@ -99,5 +100,9 @@ class Interrupt {
   py::object progress_;
   unsigned long main_thread_;
 };
+
+/// The module's Green's tables in memory (soil/greens_table.hpp), shared by every
+/// Screening it makes (railvib.clear_table_cache() empties it).
+std::shared_ptr<soil::GreensTableCache> ModuleTables();
 
 }  // namespace railvib::python

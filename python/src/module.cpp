@@ -6,6 +6,7 @@
 
 #include "bindings.hpp"
 #include "errors.hpp"
+#include "common.hpp"
 #include "presets.hpp"
 #include "railvib/io/directory_store.hpp"
 #include "railvib/optimisation/attenuation_fit.hpp"
@@ -32,4 +33,6 @@ PYBIND11_MODULE(_core, m) {
   rp::RegisterSensitivity(m);
   rp::RegisterAssess(m);
   rp::RegisterVerify(m);
+  m.def("clear_table_cache", [] { rp::ModuleTables()->Clear(); },
+        "Drops the Green's tables that this module keeps in memory (up to 2 GiB; the disk cache stays).");
 }

@@ -449,7 +449,8 @@ ScreeningRef::ScreeningRef(py::handle arg, py::handle preset, py::handle overrid
     site_ = s.site;
     return;
   }
-  const ScreeningSettings settings = SettingsOf(py::none(), preset, overrides);
+  ScreeningSettings settings = SettingsOf(py::none(), preset, overrides);
+  if (!settings.tables) settings.tables = ModuleTables();
   site_ = SiteObject(arg);
   site_->Validate();
   site_ = std::static_pointer_cast<SitePreset>(site_->Clone());
@@ -777,6 +778,7 @@ void BindScreeningClass(py::module_& m) {
                }
                st = obj.cast<ScreeningSettings>();
              }
+             if (!st.tables) st.tables = ModuleTables();
              auto s = std::make_unique<PyScreening>();
              s->site = SiteObject(site);
              s->site->Validate();

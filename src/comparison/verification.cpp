@@ -80,6 +80,7 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   GroundSettings gs;
   gs.max_freq_hz = ss.max_freq_hz;
   gs.ground = ss.ground;
+  gs.tables = ss.tables;  // the screening's Green's tables in memory, shared
   if (c.compare) {
     sc.record_span = std::make_pair(out.run.t_start, out.run.record_time(out.run.num_records() - 1) + gs.padding_time);
     const auto t_scr = std::chrono::steady_clock::now();

@@ -105,6 +105,9 @@ UncertaintyRunStats EvaluateSamples(
   }
 
   screening::ScreeningSettings settings = setup.settings;
+  // One memory cache of Green's tables for the whole study: samples that share a soil
+  // (e.g. those that vary the track only) share its table.
+  if (!settings.tables) settings.tables = std::make_shared<soil::GreensTableCache>();
   settings.num_threads = 1;
   settings.progress = {};
   ProgressCounter progress(setup.progress, samples.size());

@@ -280,6 +280,7 @@ struct Screening::Impl {
                                        : std::max(1, static_cast<int>(std::thread::hardware_concurrency()))) {
     period_bays = ProfilePeriodBays(s);
     Validate(settings);
+    if (!settings.tables) settings.tables = std::make_shared<soil::GreensTableCache>();
   }
 
   const TrackReceptance& Receptance() const {
@@ -340,6 +341,7 @@ struct Screening::Impl {
     opt.num_threads = static_cast<unsigned>(num_threads);
     opt.use_disk_cache = settings.use_disk_cache;
     opt.store = settings.store;
+    opt.memory = settings.tables;
     if (settings.progress) opt.progress = [this](double f) { settings.progress("Green's table", f); };
     const soil::TrackFootprint footprint{site.track.support.sleeper_spacing, site.track.track_gauge};
     soil::GroundTransferSettings gs = settings.ground;

@@ -4,11 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <map>
+#include <list>
 #include <mutex>
 #include <numbers>
 #include <sstream>
 #include <thread>
+#include <unordered_map>
 
 #include "railvib/core/error.hpp"
 #include "railvib/core/parallel.hpp"
@@ -276,13 +277,10 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
   return d;
 }
 
-std::mutex& MemoryCacheMutex() {
-  static std::mutex m;
-  return m;
-}
-std::map<std::string, std::shared_ptr<const GreensTable::Data>>& MemoryCache() {
-  static std::map<std::string, std::shared_ptr<const GreensTable::Data>> cache;
-  return cache;
+std::size_t BytesOf(const GreensTable::Data& d) {
+  return d.samples.size() * sizeof(Complex) +
+         (d.dr.size() + d.r_max.size() + d.phase_rate.size()) * sizeof(double) +
+         (d.count.size() + d.offset.size()) * sizeof(std::uint64_t) + d.key_text.size();
 }
 
 [[noreturn]] void ThrowOutOfRange(double r, const GreensGridSpec& g, double r_max) {
@@ -294,9 +292,56 @@ std::map<std::string, std::shared_ptr<const GreensTable::Data>>& MemoryCache() {
 
 }  // namespace
 
-void ClearGreensMemoryCache() {
-  std::lock_guard<std::mutex> lock(MemoryCacheMutex());
-  MemoryCache().clear();
+// The memory cache: a list in order of last use (front: newest) and an index into it.
+struct GreensTableCache::Impl {
+  using Entry = std::pair<std::string, std::shared_ptr<const GreensTable::Data>>;
+  std::size_t max_bytes = 0;
+  mutable std::mutex mutex;
+  std::list<Entry> order;
+  std::unordered_map<std::string, std::list<Entry>::iterator> index;
+  std::size_t bytes = 0;
+
+  std::shared_ptr<const GreensTable::Data> Find(const std::string& key) {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = index.find(key);
+    if (it == index.end()) return nullptr;
+    order.splice(order.begin(), order, it->second);
+    return it->second->second;
+  }
+  void Put(const std::string& key, std::shared_ptr<const GreensTable::Data> data) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (index.count(key)) return;  // another thread built it too: the same table
+    const std::size_t b = BytesOf(*data);
+    if (b > max_bytes) return;
+    order.emplace_front(key, std::move(data));
+    index.emplace(key, order.begin());
+    bytes += b;
+    while (bytes > max_bytes) {
+      bytes -= BytesOf(*order.back().second);
+      index.erase(order.back().first);
+      order.pop_back();
+    }
+  }
+};
+
+GreensTableCache::GreensTableCache(std::size_t max_bytes) : impl_(std::make_unique<Impl>()) {
+  impl_->max_bytes = max_bytes;
+}
+GreensTableCache::~GreensTableCache() = default;
+std::size_t GreensTableCache::size() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->order.size();
+}
+std::size_t GreensTableCache::bytes() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->bytes;
+}
+std::size_t GreensTableCache::max_bytes() const { return impl_->max_bytes; }
+void GreensTableCache::Clear() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->order.clear();
+  impl_->index.clear();
+  impl_->bytes = 0;
 }
 
 GreensTable::GreensTable(const SoilParams& soil, const GreensGridSpec& grid,
@@ -305,10 +350,9 @@ GreensTable::GreensTable(const SoilParams& soil, const GreensGridSpec& grid,
   ValidateGrid(grid);
   const std::string key_text = KeyText(soil, grid, method);
   const std::uint64_t key = Fnv1a(key_text.data(), key_text.size());
-  if (options.use_memory_cache) {
-    std::lock_guard<std::mutex> lock(MemoryCacheMutex());
-    if (auto it = MemoryCache().find(key_text); it != MemoryCache().end()) {
-      data_ = it->second;
+  if (options.memory) {
+    if (auto found = options.memory->impl_->Find(key_text)) {
+      data_ = std::move(found);
       source_ = GreensTableSource::kMemoryCache;
       return;
     }
@@ -334,10 +378,7 @@ GreensTable::GreensTable(const SoilParams& soil, const GreensGridSpec& grid,
     data = std::move(built);
     source_ = GreensTableSource::kBuilt;
   }
-  if (options.use_memory_cache) {
-    std::lock_guard<std::mutex> lock(MemoryCacheMutex());
-    MemoryCache().emplace(key_text, data);
-  }
+  if (options.memory) options.memory->impl_->Put(key_text, data);
   data_ = std::move(data);
 }
 

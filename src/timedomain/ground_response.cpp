@@ -226,6 +226,7 @@ GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrac
 
   soil::GreensTableSettings topt;
   topt.num_threads = gs.num_threads;
+  topt.memory = gs.tables;
   soil::GroundTransferSettings ground_settings = gs.ground;
   ground_settings.max_receiver_distance_m = *std::max_element(distances.begin(), distances.end());
   const soil::GroundTransfer ground(site.soil, footprint, out.df, src.bins, ground_settings, topt);

@@ -102,6 +102,10 @@ struct ScreeningSettings {
   /// screening/transfer_cache.hpp); the runs are identical either way.
   bool use_disk_cache = true;
   std::shared_ptr<const BlobStore> store{};  ///< that store; nullptr: the program's DefaultBlobStore()
+  /// The Green's tables kept in memory, shared with whoever else holds this pointer (e.g.
+  /// the other Screenings of a study, and a verification's time-domain run); nullptr:
+  /// the Screening makes its own. Not a numerical setting: it changes no result.
+  std::shared_ptr<soil::GreensTableCache> tables{};
   /// Receivers whose ground transfers a run keeps in memory (several MB each: 6-17 MB for
   /// the Thalys at 150 km/h, more for nearer receivers): a run with more receivers takes
   /// them in batches of this many and lets each batch's transfers go before the next (a

@@ -32,10 +32,12 @@
 // Build and caching. Frequencies are computed in parallel on `num_threads` std::threads
 // (an atomic counter hands out frequency indices; every entry depends only on its own
 // frequency, so the result is bitwise independent of the thread count). A built table is
-// kept in a process-wide memory cache and saved to the program's store of reusable tables
+// kept in the caller's memory cache, if it gives one (GreensTableCache: owned by whoever
+// runs the studies, e.g. a Screening, an uncertainty study or the Python module; nothing
+// here is process-global), and saved to the program's store of reusable tables
 // (core/blob_store.hpp; the format is greens_cache.hpp's), keyed by a hash of the soil
-// parameters, the grid and the method tolerances; a matching blob is loaded instead of
-// rebuilding.
+// parameters, the grid and the method tolerances; a matching table in memory, or else a
+// matching blob in the store, is taken instead of rebuilding.
 //
 // Hot path. operator() and Evaluate() do no allocation; out-of-range distances throw.
 #pragma once
@@ -80,10 +82,13 @@ struct GreensGridSpec {
   double freq_hz(std::size_t k) const { return static_cast<double>(k) * df_hz; }
 };
 
+class GreensTableCache;
+
 /// How a table is built and cached.
 struct GreensTableSettings {
   unsigned num_threads = 0;      ///< threads for the build; 0 = std::thread::hardware_concurrency()
-  bool use_memory_cache = true;  ///< reuse a table built earlier in this process
+  /// Tables kept in memory for later constructions with the same key; nullptr: none.
+  std::shared_ptr<GreensTableCache> memory{};
   bool use_disk_cache = true;    ///< read/write the store of reusable tables (core/blob_store.hpp)
   std::shared_ptr<const BlobStore> store{};  ///< that store; nullptr: the program's DefaultBlobStore()
   ProgressFn progress{};         ///< called with the fraction of a build's frequencies done
@@ -124,7 +129,28 @@ class GreensTable {
   GreensTableSource source_ = GreensTableSource::kBuilt;
 };
 
-/// Drops all tables from the process-wide memory cache (tests, benchmarks).
-void ClearGreensMemoryCache();
+/// Tables in memory, for reuse by later GreensTable constructions with the same key (the
+/// same soil, grid and method) in the same program: owned by the caller and shared by
+/// pointer (GreensTableSettings::memory). Thread-safe. It holds at most max_bytes of table
+/// samples: beyond, the least recently used tables are dropped (a table in use stays alive
+/// with its users; it is only no longer found here).
+class GreensTableCache {
+ public:
+  static constexpr std::size_t kDefaultMaxBytes = std::size_t{2} << 30;  ///< 2 GiB
+  explicit GreensTableCache(std::size_t max_bytes = kDefaultMaxBytes);
+  ~GreensTableCache();
+  GreensTableCache(const GreensTableCache&) = delete;
+  GreensTableCache& operator=(const GreensTableCache&) = delete;
+
+  std::size_t size() const;       ///< number of tables held [-]
+  std::size_t bytes() const;      ///< their samples' memory [B]
+  std::size_t max_bytes() const;  ///< [B]
+  void Clear();
+
+ private:
+  friend class GreensTable;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace railvib::soil

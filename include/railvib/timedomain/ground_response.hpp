@@ -35,6 +35,7 @@
 // run's first record, the record and padding_time after it.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,9 @@ struct GroundSettings {
   double df_hz = 0.0;
   soil::GroundTransferSettings ground{};  ///< the ground transfer's remainder sum
   unsigned num_threads = 0;        ///< 0: hardware concurrency
+  /// The Green's tables kept in memory, shared with the caller (e.g. the screening that
+  /// the run is compared with); nullptr: none kept. It changes no result.
+  std::shared_ptr<soil::GreensTableCache> tables{};
 };
 
 struct GroundReceiver {

@@ -50,7 +50,6 @@ TEST_CASE("Table interpolation matches direct evaluation", "[soil][table]") {
   const SoilParams s = test::Mevergnies();
   GreensTableSettings opt;
   opt.use_disk_cache = false;
-  opt.use_memory_cache = false;
   const GreensTable table(s, SmallGrid(), {}, opt);
   const GreensFunction g(s);
   const oracles::Boussinesq b(s.half_space.young_modulus, s.half_space.poisson_ratio);
@@ -91,7 +90,6 @@ TEST_CASE("Table build is deterministic across thread counts", "[soil][table]") 
   grid.num_freqs = 9;
   GreensTableSettings one, two;
   one.use_disk_cache = two.use_disk_cache = false;
-  one.use_memory_cache = two.use_memory_cache = false;
   one.num_threads = 1;
   two.num_threads = 2;
   const GreensTable a(test::Mevergnies(), grid, {}, one), b(test::Mevergnies(), grid, {}, two);
@@ -105,7 +103,7 @@ TEST_CASE("Table caches: memory, store, corrupt and mismatched blobs", "[soil][t
   grid.num_freqs = 6;
   GreensTableSettings opt;
   opt.store = store;
-  ClearGreensMemoryCache();
+  opt.memory = std::make_shared<GreensTableCache>();
   const GreensTable first(test::Mevergnies(), grid, {}, opt);
   CHECK(first.source() == GreensTableSource::kBuilt);
   const std::string name = GreensBlobName(first.key());
@@ -116,20 +114,20 @@ TEST_CASE("Table caches: memory, store, corrupt and mismatched blobs", "[soil][t
   const GreensTable again(test::Mevergnies(), grid, {}, opt);
   CHECK(again.source() == GreensTableSource::kMemoryCache);
 
-  ClearGreensMemoryCache();
+  opt.memory->Clear();
   const GreensTable from_disk(test::Mevergnies(), grid, {}, opt);
   CHECK(from_disk.source() == GreensTableSource::kDiskCache);
   for (std::size_t k = 0; k < grid.num_freqs; ++k) CHECK(from_disk(12.3, k) == first(12.3, k));
 
   // Corrupt the blob (flip a byte in the data): ignored and rebuilt.
   blob[blob.size() / 2] ^= 0x5a;
-  ClearGreensMemoryCache();
+  opt.memory->Clear();
   const GreensTable rebuilt(test::Mevergnies(), grid, {}, opt);
   CHECK(rebuilt.source() == GreensTableSource::kBuilt);
   CHECK(rebuilt(12.3, 3) == first(12.3, 3));
   // Truncated blob: ignored too.
   store->blobs[name].resize(100);
-  ClearGreensMemoryCache();
+  opt.memory->Clear();
   CHECK(GreensTable(test::Mevergnies(), grid, {}, opt).source() == GreensTableSource::kBuilt);
 
   // Another soil, grid or tolerance is another key (and file).
@@ -139,24 +137,65 @@ TEST_CASE("Table caches: memory, store, corrupt and mismatched blobs", "[soil][t
   tighter.rel_tol = 1e-7;
   GreensGridSpec grid2 = grid;
   grid2.r_max_m = 61.0;
-  ClearGreensMemoryCache();
+  opt.memory->Clear();
   CHECK(GreensTable(other, grid, {}, opt).key() != first.key());
   CHECK(GreensTable(test::Mevergnies(), grid, tighter, opt).key() != first.key());
   CHECK(GreensTable(test::Mevergnies(), grid2, {}, opt).key() != first.key());
   // A blob of another key under this key's name is rejected (key text inside).
   store->blobs[name] = store->blobs.at(GreensBlobName(GreensTable(other, grid, {}, opt).key()));
-  ClearGreensMemoryCache();
+  opt.memory->Clear();
   const GreensTable guarded(test::Mevergnies(), grid, {}, opt);
   CHECK(guarded.source() == GreensTableSource::kBuilt);
   CHECK(guarded(12.3, 3) == first(12.3, 3));
-  ClearGreensMemoryCache();
+  opt.memory->Clear();
   // use_disk_cache false: the store is neither read nor written.
   GreensTableSettings off = opt;
   off.use_disk_cache = false;
   store->blobs.clear();
   CHECK(GreensTable(test::Mevergnies(), grid, {}, off).source() == GreensTableSource::kBuilt);
   CHECK(store->blobs.empty());
-  ClearGreensMemoryCache();
+  // No memory cache given: nothing is kept between constructions.
+  GreensTableSettings none = off;
+  none.memory = nullptr;
+  CHECK(GreensTable(test::Mevergnies(), grid, {}, none).source() == GreensTableSource::kBuilt);
+  CHECK(GreensTable(test::Mevergnies(), grid, {}, none).source() == GreensTableSource::kBuilt);
+}
+
+TEST_CASE("Table memory cache: owned by the caller, bounded, least recently used first", "[soil][table][cache]") {
+  GreensGridSpec grid = SmallGrid();
+  grid.num_freqs = 4;
+  GreensGridSpec grid2 = grid, grid3 = grid;
+  grid2.r_max_m = 50.0;
+  grid3.r_max_m = 40.0;
+  GreensTableSettings probe;
+  probe.use_disk_cache = false;
+  probe.memory = std::make_shared<GreensTableCache>();
+  (void)GreensTable(test::Mevergnies(), grid, {}, probe);
+  const std::size_t one = probe.memory->bytes();  // the largest of the three tables
+  REQUIRE(one > 0);
+  REQUIRE(probe.memory->size() == 1);
+
+  // Room for two tables of this size: a third drops the one used longest ago.
+  GreensTableSettings opt = probe;
+  opt.memory = std::make_shared<GreensTableCache>(2 * one);
+  const GreensTable a(test::Mevergnies(), grid, {}, opt), b(test::Mevergnies(), grid2, {}, opt);
+  CHECK(opt.memory->size() == 2);
+  CHECK(GreensTable(test::Mevergnies(), grid, {}, opt).source() == GreensTableSource::kMemoryCache);  // a: newest
+  const GreensTable c(test::Mevergnies(), grid3, {}, opt);
+  CHECK(opt.memory->size() == 2);
+  CHECK(opt.memory->bytes() <= opt.memory->max_bytes());
+  CHECK(GreensTable(test::Mevergnies(), grid, {}, opt).source() == GreensTableSource::kMemoryCache);
+  CHECK(GreensTable(test::Mevergnies(), grid2, {}, opt).source() == GreensTableSource::kBuilt);  // b went
+  CHECK(b(12.3, 2) == GreensTable(test::Mevergnies(), grid2, {}, probe)(12.3, 2));  // b itself lives on
+
+  // A table larger than the whole cache is not kept; two caches do not share.
+  GreensTableSettings tiny = probe;
+  tiny.memory = std::make_shared<GreensTableCache>(one / 2);
+  CHECK(GreensTable(test::Mevergnies(), grid, {}, tiny).source() == GreensTableSource::kBuilt);
+  CHECK(tiny.memory->size() == 0);
+  GreensTableSettings other = probe;
+  other.memory = std::make_shared<GreensTableCache>();
+  CHECK(GreensTable(test::Mevergnies(), grid, {}, other).source() == GreensTableSource::kBuilt);
 }
 
 TEST_CASE("Table range and grid checks", "[soil][table]") {
@@ -181,7 +220,7 @@ TEST_CASE("Frequency-interpolated rows match integrated ones", "[soil][table]") 
   GreensGridSpec exact_grid = grid;
   exact_grid.frequency_stride = 1;
   GreensTableSettings opt;
-  opt.use_disk_cache = opt.use_memory_cache = false;
+  opt.use_disk_cache = false;
   const GreensTable strided(test::Mevergnies(), grid, {}, opt), exact(test::Mevergnies(), exact_grid, {}, opt);
   // 4-point Lagrange in f of the phase-removed A(r): error ~(0.08)^4/24 of the beat.
   constexpr double kFreqInterpTol = 1e-5;  // [-] relative to |G|
