@@ -4,8 +4,12 @@
     scripts/check_layers.py [--root DIR] [--layers FILE]
 
 Scans include/railvib/<layer>/, src/<layer>/, the test code that is a layer of its own
-(tests/oracles/: the oracles, kept with the tests and not installed) and (if the
-layering lists `python`) python/src/. An include of "railvib/<layer>/..." belongs to
+(tests/oracles/: the oracles, kept with the tests and not installed), (if the
+layering lists `python`) python/src/, and the two test tiers (tests/CMakeLists.txt):
+a file of tests/unit/<sub>/ may include what layer <sub> may (nothing of railvib if
+<sub> is no layer, as the CLI's tests, which run the executable) and the oracles; one of
+tests/integration/<sub>/ what io may and the oracles. Both may include the tests' own
+helpers (tests/support/, tests/unit/**.hpp). An include of "railvib/<layer>/..." belongs to
 <layer>; any other quoted include is resolved like the compiler does (the including
 file's folder, then src/, include/ and tests/, then a unique file name among the
 src/<layer>/ folders) and belongs to the layer of the file it finds. A file may include its own layer and the layers below it
@@ -109,15 +113,54 @@ def resolve(root, path, inc):
     return found[0] if len(found) == 1 else None
 
 
+# The test tiers (tests/CMakeLists.txt): the layer whose closure an integration test may
+# include, and the test code every test may include.
+INTEGRATION_TOP = "io"
+TEST_HELPERS = ("support", "unit")
+
+
+def test_files(root):
+    """(path, tier, subsystem) of the tests of tests/unit/<sub>/ and tests/integration/<sub>/."""
+    for tier in ("unit", "integration"):
+        base = os.path.join(root, "tests", tier)
+        if not os.path.isdir(base):
+            continue
+        for sub in sorted(os.listdir(base)):
+            d = os.path.join(base, sub)
+            if not os.path.isdir(d):
+                continue
+            for dirpath, _, files in os.walk(d):
+                for f in sorted(files):
+                    if f.endswith(SOURCE_SUFFIXES):
+                        yield os.path.join(dirpath, f), tier, sub
+
+
+def is_test_helper(root, path):
+    rel = os.path.relpath(path, root).split(os.sep)
+    return len(rel) >= 3 and rel[0] == "tests" and rel[1] in TEST_HELPERS and path.endswith((".hpp", ".h"))
+
+
 def check(root, layers_file):
     """Returns (violations, problems): lists of messages."""
     deps = read_layers(layers_file)
     allowed = closure(deps)
     violations, problems = [], []
-    for path in scanned_files(root, deps):
+    files = [(path, layer_of(root, path), None) for path in scanned_files(root, deps)]
+    for path, tier, sub in test_files(root):
+        may = set(allowed.get("oracles", set()))
+        if tier == "unit" and sub not in deps:
+            may = set()  # e.g. the CLI's tests: they link no layer
+            rule = f"a unit test of '{sub}' (no layer) may include no layer"
+        elif tier == "unit":
+            may |= allowed.get(sub, set())
+            rule = f"a unit test of '{sub}' may include only {sub}, the layers below it and the oracles"
+        else:
+            may |= allowed.get(INTEGRATION_TOP, set())
+            rule = f"an integration test may include only {INTEGRATION_TOP}, the layers below it and the oracles"
+        files.append((path, f"tests/{tier}/{sub}", (may, rule)))
+    for path, own, test_rule in files:
         rel = os.path.relpath(path, root)
-        own = layer_of(root, path)
-        if own not in deps:
+        if test_rule is None and own not in deps:
             problems.append(f"{rel}: folder '{own}' is not a layer of {os.path.relpath(layers_file, root)}")
             continue
         with open(path, errors="replace") as f:
@@ -136,6 +179,8 @@ def check(root, layers_file):
                     if found is None:
                         problems.append(f"{rel}:{num}: #include \"{inc}\" cannot be resolved to a file")
                         continue
+                    if test_rule is not None and is_test_helper(root, found):
+                        continue
                     target = layer_of(root, found)
                     if target is None:
                         problems.append(f"{rel}:{num}: #include \"{inc}\" resolves outside the layers "
@@ -143,6 +188,11 @@ def check(root, layers_file):
                         continue
                 if target not in deps:
                     problems.append(f"{rel}:{num}: #include \"{inc}\": '{target}' is not a layer")
+                    continue
+                if test_rule is not None:
+                    if target not in test_rule[0]:
+                        violations.append(f"{rel}:{num}: #include \"{inc}\" reaches layer {target}: {test_rule[1]} "
+                                          "(move the test to tests/integration/, or include less)")
                     continue
                 if target in allowed[own]:
                     continue

@@ -7,7 +7,7 @@
 # Neither the benchmarks nor the Python module is built here (the normal build tests
 # the module; its C++ is the libraries tested here), which keeps the stage's build short.
 #
-#   bash scripts/sanitize.sh              # configure, build, ctest -L unit -LE slow
+#   bash scripts/sanitize.sh              # configure, build, ctest -L "unit|integration" -LE slow
 #   BUILD_DIR=/tmp/asan bash scripts/sanitize.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,4 +26,4 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_strin
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 # The FFTW plan caches live as long as the process (scripts/lsan.supp).
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/scripts/lsan.supp:print_suppressions=0}
-ctest --test-dir "$build" --output-on-failure -j"$jobs" -L unit -LE slow --timeout 600
+ctest --test-dir "$build" --output-on-failure -j"$jobs" -L "unit|integration" -LE slow --timeout 600

@@ -1,5 +1,5 @@
-# One Catch2 executable per subsystem folder tests/unit/<subsystem>/test_*.cpp,
-# registered test by test with catch_discover_tests. The oracles (closed-form
+# One Catch2 executable per subsystem folder of tests/unit/ and tests/integration/ (the
+# two tiers, below), registered test by test with catch_discover_tests. The oracles (closed-form
 # solutions, the layer `oracles`: target railvib_oracles, not installed) live in
 # tests/oracles/, tested in tests/unit/soil/test_oracles.cpp and beside their users.
 find_package(Catch2 2 REQUIRED)
@@ -15,61 +15,74 @@ add_library(railvib_test_support INTERFACE)
 target_include_directories(railvib_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(railvib_test_support INTERFACE Catch2::Catch2)
 
-# Each test binary links its own layer, railvib_<subsystem> (cli: none; its tests run the
-# executable). Where a subsystem's tests reach beyond it, what they use is listed here,
-# so that a new cross-layer use is a link error: the presets (io::Load*, which links
-# everything below io), the oracles, the CLI runner, and a few uses of higher layers.
-set(railvib_test_links_assessment railvib_io)                      # io/criteria_loader
-set(railvib_test_links_cli railvib_test_support)
-set(railvib_test_links_comparison railvib_io)                      # presets
-set(railvib_test_links_optimisation railvib_io railvib_test_support)  # presets; `railvib fit`
-set(railvib_test_links_plot railvib_io)                            # io/plot (no layer of its own)
-set(railvib_test_links_screening railvib_io railvib_oracles)       # presets; Winkler oracle
-set(railvib_test_links_soil railvib_oracles railvib_test_support)  # oracles; `railvib greens`
-set(railvib_test_links_timedomain railvib_io railvib_oracles railvib_screening)  # presets; SDOF oracle; track receptance
-set(railvib_test_links_track railvib_oracles railvib_screening)    # Winkler beam; screening's track receptance
-set(railvib_test_links_unevenness railvib_io railvib_optimisation) # profile CSV; the PSD fit
-set(railvib_test_links_vehicle railvib_io railvib_screening)       # presets; coupled bogie
-
-file(GLOB subsystems LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/unit/*)
-foreach(dir IN LISTS subsystems)
-  if(IS_DIRECTORY ${dir})
-    get_filename_component(sub ${dir} NAME)
-    file(GLOB srcs CONFIGURE_DEPENDS ${dir}/test_*.cpp)
-    if(srcs)
-      add_executable(test_${sub} ${srcs} $<TARGET_OBJECTS:railvib_test_main>)
-      set(links ${railvib_test_links_${sub}})
-      if(TARGET railvib_${sub})
-        list(PREPEND links railvib_${sub})
-      endif()
-      target_link_libraries(test_${sub} PRIVATE ${links} Catch2::Catch2)
-      # Binaries that link io install io's directory store as the program's default store
-      # (core/blob_store.hpp), as the CLI does; the others build their tables in-process.
-      if(sub STREQUAL "io" OR "railvib_io" IN_LIST links)
-        target_sources(test_${sub} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support/default_store.cpp)
-      endif()
-      target_include_directories(test_${sub} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
-      target_compile_definitions(test_${sub} PRIVATE
-        RAILVIB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-        RAILVIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-        RAILVIB_BINARY="$<TARGET_FILE:railvib>")
-      add_dependencies(test_${sub} railvib)
-      set(pch <catch2/catch.hpp> <cmath> <string> <vector>)
-      foreach(l IN LISTS links)  # a layer, and so Eigen (not the CLI's tests)
-        if(l IN_LIST RAILVIB_LAYER_TARGETS AND NOT "<Eigen/Dense>" IN_LIST pch)
-          list(APPEND pch <Eigen/Dense>)
-        endif()
-      endforeach()
-      railvib_glue_target(test_${sub} ${pch})
-      # --warn NoTests: a test whose name ctest cannot pass back to Catch (a name with a
-      # ';', which catch_discover_tests cuts there) fails instead of running nothing.
-      # The label `unit`; the subsystem's label is added by name after discovery
-      # (tests/slow_tests.cmake, from the list TEST_LIST names): a list value in PROPERTIES
-      # reaches the generated file unquoted ("LABELS unit soil"), which sets `unit` only.
-      catch_discover_tests(test_${sub} TEST_PREFIX "${sub}/" EXTRA_ARGS --warn NoTests TEST_LIST railvib_tests_${sub}
-                           PROPERTIES LABELS unit)
-    endif()
+# Two tiers, one Catch2 binary per subsystem folder in each:
+#  - tests/unit/<subsystem>/ -> test_<subsystem>: links its own layer railvib_<subsystem>
+#    (and so the layers below it) and nothing else of railvib but the oracles (test code,
+#    tests/oracles/) and the header-only CLI runner (tests/support/); a unit test that
+#    reaches upward or sideways is a link error. The CLI's tests link no layer (they run
+#    the executable). Without io, these binaries keep no tables between processes.
+#  - tests/integration/<subsystem>/ -> test_<subsystem>_integration: the tests of a
+#    subsystem that need more than it: the presets and criteria files (io) or a higher
+#    layer (e.g. the track's beam checked through the screening's receptance). They link
+#    railvib_io, which reaches every layer below the study layer, and install io's
+#    directory store as the program's default store, as the CLI does.
+# Test names are "<subsystem>/<name>" in both tiers; the labels are the tier (unit or
+# integration), the subsystem, and slow for the slowest (tests/slow_tests.cmake).
+function(railvib_add_test_binary tier sub dir)
+  file(GLOB srcs CONFIGURE_DEPENDS ${dir}/test_*.cpp)
+  if(NOT srcs)
+    return()
   endif()
+  if(tier STREQUAL "unit")
+    set(target test_${sub})
+    set(links railvib_oracles railvib_test_support)
+    if(TARGET railvib_${sub})
+      list(PREPEND links railvib_${sub})
+    endif()
+    if(sub STREQUAL "cli")
+      set(links railvib_test_support)
+    endif()
+    set(list_var railvib_tests_${sub})
+  else()
+    set(target test_${sub}_integration)
+    set(links railvib_io railvib_oracles railvib_test_support)
+    set(list_var railvib_itests_${sub})
+  endif()
+  add_executable(${target} ${srcs} $<TARGET_OBJECTS:railvib_test_main>)
+  target_link_libraries(${target} PRIVATE ${links} Catch2::Catch2)
+  # Binaries that link io install io's directory store as the program's default store
+  # (core/blob_store.hpp), as the CLI does; the others build their tables in-process.
+  if("railvib_io" IN_LIST links OR sub STREQUAL "io")
+    target_sources(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support/default_store.cpp)
+  endif()
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(${target} PRIVATE
+    RAILVIB_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    RAILVIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    RAILVIB_BINARY="$<TARGET_FILE:railvib>")
+  add_dependencies(${target} railvib)
+  set(pch <catch2/catch.hpp> <cmath> <string> <vector>)
+  if(NOT sub STREQUAL "cli")  # a layer, and so Eigen
+    list(APPEND pch <Eigen/Dense>)
+  endif()
+  railvib_glue_target(${target} ${pch})
+  # --warn NoTests: a test whose name ctest cannot pass back to Catch (a name with a
+  # ';', which catch_discover_tests cuts there) fails instead of running nothing.
+  # The tier's label; the subsystem's label is added by name after discovery
+  # (tests/slow_tests.cmake, from the list TEST_LIST names): a list value in PROPERTIES
+  # reaches the generated file unquoted ("LABELS unit soil"), which sets `unit` only.
+  catch_discover_tests(${target} TEST_PREFIX "${sub}/" EXTRA_ARGS --warn NoTests TEST_LIST ${list_var}
+                       PROPERTIES LABELS ${tier})
+endfunction()
+
+foreach(tier IN ITEMS unit integration)
+  file(GLOB subsystems LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/${tier}/*)
+  foreach(dir IN LISTS subsystems)
+    if(IS_DIRECTORY ${dir})
+      get_filename_component(sub ${dir} NAME)
+      railvib_add_test_binary(${tier} ${sub} ${dir})
+    endif()
+  endforeach()
 endforeach()
 
 # The layering (cmake/layers.txt, docs/architecture.md): every #include of include/ and

@@ -1,8 +1,8 @@
 # Included by ctest after the tests are discovered (tests/CMakeLists.txt): gives every
-# discovered test its subsystem's label (below), and adds the label `slow` to the slowest
-# unit tests (ctest ignores a name that no longer exists: a renamed
-# test drops out of this list). Their labels are rewritten whole: unit, the subsystem (the
-# name's prefix, as catch_discover_tests gives it) and slow.
+# discovered test its tier's and subsystem's labels (below), and adds the label `slow` to
+# the slowest tests (a name that no longer exists is skipped: a renamed test drops out of
+# this list). Their labels are rewritten whole: the tier, the subsystem (the name's
+# prefix, as catch_discover_tests gives it) and slow.
 set(railvib_slow_tests
   "cli/tune --verify runs both vehicles in the time domain at every seed and reports the same interval"
   "cli/the screen memory estimate bounds the run's peak memory, usefully"
@@ -40,14 +40,20 @@ set(railvib_slow_tests
   "comparison/Verify vs screening: with a small unevenness the nonlinear run reduces to the linear model"
   "comparison/Verify vs screening: moving constant axle loads agree in PPV and band levels"
   "cli/verify reports the flexible section apart from the transitions, the static state, and skips the screening with --no-compare")
-# Every discovered test's labels: unit and its subsystem (catch_discover_tests sets unit
-# only; its TEST_LIST variables railvib_tests_<subsystem> hold the names).
+# Every discovered test's labels: its tier (unit or integration) and its subsystem
+# (catch_discover_tests sets the tier only; its TEST_LIST variables railvib_tests_<sub>
+# (unit) and railvib_itests_<sub> (integration) hold the names).
 get_cmake_property(railvib_all_variables VARIABLES)
 foreach(v IN LISTS railvib_all_variables)
-  if(v MATCHES "^railvib_tests_(.+)$")
-    set(sub ${CMAKE_MATCH_1})
+  if(v MATCHES "^railvib_(i?)tests_(.+)$")
+    set(sub ${CMAKE_MATCH_2})
+    if(CMAKE_MATCH_1)
+      set(tier integration)
+    else()
+      set(tier unit)
+    endif()
     foreach(t IN LISTS ${v})
-      set_tests_properties("${t}" PROPERTIES LABELS "unit;${sub}")
+      set_tests_properties("${t}" PROPERTIES LABELS "${tier};${sub}")
     endforeach()
   endif()
 endforeach()
@@ -55,5 +61,12 @@ endforeach()
 # descending COST, so the slow ones start first instead of leaving one core busy at the end.
 foreach(t IN LISTS railvib_slow_tests)
   string(REGEX REPLACE "/.*" "" sub "${t}")
-  set_tests_properties("${t}" PROPERTIES LABELS "unit;${sub};slow" COST 30)
+  # (list(FIND), not if(IN_LIST): ctest reads this file without the project's policies.)
+  list(FIND railvib_itests_${sub} "${t}" in_integration)
+  list(FIND railvib_tests_${sub} "${t}" in_unit)
+  if(in_integration GREATER -1)
+    set_tests_properties("${t}" PROPERTIES LABELS "integration;${sub};slow" COST 30)
+  elseif(in_unit GREATER -1)
+    set_tests_properties("${t}" PROPERTIES LABELS "unit;${sub};slow" COST 30)
+  endif()
 endforeach()

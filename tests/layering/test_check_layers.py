@@ -22,6 +22,7 @@ site: track soil
 screening: site
 timedomain: site
 comparison: screening timedomain
+io: comparison
 oracles: core
 validation: comparison oracles
 """
@@ -70,6 +71,15 @@ GOOD = {
     "tests/support/runner.hpp": "#pragma once\n",
     "src/validation/runner.hpp": '#pragma once\n#include "oracles/exact.hpp"\n',
     "src/validation/runner.cpp": '#include "validation/runner.hpp"\n#include "railvib/comparison/compare.hpp"\n',
+    "include/railvib/io/presets.hpp": '#pragma once\n#include "railvib/comparison/compare.hpp"\n',
+    "include/railvib/comparison/compare.hpp": "#pragma once\n",
+    # The test tiers: a unit test includes its layer, those below, the oracles and the
+    # tests' helpers; an integration test up to io.
+    "tests/unit/track/track_util.hpp": '#pragma once\n#include "railvib/track/track.hpp"\n',
+    "tests/unit/track/test_track.cpp": '#include "railvib/core/types.hpp"\n#include "railvib/track/track.hpp"\n'
+                                       '#include "oracles/exact.hpp"\n#include "support/runner.hpp"\n#include "track_util.hpp"\n',
+    "tests/unit/cli/test_cli.cpp": '#include "support/runner.hpp"\n',
+    "tests/integration/track/test_track_io.cpp": '#include "railvib/io/presets.hpp"\n#include "unit/track/track_util.hpp"\n',
 }
 
 # A tree that follows the layering passes.
@@ -141,6 +151,24 @@ bad = dict(GOOD)
 bad["src/validation/runner.cpp"] = '#include "support/runner.hpp"\n'
 rc, out = run(tree(bad))
 expect(rc == 2 and "resolves outside the layers" in out, f"an include of tests/support fails (rc {rc}): {out}")
+
+# The test tiers: a unit test reaching a layer beside or above its own fails, naming the
+# way out; so does one of a folder that is no layer (the CLI's) including any layer, and
+# an integration test reaching above io.
+bad = dict(GOOD)
+bad["tests/unit/track/test_track.cpp"] = '#include "railvib/track/track.hpp"\n#include "railvib/screening/screening.hpp"\n'
+rc, out = run(tree(bad))
+expect(rc == 1 and "tests/unit/track/test_track.cpp:2:" in out and "a unit test of 'track'" in out
+       and "tests/integration/" in out, f"a unit test including a layer above its own fails (rc {rc}): {out}")
+bad = dict(GOOD)
+bad["tests/unit/cli/test_cli.cpp"] = '#include "railvib/core/types.hpp"\n'
+rc, out = run(tree(bad))
+expect(rc == 1 and "tests/unit/cli/test_cli.cpp:1:" in out, f"a CLI unit test including a layer fails (rc {rc}): {out}")
+bad = dict(GOOD)
+bad["tests/integration/track/test_track_io.cpp"] = '#include "validation/runner.hpp"\n'
+rc, out = run(tree(bad))
+expect(rc == 1 and "an integration test may include only io" in out,
+       f"an integration test including above io fails (rc {rc}): {out}")
 
 # A layers file naming a layer before it is listed (which is also how a cycle shows).
 rc, out = run(tree(GOOD, LAYERS.replace("core:\n", "core: comparison\n")))

@@ -11,7 +11,7 @@
 // absorbing layer; its gradual growth keeps its own reflection small). The
 // absorbers sit where the static response of a central load has decayed, so the
 // receptance at the centre is that of an infinite track; the convergence with
-// the number of sleepers is checked in tests/unit/screening/test_track_receptance.cpp.
+// the number of sleepers is checked in tests/integration/screening/test_track_receptance.cpp.
 #pragma once
 
 #include <vector>

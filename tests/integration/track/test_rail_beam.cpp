@@ -7,7 +7,7 @@
 #include "railvib/screening/track_receptance.hpp"
 #include "railvib/track/rail_beam_element.hpp"
 #include "railvib/track/track_model.hpp"
-#include "track_test_util.hpp"
+#include "unit/track/track_test_util.hpp"
 
 using namespace railvib;
 
