@@ -108,10 +108,12 @@ void SplitBandedLU::CheckPivot(int k, double scale) const {
 void SplitBandedLU::Factorize() {
   double scale = 0.0;
   for (int i = 0; i < n_; ++i) scale = std::max(scale, std::abs(At(i, i)));
+  if (s_ > 0) inv_diag_.assign(static_cast<std::size_t>(n_), 0.0);
   // Top block, top-down (rows up to m + s - 1 receive updates).
   for (int k = 0; k < m_; ++k) {
     CheckPivot(k, scale);
     const double inv = 1.0 / At(k, k);
+    if (s_ > 0) inv_diag_[static_cast<std::size_t>(k)] = inv;
     const int last = std::min(n_ - 1, k + bw_);
     for (int i = k + 1; i <= last; ++i) {
       double& lik = Ref(i, k);
@@ -126,6 +128,7 @@ void SplitBandedLU::Factorize() {
   for (int k = n_ - 1; k >= m_ + s_; --k) {
     CheckPivot(k, scale);
     const double inv = 1.0 / At(k, k);
+    inv_diag_[static_cast<std::size_t>(k)] = inv;
     const int first = std::max(m_, k - bw_);
     for (int i = k - 1; i >= first; --i) {
       double& uik = Ref(i, k);
@@ -149,13 +152,40 @@ void SplitBandedLU::Factorize() {
   }
 }
 
+namespace {
+
+// sum_{t < len} a[t] x[t] in four interleaved partial sums (the file comment of the
+// header, "Speed of a split solve").
+inline double Dot4(const double* a, const double* x, int len) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  int t = 0;
+  for (; t + 4 <= len; t += 4) {
+    s0 += a[t] * x[t];
+    s1 += a[t + 1] * x[t + 1];
+    s2 += a[t + 2] * x[t + 2];
+    s3 += a[t + 3] * x[t + 3];
+  }
+  for (; t < len; ++t) s0 += a[t] * x[t];
+  return (s0 + s1) + (s2 + s3);
+}
+
+}  // namespace
+
 void SplitBandedLU::ForwardTop(double* x, double* c_top) const {
   const int w = 2 * bw_ + 1;
-  for (int i = 0; i < m_; ++i) {
+  if (s_ == 0) {  // unsplit: BasicBandedLU's order exactly
+    for (int i = 0; i < m_; ++i) {
+      const double* row = &data_[static_cast<std::size_t>(i) * w];
+      double sum = x[i];
+      for (int j = std::max(0, i - bw_); j < i; ++j) sum -= row[j - i + bw_] * x[j];
+      x[i] = sum;
+    }
+    return;
+  }
+  for (int i = 1; i < m_; ++i) {  // terms j = j0 .. i-1, the newest (j = i-1) last
     const double* row = &data_[static_cast<std::size_t>(i) * w];
-    double sum = x[i];
-    for (int j = std::max(0, i - bw_); j < i; ++j) sum -= row[j - i + bw_] * x[j];
-    x[i] = sum;
+    const int j0 = std::max(0, i - bw_);
+    x[i] = (x[i] - Dot4(row + (j0 - i + bw_), x + j0, i - 1 - j0)) - row[bw_ - 1] * x[i - 1];
   }
   for (int i = m_; i < m_ + s_; ++i) {
     const double* row = &data_[static_cast<std::size_t>(i) * w];
@@ -168,12 +198,10 @@ void SplitBandedLU::ForwardTop(double* x, double* c_top) const {
 void SplitBandedLU::ForwardBottom(double* x, double* c_bottom) const {
   const int w = 2 * bw_ + 1;
   const int first = m_ + s_;
-  for (int k = n_ - 1; k >= first; --k) {
+  for (int k = n_ - 2; k >= first; --k) {  // terms j = k+1 .. jmax, the newest (j = k+1) last
     const double* row = &data_[static_cast<std::size_t>(k) * w];
-    double sum = x[k];
     const int jmax = std::min(n_ - 1, k + bw_);
-    for (int j = k + 1; j <= jmax; ++j) sum -= row[j - k + bw_] * x[j];
-    x[k] = sum;
+    x[k] = (x[k] - Dot4(row + bw_ + 2, x + k + 2, jmax - k - 1)) - row[bw_ + 1] * x[k + 1];
   }
   for (int i = m_; i < first; ++i) {
     const double* row = &data_[static_cast<std::size_t>(i) * w];
@@ -200,22 +228,32 @@ void SplitBandedLU::SolveSeparator(double* x, const double* c_top, const double*
 
 void SplitBandedLU::BackwardTop(double* x) const {
   const int w = 2 * bw_ + 1;
+  if (s_ == 0) {  // unsplit: BasicBandedLU's order exactly
+    for (int i = m_ - 1; i >= 0; --i) {
+      const double* row = &data_[static_cast<std::size_t>(i) * w];
+      double sum = x[i];
+      const int jmax = std::min(n_ - 1, i + bw_);
+      for (int j = i + 1; j <= jmax; ++j) sum -= row[j - i + bw_] * x[j];
+      x[i] = sum / row[bw_];
+    }
+    return;
+  }
+  // Split: m_ < n_ - 1, so every top row has its term j = i+1 (the newest, last).
   for (int i = m_ - 1; i >= 0; --i) {
     const double* row = &data_[static_cast<std::size_t>(i) * w];
-    double sum = x[i];
     const int jmax = std::min(n_ - 1, i + bw_);
-    for (int j = i + 1; j <= jmax; ++j) sum -= row[j - i + bw_] * x[j];
-    x[i] = sum / row[bw_];
+    const double sum = (x[i] - Dot4(row + bw_ + 2, x + i + 2, jmax - i - 1)) - row[bw_ + 1] * x[i + 1];
+    x[i] = sum * inv_diag_[static_cast<std::size_t>(i)];
   }
 }
 
 void SplitBandedLU::BackwardBottom(double* x) const {
   const int w = 2 * bw_ + 1;
-  for (int k = m_ + s_; k < n_; ++k) {
+  for (int k = m_ + s_; k < n_; ++k) {  // terms j = j0 .. k-1, the newest (j = k-1) last
     const double* row = &data_[static_cast<std::size_t>(k) * w];
-    double sum = x[k];
-    for (int j = std::max(m_, k - bw_); j < k; ++j) sum -= row[j - k + bw_] * x[j];
-    x[k] = sum / row[bw_];
+    const int j0 = std::max(m_, k - bw_);
+    const double sum = (x[k] - Dot4(row + (j0 - k + bw_), x + j0, k - 1 - j0)) - row[bw_ - 1] * x[k - 1];
+    x[k] = sum * inv_diag_[static_cast<std::size_t>(k)];
   }
 }
 

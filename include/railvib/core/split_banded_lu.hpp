@@ -29,6 +29,14 @@
 // (another elimination order). Small systems (n < kMinSplitSize) are not split: then
 // the factorisation and the solve are exactly BasicBandedLU's.
 //
+// Speed of a split solve. A row's substitution x_i -= sum_j a_ij x_j over the b terms of
+// the band is a chain of b dependent subtractions if summed in order (the adder's latency,
+// b x 4 cycles, per row); the block solves instead sum the b - 1 terms that do not involve
+// the row just solved in four interleaved partial sums (independent of the previous row,
+// so they overlap with it), subtract the newest term last, and multiply by the stored
+// reciprocal of the pivot rather than divide. About twice as fast (bench_verify); the
+// results differ from the in-order sums by round-off.
+//
 // Pivots: as BasicBandedLU (no pivoting; safe for the symmetric positive definite
 // effective stiffness); a pivot below kPivotTolerance times the largest |diagonal| is a
 // NumericalError.
@@ -102,6 +110,7 @@ class SplitBandedLU {
   int m_ = 0;  ///< top block [0, m)
   int s_ = 0;  ///< separator [m, m + s); bottom block [m + s, n)
   std::vector<double> data_;
+  std::vector<double> inv_diag_;  ///< 1 / U(k, k) of the top and bottom blocks (split systems)
   std::unique_ptr<Worker> worker_;
   std::unique_ptr<std::mutex> worker_mutex_;
 };
