@@ -153,7 +153,7 @@ void PlotSpectra(const std::vector<screening::ScreeningResult>& before,
         io::PlotSeries series{title, {}, {}, which == 0 ? io::PlotStyle::kLinesPoints : io::PlotStyle::kLines, 1.5};
         for (std::size_t b = 0; b < res.bands.size(); ++b) {
           const double rms = levels[d].band_pass_by_rms(static_cast<Eigen::Index>(b));
-          if (rms <= 0.0) continue;
+          if (!screening::BandResolved(rms, levels[d].ppv)) continue;  // round-off: no level
           series.x.push_back(res.bands[b].nominal_hz);
           series.y.push_back(units::Decibel(rms, units::kVelocityRefIso1683));
         }

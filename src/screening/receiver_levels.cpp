@@ -36,7 +36,7 @@ void FillBandLevels(ReceiverLevels& r, const Vec& band_energy, const std::vector
   const indicators::BandMaximum m = indicators::MaxOverBands(r.band_pass_by_rms, bands, range.lowest_hz, range.highest_hz);
   r.band_max = m.value;
   r.band_max_hz = m.nominal_hz;
-  r.band_max_resolved = r.band_max > 0.0 && r.band_max >= kBandResolutionFraction * r.ppv;
+  r.band_max_resolved = BandResolved(r.band_max, r.ppv);
   r.band_max_db = r.band_max_resolved ? units::Decibel(r.band_max, units::kVelocityRefIso1683)
                                       : std::numeric_limits<double>::quiet_NaN();
   // Smooth maximum, scaled by the largest band (no overflow).

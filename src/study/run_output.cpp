@@ -96,11 +96,11 @@ RunTables::RunTables()
 
 std::optional<double> BandMaxLevelDb(const screening::ReceiverLevels& lv) {
   if (!lv.band_max_resolved) return std::nullopt;
-  return BandLevelDb(lv.band_max);
+  return units::Decibel(lv.band_max, units::kVelocityRefIso1683);
 }
 
-std::optional<double> BandLevelDb(double rms) {
-  if (!(rms > 0.0)) return std::nullopt;
+std::optional<double> BandLevelDb(double rms, double ppv) {
+  if (!screening::BandResolved(rms, ppv)) return std::nullopt;
   return units::Decibel(rms, units::kVelocityRefIso1683);
 }
 
@@ -117,7 +117,7 @@ void RunTables::Add(const CaseKey& key, const ReceiverOutput& r, bool records) {
     for (std::size_t b = 0; b < r.bands->size(); ++b) {
       const auto& band = (*r.bands)[b];
       const double rms = r.band_rms(static_cast<Eigen::Index>(b));
-      const auto level = BandLevelDb(rms);
+      const auto level = BandLevelDb(rms, in.ppv);
       bands_ += prefix + Cell(band.nominal_hz, "band_nominal_hz") + "," + Cell(band.lower_hz, "band_lower_hz") + "," +
                 Cell(band.upper_hz, "band_upper_hz") + "," + Cell(rms, "rms_m_per_s") + "," +
                 (level ? Cell(*level, "level_db_re_1e-9_m_per_s") : std::string()) + "\n";
@@ -186,7 +186,7 @@ void ReceiverJson(io::JsonWriter& j, const ReceiverOutput& r) {
           .Field("lower_hz", band.lower_hz)
           .Field("upper_hz", band.upper_hz)
           .Field("rms_m_per_s", rms);
-      if (const auto level = BandLevelDb(rms)) j.Field("level_db_re_1e-9_m_per_s", *level);
+      if (const auto level = BandLevelDb(rms, r.indicators.ppv)) j.Field("level_db_re_1e-9_m_per_s", *level);
       else j.Key("level_db_re_1e-9_m_per_s").Null();
       j.EndObject();
     }

@@ -125,6 +125,13 @@ struct ReceiverLevels {
 /// rel_tol; docs/ground-transfer.md), and the PPV is of that scale or above [-].
 inline constexpr double kBandResolutionFraction = 1e-6;
 
+/// Whether a band's rms (pass-by or over the record) is resolved: above 0 and at least
+/// kBandResolutionFraction x the receiver's PPV. Below, the band is round-off and has no
+/// level (the outputs leave it out: an empty cell, a JSON null, no point in a plot).
+inline bool BandResolved(double band_rms, double ppv) {
+  return band_rms > 0.0 && band_rms >= kBandResolutionFraction * ppv;
+}
+
 /// The amplitude of indicator i (file comment) [m/s] or [-].
 double IndicatorAmplitude(const ReceiverLevels& r, Indicator i);
 

@@ -8,7 +8,8 @@
 //    apply: tidy long tables, one observation per row, that concatenate across runs;
 //  - summary.csv: the indicators per path and receiver; bands.csv: one-third octave
 //    bands with nominal, lower and upper frequency, rms and level in dB re 1e-9 m/s,
-//    the level an empty cell where the band holds no energy; time_histories.csv and
+//    the level an empty cell where the band is not resolved (no energy, or below
+//    screening::kBandResolutionFraction of the receiver's PPV); time_histories.csv and
 //    ground_spectra.csv: the records;
 //  - SI units in every column (PPV/N in m/s/N); the printed tables of both commands
 //    use the same columns and units (mm/s, um/s/kN, VdB), from IndicatorHeader/Row.
@@ -121,8 +122,9 @@ void WriteResolvedPresets(const std::filesystem::path& dir, const std::string& c
                           const io::SiteParams& site, const std::vector<std::string>& set_site,
                           std::set<std::string>& written);
 
-/// A band's level in dB re 1e-9 m/s, or nullopt for a band without energy.
-std::optional<double> BandLevelDb(double rms);
+/// A band's level in dB re 1e-9 m/s, or nullopt for a band that is not resolved: without
+/// energy, or below kBandResolutionFraction of the receiver's PPV (screening::BandResolved).
+std::optional<double> BandLevelDb(double rms, double ppv);
 /// The receiver's band maximum in dB re 1e-9 m/s, or nullopt where it is below the
 /// screening's resolution (screening::ReceiverLevels::band_max_resolved) or zero.
 std::optional<double> BandMaxLevelDb(const screening::ReceiverLevels& lv);

@@ -11,12 +11,14 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "support/cli_runner.hpp"
+#include "support/csv_rows.hpp"
 #include "unit/cli/coarse_screening.hpp"
 
 namespace fs = std::filesystem;
@@ -217,6 +219,40 @@ TEST_CASE("screen: band-max and the dynamic share in the table, summary.csv and 
   const double hz = JsonNumber(j.out, "band_max_centre_hz");
   CHECK(hz >= 16.0);
   CHECK(hz <= 63.0);
+}
+
+// A band the screening cannot resolve (below 1e-6 of the receiver's PPV) has no level in
+// bands.csv (an empty cell) or the JSON (null); the others have one. The moving axle loads
+// alone at 150 km/h, 10 m: their quasi-static field falls like e^{-omega d / v}, about
+// e^{-7.5} = 5e-4 at 5 Hz (resolved) and e^{-30} at 20 Hz (round-off); the sleepers'
+// passage at v / L = 69 Hz lifts the 63 Hz band again.
+TEST_CASE("screen: bands below the screening's resolution have no level in bands.csv and the JSON", "[cli][screen]") {
+  constexpr double kResolution = 1e-6;  // screening::kBandResolutionFraction [-]
+  const TempDir tmp;
+  const fs::path dir = tmp.path() / "scr";
+  const std::string run = "screen --vehicle '" + kOneBogie + "' --excitation axle-loads --distances 10";
+  const Run r = tmp.RunCli(run + " --out '" + dir.string() + "'");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const auto summary = Rows(ReadFile(dir / "summary.csv"));
+  REQUIRE(summary.size() == 1);
+  const double ppv = std::stod(summary[0].at("ppv_m_per_s"));
+  std::map<std::string, std::string> level_at;
+  for (const auto& row : Rows(ReadFile(dir / "bands.csv"))) {
+    const double rms = std::stod(row.at("rms_m_per_s"));
+    const bool resolved = rms > 0.0 && rms >= kResolution * ppv;
+    const std::string& level = row.at("level_db_re_1e-9_m_per_s");
+    INFO(row.at("band_nominal_hz") << " Hz: rms " << rms << ", level '" << level << "'");
+    CHECK(level.empty() == !resolved);
+    level_at[row.at("band_nominal_hz")] = level;
+  }
+  CHECK_FALSE(level_at.at("5").empty());
+  CHECK(level_at.at("20").empty());
+  CHECK_FALSE(level_at.at("63").empty());
+  const Run j = tmp.RunCli(run + " --json");
+  REQUIRE(j.exit_code == 0);
+  CHECK(Contains(Compact(j.out), "\"level_db_re_1e-9_m_per_s\":null"));
+  CHECK_FALSE(HasNonFinite(j.out));
 }
 
 // The screening's numerical settings are data in tune and sensitivity too (issue 17): the
