@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "railvib/core/error.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/optimisation/attenuation_fit.hpp"
 #include "railvib/vehicle/bogie_model.hpp"
@@ -220,6 +221,19 @@ SuspensionObjective::SuspensionObjective(const screening::Screening& screen, con
                         std::to_string(setup_.speeds[i / setup_.distances.size()]) + " m/s, distance " +
                         std::to_string(setup_.distances[i % setup_.distances.size()]) +
                         " m is zero at the start: nothing to minimise");
+  // A band max below the screening's resolution is round-off: no suspension change can be
+  // read from it (screening::BandResolved).
+  if (setup_.indicator == LevelIndicator::kBandMax)
+    for (std::size_t s = 0; s < start_evaluation_.receivers.size(); ++s)
+      for (const auto& seed : start_evaluation_.receivers[s])
+        for (std::size_t d = 0; d < seed.size(); ++d)
+          if (!seed[d].band_max_resolved)
+            throw ConfigError("tune: the band max at speed " + GeneralNumber(setup_.speeds[s]) + " m/s, distance " +
+                              GeneralNumber(setup_.distances[d]) + " m is below the screening's resolution (" +
+                              GeneralNumber(screening::kBandResolutionFraction) +
+                              " of the receiver's PPV) at the start: it is round-off and cannot respond to "
+                              "the suspension; choose nearer distances, another band_range, or the "
+                              "full excitation");
 }
 
 std::vector<double> SuspensionObjective::start() const {

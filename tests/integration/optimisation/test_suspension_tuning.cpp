@@ -497,3 +497,22 @@ TEST_CASE("tune: an empty setup is refused naming the TuningSetup field, not a C
   dyn_axle.excitation = railvib::site::Excitation::kAxleLoads;
   refused(dyn_axle, "TuningSetup::excitation");
 }
+
+TEST_CASE("a band max below the screening's resolution is refused at the start, naming where", "[optimisation][tune]") {
+  // The moving axle loads alone at 10 m: their field at 20-40 Hz is e^{-omega d / v} <
+  // e^{-30} of the static one, round-off below 1e-6 of the PPV (screening::BandResolved),
+  // which no suspension can move. 50-80 Hz holds the sleepers' passage line: resolved.
+  opt::TuningSetup s;
+  s.parameters = {opt::SuspensionParameter::kPrimaryStiffness};
+  s.speeds = {railvib::units::KmhToMps(150.0)};
+  s.distances = {10.0};
+  s.seeds = {1};
+  s.excitation = railvib::screening::Excitation::kAxleLoads;
+  s.indicator = opt::LevelIndicator::kBandMax;
+  s.band_range = {20.0, 40.0};
+  const auto vehicle = railvib::io::LoadVehicle("thalys");
+  CHECK_THROWS_WITH(opt::SuspensionObjective(TuneScreening(), TuneTrack(), vehicle, s),
+                    Contains("band max at speed 41.6667 m/s, distance 10 m is below the screening's resolution"));
+  s.band_range = {50.0, 80.0};
+  CHECK_NOTHROW(opt::SuspensionObjective(TuneScreening(), TuneTrack(), vehicle, s));
+}
