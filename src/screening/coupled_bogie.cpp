@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 
 #include <Eigen/Eigenvalues>
@@ -170,19 +171,58 @@ struct Slot {
 
 }  // namespace
 
-std::vector<CoupledMode> CoupledBogie::Modes() const {
-  // 1. Start from the roots with the track frozen at its static stiffness (a real
-  //    problem: conjugate pairs and real roots, up to round-off in the imaginary
-  //    parts, within kRealRootTolerance), and make five slots: one per
-  //    conjugate pair, and the real roots paired by the similarity of their energy
-  //    shares (greedy), so that coalescing and overdamped modes keep a slot.
+namespace {
+
+// The modal assurance criterion of two shapes, |a^H b|^2 / (|a|^2 |b|^2) [-].
+double Mac(const BogieCVector& a, const BogieCVector& b) {
+  const double den = a.squaredNorm() * b.squaredNorm();
+  return den > 0.0 ? std::norm(a.dot(b)) / den : 0.0;
+}
+
+// Step 1's real roots paired into slots by the similarity of their energy shares (greedy).
+void PairRealRoots(const vehicle::BogieModel& bogie, const std::vector<Root>& reals, std::vector<Slot>& slots) {
+  std::vector<bool> used(reals.size(), false);
+  for (std::size_t i = 0; i < reals.size(); ++i) {
+    if (used[i]) continue;
+    used[i] = true;
+    const auto ei = EnergyShares(bogie, reals[i].shape);
+    std::size_t best = i;
+    double best_d = 1e300;
+    for (std::size_t j = i + 1; j < reals.size(); ++j) {
+      if (used[j]) continue;
+      const auto ej = EnergyShares(bogie, reals[j].shape);
+      double d = 0.0;
+      for (int k = 0; k < 5; ++k) d += std::abs(ei[k] - ej[k]);
+      if (d < best_d) {
+        best_d = d;
+        best = j;
+      }
+    }
+    Slot s;
+    s.a = s.start_a = reals[i];
+    s.real_pair = true;
+    if (best != i) {
+      used[best] = true;
+      s.b = s.start_b = reals[best];
+    } else {
+      s.b = s.start_b = reals[i];  // cannot happen for a real 10x10 problem (reals come in even numbers)
+    }
+    slots.push_back(s);
+  }
+}
+
+// 1. Start from the roots with the track frozen at its static stiffness, k_static = K +
+//    P^T K_w(0) P (a real problem: conjugate pairs and real roots, up to round-off in
+//    the imaginary parts, within kRealRootTolerance), and make five slots: one per
+//    conjugate pair, and the real roots paired by the similarity of their energy
+//    shares (greedy), so that coalescing and overdamped modes keep a slot.
+std::vector<Slot> StartSlots(const vehicle::BogieModel& bogie, const BogieCMatrix& k_static) {
   CVec values;
   CMat vectors;
-  // DynamicStiffnessWith(0, K_w) is K + P^T K_w P.
   // (The same complex solver as the refinement's, so that the shapes of nearly
   // repeated roots, e.g. the two axle hops on stiff contact springs, come in the
   // same basis as the refinement's and the MAC keeps them apart.)
-  FrozenEigen(bogie_, DynamicStiffnessWith(0.0, WheelSupportStiffness(0.0)), values, vectors);
+  FrozenEigen(bogie, k_static, values, vectors);
   // Roots in the upper half-plane stand for their conjugate pair; so that pairs
   // and reals add up to ten, as many roots count as complex above the axis as below
   // (those with the smallest relative imaginary part count as real first).
@@ -214,105 +254,86 @@ std::vector<CoupledMode> CoupledBogie::Modes() const {
       reals.push_back(r);
     }
   }
-  std::vector<bool> used(reals.size(), false);
-  for (std::size_t i = 0; i < reals.size(); ++i) {
-    if (used[i]) continue;
-    used[i] = true;
-    const auto ei = EnergyShares(bogie_, reals[i].shape);
-    std::size_t best = i;
-    double best_d = 1e300;
-    for (std::size_t j = i + 1; j < reals.size(); ++j) {
-      if (used[j]) continue;
-      const auto ej = EnergyShares(bogie_, reals[j].shape);
-      double d = 0.0;
-      for (int k = 0; k < 5; ++k) d += std::abs(ei[k] - ej[k]);
-      if (d < best_d) {
-        best_d = d;
-        best = j;
-      }
-    }
-    Slot s;
-    s.a = s.start_a = reals[i];
-    s.real_pair = true;
-    if (best != i) {
-      used[best] = true;
-      s.b = s.start_b = reals[best];
-    } else {
-      s.b = s.start_b = reals[i];  // cannot happen for a real 10x10 problem (reals come in even numbers)
-    }
-    slots.push_back(s);
-  }
+  PairRealRoots(bogie, reals, slots);
   RAILVIB_DEMAND(slots.size() == 5, "the frozen bogie problem must give five mode slots");
+  return slots;
+}
 
-  // 2. Refine each root of the nonlinear problem: s = lambda_frozen(s).
-  // The frozen problem's eigenvalue that continues a root: close to s and with
-  // the same shape (MAC), so that close modes (the two axle hops) keep their identity.
-  auto mac = [](const BogieCVector& a, const BogieCVector& b) {
-    const double den = a.squaredNorm() * b.squaredNorm();
-    return den > 0.0 ? std::norm(a.dot(b)) / den : 0.0;
-  };
-  auto nearest = [&](Complex s, const BogieCVector& reference, BogieCVector* shape) {
-    const Eigen::Matrix2cd kw = WheelSupportStiffness(s);
-    const BogieCMatrix k_eff = DynamicStiffnessWith(0.0, kw);
-    CVec v;
-    CMat vec;
-    FrozenEigen(bogie_, k_eff, v, vec);
-    Eigen::Index best = 0;
-    double best_score = 1e300;
-    for (Eigen::Index i = 0; i < v.size(); ++i) {
-      const BogieCVector q = vec.col(i);
-      const double score = std::abs(v(i) - s) / std::abs(s) + 2.0 * (1.0 - mac(q, reference));
-      if (score < best_score) {
-        best_score = score;
-        best = i;
-      }
+// The frozen problem's eigenvalue (with its shape) that continues a root near s.
+using NearestRoot = std::function<Complex(Complex s, const BogieCVector& reference, BogieCVector* shape)>;
+
+// The eigenvalue of the problem frozen at s (k_eff = K + P^T K_w(s) P) that continues a
+// root: close to s and with the same shape (MAC), so that close modes (the two axle
+// hops) keep their identity.
+Complex NearestFrozenRoot(const vehicle::BogieModel& bogie, const BogieCMatrix& k_eff, Complex s,
+                          const BogieCVector& reference, BogieCVector* shape) {
+  CVec v;
+  CMat vec;
+  FrozenEigen(bogie, k_eff, v, vec);
+  Eigen::Index best = 0;
+  double best_score = 1e300;
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    const BogieCVector q = vec.col(i);
+    const double score = std::abs(v(i) - s) / std::abs(s) + 2.0 * (1.0 - Mac(q, reference));
+    if (score < best_score) {
+      best_score = score;
+      best = i;
     }
-    if (shape) *shape = vec.col(best);
-    return v(best);
-  };
-  auto refine = [&](const Root& start) {
-    Root r = start;
-    const BogieCVector reference = start.shape;
-    Complex s0 = start.lambda;
-    Complex g0 = nearest(s0, reference, nullptr) - s0;
-    Complex s1 = s0 + g0;
-    for (int it = 0; it < kMaxModeIterations && std::isfinite(std::abs(s1)) && std::abs(s1) > 0.0; ++it) {
-      const Complex g1 = nearest(s1, reference, nullptr) - s1;
-      if (std::abs(g1) <= kModeTolerance * std::abs(s1)) {
-        r.converged = true;
-        break;
-      }
-      const Complex denom = g1 - g0;
-      Complex s2 = std::abs(denom) > 0.0 ? s1 - g1 * (s1 - s0) / denom : s1 + g1;
-      // A secant step longer than the fixed-point step or a fraction of |s| is
-      // cut back: a long step can land in another mode's basin (an axle hop at
-      // 85 Hz on the static track reaching a bogie mode at 7 Hz).
-      const double max_step = std::min(kMaxRelativeStep * std::abs(s1), std::max(std::abs(g1), 1e-300) * 4.0);
-      if (std::abs(s2 - s1) > max_step) s2 = s1 + (s2 - s1) * (max_step / std::abs(s2 - s1));
-      s0 = s1;
-      g0 = g1;
-      s1 = s2;
+  }
+  if (shape) *shape = vec.col(best);
+  return v(best);
+}
+
+// One root of the nonlinear problem refined from its start: a secant iteration on
+// s = lambda_frozen(s).
+Root Refine(const NearestRoot& nearest, const Root& start) {
+  Root r = start;
+  const BogieCVector reference = start.shape;
+  Complex s0 = start.lambda;
+  Complex g0 = nearest(s0, reference, nullptr) - s0;
+  Complex s1 = s0 + g0;
+  for (int it = 0; it < kMaxModeIterations && std::isfinite(std::abs(s1)) && std::abs(s1) > 0.0; ++it) {
+    const Complex g1 = nearest(s1, reference, nullptr) - s1;
+    if (std::abs(g1) <= kModeTolerance * std::abs(s1)) {
+      r.converged = true;
+      break;
     }
-    if (!std::isfinite(std::abs(s1)) || !(std::abs(s1) > 0.0)) return start;  // diverged: keep the estimate
-    r.lambda = nearest(s1, reference, &r.shape);
-    return Canonical(r);
-  };
-  // A real start whose iteration stalls: near a coalescence the two real roots may
-  // have become a complex pair with a small imaginary part, which an iteration on
-  // the real axis cannot reach (the frozen problem is real there); a second try
-  // starts off the axis (kOffAxisStart) and is kept if it converges.
-  auto refine_robust = [&](const Root& start) {
-    Root r = refine(start);
-    if (r.converged || start.lambda.imag() != 0.0) return r;
-    Root kicked = start;
-    kicked.lambda += Complex(0.0, kOffAxisStart * std::abs(start.lambda));
-    const Root r2 = refine(kicked);
-    return r2.converged ? r2 : r;
-  };
+    const Complex denom = g1 - g0;
+    Complex s2 = std::abs(denom) > 0.0 ? s1 - g1 * (s1 - s0) / denom : s1 + g1;
+    // A secant step longer than the fixed-point step or a fraction of |s| is
+    // cut back: a long step can land in another mode's basin (an axle hop at
+    // 85 Hz on the static track reaching a bogie mode at 7 Hz).
+    const double max_step = std::min(kMaxRelativeStep * std::abs(s1), std::max(std::abs(g1), 1e-300) * 4.0);
+    if (std::abs(s2 - s1) > max_step) s2 = s1 + (s2 - s1) * (max_step / std::abs(s2 - s1));
+    s0 = s1;
+    g0 = g1;
+    s1 = s2;
+  }
+  if (!std::isfinite(std::abs(s1)) || !(std::abs(s1) > 0.0)) return start;  // diverged: keep the estimate
+  r.lambda = nearest(s1, reference, &r.shape);
+  return Canonical(r);
+}
+
+// A real start whose iteration stalls: near a coalescence the two real roots may
+// have become a complex pair with a small imaginary part, which an iteration on
+// the real axis cannot reach (the frozen problem is real there); a second try
+// starts off the axis (kOffAxisStart) and is kept if it converges.
+Root RefineRobust(const NearestRoot& nearest, const Root& start) {
+  Root r = Refine(nearest, start);
+  if (r.converged || start.lambda.imag() != 0.0) return r;
+  Root kicked = start;
+  kicked.lambda += Complex(0.0, kOffAxisStart * std::abs(start.lambda));
+  const Root r2 = Refine(nearest, kicked);
+  return r2.converged ? r2 : r;
+}
+
+// 2. Refine each slot's roots of the nonlinear problem, and let a slot change between
+//    an oscillatory and an overdamped mode where its roots cross the real axis.
+void RefineSlots(const NearestRoot& nearest, std::vector<Slot>& slots) {
   for (Slot& s : slots) {
-    s.a = refine_robust(s.start_a);
+    s.a = RefineRobust(nearest, s.start_a);
     if (s.real_pair) {
-      s.b = refine_robust(s.start_b);
+      s.b = RefineRobust(nearest, s.start_b);
       // Both roots of an overdamped pair left the real axis: it is an oscillatory
       // mode now (the two starts reach lambda and its conjugate).
       if (!IsReal(s.a.lambda) || !IsReal(s.b.lambda)) {
@@ -325,59 +346,71 @@ std::vector<CoupledMode> CoupledBogie::Modes() const {
       Root conj_start = s.start_a;
       conj_start.lambda = std::conj(conj_start.lambda);
       conj_start.shape = conj_start.shape.conjugate();
-      s.b = refine(conj_start);
+      s.b = Refine(nearest, conj_start);
       if (!IsReal(s.b.lambda)) s.b = s.a;
       s.real_pair = true;
     }
   }
-  // A real pair whose iterations stalled: near a coalescence the frozen problem has
-  // two close real eigenvalues and `nearest` may alternate between them. On the
-  // real axis D(s) is real, so the pair's roots are sign changes of det D(s) near
-  // the estimates: a scan (kRealScanPoints, log-spaced over [2 a, a / 2] around the
-  // estimates a) and bisection find them; a sign change is kept only if the
-  // fixed-point residual there is small (a pole of K_w(s) also changes the sign).
-  auto det_real = [&](double x) { return DynamicStiffness(Complex(x, 0.0)).partialPivLu().determinant().real(); };
-  auto residual = [&](Complex x, const BogieCVector& reference) {
-    return std::abs(nearest(x, reference, nullptr) - x) / std::abs(x);
-  };
+}
+
+// The sign changes of det D(x) on a log-spaced scan of [lo, hi] (lo < hi < 0),
+// bisected, that are roots: their fixed-point residual is small (a pole of K_w(s)
+// also changes the sign).
+std::vector<double> RealRootsBetween(const CoupledBogie& coupled, const NearestRoot& nearest, double lo, double hi,
+                                     const BogieCVector& reference) {
+  auto det_real = [&](double x) { return coupled.DynamicStiffness(Complex(x, 0.0)).partialPivLu().determinant().real(); };
+  auto residual = [&](Complex x) { return std::abs(nearest(x, reference, nullptr) - x) / std::abs(x); };
+  std::vector<double> found;
+  double x0 = lo, f0 = det_real(x0);
+  for (int i = 1; i <= kRealScanPoints; ++i) {
+    const double x1 = lo * std::pow(hi / lo, static_cast<double>(i) / kRealScanPoints), f1 = det_real(x1);
+    if (std::isfinite(f0) && std::isfinite(f1) && (f0 < 0.0) != (f1 < 0.0)) {
+      double a = x0, b = x1, fa = f0;
+      for (int k = 0; k < kBisections; ++k) {
+        const double m = 0.5 * (a + b), fm = det_real(m);
+        if ((fm < 0.0) == (fa < 0.0)) {
+          a = m;
+          fa = fm;
+        } else {
+          b = m;
+        }
+      }
+      const double root = 0.5 * (a + b);
+      if (residual(root) <= kRealRootResidual) found.push_back(root);
+    }
+    x0 = x1;
+    f0 = f1;
+  }
+  return found;
+}
+
+// The root of `found` (not empty) closest to `target`, other than `exclude`.
+double ClosestRoot(const std::vector<double>& found, double target, double exclude) {
+  double best = found.front(), d = 1e300;
+  for (double r : found)
+    if (r != exclude && std::abs(r - target) < d) {
+      d = std::abs(r - target);
+      best = r;
+    }
+  return best;
+}
+
+// A real pair whose iterations stalled: near a coalescence the frozen problem has
+// two close real eigenvalues and `nearest` may alternate between them. On the
+// real axis D(s) is real, so the pair's roots are sign changes of det D(s) near
+// the estimates: a scan (kRealScanPoints, log-spaced over [2 a, a / 2] around the
+// estimates a) and bisection find them; a sign change is kept only if the
+// fixed-point residual there is small (a pole of K_w(s) also changes the sign).
+void ResolveStalledRealPairs(const CoupledBogie& coupled, const NearestRoot& nearest, std::vector<Slot>& slots) {
   for (Slot& sl : slots) {
     if (!IsReal(sl.start_a.lambda) || (sl.a.converged && (!sl.real_pair || sl.b.converged))) continue;
     const double ea = std::min(sl.a.lambda.real(), sl.b.lambda.real());
     const double eb = std::max(sl.a.lambda.real(), sl.b.lambda.real());
     if (!(eb < 0.0)) continue;
     const double lo = 2.0 * ea, hi = 0.5 * eb;  // lo < hi < 0
-    std::vector<double> found;
-    double x0 = lo, f0 = det_real(x0);
-    for (int i = 1; i <= kRealScanPoints; ++i) {
-      const double x1 = lo * std::pow(hi / lo, static_cast<double>(i) / kRealScanPoints), f1 = det_real(x1);
-      if (std::isfinite(f0) && std::isfinite(f1) && (f0 < 0.0) != (f1 < 0.0)) {
-        double a = x0, b = x1, fa = f0;
-        for (int k = 0; k < kBisections; ++k) {
-          const double m = 0.5 * (a + b), fm = det_real(m);
-          if ((fm < 0.0) == (fa < 0.0)) {
-            a = m;
-            fa = fm;
-          } else {
-            b = m;
-          }
-        }
-        const double root = 0.5 * (a + b);
-        if (residual(root, sl.start_a.shape) <= kRealRootResidual) found.push_back(root);
-      }
-      x0 = x1;
-      f0 = f1;
-    }
+    const std::vector<double> found = RealRootsBetween(coupled, nearest, lo, hi, sl.start_a.shape);
     if (found.empty()) continue;
-    auto closest = [&](double target, double exclude) {
-      double best = found.front(), d = 1e300;
-      for (double r : found)
-        if (r != exclude && std::abs(r - target) < d) {
-          d = std::abs(r - target);
-          best = r;
-        }
-      return best;
-    };
-    const double ra = closest(ea, std::nan("")), rb = found.size() > 1 ? closest(eb, ra) : ra;
+    const double ra = ClosestRoot(found, ea, std::nan("")), rb = found.size() > 1 ? ClosestRoot(found, eb, ra) : ra;
     sl.a.lambda = ra;
     sl.b.lambda = rb;
     nearest(ra, sl.start_a.shape, &sl.a.shape);
@@ -385,25 +418,30 @@ std::vector<CoupledMode> CoupledBogie::Modes() const {
     sl.a.converged = sl.b.converged = true;
     sl.real_pair = true;
   }
-  // Two slots that reached the same root lost track of one mode: the slot whose
-  // shape moved further from its start falls back to its frozen estimate, flagged
-  // as not converged.
-  // (A repeated eigenvalue with distinct shapes, such as the two axle hops on
-  // very stiff contact springs, is two modes: the shapes must agree too.)
-  auto share_a_root = [&](const Slot& x, const Slot& y) {
-    for (const Root* rx : {&x.a, &x.b}) {
-      if (rx == &x.b && !x.real_pair) continue;
-      for (const Root* ry : {&y.a, &y.b}) {
-        if (ry == &y.b && !y.real_pair) continue;
-        if (SameRoot(rx->lambda, ry->lambda) && mac(rx->shape, ry->shape) > kSameShapeMac) return true;
-      }
+}
+
+// Whether two slots hold the same root with the same shape.
+bool ShareARoot(const Slot& x, const Slot& y) {
+  for (const Root* rx : {&x.a, &x.b}) {
+    if (rx == &x.b && !x.real_pair) continue;
+    for (const Root* ry : {&y.a, &y.b}) {
+      if (ry == &y.b && !y.real_pair) continue;
+      if (SameRoot(rx->lambda, ry->lambda) && Mac(rx->shape, ry->shape) > kSameShapeMac) return true;
     }
-    return false;
-  };
+  }
+  return false;
+}
+
+// Two slots that reached the same root lost track of one mode: the slot whose
+// shape moved further from its start falls back to its frozen estimate, flagged
+// as not converged.
+// (A repeated eigenvalue with distinct shapes, such as the two axle hops on
+// very stiff contact springs, is two modes: the shapes must agree too.)
+void SeparateSharedRoots(std::vector<Slot>& slots) {
   for (std::size_t i = 0; i < slots.size(); ++i)
     for (std::size_t j = i + 1; j < slots.size(); ++j) {
-      if (!share_a_root(slots[i], slots[j])) continue;
-      Slot& worse = mac(slots[i].a.shape, slots[i].start_a.shape) < mac(slots[j].a.shape, slots[j].start_a.shape)
+      if (!ShareARoot(slots[i], slots[j])) continue;
+      Slot& worse = Mac(slots[i].a.shape, slots[i].start_a.shape) < Mac(slots[j].a.shape, slots[j].start_a.shape)
                         ? slots[i]
                         : slots[j];
       worse.a = worse.start_a;
@@ -411,37 +449,38 @@ std::vector<CoupledMode> CoupledBogie::Modes() const {
       worse.real_pair = IsReal(worse.start_a.lambda);
       worse.a.converged = worse.b.converged = false;
     }
+}
 
-  // 3. Modes: one per slot.
-  std::vector<CoupledMode> modes;
-  for (const Slot& s : slots) {
-    CoupledMode m;
-    if (!s.real_pair) {
-      m.kind = ModeKind::kOscillatory;
-      m.eigenvalue = s.a.lambda;
-      m.f0_hz = std::abs(s.a.lambda) / units::kTwoPi;
-      m.damping_ratio = -s.a.lambda.real() / std::abs(s.a.lambda);
-      m.energy_share = EnergyShares(bogie_, s.a.shape);
-      m.converged = s.a.converged;
-    } else {
-      const double la = s.a.lambda.real(), lb = s.b.lambda.real();
-      const bool coalesced = SameRoot(s.a.lambda, s.b.lambda);
-      m.kind = coalesced ? ModeKind::kCriticallyDamped : ModeKind::kOverdamped;
-      const double w0 = la * lb > 0.0 ? std::sqrt(la * lb) : std::max(std::abs(la), std::abs(lb));
-      m.f0_hz = w0 / units::kTwoPi;
-      m.damping_ratio = coalesced || !(la * lb > 0.0) ? 1.0 : -(la + lb) / (2.0 * w0);
-      m.eigenvalue = std::abs(la) < std::abs(lb) ? la : lb;
-      m.converged = s.a.converged && s.b.converged;
-      const auto ea = EnergyShares(bogie_, s.a.shape), eb = EnergyShares(bogie_, s.b.shape);
-      for (int k = 0; k < 5; ++k) m.energy_share[k] = coalesced ? ea[k] : 0.5 * (ea[k] + eb[k]);
-    }
-    m.overdamped = m.kind != ModeKind::kOscillatory;
-    modes.push_back(m);
+// 3. The mode of one slot (its label comes later).
+CoupledMode ModeOfSlot(const vehicle::BogieModel& bogie, const Slot& s) {
+  CoupledMode m;
+  if (!s.real_pair) {
+    m.kind = ModeKind::kOscillatory;
+    m.eigenvalue = s.a.lambda;
+    m.f0_hz = std::abs(s.a.lambda) / units::kTwoPi;
+    m.damping_ratio = -s.a.lambda.real() / std::abs(s.a.lambda);
+    m.energy_share = EnergyShares(bogie, s.a.shape);
+    m.converged = s.a.converged;
+  } else {
+    const double la = s.a.lambda.real(), lb = s.b.lambda.real();
+    const bool coalesced = SameRoot(s.a.lambda, s.b.lambda);
+    m.kind = coalesced ? ModeKind::kCriticallyDamped : ModeKind::kOverdamped;
+    const double w0 = la * lb > 0.0 ? std::sqrt(la * lb) : std::max(std::abs(la), std::abs(lb));
+    m.f0_hz = w0 / units::kTwoPi;
+    m.damping_ratio = coalesced || !(la * lb > 0.0) ? 1.0 : -(la + lb) / (2.0 * w0);
+    m.eigenvalue = std::abs(la) < std::abs(lb) ? la : lb;
+    m.converged = s.a.converged && s.b.converged;
+    const auto ea = EnergyShares(bogie, s.a.shape), eb = EnergyShares(bogie, s.b.shape);
+    for (int k = 0; k < 5; ++k) m.energy_share[k] = coalesced ? ea[k] : 0.5 * (ea[k] + eb[k]);
   }
+  m.overdamped = m.kind != ModeKind::kOscillatory;
+  return m;
+}
 
-  // 4. One label per mode, maximising the total energy share (5! permutations):
-  //    labels follow the shapes, not the frequency order, so modes that swap
-  //    order as parameters change keep their labels.
+// 4. One label per mode, maximising the total energy share (5! permutations):
+//    labels follow the shapes, not the frequency order, so modes that swap
+//    order as parameters change keep their labels. Sorts the modes by label.
+void AssignLabels(std::vector<CoupledMode>& modes) {
   std::array<int, 5> perm = {0, 1, 2, 3, 4}, best_perm = perm;
   double best_score = -1.0;
   do {
@@ -458,6 +497,22 @@ std::vector<CoupledMode> CoupledBogie::Modes() const {
   }
   std::sort(modes.begin(), modes.end(),
             [](const CoupledMode& a, const CoupledMode& b) { return a.label < b.label; });
+}
+
+}  // namespace
+
+std::vector<CoupledMode> CoupledBogie::Modes() const {
+  // DynamicStiffnessWith(0, K_w) is K + P^T K_w P.
+  std::vector<Slot> slots = StartSlots(bogie_, DynamicStiffnessWith(0.0, WheelSupportStiffness(0.0)));
+  const NearestRoot nearest = [this](Complex s, const BogieCVector& reference, BogieCVector* shape) {
+    return NearestFrozenRoot(bogie_, DynamicStiffnessWith(0.0, WheelSupportStiffness(s)), s, reference, shape);
+  };
+  RefineSlots(nearest, slots);
+  ResolveStalledRealPairs(*this, nearest, slots);
+  SeparateSharedRoots(slots);
+  std::vector<CoupledMode> modes;
+  for (const Slot& s : slots) modes.push_back(ModeOfSlot(bogie_, s));
+  AssignLabels(modes);
   return modes;
 }
 
