@@ -650,9 +650,8 @@ void BindPresetClass(py::class_<PresetOf<P>, Preset, std::shared_ptr<PresetOf<P>
           }));
 }
 
-}  // namespace
-
-void RegisterPresets(py::module_& m) {
+// railvib.Preset: the base of Vehicle and Site (key access, validate, TOML, save).
+void BindPresetBase(py::module_& m) {
   auto preset = py::class_<Preset, std::shared_ptr<Preset>>(
       m, "Preset",
       "A vehicle or site preset (base of railvib.Vehicle and railvib.Site). Keys are those of `railvib preset "
@@ -692,7 +691,10 @@ void RegisterPresets(py::module_& m) {
                "' from " + p.source + ">";
       });
   preset.attr("__hash__") = py::none();
+}
 
+// railvib.Vehicle and railvib.Site.
+void BindVehicleAndSite(py::module_& m) {
   auto vehicle_cls = py::class_<VehiclePreset, Preset, std::shared_ptr<VehiclePreset>>(
       m, "Vehicle",
       "A vehicle preset ([Kouroussis2015] Table 1 per bogie type, and every bogie of the train). Load with "
@@ -731,7 +733,10 @@ void RegisterPresets(py::module_& m) {
   site_cls.def(py::init([](const std::string& name, py::object overrides) { return LoadSiteObject(name, overrides); }),
                py::arg("name_or_path") = "mevergnies", py::arg("overrides") = py::none(),
                "Same as railvib.load_site.");
+}
 
+// railvib.PresetTable and railvib.PresetTableArray: views of a preset's tables.
+void BindPresetTables(py::module_& m) {
   auto node = py::class_<Node>(m, "PresetTable",
                                "A table of a preset (e.g. veh.contact, veh.bogie_types[0]): a view, so setting its "
                                "keys changes the preset. Same key access as railvib.Preset, relative to the table.");
@@ -780,7 +785,10 @@ void RegisterPresets(py::module_& m) {
         return "<railvib.PresetTableArray '" + JoinPath(l.path) + "' of " + io::KindWord(l.root->kind()) + " '" +
                l.root->name() + "': " + std::to_string(l.root->ArraySize(l.path)) + " tables>";
       });
+}
 
+// load_vehicle, load_site, builtin_presets, preset_text.
+void BindPresetFunctions(py::module_& m) {
   m.def("load_vehicle", &LoadVehicleObject, py::arg("name_or_path") = "thalys", py::arg("overrides") = py::none(),
         "Loads a vehicle preset: a built-in name (thalys, eurostar, ice, freight) or a path to a .toml file.\n\n"
         "overrides: {key: value} (keys of `railvib preset dump`, e.g. {'bogie_types[0].primary_stiffness_N_per_m': "
@@ -809,6 +817,15 @@ void RegisterPresets(py::module_& m) {
       },
       py::arg("name_or_path"), py::arg("kind") = "vehicle",
       "A preset's TOML text, to copy and edit (`railvib preset show`).");
+}
+
+}  // namespace
+
+void RegisterPresets(py::module_& m) {
+  BindPresetBase(m);
+  BindVehicleAndSite(m);
+  BindPresetTables(m);
+  BindPresetFunctions(m);
 }
 
 }  // namespace railvib::python

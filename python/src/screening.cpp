@@ -754,16 +754,11 @@ void BindResultTables(ScreenResultClass& r) {
       });
 }
 
-// railvib.Screening: a site's screening with its caches, run per vehicle and case.
-void BindScreeningClass(py::module_& m) {
-  py::class_<PyScreening>(
-      m, "Screening",
-      "The screening path ([Kouroussis2015] in the frequency domain; `railvib screen`) on one site, keeping its "
-      "caches between calls: everything that depends only on the site, the speed and the distances (Floquet "
-      "tables, sleeper sums, the track receptance, the Green's tables) is built on the first run of a speed and "
-      "reused, so a what-if with other vehicle parameters re-evaluates only the vehicle part (milliseconds).\n\n"
-      "The Screening holds a copy of the site: after changing a Site, build a new Screening. Runs release the "
-      "GIL; the object serialises its own use, so threads may share it.")
+using ScreeningClass = py::class_<PyScreening>;
+
+// railvib.Screening: its construction from a site and settings, and its copies of them.
+void BindScreeningInit(ScreeningClass& c) {
+  c
       .def(py::init([](py::object site, py::object settings, py::object preset, py::object overrides,
                        py::kwargs kw) {
              ScreeningSettings st = SettingsOf(settings, preset, overrides);
@@ -797,7 +792,12 @@ void BindScreeningClass(py::module_& m) {
           "site", [](const PyScreening& s) { return std::static_pointer_cast<SitePreset>(s.site->Clone()); },
           "a copy of the site it screens")
       .def_property_readonly("settings", [](const PyScreening& s) { return s.screen->settings(); },
-                             "a copy of its railvib.ScreeningSettings")
+                             "a copy of its railvib.ScreeningSettings");
+}
+
+// railvib.Screening: run, estimate_cost, cache_stats and its repr.
+void BindScreeningRuns(ScreeningClass& c) {
+  c
       .def("run", &Run, py::arg("vehicle"), py::kw_only(), py::arg("speed_m_per_s"),
            py::arg("distances_m") = std::vector<double>{5.0, 10.0, 20.0, 40.0}, py::arg("excitation") = "full",
            py::arg("seed") = 1, py::arg("realisations") = 1, py::arg("fit") = false, py::arg("track_spectra") = true,
@@ -854,6 +854,20 @@ void BindScreeningClass(py::module_& m) {
       .def("__repr__", [](const PyScreening& s) {
         return "<railvib.Screening of site '" + s.site->name() + "' (" + s.site->source + ")>";
       });
+}
+
+// railvib.Screening: a site's screening with its caches, run per vehicle and case.
+void BindScreeningClass(py::module_& m) {
+  auto c = ScreeningClass(
+      m, "Screening",
+      "The screening path ([Kouroussis2015] in the frequency domain; `railvib screen`) on one site, keeping its "
+      "caches between calls: everything that depends only on the site, the speed and the distances (Floquet "
+      "tables, sleeper sums, the track receptance, the Green's tables) is built on the first run of a speed and "
+      "reused, so a what-if with other vehicle parameters re-evaluates only the vehicle part (milliseconds).\n\n"
+      "The Screening holds a copy of the site: after changing a Site, build a new Screening. Runs release the "
+      "GIL; the object serialises its own use, so threads may share it.");
+  BindScreeningInit(c);
+  BindScreeningRuns(c);
 }
 
 // write_screen and screen_json: the CLI's files and JSON for a list of results.

@@ -306,11 +306,11 @@ py::list RowDicts(const TuneResult& t, bool csv) {
   return rows;
 }
 
-}  // namespace
+using TuneResultClass = py::class_<TuneResult, std::shared_ptr<TuneResult>>;
 
-void RegisterTune(py::module_& m) {
-  py::class_<TuneResult, std::shared_ptr<TuneResult>>(
-      m, "TuneResult", "What `railvib tune` reports: the tuned vehicle, the optimiser's result and the before/after table.")
+// TuneResult: the vehicles before and after, the tuned parameters, their optimum and bounds.
+void BindTuneResultParameters(TuneResultClass& c) {
+  c
       .def_property_readonly(
           "initial_vehicle",
           [](const TuneResult& t) { return std::make_shared<VehiclePreset>(t.result.initial_vehicle, t.vehicle_source); },
@@ -358,7 +358,12 @@ void RegisterTune(py::module_& m) {
               d[opt::SuspensionParameterName(t.result.parameters[j])] = static_cast<bool>(t.result.optimiser.at_bound[j]);
             return d;
           },
-          "{parameter: whether the optimum lies on a bound}")
+          "{parameter: whether the optimum lies on a bound}");
+}
+
+// TuneResult: convergence, the ride constraints, the optimiser's counts, costs and reports.
+void BindTuneResultOutcome(TuneResultClass& c) {
+  c
       .def_property_readonly("converged", [](const TuneResult& t) { return t.result.converged; },
                              "the last solve reports CONVERGENCE")
       .def_property_readonly("constraints_met", [](const TuneResult& t) { return t.result.constraints_met; },
@@ -384,7 +389,13 @@ void RegisterTune(py::module_& m) {
       .def_property_readonly("ceres_full_report", [](const TuneResult& t) { return t.result.optimiser.full_report; })
       .def_property_readonly("vehicle_class", [](const TuneResult& t) { return t.vehicle_class; })
       .def_property_readonly("indicator", [](const TuneResult& t) { return t.indicator; })
-      .def_property_readonly("seconds", [](const TuneResult& t) { return t.seconds; }, "wall time of the tuning [s]")
+      .def_property_readonly("seconds", [](const TuneResult& t) { return t.seconds; }, "wall time of the tuning [s]");
+}
+
+// TuneResult: the elasticities at the start, the paired change over the seeds and the
+// confirmation in the time domain.
+void BindTuneResultStatistics(TuneResultClass& c) {
+  c
       .def_property_readonly(
           "start_elasticities",
           [](const TuneResult& t) {
@@ -410,7 +421,12 @@ void RegisterTune(py::module_& m) {
             return d;
           },
           "with verify=True, as `railvib tune --verify --json`: the paired change [dB] in the time domain and in "
-          "the screening of the same runs, and whether the time domain confirms the improvement")
+          "the screening of the same runs, and whether the time domain confirms the improvement");
+}
+
+// TuneResult: the before/after table as rows, records and a DataFrame, and its repr.
+void BindTuneResultTable(TuneResultClass& c) {
+  c
       .def_property_readonly(
           "rows", [](const TuneResult& t) { return RowDicts(t, false); },
           "the before/after table of `railvib tune --json`: [{section, quantity, unit, before, after, "
@@ -449,7 +465,10 @@ void RegisterTune(py::module_& m) {
                GeneralNumber(t.result.optimiser.optimum[j]);
         return s + ", cost " + GeneralNumber(t.result.optimiser.initial_cost) + " -> " + GeneralNumber(t.result.optimiser.final_cost) + ">";
       });
+}
 
+// railvib.tune, with the CLI's options as keyword arguments.
+void BindTuneFunction(py::module_& m) {
   m.def("tune", &Tune, py::arg("vehicle") = "thalys", py::arg("site") = "mevergnies", py::kw_only(),
         py::arg("speeds_m_per_s") = std::vector<double>{100.0 / 3.6, 150.0 / 3.6},
         py::arg("distances_m") = std::vector<double>{10.0, 20.0},
@@ -483,6 +502,18 @@ void RegisterTune(py::module_& m) {
         "Releases the GIL; Ctrl-C is polled after every Levenberg-Marquardt iteration and during the verify runs. "
         "Returns a railvib.TuneResult; where the CLI exits 1 (not converged, a ride constraint violated) its "
         "`failures` say why and `ok` is False.");
+}
+
+}  // namespace
+
+void RegisterTune(py::module_& m) {
+  auto c = TuneResultClass(
+      m, "TuneResult", "What `railvib tune` reports: the tuned vehicle, the optimiser's result and the before/after table.");
+  BindTuneResultParameters(c);
+  BindTuneResultOutcome(c);
+  BindTuneResultStatistics(c);
+  BindTuneResultTable(c);
+  BindTuneFunction(m);
 }
 
 }  // namespace railvib::python

@@ -253,14 +253,11 @@ void BindTrainTrackSettings(py::module_& m) {
                      "rail end clamps (w [N/m] and theta [N m/rad])");
 }
 
-}  // namespace
+using VerifyResultClass = py::class_<VerifyResult, std::shared_ptr<VerifyResult>>;
 
-void RegisterVerify(py::module_& m) {
-  BindTrainTrackSettings(m);
-  py::class_<VerifyResult, std::shared_ptr<VerifyResult>>(
-      m, "VerifyResult",
-      "What `railvib verify` reports: the time-domain run, its ground response and (with compare=True) the "
-      "screening of the same case, compared receiver by receiver. Arrays are numpy copies in SI units.")
+// VerifyResult: the summary, the receivers and the time domain's ground response.
+void BindVerifyGround(VerifyResultClass& c) {
+  c
       .def_property_readonly("summary", &Summary,
                              "the CLI's `railvib verify --json`, key by key (wall times are this run's)")
       .def_property_readonly(
@@ -301,7 +298,13 @@ void RegisterVerify(py::module_& m) {
             for (const auto& g : r.v.ground.receivers) v.push_back(g.ppv_per_axle_load);
             return Array(v);
           },
-          "time-domain PPV/N [m/s/N] per receiver")
+          "time-domain PPV/N [m/s/N] per receiver");
+}
+
+// VerifyResult: the comparison with the screening: PPV ratios, band energies and levels, the
+// screening's own arrays.
+void BindVerifyComparison(VerifyResultClass& c) {
+  c
       .def_property_readonly(
           "ppv_ratio",
           [](const VerifyResult& r) {
@@ -354,7 +357,13 @@ void RegisterVerify(py::module_& m) {
             if (!r.compare) return py::none();
             return ScreeningArrays(r.v.screening_section);
           },
-          "the screening with its dynamic loads on the run's section (the comparison's), same keys")
+          "the screening with its dynamic loads on the run's section (the comparison's), same keys");
+}
+
+// VerifyResult: the run's records (contact and ballast forces, rail deflection), the tables
+// and its repr.
+void BindVerifyRun(VerifyResultClass& c) {
+  c
       .def_property_readonly(
           "record_time_s",
           [](const VerifyResult& r) {
@@ -385,7 +394,10 @@ void RegisterVerify(py::module_& m) {
         return "<railvib.VerifyResult " + r.vehicle.name + " at " + GeneralNumber(r.v.run.speed) + " m/s: " +
                std::to_string(r.v.run.num_steps) + " steps" + (r.compare ? ", compared with the screening" : "") + ">";
       });
+}
 
+// railvib.verify, with the CLI's options as keyword arguments.
+void BindVerifyFunction(py::module_& m) {
   m.def("verify", &Verify, py::arg("vehicle") = "thalys", py::arg("site") = "mevergnies", py::kw_only(),
         py::arg("speed_m_per_s"), py::arg("distances_m") = std::vector<double>{10.0, 20.0},
         py::arg("excitation") = "full", py::arg("seed") = 1, py::arg("compare") = true,
@@ -406,6 +418,20 @@ void RegisterVerify(py::module_& m) {
         "progress: optional callable(fraction) called during the run.\n"
         "Releases the GIL; Ctrl-C is polled every few hundred time steps (and takes effect after the ground "
         "response and the screening, which have no cancel hook). Returns a railvib.VerifyResult.");
+}
+
+}  // namespace
+
+void RegisterVerify(py::module_& m) {
+  BindTrainTrackSettings(m);
+  auto c = VerifyResultClass(
+      m, "VerifyResult",
+      "What `railvib verify` reports: the time-domain run, its ground response and (with compare=True) the "
+      "screening of the same case, compared receiver by receiver. Arrays are numpy copies in SI units.");
+  BindVerifyGround(c);
+  BindVerifyComparison(c);
+  BindVerifyRun(c);
+  BindVerifyFunction(m);
 }
 
 }  // namespace railvib::python
