@@ -105,7 +105,8 @@ std::vector<Group> ReadGroups(const FitOptions& o) {
   return groups;
 }
 
-void RunFit(FitOptions o) {
+// The fit settings of the options (--n-fixed only with the Bornitz model).
+optimisation::AttenuationFitSettings FitSettingsOf(const FitOptions& o) {
   optimisation::AttenuationFitSettings fo;
   fo.model = optimisation::ParseAttenuationModel(o.model);
   fo.reference_distance = o.d_ref;
@@ -118,9 +119,12 @@ void RunFit(FitOptions o) {
                         "but A)");
     fo.fixed_exponent = o.n_fixed;
   }
-  if (!o.out.empty()) CheckOutputFile("--out", o.out, false);
-  const std::string figure = o.plot.FigurePath(o.out);
-  const std::vector<Group> groups = ReadGroups(o);
+  return fo;
+}
+
+// One fit per group; a failed fit names its group, rows and columns.
+std::vector<optimisation::AttenuationFitResult> FitGroups(const FitOptions& o, const std::vector<Group>& groups,
+                                                          const optimisation::AttenuationFitSettings& fo) {
   std::vector<optimisation::AttenuationFitResult> fits;
   for (const auto& g : groups) {
     try {
@@ -131,87 +135,101 @@ void RunFit(FitOptions o) {
                         "'): " + e.what());
     }
   }
+  return fits;
+}
 
-  if (!o.out.empty()) {
-    io::CsvTable params({"group", "model", "parameter", "unit", "value", "std_error", "ci_lower", "ci_upper",
-                         "fixed", "confidence", "reference_distance_m", "num_points", "dof", "r_squared",
-                         "residual_std_ln", "loss"});
-    io::CsvTable resid({"group", o.x_column, o.y_column, "fitted", "residual_ln", "weight"});
-    for (std::size_t k = 0; k < groups.size(); ++k) {
-      const auto& f = fits[k];
-      for (const auto& p : f.parameters)
-        params.AddRow({groups[k].label, optimisation::AttenuationModelName(f.model), p.name, p.unit, p.value,
-                       p.std_error, p.ci_lower, p.ci_upper, p.fixed ? 1.0 : 0.0, f.confidence, f.reference_distance,
-                       static_cast<double>(f.num_points), static_cast<double>(f.dof), f.r_squared, f.residual_std,
-                       o.loss});
-      for (std::size_t i = 0; i < groups[k].d.size(); ++i)
-        resid.AddRow({groups[k].label, groups[k].d[i], groups[k].y[i], f.fitted[i], f.residuals[i], f.weights[i]});
-    }
-    params.Write(o.out);
-    const std::filesystem::path out(o.out);
-    resid.Write(out.parent_path() / (out.stem().string() + "_residuals.csv"));
+// --out: the parameters to FILE and the residuals to FILE_residuals.csv.
+void WriteFitCsv(const FitOptions& o, const std::vector<Group>& groups,
+                 const std::vector<optimisation::AttenuationFitResult>& fits) {
+  io::CsvTable params({"group", "model", "parameter", "unit", "value", "std_error", "ci_lower", "ci_upper",
+                       "fixed", "confidence", "reference_distance_m", "num_points", "dof", "r_squared",
+                       "residual_std_ln", "loss"});
+  io::CsvTable resid({"group", o.x_column, o.y_column, "fitted", "residual_ln", "weight"});
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const auto& f = fits[k];
+    for (const auto& p : f.parameters)
+      params.AddRow({groups[k].label, optimisation::AttenuationModelName(f.model), p.name, p.unit, p.value,
+                     p.std_error, p.ci_lower, p.ci_upper, p.fixed ? 1.0 : 0.0, f.confidence, f.reference_distance,
+                     static_cast<double>(f.num_points), static_cast<double>(f.dof), f.r_squared, f.residual_std,
+                     o.loss});
+    for (std::size_t i = 0; i < groups[k].d.size(); ++i)
+      resid.AddRow({groups[k].label, groups[k].d[i], groups[k].y[i], f.fitted[i], f.residuals[i], f.weights[i]});
   }
-  if (!figure.empty()) {
-    io::Figure fig;
-    fig.title = "attenuation fit (" + std::string(optimisation::AttenuationModelName(fo.model)) + ", log space): " +
-                std::filesystem::path(o.in).filename().string();
-    io::PlotPanel top, bottom;
-    top.x_axis = {"distance [m] (" + o.x_column + ")", true, {}, {}};
-    top.y_axis = {o.y_column, true, {}, {}};
-    bottom.title = "residuals ln(y) - ln(fit)";
-    bottom.x_axis = top.x_axis;
-    bottom.y_axis = {"residual [-]", false, {}, {}};
-    for (std::size_t k = 0; k < groups.size(); ++k) {
-      const auto& g = groups[k];
-      const auto& f = fits[k];
-      top.series.push_back({g.label + " data", g.d, g.y, io::PlotStyle::kPoints, 1.5});
-      io::PlotSeries curve{g.label + " fit: n = " + io::FormatDouble(std::round(f.exponent * 1000) / 1000), {}, {},
-                           io::PlotStyle::kLines, 1.5};
-      const auto [lo, hi] = std::minmax_element(g.d.begin(), g.d.end());
-      const int num = 100;
-      for (int i = 0; i <= num; ++i) {
-        const double d = *lo * std::pow(*hi / *lo, static_cast<double>(i) / num);
-        curve.x.push_back(d);
-        curve.y.push_back(f.Evaluate(d));
-      }
-      top.series.push_back(curve);
-      bottom.series.push_back({g.label, g.d, f.residuals, io::PlotStyle::kPoints, 1.5});
+  params.Write(o.out);
+  const std::filesystem::path out(o.out);
+  resid.Write(out.parent_path() / (out.stem().string() + "_residuals.csv"));
+}
+
+// --plot: the data and fits (log-log) above their residuals.
+void PlotFits(const FitOptions& o, const optimisation::AttenuationFitSettings& fo, const std::vector<Group>& groups,
+              const std::vector<optimisation::AttenuationFitResult>& fits, const std::string& figure) {
+  io::Figure fig;
+  fig.title = "attenuation fit (" + std::string(optimisation::AttenuationModelName(fo.model)) + ", log space): " +
+              std::filesystem::path(o.in).filename().string();
+  io::PlotPanel top, bottom;
+  top.x_axis = {"distance [m] (" + o.x_column + ")", true, {}, {}};
+  top.y_axis = {o.y_column, true, {}, {}};
+  bottom.title = "residuals ln(y) - ln(fit)";
+  bottom.x_axis = top.x_axis;
+  bottom.y_axis = {"residual [-]", false, {}, {}};
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const auto& g = groups[k];
+    const auto& f = fits[k];
+    top.series.push_back({g.label + " data", g.d, g.y, io::PlotStyle::kPoints, 1.5});
+    io::PlotSeries curve{g.label + " fit: n = " + io::FormatDouble(std::round(f.exponent * 1000) / 1000), {}, {},
+                         io::PlotStyle::kLines, 1.5};
+    const auto [lo, hi] = std::minmax_element(g.d.begin(), g.d.end());
+    const int num = 100;
+    for (int i = 0; i <= num; ++i) {
+      const double d = *lo * std::pow(*hi / *lo, static_cast<double>(i) / num);
+      curve.x.push_back(d);
+      curve.y.push_back(f.Evaluate(d));
     }
-    fig.panels = {top, bottom};
-    io::RenderFigure(fig, figure);
+    top.series.push_back(curve);
+    bottom.series.push_back({g.label, g.d, f.residuals, io::PlotStyle::kPoints, 1.5});
   }
-  if (o.json) {
-    io::JsonWriter j;
-    j.BeginObject().Field("input", o.in).Field("x_column", o.x_column).Field("y_column", o.y_column);
-    j.Field("model", optimisation::AttenuationModelName(fo.model)).Field("loss", o.loss);
-    j.Field("fit_space", "log: residual ln(y) - ln(model)");
-    j.Key("groups").BeginArray();
-    for (std::size_t k = 0; k < groups.size(); ++k) {
-      const auto& f = fits[k];
-      j.BeginObject().Field("group", groups[k].label).Field("reference_distance_m", f.reference_distance);
-      j.Key("num_points").Integer(f.num_points).Key("dof").Integer(f.dof);
-      j.Field("confidence", f.confidence).Field("t_quantile", f.t_quantile);
-      j.Field("r_squared", f.r_squared).Field("residual_std_ln", f.residual_std);
-      j.Key("parameters").BeginArray();
-      for (const auto& p : f.parameters)
-        j.BeginObject()
-            .Field("name", p.name)
-            .Field("unit", p.unit)
-            .Field("value", p.value)
-            .Field("std_error", p.std_error)
-            .Field("ci_lower", p.ci_lower)
-            .Field("ci_upper", p.ci_upper)
-            .FieldBool("fixed", p.fixed)
-            .EndObject();
-      j.EndArray();
-      j.Field("distances", groups[k].d).Field("values", groups[k].y).Field("fitted", f.fitted);
-      j.Field("residuals_ln", f.residuals).Field("weights", f.weights);
-      j.Field("solver", f.solver_report).EndObject();
-    }
-    j.EndArray().EndObject();
-    std::cout << j.str();
-    return;
+  fig.panels = {top, bottom};
+  io::RenderFigure(fig, figure);
+}
+
+// --json: the fits on stdout.
+void PrintFitJson(const FitOptions& o, const optimisation::AttenuationFitSettings& fo,
+                  const std::vector<Group>& groups, const std::vector<optimisation::AttenuationFitResult>& fits) {
+  io::JsonWriter j;
+  j.BeginObject().Field("input", o.in).Field("x_column", o.x_column).Field("y_column", o.y_column);
+  j.Field("model", optimisation::AttenuationModelName(fo.model)).Field("loss", o.loss);
+  j.Field("fit_space", "log: residual ln(y) - ln(model)");
+  j.Key("groups").BeginArray();
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const auto& f = fits[k];
+    j.BeginObject().Field("group", groups[k].label).Field("reference_distance_m", f.reference_distance);
+    j.Key("num_points").Integer(f.num_points).Key("dof").Integer(f.dof);
+    j.Field("confidence", f.confidence).Field("t_quantile", f.t_quantile);
+    j.Field("r_squared", f.r_squared).Field("residual_std_ln", f.residual_std);
+    j.Key("parameters").BeginArray();
+    for (const auto& p : f.parameters)
+      j.BeginObject()
+          .Field("name", p.name)
+          .Field("unit", p.unit)
+          .Field("value", p.value)
+          .Field("std_error", p.std_error)
+          .Field("ci_lower", p.ci_lower)
+          .Field("ci_upper", p.ci_upper)
+          .FieldBool("fixed", p.fixed)
+          .EndObject();
+    j.EndArray();
+    j.Field("distances", groups[k].d).Field("values", groups[k].y).Field("fitted", f.fitted);
+    j.Field("residuals_ln", f.residuals).Field("weights", f.weights);
+    j.Field("solver", f.solver_report).EndObject();
   }
+  j.EndArray().EndObject();
+  std::cout << j.str();
+}
+
+// The table of parameters and residuals per group, and the files written.
+void PrintFitTable(const FitOptions& o, const optimisation::AttenuationFitSettings& fo,
+                   const std::vector<Group>& groups, const std::vector<optimisation::AttenuationFitResult>& fits,
+                   const std::string& figure) {
   std::printf("railvib fit: %s, %s model, fit in log space (residual ln y - ln model), loss %s\n", o.in.c_str(),
               optimisation::AttenuationModelName(fo.model), o.loss.c_str());
   std::printf("  %s = A (d/d_ref)^-n%s, d_ref = %g m; %g%% confidence intervals (Student t)\n", o.y_column.c_str(),
@@ -232,6 +250,22 @@ void RunFit(FitOptions o) {
   }
   if (!o.out.empty()) std::printf("\nwrote %s (parameters) and its _residuals.csv\n", o.out.c_str());
   if (!figure.empty()) std::printf("wrote %s\n", figure.c_str());
+}
+
+void RunFit(FitOptions o) {
+  const optimisation::AttenuationFitSettings fo = FitSettingsOf(o);
+  if (!o.out.empty()) CheckOutputFile("--out", o.out, false);
+  const std::string figure = o.plot.FigurePath(o.out);
+  const std::vector<Group> groups = ReadGroups(o);
+  const std::vector<optimisation::AttenuationFitResult> fits = FitGroups(o, groups, fo);
+
+  if (!o.out.empty()) WriteFitCsv(o, groups, fits);
+  if (!figure.empty()) PlotFits(o, fo, groups, fits, figure);
+  if (o.json) {
+    PrintFitJson(o, fo, groups, fits);
+    return;
+  }
+  PrintFitTable(o, fo, groups, fits, figure);
 }
 
 }  // namespace
