@@ -198,12 +198,31 @@ void PlotTornado(const opt::SensitivityResult& r, const opt::SensitivitySetup& s
   io::RenderFigure(fig, path);
 }
 
-void RunSensitivity(const SensitivityOptions& o) {
-  if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
-  const auto vehicle = io::LoadVehicle(o.c.vehicle, o.c.set_vehicle);
-  const auto site = io::LoadSite(o.c.site, o.c.set_site);
-  screening::ScreeningSettings screening_settings = LoadScreeningOptions(o.screening_settings);
+// The bogie types named by --types (indices into the vehicle's bogie_types), or all.
+std::vector<int> BogieTypesOf(const std::string& names_arg, const io::VehicleParams& vehicle) {
+  std::vector<int> types;
+  if (names_arg == "all") {
+    for (int t = 0; t < static_cast<int>(vehicle.bogie_types.size()); ++t) types.push_back(t);
+  } else {
+    for (const auto& name : SplitNonEmpty(names_arg, ',')) {
+      int found = -1;
+      for (int t = 0; t < static_cast<int>(vehicle.bogie_types.size()); ++t)
+        if (vehicle.bogie_types[static_cast<std::size_t>(t)].name == name) found = t;
+      if (found < 0) {
+        std::string names;
+        for (const auto& bt : vehicle.bogie_types) names += (names.empty() ? "" : ", ") + bt.name;
+        throw ConfigError("--types: vehicle '" + vehicle.name + "' has no bogie type '" + name + "' (it has " +
+                          names + ")");
+      }
+      types.push_back(found);
+    }
+  }
+  return types;
+}
 
+// The sensitivity setup of the options: speeds, distances, seeds, indicators, and the
+// parameters to differentiate (every bogie type's or those of --types, and the track's).
+opt::SensitivitySetup SetupOf(const SensitivityOptions& o, const io::VehicleParams& vehicle) {
   opt::SensitivitySetup s;
   for (double v : ParsePositiveList("--speeds", o.speeds_kmh)) s.speeds.push_back(units::KmhToMps(v));
   s.distances = ParsePositiveList("--distances", o.distances);
@@ -218,84 +237,65 @@ void RunSensitivity(const SensitivityOptions& o) {
   if (o.params == "all") params = opt::AllSuspensionParameters();
   else if (o.params != "none")
     for (const auto& name : SplitNonEmpty(o.params, ',')) params.push_back(opt::ParseSuspensionParameter(name));
-  std::vector<int> types;
-  if (o.types == "all") {
-    for (int t = 0; t < static_cast<int>(vehicle.bogie_types.size()); ++t) types.push_back(t);
-  } else {
-    for (const auto& name : SplitNonEmpty(o.types, ',')) {
-      int found = -1;
-      for (int t = 0; t < static_cast<int>(vehicle.bogie_types.size()); ++t)
-        if (vehicle.bogie_types[static_cast<std::size_t>(t)].name == name) found = t;
-      if (found < 0) {
-        std::string names;
-        for (const auto& bt : vehicle.bogie_types) names += (names.empty() ? "" : ", ") + bt.name;
-        throw ConfigError("--types: vehicle '" + vehicle.name + "' has no bogie type '" + name + "' (it has " +
-                          names + ")");
-      }
-      types.push_back(found);
-    }
-  }
+  const std::vector<int> types = BogieTypesOf(o.types, vehicle);
   for (int t : types)
     for (auto q : params) s.vehicle_parameters.push_back({t, q});
   s.all_vehicle_parameters = false;
   for (const auto& name : SplitNonEmpty(o.track_params, ',')) s.track_parameters.push_back(opt::ParseTrackParameter(name));
   if (s.vehicle_parameters.empty() && s.track_parameters.empty())
     throw ConfigError("--params none and no --track-params: nothing to differentiate");
+  return s;
+}
 
-  const auto t0 = std::chrono::steady_clock::now();
-  const screening::Screening screen(site, std::move(screening_settings));
-  const auto r = opt::ComputeSensitivities(screen, vehicle, s);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-  if (!o.out.empty()) {
-    namespace fs = std::filesystem;
-    WriteCsv(r, s, vehicle.name, site.name, fs::path(o.out) / "elasticities.csv");
-    for (auto ind : r.indicators)
-      PlotTornado(r, s, ind, vehicle.name, fs::path(o.out) / ("tornado_" + std::string(screening::IndicatorName(ind)) + ".png"));
-  }
-  if (o.json) {
-    io::JsonWriter j;
-    j.BeginObject().Field("vehicle", vehicle.name).Field("site", site.name);
-    j.Field("excitation", screening::ExcitationName(s.excitation)).Field("step_ln_p", s.log_step);
-    j.FieldBool("per_axle_load", r.per_axle_load);
-    j.Field("band_lowest_hz", s.band_range.lowest_hz).Field("band_highest_hz", s.band_range.highest_hz);
-    j.Key("seeds").BeginArray();
-    for (auto k : r.seeds) j.Integer(static_cast<long long>(k));
+// --json: the elasticities per indicator, with their ranking, on stdout.
+void PrintSensitivityJson(const opt::SensitivityResult& r, const opt::SensitivitySetup& s,
+                          const std::string& vehicle, const std::string& site, double seconds) {
+  io::JsonWriter j;
+  j.BeginObject().Field("vehicle", vehicle).Field("site", site);
+  j.Field("excitation", screening::ExcitationName(s.excitation)).Field("step_ln_p", s.log_step);
+  j.FieldBool("per_axle_load", r.per_axle_load);
+  j.Field("band_lowest_hz", s.band_range.lowest_hz).Field("band_highest_hz", s.band_range.highest_hz);
+  j.Key("seeds").BeginArray();
+  for (auto k : r.seeds) j.Integer(static_cast<long long>(k));
+  j.EndArray();
+  j.Key("screening_runs").Integer(r.num_screening_runs).Key("site_rebuilds").Integer(r.num_site_rebuilds);
+  j.Field("seconds", seconds);
+  j.Key("indicators").BeginArray();
+  for (auto ind : r.indicators) {
+    j.BeginObject().Field("indicator", screening::IndicatorName(ind));
+    j.Key("ranking").BeginArray();
+    for (const auto& label : opt::RankParameters(r, ind)) j.String(label);
     j.EndArray();
-    j.Key("screening_runs").Integer(r.num_screening_runs).Key("site_rebuilds").Integer(r.num_site_rebuilds);
-    j.Field("seconds", seconds);
-    j.Key("indicators").BeginArray();
-    for (auto ind : r.indicators) {
-      j.BeginObject().Field("indicator", screening::IndicatorName(ind));
-      j.Key("ranking").BeginArray();
-      for (const auto& label : opt::RankParameters(r, ind)) j.String(label);
-      j.EndArray();
-      j.Key("elasticities").BeginArray();
-      for (const auto& e : r.entries) {
-        if (e.indicator != ind) continue;
-        j.BeginObject()
-            .Field("parameter", e.parameter)
-            .Field("bogie_type", e.track ? std::string("track") : e.bogie_type)
-            .Field("unit", e.unit)
-            .Field("value", e.value)
-            .Field("speed_m_per_s", e.speed)
-            .Field("distance_m", e.distance)
-            .Field("level_mean", e.level_mean)
-            .Field("level_std", e.level_std)
-            .Field("elasticity_mean", e.mean)
-            .Field("elasticity_std", e.std_dev)
-            .Field("elasticity_std_error", e.std_error)
-            .Field("elasticity_per_seed", e.per_seed)
-            .Field("level_change_per_doubling_db", DbPerDoubling(e.mean))
-            .FieldBool("no_effect", e.no_effect)
-            .EndObject();
-      }
-      j.EndArray().EndObject();
+    j.Key("elasticities").BeginArray();
+    for (const auto& e : r.entries) {
+      if (e.indicator != ind) continue;
+      j.BeginObject()
+          .Field("parameter", e.parameter)
+          .Field("bogie_type", e.track ? std::string("track") : e.bogie_type)
+          .Field("unit", e.unit)
+          .Field("value", e.value)
+          .Field("speed_m_per_s", e.speed)
+          .Field("distance_m", e.distance)
+          .Field("level_mean", e.level_mean)
+          .Field("level_std", e.level_std)
+          .Field("elasticity_mean", e.mean)
+          .Field("elasticity_std", e.std_dev)
+          .Field("elasticity_std_error", e.std_error)
+          .Field("elasticity_per_seed", e.per_seed)
+          .Field("level_change_per_doubling_db", DbPerDoubling(e.mean))
+          .FieldBool("no_effect", e.no_effect)
+          .EndObject();
     }
     j.EndArray().EndObject();
-    std::cout << j.str();
-    return;
   }
+  j.EndArray().EndObject();
+  std::cout << j.str();
+}
+
+// The ranked table, the run counts and the files written.
+void PrintSensitivityTable(const SensitivityOptions& o, const opt::SensitivityResult& r,
+                           const opt::SensitivitySetup& s, const io::VehicleParams& vehicle,
+                           const io::SiteParams& site, double seconds) {
   std::cout << CaseHeader(vehicle, site) << "\n";
   std::printf("elasticities e = d ln L / d ln p by central differences of the screening (p e^{+-%g}, about +-%.0f%%), "
               "excitation %s; mean +- sd over seeds",
@@ -312,6 +312,31 @@ void RunSensitivity(const SensitivityOptions& o) {
               seconds);
   if (!o.out.empty())
     std::printf("wrote %s/ (elasticities.csv, tornado_<indicator>.png)\n", o.out.c_str());
+}
+
+void RunSensitivity(const SensitivityOptions& o) {
+  if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
+  const auto vehicle = io::LoadVehicle(o.c.vehicle, o.c.set_vehicle);
+  const auto site = io::LoadSite(o.c.site, o.c.set_site);
+  screening::ScreeningSettings screening_settings = LoadScreeningOptions(o.screening_settings);
+  const opt::SensitivitySetup s = SetupOf(o, vehicle);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const screening::Screening screen(site, std::move(screening_settings));
+  const auto r = opt::ComputeSensitivities(screen, vehicle, s);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  if (!o.out.empty()) {
+    namespace fs = std::filesystem;
+    WriteCsv(r, s, vehicle.name, site.name, fs::path(o.out) / "elasticities.csv");
+    for (auto ind : r.indicators)
+      PlotTornado(r, s, ind, vehicle.name, fs::path(o.out) / ("tornado_" + std::string(screening::IndicatorName(ind)) + ".png"));
+  }
+  if (o.json) {
+    PrintSensitivityJson(r, s, vehicle.name, site.name, seconds);
+    return;
+  }
+  PrintSensitivityTable(o, r, s, vehicle, site, seconds);
 }
 
 }  // namespace
