@@ -81,7 +81,8 @@ std::string PrintedUnit(const std::string& unit) {
   return unit == "m/s" ? "mm/s" : unit == "m/s/N" ? "um/s/kN" : unit;
 }
 
-void PrintReport(const StudyInfo& info, const StudyReport& rep, const RunInfo& run, std::ostream& out) {
+// The study: its samples, vehicle, site and speed, its inputs and (after a run) its sites and time.
+void PrintStudyHeader(const StudyInfo& info, const RunInfo& run, std::ostream& out) {
   char line[512];
   std::snprintf(line, sizeof line, "uncertainty study %s: %zu samples (%s, seed %llu), %s on %s at %.0f km/h\n",
                 info.uncertainty.c_str(), info.samples_total, info.method == "mc" ? "Monte Carlo" : "Latin hypercube",
@@ -97,6 +98,11 @@ void PrintReport(const StudyInfo& info, const StudyReport& rep, const RunInfo& r
                   run.seconds, run.stats.num_sites, run.stats.num_screenings, run.stats.num_soil_scaled);
     out << line;
   }
+}
+
+// The summaries per metric and distance, and the first-order estimate where there is one.
+void PrintSummaries(const StudyReport& rep, std::ostream& out) {
+  char line[512];
   std::snprintf(line, sizeof line, "\n%-44s %6s %10s %10s %10s %10s %10s %10s  %s\n", "metric", "d [m]", "mean", "sd",
                 "p5", "p50", "p95", "mean+1.8sd", "unit");
   out << line;
@@ -123,6 +129,11 @@ void PrintReport(const StudyInfo& info, const StudyReport& rep, const RunInfo& r
     out << "(1st-ord sd = value at means x sqrt(sum (e c)^2), e the elasticity, c = sd/mean of each input; it leaves\n"
            " out the seeds, discrete inputs and second-order terms, so it is below the sampled sd by their part)\n";
   }
+}
+
+// The probability of exceedance per criterion and distance.
+void PrintExceedance(const StudyInfo& info, const StudyReport& rep, std::ostream& out) {
+  char line[512];
   if (!rep.exceedance.empty()) {
     std::snprintf(line, sizeof line, "\n%-34s %6s %12s %12s %10s  %s\n", "criterion", "d [m]", "P(exceed)", "std err",
                   "limit", "note");
@@ -143,6 +154,11 @@ void PrintReport(const StudyInfo& info, const StudyReport& rep, const RunInfo& r
     out << (info.method == "mc" ? "(std err: binomial sqrt(p(1-p)/n))\n"
                                 : "(std err: binomial x sqrt(n/(n-1)), an upper bound for a Latin hypercube)\n");
   }
+}
+
+// The inputs ranked by share of the variance of ln(PPV) per distance (SRC^2, and first-order).
+void PrintRankings(const StudyInfo& info, const StudyReport& rep, std::ostream& out) {
+  char line[512];
   out << "\nranking of the inputs by share of the variance of ln(PPV) (standardised regression coefficients on ln "
          "inputs; seeds not regressed)\n";
   for (double d : info.distances) {
@@ -192,6 +208,13 @@ void PrintReport(const StudyInfo& info, const StudyReport& rep, const RunInfo& r
       out << "\n";
     }
   }
+}
+
+void PrintReport(const StudyInfo& info, const StudyReport& rep, const RunInfo& run, std::ostream& out) {
+  PrintStudyHeader(info, run, out);
+  PrintSummaries(rep, out);
+  PrintExceedance(info, rep, out);
+  PrintRankings(info, rep, out);
 }
 
 // Exceedance curves P(value > x) per distance, one panel per criterion (or PPV without
