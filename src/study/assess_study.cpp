@@ -366,6 +366,147 @@ std::map<std::string, const ElasticityRow*> ElasticitiesAt(const StudyElasticiti
 
 constexpr double kDbPerLn = 20.0 / 2.302585092994045684;  // L_v = 20 log10(v / v_ref): dL/d ln v [dB]
 
+// The summaries at one distance (the fixed metrics, then each criterion's value) and each
+// criterion's exceedance; metric_values: the fixed metrics over the samples.
+void AddSummaries(StudyReport& rep, const StudyInfo& info, double d, const std::vector<const SampleRow*>& at,
+                  assessment::SamplingMethod method, const std::vector<std::vector<double>>& metric_values) {
+  const auto& metrics = StudyMetrics();
+  for (std::size_t m = 0; m < metrics.size(); ++m)
+    rep.summary.push_back({d, metrics[m].name, metrics[m].unit, assessment::Summarise(metric_values[m])});
+  for (std::size_t c = 0; c < info.criteria.size(); ++c) {
+    std::vector<double> v, lim;
+    std::vector<char> ex;
+    for (const SampleRow* r : at) {
+      v.push_back(r->crit_value[c]);
+      lim.push_back(r->crit_limit[c]);
+      ex.push_back(r->crit_exceeded[c]);
+    }
+    rep.summary.push_back({d, info.criteria[c] + " " + info.criteria_metric[c],
+                           info.criteria_in_vdb[c] ? "VdB" : "m/s", assessment::Summarise(v)});
+    ExceedanceRow e;
+    e.distance = d;
+    e.criterion = c;
+    e.e = assessment::EstimateExceedance(ex, method);
+    e.limit_min = *std::min_element(lim.begin(), lim.end());
+    e.limit_max = *std::max_element(lim.begin(), lim.end());
+    if (info.criteria_standard[c] == "ns8176") {
+      // v_w,95 over the samples against the class limit (the same in every sample).
+      e.has_statistical_maximum = true;
+      e.statistical_maximum = assessment::Summarise(metric_values[2]).statistical_maximum;
+      e.statistical_maximum_exceeds = e.statistical_maximum > e.limit_max;
+    }
+    rep.exceedance.push_back(e);
+  }
+}
+
+// The inputs that rank (`used`, indices into info.inputs) and their columns x over the
+// samples at one distance: ln of the input where it is positive in every sample.
+void RankingColumns(const StudyInfo& info, const std::vector<const SampleRow*>& at, std::vector<std::size_t>& used,
+                    std::vector<std::vector<double>>& x) {
+  for (std::size_t j = 0; j < info.inputs.size(); ++j) {
+    if (!Rankable(info.inputs[j])) continue;
+    std::vector<double> col;
+    bool positive = true;
+    for (const SampleRow* r : at) {
+      col.push_back(r->inputs[j]);
+      positive = positive && r->inputs[j] > 0.0;
+    }
+    if (positive)
+      for (double& v : col) v = std::log(v);
+    x.push_back(std::move(col));
+    used.push_back(j);
+  }
+}
+
+// The first-order estimate of one metric at one distance over the ranked inputs.
+struct FirstOrderInputs {
+  std::vector<double> e, c;        // elasticity and sd / |mean| per used input (NaN: none)
+  std::vector<std::string> note;   // why an input has no first-order share
+  assessment::FirstOrderEstimate fo;
+};
+
+// The first-order shares of metric m at distance d from the elasticities at the inputs'
+// means, over the inputs `used`; fills the metric's summary row (the last added for d)
+// with the value at the means and the first-order std.
+FirstOrderInputs FirstOrderAt(StudyReport& rep, const StudyInfo& info, const StudyElasticities& elasticities,
+                              double d, std::size_t m, const std::vector<std::size_t>& used) {
+  const auto& metrics = StudyMetrics();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  FirstOrderInputs f{std::vector<double>(used.size(), nan), std::vector<double>(used.size(), nan),
+                     std::vector<std::string>(used.size()), {}};
+  auto& e = f.e;
+  auto& c = f.c;
+  auto& fo_note = f.note;
+  auto& fo = f.fo;
+  if (elasticities.present) {
+    const auto at_el = ElasticitiesAt(elasticities, d, metrics[m].name);
+    for (std::size_t k = 0; k < used.size(); ++k) {
+      const auto it = at_el.find(info.inputs[used[k]]);
+      if (it == at_el.end()) {
+        fo_note[k] = "not in elasticities.csv";
+        continue;
+      }
+      const ElasticityRow& er = *it->second;
+      c[k] = er.input_mean != 0.0 ? er.input_sd / std::abs(er.input_mean) : nan;
+      e[k] = er.elasticity;
+      fo_note[k] = er.note;
+    }
+    fo = assessment::FirstOrderShares(e, c);
+    if (!at_el.empty()) {
+      SummaryRow& srow = rep.summary[rep.summary.size() - (metrics.size() + info.criteria.size()) + m];
+      srow.has_first_order = true;
+      srow.value_at_mean = at_el.begin()->second->value_at_mean;
+      srow.first_order_std = metrics[m].logarithmic ? srow.value_at_mean * fo.relative_std : kDbPerLn * fo.relative_std;
+    }
+  } else {
+    for (auto& n : fo_note) n = "no elasticities (assess --no-elasticities, or combined shards without shard 0)";
+  }
+  return f;
+}
+
+// The ranking rows of metric m at distance d: the inputs by SRC^2 share, with their
+// first-order shares and ranks.
+void AddRankingRows(StudyReport& rep, const StudyInfo& info, double d, std::size_t m,
+                    const std::vector<std::size_t>& used, const assessment::RegressionRanking& reg,
+                    const FirstOrderInputs& f) {
+  const auto& metrics = StudyMetrics();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto& e = f.e;
+  const auto& c = f.c;
+  const auto& fo = f.fo;
+  std::vector<std::size_t> order(used.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return reg.shares[a] > reg.shares[b]; });
+  std::vector<std::size_t> fo_order;
+  for (std::size_t k = 0; k < used.size(); ++k)
+    if (std::isfinite(e[k]) && std::isfinite(c[k])) fo_order.push_back(k);
+  std::stable_sort(fo_order.begin(), fo_order.end(),
+                   [&](std::size_t a, std::size_t b) { return fo.shares[a] > fo.shares[b]; });
+  std::vector<int> fo_rank(used.size(), 0);
+  if (fo.valid)
+    for (std::size_t r = 0; r < fo_order.size(); ++r) fo_rank[fo_order[r]] = static_cast<int>(r + 1);
+  int rank = 0;
+  for (std::size_t k : order) {
+    RankingRow row;
+    row.distance = d;
+    row.metric = metrics[m].name;
+    row.input = info.inputs[used[k]];
+    row.coefficient = reg.coefficients[k];
+    row.share = reg.shares[k];
+    row.r_squared = reg.r_squared;
+    row.valid = reg.valid;
+    row.note = reg.note;
+    row.rank = ++rank;
+    row.elasticity = e[k];
+    row.input_cov = c[k];
+    row.first_order_share = fo_rank[k] > 0 ? fo.shares[k] : nan;
+    row.first_order_rank = fo_rank[k];
+    row.first_order_note = fo_rank[k] > 0 ? "" : !f.note[k].empty() ? f.note[k] : fo.note;
+    rep.ranking.push_back(std::move(row));
+  }
+}
+
 }  // namespace
 
 StudyReport ComputeReport(const StudyInfo& info, const std::vector<SampleRow>& rows,
@@ -388,48 +529,11 @@ StudyReport ComputeReport(const StudyInfo& info, const std::vector<SampleRow>& r
     std::vector<std::vector<double>> metric_values(metrics.size());
     for (const SampleRow* r : at)
       for (std::size_t m = 0; m < metrics.size(); ++m) metric_values[m].push_back(r->metrics[m]);
-    for (std::size_t m = 0; m < metrics.size(); ++m)
-      rep.summary.push_back({d, metrics[m].name, metrics[m].unit, assessment::Summarise(metric_values[m])});
-    for (std::size_t c = 0; c < info.criteria.size(); ++c) {
-      std::vector<double> v, lim;
-      std::vector<char> ex;
-      for (const SampleRow* r : at) {
-        v.push_back(r->crit_value[c]);
-        lim.push_back(r->crit_limit[c]);
-        ex.push_back(r->crit_exceeded[c]);
-      }
-      rep.summary.push_back({d, info.criteria[c] + " " + info.criteria_metric[c],
-                             info.criteria_in_vdb[c] ? "VdB" : "m/s", assessment::Summarise(v)});
-      ExceedanceRow e;
-      e.distance = d;
-      e.criterion = c;
-      e.e = assessment::EstimateExceedance(ex, method);
-      e.limit_min = *std::min_element(lim.begin(), lim.end());
-      e.limit_max = *std::max_element(lim.begin(), lim.end());
-      if (info.criteria_standard[c] == "ns8176") {
-        // v_w,95 over the samples against the class limit (the same in every sample).
-        e.has_statistical_maximum = true;
-        e.statistical_maximum = assessment::Summarise(metric_values[2]).statistical_maximum;
-        e.statistical_maximum_exceeds = e.statistical_maximum > e.limit_max;
-      }
-      rep.exceedance.push_back(e);
-    }
+    AddSummaries(rep, info, d, at, method, metric_values);
     // ---- ranking
     std::vector<std::size_t> used;
     std::vector<std::vector<double>> x;
-    for (std::size_t j = 0; j < info.inputs.size(); ++j) {
-      if (!Rankable(info.inputs[j])) continue;
-      std::vector<double> col;
-      bool positive = true;
-      for (const SampleRow* r : at) {
-        col.push_back(r->inputs[j]);
-        positive = positive && r->inputs[j] > 0.0;
-      }
-      if (positive)
-        for (double& v : col) v = std::log(v);
-      x.push_back(std::move(col));
-      used.push_back(j);
-    }
+    RankingColumns(info, at, used, x);
     for (std::size_t m = 0; m < metrics.size(); ++m) {
       std::vector<double> y = metric_values[m];
       bool positive = metrics[m].logarithmic;
@@ -437,65 +541,9 @@ StudyReport ComputeReport(const StudyInfo& info, const std::vector<SampleRow>& r
       if (positive)
         for (double& v : y) v = std::log(v);
       const auto reg = assessment::StandardisedRegression(x, y);
-      std::vector<std::size_t> order(used.size());
-      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-      std::stable_sort(order.begin(), order.end(),
-                       [&](std::size_t a, std::size_t b) { return reg.shares[a] > reg.shares[b]; });
       // The first-order shares from the elasticities at the means, over the same inputs.
-      const double nan = std::numeric_limits<double>::quiet_NaN();
-      std::vector<double> e(used.size(), nan), c(used.size(), nan);
-      std::vector<std::string> fo_note(used.size());
-      assessment::FirstOrderEstimate fo;
-      if (elasticities.present) {
-        const auto at_el = ElasticitiesAt(elasticities, d, metrics[m].name);
-        for (std::size_t k = 0; k < used.size(); ++k) {
-          const auto it = at_el.find(info.inputs[used[k]]);
-          if (it == at_el.end()) {
-            fo_note[k] = "not in elasticities.csv";
-            continue;
-          }
-          const ElasticityRow& er = *it->second;
-          c[k] = er.input_mean != 0.0 ? er.input_sd / std::abs(er.input_mean) : nan;
-          e[k] = er.elasticity;
-          fo_note[k] = er.note;
-        }
-        fo = assessment::FirstOrderShares(e, c);
-        if (!at_el.empty()) {
-          SummaryRow& srow = rep.summary[rep.summary.size() - (metrics.size() + info.criteria.size()) + m];
-          srow.has_first_order = true;
-          srow.value_at_mean = at_el.begin()->second->value_at_mean;
-          srow.first_order_std = metrics[m].logarithmic ? srow.value_at_mean * fo.relative_std : kDbPerLn * fo.relative_std;
-        }
-      } else {
-        for (auto& n : fo_note) n = "no elasticities (assess --no-elasticities, or combined shards without shard 0)";
-      }
-      std::vector<std::size_t> fo_order;
-      for (std::size_t k = 0; k < used.size(); ++k)
-        if (std::isfinite(e[k]) && std::isfinite(c[k])) fo_order.push_back(k);
-      std::stable_sort(fo_order.begin(), fo_order.end(),
-                       [&](std::size_t a, std::size_t b) { return fo.shares[a] > fo.shares[b]; });
-      std::vector<int> fo_rank(used.size(), 0);
-      if (fo.valid)
-        for (std::size_t r = 0; r < fo_order.size(); ++r) fo_rank[fo_order[r]] = static_cast<int>(r + 1);
-      int rank = 0;
-      for (std::size_t k : order) {
-        RankingRow row;
-        row.distance = d;
-        row.metric = metrics[m].name;
-        row.input = info.inputs[used[k]];
-        row.coefficient = reg.coefficients[k];
-        row.share = reg.shares[k];
-        row.r_squared = reg.r_squared;
-        row.valid = reg.valid;
-        row.note = reg.note;
-        row.rank = ++rank;
-        row.elasticity = e[k];
-        row.input_cov = c[k];
-        row.first_order_share = fo_rank[k] > 0 ? fo.shares[k] : nan;
-        row.first_order_rank = fo_rank[k];
-        row.first_order_note = fo_rank[k] > 0 ? "" : !fo_note[k].empty() ? fo_note[k] : fo.note;
-        rep.ranking.push_back(std::move(row));
-      }
+      const FirstOrderInputs f = FirstOrderAt(rep, info, elasticities, d, m, used);
+      AddRankingRows(rep, info, d, m, used, reg, f);
     }
   }
   return rep;
