@@ -190,115 +190,126 @@ std::string ScreenJson(const std::vector<CaseOutcome>& cases, const ReportSettin
 
 namespace {
 
-void PlotFigures(const std::vector<CaseOutcome>& cases, const std::string& dir) {
+// PPV and PPV/N against distance (paper Figs. 11-12): ppv_vs_distance.png.
+void PlotPpvAgainstDistance(const std::vector<CaseOutcome>& cases, const std::string& dir) {
   namespace fs = std::filesystem;
-  // PPV and PPV/N against distance (paper Figs. 11-12).
-  {
-    io::Figure fig;
-    fig.title = "PPV against distance (railvib screen)";
-    io::PlotPanel ppv, ppvn;
-    ppv.title = "peak particle velocity";
-    ppv.x_axis = {"distance from the track [m]", true, {}, {}};
-    ppv.y_axis = {"PPV [mm/s]", true, {}, {}};
-    ppvn.title = "PPV per axle load";
-    ppvn.x_axis = ppv.x_axis;
-    ppvn.y_axis = {"PPV/N [(mm/s)/MN]", true, {}, {}};
+  io::Figure fig;
+  fig.title = "PPV against distance (railvib screen)";
+  io::PlotPanel ppv, ppvn;
+  ppv.title = "peak particle velocity";
+  ppv.x_axis = {"distance from the track [m]", true, {}, {}};
+  ppv.y_axis = {"PPV [mm/s]", true, {}, {}};
+  ppvn.title = "PPV per axle load";
+  ppvn.x_axis = ppv.x_axis;
+  ppvn.y_axis = {"PPV/N [(mm/s)/MN]", true, {}, {}};
+  for (const auto& c : cases) {
+    io::PlotSeries s{CaseLabel(c), {}, {}, io::PlotStyle::kLinesPoints, 1.5};
+    io::PlotSeries sn = s;
+    for (const auto& r : c.result.receivers) {
+      s.x.push_back(r.distance);
+      s.y.push_back(units::MpsToMmps(r.indicators.ppv));
+      sn.x.push_back(r.distance);
+      sn.y.push_back(units::MpsToMmps(r.ppv_per_axle_load) * 1e6);
+    }
+    ppv.series.push_back(s);
+    ppvn.series.push_back(sn);
+  }
+  fig.panels = {ppv, ppvn};
+  io::RenderFigure(fig, fs::path(dir) / "ppv_vs_distance.png");
+}
+
+// One-third octave spectra, one panel per distance (paper Fig. 10): third_octave_spectra.png.
+void PlotThirdOctaveSpectra(const std::vector<CaseOutcome>& cases, const std::string& dir) {
+  namespace fs = std::filesystem;
+  io::Figure fig;
+  fig.title = "one-third octave band spectra of the vertical ground velocity";
+  const auto& r0 = cases.front().result.receivers;
+  for (std::size_t r = 0; r < r0.size(); ++r) {
+    io::PlotPanel p;
+    p.title = "d = " + io::FormatDouble(r0[r].distance) + " m";
+    p.x_axis = {"one-third octave band centre [Hz]", true, {}, {}};
+    p.y_axis = {"velocity level [dB re 1e-9 m/s]", false, {}, {}};
     for (const auto& c : cases) {
       io::PlotSeries s{CaseLabel(c), {}, {}, io::PlotStyle::kLinesPoints, 1.5};
-      io::PlotSeries sn = s;
-      for (const auto& r : c.result.receivers) {
-        s.x.push_back(r.distance);
-        s.y.push_back(units::MpsToMmps(r.indicators.ppv));
-        sn.x.push_back(r.distance);
-        sn.y.push_back(units::MpsToMmps(r.ppv_per_axle_load) * 1e6);
-      }
-      ppv.series.push_back(s);
-      ppvn.series.push_back(sn);
-    }
-    fig.panels = {ppv, ppvn};
-    io::RenderFigure(fig, fs::path(dir) / "ppv_vs_distance.png");
-  }
-  // One-third octave spectra, one panel per distance (paper Fig. 10).
-  {
-    io::Figure fig;
-    fig.title = "one-third octave band spectra of the vertical ground velocity";
-    const auto& r0 = cases.front().result.receivers;
-    for (std::size_t r = 0; r < r0.size(); ++r) {
-      io::PlotPanel p;
-      p.title = "d = " + io::FormatDouble(r0[r].distance) + " m";
-      p.x_axis = {"one-third octave band centre [Hz]", true, {}, {}};
-      p.y_axis = {"velocity level [dB re 1e-9 m/s]", false, {}, {}};
-      for (const auto& c : cases) {
-        io::PlotSeries s{CaseLabel(c), {}, {}, io::PlotStyle::kLinesPoints, 1.5};
-        for (std::size_t b = 0; b < c.result.bands.size(); ++b) {
-          const double rms = c.result.receivers[r].band_rms(static_cast<Eigen::Index>(b));
-          if (rms <= 0.0) continue;
-          s.x.push_back(c.result.bands[b].nominal_hz);
-          s.y.push_back(units::Decibel(rms, units::kVelocityRefIso1683));
-        }
-        p.series.push_back(s);
-      }
-      fig.panels.push_back(p);
-    }
-    fig.panel_height_px = 320;
-    io::RenderFigure(fig, fs::path(dir) / "third_octave_spectra.png");
-  }
-  // Time histories per case (paper Fig. 9).
-  for (const auto& c : cases) {
-    io::Figure fig;
-    fig.title = "vertical ground velocity: " + CaseLabel(c);
-    for (const auto& r : c.result.receivers) {
-      io::PlotPanel p;
-      p.title = "d = " + io::FormatDouble(r.distance) + " m";
-      p.x_axis = {"time [s] (nose passes at t = 0)", false, {}, {}};
-      p.y_axis = {"v_z [mm/s]", false, {}, {}};
-      p.legend = false;
-      io::PlotSeries s{"", {}, {}, io::PlotStyle::kLines, 1.0};
-      for (Eigen::Index i = 0; i < r.velocity.size(); ++i) {
-        s.x.push_back(c.result.time_s(static_cast<std::size_t>(i)));
-        s.y.push_back(units::MpsToMmps(r.velocity(i)));
+      for (std::size_t b = 0; b < c.result.bands.size(); ++b) {
+        const double rms = c.result.receivers[r].band_rms(static_cast<Eigen::Index>(b));
+        if (rms <= 0.0) continue;
+        s.x.push_back(c.result.bands[b].nominal_hz);
+        s.y.push_back(units::Decibel(rms, units::kVelocityRefIso1683));
       }
       p.series.push_back(s);
-      fig.panels.push_back(p);
     }
-    fig.panel_height_px = 260;
-    char name[128];
-    std::snprintf(name, sizeof name, "time_history_case%d_%s_%.0fkmh.png", c.spec.index, c.vehicle.name.c_str(),
-                  units::MpsToKmh(c.spec.speed));
-    io::RenderFigure(fig, fs::path(dir) / name);
+    fig.panels.push_back(p);
   }
-  // Track deflection spectra with passage frequencies (paper Fig. 8).
-  for (const auto& c : cases) {
-    if (c.result.rail_deflection.size() == 0) continue;
-    io::Figure fig;
-    fig.title = "rail deflection and passage spectrum: " + CaseLabel(c);
-    io::PlotPanel top, bottom;
-    top.title = "train passage excitation |sum N_k exp(-i 2 pi f a_k / v)|";
-    top.x_axis = {"frequency [Hz]", false, 0.0, 40.0};
-    top.y_axis = {"[kN/Hz]", false, {}, {}};
-    bottom.title = "rail deflection above a sleeper";
-    bottom.x_axis = top.x_axis;
-    bottom.y_axis = {"|w(f)| [m/Hz]", true, {}, {}};
-    io::PlotSeries ps{"passage spectrum", {}, {}, io::PlotStyle::kLines, 1.2};
-    io::PlotSeries rd{"rail deflection", {}, {}, io::PlotStyle::kLines, 1.2};
-    for (std::size_t k = 1; k < c.result.freq_hz.size(); ++k) {
-      const auto i = static_cast<Eigen::Index>(k);
-      ps.x.push_back(c.result.freq_hz[k]);
-      ps.y.push_back(std::abs(c.result.passage_spectrum(i)) / 1e3);
-      rd.x.push_back(c.result.freq_hz[k]);
-      rd.y.push_back(std::abs(c.result.rail_deflection(i)));
+  fig.panel_height_px = 320;
+  io::RenderFigure(fig, fs::path(dir) / "third_octave_spectra.png");
+}
+
+// The time histories of one case (paper Fig. 9), a panel per receiver.
+void PlotTimeHistories(const CaseOutcome& c, const std::string& dir) {
+  namespace fs = std::filesystem;
+  io::Figure fig;
+  fig.title = "vertical ground velocity: " + CaseLabel(c);
+  for (const auto& r : c.result.receivers) {
+    io::PlotPanel p;
+    p.title = "d = " + io::FormatDouble(r.distance) + " m";
+    p.x_axis = {"time [s] (nose passes at t = 0)", false, {}, {}};
+    p.y_axis = {"v_z [mm/s]", false, {}, {}};
+    p.legend = false;
+    io::PlotSeries s{"", {}, {}, io::PlotStyle::kLines, 1.0};
+    for (Eigen::Index i = 0; i < r.velocity.size(); ++i) {
+      s.x.push_back(c.result.time_s(static_cast<std::size_t>(i)));
+      s.y.push_back(units::MpsToMmps(r.velocity(i)));
     }
-    top.series = {ps};
-    bottom.series = {rd};
-    const auto& p = c.result.passage;
-    top.markers = {{p.axle_hz, "f_a"}, {p.bogie_hz, "f_b"}, {p.carriage_hz, "f_c"}};
-    bottom.markers = top.markers;
-    fig.panels = {top, bottom};
-    char name[128];
-    std::snprintf(name, sizeof name, "rail_deflection_case%d_%s_%.0fkmh.png", c.spec.index, c.vehicle.name.c_str(),
-                  units::MpsToKmh(c.spec.speed));
-    io::RenderFigure(fig, fs::path(dir) / name);
+    p.series.push_back(s);
+    fig.panels.push_back(p);
   }
+  fig.panel_height_px = 260;
+  char name[128];
+  std::snprintf(name, sizeof name, "time_history_case%d_%s_%.0fkmh.png", c.spec.index, c.vehicle.name.c_str(),
+                units::MpsToKmh(c.spec.speed));
+  io::RenderFigure(fig, fs::path(dir) / name);
+}
+
+// The track deflection spectrum of one case with its passage frequencies (paper Fig. 8).
+void PlotRailDeflection(const CaseOutcome& c, const std::string& dir) {
+  namespace fs = std::filesystem;
+  io::Figure fig;
+  fig.title = "rail deflection and passage spectrum: " + CaseLabel(c);
+  io::PlotPanel top, bottom;
+  top.title = "train passage excitation |sum N_k exp(-i 2 pi f a_k / v)|";
+  top.x_axis = {"frequency [Hz]", false, 0.0, 40.0};
+  top.y_axis = {"[kN/Hz]", false, {}, {}};
+  bottom.title = "rail deflection above a sleeper";
+  bottom.x_axis = top.x_axis;
+  bottom.y_axis = {"|w(f)| [m/Hz]", true, {}, {}};
+  io::PlotSeries ps{"passage spectrum", {}, {}, io::PlotStyle::kLines, 1.2};
+  io::PlotSeries rd{"rail deflection", {}, {}, io::PlotStyle::kLines, 1.2};
+  for (std::size_t k = 1; k < c.result.freq_hz.size(); ++k) {
+    const auto i = static_cast<Eigen::Index>(k);
+    ps.x.push_back(c.result.freq_hz[k]);
+    ps.y.push_back(std::abs(c.result.passage_spectrum(i)) / 1e3);
+    rd.x.push_back(c.result.freq_hz[k]);
+    rd.y.push_back(std::abs(c.result.rail_deflection(i)));
+  }
+  top.series = {ps};
+  bottom.series = {rd};
+  const auto& p = c.result.passage;
+  top.markers = {{p.axle_hz, "f_a"}, {p.bogie_hz, "f_b"}, {p.carriage_hz, "f_c"}};
+  bottom.markers = top.markers;
+  fig.panels = {top, bottom};
+  char name[128];
+  std::snprintf(name, sizeof name, "rail_deflection_case%d_%s_%.0fkmh.png", c.spec.index, c.vehicle.name.c_str(),
+                units::MpsToKmh(c.spec.speed));
+  io::RenderFigure(fig, fs::path(dir) / name);
+}
+
+void PlotFigures(const std::vector<CaseOutcome>& cases, const std::string& dir) {
+  PlotPpvAgainstDistance(cases, dir);
+  PlotThirdOctaveSpectra(cases, dir);
+  for (const auto& c : cases) PlotTimeHistories(c, dir);
+  for (const auto& c : cases)
+    if (c.result.rail_deflection.size() != 0) PlotRailDeflection(c, dir);
 }
 
 }  // namespace
