@@ -103,9 +103,8 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-}  // namespace
-
-ConditionedProfile ConditionProfile(const MeasuredProfile& record, const ProfileConditioning& c) {
+// The conditioning's own bounds: period, band and span.
+void CheckConditioning(const ProfileConditioning& c) {
   const double lp = c.period;
   if (!(lp > 0.0) || !(c.min_wavelength > 0.0) || !(c.max_wavelength > c.min_wavelength) ||
       !(c.max_wavelength <= 0.5 * lp) || !std::isfinite(c.origin) || !(c.needed_end > c.needed_begin)) {
@@ -116,6 +115,93 @@ ConditionedProfile ConditionProfile(const MeasuredProfile& record, const Profile
       << Metres(c.needed_begin) << " .. " << Metres(c.needed_end);
     throw ConfigError(m.str());
   }
+}
+
+// Whether the record, with the taper, covers the span the passage needs (else a
+// ConfigError); a note when it extends beyond the period.
+void CheckCoverage(const ProfileConditioning& c, ConditionedProfile& out, double r0, double r1, double half,
+                   double slack, double taper, double inner_begin, double inner_end) {
+  if (c.needed_begin < inner_begin - slack || c.needed_end > inner_end + slack) {
+    std::ostringstream msg;
+    msg << "the measured profile covers track x = " << Metres(r0) << " .. " << Metres(r1) << " (x_m - origin, origin "
+        << Metres(c.origin) << "), but the passage needs x = " << Metres(c.needed_begin) << " .. "
+        << Metres(c.needed_end)
+        << (out.tapered ? " and " + Metres(taper) + " beyond each end for the taper to zero" : std::string())
+        << ": a record of at least " << Metres(c.needed_end - c.needed_begin + (out.tapered ? 2.0 * taper : 0.0))
+        << " placed over it";
+    throw ConfigError(msg.str());
+  }
+  if (!c.repeat && (r0 < -half - slack || r1 > half + slack))
+    out.notes.push_back("the record extends beyond the profile period x = " + Metres(-half) + " .. " + Metres(half) +
+                        " (track coordinates): only that period of it is used");
+}
+
+// The record's resolution: the shortest wavelength it resolves is twice its median spacing.
+// Sets out.median_spacing and the band of out; a record too coarse for the band is an error.
+void ResolveBand(const MeasuredProfile& record, const ProfileConditioning& c, ConditionedProfile& out) {
+  std::vector<double> spacing;
+  for (std::size_t i = 1; i < record.x().size(); ++i) spacing.push_back(record.x()[i] - record.x()[i - 1]);
+  out.median_spacing = Median(spacing);
+  out.min_wavelength = c.min_wavelength;
+  out.max_wavelength = c.max_wavelength;
+  constexpr double kSpacingSlack = 1e-9;  // relative: a spacing of exactly λ_min/2 resolves λ_min
+  if (2.0 * out.median_spacing > c.min_wavelength * (1.0 + kSpacingSlack)) {
+    out.min_wavelength = 2.0 * out.median_spacing;
+    if (!(out.min_wavelength < c.max_wavelength))
+      throw ConfigError("the measured profile's median sample spacing " + Metres(out.median_spacing) +
+                        " resolves no wavelength of the band " + Metres(c.min_wavelength) + " .. " +
+                        Metres(c.max_wavelength) + " (the shortest it resolves is twice the spacing)");
+    out.notes.push_back("the record's median sample spacing " + Metres(out.median_spacing) +
+                        " resolves wavelengths down to " + Metres(out.min_wavelength) + ", not " +
+                        Metres(c.min_wavelength) + ": the band " + Metres(c.min_wavelength) + " .. " +
+                        Metres(out.min_wavelength) + " is left empty");
+  }
+}
+
+// x_j = -L_p/2 + j dx: the tool's grid over one period.
+double GridX(double half, double dx, std::int64_t j) { return -half + static_cast<double>(j) * dx; }
+
+// 3. Samples on the grid over U = [out.used_begin, out.used_end], the end-matching line and
+// the mean removed; `inside` gets the grid points in U. Sets out.trend_slope and out.mean_removed.
+Vec GridSamples(const std::function<double(double)>& value, std::int64_t m, double half, double dx,
+                ConditionedProfile& out, std::vector<std::int64_t>& inside) {
+  const double u0 = out.used_begin, u1 = out.used_end;
+  const double e0 = value(u0), e1 = value(u1);
+  out.trend_slope = (e1 - e0) / (u1 - u0);
+  Vec samples = Vec::Zero(m);
+  for (std::int64_t j = 0; j < m; ++j) {
+    const double x = GridX(half, dx, j);
+    if (x < u0 - 1e-9 * dx || x > u1 + 1e-9 * dx) continue;
+    samples[j] = value(x) - (e0 + out.trend_slope * (x - u0));
+    inside.push_back(j);
+  }
+  if (inside.empty()) throw ConfigError("the measured profile covers no point of the profile grid");
+  double mean = 0.0, raw_mean = 0.0;
+  for (std::int64_t j : inside) {
+    mean += samples[j];
+    raw_mean += value(GridX(half, dx, j));
+  }
+  mean /= static_cast<double>(inside.size());
+  out.mean_removed = raw_mean / static_cast<double>(inside.size());  // the record's mean level over U
+  for (std::int64_t j : inside) samples[j] -= mean;
+  return samples;
+}
+
+// 4. Taper to zero over `taper` at the ends of a stretch shorter than the period.
+void TaperEnds(Vec& samples, const std::vector<std::int64_t>& inside, double half, double dx, double u0,
+              double u1, double taper) {
+  for (std::int64_t j : inside) {
+    const double x = GridX(half, dx, j);
+    const double from_end = std::min(x - u0, u1 - x);
+    if (from_end < taper) samples[j] *= 0.5 * (1.0 - std::cos(std::numbers::pi * std::max(0.0, from_end) / taper));
+  }
+}
+
+}  // namespace
+
+ConditionedProfile ConditionProfile(const MeasuredProfile& record, const ProfileConditioning& c) {
+  const double lp = c.period;
+  CheckConditioning(c);
   ConditionedProfile out;
   const double half = 0.5 * lp;
   if (c.needed_begin < -half || c.needed_end > half)
@@ -126,7 +212,6 @@ ConditionedProfile ConditionProfile(const MeasuredProfile& record, const Profile
   // The tool's grid over one period, closed: x_j = -L_p/2 + j dx, j = 0 .. M.
   const auto m = static_cast<std::int64_t>(ProfileGridSize(lp, c.min_wavelength));
   const double dx = lp / static_cast<double>(m);
-  auto grid_x = [&](std::int64_t j) { return -half + static_cast<double>(j) * dx; };
   // Round-off slack when comparing a record's end with the window's (a fraction of dx).
   const double slack = 0.5 * dx;
 
@@ -162,68 +247,17 @@ ConditionedProfile ConditionProfile(const MeasuredProfile& record, const Profile
   out.tapered = !whole;
   const double inner_begin = out.tapered ? out.used_begin + taper : out.used_begin;
   const double inner_end = out.tapered ? out.used_end - taper : out.used_end;
-  if (c.needed_begin < inner_begin - slack || c.needed_end > inner_end + slack) {
-    std::ostringstream msg;
-    msg << "the measured profile covers track x = " << Metres(r0) << " .. " << Metres(r1) << " (x_m - origin, origin "
-        << Metres(c.origin) << "), but the passage needs x = " << Metres(c.needed_begin) << " .. "
-        << Metres(c.needed_end)
-        << (out.tapered ? " and " + Metres(taper) + " beyond each end for the taper to zero" : std::string())
-        << ": a record of at least " << Metres(c.needed_end - c.needed_begin + (out.tapered ? 2.0 * taper : 0.0))
-        << " placed over it";
-    throw ConfigError(msg.str());
-  }
-  if (!c.repeat && (r0 < -half - slack || r1 > half + slack))
-    out.notes.push_back("the record extends beyond the profile period x = " + Metres(-half) + " .. " + Metres(half) +
-                        " (track coordinates): only that period of it is used");
+  CheckCoverage(c, out, r0, r1, half, slack, taper, inner_begin, inner_end);
 
-  // The record's resolution: the shortest wavelength it resolves is twice its median spacing.
-  std::vector<double> spacing;
-  for (std::size_t i = 1; i < record.x().size(); ++i) spacing.push_back(record.x()[i] - record.x()[i - 1]);
-  out.median_spacing = Median(spacing);
-  out.min_wavelength = c.min_wavelength;
-  out.max_wavelength = c.max_wavelength;
-  constexpr double kSpacingSlack = 1e-9;  // relative: a spacing of exactly λ_min/2 resolves λ_min
-  if (2.0 * out.median_spacing > c.min_wavelength * (1.0 + kSpacingSlack)) {
-    out.min_wavelength = 2.0 * out.median_spacing;
-    if (!(out.min_wavelength < c.max_wavelength))
-      throw ConfigError("the measured profile's median sample spacing " + Metres(out.median_spacing) +
-                        " resolves no wavelength of the band " + Metres(c.min_wavelength) + " .. " +
-                        Metres(c.max_wavelength) + " (the shortest it resolves is twice the spacing)");
-    out.notes.push_back("the record's median sample spacing " + Metres(out.median_spacing) +
-                        " resolves wavelengths down to " + Metres(out.min_wavelength) + ", not " +
-                        Metres(c.min_wavelength) + ": the band " + Metres(c.min_wavelength) + " .. " +
-                        Metres(out.min_wavelength) + " is left empty");
-  }
+  ResolveBand(record, c, out);
 
   // 3. Samples on the grid over U, the end-matching line and the mean removed.
   const double u0 = out.used_begin, u1 = out.used_end;
-  const double e0 = value(u0), e1 = value(u1);
-  out.trend_slope = (e1 - e0) / (u1 - u0);
-  Vec samples = Vec::Zero(m);
   std::vector<std::int64_t> inside;
-  for (std::int64_t j = 0; j < m; ++j) {
-    const double x = grid_x(j);
-    if (x < u0 - 1e-9 * dx || x > u1 + 1e-9 * dx) continue;
-    samples[j] = value(x) - (e0 + out.trend_slope * (x - u0));
-    inside.push_back(j);
-  }
-  if (inside.empty()) throw ConfigError("the measured profile covers no point of the profile grid");
-  double mean = 0.0, raw_mean = 0.0;
-  for (std::int64_t j : inside) {
-    mean += samples[j];
-    raw_mean += value(grid_x(j));
-  }
-  mean /= static_cast<double>(inside.size());
-  out.mean_removed = raw_mean / static_cast<double>(inside.size());  // the record's mean level over U
-  for (std::int64_t j : inside) samples[j] -= mean;
+  Vec samples = GridSamples(value, m, half, dx, out, inside);
 
   // 4. Taper to zero at the ends of a stretch shorter than the period.
-  if (out.tapered)
-    for (std::int64_t j : inside) {
-      const double x = grid_x(j);
-      const double from_end = std::min(x - u0, u1 - x);
-      if (from_end < taper) samples[j] *= 0.5 * (1.0 - std::cos(std::numbers::pi * std::max(0.0, from_end) / taper));
-    }
+  if (out.tapered) TaperEnds(samples, inside, half, dx, u0, u1, taper);
 
   // 5. The band's lines of one period.
   const auto [k_min, k_max] = BandLineIndices(lp, out.min_wavelength, out.max_wavelength);
