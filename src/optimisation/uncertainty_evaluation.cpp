@@ -71,17 +71,12 @@ unevenness::PeriodicProfile ScaledProfile(const site::SiteParams& site, std::uin
   return unevenness::PeriodicProfile(p.period(), p.first_index(), amplitudes, phases);
 }
 
-UncertaintyRunStats EvaluateSamples(
-    const std::vector<UncertainSample>& samples, const UncertaintyRunSetup& setup,
-    const std::function<void(std::size_t, const screening::ScreeningResult&)>& on_result) {
-  UncertaintyRunStats stats;
-  stats.num_samples = samples.size();
-  if (samples.empty()) return stats;
-  const bool full = setup.excitation == screening::Excitation::kFull;
-  for (const auto& s : samples)
-    if (!(s.level_factor >= 0.0)) throw ConfigError("unevenness level factor < 0 in a sample");
+namespace {
 
-  // ---- groups of samples on one normalised site, in the order of their first sample
+// The samples grouped by their normalised site, in the order of their first sample (and
+// the count of samples on a scaled soil).
+std::vector<Group> GroupBySite(const std::vector<UncertainSample>& samples, const UncertaintyRunSetup& setup,
+                               UncertaintyRunStats& stats) {
   std::vector<Group> groups;
   std::map<std::string, std::size_t> by_key;
   for (std::size_t i = 0; i < samples.size(); ++i) {
@@ -93,16 +88,62 @@ UncertaintyRunStats EvaluateSamples(
     groups[it->second].samples.push_back(i);
     groups[it->second].scales.push_back(s);
   }
-  stats.num_sites = groups.size();
+  return groups;
+}
 
-  const int workers = std::max(1, setup.num_workers > 0 ? setup.num_workers
-                                                        : static_cast<int>(std::thread::hardware_concurrency()));
+// Each group's samples in at most `workers` contiguous chunks.
+std::vector<Chunk> ChunksOf(const std::vector<Group>& groups, int workers) {
   std::vector<Chunk> chunks;
   for (std::size_t g = 0; g < groups.size(); ++g) {
     const std::size_t n = groups[g].samples.size();
     const std::size_t parts = std::min<std::size_t>(static_cast<std::size_t>(workers), n);
     for (std::size_t p = 0; p < parts; ++p) chunks.push_back({g, n * p / parts, n * (p + 1) / parts});
   }
+  return chunks;
+}
+
+// The run of a group's sample k on the group's Screening (its unevenness scaled by its
+// level factor), its response scaled back to its own soil, handed to on_result.
+void RunSample(const screening::Screening& screen, const Group& g, std::size_t k,
+               const std::vector<UncertainSample>& samples, const UncertaintyRunSetup& setup,
+               const std::function<void(std::size_t, const screening::ScreeningResult&)>& on_result) {
+  const bool full = setup.excitation == screening::Excitation::kFull;
+  const UncertainSample& s = samples[g.samples[k]];
+  screening::ScreeningCase c;
+  c.speed = setup.speed;
+  c.distances = setup.distances;
+  c.excitation = setup.excitation;
+  c.seed = s.seed;
+  c.track_spectra = false;
+  if (full && s.level_factor != 1.0) c.profile = ScaledProfile(g.site, s.seed, s.level_factor);
+  screening::ScreeningResult r;
+  try {
+    r = screen.Run(s.vehicle, c);
+  } catch (const ConfigError& e) {  // e.g. a soil so soft that the speed exceeds its Rayleigh speed
+    throw ConfigError("sample " + std::to_string(s.index) + ": " + e.what());
+  }
+  ScaleReceiverResponse(r, g.scales[k]);
+  on_result(g.samples[k], r);
+}
+
+}  // namespace
+
+UncertaintyRunStats EvaluateSamples(
+    const std::vector<UncertainSample>& samples, const UncertaintyRunSetup& setup,
+    const std::function<void(std::size_t, const screening::ScreeningResult&)>& on_result) {
+  UncertaintyRunStats stats;
+  stats.num_samples = samples.size();
+  if (samples.empty()) return stats;
+  for (const auto& s : samples)
+    if (!(s.level_factor >= 0.0)) throw ConfigError("unevenness level factor < 0 in a sample");
+
+  // ---- groups of samples on one normalised site, in the order of their first sample
+  std::vector<Group> groups = GroupBySite(samples, setup, stats);
+  stats.num_sites = groups.size();
+
+  const int workers = std::max(1, setup.num_workers > 0 ? setup.num_workers
+                                                        : static_cast<int>(std::thread::hardware_concurrency()));
+  const std::vector<Chunk> chunks = ChunksOf(groups, workers);
 
   screening::ScreeningSettings settings = setup.settings;
   settings.num_threads = 1;
@@ -114,25 +155,6 @@ UncertaintyRunStats EvaluateSamples(
   std::exception_ptr error;
   std::mutex mutex;  // error, Group::warm
   std::condition_variable warmed;
-
-  auto run_one = [&](const screening::Screening& screen, const Group& g, std::size_t k) {
-    const UncertainSample& s = samples[g.samples[k]];
-    screening::ScreeningCase c;
-    c.speed = setup.speed;
-    c.distances = setup.distances;
-    c.excitation = setup.excitation;
-    c.seed = s.seed;
-    c.track_spectra = false;
-    if (full && s.level_factor != 1.0) c.profile = ScaledProfile(g.site, s.seed, s.level_factor);
-    screening::ScreeningResult r;
-    try {
-      r = screen.Run(s.vehicle, c);
-    } catch (const ConfigError& e) {  // e.g. a soil so soft that the speed exceeds its Rayleigh speed
-      throw ConfigError("sample " + std::to_string(s.index) + ": " + e.what());
-    }
-    ScaleReceiverResponse(r, g.scales[k]);
-    on_result(g.samples[k], r);
-  };
 
   auto worker = [&] {
     std::unique_ptr<screening::Screening> screen;
@@ -158,7 +180,7 @@ UncertaintyRunStats EvaluateSamples(
         for (std::size_t k = ch.begin; k < ch.end && !failed; ++k) {
           if (setup.cancel && setup.cancel()) throw Cancelled("uncertainty study: cancelled");
           const ProgressTick tick{progress};
-          run_one(*screen, g, k);
+          RunSample(*screen, g, k, samples, setup, on_result);
           if (first && k == ch.begin) {
             std::lock_guard lock(mutex);
             g.warm = true;
