@@ -255,6 +255,65 @@ StudyInfo DescribeStudy(const StudyRequest& q, const std::string& vehicle, const
   return info;
 }
 
+// The run's setup: the screening's settings, speed, receivers and excitation, the workers,
+// the soil scale's reference density; the base case checked as the screening checks it.
+optimisation::UncertaintyRunSetup RunSetupOf(const StudyRequest& q, const site::SiteParams& base_site,
+                                             screening::Excitation excitation) {
+  optimisation::UncertaintyRunSetup setup;
+  setup.settings = q.settings;
+  setup.speed = q.speed;
+  setup.distances = q.distances;
+  setup.excitation = excitation;
+  setup.num_workers = q.threads;
+  setup.cache_single_sample_sites = q.cache_every_site;
+  setup.reference_density = base_site.soil.half_space.density;
+  setup.progress = q.progress;
+  setup.cancel = q.cancel;
+  {
+    screening::ScreeningCase c;
+    c.speed = setup.speed;
+    c.distances = q.distances;
+    c.excitation = excitation;
+    screening::CheckCase(base_site, setup.settings, c);
+  }
+  return setup;
+}
+
+// The indices of this shard's samples (--shard i/N: index % N == i); none is an error.
+std::vector<std::size_t> ShardIndices(const StudyRequest& q) {
+  const std::size_t n_total = q.samples;
+  std::vector<std::size_t> indices;
+  for (std::size_t i = static_cast<std::size_t>(q.shard.first); i < n_total; i += static_cast<std::size_t>(q.shard.second))
+    indices.push_back(i);
+  if (indices.empty())
+    throw ConfigError("--shard " + q.shard_text + ": no sample of the " + std::to_string(n_total) + " falls in it");
+  return indices;
+}
+
+// The first-order probes as samples after the shard's (`num_indices`), each checked as a sample.
+void AddProbeSamples(const io::UncertaintySpec& spec, const io::StudyBase& base, const site::SiteParams& base_site,
+                     const vehicle::VehicleParams& base_vehicle, const ProbePlan& probes, std::size_t n_total,
+                     std::size_t num_indices, std::vector<optimisation::UncertainSample>& samples) {
+  for (const auto& v : ProbeValues(probes)) {
+    try {
+      samples.push_back(io::SampleCase(spec, base, base_site, base_vehicle, v, n_total + samples.size() - num_indices));
+    } catch (const ConfigError& e) {
+      throw ConfigError("the first-order probes (every input at its mean, each in turn times e^+-" +
+                        CsvNumber(probes.step) + "; --no-elasticities skips them): " + e.what());
+    }
+  }
+}
+
+// The soil scale of each sample, as the evaluation applied it, into its rows (one per receiver).
+void SetSoilScales(const std::vector<optimisation::UncertainSample>& samples, std::size_t num_indices,
+                   std::size_t num_distances, double reference_density, std::vector<SampleRow>& rows) {
+  for (std::size_t k = 0; k < num_indices; ++k) {
+    site::SiteParams s = samples[k].site;
+    const double scale = optimisation::NormaliseSoil(s, reference_density);
+    for (std::size_t d = 0; d < num_distances; ++d) rows[k * num_distances + d].soil_scale = scale;
+  }
+}
+
 }  // namespace
 
 StudyRun RunStudy(const StudyRequest& q) {
@@ -272,32 +331,12 @@ StudyRun RunStudy(const StudyRequest& q) {
                         ")");
   io::CheckInputs(spec, base);
 
-  optimisation::UncertaintyRunSetup setup;
-  setup.settings = q.settings;
-  setup.speed = q.speed;
-  setup.distances = distances;
-  setup.excitation = excitation;
-  setup.num_workers = q.threads;
-  setup.cache_single_sample_sites = q.cache_every_site;
-  setup.reference_density = base_site.soil.half_space.density;
-  setup.progress = q.progress;
-  setup.cancel = q.cancel;
-  {
-    screening::ScreeningCase c;
-    c.speed = setup.speed;
-    c.distances = distances;
-    c.excitation = excitation;
-    screening::CheckCase(base_site, setup.settings, c);
-  }
+  const optimisation::UncertaintyRunSetup setup = RunSetupOf(q, base_site, excitation);
 
   // ---- the samples of this shard and the probes, all drawn and checked before any run
   const std::size_t n_total = q.samples;
   const assessment::UnitDesign design(q.method, n_total, spec.inputs.size(), q.sample_seed);
-  std::vector<std::size_t> indices;
-  for (std::size_t i = static_cast<std::size_t>(q.shard.first); i < n_total; i += static_cast<std::size_t>(q.shard.second))
-    indices.push_back(i);
-  if (indices.empty())
-    throw ConfigError("--shard " + q.shard_text + ": no sample of the " + std::to_string(n_total) + " falls in it");
+  const std::vector<std::size_t> indices = ShardIndices(q);
   std::vector<std::vector<double>> values(indices.size());
   std::vector<optimisation::UncertainSample> samples;
   for (std::size_t k = 0; k < indices.size(); ++k) {
@@ -307,15 +346,7 @@ StudyRun RunStudy(const StudyRequest& q) {
   }
   const bool probe = q.elasticities && q.shard.first == 0;
   const ProbePlan probes = PlanProbes(spec, base);
-  if (probe)
-    for (const auto& v : ProbeValues(probes)) {
-      try {
-        samples.push_back(io::SampleCase(spec, base, base_site, base_vehicle, v, n_total + samples.size() - indices.size()));
-      } catch (const ConfigError& e) {
-        throw ConfigError("the first-order probes (every input at its mean, each in turn times e^+-" +
-                          CsvNumber(probes.step) + "; --no-elasticities skips them): " + e.what());
-      }
-    }
+  if (probe) AddProbeSamples(spec, base, base_site, base_vehicle, probes, n_total, indices.size(), samples);
 
   // ---- the screening runs: each sample's rows, each probe's metrics
   StudyRun out;
@@ -343,12 +374,7 @@ StudyRun RunStudy(const StudyRequest& q) {
     }
   });
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  // The soil scale of each sample, as the evaluation applied it.
-  for (std::size_t k = 0; k < indices.size(); ++k) {
-    site::SiteParams s = samples[k].site;
-    const double scale = optimisation::NormaliseSoil(s, setup.reference_density);
-    for (std::size_t d = 0; d < distances.size(); ++d) rows[k * distances.size() + d].soil_scale = scale;
-  }
+  SetSoilScales(samples, indices.size(), distances.size(), setup.reference_density, rows);
   if (probe) out.elasticities = ProbeElasticities(probes, spec, distances, probe_metrics);
   return out;
 }
