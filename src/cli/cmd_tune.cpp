@@ -431,11 +431,9 @@ void PrintTuneJson(const TuneRun& t, const std::optional<Confirmation>& conf, co
   std::cout << j.str();
 }
 
-// The printed report.
-void PrintTuneTable(const TuneRun& t, const std::optional<Confirmation>& conf, const std::vector<TuneRow>& rows) {
+// The report's header: the case, the tuned parameters, the objective and seeds, the constraints.
+void PrintTuneHeader(const TuneRun& t) {
   const auto& [o, vehicle, site, setup, vclass, res, seconds, ind, per, per_n, level_unit] = t;
-  const auto& r = res.optimiser;
-  const std::size_t num_terms = res.before.reported.size();
   std::cout << CaseHeader(vehicle, site) << "\n";
   std::printf("tuning %s of %s (%s class); objective %s%s (%s), mean over seeds", o.params.c_str(),
               setup.scope == opt::BogieScope::kAll ? "all bogie types (scaled together)" : "the first bogie type",
@@ -454,6 +452,10 @@ void PrintTuneTable(const TuneRun& t, const std::optional<Confirmation>& conf, c
                   ? (io::FormatDouble(setup.constraints.max_secondary_deflection) + " m").c_str()
                   : "(none)",
               100.0 * opt::kRideConstraintTolerance);
+}
+
+// The before/after table.
+void PrintTuneRows(const std::vector<TuneRow>& rows) {
   std::printf("%-50s %-14s %12s %12s %10s  %s\n", "quantity", "unit", "before", "after", "change",
               "(+- std error over seeds)");
   std::string section;
@@ -470,6 +472,11 @@ void PrintTuneTable(const TuneRun& t, const std::optional<Confirmation>& conf, c
       std::printf("  (+- %.2g, +- %.2g)", scale * row.before_se, scale * row.after_se);
     std::printf("\n");
   }
+}
+
+// Notes on the tuned modes (not converged, not oscillatory) and the parameters at a bound.
+void PrintTuneNotes(const opt::TuningResult& res) {
+  const auto& r = res.optimiser;
   for (const auto& m : res.after.ride)
     for (const auto& md : m.modes) {
       if (!md.converged)
@@ -481,7 +488,14 @@ void PrintTuneTable(const TuneRun& t, const std::optional<Confirmation>& conf, c
     }
   for (std::size_t j = 0; j < r.names.size(); ++j)
     if (r.at_bound[j]) std::printf("note: %s ended at a bound [%g, %g]\n", r.names[j].c_str(), r.lower[j], r.upper[j]);
+}
 
+// The elasticities at the start, the change of the objective, the confirmation in the time
+// domain, the constraints, the convergence and the counts.
+void PrintTuneOutcome(const TuneRun& t, const std::optional<Confirmation>& conf) {
+  const auto& [o, vehicle, site, setup, vclass, res, seconds, ind, per, per_n, level_unit] = t;
+  const auto& r = res.optimiser;
+  const std::size_t num_terms = res.before.reported.size();
   std::printf("\nelasticities of the objective at the start, d ln(%s%s) / d ln p:", ind.c_str(), per.c_str());
   double largest = 0.0;
   for (std::size_t p = 0; p < res.parameters.size(); ++p) {
@@ -518,6 +532,14 @@ void PrintTuneTable(const TuneRun& t, const std::optional<Confirmation>& conf, c
   if (!o.out.empty())
     std::printf("wrote %s/ (tuned_%s.toml, before_after.csv, ceres_report.txt, spectra_before_after.png)\n",
                 o.out.c_str(), vehicle.name.c_str());
+}
+
+// The printed report.
+void PrintTuneTable(const TuneRun& t, const std::optional<Confirmation>& conf, const std::vector<TuneRow>& rows) {
+  PrintTuneHeader(t);
+  PrintTuneRows(rows);
+  PrintTuneNotes(t.res);
+  PrintTuneOutcome(t, conf);
 }
 
 void RunTune(const TuneOptions& o) {
