@@ -77,31 +77,16 @@ struct PriorResidual {
   }
 };
 
-}  // namespace
+// One band of the fit: its wavenumbers [rad/m], the bias-corrected log of its measured mean
+// PSD and the inverse of the log's standard deviation.
+struct Datum {
+  double lo, hi, log_target, inv_sigma;
+};
 
-UnevennessFitResult FitUnevennessPsd(const unevenness::ProfilePsdEstimate& psd,
-                                     const unevenness::UnevennessParams& start_in, double min_wavelength,
-                                     double max_wavelength) {
-  unevenness::UnevennessParams start = start_in;
-  if (start.psd_model == "none") {
-    const unevenness::UnevennessParams paper;  // the paper's medium class, with the start's band
-    start.psd_model = paper.psd_model;
-    start.roughness_constant = paper.roughness_constant;
-    start.cutoff_1 = paper.cutoff_1;
-    start.cutoff_2 = paper.cutoff_2;
-  }
-  const Law law = start.psd_model == "fra" ? Law::kFra : Law::kGargDukkipati;
-  std::array<double, 3> theta = law == Law::kFra
-                                    ? std::array<double, 3>{std::log(start.fra_roughness), std::log(start.fra_cutoff),
-                                                            std::log(start.fra_scale)}
-                                    : std::array<double, 3>{std::log(start.roughness_constant),
-                                                            std::log(start.cutoff_1), std::log(start.cutoff_2)};
-  const std::array<double, 3> theta0 = theta;
-
-  UnevennessFitResult res;
-  struct Datum {
-    double lo, hi, log_target, inv_sigma;
-  };
+// The third-octave wavelength bands that hold PSD data: the fit's data, and the result's
+// bands with the measured and the start law's mean PSD.
+std::vector<Datum> BandData(const unevenness::ProfilePsdEstimate& psd, Law law, const std::array<double, 3>& theta0,
+                            double min_wavelength, double max_wavelength, UnevennessFitResult& res) {
   std::vector<Datum> data;
   for (const auto& b : unevenness::ThirdOctaveWavelengthBands(min_wavelength, max_wavelength)) {
     const double lo = b.min_wavenumber(), hi = b.max_wavenumber();
@@ -117,17 +102,13 @@ UnevennessFitResult FitUnevennessPsd(const unevenness::ProfilePsdEstimate& psd,
     const double bias = Digamma(0.5 * nu) - std::log(0.5 * nu);
     data.push_back({lo, hi, std::log(fb.measured_mean_psd) - bias, 1.0 / std::sqrt(Trigamma(0.5 * nu))});
   }
-  const std::size_t num_free = law == Law::kFra ? 2 : 3;
-  if (data.size() < num_free + 1)
-    throw ConfigError("unevenness fit: " + std::to_string(data.size()) + " wavelength bands hold PSD data, but the " +
-                      start.psd_model + " law has " + std::to_string(num_free) +
-                      " parameters: need at least one more band (a longer or finer profile)");
+  return data;
+}
 
-  // Start: the law's level matched to the data (the mean log ratio).
-  double shift = 0.0;
-  for (const auto& d : data) shift += d.log_target - std::log(BandMean(law, theta.data(), d.lo, d.hi));
-  theta[0] += shift / static_cast<double>(data.size());
-
+// The weighted log-space least squares of the law over the bands, with the priors on the
+// cut-offs (FRA: k held), from theta; theta ends at the solution. Returns Ceres' brief report.
+std::string SolveLaw(Law law, const std::vector<Datum>& data, const std::array<double, 3>& theta0,
+                     std::array<double, 3>& theta) {
   ceres::Problem problem;
   for (const auto& d : data)
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BandResidual, 1, 3>(
@@ -156,9 +137,11 @@ UnevennessFitResult FitUnevennessPsd(const unevenness::ProfilePsdEstimate& psd,
   for (double t : theta)
     if (!std::isfinite(t) || !summary.IsSolutionUsable())
       throw NumericalError("unevenness fit: Ceres failed: " + summary.BriefReport());
-  res.solver_report = summary.BriefReport();
+  return summary.BriefReport();
+}
 
-  res.params = start;
+// The fitted law's parameters into res.params (the start's, with the fitted ones replaced).
+void SetFittedParams(Law law, const std::array<double, 3>& theta, UnevennessFitResult& res) {
   if (law == Law::kFra) {
     res.params.fra_roughness = std::exp(theta[0]);
     res.params.fra_cutoff = std::exp(theta[1]);
@@ -169,6 +152,46 @@ UnevennessFitResult FitUnevennessPsd(const unevenness::ProfilePsdEstimate& psd,
     res.params.cutoff_2 = std::exp(theta[2]);
     res.fitted_keys = {"roughness_constant_m", "cutoff_1_rad_per_m", "cutoff_2_rad_per_m"};
   }
+}
+
+}  // namespace
+
+UnevennessFitResult FitUnevennessPsd(const unevenness::ProfilePsdEstimate& psd,
+                                     const unevenness::UnevennessParams& start_in, double min_wavelength,
+                                     double max_wavelength) {
+  unevenness::UnevennessParams start = start_in;
+  if (start.psd_model == "none") {
+    const unevenness::UnevennessParams paper;  // the paper's medium class, with the start's band
+    start.psd_model = paper.psd_model;
+    start.roughness_constant = paper.roughness_constant;
+    start.cutoff_1 = paper.cutoff_1;
+    start.cutoff_2 = paper.cutoff_2;
+  }
+  const Law law = start.psd_model == "fra" ? Law::kFra : Law::kGargDukkipati;
+  std::array<double, 3> theta = law == Law::kFra
+                                    ? std::array<double, 3>{std::log(start.fra_roughness), std::log(start.fra_cutoff),
+                                                            std::log(start.fra_scale)}
+                                    : std::array<double, 3>{std::log(start.roughness_constant),
+                                                            std::log(start.cutoff_1), std::log(start.cutoff_2)};
+  const std::array<double, 3> theta0 = theta;
+
+  UnevennessFitResult res;
+  const std::vector<Datum> data = BandData(psd, law, theta0, min_wavelength, max_wavelength, res);
+  const std::size_t num_free = law == Law::kFra ? 2 : 3;
+  if (data.size() < num_free + 1)
+    throw ConfigError("unevenness fit: " + std::to_string(data.size()) + " wavelength bands hold PSD data, but the " +
+                      start.psd_model + " law has " + std::to_string(num_free) +
+                      " parameters: need at least one more band (a longer or finer profile)");
+
+  // Start: the law's level matched to the data (the mean log ratio).
+  double shift = 0.0;
+  for (const auto& d : data) shift += d.log_target - std::log(BandMean(law, theta.data(), d.lo, d.hi));
+  theta[0] += shift / static_cast<double>(data.size());
+
+  res.solver_report = SolveLaw(law, data, theta0, theta);
+
+  res.params = start;
+  SetFittedParams(law, theta, res);
   double sum_r2 = 0.0;
   for (std::size_t i = 0; i < data.size(); ++i) {
     res.bands[i].fitted_mean_psd = BandMean(law, theta.data(), data[i].lo, data[i].hi);
