@@ -197,10 +197,11 @@ void AddEntries(const Elasticity& proto, const SensitivitySetup& setup, const Am
       }
 }
 
-}  // namespace
-
-SensitivityResult ComputeSensitivities(const screening::Screening& screen, const vehicle::VehicleParams& vehicle,
-                                       const SensitivitySetup& setup_in) {
+// The setup checked (speeds, distances, seeds, step, bands, indicators, the parameters'
+// values), with its defaults filled in: every indicator the excitation has, every vehicle
+// parameter of every bogie type when all_vehicle_parameters.
+SensitivitySetup CheckedSetup(const screening::Screening& screen, const vehicle::VehicleParams& vehicle,
+                              const SensitivitySetup& setup_in) {
   SensitivitySetup setup = setup_in;
   if (setup.speeds.empty()) throw ConfigError("sensitivity: no speeds (SensitivitySetup::speeds is empty)");
   if (setup.distances.empty()) throw ConfigError("sensitivity: no distances (SensitivitySetup::distances is empty)");
@@ -234,6 +235,14 @@ SensitivityResult ComputeSensitivities(const screening::Screening& screen, const
       throw ConfigError(std::string("sensitivity: ") + TrackParameterKey(q) + " is " + std::to_string(Field(s, q)) +
                         ": an elasticity needs a positive value (ln p)");
   }
+  return setup;
+}
+
+}  // namespace
+
+SensitivityResult ComputeSensitivities(const screening::Screening& screen, const vehicle::VehicleParams& vehicle,
+                                       const SensitivitySetup& setup_in) {
+  const SensitivitySetup setup = CheckedSetup(screen, vehicle, setup_in);
 
   SensitivityResult out;
   out.per_axle_load = setup.per_axle_load;
