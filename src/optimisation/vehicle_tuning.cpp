@@ -277,7 +277,48 @@ std::vector<double> StaticLoads(const vehicle::VehicleParams& v) {
   return loads;
 }
 
+// The mean over the seeds of each term's objective and reported level, with their standard
+// errors, into e (its reported_per_seed filled).
+void AddSeedStatistics(const std::vector<std::vector<double>>& objective_per_seed, std::size_t num_terms,
+                       TuningEvaluation& e) {
+  const std::size_t num_seeds = objective_per_seed.size();
+  const double root_s = std::sqrt(static_cast<double>(num_seeds));
+  for (std::size_t i = 0; i < num_terms; ++i) {
+    std::vector<double> obj, rep;
+    for (std::size_t k = 0; k < num_seeds; ++k) {
+      obj.push_back(objective_per_seed[k][i]);
+      rep.push_back(e.reported_per_seed[k][i]);
+    }
+    e.level.push_back(Mean(obj));
+    e.level_std_error.push_back(StdDev(obj) / root_s);
+    e.reported.push_back(Mean(rep));
+    e.reported_std_error.push_back(StdDev(rep) / root_s);
+  }
+}
+
 }  // namespace
+
+const screening::ScreeningResult* SuspensionObjective::AxleLoadReference(const vehicle::VehicleParams& v,
+                                                                      const std::vector<double>& loads,
+                                                                      std::size_t s) const {
+  const screening::ScreeningResult* reference = nullptr;
+  std::vector<double> key = loads;
+  key.push_back(setup_.speeds[s]);
+  for (const auto& [k, r] : axle_load_runs_)
+    if (k == key) reference = &r;
+  if (!reference) {
+    screening::ScreeningCase c;
+    c.speed = setup_.speeds[s];
+    c.distances = setup_.distances;
+    c.excitation = screening::Excitation::kAxleLoads;
+    c.track_spectra = false;
+    constexpr std::size_t kMaxReferences = 8;
+    if (axle_load_runs_.size() == kMaxReferences) axle_load_runs_.erase(axle_load_runs_.begin());
+    axle_load_runs_.emplace_back(key, screen_.Run(v, c));
+    reference = &axle_load_runs_.back().second;
+  }
+  return reference;
+}
 
 TuningEvaluation SuspensionObjective::Evaluate(const std::vector<double>& p) const {
   if (!start_p_.empty() && p == start_p_) return start_evaluation_;
@@ -300,24 +341,7 @@ TuningEvaluation SuspensionObjective::Evaluate(const std::vector<double>& p) con
   for (std::size_t s = 0; s < num_s; ++s) {
     // The axle-load reference of dynamic-share depends on the vehicle only through
     // its static axle loads: one run per speed and set of loads.
-    const screening::ScreeningResult* reference = nullptr;
-    if (needs_reference) {
-      std::vector<double> key = loads;
-      key.push_back(setup_.speeds[s]);
-      for (const auto& [k, r] : axle_load_runs_)
-        if (k == key) reference = &r;
-      if (!reference) {
-        screening::ScreeningCase c;
-        c.speed = setup_.speeds[s];
-        c.distances = setup_.distances;
-        c.excitation = screening::Excitation::kAxleLoads;
-        c.track_spectra = false;
-        constexpr std::size_t kMaxReferences = 8;
-        if (axle_load_runs_.size() == kMaxReferences) axle_load_runs_.erase(axle_load_runs_.begin());
-        axle_load_runs_.emplace_back(key, screen_.Run(v, c));
-        reference = &axle_load_runs_.back().second;
-      }
-    }
+    const screening::ScreeningResult* reference = needs_reference ? AxleLoadReference(v, loads, s) : nullptr;
     const double tp = screening::PassageTime(v, setup_.speeds[s]);
     for (std::size_t k = 0; k < num_seeds; ++k) {
       screening::ScreeningCase c;
@@ -343,18 +367,7 @@ TuningEvaluation SuspensionObjective::Evaluate(const std::vector<double>& p) con
       e.receivers[s].push_back(std::move(levels));
     }
   }
-  const double root_s = std::sqrt(static_cast<double>(num_seeds));
-  for (std::size_t i = 0; i < num_terms; ++i) {
-    std::vector<double> obj, rep;
-    for (std::size_t k = 0; k < num_seeds; ++k) {
-      obj.push_back(objective_per_seed[k][i]);
-      rep.push_back(e.reported_per_seed[k][i]);
-    }
-    e.level.push_back(Mean(obj));
-    e.level_std_error.push_back(StdDev(obj) / root_s);
-    e.reported.push_back(Mean(rep));
-    e.reported_std_error.push_back(StdDev(rep) / root_s);
-  }
+  AddSeedStatistics(objective_per_seed, num_terms, e);
   e.ride = RideOf(v, track_, screen_.site().track.support.sleeper_spacing);
   e.constraint_violations = Violations(e.ride);
   constexpr std::size_t kMemoSize = 4;

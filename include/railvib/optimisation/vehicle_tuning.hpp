@@ -208,6 +208,10 @@ class SuspensionObjective {
 
  private:
   std::vector<double> Violations(const std::vector<BogieTypeRide>& ride) const;
+  /// The axle-load run of dynamic-share's reference at speed index s for the vehicle v
+  /// with the static axle loads `loads`, from the cache of recent ones or run now.
+  const screening::ScreeningResult* AxleLoadReference(const vehicle::VehicleParams& v,
+                                                      const std::vector<double>& loads, std::size_t s) const;
   const screening::Screening& screen_;
   const screening::TrackReceptance& track_;
   vehicle::VehicleParams base_;
