@@ -54,19 +54,17 @@ std::vector<ReceiverOutput> VerifyReceivers(const comparison::VerificationResult
   return receivers;
 }
 
-std::string VerifyJson(const CaseKey& key, const comparison::VerificationResult& v, bool compare,
-                       const AssessmentPlan* plan, const std::vector<ReceiverAssessment>* assessment) {
+namespace {
+
+// The run's numbers in verify's JSON: the case's settings, the contact statistics, the wall
+// times and the energy balance.
+void RunJson(io::JsonWriter& j, const comparison::VerificationResult& v, bool compare) {
   const auto& run = v.run;
   const auto& en = run.energy;
-  const auto& cmp_bands = v.comparison_bands;
   const double scr_time = v.screening_wall_time_s, ground_time = v.ground_wall_time_s;
-  const std::vector<ReceiverOutput> receivers = VerifyReceivers(v, compare);
   auto finite_or_null = [](io::JsonWriter& j, const char* k, double x) -> io::JsonWriter& {
     return std::isfinite(x) ? j.Field(k, x) : j.Key(k).Null();
   };
-  io::JsonWriter j;
-  j.BeginObject().Key("schema_version").Integer(kSchemaVersion).Field("command", "verify");
-  KeyJson(j, key);
   j.FieldBool("compared_with_screening", compare)
       .Field("axle_load_N", run.axle_load)
       .Field("dt_s", run.dt)
@@ -96,6 +94,10 @@ std::string VerifyJson(const CaseKey& key, const comparison::VerificationResult&
       .Field("input_work_J", en.input_work)
       .Field("relative_residual", en.relative_residual)
       .EndObject();
+}
+
+// The static state of every wheel in verify's JSON.
+void StaticStateJson(io::JsonWriter& j, const timedomain::TrainTrackResult& run) {
   j.Key("static_state").BeginArray();
   for (std::size_t k = 0; k < run.wheel_offset.size(); ++k) {
     const auto i = static_cast<Eigen::Index>(k);
@@ -110,9 +112,11 @@ std::string VerifyJson(const CaseKey& key, const comparison::VerificationResult&
         .EndObject();
   }
   j.EndArray();
-  j.Key("receivers").BeginArray();
-  for (const auto& r : receivers) ReceiverJson(j, r);
-  j.EndArray();
+}
+
+// The comparison per receiver in verify's JSON: PPV ratios and band level differences.
+void ComparisonJson(io::JsonWriter& j, const comparison::VerificationResult& v) {
+  const auto& cmp_bands = v.comparison_bands;
   j.Key("comparison").BeginArray();
   for (const auto& rc : v.receivers) {
     const std::vector<double> bd(rc.level_difference_db.data(), rc.level_difference_db.data() + rc.level_difference_db.size());
@@ -128,6 +132,22 @@ std::string VerifyJson(const CaseKey& key, const comparison::VerificationResult&
         .EndObject();
   }
   j.EndArray();
+}
+
+}  // namespace
+
+std::string VerifyJson(const CaseKey& key, const comparison::VerificationResult& v, bool compare,
+                       const AssessmentPlan* plan, const std::vector<ReceiverAssessment>* assessment) {
+  const std::vector<ReceiverOutput> receivers = VerifyReceivers(v, compare);
+  io::JsonWriter j;
+  j.BeginObject().Key("schema_version").Integer(kSchemaVersion).Field("command", "verify");
+  KeyJson(j, key);
+  RunJson(j, v, compare);
+  StaticStateJson(j, v.run);
+  j.Key("receivers").BeginArray();
+  for (const auto& r : receivers) ReceiverJson(j, r);
+  j.EndArray();
+  ComparisonJson(j, v);
   if (plan && assessment) {
     j.Key("assessment").BeginArray();
     for (const auto& a : *assessment) AssessmentJson(j, a);
