@@ -50,6 +50,43 @@ Vec BandEnergiesOf(const CVec& spectrum, double df, const std::vector<bands::Thi
   return bands::BandEnergies(s, b);
 }
 
+namespace {
+
+// The comparison at receiver r (at `distance`): the PPV ratios, the time domain's spectrum
+// on the screening's window, both paths' band energies and their level differences.
+ReceiverComparison CompareReceiver(const VerificationResult& out, std::size_t r, double distance) {
+  const auto& cb = out.comparison_bands;
+  const auto& td = out.ground.receivers[r];
+  const auto& scr = out.screening_section.receivers[r];
+  ReceiverComparison rc;
+  rc.distance = distance;
+  rc.ppv_ratio = td.indicators.ppv / scr.indicators.ppv;
+  rc.section_ppv_ratio = scr.indicators.ppv / out.screening.receivers[r].indicators.ppv;
+  rc.spectrum = ComparisonSpectrum({td.velocity, out.ground.t0, out.ground.dt},
+                                   {scr.velocity, out.screening_section.t0, out.screening_section.dt},
+                                   scr.spectrum, out.screening_section.df);
+  rc.band_energy = BandEnergiesOf(rc.spectrum, out.screening_section.df, cb);
+  rc.screening_band_energy = BandEnergiesOf(scr.spectrum, out.screening_section.df, cb);
+  rc.level_difference_db.resize(static_cast<Eigen::Index>(cb.size()));
+  // Bands more than 60 dB below the largest hold nothing a comparison can score: there
+  // the constant loads' field is evanescent (e^{-2 omega d/v}) and what is left is the
+  // screening's kernel truncation and the run's numerical noise.
+  const double floor = kComparisonFloor * std::max(rc.band_energy.maxCoeff(), rc.screening_band_energy.maxCoeff());
+  for (std::size_t b = 0; b < cb.size(); ++b) {
+    const auto i = static_cast<Eigen::Index>(b);
+    const double a = rc.band_energy(i), s = rc.screening_band_energy(i);
+    const double db = (a > floor && s > floor) ? 10.0 * std::log10(a / s) : std::nan("");
+    rc.level_difference_db(i) = db;
+    if (std::isfinite(db) && std::abs(db) > rc.max_abs_level_difference_db) {
+      rc.max_abs_level_difference_db = std::abs(db);
+      rc.worst_band_hz = cb[b].center_hz;
+    }
+  }
+  return rc;
+}
+
+}  // namespace
+
 VerificationResult RunVerification(const screening::Screening& screen, const vehicle::VehicleParams& vehicle,
                                    const VerificationCase& c) {
   const auto& ss = screen.settings();
@@ -101,34 +138,8 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
 
   if (!c.compare) return out;
   out.comparison_bands = bands::ThirdOctaveBands(kComparisonLowestBandHz, kComparisonHighestBandHz);
-  const auto& cb = out.comparison_bands;
   for (std::size_t r = 0; r < c.distances.size(); ++r) {
-    const auto& td = out.ground.receivers[r];
-    const auto& scr = out.screening_section.receivers[r];
-    ReceiverComparison rc;
-    rc.distance = c.distances[r];
-    rc.ppv_ratio = td.indicators.ppv / scr.indicators.ppv;
-    rc.section_ppv_ratio = scr.indicators.ppv / out.screening.receivers[r].indicators.ppv;
-    rc.spectrum = ComparisonSpectrum({td.velocity, out.ground.t0, out.ground.dt},
-                                     {scr.velocity, out.screening_section.t0, out.screening_section.dt},
-                                     scr.spectrum, out.screening_section.df);
-    rc.band_energy = BandEnergiesOf(rc.spectrum, out.screening_section.df, cb);
-    rc.screening_band_energy = BandEnergiesOf(scr.spectrum, out.screening_section.df, cb);
-    rc.level_difference_db.resize(static_cast<Eigen::Index>(cb.size()));
-    // Bands more than 60 dB below the largest hold nothing a comparison can score: there
-    // the constant loads' field is evanescent (e^{-2 omega d/v}) and what is left is the
-    // screening's kernel truncation and the run's numerical noise.
-    const double floor = kComparisonFloor * std::max(rc.band_energy.maxCoeff(), rc.screening_band_energy.maxCoeff());
-    for (std::size_t b = 0; b < cb.size(); ++b) {
-      const auto i = static_cast<Eigen::Index>(b);
-      const double a = rc.band_energy(i), s = rc.screening_band_energy(i);
-      const double db = (a > floor && s > floor) ? 10.0 * std::log10(a / s) : std::nan("");
-      rc.level_difference_db(i) = db;
-      if (std::isfinite(db) && std::abs(db) > rc.max_abs_level_difference_db) {
-        rc.max_abs_level_difference_db = std::abs(db);
-        rc.worst_band_hz = cb[b].center_hz;
-      }
-    }
+    ReceiverComparison rc = CompareReceiver(out, r, c.distances[r]);
     out.receivers.push_back(std::move(rc));
   }
   return out;
