@@ -253,6 +253,8 @@ class TrainTrackRun {
   void BuildWheels();
   void PlanTiming();
   void SolveStaticEquilibrium();
+  void StaticInitialGuess();
+  void StaticNewton();
   void SetupIntegrators();
   void InitialiseState();
   // ---- one time step and its parts ----
@@ -448,6 +450,14 @@ double TrainTrackRun::RailW(const Wheel& w, const Vec& q) const {
 // Newton on the whole nonlinear static problem (track, bogies under gravity, Hertz
 // contacts), from the statically determinate wheel loads.
 void TrainTrackRun::SolveStaticEquilibrium() {
+  StaticInitialGuess();
+  if (!bogies_.empty()) StaticNewton();
+  r_.static_rail_state = q_static_;
+}
+
+// The start of the Newton iteration: the track under the statically determinate wheel
+// loads, and each bogie on its wheels there.
+void TrainTrackRun::StaticInitialGuess() {
   for (auto& w : wheels_) Locate(w, r_.t_start);
   q_static_ = Vec::Zero(nt_);
   z_static_.assign(bogies_.size(), Vec::Zero(vehicle::kNumBogieDofs));
@@ -471,65 +481,67 @@ void TrainTrackRun::SolveStaticEquilibrium() {
     z.head<3>() = kss.ldlt().solve(rhs);
     z_static_[b] = z;
   }
-  if (!bogies_.empty()) {
-    const int nb = static_cast<int>(bogies_.size());
-    const int n = nt_ + 5 * nb;
-    Vec u(n);
-    u.head(nt_) = q_static_;
-    for (int b = 0; b < nb; ++b) u.segment(nt_ + 5 * b, 5) = z_static_[b];
-    std::vector<Triplet> kt;
-    for (int c = 0; c < k_track_.outerSize(); ++c)
-      for (SpMat::InnerIterator it(k_track_, c); it; ++it) kt.emplace_back(it.row(), it.col(), it.value());
-    Vec fg = Vec::Zero(n);
-    for (int b = 0; b < nb; ++b) {
-      const auto& km = bogies_[b].model.stiffness_matrix();
-      for (int i = 0; i < 5; ++i) {
-        fg(nt_ + 5 * b + i) = bogies_[b].gravity(i);
-        for (int j = 0; j < 5; ++j)
-          if (km(i, j) != 0.0) kt.emplace_back(nt_ + 5 * b + i, nt_ + 5 * b + j, km(i, j));
-      }
+}
+
+// Newton on the coupled static problem u = (q, z_1, .., z_nb): track and bogie stiffness,
+// gravity, and the Hertz contacts' forces and tangent stiffness.
+void TrainTrackRun::StaticNewton() {
+  const int nb = static_cast<int>(bogies_.size());
+  const int n = nt_ + 5 * nb;
+  Vec u(n);
+  u.head(nt_) = q_static_;
+  for (int b = 0; b < nb; ++b) u.segment(nt_ + 5 * b, 5) = z_static_[b];
+  std::vector<Triplet> kt;
+  for (int c = 0; c < k_track_.outerSize(); ++c)
+    for (SpMat::InnerIterator it(k_track_, c); it; ++it) kt.emplace_back(it.row(), it.col(), it.value());
+  Vec fg = Vec::Zero(n);
+  for (int b = 0; b < nb; ++b) {
+    const auto& km = bogies_[b].model.stiffness_matrix();
+    for (int i = 0; i < 5; ++i) {
+      fg(nt_ + 5 * b + i) = bogies_[b].gravity(i);
+      for (int j = 0; j < 5; ++j)
+        if (km(i, j) != 0.0) kt.emplace_back(nt_ + 5 * b + i, nt_ + 5 * b + j, km(i, j));
     }
-    SpMat kfull(n, n);
-    kfull.setFromTriplets(kt.begin(), kt.end());
-    bool converged = false;
-    for (int it = 1; it <= 50 && !converged; ++it) {
-      Vec res = kfull * u - fg;
-      std::vector<Triplet> jt = kt;
-      for (auto& w : wheels_) {
-        // b = e_w - N; delta = b^T u - h
-        std::vector<std::pair<int, double>> bvec{{nt_ + 5 * w.bogie + w.dof, 1.0}};
-        if (w.on_track)
-          for (int a = 0; a < 4; ++a) bvec.emplace_back(w.point.dofs[a], -w.point.weights(a));
-        double delta = -w.h;
-        for (auto [i, v] : bvec) delta += v * u(i);
-        const double fh = contact::HertzForce(delta, w.hertz);
-        const double kk = contact::HertzTangentStiffness(delta, w.hertz);
-        for (auto [i, v] : bvec) {
-          res(i) += v * fh;
-          for (auto [j, vj] : bvec) jt.emplace_back(i, j, kk * v * vj);
-        }
-      }
-      // Converged when the force residual is at round-off of the static loads.
-      if (res.lpNorm<Eigen::Infinity>() <= 1e-11 * p_ref_) {
-        converged = true;
-        break;
-      }
-      SpMat jac(n, n);
-      jac.setFromTriplets(jt.begin(), jt.end());
-      Eigen::SparseLU<SpMat> lu;
-      lu.compute(jac);
-      if (lu.info() != Eigen::Success) throw NumericalError("static equilibrium: singular tangent (a wheel without contact?)");
-      const Vec du = lu.solve(-res);
-      if (!du.allFinite()) throw NumericalError("static equilibrium: non-finite Newton update");
-      u += du;
-      r_.static_newton_iterations = it;
-      if (du.lpNorm<Eigen::Infinity>() <= 1e-16) converged = true;  // stagnation at round-off
-    }
-    if (!converged) throw NumericalError("static equilibrium: Newton did not converge");
-    q_static_ = u.head(nt_);
-    for (int b = 0; b < nb; ++b) z_static_[b] = u.segment(nt_ + 5 * b, 5);
   }
-  r_.static_rail_state = q_static_;
+  SpMat kfull(n, n);
+  kfull.setFromTriplets(kt.begin(), kt.end());
+  bool converged = false;
+  for (int it = 1; it <= 50 && !converged; ++it) {
+    Vec res = kfull * u - fg;
+    std::vector<Triplet> jt = kt;
+    for (auto& w : wheels_) {
+      // b = e_w - N; delta = b^T u - h
+      std::vector<std::pair<int, double>> bvec{{nt_ + 5 * w.bogie + w.dof, 1.0}};
+      if (w.on_track)
+        for (int a = 0; a < 4; ++a) bvec.emplace_back(w.point.dofs[a], -w.point.weights(a));
+      double delta = -w.h;
+      for (auto [i, v] : bvec) delta += v * u(i);
+      const double fh = contact::HertzForce(delta, w.hertz);
+      const double kk = contact::HertzTangentStiffness(delta, w.hertz);
+      for (auto [i, v] : bvec) {
+        res(i) += v * fh;
+        for (auto [j, vj] : bvec) jt.emplace_back(i, j, kk * v * vj);
+      }
+    }
+    // Converged when the force residual is at round-off of the static loads.
+    if (res.lpNorm<Eigen::Infinity>() <= 1e-11 * p_ref_) {
+      converged = true;
+      break;
+    }
+    SpMat jac(n, n);
+    jac.setFromTriplets(jt.begin(), jt.end());
+    Eigen::SparseLU<SpMat> lu;
+    lu.compute(jac);
+    if (lu.info() != Eigen::Success) throw NumericalError("static equilibrium: singular tangent (a wheel without contact?)");
+    const Vec du = lu.solve(-res);
+    if (!du.allFinite()) throw NumericalError("static equilibrium: non-finite Newton update");
+    u += du;
+    r_.static_newton_iterations = it;
+    if (du.lpNorm<Eigen::Infinity>() <= 1e-16) converged = true;  // stagnation at round-off
+  }
+  if (!converged) throw NumericalError("static equilibrium: Newton did not converge");
+  q_static_ = u.head(nt_);
+  for (int b = 0; b < nb; ++b) z_static_[b] = u.segment(nt_ + 5 * b, 5);
 }
 
 // The track's and the bogies' Newmark integrators, and what the contact Newton needs of
