@@ -123,15 +123,11 @@ std::string GitHash(const fs::path& repo) {
   return out;
 }
 
-CaseSummary RunCase(const fs::path& case_dir, const fs::path& out_root, bool quick, const std::string& git) {
-  CaseSummary sum;
-  sum.id = case_dir.filename().string();
-  const auto config = io::TomlTable::FromFile(case_dir / "case.toml");
-  const auto expected = io::TomlTable::FromFile(case_dir / "expected.toml");
-  sum.title = config.String("title", sum.id);
-  const fs::path out = out_root / sum.id;
-  fs::create_directories(out);
-  std::ostringstream md;
+namespace {
+
+// The report's header: the case, its source, the revision, the run's time and mode, the inputs.
+void WriteReportHeader(std::ostringstream& md, const CaseSummary& sum, const io::TomlTable& config,
+                       const fs::path& case_dir, bool quick, const std::string& git) {
   md << "# Validation " << sum.id << ": " << sum.title << "\n\n"
      << "- source: " << config.String("source", "") << "\n"
      << "- git: `" << git << "`\n";
@@ -143,6 +139,94 @@ CaseSummary RunCase(const fs::path& case_dir, const fs::path& out_root, bool qui
   }
   md << "- inputs: `" << (case_dir / "case.toml").string() << "`, checks: `" << (case_dir / "expected.toml").string()
      << "`\n\n";
+}
+
+// The checks counted into the summary and written to metrics.csv.
+void WriteMetricsCsv(const std::vector<CheckResult>& checks, CaseSummary& sum, const fs::path& out) {
+  io::CsvTable mcsv({"metric", "value", "unit", "kind", "criterion", "gating", "status", "reason"});
+  for (const auto& r : checks) {
+    const std::string st = r.pass ? "PASS" : "FAIL";
+    if (r.pass) ++sum.pass;
+    else if (r.gating) ++sum.fail;
+    else ++sum.info_fail;
+    mcsv.AddRow({r.metric, r.found ? io::CsvTable::Cell{r.value} : io::CsvTable::Cell{std::string("")}, r.unit,
+                 r.kind, r.criterion, std::string(r.gating ? "yes" : "no"), st, r.reason});
+  }
+  mcsv.Write(out / "metrics.csv");
+}
+
+// The report's result and its table of checks.
+void WriteChecks(std::ostringstream& md, const CaseSummary& sum, const std::string& error,
+                 const std::vector<CheckResult>& checks) {
+  md << "## Result: " << sum.status << "\n\n"
+     << sum.pass << " checks pass, " << sum.fail << " gating checks fail, " << sum.info_fail
+     << " informational (non-gating) checks fail; run time " << FormatNumber("%.1f", sum.seconds) << " s.\n\n";
+  if (!error.empty()) md << "**ERROR** while running the case: `" << error << "`\n\n";
+  md << "Kinds: *bound* = physical or paper-stated correctness criterion; *regression* = the project's own "
+        "value pinned with a tolerance (detects change, not correctness); *oracle* = closed-form solution; "
+        "*target* = the issue's agreement target. Non-gating checks (gating = no) report the paper's "
+        "qualitative observations without failing the case.\n\n"
+     << "| metric | value | unit | kind | criterion | gating | status | reason |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : checks)
+    md << "| " << r.metric << " | " << (r.found ? Num(r.value) : "not computed") << " | " << r.unit << " | "
+       << r.kind << " | " << r.criterion << " | " << (r.gating ? "yes" : "no") << " | **"
+       << (r.pass ? "PASS" : "FAIL") << "** | " << Escape(r.reason) << " |\n";
+}
+
+// The metrics without a check, in the report (so that the pinned values can be reviewed),
+// and every computed metric in computed.csv.
+void WriteComputed(std::ostringstream& md, const std::vector<CheckResult>& checks, const CaseContext& ctx,
+                   const fs::path& out) {
+  std::map<std::string, bool> checked;
+  for (const auto& r : checks) checked[r.metric] = true;
+  bool header = false;
+  for (const auto& m : ctx.metrics()) {
+    if (checked.count(m.name)) continue;
+    if (!header) {
+      md << "\n### Other computed quantities (no check)\n\n| quantity | value | unit | meaning |\n|---|---|---|---|\n";
+      header = true;
+    }
+    md << "| " << m.name << " | " << Num(m.value) << " | " << m.unit << " | " << Escape(m.meaning) << " |\n";
+  }
+  {
+    io::CsvTable all({"metric", "value", "unit", "meaning"});
+    for (const auto& m : ctx.metrics()) all.AddRow({m.name, std::isfinite(m.value) ? io::CsvTable::Cell{m.value} : io::CsvTable::Cell{std::string("")}, m.unit, m.meaning});
+    all.Write(out / "computed.csv");
+  }
+}
+
+// The report's figures, data files, resolved presets, notes and pointer to the case's README.
+void WriteOutputsAndNotes(std::ostringstream& md, const CaseContext& ctx, const fs::path& case_dir) {
+  if (!ctx.figures().empty()) {
+    md << "\n## Figures\n\n";
+    for (const auto& [f, cap] : ctx.figures()) md << "![" << f << "](" << f << ")\n\n*" << f << "*: " << cap << "\n\n";
+  }
+  md << "\n## Data files\n\n- `metrics.csv`: the checks above\n- `computed.csv`: every computed quantity\n";
+  for (const auto& [f, cap] : ctx.csvs()) md << "- `" << f << "`: " << cap << "\n";
+  if (!ctx.presets().empty()) {
+    md << "\n## Resolved presets\n\n";
+    for (const auto& [f, d] : ctx.presets()) md << "- `" << f << "` from " << d << "\n";
+  }
+  if (!ctx.notes().empty()) {
+    md << "\n## Notes\n\n";
+    for (const auto& n : ctx.notes()) md << n << "\n\n";
+  }
+  md << "\nSee `" << (case_dir / "README.md").string() << "` for the source, the pass criteria and the known deviations.\n";
+}
+
+}  // namespace
+
+CaseSummary RunCase(const fs::path& case_dir, const fs::path& out_root, bool quick, const std::string& git) {
+  CaseSummary sum;
+  sum.id = case_dir.filename().string();
+  const auto config = io::TomlTable::FromFile(case_dir / "case.toml");
+  const auto expected = io::TomlTable::FromFile(case_dir / "expected.toml");
+  sum.title = config.String("title", sum.id);
+  const fs::path out = out_root / sum.id;
+  fs::create_directories(out);
+  std::ostringstream md;
+  WriteReportHeader(md, sum, config, case_dir, quick, git);
 
   if (quick && !config.Bool("quick", true)) {
     sum.status = "SKIP";
@@ -163,66 +247,11 @@ CaseSummary RunCase(const fs::path& case_dir, const fs::path& out_root, bool qui
   }
   sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto checks = Compare(expected, ctx.metrics());
-
-  io::CsvTable mcsv({"metric", "value", "unit", "kind", "criterion", "gating", "status", "reason"});
-  for (const auto& r : checks) {
-    const std::string st = r.pass ? "PASS" : "FAIL";
-    if (r.pass) ++sum.pass;
-    else if (r.gating) ++sum.fail;
-    else ++sum.info_fail;
-    mcsv.AddRow({r.metric, r.found ? io::CsvTable::Cell{r.value} : io::CsvTable::Cell{std::string("")}, r.unit,
-                 r.kind, r.criterion, std::string(r.gating ? "yes" : "no"), st, r.reason});
-  }
-  mcsv.Write(out / "metrics.csv");
+  WriteMetricsCsv(checks, sum, out);
   sum.status = !error.empty() ? "ERROR" : sum.fail > 0 ? "FAIL" : "PASS";
-
-  md << "## Result: " << sum.status << "\n\n"
-     << sum.pass << " checks pass, " << sum.fail << " gating checks fail, " << sum.info_fail
-     << " informational (non-gating) checks fail; run time " << FormatNumber("%.1f", sum.seconds) << " s.\n\n";
-  if (!error.empty()) md << "**ERROR** while running the case: `" << error << "`\n\n";
-  md << "Kinds: *bound* = physical or paper-stated correctness criterion; *regression* = the project's own "
-        "value pinned with a tolerance (detects change, not correctness); *oracle* = closed-form solution; "
-        "*target* = the issue's agreement target. Non-gating checks (gating = no) report the paper's "
-        "qualitative observations without failing the case.\n\n"
-     << "| metric | value | unit | kind | criterion | gating | status | reason |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
-  for (const auto& r : checks)
-    md << "| " << r.metric << " | " << (r.found ? Num(r.value) : "not computed") << " | " << r.unit << " | "
-       << r.kind << " | " << r.criterion << " | " << (r.gating ? "yes" : "no") << " | **"
-       << (r.pass ? "PASS" : "FAIL") << "** | " << Escape(r.reason) << " |\n";
-
-  // Metrics without a check: listed, so that the pinned values can be reviewed.
-  std::map<std::string, bool> checked;
-  for (const auto& r : checks) checked[r.metric] = true;
-  bool header = false;
-  for (const auto& m : ctx.metrics()) {
-    if (checked.count(m.name)) continue;
-    if (!header) {
-      md << "\n### Other computed quantities (no check)\n\n| quantity | value | unit | meaning |\n|---|---|---|---|\n";
-      header = true;
-    }
-    md << "| " << m.name << " | " << Num(m.value) << " | " << m.unit << " | " << Escape(m.meaning) << " |\n";
-  }
-  {
-    io::CsvTable all({"metric", "value", "unit", "meaning"});
-    for (const auto& m : ctx.metrics()) all.AddRow({m.name, std::isfinite(m.value) ? io::CsvTable::Cell{m.value} : io::CsvTable::Cell{std::string("")}, m.unit, m.meaning});
-    all.Write(out / "computed.csv");
-  }
-  if (!ctx.figures().empty()) {
-    md << "\n## Figures\n\n";
-    for (const auto& [f, cap] : ctx.figures()) md << "![" << f << "](" << f << ")\n\n*" << f << "*: " << cap << "\n\n";
-  }
-  md << "\n## Data files\n\n- `metrics.csv`: the checks above\n- `computed.csv`: every computed quantity\n";
-  for (const auto& [f, cap] : ctx.csvs()) md << "- `" << f << "`: " << cap << "\n";
-  if (!ctx.presets().empty()) {
-    md << "\n## Resolved presets\n\n";
-    for (const auto& [f, d] : ctx.presets()) md << "- `" << f << "` from " << d << "\n";
-  }
-  if (!ctx.notes().empty()) {
-    md << "\n## Notes\n\n";
-    for (const auto& n : ctx.notes()) md << n << "\n\n";
-  }
-  md << "\nSee `" << (case_dir / "README.md").string() << "` for the source, the pass criteria and the known deviations.\n";
+  WriteChecks(md, sum, error, checks);
+  WriteComputed(md, checks, ctx, out);
+  WriteOutputsAndNotes(md, ctx, case_dir);
   io::WriteFileAtomic(out / "report.md", md.str());
 
   sum.checks = checks;
