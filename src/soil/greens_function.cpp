@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <array>
-#include <functional>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -740,12 +739,65 @@ void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, doubl
     w_nodes.clear();
     Impl::PanelNodes(p, p.a >= wide_from ? im.gauss_wide : im.gauss, k_nodes, w_nodes);
   };
-  auto panel = [&](const Panel& p) {
-    nodes_of(p);
+  // h at k = sqrt(kx^2 + q^2), as Impl::Remainder (a layered soil's interpolant, its panel
+  // found from the previous node's: the q nodes of a panel run in order).
+  const internal::RemainderInterpolant* interp = im.Interp(f);
+  std::size_t hint = 0;
+  auto h_of = [&](double q) {
+    const double k = std::sqrt(kx * kx + q * q);
+    if (interp && k <= interp->k_top()) return (*interp)(k, hint);
+    return im.Kernel(k, f) - f.sub.AtK(k);
+  };
+  // cos(q y) at a plain panel's nodes q = a + w u_i as cos(a y) cos(w u_i y) - sin(a y)
+  // sin(w u_i y): one sincos per panel and distance and a table per rule and nominal
+  // width w (a segment's panels and their halves share their widths), not a cos per node
+  // and distance. A plain panel's nodes are a + w u_i with w its nominal width (b - a up to
+  // the last bit); the phase differs from cos(fl(q y))'s by round-off (~1e-16 q y).
+  // Mapped panels (at the branch points) take a cos per node.
+  struct PhaseTable {
+    const GaussRule* rule;
+    double w;
+    std::array<std::vector<double>, kMaxMixedDistances> c, s;  ///< cos, sin(w u_i y_n)
+  };
+  std::vector<PhaseTable> tables;
+  auto table_of = [&](const GaussRule& rule, double w) -> const PhaseTable& {
+    for (const PhaseTable& t : tables)
+      if (t.rule == &rule && t.w == w) return t;
+    PhaseTable t{&rule, w, {}, {}};
+    for (std::size_t n = 0; n < ny; ++n) {
+      t.c[n].resize(rule.x.size());
+      t.s[n].resize(rule.x.size());
+      for (std::size_t i = 0; i < rule.x.size(); ++i) {
+        const double ph = w * rule.x[i] * yv[n];
+        t.c[n][i] = std::cos(ph);
+        t.s[n][i] = std::sin(ph);
+      }
+    }
+    tables.push_back(std::move(t));
+    return tables.back();
+  };
+  // Integrates h(sqrt(kx^2+q^2)) cos(q y) over a panel (nodes of Impl::PanelNodes in q; a
+  // plain panel's at its nominal width w).
+  auto panel = [&](const Panel& p, double w) {
+    const GaussRule& rule = p.a >= wide_from ? im.gauss_wide : im.gauss;
     Vals v{};
-    for (std::size_t i = 0; i < k_nodes.size(); ++i) {
-      const Complex wh = w_nodes[i] * im.Remainder(std::sqrt(kx * kx + k_nodes[i] * k_nodes[i]), f);
-      for (std::size_t n = 0; n < ny; ++n) v[n] += wh * std::cos(k_nodes[i] * yv[n]);
+    if (p.sing != 0) {
+      nodes_of(p);
+      for (std::size_t i = 0; i < k_nodes.size(); ++i) {
+        const Complex wh = w_nodes[i] * h_of(k_nodes[i]);
+        for (std::size_t n = 0; n < ny; ++n) v[n] += wh * std::cos(k_nodes[i] * yv[n]);
+      }
+      return v;
+    }
+    const PhaseTable& t = table_of(rule, w);
+    std::array<double, kMaxMixedDistances> ca{}, sa{};
+    for (std::size_t n = 0; n < ny; ++n) {
+      ca[n] = std::cos(p.a * yv[n]);
+      sa[n] = std::sin(p.a * yv[n]);
+    }
+    for (std::size_t i = 0; i < rule.x.size(); ++i) {
+      const Complex wh = (w * rule.w[i]) * h_of(p.a + w * rule.x[i]);
+      for (std::size_t n = 0; n < ny; ++n) v[n] += wh * (ca[n] * t.c[n][i] - sa[n] * t.s[n][i]);
     }
     return v;
   };
@@ -761,10 +813,17 @@ void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, doubl
     }
     return a;
   };
-  std::function<Vals(const Panel&, const Vals&, int)> refine = [&](const Panel& p, const Vals& whole, int depth) {
+  // The nominal widths of a panel's halves (Impl::Split: a mapped panel's plain part is
+  // three quarters of it).
+  auto half_widths = [](const Panel& p, double w) -> std::pair<double, double> {
+    if (p.sing == 0) return {0.5 * w, 0.5 * w};
+    return p.sing < 0 ? std::pair{0.25 * w, 0.75 * w} : std::pair{0.75 * w, 0.25 * w};
+  };
+  auto refine = [&](auto&& self, const Panel& p, double w, const Vals& whole, int depth) -> Vals {
     const auto [l, r] = Impl::Split(p);
-    const Vals a = panel(l);
-    const Vals b = panel(r);
+    const auto [wl, wr] = half_widths(p, w);
+    const Vals a = panel(l, wl);
+    const Vals b = panel(r, wr);
     Vals ab{};
     const double abs_tol = tol * (p.b - p.a) / q_max;
     bool converged = true;
@@ -781,7 +840,7 @@ void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, doubl
       }
     }
     if (converged || depth >= im.opt.max_bisections) return ab;
-    const Vals left = refine(l, a, depth + 1), right = refine(r, b, depth + 1);
+    const Vals left = self(self, l, wl, a, depth + 1), right = self(self, r, wr, b, depth + 1);
     for (std::size_t n = 0; n < ny; ++n) ab[n] = left[n] + right[n];
     return ab;
   };
@@ -790,11 +849,12 @@ void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, doubl
     if (!(b > a)) continue;
     const double max_width = a >= wide_from ? wide_width : narrow_width;
     const int n = std::max(1, static_cast<int>(std::ceil((b - a) / max_width)));
+    const double w = (b - a) / n;  // the panels' nominal width
     for (int j = 0; j < n; ++j) {
       Panel p{a + (b - a) * j / n, j == n - 1 ? b : a + (b - a) * (j + 1) / n, 0};
       if (j == 0 && bp[i].second) p.sing = -1;
       if (j == n - 1 && bp[i + 1].second) p.sing = +1;
-      const Vals v = refine(p, panel(p), 0);
+      const Vals v = refine(refine, p, w, panel(p, w), 0);
       for (std::size_t m = 0; m < ny; ++m) sum[m] += v[m];
     }
   }

@@ -154,6 +154,27 @@ void RemainderInterpolant::Refine(const Sample& sample, double a, double b, int 
 Complex RemainderInterpolant::operator()(double k) const {
   std::size_t i = static_cast<std::size_t>(std::upper_bound(ends_.begin(), ends_.end(), k) - ends_.begin());
   if (i >= panels_.size()) i = panels_.size() - 1;
+  return At(i, k);
+}
+
+Complex RemainderInterpolant::operator()(double k, std::size_t& hint) const {
+  // The panel upper_bound would find: the first with b > k (the last one beyond k_top).
+  std::size_t i = hint;
+  const std::size_t n = panels_.size();
+  auto is_it = [&](std::size_t j) { return j < n && (ends_[j] > k || j == n - 1) && (j == 0 || ends_[j - 1] <= k); };
+  if (!is_it(i)) {
+    if (is_it(i + 1)) {
+      ++i;
+    } else {
+      i = static_cast<std::size_t>(std::upper_bound(ends_.begin(), ends_.end(), k) - ends_.begin());
+      if (i >= n) i = n - 1;
+    }
+  }
+  hint = i;
+  return At(i, k);
+}
+
+Complex RemainderInterpolant::At(std::size_t i, double k) const {
   const Panel& p = panels_[i];
   const double len = p.b - p.a;
   double t;

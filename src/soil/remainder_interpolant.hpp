@@ -64,6 +64,9 @@ class RemainderInterpolant {
   std::size_t num_panels() const { return panels_.size(); }
   /// h(k) for 0 <= k <= k_top (requires ok()).
   Complex operator()(double k) const;
+  /// The same, with the panel looked up first at `hint` (the panel of the previous call,
+  /// updated): O(1) for k in order, as along a quadrature panel; the same value.
+  Complex operator()(double k, std::size_t& hint) const;
 
  private:
   struct Panel {
@@ -72,6 +75,7 @@ class RemainderInterpolant {
     std::array<Complex, kNodes> c;
   };
   bool Fit(const Sample& sample, Panel& p) const;
+  Complex At(std::size_t i, double k) const;
   void Refine(const Sample& sample, double a, double b, int sing, int depth);
 
   std::vector<Panel> panels_;  ///< sorted, contiguous from 0 to k_top
