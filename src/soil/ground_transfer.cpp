@@ -128,7 +128,7 @@ struct GroundTransfer::Impl {
     const GreensSplit& s = splits[k];
     if (std::abs(kappa) > wave_re[k] + cut_exponent / y_near && std::abs(kappa) < kPi / track.sleeper_spacing)
       return 0.0;
-    return AliasSum(k, kappa, y_near, [&](double kx) { return s.Mixed(kx, y_near) + s.Mixed(kx, y_far); });
+    return AliasSum(k, kappa, y_near, [&](double kx) { return s.MixedSum(kx, y_near, y_far); });
   }
 
 };

@@ -43,6 +43,7 @@
 // the x axis gives the surface displacement Mixed(k_x, y) e^{-i k_x x} at offset y.
 #pragma once
 
+#include <span>
 #include <vector>
 
 #include "railvib/core/types.hpp"
@@ -73,6 +74,10 @@ struct GreensSplit {
   /// The contribution of s to the mixed-domain G~(k_x, y) [m^2/N]. @pre y > 0; k_x != 0
   /// when omega = 0 (the static line load diverges logarithmically).
   Complex Mixed(double kx, double y) const;
+  /// Mixed(k_x, y1) + Mixed(k_x, y2) (the two rail seats), sharing what does not depend on y.
+  Complex MixedSum(double kx, double y1, double y2) const;
+  /// out[n] = Mixed(k_x, ys[n]) for each distance, the same values as one by one.
+  void MixedAt(double kx, std::span<const double> ys, std::span<Complex> out) const;
 };
 
 }  // namespace railvib::soil
