@@ -223,7 +223,7 @@ struct GreensFunction::Impl {
     auto sample = [&](double k, Complex& h, double& g_abs) {
       const Complex g = Kernel(k, f);
       h = g - f.sub.AtK(k);
-      g_abs = std::abs(g);
+      g_abs = std::sqrt(std::norm(g));  // the tolerance's scale: no need for hypot's care
     };
     return internal::RemainderInterpolant(sample, std::move(bp), k_top, f.min_ks_abs,
                                           kInterpWidthOverKs * f.max_ks_re);

@@ -20,6 +20,21 @@ double FastK0(double x) {
   return ek0 * std::exp(-x);
 }
 
+/// The principal sqrt(x + i y) for y >= 0 (Re >= 0, Im >= 0), written out: std::sqrt's
+/// scaled hypot and branch handling cost as much as the rest of a pole's term. Other y:
+/// std::sqrt.
+Complex PrincipalSqrt(Complex z) {
+  const double x = z.real(), y = z.imag();
+  if (!(y >= 0.0)) return std::sqrt(z);
+  const double m = std::sqrt(x * x + y * y);
+  if (x >= 0.0) {
+    const double re = std::sqrt(0.5 * (m + x));
+    return {re, re > 0.0 ? 0.5 * y / re : 0.0};
+  }
+  const double im = std::sqrt(0.5 * (m - x));
+  return {0.5 * y / im, im};
+}
+
 }  // namespace
 
 Complex GreensSplit::AtK(double k) const {
@@ -79,7 +94,7 @@ void GreensSplit::MixedAt(double kx, std::span<const double> ys, std::span<Compl
   for (std::size_t i = 0; i < np; ++i) {
     const GreensPole& p = poles[i];
     pole_kp2[i] = p.wavenumber * p.wavenumber;
-    pole_c[i] = std::sqrt(Complex(kx * kx, 0.0) - pole_kp2[i]);  // principal: Re c >= 0
+    pole_c[i] = PrincipalSqrt(Complex(kx * kx, 0.0) - pole_kp2[i]);  // Re c >= 0
     pole_norm[i] = std::norm(pole_c[i]);
     pole_w[i] = 2.0 * p.wavenumber * p.residue;
   }
@@ -103,7 +118,7 @@ void GreensSplit::MixedAt(double kx, std::span<const double> ys, std::span<Compl
         } else {
           const GreensPole& p = poles[i];
           kp2 = p.wavenumber * p.wavenumber;
-          c = std::sqrt(Complex(kx * kx, 0.0) - kp2);
+          c = PrincipalSqrt(Complex(kx * kx, 0.0) - kp2);
           norm = std::norm(c);
           w = 2.0 * p.wavenumber * p.residue;
         }

@@ -240,9 +240,11 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
       return;
     }
     g.EvaluateUniform(omega, grid.r_min_m, d->dr[k], out, grid.part);
+    // The remainder's samples are G_h itself (phase rate 0: no factor, no sincos per row).
+    const bool scaled = grid.part == GreensPart::kFull || d->phase_rate[k] != 0.0;
     for (std::size_t i = 0; i < out.size(); ++i) {
       const double r = grid.r_min_m + static_cast<double>(i) * d->dr[k];
-      out[i] *= (grid.part == GreensPart::kFull ? r : 1.0) * std::polar(1.0, d->phase_rate[k] * r);
+      if (scaled) out[i] *= (grid.part == GreensPart::kFull ? r : 1.0) * std::polar(1.0, d->phase_rate[k] * r);
       if (!std::isfinite(out[i].real()) || !std::isfinite(out[i].imag()))
         throw NumericalError("Green's function is not finite at r = " + std::to_string(r) +
                              " m, f = " + std::to_string(grid.freq_hz(k)) + " Hz");
