@@ -173,8 +173,16 @@ void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double 
     const double s = (p + 1 - kSpread) * h;
     e3[static_cast<std::size_t>(p)] = std::exp(-s * s / (4.0 * tau));
   }
-  // Base strengths c_j e^{i k_j r_c} k_j^-1/2 (and with conj(c_j)), and the per-term factor.
-  std::vector<Complex> base_a(nf), base_b(nf);
+  // Base strengths z_j = e^{i k_j r_c} k_j^-1/2 times Re c_j and Im c_j. With the grids
+  // g_r, g_i of the strengths Re c_j z_j k_j^-m and Im c_j z_j k_j^-m and their DFTs
+  // A_r, A_i (sum_g g_g w^{lg}, w = e^{2 pi i/N}), F_m^+ = A_r + i A_i and conj(F_m^-) =
+  // A_r - i A_i, so the term's
+  //   beta+ F_m^+ + conj(beta+) F_m^- = 2 Re(beta+ A_r) + 2 i Re(beta+ A_i),
+  // beta+ = e^{-i pi/4} beta_m, and 2 Re(beta+ A_l) is the DFT of beta+ g_g +
+  // conj(beta+ g_{-g}) (conj(A_l) = sum_g conj(g_{-g}) w^{lg}). So one DFT of
+  //   H_g = beta+ g_r,g + conj(beta+ g_r,-g) + i (beta+ g_i,g + conj(beta+ g_i,-g))
+  // gives the term at every row (two DFTs, of c and conj(c), before).
+  std::vector<Complex> base_r(nf), base_i(nf);
   std::vector<double> xa(nf);  // k_j r_a: the terms each node needs
   for (std::size_t n = 0; n < nf; ++n) {
     const std::size_t j = far[n];
@@ -198,13 +206,11 @@ void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double 
     }
     start[n] = (l0 + grid_n - (kSpread - 1)) % grid_n;
     const Complex z = std::polar(nd.amp[j] * std::sqrt(kPi), nd.k[j] * r_c);  // k^-1/2 e^{ik r_c}
-    const Complex c(nd.cr[j], nd.ci[j]);
-    base_a[n] = c * z;
-    base_b[n] = std::conj(c) * z;
+    base_r[n] = nd.cr[j] * z;
+    base_i[n] = nd.ci[j] * z;
     xa[n] = nd.k[j] * r_a;
   }
-  std::vector<Complex> grid_a(grid_n), grid_b(grid_n);
-  std::vector<Complex> fa(rows), fb(rows);  // F_m^+ and F_m^- at the block's rows
+  std::vector<Complex> grid_r(grid_n), grid_i(grid_n), grid_h(grid_n);
   std::vector<Complex> sum_m(rows, Complex(0.0, 0.0));
   // r^-m for the rows, updated term by term.
   std::vector<double> inv_r(rows), r_pow(rows, 1.0);
@@ -214,7 +220,7 @@ void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double 
     const double mode = static_cast<double>(i) - half;
     deconv[i] = std::exp(mode * mode * tau) / (static_cast<double>(grid_n) * std::sqrt(tau / kPi));
   }
-  const Complex rot_p = std::polar(1.0, -0.25 * kPi), rot_m = std::polar(1.0, 0.25 * kPi);
+  const Complex rot_p = std::polar(1.0, -0.25 * kPi);
   std::vector<double> inv_k_pow(nf, 1.0);  // k_j^-m
   std::vector<double> inv_x_pow(nf, 1.0);  // (k_j r_a)^-m
   for (int m = 0; m < kTerms; ++m) {
@@ -223,19 +229,19 @@ void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double 
         inv_k_pow[n] *= nd.inv_k[far[n]];
         inv_x_pow[n] /= xa[n];
       }
-    std::fill(grid_a.begin(), grid_a.end(), Complex(0.0, 0.0));
-    std::fill(grid_b.begin(), grid_b.end(), Complex(0.0, 0.0));
+    std::fill(grid_r.begin(), grid_r.end(), Complex(0.0, 0.0));
+    std::fill(grid_i.begin(), grid_i.end(), Complex(0.0, 0.0));
     bool any = false;
     const double am = kHankelA[m];
     for (std::size_t n = 0; n < nf; ++n) {
       if (m > 0 && am * inv_x_pow[n] < kTermFloor) continue;
       any = true;
-      const Complex sa = base_a[n] * inv_k_pow[n], sb = base_b[n] * inv_k_pow[n];
+      const Complex sa = base_r[n] * inv_k_pow[n], sb = base_i[n] * inv_k_pow[n];
       const double* w = weight.data() + n * kWidth;
       const std::size_t l0 = start[n];
       if (l0 + kWidth <= grid_n) {
-        Complex* ga = grid_a.data() + l0;
-        Complex* gb = grid_b.data() + l0;
+        Complex* ga = grid_r.data() + l0;
+        Complex* gb = grid_i.data() + l0;
         for (int p = 0; p < kWidth; ++p) {
           ga[p] += w[p] * sa;
           gb[p] += w[p] * sb;
@@ -243,20 +249,24 @@ void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double 
       } else {
         for (int p = 0; p < kWidth; ++p) {
           const std::size_t l = (l0 + static_cast<std::size_t>(p)) % grid_n;
-          grid_a[l] += w[p] * sa;
-          grid_b[l] += w[p] * sb;
+          grid_r[l] += w[p] * sa;
+          grid_i[l] += w[p] * sb;
         }
       }
     }
     if (!any) break;  // the terms' floors fall with m: no node needs a higher one
-    fft::ComplexDft(grid_a.data(), grid_n, fft::Direction::kBackward);
-    fft::ComplexDft(grid_b.data(), grid_n, fft::Direction::kBackward);
-    const Complex cp = rot_p * Beta(m), cm = rot_m * std::conj(Beta(m));
+    const Complex cp = rot_p * Beta(m);
+    for (std::size_t g = 0; g < grid_n; ++g) {
+      const std::size_t mg = g == 0 ? 0 : grid_n - g;  // -g modulo N
+      const Complex hr = cp * grid_r[g] + std::conj(cp * grid_r[mg]);
+      const Complex hi = cp * grid_i[g] + std::conj(cp * grid_i[mg]);
+      grid_h[g] = Complex(hr.real() - hi.imag(), hr.imag() + hi.real());  // hr + i hi
+    }
+    fft::ComplexDft(grid_h.data(), grid_n, fft::Direction::kBackward);
     for (std::size_t i = 0; i < rows; ++i) {
       const auto mode = static_cast<std::ptrdiff_t>(i) - static_cast<std::ptrdiff_t>(modes / 2);
       const std::size_t l = mode >= 0 ? static_cast<std::size_t>(mode) : grid_n - static_cast<std::size_t>(-mode);
-      const Complex f_plus = grid_a[l] * deconv[i], f_minus = std::conj(grid_b[l]) * deconv[i];
-      sum_m[i] += r_pow[i] * (cp * f_plus + cm * f_minus);
+      sum_m[i] += r_pow[i] * (grid_h[l] * deconv[i]);
       r_pow[i] *= inv_r[i];
     }
   }
