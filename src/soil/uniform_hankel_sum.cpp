@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <vector>
 
@@ -39,6 +40,15 @@ constexpr double kSpreadCost = 1.0;
 constexpr double kFftCost = 2.5;
 // Smallest block of rows given to the transform [-].
 constexpr std::size_t kMinTransformRows = 32;
+
+/// Two doubles as one vector (GCC/Clang vector extension: SSE2 on x86-64, NEON on arm64).
+using Pair = double __attribute__((vector_size(16)));
+inline Pair LoadPair(const double* p) {
+  Pair v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void StorePair(double* p, Pair v) { std::memcpy(p, &v, sizeof v); }
 
 /// The coefficients beta_m of P0 + i Q0 = sum_m beta_m x^-m (bessel.hpp's kHankelA, signs
 /// of A&S 9.2.9-10): m even p_m = (-1)^{m/2} a_m, m odd q_m = (-1)^{(m+1)/2} a_m.
@@ -240,11 +250,15 @@ void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double 
       const double* w = weight.data() + n * kWidth;
       const std::size_t l0 = start[n];
       if (l0 + kWidth <= grid_n) {
-        Complex* ga = grid_r.data() + l0;
-        Complex* gb = grid_i.data() + l0;
+        // (re, im) pairs as two-lane vectors: the same products and sums, element by
+        // element, as `ga[p] += w[p] * sa`, which the compiler left scalar.
+        double* ga = reinterpret_cast<double*>(grid_r.data() + l0);
+        double* gb = reinterpret_cast<double*>(grid_i.data() + l0);
+        const Pair va = {sa.real(), sa.imag()}, vb = {sb.real(), sb.imag()};
         for (int p = 0; p < kWidth; ++p) {
-          ga[p] += w[p] * sa;
-          gb[p] += w[p] * sb;
+          const Pair wp = {w[p], w[p]};
+          StorePair(ga + 2 * p, LoadPair(ga + 2 * p) + wp * va);
+          StorePair(gb + 2 * p, LoadPair(gb + 2 * p) + wp * vb);
         }
       } else {
         for (int p = 0; p < kWidth; ++p) {
