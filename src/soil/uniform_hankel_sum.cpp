@@ -209,10 +209,13 @@ void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double 
       w[p + kSpread - 1] = e1 * up * e3[static_cast<std::size_t>(p + kSpread - 1)];
       up *= e2;
     }
-    double down = 1.0 / e2;
+    // e2^-p by products of 1/e2 (a chain of divisions before, one per power; the powers
+    // agree to round-off).
+    const double inv_e2 = 1.0 / e2;
+    double down = inv_e2;
     for (int p = -1; p >= 1 - kSpread; --p) {
       w[p + kSpread - 1] = e1 * down * e3[static_cast<std::size_t>(p + kSpread - 1)];
-      down /= e2;
+      down *= inv_e2;
     }
     start[n] = (l0 + grid_n - (kSpread - 1)) % grid_n;
     const Complex z = std::polar(nd.amp[j] * std::sqrt(kPi), nd.k[j] * r_c);  // k^-1/2 e^{ik r_c}
