@@ -503,6 +503,14 @@ struct GreensFunction::Impl {
     plan.dh_cut = (Remainder(plan.cutoff * (1.0 + kStep), f) - Remainder(plan.cutoff * (1.0 - kStep), f)) /
                   (2.0 * kStep * plan.cutoff);
     std::vector<double> k, w;
+    // A layered soil's h from its interpolant, the panel found from the previous node's (the
+    // nodes run in order): the values of Remainder(k, f).
+    const internal::RemainderInterpolant* interp = Interp(f);
+    std::size_t hint = 0;
+    auto h_at = [&](double kk) {
+      if (interp && kk <= interp->k_top()) return (*interp)(kk, hint);
+      return Remainder(kk, f);
+    };
     for (const Panel& p : set.panels) {
       if (p.a >= plan.cutoff) break;
       const int n = std::max(1, static_cast<int>(std::ceil((p.b - p.a) / max_width)));
@@ -516,7 +524,7 @@ struct GreensFunction::Impl {
         PanelNodes(q, k, w);
         for (std::size_t i = 0; i < k.size(); ++i) {
           plan.k.push_back(k[i]);
-          plan.c.push_back(w[i] * k[i] * Remainder(k[i], f));
+          plan.c.push_back(w[i] * k[i] * h_at(k[i]));
         }
       }
     }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 namespace railvib::soil::internal {
@@ -33,16 +34,28 @@ double KAt(double a, double b, int sing, double t) {
   return sing < 0 ? a + len * u * u : b - len * u * u;
 }
 
+/// (re, im) as one two-lane vector (GCC/Clang vector extension).
+using Pair = double __attribute__((vector_size(16)));
+
+/// sum_m c_m T_m(t) by Clenshaw's recurrence, on (re, im) pairs: the same operations per
+/// component as on std::complex (whose real-times-complex products the compiler left scalar).
 template <class C>
 Complex Clenshaw(const C& c, double t) {
-  Complex b1 = 0.0, b2 = 0.0;
-  const double t2 = 2.0 * t;
+  auto load = [&](int m) {
+    Pair v;
+    std::memcpy(&v, &c[m], sizeof v);
+    return v;
+  };
+  Pair b1 = {0.0, 0.0}, b2 = {0.0, 0.0};
+  const double t2s = 2.0 * t;
+  const Pair t2 = {t2s, t2s}, tt = {t, t};
   for (int m = kN - 1; m >= 1; --m) {
-    const Complex b0 = t2 * b1 - b2 + c[m];
+    const Pair b0 = t2 * b1 - b2 + load(m);
     b2 = b1;
     b1 = b0;
   }
-  return c[0] + t * b1 - b2;
+  const Pair r = load(0) + tt * b1 - b2;
+  return {r[0], r[1]};
 }
 
 }  // namespace
