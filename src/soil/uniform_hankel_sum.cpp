@@ -273,10 +273,21 @@ void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double 
     }
     if (!any) break;  // the terms' floors fall with m: no node needs a higher one
     const Complex cp = rot_p * Beta(m);
+    // The products written out (std::complex's operator* checks each for NaN, which kept
+    // this loop as costly as the spreading); the same operations.
+    const double pr = cp.real(), pi = cp.imag();
+    auto mul = [&](const Complex& x, double& re, double& im) {
+      re = pr * x.real() - pi * x.imag();
+      im = pr * x.imag() + pi * x.real();
+    };
     for (std::size_t g = 0; g < grid_n; ++g) {
       const std::size_t mg = g == 0 ? 0 : grid_n - g;  // -g modulo N
-      const Complex hr = cp * grid_r[g] + std::conj(cp * grid_r[mg]);
-      const Complex hi = cp * grid_i[g] + std::conj(cp * grid_i[mg]);
+      double ar, ai, br, bi, cr, ci, dr, di;
+      mul(grid_r[g], ar, ai);
+      mul(grid_r[mg], br, bi);
+      mul(grid_i[g], cr, ci);
+      mul(grid_i[mg], dr, di);
+      const Complex hr(ar + br, ai + -bi), hi(cr + dr, ci + -di);  // cp g + conj(cp g_-)
       grid_h[g] = Complex(hr.real() - hi.imag(), hr.imag() + hi.real());  // hr + i hi
     }
     fft::ComplexDft(grid_h.data(), grid_n, fft::Direction::kBackward);
