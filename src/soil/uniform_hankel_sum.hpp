@@ -12,7 +12,8 @@
 // exponential sums at non-uniform k_j and uniform r, i.e. type-1 non-uniform discrete
 // Fourier transforms, which are evaluated by Gaussian gridding (Greengard & Lee 2004,
 // "Accelerating the nonuniform fast Fourier transform", SIAM Review 46(3): oversampling
-// 2, kSpread grid points each side, one FFT per term and sign) in O(N log N + M kSpread)
+// 2, kSpread grid points each side, one FFT per term for both signs, the grids of Re c_j
+// and Im c_j combined so that the transform's output is the term) in O(N log N + M kSpread)
 // instead of O(N M) for N rows and M nodes. Terms m whose contribution is below
 // kTermFloor of the leading one for every node of the block are skipped. The remaining
 // nodes (k_j r_a < 12), and blocks too small for the transform to pay, are summed
