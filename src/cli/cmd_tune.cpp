@@ -29,6 +29,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -153,9 +154,11 @@ void PlotSpectra(const std::vector<screening::ScreeningResult>& before,
         io::PlotSeries series{title, {}, {}, which == 0 ? io::PlotStyle::kLinesPoints : io::PlotStyle::kLines, 1.5};
         for (std::size_t b = 0; b < res.bands.size(); ++b) {
           const double rms = levels[d].band_pass_by_rms(static_cast<Eigen::Index>(b));
-          if (!screening::BandResolved(rms, levels[d].ppv)) continue;  // round-off: no level
+          // An unresolved band (round-off, screening::BandResolved) is a gap in the line.
+          const bool resolved = screening::BandResolved(rms, levels[d].ppv);
           series.x.push_back(res.bands[b].nominal_hz);
-          series.y.push_back(units::Decibel(rms, units::kVelocityRefIso1683));
+          series.y.push_back(resolved ? units::Decibel(rms, units::kVelocityRefIso1683)
+                                      : std::numeric_limits<double>::quiet_NaN());
         }
         p.series.push_back(series);
       }

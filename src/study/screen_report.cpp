@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <set>
 
@@ -12,6 +13,7 @@
 #include "railvib/io/json.hpp"
 #include "railvib/io/plot.hpp"
 #include "railvib/io/toml_archive.hpp"
+#include "railvib/screening/receiver_levels.hpp"
 
 namespace railvib::study {
 
@@ -233,9 +235,11 @@ void PlotThirdOctaveSpectra(const std::vector<CaseOutcome>& cases, const std::st
       io::PlotSeries s{CaseLabel(c), {}, {}, io::PlotStyle::kLinesPoints, 1.5};
       for (std::size_t b = 0; b < c.result.bands.size(); ++b) {
         const double rms = c.result.receivers[r].band_rms(static_cast<Eigen::Index>(b));
-        if (rms <= 0.0) continue;
+        // An unresolved band (screening::BandResolved) is a gap in the line, not a level.
+        const bool resolved = screening::BandResolved(rms, c.result.receivers[r].indicators.ppv);
         s.x.push_back(c.result.bands[b].nominal_hz);
-        s.y.push_back(units::Decibel(rms, units::kVelocityRefIso1683));
+        s.y.push_back(resolved ? units::Decibel(rms, units::kVelocityRefIso1683)
+                               : std::numeric_limits<double>::quiet_NaN());
       }
       p.series.push_back(s);
     }

@@ -166,3 +166,32 @@ TEST_CASE("missing or failing gnuplot: clear errors, no output", "[plot]") {
   CHECK(files == 2);  // fake-gnuplot and the previous figure.png
   fs::remove_all(d);
 }
+
+TEST_CASE("a series with no finite point is left out, and a panel left empty says so and renders", "[plot][gnuplot]") {
+  // E.g. a far receiver whose one-third octave bands are all below the screening's
+  // resolution: every level is NaN (screening::BandResolved).
+  io::Figure fig = SampleFigure();
+  io::PlotSeries none;
+  none.title = "unresolved";
+  none.x = {1.0, 2.0};
+  none.y = {NAN, NAN};
+  fig.panels[1].series.push_back(none);  // beside two series with points
+  io::PlotPanel empty;
+  empty.title = "d = 300 m";
+  empty.x_axis = {"band centre [Hz]", true, {}, {}};
+  empty.y_axis = {"level [dB]", false, {}, {}};
+  empty.series = {none};
+  fig.panels.push_back(empty);
+  const std::string g = io::GnuplotScript(fig, io::ImageFormat::kPng, "out.png", "/tmp/d");
+  CHECK(g.find("unresolved") == std::string::npos);  // never plotted
+  CHECK(g.find("no data to show") != std::string::npos);
+  CHECK(g.find("'points'") != std::string::npos);  // the others still are
+  if (!GnuplotAvailable()) {
+    WARN("gnuplot not on PATH: rendering not tested (install gnuplot-nox)");
+    return;
+  }
+  const fs::path d = FreshDir("empty-panel");
+  io::RenderFigure(fig, d / "figure.png");
+  CHECK(fs::file_size(d / "figure.png") > 1000);
+  fs::remove_all(d);
+}
