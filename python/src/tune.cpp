@@ -191,6 +191,47 @@ std::vector<std::uint64_t> SeedsArg(py::handle seeds_arg) {
   return seeds;
 }
 
+// The vehicle class (`vehicle_class`, or guessed from the vehicle) and its default ride
+// constraints into setup, with the given overrides, checked as `railvib tune` checks them.
+opt::VehicleClass RideConstraintsOf(const vehicle::VehicleParams& vehicle, const std::string& vehicle_class,
+                                    py::object car_body_hz, py::object bogie_max_hz,
+                                    py::object max_secondary_deflection, py::object penalty_weight,
+                                    opt::TuningSetup& setup) {
+  opt::VehicleClass vclass = opt::GuessVehicleClass(vehicle);
+  if (vehicle_class == "passenger") vclass = opt::VehicleClass::kPassenger;
+  else if (vehicle_class == "freight") vclass = opt::VehicleClass::kFreight;
+  else if (vehicle_class != "auto")
+    throw ConfigError("vehicle_class '" + vehicle_class + "': accepted values are auto, passenger, freight");
+  setup.constraints = opt::DefaultRideConstraints(vclass);
+  if (!car_body_hz.is_none())
+    std::tie(setup.constraints.car_body_min_hz, setup.constraints.car_body_max_hz) = RangeArg("car_body_hz", car_body_hz);
+  if (!bogie_max_hz.is_none()) setup.constraints.bogie_max_hz = bogie_max_hz.cast<double>();
+  if (!max_secondary_deflection.is_none())
+    setup.constraints.max_secondary_deflection = max_secondary_deflection.cast<double>();
+  if (!penalty_weight.is_none()) {
+    const double w = penalty_weight.cast<double>();
+    if (!(w >= 0.0)) throw ConfigError("penalty_weight must be >= 0");
+    setup.constraints.penalty_weight = w;
+  }
+  return vclass;
+}
+
+// The bounds per tuned parameter ({0, 0}: the default) from {name: (lower, upper)}.
+std::vector<std::pair<double, double>> BoundsOf(py::object bounds_arg, const opt::TuningSetup& setup) {
+  std::vector<std::pair<double, double>> bounds(setup.parameters.size(), {0.0, 0.0});
+  if (!bounds_arg.is_none()) {
+    for (auto item : bounds_arg.cast<py::dict>()) {
+      const std::string name = py::str(item.first);
+      const auto q = opt::ParseSuspensionParameter(name);
+      std::size_t j = 0;
+      while (j < setup.parameters.size() && setup.parameters[j] != q) ++j;
+      if (j == setup.parameters.size()) throw ConfigError("bounds: " + name + " is not in params");
+      bounds[j] = RangeArg("bounds " + name, item.second);
+    }
+  }
+  return bounds;
+}
+
 std::shared_ptr<TuneResult> Tune(py::handle vehicle_arg, py::handle site_arg, py::handle speeds, py::handle distances,
                                  std::vector<std::string> params, py::object bounds_arg, py::object weights,
                                  py::handle seeds_arg, const std::string& scope, const std::string& vehicle_class,
@@ -223,34 +264,10 @@ std::shared_ptr<TuneResult> Tune(py::handle vehicle_arg, py::handle site_arg, py
   if (verify && setup.indicator == screening::Indicator::kDynamicShare)
     throw ConfigError("verify: the dynamic-share indicator has no time-domain counterpart (the nonlinear run "
                       "has no separate axle-load part); verify another indicator");
-  opt::VehicleClass vclass = opt::GuessVehicleClass(vehicle);
-  if (vehicle_class == "passenger") vclass = opt::VehicleClass::kPassenger;
-  else if (vehicle_class == "freight") vclass = opt::VehicleClass::kFreight;
-  else if (vehicle_class != "auto")
-    throw ConfigError("vehicle_class '" + vehicle_class + "': accepted values are auto, passenger, freight");
-  setup.constraints = opt::DefaultRideConstraints(vclass);
-  if (!car_body_hz.is_none())
-    std::tie(setup.constraints.car_body_min_hz, setup.constraints.car_body_max_hz) = RangeArg("car_body_hz", car_body_hz);
-  if (!bogie_max_hz.is_none()) setup.constraints.bogie_max_hz = bogie_max_hz.cast<double>();
-  if (!max_secondary_deflection.is_none())
-    setup.constraints.max_secondary_deflection = max_secondary_deflection.cast<double>();
-  if (!penalty_weight.is_none()) {
-    const double w = penalty_weight.cast<double>();
-    if (!(w >= 0.0)) throw ConfigError("penalty_weight must be >= 0");
-    setup.constraints.penalty_weight = w;
-  }
+  const opt::VehicleClass vclass = RideConstraintsOf(vehicle, vehicle_class, car_body_hz, bogie_max_hz,
+                                                     max_secondary_deflection, penalty_weight, setup);
   if (max_iterations < 1) throw ConfigError("max_iterations must be >= 1");
-  std::vector<std::pair<double, double>> bounds(setup.parameters.size(), {0.0, 0.0});
-  if (!bounds_arg.is_none()) {
-    for (auto item : bounds_arg.cast<py::dict>()) {
-      const std::string name = py::str(item.first);
-      const auto q = opt::ParseSuspensionParameter(name);
-      std::size_t j = 0;
-      while (j < setup.parameters.size() && setup.parameters[j] != q) ++j;
-      if (j == setup.parameters.size()) throw ConfigError("bounds: " + name + " is not in params");
-      bounds[j] = RangeArg("bounds " + name, item.second);
-    }
-  }
+  const std::vector<std::pair<double, double>> bounds = BoundsOf(bounds_arg, setup);
   out->vehicle_class = opt::VehicleClassName(vclass);
   out->scope = scope;
   out->indicator = screening::IndicatorName(setup.indicator);
