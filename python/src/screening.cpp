@@ -238,12 +238,8 @@ study::AssessmentPlan PlanOf(const study::AssessSettings& o) {
 
 namespace {
 
-std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::handle speed, py::handle distances,
-                                  const std::string& excitation, py::handle seed_arg, int realisations, bool fit,
-                                  bool track_spectra, double max_memory_gb, py::handle bands, py::handle assess,
-                                  py::handle criteria, py::handle passages) {
-  PyScreening& s = self.cast<PyScreening&>();
-  // Every argument is checked before anything is computed (as `railvib screen` does).
+// The run's seed, realisations and memory limit checked (as `railvib screen` checks them).
+std::uint64_t CheckRunArguments(py::handle seed_arg, int realisations, double max_memory_gb) {
   if (realisations < 1 || realisations > 10000)
     throw ConfigError("realisations " + std::to_string(realisations) + ": must be in [1, 10000]");
   const std::uint64_t seed = SeedArg("seed", seed_arg);
@@ -252,6 +248,27 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
                       ": the seeds seed .. seed + realisations - 1 must stay in [0, " + std::to_string(kMaxSeed) + "]");
   if (!(max_memory_gb > 0.0) || !std::isfinite(max_memory_gb))
     throw ConfigError("max_memory_gb " + GeneralNumber(max_memory_gb) + " is outside the allowed range (0, inf) GB");
+  return seed;
+}
+
+// A case whose caches are estimated beyond max_memory_gb is refused; the estimate goes into the report.
+void CheckCost(const screening::CostEstimate& cost, double max_memory_gb, ScreenResult& out) {
+  if (cost.cache_bytes > max_memory_gb * 1e9)
+    throw ConfigError("estimate: up to " + GeneralNumber(cost.cache_bytes / 1e9) + " GB of memory for the caches of this case (" +
+                      std::to_string(cost.num_receivers) + " receivers, " + std::to_string(cost.num_bins) +
+                      " frequency bins x " + std::to_string(cost.num_lines) + " wavenumber lines), beyond the limit of " +
+                      GeneralNumber(max_memory_gb) + " GB (max_memory_gb): use fewer receivers or raise max_memory_gb");
+  out.report.estimated_memory_bytes = cost.cache_bytes;
+  out.report.estimated_cpu_seconds = cost.seconds;
+}
+
+std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::handle speed, py::handle distances,
+                                  const std::string& excitation, py::handle seed_arg, int realisations, bool fit,
+                                  bool track_spectra, double max_memory_gb, py::handle bands, py::handle assess,
+                                  py::handle criteria, py::handle passages) {
+  PyScreening& s = self.cast<PyScreening&>();
+  // Every argument is checked before anything is computed (as `railvib screen` does).
+  const std::uint64_t seed = CheckRunArguments(seed_arg, realisations, max_memory_gb);
   auto plan = std::make_shared<study::AssessmentPlan>(PlanOf(AssessOptionsOf(assess, criteria, passages)));
   const auto vehicle_obj = VehicleObject(vehicle_arg);
   vehicle_obj->Validate();
@@ -294,13 +311,7 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
   }
 
   const screening::CostEstimate cost = s.screen->EstimateCost(o.vehicle, sc);
-  if (cost.cache_bytes > max_memory_gb * 1e9)
-    throw ConfigError("estimate: up to " + GeneralNumber(cost.cache_bytes / 1e9) + " GB of memory for the caches of this case (" +
-                      std::to_string(cost.num_receivers) + " receivers, " + std::to_string(cost.num_bins) +
-                      " frequency bins x " + std::to_string(cost.num_lines) + " wavenumber lines), beyond the limit of " +
-                      GeneralNumber(max_memory_gb) + " GB (max_memory_gb): use fewer receivers or raise max_memory_gb");
-  out->report.estimated_memory_bytes = cost.cache_bytes;
-  out->report.estimated_cpu_seconds = cost.seconds;
+  CheckCost(cost, max_memory_gb, *out);
   {
     // No cancel hook in the screening: Ctrl-C takes effect when the run returns (a first
     // run of a speed takes about a second, a what-if milliseconds).
