@@ -155,6 +155,40 @@ ImageFormat ImageFormatOf(const fs::path& output) {
                     output.extension().string() + "'; use a .png or .svg file name");
 }
 
+namespace {
+
+// The plot command of panel p. A series without a finite point (e.g. a receiver's bands,
+// none of them resolved) is left out: gnuplot refuses a plot whose points are all
+// undefined. A panel left with none says so and draws empty axes.
+void PlotCommand(const PlotPanel& panel, std::size_t p, const fs::path& data_dir, std::ostringstream& g) {
+  std::vector<std::size_t> drawn;
+  for (std::size_t s = 0; s < panel.series.size(); ++s) {
+    const PlotSeries& ser = panel.series[s];
+    bool any = false;
+    for (std::size_t i = 0; i < ser.x.size() && !any; ++i) any = std::isfinite(ser.x[i]) && std::isfinite(ser.y[i]);
+    if (any) drawn.push_back(s);
+  }
+  if (drawn.empty()) {
+    g << "unset logscale\nset label 99 'no data to show' at graph 0.5, graph 0.5 center\n";
+    g << "plot [0:1] [0:1] 2 notitle\n";
+    return;
+  }
+  g << "plot ";
+  for (std::size_t s : drawn) {
+    const PlotSeries& ser = panel.series[s];
+    if (s != drawn.front()) g << ", \\\n     ";
+    // A horizontal bar from x = 0 to x at height y: a box centred on x/2, half
+    // widths |x|/2 and 0.35 (y in units of one bar).
+    const char* columns = ser.style == PlotStyle::kHorizontalBars ? " using ($1/2):2:(abs($1)/2):(0.35) "
+                                                                 : " using 1:2 ";
+    g << Quote(DataFile(data_dir, p, s).string()) << columns << StyleClause(ser)
+      << (ser.title.empty() ? std::string(" notitle") : " title " + Quote(ser.title));
+  }
+  g << "\n";
+}
+
+}  // namespace
+
 std::string GnuplotScript(const Figure& figure, ImageFormat format, const fs::path& image_path,
                           const fs::path& data_dir) {
   CheckFigure(figure);
@@ -210,33 +244,7 @@ std::string GnuplotScript(const Figure& figure, ImageFormat format, const fs::pa
           << ", graph 0.97 rotate by 90 right offset character -0.6,0 font ',8' textcolor rgb "
              "'#555555'\n";
     }
-    // A series without a finite point (e.g. a receiver's bands, none of them resolved) is
-    // left out: gnuplot refuses a plot whose points are all undefined. A panel left with
-    // none says so and draws empty axes.
-    std::vector<std::size_t> drawn;
-    for (std::size_t s = 0; s < panel.series.size(); ++s) {
-      const PlotSeries& ser = panel.series[s];
-      bool any = false;
-      for (std::size_t i = 0; i < ser.x.size() && !any; ++i) any = std::isfinite(ser.x[i]) && std::isfinite(ser.y[i]);
-      if (any) drawn.push_back(s);
-    }
-    if (drawn.empty()) {
-      g << "unset logscale\nset label 99 'no data to show' at graph 0.5, graph 0.5 center\n";
-      g << "plot [0:1] [0:1] 2 notitle\n";
-      continue;
-    }
-    g << "plot ";
-    for (std::size_t s : drawn) {
-      const PlotSeries& ser = panel.series[s];
-      if (s != drawn.front()) g << ", \\\n     ";
-      // A horizontal bar from x = 0 to x at height y: a box centred on x/2, half
-      // widths |x|/2 and 0.35 (y in units of one bar).
-      const char* columns = ser.style == PlotStyle::kHorizontalBars ? " using ($1/2):2:(abs($1)/2):(0.35) "
-                                                                   : " using 1:2 ";
-      g << Quote(DataFile(data_dir, p, s).string()) << columns << StyleClause(ser)
-        << (ser.title.empty() ? std::string(" notitle") : " title " + Quote(ser.title));
-    }
-    g << "\n";
+    PlotCommand(panel, p, data_dir, g);
   }
   g << "\nunset multiplot\nunset output\n";
   return g.str();
