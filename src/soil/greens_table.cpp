@@ -161,18 +161,15 @@ inline Complex InterpolateA(const GreensTable::Data& d, std::size_t k, double x)
   return w[0] * a[i - 1] + w[1] * a[i] + w[2] * a[i + 1] + w[3] * a[i + 2];
 }
 
-std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGridSpec& grid,
-                                         const GreensSettings& method, unsigned num_threads,
-                                         const ProgressFn& progress) {
-  const GreensFunction g(soil, method);
-  auto d = std::make_shared<GreensTable::Data>();
-  d->grid = grid;
+// The rows' layout: per frequency its reach, distance step, sample count and offset, and
+// the phase rate taken out of the samples (greens_table.hpp, "Grid").
+void LayOutRows(const SoilParams& soil, const GreensGridSpec& grid, GreensTable::Data& d) {
   const std::size_t nf = grid.num_freqs;
-  d->dr.resize(nf);
-  d->r_max.resize(nf);
-  d->count.resize(nf);
-  d->offset.resize(nf);
-  d->phase_rate.resize(nf);
+  d.dr.resize(nf);
+  d.r_max.resize(nf);
+  d.count.resize(nf);
+  d.offset.resize(nf);
+  d.phase_rate.resize(nf);
   const SoilLayerParams& slow = SlowestMaterial(soil);
   // A layered soil's full G keeps its trapped modes, whose phase is not the reference's:
   // twice the density. Its remainder has none (they are in the split) and runs at the
@@ -194,23 +191,30 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
     if (grid.reach_wavelengths > 0.0)
       r_max = f > 0.0 ? std::clamp(grid.reach_wavelengths * c_s_max / f, grid.r_max_m, grid.r_cap_m) : grid.r_max_m;
     r_max += grid.r_extra_m;
-    d->r_max[k] = r_max;
+    d.r_max[k] = r_max;
     const double dr = f > 0.0 ? std::min(grid.max_spacing_m, c_r / f / ppw) : grid.max_spacing_m;
     const auto n = static_cast<std::uint64_t>(std::ceil((r_max - grid.r_min_m) / dr)) + 1;
-    d->count[k] = std::max<std::uint64_t>(n, 4);
-    d->dr[k] = dr;
-    d->offset[k] = total;
-    total += d->count[k];
+    d.count[k] = std::max<std::uint64_t>(n, 4);
+    d.dr[k] = dr;
+    d.offset[k] = total;
+    total += d.count[k];
   }
-  d->samples.resize(total);
+  d.samples.resize(total);
   // Phase rate: Re k_R of the slowest material (exact far-field rate for a half-space).
   for (std::size_t k = 0; k < nf; ++k) {
     const double omega = 2.0 * std::numbers::pi * grid.freq_hz(k);
     const double kS = MakeComplexMaterial(slow, soil.damping_model, omega).ks.real();
     // The remainder has no Rayleigh wave (its body waves run at k_S and k_P): sampled as it is.
-    d->phase_rate[k] = grid.part == GreensPart::kFull ? RayleighSlownessRatio(slow.poisson_ratio) * kS : 0.0;
+    d.phase_rate[k] = grid.part == GreensPart::kFull ? RayleighSlownessRatio(slow.poisson_ratio) * kS : 0.0;
   }
-  // Integrated frequencies: every stride-th and the last one.
+}
+
+// The integrated frequencies: every stride-th and the last one.
+std::vector<std::size_t> IntegratedFrequencies(const SoilParams& soil, const GreensGridSpec& grid) {
+  const std::size_t nf = grid.num_freqs;
+  const SoilLayerParams& slow = SlowestMaterial(soil);
+  const double c_r = std::sqrt(ShearModulus(slow) / slow.density) /
+                     RayleighSlownessRatio(slow.poisson_ratio);
   std::vector<std::size_t> exact;
   // Stride actually used: the P-wave beat left in A(r) may turn by at most kMaxBeatPhase
   // between integrated frequencies at r_max (cubic interpolation error <= (0.3)^4/24 * 9/16
@@ -229,31 +233,40 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
   }
   for (std::size_t k = 0; k < nf; k += stride) exact.push_back(k);
   if (exact.back() != nf - 1) exact.push_back(nf - 1);
+  return exact;
+}
+
+// The integrated frequencies' rows, in parallel (an atomic counter hands them out).
+void IntegrateRows(const GreensFunction& g, const GreensGridSpec& grid, const std::vector<std::size_t>& exact,
+                   unsigned num_threads, const ProgressFn& progress, GreensTable::Data& d) {
   if (num_threads == 0) num_threads = std::max(1u, std::thread::hardware_concurrency());
   ProgressCounter counter(progress, exact.size());
   ParallelFor(static_cast<int>(exact.size()), static_cast<int>(num_threads), [&](int e) {
     const std::size_t k = exact[static_cast<std::size_t>(e)];
     const double omega = 2.0 * std::numbers::pi * grid.freq_hz(k);
-    const std::span<Complex> out(d->samples.data() + d->offset[k], d->count[k]);
+    const std::span<Complex> out(d.samples.data() + d.offset[k], d.count[k]);
     if (omega == 0.0 && grid.part == GreensPart::kRemainder) {  // see greens_table.hpp
       std::fill(out.begin(), out.end(), Complex(0.0, 0.0));
       counter.Done();
       return;
     }
-    g.EvaluateUniform(omega, grid.r_min_m, d->dr[k], out, grid.part);
+    g.EvaluateUniform(omega, grid.r_min_m, d.dr[k], out, grid.part);
     // The remainder's samples are G_h itself (phase rate 0: no factor, no sincos per row).
-    const bool scaled = grid.part == GreensPart::kFull || d->phase_rate[k] != 0.0;
+    const bool scaled = grid.part == GreensPart::kFull || d.phase_rate[k] != 0.0;
     for (std::size_t i = 0; i < out.size(); ++i) {
-      const double r = grid.r_min_m + static_cast<double>(i) * d->dr[k];
-      if (scaled) out[i] *= (grid.part == GreensPart::kFull ? r : 1.0) * std::polar(1.0, d->phase_rate[k] * r);
+      const double r = grid.r_min_m + static_cast<double>(i) * d.dr[k];
+      if (scaled) out[i] *= (grid.part == GreensPart::kFull ? r : 1.0) * std::polar(1.0, d.phase_rate[k] * r);
       if (!std::isfinite(out[i].real()) || !std::isfinite(out[i].imag()))
         throw NumericalError("Green's function is not finite at r = " + std::to_string(r) +
                              " m, f = " + std::to_string(grid.freq_hz(k)) + " Hz");
     }
     counter.Done();
   });
-  // The other frequencies: 4-point Lagrange in f (nodes: the integrated frequencies around
-  // k, non-uniform at the end) of A(r) = r G e^{i Re(k_R) r}, each A at its own phase rate.
+}
+
+// The other frequencies: 4-point Lagrange in f (nodes: the integrated frequencies around
+// k, non-uniform at the end) of A(r) = r G e^{i Re(k_R) r}, each A at its own phase rate.
+void InterpolateRows(const GreensGridSpec& grid, const std::vector<std::size_t>& exact, GreensTable::Data& d) {
   for (std::size_t e = 0; e + 1 < exact.size(); ++e) {
     for (std::size_t k = exact[e] + 1; k < exact[e + 1]; ++k) {
       const std::size_t c = std::clamp<std::size_t>(e, 1, std::max<std::size_t>(exact.size(), 4) - 3);
@@ -267,15 +280,28 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
             w[j] *= (static_cast<double>(k) - static_cast<double>(nodes[m])) /
                     (static_cast<double>(nodes[j]) - static_cast<double>(nodes[m]));
       }
-      Complex* out = d->samples.data() + d->offset[k];
-      for (std::size_t i = 0; i < d->count[k]; ++i) {
-        const double r = grid.r_min_m + static_cast<double>(i) * d->dr[k];
+      Complex* out = d.samples.data() + d.offset[k];
+      for (std::size_t i = 0; i < d.count[k]; ++i) {
+        const double r = grid.r_min_m + static_cast<double>(i) * d.dr[k];
         Complex v = 0.0;
-        for (int j = 0; j < 4; ++j) v += w[j] * InterpolateA(*d, nodes[j], r);
+        for (int j = 0; j < 4; ++j) v += w[j] * InterpolateA(d, nodes[j], r);
         out[i] = v;  // = r G(r, f_k) e^{i phi_k r}: each A_j is referred to its own phase rate
       }
     }
   }
+}
+
+// A table built: its layout, the integrated rows, the interpolated ones.
+std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGridSpec& grid,
+                                         const GreensSettings& method, unsigned num_threads,
+                                         const ProgressFn& progress) {
+  const GreensFunction g(soil, method);
+  auto d = std::make_shared<GreensTable::Data>();
+  d->grid = grid;
+  LayOutRows(soil, grid, *d);
+  const std::vector<std::size_t> exact = IntegratedFrequencies(soil, grid);
+  IntegrateRows(g, grid, exact, num_threads, progress, *d);
+  InterpolateRows(grid, exact, *d);
   return d;
 }
 

@@ -160,50 +160,62 @@ void DirectRows(const Nodes& nd, std::size_t m_nodes, double r0, double dr, std:
   }
 }
 
-/// out[i - a] += the expansion's sum over the nodes `far` (all with k r_a >= 12) at rows
-/// a <= i < b, by Gaussian gridding (file comment).
-void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double r0, double dr, std::size_t a,
-                   std::size_t b, Complex* out) {
-  const std::size_t rows = b - a;
-  const std::size_t modes = NiceSize(rows);
-  const auto grid_n = static_cast<std::size_t>(kOversampling * static_cast<double>(modes));
-  const double h = kTwoPi / static_cast<double>(grid_n);
-  const double tau = kPi * kSpread / (static_cast<double>(modes) * static_cast<double>(modes) * kOversampling *
-                                      (kOversampling - 0.5));
-  const double half = static_cast<double>(modes / 2);
-  const double r_c = r0 + (static_cast<double>(a) + half) * dr;  // row of mode 0
-  const double r_a = r0 + static_cast<double>(a) * dr;
+// The transform's grid on rows a .. b-1 (file comment): modes, oversampled grid, its step,
+// the Gaussian's width tau, the row of mode 0 and the first row's distance.
+struct TransformGrid {
+  std::size_t rows = 0, modes = 0, grid_n = 0;
+  double h = 0.0, tau = 0.0, half = 0.0, r_c = 0.0, r_a = 0.0;
+};
+
+TransformGrid MakeTransformGrid(double r0, double dr, std::size_t a, std::size_t b) {
+  TransformGrid t;
+  t.rows = b - a;
+  t.modes = NiceSize(t.rows);
+  t.grid_n = static_cast<std::size_t>(kOversampling * static_cast<double>(t.modes));
+  t.h = kTwoPi / static_cast<double>(t.grid_n);
+  t.tau = kPi * kSpread / (static_cast<double>(t.modes) * static_cast<double>(t.modes) * kOversampling *
+                           (kOversampling - 0.5));
+  t.half = static_cast<double>(t.modes / 2);
+  t.r_c = r0 + (static_cast<double>(a) + t.half) * dr;  // row of mode 0
+  t.r_a = r0 + static_cast<double>(a) * dr;
+  return t;
+}
+
+constexpr int kWidth = 2 * kSpread;
+
+// Per far node: its spreading weights e^{-(xi_l - x_j)^2/(4 tau)} at l = start + p,
+// p = 0 .. kWidth-1, its base strengths z_j Re c_j and z_j Im c_j (z_j = e^{i k_j r_c}
+// k_j^-1/2 sqrt(pi)), and k_j r_a (the terms it needs).
+struct SpreadNodes {
+  std::vector<double> weight;
+  std::vector<std::size_t> start;
+  std::vector<Complex> base_r, base_i;
+  std::vector<double> xa;
+};
+
+SpreadNodes MakeSpreadNodes(const Nodes& nd, const std::vector<std::size_t>& far, double dr, const TransformGrid& t) {
   const std::size_t nf = far.size();
-  constexpr int kWidth = 2 * kSpread;
-  // Spreading weights e^{-(xi_l - x_j)^2/(4 tau)} at l = l0_j + p, p = 1 - kSpread .. kSpread.
-  std::vector<double> weight(nf * kWidth);
-  std::vector<std::size_t> start(nf);
+  SpreadNodes s;
+  s.weight.resize(nf * kWidth);
+  s.start.resize(nf);
+  s.base_r.resize(nf);
+  s.base_i.resize(nf);
+  s.xa.resize(nf);
   std::vector<double> e3(kWidth);
   for (int p = 0; p < kWidth; ++p) {
-    const double s = (p + 1 - kSpread) * h;
-    e3[static_cast<std::size_t>(p)] = std::exp(-s * s / (4.0 * tau));
+    const double x = (p + 1 - kSpread) * t.h;
+    e3[static_cast<std::size_t>(p)] = std::exp(-x * x / (4.0 * t.tau));
   }
-  // Base strengths z_j = e^{i k_j r_c} k_j^-1/2 times Re c_j and Im c_j. With the grids
-  // g_r, g_i of the strengths Re c_j z_j k_j^-m and Im c_j z_j k_j^-m and their DFTs
-  // A_r, A_i (sum_g g_g w^{lg}, w = e^{2 pi i/N}), F_m^+ = A_r + i A_i and conj(F_m^-) =
-  // A_r - i A_i, so the term's
-  //   beta+ F_m^+ + conj(beta+) F_m^- = 2 Re(beta+ A_r) + 2 i Re(beta+ A_i),
-  // beta+ = e^{-i pi/4} beta_m, and 2 Re(beta+ A_l) is the DFT of beta+ g_g +
-  // conj(beta+ g_{-g}) (conj(A_l) = sum_g conj(g_{-g}) w^{lg}). So one DFT of
-  //   H_g = beta+ g_r,g + conj(beta+ g_r,-g) + i (beta+ g_i,g + conj(beta+ g_i,-g))
-  // gives the term at every row (two DFTs, of c and conj(c), before).
-  std::vector<Complex> base_r(nf), base_i(nf);
-  std::vector<double> xa(nf);  // k_j r_a: the terms each node needs
   for (std::size_t n = 0; n < nf; ++n) {
     const std::size_t j = far[n];
     double x = std::fmod(nd.k[j] * dr, kTwoPi);
     if (x < 0.0) x += kTwoPi;
-    auto l0 = static_cast<std::size_t>(x / h);
-    if (l0 >= grid_n) l0 = grid_n - 1;
-    const double delta = x - static_cast<double>(l0) * h;  // in [0, h)
-    const double e1 = std::exp(-delta * delta / (4.0 * tau)), e2 = std::exp(delta * h / (2.0 * tau));
+    auto l0 = static_cast<std::size_t>(x / t.h);
+    if (l0 >= t.grid_n) l0 = t.grid_n - 1;
+    const double delta = x - static_cast<double>(l0) * t.h;  // in [0, h)
+    const double e1 = std::exp(-delta * delta / (4.0 * t.tau)), e2 = std::exp(delta * t.h / (2.0 * t.tau));
     // p = 1 - kSpread .. kSpread: w = e1 e2^p e3(p); e2^p by powers from p = 0 both ways.
-    double* w = weight.data() + n * kWidth;
+    double* w = s.weight.data() + n * kWidth;
     double up = 1.0;
     for (int p = 0; p <= kSpread; ++p) {
       w[p + kSpread - 1] = e1 * up * e3[static_cast<std::size_t>(p + kSpread - 1)];
@@ -217,12 +229,90 @@ void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double 
       w[p + kSpread - 1] = e1 * down * e3[static_cast<std::size_t>(p + kSpread - 1)];
       down *= inv_e2;
     }
-    start[n] = (l0 + grid_n - (kSpread - 1)) % grid_n;
-    const Complex z = std::polar(nd.amp[j] * std::sqrt(kPi), nd.k[j] * r_c);  // k^-1/2 e^{ik r_c}
-    base_r[n] = nd.cr[j] * z;
-    base_i[n] = nd.ci[j] * z;
-    xa[n] = nd.k[j] * r_a;
+    s.start[n] = (l0 + t.grid_n - (kSpread - 1)) % t.grid_n;
+    const Complex z = std::polar(nd.amp[j] * std::sqrt(kPi), nd.k[j] * t.r_c);  // k^-1/2 e^{ik r_c}
+    s.base_r[n] = nd.cr[j] * z;
+    s.base_i[n] = nd.ci[j] * z;
+    s.xa[n] = nd.k[j] * t.r_a;
   }
+  return s;
+}
+
+// Term m's strengths base k_j^-m spread onto the grids g_r and g_i (zeroed first), the
+// nodes whose term m is below kTermFloor left out (m > 0). False if no node needs it.
+bool SpreadTerm(const SpreadNodes& s, int m, const std::vector<double>& inv_k_pow, const std::vector<double>& inv_x_pow,
+                std::vector<Complex>& grid_r, std::vector<Complex>& grid_i) {
+  const std::size_t grid_n = grid_r.size();
+  std::fill(grid_r.begin(), grid_r.end(), Complex(0.0, 0.0));
+  std::fill(grid_i.begin(), grid_i.end(), Complex(0.0, 0.0));
+  bool any = false;
+  const double am = kHankelA[m];
+  for (std::size_t n = 0; n < s.start.size(); ++n) {
+    if (m > 0 && am * inv_x_pow[n] < kTermFloor) continue;
+    any = true;
+    const Complex sa = s.base_r[n] * inv_k_pow[n], sb = s.base_i[n] * inv_k_pow[n];
+    const double* w = s.weight.data() + n * kWidth;
+    const std::size_t l0 = s.start[n];
+    if (l0 + kWidth <= grid_n) {
+      // (re, im) pairs as two-lane vectors: the same products and sums, element by
+      // element, as `ga[p] += w[p] * sa`, which the compiler left scalar.
+      double* ga = reinterpret_cast<double*>(grid_r.data() + l0);
+      double* gb = reinterpret_cast<double*>(grid_i.data() + l0);
+      const Pair va = {sa.real(), sa.imag()}, vb = {sb.real(), sb.imag()};
+      for (int p = 0; p < kWidth; ++p) {
+        const Pair wp = {w[p], w[p]};
+        StorePair(ga + 2 * p, LoadPair(ga + 2 * p) + wp * va);
+        StorePair(gb + 2 * p, LoadPair(gb + 2 * p) + wp * vb);
+      }
+    } else {
+      for (int p = 0; p < kWidth; ++p) {
+        const std::size_t l = (l0 + static_cast<std::size_t>(p)) % grid_n;
+        grid_r[l] += w[p] * sa;
+        grid_i[l] += w[p] * sb;
+      }
+    }
+  }
+  return any;
+}
+
+// H_g = cp g_r,g + conj(cp g_r,-g) + i (cp g_i,g + conj(cp g_i,-g)), cp = beta+ of the
+// term (file comment of TransformRows), its products written out (std::complex's
+// operator* checks each for NaN, which kept this loop as costly as the spreading).
+void CombineTerm(const Complex& cp, const std::vector<Complex>& grid_r, const std::vector<Complex>& grid_i,
+                 std::vector<Complex>& grid_h) {
+  const std::size_t grid_n = grid_r.size();
+  const double pr = cp.real(), pi = cp.imag();
+  auto mul = [&](const Complex& x, double& re, double& im) {
+    re = pr * x.real() - pi * x.imag();
+    im = pr * x.imag() + pi * x.real();
+  };
+  for (std::size_t g = 0; g < grid_n; ++g) {
+    const std::size_t mg = g == 0 ? 0 : grid_n - g;  // -g modulo N
+    double ar, ai, br, bi, cr, ci, dr, di;
+    mul(grid_r[g], ar, ai);
+    mul(grid_r[mg], br, bi);
+    mul(grid_i[g], cr, ci);
+    mul(grid_i[mg], dr, di);
+    const Complex hr(ar + br, ai + -bi), hi(cr + dr, ci + -di);  // cp g + conj(cp g_-)
+    grid_h[g] = Complex(hr.real() - hi.imag(), hr.imag() + hi.real());  // hr + i hi
+  }
+}
+
+/// out[i - a] += the expansion's sum over the nodes `far` (all with k r_a >= 12) at rows
+/// a <= i < b, by Gaussian gridding (file comment).
+///
+/// With the grids g_r, g_i of the strengths Re c_j z_j k_j^-m and Im c_j z_j k_j^-m and
+/// their DFTs A_r, A_i (sum_g g_g w^{lg}, w = e^{2 pi i/N}), F_m^+ = A_r + i A_i and
+/// conj(F_m^-) = A_r - i A_i, so the term's
+///   beta+ F_m^+ + conj(beta+) F_m^- = 2 Re(beta+ A_r) + 2 i Re(beta+ A_i),
+/// beta+ = e^{-i pi/4} beta_m, and 2 Re(beta+ A_l) is the DFT of beta+ g_g +
+/// conj(beta+ g_{-g}) (conj(A_l) = sum_g conj(g_{-g}) w^{lg}). So one DFT of H_g
+/// (CombineTerm) gives the term at every row (two DFTs, of c and conj(c), before).
+void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double r0, double dr, std::size_t a,
+                   std::size_t b, Complex* out) {
+  const TransformGrid t = MakeTransformGrid(r0, dr, a, b);
+  const std::size_t rows = t.rows, grid_n = t.grid_n, nf = far.size();
+  const SpreadNodes nodes = MakeSpreadNodes(nd, far, dr, t);
   std::vector<Complex> grid_r(grid_n), grid_i(grid_n), grid_h(grid_n);
   std::vector<Complex> sum_m(rows, Complex(0.0, 0.0));
   // r^-m for the rows, updated term by term.
@@ -230,8 +320,8 @@ void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double 
   for (std::size_t i = 0; i < rows; ++i) inv_r[i] = 1.0 / (r0 + static_cast<double>(a + i) * dr);
   std::vector<double> deconv(rows);
   for (std::size_t i = 0; i < rows; ++i) {
-    const double mode = static_cast<double>(i) - half;
-    deconv[i] = std::exp(mode * mode * tau) / (static_cast<double>(grid_n) * std::sqrt(tau / kPi));
+    const double mode = static_cast<double>(i) - t.half;
+    deconv[i] = std::exp(mode * mode * t.tau) / (static_cast<double>(grid_n) * std::sqrt(t.tau / kPi));
   }
   const Complex rot_p = std::polar(1.0, -0.25 * kPi);
   std::vector<double> inv_k_pow(nf, 1.0);  // k_j^-m
@@ -240,59 +330,13 @@ void TransformRows(const Nodes& nd, const std::vector<std::size_t>& far, double 
     if (m > 0)
       for (std::size_t n = 0; n < nf; ++n) {
         inv_k_pow[n] *= nd.inv_k[far[n]];
-        inv_x_pow[n] /= xa[n];
+        inv_x_pow[n] /= nodes.xa[n];
       }
-    std::fill(grid_r.begin(), grid_r.end(), Complex(0.0, 0.0));
-    std::fill(grid_i.begin(), grid_i.end(), Complex(0.0, 0.0));
-    bool any = false;
-    const double am = kHankelA[m];
-    for (std::size_t n = 0; n < nf; ++n) {
-      if (m > 0 && am * inv_x_pow[n] < kTermFloor) continue;
-      any = true;
-      const Complex sa = base_r[n] * inv_k_pow[n], sb = base_i[n] * inv_k_pow[n];
-      const double* w = weight.data() + n * kWidth;
-      const std::size_t l0 = start[n];
-      if (l0 + kWidth <= grid_n) {
-        // (re, im) pairs as two-lane vectors: the same products and sums, element by
-        // element, as `ga[p] += w[p] * sa`, which the compiler left scalar.
-        double* ga = reinterpret_cast<double*>(grid_r.data() + l0);
-        double* gb = reinterpret_cast<double*>(grid_i.data() + l0);
-        const Pair va = {sa.real(), sa.imag()}, vb = {sb.real(), sb.imag()};
-        for (int p = 0; p < kWidth; ++p) {
-          const Pair wp = {w[p], w[p]};
-          StorePair(ga + 2 * p, LoadPair(ga + 2 * p) + wp * va);
-          StorePair(gb + 2 * p, LoadPair(gb + 2 * p) + wp * vb);
-        }
-      } else {
-        for (int p = 0; p < kWidth; ++p) {
-          const std::size_t l = (l0 + static_cast<std::size_t>(p)) % grid_n;
-          grid_r[l] += w[p] * sa;
-          grid_i[l] += w[p] * sb;
-        }
-      }
-    }
-    if (!any) break;  // the terms' floors fall with m: no node needs a higher one
-    const Complex cp = rot_p * Beta(m);
-    // The products written out (std::complex's operator* checks each for NaN, which kept
-    // this loop as costly as the spreading); the same operations.
-    const double pr = cp.real(), pi = cp.imag();
-    auto mul = [&](const Complex& x, double& re, double& im) {
-      re = pr * x.real() - pi * x.imag();
-      im = pr * x.imag() + pi * x.real();
-    };
-    for (std::size_t g = 0; g < grid_n; ++g) {
-      const std::size_t mg = g == 0 ? 0 : grid_n - g;  // -g modulo N
-      double ar, ai, br, bi, cr, ci, dr, di;
-      mul(grid_r[g], ar, ai);
-      mul(grid_r[mg], br, bi);
-      mul(grid_i[g], cr, ci);
-      mul(grid_i[mg], dr, di);
-      const Complex hr(ar + br, ai + -bi), hi(cr + dr, ci + -di);  // cp g + conj(cp g_-)
-      grid_h[g] = Complex(hr.real() - hi.imag(), hr.imag() + hi.real());  // hr + i hi
-    }
+    if (!SpreadTerm(nodes, m, inv_k_pow, inv_x_pow, grid_r, grid_i)) break;  // the terms' floors fall with m
+    CombineTerm(rot_p * Beta(m), grid_r, grid_i, grid_h);
     fft::ComplexDft(grid_h.data(), grid_n, fft::Direction::kBackward);
     for (std::size_t i = 0; i < rows; ++i) {
-      const auto mode = static_cast<std::ptrdiff_t>(i) - static_cast<std::ptrdiff_t>(modes / 2);
+      const auto mode = static_cast<std::ptrdiff_t>(i) - static_cast<std::ptrdiff_t>(t.modes / 2);
       const std::size_t l = mode >= 0 ? static_cast<std::size_t>(mode) : grid_n - static_cast<std::size_t>(-mode);
       sum_m[i] += r_pow[i] * (grid_h[l] * deconv[i]);
       r_pow[i] *= inv_r[i];
