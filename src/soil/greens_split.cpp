@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "bessel.hpp"
+#include "principal_sqrt.hpp"
 
 namespace railvib::soil {
 namespace {
@@ -24,15 +25,8 @@ double FastK0(double x) {
 /// scaled hypot and branch handling cost as much as the rest of a pole's term. Other y:
 /// std::sqrt.
 Complex PrincipalSqrt(Complex z) {
-  const double x = z.real(), y = z.imag();
-  if (!(y >= 0.0)) return std::sqrt(z);
-  const double m = std::sqrt(x * x + y * y);
-  if (x >= 0.0) {
-    const double re = std::sqrt(0.5 * (m + x));
-    return {re, re > 0.0 ? 0.5 * y / re : 0.0};
-  }
-  const double im = std::sqrt(0.5 * (m - x));
-  return {0.5 * y / im, im};
+  if (!(z.imag() >= 0.0)) return std::sqrt(z);
+  return internal::PrincipalSqrtUpper(z.real(), z.imag());
 }
 
 }  // namespace

@@ -27,6 +27,7 @@
 
 #include "railvib/core/types.hpp"
 #include "railvib/soil/greens_function.hpp"
+#include "principal_sqrt.hpp"
 
 namespace railvib::soil::internal {
 
@@ -36,13 +37,7 @@ inline Complex RadiatingSqrt(double k, Complex kc2) {
   // no branch handling of std::sqrt): Re >= 0 and Im >= 0, +i|.| on the negative axis.
   const double x = k * k - kc2.real();
   const double y = -kc2.imag() > 0.0 ? -kc2.imag() : 0.0;
-  const double m = std::sqrt(x * x + y * y);
-  if (x >= 0.0) {
-    const double re = std::sqrt(0.5 * (m + x));
-    return {re, re > 0.0 ? 0.5 * y / re : 0.0};
-  }
-  const double im = std::sqrt(0.5 * (m - x));
-  return {0.5 * y / im, im};
+  return PrincipalSqrtUpper(x, y);
 }
 
 struct LayerMaterial {
