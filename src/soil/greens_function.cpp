@@ -540,6 +540,8 @@ struct GreensFunction::Impl {
     if (omega > 0.0) return omega;
     return kTwoPi * opt.omega_static_hz;
   }
+
+  struct MixedIntegral;  // GreensFunction::MixedRemainder's wavenumber integral (below)
 };
 
 namespace {
@@ -655,54 +657,91 @@ Complex GreensFunction::MixedRemainder(double kx, double y, double omega) const 
   return out;
 }
 
-void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, double omega,
-                                    std::span<Complex> out) const {
-  CheckOmega(omega);
-  RAILVIB_DEMAND(ys.size() == out.size() && !ys.empty() && ys.size() <= kMaxMixedDistances,
-                 "MixedRemainder: 1 .. kMaxMixedDistances distances, as many outputs");
-  for (double y : ys)
-    if (!(y > 0.0) || !std::isfinite(y)) CheckDistance(y);
-  std::fill(out.begin(), out.end(), Complex(0.0, 0.0));
-  if (omega == 0.0 && !layered()) return;  // Boussinesq: the split is all of g
-  const Impl& im = *impl_;
-  const auto f = im.MakeFrequency(im.EffectiveOmega(omega));
-  kx = std::abs(kx);
-  // Largest wavenumber at which the soil still carries a wave (the slowest material's
-  // Rayleigh wavenumber and the poles): beyond it the integrand decays like
-  // e^{-sqrt(k_x^2 - k_w^2) y}.
-  double k_w = f.layers.empty() ? f.max_kr_re : internal::kPoleSearchMargin * f.max_kr_re;
-  for (const GreensPole& p : f.sub.poles) k_w = std::max(k_w, p.wavenumber.real());
-  constexpr double kEvanescentExponent = 40.0;  // e^{-40} = 4e-18 of the static scale
-  // The distances whose integral is not negligible (`at[n]`: their index in ys).
-  std::array<double, kMaxMixedDistances> yv{};
-  std::array<std::size_t, kMaxMixedDistances> at{};
+// GreensFunction::MixedRemainder's integral, (1/pi) int_0^inf h(sqrt(k_x^2 + q^2)) cos(q y) dq,
+// at one k_x and up to kMaxMixedDistances distances, in its stages: the distances whose
+// integral is not negligible, the breakpoints and Q, the panels' widths, the adaptive
+// Gauss panels (with their phase tables and the layered kernel's round-off floor) and the
+// tail beyond Q.
+struct GreensFunction::Impl::MixedIntegral {
+  using Vals = std::array<Complex, kMaxMixedDistances>;
+  using Abs = std::array<double, kMaxMixedDistances>;
+  // A layered kernel carries round-off of about kLayeredRoundOff relative to |g| (the
+  // P/SV basis, layered_kernel.hpp), which the subtraction h = g - s keeps: a panel whose
+  // halves agree to that level of sum |w g| is converged as far as double precision allows.
+  // (A half-space's closed form has no such floor.)
+  static constexpr double kLayeredRoundOff = 1e-12;  // [-]
+  // cos(q y) at a plain panel's nodes q = a + w u_i as cos(a y) cos(w u_i y) - sin(a y)
+  // sin(w u_i y): one sincos per panel and distance and a table per rule and nominal
+  // width w (a segment's panels and their halves share their widths), not a cos per node
+  // and distance. A plain panel's nodes are a + w u_i with w its nominal width (b - a up to
+  // the last bit); the phase differs from cos(fl(q y))'s by round-off (~1e-16 q y).
+  // Mapped panels (at the branch points) take a cos per node.
+  struct PhaseTable {
+    const GaussRule* rule;
+    double w;
+    std::array<std::vector<double>, kMaxMixedDistances> c, s;  ///< cos, sin(w u_i y_n)
+  };
+
+  const Impl& im;
+  const Frequency& f;
+  double kx;                                           ///< |k_x|
+  std::array<double, kMaxMixedDistances> yv{};         ///< the distances that count
+  std::array<std::size_t, kMaxMixedDistances> at{};    ///< their index among the given ones
   std::size_t ny = 0;
-  for (std::size_t n = 0; n < ys.size(); ++n)
-    if (!(kx > k_w && std::sqrt(kx * kx - k_w * k_w) * ys[n] > kEvanescentExponent)) {
-      yv[ny] = ys[n];
-      at[ny++] = n;
-    }
-  if (ny == 0) return;
-  const double y_min = *std::min_element(yv.begin(), yv.begin() + ny);
-  const double y_max = *std::max_element(yv.begin(), yv.begin() + ny);
-  auto h_at = [&](double q) { return im.Remainder(std::sqrt(kx * kx + q * q), f); };
-  // Breakpoints: the half-space's branch points (square-root type in q too).
-  std::vector<std::pair<double, bool>> bp = {{0.0, false}};  // (q, singular)
-  for (double kc : {f.half_space.kp.real(), f.half_space.ks.real()})
-    if (kc > kx) bp.push_back({std::sqrt(kc * kc - kx * kx), true});
-  // Q: where h has decayed (h = O(k^-5) beyond a few k_S), and Q y >= 30 so that the
-  // integration-by-parts tail is asymptotic.
-  const double q_factor = f.layers.empty() ? kQMaxOverKs : kLayeredQMaxOverKs;
-  double q_max = std::max(q_factor * std::max(kx, f.max_ks_re), 30.0 / y_min);
-  if (!f.layers.empty()) {
-    double h_min = f.layers.front().thickness;
-    for (const auto& l : f.layers) h_min = std::min(h_min, l.thickness);
-    q_max = std::max(q_max, 10.0 / h_min);
+  double y_min = 0.0, y_max = 0.0;
+  double k_wave = 0.0;                                 ///< k_w: beyond it no wave (SelectDistances)
+  std::vector<std::pair<double, bool>> bp;             ///< breakpoints (q, singular)
+  double q_max = 0.0, tol = 0.0;
+  double wide_from = 0.0, wide_width = 0.0, narrow_width = 0.0;
+  bool layered_floor = false;
+  const internal::RemainderInterpolant* interp = nullptr;
+  std::size_t hint = 0;
+  std::vector<double> k_nodes, w_nodes;
+  std::vector<PhaseTable> tables;
+
+  MixedIntegral(const Impl& impl, const Frequency& freq, double k_x)
+      : im(impl), f(freq), kx(k_x), layered_floor(!freq.layers.empty()) {}
+
+  // The distances whose integral is not negligible; false if none.
+  bool SelectDistances(std::span<const double> ys) {
+    // Largest wavenumber at which the soil still carries a wave (the slowest material's
+    // Rayleigh wavenumber and the poles): beyond it the integrand decays like
+    // e^{-sqrt(k_x^2 - k_w^2) y}.
+    double k_w = f.layers.empty() ? f.max_kr_re : internal::kPoleSearchMargin * f.max_kr_re;
+    for (const GreensPole& p : f.sub.poles) k_w = std::max(k_w, p.wavenumber.real());
+    constexpr double kEvanescentExponent = 40.0;  // e^{-40} = 4e-18 of the static scale
+    for (std::size_t n = 0; n < ys.size(); ++n)
+      if (!(kx > k_w && std::sqrt(kx * kx - k_w * k_w) * ys[n] > kEvanescentExponent)) {
+        yv[ny] = ys[n];
+        at[ny++] = n;
+      }
+    if (ny == 0) return false;
+    y_min = *std::min_element(yv.begin(), yv.begin() + ny);
+    y_max = *std::max_element(yv.begin(), yv.begin() + ny);
+    k_wave = k_w;
+    interp = im.Interp(f);  // built on first use: only where an integral is needed
+    return true;
   }
-  q_max = std::max(q_max, bp.back().first * 1.5);
-  bp.push_back({q_max, false});
-  std::sort(bp.begin(), bp.end());
-  const double tol = im.opt.rel_tol * std::abs(f.sub.c_inf);
+  // Breakpoints: the half-space's branch points (square-root type in q too), and Q, where
+  // h has decayed (h = O(k^-5) beyond a few k_S) and Q y >= 30 so that the
+  // integration-by-parts tail is asymptotic.
+  void Breakpoints() {
+    bp = {{0.0, false}};
+    for (double kc : {f.half_space.kp.real(), f.half_space.ks.real()})
+      if (kc > kx) bp.push_back({std::sqrt(kc * kc - kx * kx), true});
+    const double q_factor = f.layers.empty() ? kQMaxOverKs : kLayeredQMaxOverKs;
+    q_max = std::max(q_factor * std::max(kx, f.max_ks_re), 30.0 / y_min);
+    if (!f.layers.empty()) {
+      double h_min = f.layers.front().thickness;
+      for (const auto& l : f.layers) h_min = std::min(h_min, l.thickness);
+      q_max = std::max(q_max, 10.0 / h_min);
+    }
+    q_max = std::max(q_max, bp.back().first * 1.5);
+    bp.push_back({q_max, false});
+    std::sort(bp.begin(), bp.end());
+    tol = im.opt.rel_tol * std::abs(f.sub.c_inf);
+  }
+
   // Wide panels where the integrand is smooth (the remainder is regular at the poles of
   // the split, and singular only at the half-space's P and S branch points):
   //  - beyond every wave's wavenumber (the moving constant load, k_x = omega/v > k_w)
@@ -715,60 +754,43 @@ void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, doubl
   // accurate; W is also held below the distance to the nearest singularity. Elsewhere
   // panels of pi/y. With several distances, the panels are the largest one's (finer
   // than the others need) and a panel is accepted when every distance's integral is.
-  double wide_from = q_max, wide_distance = 0.0;
-  if (bp.size() == 2 && kx > kSmoothMargin * k_w) {
-    wide_from = 0.0;
-    wide_distance = std::sqrt(kx * kx - k_w * k_w);
-  } else if (bp.size() > 2 && bp[bp.size() - 2].second && 2.0 * bp[bp.size() - 2].first < q_max) {
-    wide_distance = bp[bp.size() - 2].first;
-    wide_from = 2.0 * wide_distance;
-    bp.insert(bp.end() - 1, {wide_from, false});
+  void PanelWidths() {
+    wide_from = q_max;
+    double wide_distance = 0.0;
+    if (bp.size() == 2 && kx > kSmoothMargin * k_wave) {
+      wide_from = 0.0;
+      wide_distance = std::sqrt(kx * kx - k_wave * k_wave);
+    } else if (bp.size() > 2 && bp[bp.size() - 2].second && 2.0 * bp[bp.size() - 2].first < q_max) {
+      wide_distance = bp[bp.size() - 2].first;
+      wide_from = 2.0 * wide_distance;
+      bp.insert(bp.end() - 1, {wide_from, false});
+    }
+    wide_width = std::min(kWidePanelPhase / y_max, std::max(kPi / y_max, wide_distance));
+    // Narrow panels: half a period of cos(q y); a layered soil's (whose h costs the
+    // interpolant) up to a whole period where that stays below the interpolant's widest
+    // panel (its resolution of h's own structure).
+    narrow_width =
+        f.layers.empty() ? kPi / y_max
+                         : std::min(kTwoPi / y_max, std::max(kPi / y_max, kInterpWidthOverKs * f.max_ks_re));
   }
-  const double wide_width = std::min(kWidePanelPhase / y_max, std::max(kPi / y_max, wide_distance));
-  // Narrow panels: half a period of cos(q y); a layered soil's (whose h costs the
-  // interpolant) up to a whole period where that stays below the interpolant's widest
-  // panel (its resolution of h's own structure).
-  const double narrow_width =
-      f.layers.empty() ? kPi / y_max
-                       : std::min(kTwoPi / y_max, std::max(kPi / y_max, kInterpWidthOverKs * f.max_ks_re));
-  using Vals = std::array<Complex, kMaxMixedDistances>;
-  using Abs = std::array<double, kMaxMixedDistances>;
-  Vals sum{};
-  std::vector<double> k_nodes, w_nodes;
-  // Integrates h(sqrt(kx^2+q^2)) cos(q y) over a panel (nodes of Impl::PanelNodes in q).
-  // A layered kernel carries round-off of about kLayeredRoundOff relative to |g| (the
-  // P/SV basis, layered_kernel.hpp), which the subtraction h = g - s keeps: a panel whose
-  // halves agree to that level of sum |w g| is converged as far as double precision allows.
-  // (A half-space's closed form has no such floor.)
-  constexpr double kLayeredRoundOff = 1e-12;  // [-]
-  const bool layered_floor = !f.layers.empty();
-  auto nodes_of = [&](const Panel& p) {
-    k_nodes.clear();
-    w_nodes.clear();
-    Impl::PanelNodes(p, p.a >= wide_from ? im.gauss_wide : im.gauss, k_nodes, w_nodes);
-  };
+
   // h at k = sqrt(kx^2 + q^2), as Impl::Remainder (a layered soil's interpolant, its panel
   // found from the previous node's: the q nodes of a panel run in order).
-  const internal::RemainderInterpolant* interp = im.Interp(f);
-  std::size_t hint = 0;
-  auto h_of = [&](double q) {
+  Complex H(double q) {
     const double k = std::sqrt(kx * kx + q * q);
     if (interp && k <= interp->k_top()) return (*interp)(k, hint);
     return im.Kernel(k, f) - f.sub.AtK(k);
-  };
-  // cos(q y) at a plain panel's nodes q = a + w u_i as cos(a y) cos(w u_i y) - sin(a y)
-  // sin(w u_i y): one sincos per panel and distance and a table per rule and nominal
-  // width w (a segment's panels and their halves share their widths), not a cos per node
-  // and distance. A plain panel's nodes are a + w u_i with w its nominal width (b - a up to
-  // the last bit); the phase differs from cos(fl(q y))'s by round-off (~1e-16 q y).
-  // Mapped panels (at the branch points) take a cos per node.
-  struct PhaseTable {
-    const GaussRule* rule;
-    double w;
-    std::array<std::vector<double>, kMaxMixedDistances> c, s;  ///< cos, sin(w u_i y_n)
-  };
-  std::vector<PhaseTable> tables;
-  auto table_of = [&](const GaussRule& rule, double w) -> const PhaseTable& {
+  }
+  // h by Impl::Remainder itself (the tail's samples).
+  Complex HAt(double q) const { return im.Remainder(std::sqrt(kx * kx + q * q), f); }
+
+  void NodesOf(const Panel& p) {
+    k_nodes.clear();
+    w_nodes.clear();
+    Impl::PanelNodes(p, p.a >= wide_from ? im.gauss_wide : im.gauss, k_nodes, w_nodes);
+  }
+
+  const PhaseTable& TableOf(const GaussRule& rule, double w) {
     for (const PhaseTable& t : tables)
       if (t.rule == &rule && t.w == w) return t;
     PhaseTable t{&rule, w, {}, {}};
@@ -783,36 +805,38 @@ void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, doubl
     }
     tables.push_back(std::move(t));
     return tables.back();
-  };
+  }
+
   // Integrates h(sqrt(kx^2+q^2)) cos(q y) over a panel (nodes of Impl::PanelNodes in q; a
   // plain panel's at its nominal width w).
-  auto panel = [&](const Panel& p, double w) {
+  Vals PanelSum(const Panel& p, double w) {
     const GaussRule& rule = p.a >= wide_from ? im.gauss_wide : im.gauss;
     Vals v{};
     if (p.sing != 0) {
-      nodes_of(p);
+      NodesOf(p);
       for (std::size_t i = 0; i < k_nodes.size(); ++i) {
-        const Complex wh = w_nodes[i] * h_of(k_nodes[i]);
+        const Complex wh = w_nodes[i] * H(k_nodes[i]);
         for (std::size_t n = 0; n < ny; ++n) v[n] += wh * std::cos(k_nodes[i] * yv[n]);
       }
       return v;
     }
-    const PhaseTable& t = table_of(rule, w);
+    const PhaseTable& t = TableOf(rule, w);
     std::array<double, kMaxMixedDistances> ca{}, sa{};
     for (std::size_t n = 0; n < ny; ++n) {
       ca[n] = std::cos(p.a * yv[n]);
       sa[n] = std::sin(p.a * yv[n]);
     }
     for (std::size_t i = 0; i < rule.x.size(); ++i) {
-      const Complex wh = (w * rule.w[i]) * h_of(p.a + w * rule.x[i]);
+      const Complex wh = (w * rule.w[i]) * H(p.a + w * rule.x[i]);
       for (std::size_t n = 0; n < ny; ++n) v[n] += wh * (ca[n] * t.c[n][i] - sa[n] * t.s[n][i]);
     }
     return v;
-  };
+  }
+
   // sum |w g cos| over a panel's nodes: the round-off floor, needed only where a panel
   // misses the absolute tolerance (so computed then).
-  auto abs_g_of = [&](const Panel& p) {
-    nodes_of(p);
+  Abs AbsG(const Panel& p) {
+    NodesOf(p);
     Abs a{};
     for (std::size_t i = 0; i < k_nodes.size(); ++i) {
       double g_abs = 0.0;
@@ -820,18 +844,21 @@ void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, doubl
       for (std::size_t n = 0; n < ny; ++n) a[n] += w_nodes[i] * g_abs * std::abs(std::cos(k_nodes[i] * yv[n]));
     }
     return a;
-  };
+  }
+
   // The nominal widths of a panel's halves (Impl::Split: a mapped panel's plain part is
   // three quarters of it).
-  auto half_widths = [](const Panel& p, double w) -> std::pair<double, double> {
+  static std::pair<double, double> HalfWidths(const Panel& p, double w) {
     if (p.sing == 0) return {0.5 * w, 0.5 * w};
     return p.sing < 0 ? std::pair{0.25 * w, 0.75 * w} : std::pair{0.75 * w, 0.25 * w};
-  };
-  auto refine = [&](auto&& self, const Panel& p, double w, const Vals& whole, int depth) -> Vals {
+  }
+
+  // The panel's integral by bisection until its halves agree with `whole`.
+  Vals Refine(const Panel& p, double w, const Vals& whole, int depth) {
     const auto [l, r] = Impl::Split(p);
-    const auto [wl, wr] = half_widths(p, w);
-    const Vals a = panel(l, wl);
-    const Vals b = panel(r, wr);
+    const auto [wl, wr] = HalfWidths(p, w);
+    const Vals a = PanelSum(l, wl);
+    const Vals b = PanelSum(r, wr);
     Vals ab{};
     const double abs_tol = tol * (p.b - p.a) / q_max;
     bool converged = true;
@@ -840,7 +867,7 @@ void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, doubl
       converged = converged && std::norm(ab[n] - whole[n]) <= abs_tol * abs_tol;
     }
     if (!converged && layered_floor) {
-      const Abs abs_a = abs_g_of(l), abs_b = abs_g_of(r);
+      const Abs abs_a = AbsG(l), abs_b = AbsG(r);
       converged = true;
       for (std::size_t n = 0; n < ny; ++n) {
         const double err_tol = std::max(abs_tol, kLayeredRoundOff * (abs_a[n] + abs_b[n]));
@@ -848,34 +875,63 @@ void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, doubl
       }
     }
     if (converged || depth >= im.opt.max_bisections) return ab;
-    const Vals left = self(self, l, wl, a, depth + 1), right = self(self, r, wr, b, depth + 1);
+    const Vals left = Refine(l, wl, a, depth + 1), right = Refine(r, wr, b, depth + 1);
     for (std::size_t n = 0; n < ny; ++n) ab[n] = left[n] + right[n];
     return ab;
-  };
-  for (std::size_t i = 0; i + 1 < bp.size(); ++i) {
-    const double a = bp[i].first, b = bp[i + 1].first;
-    if (!(b > a)) continue;
-    const double max_width = a >= wide_from ? wide_width : narrow_width;
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a) / max_width)));
-    const double w = (b - a) / n;  // the panels' nominal width
-    for (int j = 0; j < n; ++j) {
-      Panel p{a + (b - a) * j / n, j == n - 1 ? b : a + (b - a) * (j + 1) / n, 0};
-      if (j == 0 && bp[i].second) p.sing = -1;
-      if (j == n - 1 && bp[i + 1].second) p.sing = +1;
-      const Vals v = refine(refine, p, w, panel(p, w), 0);
-      for (std::size_t m = 0; m < ny; ++m) sum[m] += v[m];
+  }
+
+  // The integral over [0, Q]: each segment between breakpoints in panels of its width.
+  Vals Integrate() {
+    Vals sum{};
+    for (std::size_t i = 0; i + 1 < bp.size(); ++i) {
+      const double a = bp[i].first, b = bp[i + 1].first;
+      if (!(b > a)) continue;
+      const double max_width = a >= wide_from ? wide_width : narrow_width;
+      const int n = std::max(1, static_cast<int>(std::ceil((b - a) / max_width)));
+      const double w = (b - a) / n;  // the panels' nominal width
+      for (int j = 0; j < n; ++j) {
+        Panel p{a + (b - a) * j / n, j == n - 1 ? b : a + (b - a) * (j + 1) / n, 0};
+        if (j == 0 && bp[i].second) p.sing = -1;
+        if (j == n - 1 && bp[i + 1].second) p.sing = +1;
+        const Vals v = Refine(p, w, PanelSum(p, w), 0);
+        for (std::size_t m = 0; m < ny; ++m) sum[m] += v[m];
+      }
+    }
+    return sum;
+  }
+
+  // Adds the tail beyond Q by two integrations by parts, -h(Q) sin(Qy)/y - h'(Q) cos(Qy)/y^2
+  // (h' by central difference; h = O(q^-5) makes the next term O(Q^-7)), and writes
+  // out[at[n]] = sum / pi.
+  void AddTailAndWrite(Vals& sum, std::span<Complex> out) const {
+    constexpr double kStep = 1e-4;
+    const Complex h_q = HAt(q_max);
+    const Complex dh = (HAt(q_max * (1.0 + kStep)) - HAt(q_max * (1.0 - kStep))) / (2.0 * kStep * q_max);
+    for (std::size_t n = 0; n < ny; ++n) {
+      const double y = yv[n];
+      sum[n] += -h_q * std::sin(q_max * y) / y - dh * std::cos(q_max * y) / (y * y);
+      out[at[n]] = sum[n] / kPi;
     }
   }
-  // Tail beyond Q by two integrations by parts: -h(Q) sin(Qy)/y - h'(Q) cos(Qy)/y^2
-  // (h' by central difference; h = O(q^-5) makes the next term O(Q^-7)).
-  constexpr double kStep = 1e-4;
-  const Complex h_q = h_at(q_max);
-  const Complex dh = (h_at(q_max * (1.0 + kStep)) - h_at(q_max * (1.0 - kStep))) / (2.0 * kStep * q_max);
-  for (std::size_t n = 0; n < ny; ++n) {
-    const double y = yv[n];
-    sum[n] += -h_q * std::sin(q_max * y) / y - dh * std::cos(q_max * y) / (y * y);
-    out[at[n]] = sum[n] / kPi;
-  }
+};
+
+void GreensFunction::MixedRemainder(double kx, std::span<const double> ys, double omega,
+                                    std::span<Complex> out) const {
+  CheckOmega(omega);
+  RAILVIB_DEMAND(ys.size() == out.size() && !ys.empty() && ys.size() <= kMaxMixedDistances,
+                 "MixedRemainder: 1 .. kMaxMixedDistances distances, as many outputs");
+  for (double y : ys)
+    if (!(y > 0.0) || !std::isfinite(y)) CheckDistance(y);
+  std::fill(out.begin(), out.end(), Complex(0.0, 0.0));
+  if (omega == 0.0 && !layered()) return;  // Boussinesq: the split is all of g
+  const Impl& im = *impl_;
+  const auto f = im.MakeFrequency(im.EffectiveOmega(omega));
+  Impl::MixedIntegral integral(im, f, std::abs(kx));
+  if (!integral.SelectDistances(ys)) return;
+  integral.Breakpoints();
+  integral.PanelWidths();
+  Impl::MixedIntegral::Vals sum = integral.Integrate();
+  integral.AddTailAndWrite(sum, out);
 }
 
 void GreensFunction::Evaluate(double omega, std::span<const double> r, std::span<Complex> out,
