@@ -1,11 +1,18 @@
 #include "railvib/study/tuning_confirmation.hpp"
 
+#include <algorithm>
+#include <array>
+#include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
 
 #include "railvib/comparison/verification.hpp"
 #include "railvib/io/toml_archive.hpp"
-#include "railvib/core/parallel.hpp"
 #include "railvib/core/units.hpp"
 #include "railvib/screening/receiver_levels.hpp"
 
@@ -17,6 +24,65 @@ std::vector<double> MeanOverSeeds(const std::vector<std::vector<double>>& x) {
   for (const auto& row : x)
     for (std::size_t i = 0; i < row.size(); ++i) m[i] += row[i] / static_cast<double>(x.size());
   return m;
+}
+
+}  // namespace
+
+namespace {
+
+// Stops a run from inside its progress callback.
+struct StopRun {};
+
+// Runs run(0, ..) and run(1, ..) on two threads while the calling thread reports the
+// pair's progress, the slower run's fraction, every kProgressInterval until both end.
+// So progress is called from the caller's thread only (the Python module's main thread,
+// which alone sees Ctrl-C), for as long as either run lasts; if it throws, both runs stop
+// at their next progress callback and the exception is rethrown here. A run's own
+// exception is rethrown after both have ended.
+template <class Run>
+void RunPair(const Run& run, const std::function<void(double)>& progress) {
+  constexpr auto kProgressInterval = std::chrono::milliseconds(50);
+  std::array<std::atomic<double>, 2> fraction{};
+  std::array<std::exception_ptr, 2> errors{};
+  std::atomic<bool> stop{false};
+  std::atomic<int> running{2};
+  std::mutex m;
+  std::condition_variable ended;
+  auto body = [&](int which) {
+    try {
+      run(which, [&, which](double f) {
+        if (stop.load()) throw StopRun{};
+        fraction[static_cast<std::size_t>(which)].store(f);
+      });
+    } catch (const StopRun&) {
+    } catch (...) {
+      errors[static_cast<std::size_t>(which)] = std::current_exception();
+    }
+    std::lock_guard lock(m);
+    --running;
+    ended.notify_all();
+  };
+  std::thread first(body, 0), second(body, 1);
+  std::exception_ptr reported;
+  {
+    std::unique_lock lock(m);
+    while (!ended.wait_for(lock, kProgressInterval, [&] { return running.load() == 0; })) {
+      if (!progress || reported) continue;
+      lock.unlock();
+      try {
+        progress(std::min(fraction[0].load(), fraction[1].load()));
+      } catch (...) {
+        reported = std::current_exception();
+        stop = true;
+      }
+      lock.lock();
+    }
+  }
+  first.join();
+  second.join();
+  if (reported) std::rethrow_exception(reported);
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
 }
 
 }  // namespace
@@ -41,17 +107,19 @@ Confirmation ConfirmInTimeDomain(const screening::Screening& screen, const optim
       const std::size_t pair = done++;
       if (progress) progress(pair, num_pairs, label, 0.0);
       std::vector<comparison::VerificationResult> runs(2);
-      ParallelFor(2, 2, [&](int which) {
-        comparison::VerificationCase vc;
-        vc.speed = speed;
-        vc.distances = setup.distances;
-        vc.excitation = setup.excitation;
-        vc.seed = setup.seeds[k];
-        if (which == 0 && progress)  // one progress for the pair
-          vc.train_track.progress = [&progress, &label, pair, num_pairs](double f) { progress(pair, num_pairs, label, f); };
-        runs[static_cast<std::size_t>(which)] =
-            comparison::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
-      });
+      RunPair(
+          [&](int which, const std::function<void(double)>& on_fraction) {
+            comparison::VerificationCase vc;
+            vc.speed = speed;
+            vc.distances = setup.distances;
+            vc.excitation = setup.excitation;
+            vc.seed = setup.seeds[k];
+            vc.train_track.progress = on_fraction;
+            runs[static_cast<std::size_t>(which)] =
+                comparison::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);
+          },
+          progress ? std::function<void(double)>([&](double f) { progress(pair, num_pairs, label, f); })
+                   : std::function<void(double)>());
       for (int which = 0; which < 2; ++which) {
         const auto& ver = runs[static_cast<std::size_t>(which)];
         const auto& v = which == 0 ? res.initial_vehicle : res.tuned_vehicle;

@@ -32,9 +32,12 @@ struct Confirmation {
 };
 
 /// Called before each (speed, seed) pair, number `pair` of `num_pairs` (from 0), with its
-/// label ("verify before and after, 150 km/h, seed 1 (1/3)") and fraction 0, then during
-/// it with the fraction of its time-domain run done. It may throw (e.g. Cancelled) to stop
-/// the runs. Empty: no progress.
+/// label ("verify before and after, 150 km/h, seed 1 (1/3)") and fraction 0, then every
+/// 50 ms while the pair's two time-domain runs last, with the slower run's fraction done.
+/// Always from the calling thread (the runs are on two others), so a caller that can only
+/// see an interrupt on its own thread (Python's main thread) sees it during the whole pair.
+/// It may throw (e.g. Cancelled) to stop the runs: they stop at their next progress step
+/// and the exception is rethrown. Empty: no progress.
 using ConfirmationProgress =
     std::function<void(std::size_t pair, std::size_t num_pairs, const std::string& label, double fraction)>;
 
