@@ -202,7 +202,7 @@ void LayOutRows(const SoilParams& soil, const GreensGridSpec& grid, GreensTable:
   d.samples.resize(total);
   // Phase rate: Re k_R of the slowest material (exact far-field rate for a half-space).
   for (std::size_t k = 0; k < nf; ++k) {
-    const double omega = 2.0 * std::numbers::pi * grid.freq_hz(k);
+    const double omega = grid.omega(k);
     const double kS = MakeComplexMaterial(slow, soil.damping_model, omega).ks.real();
     // The remainder has no Rayleigh wave (its body waves run at k_S and k_P): sampled as it is.
     d.phase_rate[k] = grid.part == GreensPart::kFull ? RayleighSlownessRatio(slow.poisson_ratio) * kS : 0.0;
@@ -243,7 +243,7 @@ void IntegrateRows(const GreensFunction& g, const GreensGridSpec& grid, const st
   ProgressCounter counter(progress, exact.size());
   ParallelFor(static_cast<int>(exact.size()), static_cast<int>(num_threads), [&](int e) {
     const std::size_t k = exact[static_cast<std::size_t>(e)];
-    const double omega = 2.0 * std::numbers::pi * grid.freq_hz(k);
+    const double omega = grid.omega(k);
     const std::span<Complex> out(d.samples.data() + d.offset[k], d.count[k]);
     if (omega == 0.0 && grid.part == GreensPart::kRemainder) {  // see greens_table.hpp
       std::fill(out.begin(), out.end(), Complex(0.0, 0.0));

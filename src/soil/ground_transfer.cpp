@@ -148,7 +148,7 @@ GroundTransfer::GroundTransfer(const SoilParams& soil, const TrackFootprint& tra
   im.splits.resize(num_freqs);
   im.wave_re.resize(num_freqs);
   for (std::size_t k = 0; k < num_freqs; ++k) {
-    im.splits[k] = g.Split(2.0 * kPi * df_hz * static_cast<double>(k));
+    im.splits[k] = g.Split(BinAngularFrequency(k, df_hz));  // as the table's rows (greens_table.hpp)
     double w = std::max(im.splits[k].a, im.splits[k].a_deep);
     for (const GreensPole& p : im.splits[k].poles) w = std::max(w, p.wavenumber.real());
     im.wave_re[k] = w;
@@ -258,7 +258,7 @@ void GroundTransfer::SectionRing(std::size_t k, double d, double kappa0, const T
 Complex GroundTransfer::Floquet(std::size_t k, double d, double kappa) const {
   const Impl& im = *impl_;
   im.CheckCall(k, d);
-  const double omega = 2.0 * kPi * im.df * static_cast<double>(k);
+  const double omega = BinAngularFrequency(k, im.df);
   const double y_near = d - 0.5 * im.track.track_gauge, y_far = d + 0.5 * im.track.track_gauge;
   // A layered soil's remainder at both seats from one pass over the q nodes (its kernel
   // is the cost); a half-space's seat by seat.

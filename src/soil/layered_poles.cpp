@@ -12,7 +12,14 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kStepPerWidth = 1.0 / 3; ///< grid step in peak widths [-]
 constexpr int kMaxGridPoints = 4000;      ///< grid size cap (very light damping) [-]
 constexpr int kMaxNewton = 40;            ///< Newton iterations per pole [-]
-constexpr double kNewtonTol = 1e-13;      ///< |dk| / |k| at convergence [-]
+/// |dk| / |k| at convergence [-]. Near a pole f = 1/g carries the kernel's round-off
+/// (about 1e-12 |g|, layered_kernel.hpp), so Newton's last steps jitter at about 1e-12 |k|:
+/// a test at that level (it was 1e-13) passes or fails by chance, and one frequency
+/// evaluated twice, one ulp apart (the Green's table's split and the ground transfer's),
+/// kept a pole in one split and lost it in the other. The split is exact for any k_p, so
+/// 1e-10 (the pole then within about 1e-12 |k|: Newton's rate with the central
+/// difference is about 1e-6 a step) costs nothing in accuracy.
+constexpr double kNewtonTol = 1e-10;
 constexpr double kMaxWander = 8.0;        ///< |k_p - start| in start widths [-]
 constexpr int kCirclePoints = 32;         ///< trapezoidal nodes of the residue integral [-]
 constexpr double kBranchClearance = 0.5;  ///< circle radius / distance to k_S,hs, at most [-]

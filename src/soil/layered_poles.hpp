@@ -16,7 +16,9 @@
 //   2. Near a pole 1/|g|^2 is a parabola in k, ((k - Re k_p)^2 + Im k_p^2)/|rho|^2: the
 //      parabola through the maximum and its neighbours gives the first estimate of k_p.
 //   3. Newton on f = 1/g in the complex plane (f analytic there, on the principal branch of
-//      every vertical wavenumber; layered_kernel.hpp), to |dk| <= 1e-13 |k|.
+//      every vertical wavenumber; layered_kernel.hpp), to |dk| <= 1e-10 |k| (100 times the
+//      kernel round-off's floor on the step, so the test is decided the same way at
+//      nearby frequencies and under round-off).
 //   4. The residue rho_p = (1/2 pi i) closed integral of g dk on a circle of radius
 //      |Im k_p|/2 around k_p (trapezoidal rule, spectrally accurate for an analytic g(k)(k - k_p)).
 // A pole is kept when Newton converges within a few peak widths of its start, below the

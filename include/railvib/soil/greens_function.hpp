@@ -90,8 +90,11 @@ namespace railvib::soil {
 /// instead of 2.6e-11 of the summed terms); 6 the remainder table at the given
 /// points_per_wavelength (12 per Rayleigh wavelength of the slowest material) instead of
 /// twice that (PPV changes by 2e-5, docs/ground-transfer.md); 7 the uniform-grid
-/// evaluation's plans on blocks of rows that double in distance (was 8 equal blocks).
-inline constexpr int kLayeredMethodVersion = 7;
+/// evaluation's plans on blocks of rows that double in distance (was 8 equal blocks); 8 the
+/// trapped poles' Newton test at 1e-10 instead of 1e-13 (layered_poles.cpp: at 1e-13 a pole
+/// could be lost at one evaluation of a frequency and kept at another, so that the table's
+/// remainder and the ground transfer's closed form disagreed by the whole pole there).
+inline constexpr int kLayeredMethodVersion = 8;
 
 /// Version of a half-space's table method, in the same cache keys (homogeneous soils):
 /// 1 (unversioned keys) the Hankel sums of the table summed directly; 2 those sums by

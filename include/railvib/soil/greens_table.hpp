@@ -45,6 +45,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <numbers>
 #include <span>
 #include <string>
 #include <vector>
@@ -56,6 +57,15 @@
 #include "railvib/soil/soil_params.hpp"
 
 namespace railvib::soil {
+
+/// The angular frequency of bin k of a grid of step df [rad/s]: 2 pi (k df). Every
+/// consumer of a bin's closed-form split computes it so (the Green's table's rows and the
+/// ground transfer's splits): the split's trapped poles come from a search that need not
+/// give the same set at two frequencies an ulp apart, and the table's remainder is
+/// consistent with the ground transfer's closed form only for the same set.
+inline double BinAngularFrequency(std::size_t k, double df) {
+  return 2.0 * std::numbers::pi * (static_cast<double>(k) * df);
+}
 
 /// Distance and frequency grid of a GreensTable.
 struct GreensGridSpec {
@@ -80,6 +90,7 @@ struct GreensGridSpec {
   double r_extra_m = 0.0;
 
   double freq_hz(std::size_t k) const { return static_cast<double>(k) * df_hz; }
+  double omega(std::size_t k) const { return BinAngularFrequency(k, df_hz); }  ///< [rad/s]
 };
 
 class GreensTableCache;

@@ -13,6 +13,7 @@
 
 #include "oracles/adaptive_quadrature.hpp"
 #include "railvib/soil/greens_function.hpp"
+#include "railvib/soil/greens_table.hpp"
 #include "railvib/soil/ground_transfer.hpp"
 #include "soil_test_util.hpp"
 
@@ -59,7 +60,7 @@ TEST_CASE("Layered poles: layers of the half-space's own material give its Rayle
           "[soil][layered][poles]") {
   // The homogeneous split has k_R and rho_R in closed form (Rayleigh's equation); the
   // layered search finds them from the stiffness-matrix kernel alone.
-  constexpr double kTol = 1e-8;  // [-] Newton to 1e-13, the residue's circle rule ~1e-10
+  constexpr double kTol = 1e-8;  // [-] Newton to 1e-10 (the pole within ~1e-12), the residue's circle rule ~1e-10
   const GreensFunction hom(test::Mevergnies()), lay(EqualLayers());
   for (double f : {1.0, 5.0, 20.0, 80.0}) {
     const GreensSplit a = hom.Split(kTwoPi * f), b = lay.Split(kTwoPi * f);
@@ -69,6 +70,58 @@ TEST_CASE("Layered poles: layers of the half-space's own material give its Rayle
     CHECK(std::abs(b.poles[0].wavenumber - a.poles[0].wavenumber) < kTol * std::abs(a.poles[0].wavenumber));
     CHECK(std::abs(b.poles[0].residue - a.poles[0].residue) < kTol * std::abs(a.poles[0].residue));
   }
+}
+
+TEST_CASE("Layered poles: a frequency one ulp away finds the same poles", "[soil][layered][poles]") {
+  // The split is exact for any pole set, but the Green's table's remainder and the ground
+  // transfer's closed form are consistent only for the same one. With Newton's test at the
+  // kernel's round-off (1e-13 |k|), the test site at 21.214 Hz (bin 297 of the 1/14 Hz grid
+  // of a 10 m screening) kept its fundamental mode at one omega and lost it one ulp away:
+  // that bin's transfer was 20 % off. Two GreensFunctions (no shared pole memo), every
+  // bin of that grid from 0.5 to 100 Hz.
+  constexpr double kDf = 1.0 / 14.0;           // [Hz] the screening's grid at 150 km/h, 10 m
+  constexpr double kPoleTol = 1e-9;            // [-] |dk_p| / |k_p|: both Newton runs to 1e-10
+  const GreensFunction a(test::SoftOverStiff()), b(test::SoftOverStiff());
+  std::size_t total = 0, differ = 0;
+  for (int k = 7; k <= 1400; ++k) {
+    const double w = BinAngularFrequency(static_cast<std::size_t>(k), kDf);
+    const GreensSplit sa = a.Split(w), sb = b.Split(std::nextafter(w, 2.0 * w));
+    total += sa.poles.size();
+    bool same = sa.poles.size() == sb.poles.size();
+    for (std::size_t i = 0; same && i < sa.poles.size(); ++i)
+      same = std::abs(sa.poles[i].wavenumber - sb.poles[i].wavenumber) <= kPoleTol * std::abs(sa.poles[i].wavenumber);
+    if (!same) {
+      ++differ;
+      UNSCOPED_INFO("f = " << k * kDf << " Hz: " << sa.poles.size() << " poles, one ulp up " << sb.poles.size());
+    }
+  }
+  CHECK(differ == 0);
+  CHECK(total >= 1394);  // the fundamental mode at least at every bin
+}
+
+TEST_CASE("Layered ground transfer: its splits are those of the Green's table's rows", "[soil][layered][transfer]") {
+  // Both take bin k's omega from BinAngularFrequency: the table (GreensGridSpec::omega) and
+  // the transfer's closed form (GroundTransfer::split) then search the same frequency.
+  constexpr double kDf = 1.0 / 14.0;  // [Hz]
+  constexpr std::size_t kBins = 400;  // to 28.5 Hz, past the 21.214 Hz bin of the test above
+  GroundTransferSettings settings;
+  settings.max_receiver_distance_m = 20.0;
+  const GroundTransfer transfer(test::SoftOverStiff(), TrackFootprint{0.6, 1.435}, kDf, kBins, settings);
+  const GreensFunction table_side(test::SoftOverStiff());
+  GreensGridSpec grid;
+  grid.df_hz = kDf;
+  std::size_t mismatches = 0;
+  for (std::size_t k = 1; k < kBins; ++k) {
+    const GreensSplit a = transfer.split(k), b = table_side.Split(grid.omega(k));
+    bool same = a.poles.size() == b.poles.size() && a.c_inf == b.c_inf && a.c2 == b.c2;
+    for (std::size_t i = 0; same && i < a.poles.size(); ++i)
+      same = a.poles[i].wavenumber == b.poles[i].wavenumber && a.poles[i].residue == b.poles[i].residue;
+    if (!same) {
+      ++mismatches;
+      UNSCOPED_INFO("bin " << k << " (" << grid.freq_hz(k) << " Hz): the splits differ");
+    }
+  }
+  CHECK(mismatches == 0);
 }
 
 TEST_CASE("Layered poles: the remainder is regular at every trapped pole", "[soil][layered][poles]") {
