@@ -3,16 +3,13 @@
 
 #include <array>
 #include <cmath>
-#include <utility>
 
 namespace railvib::soil::internal {
 namespace {
 
 // The algebra in plain (re, im) pairs: std::complex's operator* checks every product for
 // NaN (a call to __muldc3 behind a branch) and Eigen's fixed-size complex matrices add
-// row swaps and temporaries; with them the kernel's 4x4 and 2x2 solves cost about twice
-// as much. The operations and their order are those of the Eigen version before
-// (Kausel & Roesset's condensation, the same pivots): the values agree to round-off.
+// row swaps and temporaries; with them the kernel's 2x2 solves cost about twice as much.
 struct Cx {
   double re, im;
 };
@@ -64,48 +61,18 @@ inline Cx ExpNeg(Cx z, double h) {
   return {mag * std::cos(ph), mag * std::sin(ph)};
 }
 
-/// X = B A^{-1} for N x N matrices, by Gaussian elimination with partial pivoting on
-/// A^T X^T = B^T (pivots chosen by |.|^2, rows scaled by the pivot's reciprocal: no
-/// library complex division or hypot).
-template <int N>
-Mat<N> TimesInverse(const Mat<N>& b, const Mat<N>& a) {
-  Mat<N> m, x;  // m = a^T, x = b^T
-  for (int r = 0; r < N; ++r)
-    for (int c = 0; c < N; ++c) {
-      m[r][c] = a[c][r];
-      x[r][c] = b[c][r];
-    }
-  for (int c = 0; c < N; ++c) {
-    int p = c;
-    double best = Norm(m[c][c]);
-    for (int r = c + 1; r < N; ++r)
-      if (const double v = Norm(m[r][c]); v > best) {
-        best = v;
-        p = r;
-      }
-    if (p != c) {
-      std::swap(m[p], m[c]);
-      std::swap(x[p], x[c]);
-    }
-    const Cx inv{m[c][c].re / best, -m[c][c].im / best};
-    for (int r = c + 1; r < N; ++r) {
-      const Cx f = m[r][c] * inv;
-      for (int j = c + 1; j < N; ++j) m[r][j] = m[r][j] - f * m[c][j];
-      for (int j = 0; j < N; ++j) x[r][j] = x[r][j] - f * x[c][j];
-    }
+/// X = B A^{-1} for 2 x 2 matrices in closed form: B adj(A) / det A (a pivoted
+/// elimination costs twice as much; for a 2 x 2 both carry the same cancellation in det A,
+/// the P/SV basis degeneracy of layered_kernel.hpp).
+Mat<2> TimesInverse(const Mat<2>& b, const Mat<2>& a) {
+  const Cx det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+  const Cx inv = Reciprocal(det);
+  Mat<2> x;
+  for (int r = 0; r < 2; ++r) {
+    x[r][0] = (b[r][0] * a[1][1] - b[r][1] * a[1][0]) * inv;
+    x[r][1] = (b[r][1] * a[0][0] - b[r][0] * a[0][1]) * inv;
   }
-  for (int c = N - 1; c >= 0; --c) {
-    const Cx inv = Reciprocal(m[c][c]);
-    for (int j = 0; j < N; ++j) {
-      Cx v = x[c][j];
-      for (int q = c + 1; q < N; ++q) v = v - m[c][q] * x[q][j];
-      x[c][j] = v * inv;
-    }
-  }
-  Mat<N> out;
-  for (int r = 0; r < N; ++r)
-    for (int c = 0; c < N; ++c) out[r][c] = x[c][r];
-  return out;
+  return x;
 }
 
 template <class K>
@@ -118,7 +85,7 @@ Complex Flexibility(K k, const std::vector<LayerMaterial>& layers, const Complex
                        {-w.nu_p, -w.ik}}};   // u_z
     const Mat<2> t = {{{2.0 * (w.ik * w.mu * w.nu_p), -(w.mu * w.two_k2_ks2)},  // sigma_xz
                        {w.mu * w.two_k2_ks2, 2.0 * (w.ik * w.mu * w.nu_s)}}};   // sigma_zz
-    const Mat<2> dt = TimesInverse<2>(t, d);  // K = -T D^{-1}
+    const Mat<2> dt = TimesInverse(t, d);  // K = -T D^{-1}
     for (int r = 0; r < 2; ++r)
       for (int c = 0; c < 2; ++c) s[r][c] = -dt[r][c];
   }
@@ -126,33 +93,42 @@ Complex Flexibility(K k, const std::vector<LayerMaterial>& layers, const Complex
     const Waves w = MakeWaves(k, it->m);
     const Cx ep = ExpNeg(w.nu_p, it->thickness);
     const Cx es = ExpNeg(w.nu_s, it->thickness);
-    // Columns: P down, S down, P up, S up. Rows: u_x(0), u_z(0), u_x(h), u_z(h).
-    const Cx ik_ep = w.ik * ep, ik_es = w.ik * es, nus_es = w.nu_s * es, nup_ep = w.nu_p * ep;
-    const Mat<4> d = {{{-w.ik, w.nu_s, -ik_ep, -nus_es},
-                       {-w.nu_p, -w.ik, nup_ep, -ik_es},
-                       {-ik_ep, nus_es, -w.ik, -w.nu_s},
-                       {-nup_ep, -ik_es, w.nu_p, -w.ik}}};
+    // The layer's waves in 2 x 2 blocks (columns P, S; E = diag(e_P, e_S)): displacements
+    // u(0) = P a_d + Q E a_u, u(h) = P E a_d + Q a_u, nodal forces f(0) = A a_d + B E a_u,
+    // f(h) = -A E a_d - B a_u (down-going amplitudes a_d referred to the top, up-going a_u
+    // to the bottom; the file comment's waves).
+    const Mat<2> pm = {{{-w.ik, w.nu_s}, {-w.nu_p, -w.ik}}};
+    const Mat<2> qm = {{{-w.ik, -w.nu_s}, {w.nu_p, -w.ik}}};
     const Cx txz_pd = 2.0 * (w.ik * w.mu * w.nu_p), tzz_p = w.mu * w.two_k2_ks2;
     const Cx txz_s = -(w.mu * w.two_k2_ks2), tzz_sd = 2.0 * (w.ik * w.mu * w.nu_s);
-    // Rows: -t_xz(0), -t_zz(0), +t_xz(h), +t_zz(h); up-going waves flip sigma_xz (P) and
-    // sigma_zz (S).
-    const Cx txz_pd_ep = txz_pd * ep, txz_s_es = txz_s * es, tzz_p_ep = tzz_p * ep, tzz_sd_es = tzz_sd * es;
-    const Mat<4> t = {{{-txz_pd, -txz_s, txz_pd_ep, -txz_s_es},
-                       {-tzz_p, -tzz_sd, -tzz_p_ep, tzz_sd_es},
-                       {txz_pd_ep, txz_s_es, -txz_pd, txz_s},
-                       {tzz_p_ep, tzz_sd_es, tzz_p, -tzz_sd}}};
-    const Mat<4> kl = TimesInverse<4>(t, d);  // K = T D^{-1}
-    // Condense the bottom node (no external load): S <- K_tt - K_tb (K_bb + S)^{-1} K_bt.
-    // K_tb (K_bb + S)^{-1} by TimesInverse, then times K_bt.
-    Mat<2> kbb, ktb;
+    const Mat<2> am = {{{-txz_pd, -txz_s}, {-tzz_p, -tzz_sd}}};
+    const Mat<2> bm = {{{txz_pd, -txz_s}, {-tzz_p, tzz_sd}}};
+    // The bottom node carries no external load: f(h) + S u(h) = 0, i.e.
+    // (S P - A) E a_d + (S Q - B) a_u = 0, so a_u = R a_d with R = (B - S Q)^{-1} (S P - A) E.
+    // Then S <- (A + B E R)(P + Q E R)^{-1}: Kausel & Roesset's condensation of the bottom
+    // node, S <- K_tt - K_tb (K_bb + S)^{-1} K_bt with K = T D^{-1}, without the 4 x 4 solve.
+    Mat<2> lhs, rhs;  // B - S Q and (S P - A) E
     for (int r = 0; r < 2; ++r)
       for (int c = 0; c < 2; ++c) {
-        kbb[r][c] = kl[2 + r][2 + c] + s[r][c];
-        ktb[r][c] = kl[r][2 + c];
+        lhs[r][c] = bm[r][c] - (s[r][0] * qm[0][c] + s[r][1] * qm[1][c]);
+        const Cx e = c == 0 ? ep : es;
+        rhs[r][c] = ((s[r][0] * pm[0][c] + s[r][1] * pm[1][c]) - am[r][c]) * e;
       }
-    const Mat<2> x = TimesInverse<2>(ktb, kbb);
+    // R = lhs^{-1} rhs (closed form), then E R (rows scaled).
+    const Cx det = lhs[0][0] * lhs[1][1] - lhs[0][1] * lhs[1][0];
+    const Cx inv = Reciprocal(det);
+    Mat<2> er;
+    for (int c = 0; c < 2; ++c) {
+      er[0][c] = ep * ((lhs[1][1] * rhs[0][c] - lhs[0][1] * rhs[1][c]) * inv);
+      er[1][c] = es * ((lhs[0][0] * rhs[1][c] - lhs[1][0] * rhs[0][c]) * inv);
+    }
+    Mat<2> num, den;  // A + B E R and P + Q E R
     for (int r = 0; r < 2; ++r)
-      for (int c = 0; c < 2; ++c) s[r][c] = kl[r][c] - (x[r][0] * kl[2][c] + x[r][1] * kl[3][c]);
+      for (int c = 0; c < 2; ++c) {
+        num[r][c] = am[r][c] + (bm[r][0] * er[0][c] + bm[r][1] * er[1][c]);
+        den[r][c] = pm[r][c] + (qm[r][0] * er[0][c] + qm[r][1] * er[1][c]);
+      }
+    s = TimesInverse(num, den);
   }
   // (S^{-1})_zz = S_xx / det S.
   const Cx det = s[0][0] * s[1][1] - s[0][1] * s[1][0];

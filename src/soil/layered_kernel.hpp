@@ -13,14 +13,21 @@
 // e^{-nu h} appear (numerically stable for any k h). A layer's 4x4 stiffness is
 // K = T D^{-1} with D the nodal displacements and T the nodal forces (-t at the top,
 // +t at the bottom) of the four waves; the half-space has K = -T D^{-1} of the two
-// down-going waves. Nodes are condensed from the bottom up; the surface flexibility
-// for a unit downward traction is (S_0^{-1})_zz.
+// down-going waves. Nodes are condensed from the bottom up, S <- K_tt - K_tb (K_bb + S)^{-1}
+// K_bt, which is computed without forming K (layered method 9): with S the stiffness below
+// a layer, the bottom node's balance gives the up-going amplitudes a_u = R a_d,
+// R = (B - S Q)^{-1} (S P - A) E, and then S <- (A + B E R)(P + Q E R)^{-1}, in 2x2 blocks
+// (P, Q the down- and up-going waves' displacements, A, B their nodal forces, E =
+// diag(e^{-nu_P h}, e^{-nu_S h})): three 2x2 solves a layer instead of a 4x4 and a 2x2,
+// 3.7 times faster. The surface flexibility for a unit downward traction is (S_0^{-1})_zz.
 //
 // The 2-D plane-strain kernel equals the axisymmetric one of the Hankel representation
 // (rotational symmetry of the 3-D Fourier transform), so it is the g(k) of G(r).
 //
 // Limit: the P and S waves of a material become nearly parallel when k >> |k_S|
-// (omega -> 0), which costs about 2 log10(k/|k_S|) digits; at k/|k_S| = 1e3 about 6.
+// (omega -> 0), which costs about 2 log10(k/|k_S|) digits; at k/|k_S| = 1e3 about 6. The
+// two condensations agree to 1e-15 of |g| (1 + (k/|k_S|)^2) above 10 Hz and to 1e-10 (one
+// layer) and 2e-9 (two layers) at 0.03 Hz.
 #pragma once
 
 #include <vector>

@@ -93,8 +93,10 @@ namespace railvib::soil {
 /// evaluation's plans on blocks of rows that double in distance (was 8 equal blocks); 8 the
 /// trapped poles' Newton test at 1e-10 instead of 1e-13 (layered_poles.cpp: at 1e-13 a pole
 /// could be lost at one evaluation of a frequency and kept at another, so that the table's
-/// remainder and the ground transfer's closed form disagreed by the whole pole there).
-inline constexpr int kLayeredMethodVersion = 8;
+/// remainder and the ground transfer's closed form disagreed by the whole pole there); 9 the
+/// kernel's condensation in 2x2 blocks without the 4x4 solve (layered_kernel.hpp; PPV
+/// within 1e-9).
+inline constexpr int kLayeredMethodVersion = 9;
 
 /// Version of a half-space's table method, in the same cache keys (homogeneous soils):
 /// 1 (unversioned keys) the Hankel sums of the table summed directly; 2 those sums by
