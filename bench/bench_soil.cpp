@@ -35,10 +35,10 @@ SoilParams Mevergnies() {
 
 GreensGridSpec ScreeningGrid() {
   GreensGridSpec g;
-  g.df_hz = 0.05;
+  g.df = 0.05;
   g.num_freqs = 2001;  // 0 .. 100 Hz
-  g.r_min_m = 0.5;
-  g.r_max_m = 150.0;
+  g.r_min = 0.5;
+  g.r_max = 150.0;
   return g;
 }
 

@@ -56,7 +56,7 @@ void BM_Tune(benchmark::State& state) {
     const auto res = opt::TuneSuspension(screen, track, vehicle, Setup());
     evaluations = res.num_objective_evaluations;
     iterations = res.optimiser.num_iterations;
-    change_db = res.significance.mean_db;
+    change_db = res.significance.mean;
     ok = res.converged && res.constraints_met;
     benchmark::DoNotOptimize(res.optimiser.final_cost);
   }

@@ -29,7 +29,7 @@ void RunVerification(benchmark::State& state, const char* vehicle_name, double s
     const auto v = comparison::RunVerification(screen, vehicle, c);
     benchmark::DoNotOptimize(v.receivers.front().ppv_ratio);
     steps = static_cast<double>(v.run.num_steps);
-    td_seconds = v.run.wall_time_s;
+    td_seconds = v.run.wall_time;
   }
   state.counters["steps"] = steps;
   state.counters["time_domain_s"] = td_seconds;

@@ -64,7 +64,7 @@ py::list Modes(py::handle vehicle_arg, py::handle site_arg) {
   for (const auto& m : modes) {
     py::dict d;
     d["label"] = screening::ModeLabelName(m.label);
-    d["f0_hz"] = m.f0_hz;
+    d["f0_hz"] = m.f0;
     d["damping_ratio"] = m.damping_ratio;
     d["overdamped"] = m.overdamped;
     d["kind"] = screening::ModeKindName(m.kind);
@@ -89,7 +89,7 @@ py::dict Receptance(py::handle vehicle_arg, py::handle site_arg, py::handle f) {
     c = screening::ComputeReceptanceCurves(*fb.coupled, *fb.track, fb.track->centre(), freqs);
   }
   py::dict d;
-  d["freq_hz"] = Array(c.freq_hz);
+  d["freq_hz"] = Array(c.freq);
   d["wheel_m_per_N"] = Array(c.wheel);
   d["car_body_m_per_N"] = Array(c.car_body);
   d["bogie_m_per_N"] = Array(c.bogie);
@@ -157,10 +157,10 @@ py::dict Greens(py::handle site_arg, py::handle r_arg, py::handle f, bool impuls
   d["freq_hz"] = Array(freqs);
   d["g_m_per_N"] = gm;
   if (time) {
-    d["time_s"] = Array(resp.time_s);
-    d["dt_s"] = resp.time_s[1] - resp.time_s[0];
-    if (impulse) d["impulse_m_per_N_s"] = Array(Mat(resp.impulse_m_per_N_s.transpose()));
-    if (step) d["step_m_per_N"] = Array(Mat(resp.step_m_per_N.transpose()));
+    d["time_s"] = Array(resp.time);
+    d["dt_s"] = resp.time[1] - resp.time[0];
+    if (impulse) d["impulse_m_per_N_s"] = Array(Mat(resp.impulse.transpose()));
+    if (step) d["step_m_per_N"] = Array(Mat(resp.step.transpose()));
   }
   return d;
 }

@@ -180,7 +180,7 @@ py::dict CostDict(const screening::CostEstimate& e) {
   d["num_bins"] = e.num_bins;
   d["num_lines"] = e.num_lines;
   d["num_receivers"] = e.num_receivers;
-  d["cache_bytes"] = e.cache_bytes;
+  d["cache_bytes"] = e.cache_memory;
   d["seconds"] = e.seconds;
   return d;
 }
@@ -253,13 +253,13 @@ std::uint64_t CheckRunArguments(py::handle seed_arg, int realisations, double ma
 
 // A case whose caches are estimated beyond max_memory_gb is refused; the estimate goes into the report.
 void CheckCost(const screening::CostEstimate& cost, double max_memory_gb, ScreenResult& out) {
-  if (cost.cache_bytes > max_memory_gb * 1e9)
-    throw ConfigError("estimate: up to " + GeneralNumber(cost.cache_bytes / 1e9) + " GB of memory for the caches of this case (" +
+  if (cost.cache_memory > max_memory_gb * 1e9)
+    throw ConfigError("estimate: up to " + GeneralNumber(cost.cache_memory / 1e9) + " GB of memory for the caches of this case (" +
                       std::to_string(cost.num_receivers) + " receivers, " + std::to_string(cost.num_bins) +
                       " frequency bins x " + std::to_string(cost.num_lines) + " wavenumber lines), beyond the limit of " +
                       GeneralNumber(max_memory_gb) + " GB (max_memory_gb): use fewer receivers or raise max_memory_gb");
-  out.report.estimated_memory_bytes = cost.cache_bytes;
-  out.report.estimated_cpu_seconds = cost.seconds;
+  out.report.estimated_memory = cost.cache_memory;
+  out.report.estimated_cpu_time = cost.seconds;
 }
 
 std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::handle speed, py::handle distances,
@@ -300,7 +300,7 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
   // Screening with max_freq_hz below 80 Hz runs, and only its band-max cannot be read).
   if (!bands.is_none()) {
     out->report.band_range = BandRangeArg("bands", bands);
-    screening::Validate(out->report.band_range, s.screen->settings().max_freq_hz);
+    screening::Validate(out->report.band_range, s.screen->settings().max_freq);
   }
   out->screening = self;
   out->screen = s.screen.get();
@@ -373,7 +373,7 @@ void BindSettings(py::module_& m) {
       m, "GroundTransferSettings",
       "Numerical controls of the ground transfer's remainder sum (soil/ground_transfer.hpp).");
   KwargsInit<GroundTransferSettings>(g, "Defaults, then the given fields (keyword arguments).");
-  g.def_readwrite("remainder_reach_m", &GroundTransferSettings::remainder_reach_m,
+  g.def_readwrite("remainder_reach_m", &GroundTransferSettings::remainder_reach,
                   "R_0, smallest reach of the remainder G_h [m] > 0")
       .def_readwrite("remainder_reach_wavelengths", &GroundTransferSettings::remainder_reach_wavelengths,
                      "reach of G_h in shear wavelengths [-] >= 0")
@@ -393,10 +393,10 @@ void BindSettings(py::module_& m) {
       "Numerical settings of the screening (screening/screening.hpp; the defaults suit 1-100 Hz studies and are "
       "those of `railvib screen`).");
   KwargsInit<ScreeningSettings>(s, "Defaults, then the given fields (keyword arguments).");
-  s.def_readwrite("max_freq_hz", &ScreeningSettings::max_freq_hz, "highest frequency of the ground response [Hz]")
-      .def_readwrite("sample_rate_hz", &ScreeningSettings::sample_rate_hz,
+  s.def_readwrite("max_freq_hz", &ScreeningSettings::max_freq, "highest frequency of the ground response [Hz]")
+      .def_readwrite("sample_rate_hz", &ScreeningSettings::sample_rate,
                      "sampling rate of the time histories [Hz] (> 2 max_freq_hz)")
-      .def_readwrite("record_lead_m", &ScreeningSettings::record_lead_m,
+      .def_readwrite("record_lead_m", &ScreeningSettings::record_lead,
                      "the record starts when the nose is this far before x = 0, or record_lead_per_distance times "
                      "the farthest receiver's distance if larger, and ends as long after the tail has passed [m]")
       .def_readwrite("record_lead_per_distance", &ScreeningSettings::record_lead_per_distance, "[-]")
@@ -414,10 +414,10 @@ void BindSettings(py::module_& m) {
 
 py::dict Passage(const screening::PassageFrequencies& p) {
   py::dict d;
-  d["axle"] = p.axle_hz;
-  d["bogie"] = p.bogie_hz;
-  d["carriage"] = p.carriage_hz;
-  d["sleeper"] = p.sleeper_hz;
+  d["axle"] = p.axle;
+  d["bogie"] = p.bogie;
+  d["carriage"] = p.carriage;
+  d["sleeper"] = p.sleeper;
   return d;
 }
 
@@ -504,7 +504,7 @@ void BindResultCase(ScreenResultClass& r) {
             return Array(t);
           },
           "t_i = t0 + i dt [s], the samples of velocity_m_per_s")
-      .def_property_readonly("freq_hz", [](const ScreenResult& s) { return Array(s.outcome.result.freq_hz); },
+      .def_property_readonly("freq_hz", [](const ScreenResult& s) { return Array(s.outcome.result.freq); },
                              "f_k = k df [Hz], k = 0 .. K (K: highest bin <= max_freq_hz)")
       .def_property_readonly(
           "distances_m", [](const ScreenResult& s) { return PerReceiver(s, [&](std::size_t i) { return s.outcome.result.receivers[i].distance; }); },
@@ -542,7 +542,7 @@ void BindResultRecords(ScreenResultClass& r) {
           "band_nominal_hz",
           [](const ScreenResult& s) {
             std::vector<double> v;
-            for (const auto& b : s.outcome.result.bands) v.push_back(b.nominal_hz);
+            for (const auto& b : s.outcome.result.bands) v.push_back(b.nominal);
             return Array(v);
           },
           "nominal one-third octave band centres [Hz] (IEC 61260-1 labels)")
@@ -550,7 +550,7 @@ void BindResultRecords(ScreenResultClass& r) {
           "band_center_hz",
           [](const ScreenResult& s) {
             std::vector<double> v;
-            for (const auto& b : s.outcome.result.bands) v.push_back(b.center_hz);
+            for (const auto& b : s.outcome.result.bands) v.push_back(b.center);
             return Array(v);
           },
           "exact mid-band frequencies f_m = 1000 10^(x/10) [Hz]")
@@ -558,7 +558,7 @@ void BindResultRecords(ScreenResultClass& r) {
           "band_lower_hz",
           [](const ScreenResult& s) {
             std::vector<double> v;
-            for (const auto& b : s.outcome.result.bands) v.push_back(b.lower_hz);
+            for (const auto& b : s.outcome.result.bands) v.push_back(b.lower);
             return Array(v);
           },
           "lower band edges [Hz]")
@@ -566,7 +566,7 @@ void BindResultRecords(ScreenResultClass& r) {
           "band_upper_hz",
           [](const ScreenResult& s) {
             std::vector<double> v;
-            for (const auto& b : s.outcome.result.bands) v.push_back(b.upper_hz);
+            for (const auto& b : s.outcome.result.bands) v.push_back(b.upper);
             return Array(v);
           },
           "upper band edges [Hz]")
@@ -580,7 +580,7 @@ void BindResultRecords(ScreenResultClass& r) {
           "nominal labels, e.g. '6.3', '31.5'")
       .def_property_readonly(
           "band_range_hz",
-          [](const ScreenResult& s) { return py::make_tuple(s.report.band_range.lowest_hz, s.report.band_range.highest_hz); },
+          [](const ScreenResult& s) { return py::make_tuple(s.report.band_range.lowest, s.report.band_range.highest); },
           "(lowest, highest) nominal one-third octave centres [Hz] of the band-max values (run's `bands`)");
 }
 
@@ -609,7 +609,7 @@ void BindResultLevels(ScreenResultClass& r) {
           "band_max_level_db",
           [](const ScreenResult& s) {
             const auto& lv = Levels(s, false);
-            return PerReceiver(s, [&](std::size_t i) { return lv[i].band_max_db; });
+            return PerReceiver(s, [&](std::size_t i) { return lv[i].band_max_level; });
           },
           "band-max as a level [dB re 1e-9 m/s] per receiver; NaN where it is below the screening's resolution "
           "(1e-6 of the receiver's PPV)")
@@ -617,7 +617,7 @@ void BindResultLevels(ScreenResultClass& r) {
           "band_max_centre_hz",
           [](const ScreenResult& s) {
             const auto& lv = Levels(s, false);
-            return PerReceiver(s, [&](std::size_t i) { return lv[i].band_max_hz; });
+            return PerReceiver(s, [&](std::size_t i) { return lv[i].band_max_frequency; });
           },
           "nominal centre of the band of the maximum [Hz] per receiver")
       .def_property_readonly(
@@ -697,10 +697,10 @@ void BindResultTrack(ScreenResultClass& r) {
                              "track_spectra=False)")
       .def_property_readonly("ballast_force_N_s", [](const ScreenResult& s) { return Array(s.outcome.result.ballast_force); },
                              "ballast force at the sleeper at x = 0, one rail seat [N/Hz = N s], complex, on freq_hz")
-      .def_property_readonly("contact_line_freq_hz", [](const ScreenResult& s) { return Array(s.outcome.result.contact_line_freq_hz); },
+      .def_property_readonly("contact_line_freq_hz", [](const ScreenResult& s) { return Array(s.outcome.result.contact_line_freq); },
                              "frequencies of the dynamic contact-force lines of the first wheel [Hz]")
       .def_property_readonly("contact_line_amplitude_N",
-                             [](const ScreenResult& s) { return Array(s.outcome.result.contact_line_amplitude_N); },
+                             [](const ScreenResult& s) { return Array(s.outcome.result.contact_line_amplitude); },
                              "amplitudes of those lines [N]")
       .def_property_readonly("attenuation_fit", [](const ScreenResult& s) { return FitDict(s.outcome.attenuation_fit); },
                              "with fit=True: PPV(d) = A (d / 10 m)^-n fitted in log space (as railvib.fit_attenuation)")
@@ -725,8 +725,8 @@ void BindResultTrack(ScreenResultClass& r) {
           "estimate",
           [](const ScreenResult& s) {
             py::dict d;
-            d["memory_bytes_upper_bound"] = s.report.estimated_memory_bytes;
-            d["cpu_seconds"] = s.report.estimated_cpu_seconds;
+            d["memory_bytes_upper_bound"] = s.report.estimated_memory;
+            d["cpu_seconds"] = s.report.estimated_cpu_time;
             return d;
           },
           "the cost estimated before the run: the caches' memory (an upper bound) [B] and CPU time [s] of a first run");

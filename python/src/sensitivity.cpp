@@ -134,8 +134,8 @@ py::dict JsonDict(const SensitivityRun& run) {
   j["excitation"] = screening::ExcitationName(s.excitation);
   j["step_ln_p"] = s.log_step;
   j["per_axle_load"] = r.per_axle_load;
-  j["band_lowest_hz"] = s.band_range.lowest_hz;
-  j["band_highest_hz"] = s.band_range.highest_hz;
+  j["band_lowest_hz"] = s.band_range.lowest;
+  j["band_highest_hz"] = s.band_range.highest;
   py::list seeds;
   for (auto k : r.seeds) seeds.append(static_cast<long long>(k));
   j["seeds"] = seeds;

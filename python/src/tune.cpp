@@ -89,12 +89,12 @@ std::vector<Row> Rows(const TuneResult& t) {
                     opt::Field(res.initial_vehicle.bogie_types.front(), res.parameters[j]), r.optimum[j]});
   for (std::size_t k = 0; k < res.before.ride.size(); ++k) {
     const auto &b = res.before.ride[k], &a = res.after.ride[k];
-    rows.push_back({"mode", "car body bounce (" + b.type + ")", "Hz", b.car_body_hz, a.car_body_hz});
-    rows.push_back({"mode", "bogie bounce (" + b.type + ")", "Hz", b.bogie_bounce_hz, a.bogie_bounce_hz});
-    rows.push_back({"mode", "bogie pitch (" + b.type + ")", "Hz", b.bogie_pitch_hz, a.bogie_pitch_hz});
+    rows.push_back({"mode", "car body bounce (" + b.type + ")", "Hz", b.car_body_freq, a.car_body_freq});
+    rows.push_back({"mode", "bogie bounce (" + b.type + ")", "Hz", b.bogie_bounce_freq, a.bogie_bounce_freq});
+    rows.push_back({"mode", "bogie pitch (" + b.type + ")", "Hz", b.bogie_pitch_freq, a.bogie_pitch_freq});
     for (std::size_t m = 3; m < b.modes.size(); ++m)
       rows.push_back({"mode", std::string(screening::ModeLabelName(b.modes[m].label)) + " (" + b.type + ")", "Hz",
-                      b.modes[m].f0_hz, a.modes[m].f0_hz});
+                      b.modes[m].f0, a.modes[m].f0});
     rows.push_back({"static", "m_c g / k2 (" + b.type + ")", "m", b.secondary_deflection, a.secondary_deflection});
   }
   const std::size_t num_terms = res.before.reported.size();
@@ -113,7 +113,7 @@ std::vector<Row> Rows(const TuneResult& t) {
       const auto& a = res.after.receivers[i / nd].front()[i % nd];
       rows.push_back({"level",
                       "band of the maximum at " + Term(setup, i) + " (seed " + std::to_string(setup.seeds.front()) + ")",
-                      "Hz", b.band_max_hz, a.band_max_hz, 0.0, 0.0, false, true});
+                      "Hz", b.band_max_frequency, a.band_max_frequency, 0.0, 0.0, false, true});
     }
   }
   for (std::size_t i = 0; i < num_terms; ++i)
@@ -166,11 +166,11 @@ py::dict PairedDict(const opt::PairedChange& p) {  // WritePaired of src/cli/cmd
   py::dict d;
   d["num_seeds"] = p.num_seeds;
   d["confidence"] = p.confidence;
-  d["change_db"] = p.mean_db;
-  d["std_error_db"] = p.std_error_db;
-  d["ci_lower_db"] = p.ci_lower_db;
-  d["ci_upper_db"] = p.ci_upper_db;
-  d["seed_spread_db"] = p.seed_spread_db;
+  d["change_db"] = p.mean;
+  d["std_error_db"] = p.std_error;
+  d["ci_lower_db"] = p.ci_lower;
+  d["ci_upper_db"] = p.ci_upper;
+  d["seed_spread_db"] = p.seed_spread;
   d["significant"] = p.significant;
   d["exceeds_seed_spread"] = p.exceeds_seed_spread;
   d["verdict"] = p.verdict;
@@ -204,8 +204,8 @@ opt::VehicleClass RideConstraintsOf(const vehicle::VehicleParams& vehicle, const
     throw ConfigError("vehicle_class '" + vehicle_class + "': accepted values are auto, passenger, freight");
   setup.constraints = opt::DefaultRideConstraints(vclass);
   if (!car_body_hz.is_none())
-    std::tie(setup.constraints.car_body_min_hz, setup.constraints.car_body_max_hz) = RangeArg("car_body_hz", car_body_hz);
-  if (!bogie_max_hz.is_none()) setup.constraints.bogie_max_hz = bogie_max_hz.cast<double>();
+    std::tie(setup.constraints.car_body_min_freq, setup.constraints.car_body_max_freq) = RangeArg("car_body_hz", car_body_hz);
+  if (!bogie_max_hz.is_none()) setup.constraints.bogie_max_freq = bogie_max_hz.cast<double>();
   if (!max_secondary_deflection.is_none())
     setup.constraints.max_secondary_deflection = max_secondary_deflection.cast<double>();
   if (!penalty_weight.is_none()) {

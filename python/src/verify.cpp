@@ -101,11 +101,11 @@ Table BandsTable(const VerifyResult& r) {
       const auto i = static_cast<Eigen::Index>(b);
       const auto& c = r.v.receivers[k];
       t.Numbers(dist).push_back(r.distances[k]);
-      t.Numbers(centre).push_back(bands[b].center_hz);
+      t.Numbers(centre).push_back(bands[b].center);
       t.Texts(label).push_back(bands[b].label);
       t.Numbers(e).push_back(c.band_energy(i));
       t.Numbers(se).push_back(c.screening_band_energy(i));
-      t.Numbers(ld).push_back(c.level_difference_db(i));  // NaN below the comparison floor (CSV: empty)
+      t.Numbers(ld).push_back(c.level_difference(i));  // NaN below the comparison floor (CSV: empty)
     }
   return t;
 }
@@ -159,7 +159,7 @@ std::shared_ptr<VerifyResult> Verify(py::handle vehicle_arg, py::handle site_arg
   vc.seed = seed;
   vc.compare = compare;
   if (!settings.is_none()) vc.train_track = settings.cast<TrainTrackSettings>();
-  vc.train_track.max_freq_hz = screen->settings().max_freq_hz;
+  vc.train_track.max_freq = screen->settings().max_freq;
   ApplyRunOptions(vc.train_track, kw);
   {  // every input checked before either path runs (as `railvib verify`)
     screening::ScreeningCase sc;
@@ -191,7 +191,7 @@ py::dict ScreeningArrays(const screening::ScreeningResult& s) {
   for (std::size_t i = 0; i < n; ++i) t.push_back(s.time_s(i));
   d["time_s"] = Array(t);
   d["velocity_m_per_s"] = Rows(s.receivers, [](const auto& r) -> const Vec& { return r.velocity; });
-  d["freq_hz"] = Array(s.freq_hz);
+  d["freq_hz"] = Array(s.freq);
   d["spectrum_m_per_s_per_hz"] = CRows(s.receivers, [](const auto& r) -> const CVec& { return r.spectrum; });
   std::vector<double> ppv, ppvn;
   for (const auto& r : s.receivers) {
@@ -226,8 +226,8 @@ void BindTrainTrackSettings(py::module_& m) {
                      "S, support factor at the outer end of a transition [-]")
       .def_readwrite("elements_per_bay", &TrainTrackSettings::elements_per_bay, "N_n in [1, 32]; 0: the site's")
       .def_readwrite("dt", &TrainTrackSettings::dt, "time step [s]; 0: the default (1/(20 f), rounded down)")
-      .def_readwrite("max_freq_hz", &TrainTrackSettings::max_freq_hz, "highest frequency of interest [Hz]")
-      .def_readwrite("record_rate_hz", &TrainTrackSettings::record_rate_hz,
+      .def_readwrite("max_freq_hz", &TrainTrackSettings::max_freq, "highest frequency of interest [Hz]")
+      .def_readwrite("record_rate_hz", &TrainTrackSettings::record_rate,
                      "recording rate [Hz] in [2.5 max_freq_hz, 1/dt]; 0: 8 max_freq_hz")
       .def_readwrite("lead_in_length", &TrainTrackSettings::lead_in_length,
                      "the nose this far before the FE section at the start [m]")
@@ -275,7 +275,7 @@ void BindVerifyGround(VerifyResultClass& c) {
           "velocity_m_per_s",
           [](const VerifyResult& r) { return Rows(r.v.ground.receivers, [](const auto& g) -> const Vec& { return g.velocity; }); },
           "time-domain ground velocity [m/s], shape (receivers, samples)")
-      .def_property_readonly("freq_hz", [](const VerifyResult& r) { return Array(r.v.ground.freq_hz); },
+      .def_property_readonly("freq_hz", [](const VerifyResult& r) { return Array(r.v.ground.freq); },
                              "frequencies of the time domain's spectra [Hz]")
       .def_property_readonly(
           "spectrum_m_per_s_per_hz",
@@ -325,7 +325,7 @@ void BindVerifyComparison(VerifyResultClass& c) {
           "band_center_hz",
           [](const VerifyResult& r) {
             std::vector<double> v;
-            for (const auto& b : r.v.comparison_bands) v.push_back(b.center_hz);
+            for (const auto& b : r.v.comparison_bands) v.push_back(b.center);
             return Array(v);
           },
           "centres of the comparison's one-third octave bands, 2-80 Hz [Hz]")
@@ -342,7 +342,7 @@ void BindVerifyComparison(VerifyResultClass& c) {
       .def_property_readonly(
           "level_difference_db",
           [](const VerifyResult& r) {
-            return Rows(r.v.receivers, [](const auto& c) -> const Vec& { return c.level_difference_db; });
+            return Rows(r.v.receivers, [](const auto& c) -> const Vec& { return c.level_difference; });
           },
           "10 log10(E_td / E_screening) per band [dB]; NaN below the comparison floor (-60 dB)")
       .def_property_readonly(

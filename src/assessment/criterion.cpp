@@ -80,8 +80,8 @@ ReceiverMetrics MetricsOf(const Vec& v, double dt, const indicators::VibrationIn
   m.ppv = ind.ppv;
   m.kb_fmax = ind.kb_fmax;
   m.vdb = ind.vdb;
-  m.dominant_frequency_hz = DominantFrequency(v, dt);
-  m.kb_cycle_maxima = CycleMaxima(indicators::KbF(v, dt), dt, din.cycle_s, din.cycle_maximum_floor);
+  m.dominant_frequency = DominantFrequency(v, dt);
+  m.kb_cycle_maxima = CycleMaxima(indicators::KbF(v, dt), dt, din.cycle_time, din.cycle_maximum_floor);
   m.weighted_velocity = StatisticalMaximumOf(v_w_max_per_passage);
   return m;
 }
@@ -107,7 +107,7 @@ CriterionResult Evaluate(const CriterionSpec& spec, const CriteriaSet& criteria,
       r.metric = "KB_FTr";
       r.din_limits = LimitsOf(FindCategory(din, spec.category), spec.period);
       r.passages = passages;
-      r.kb_ftr = KbFTr(m.kb_cycle_maxima, passages, din.cycle_s, AssessmentTime(din, spec.period));
+      r.kb_ftr = KbFTr(m.kb_cycle_maxima, passages, din.cycle_time, AssessmentTime(din, spec.period));
       const auto a = AssessDin41502(m.kb_fmax, r.kb_ftr, r.din_limits);
       r.pass = a.met;
       r.reason = a.reason;
@@ -131,10 +131,10 @@ CriterionResult Evaluate(const CriterionSpec& spec, const CriteriaSet& criteria,
       const auto& t = FindBuildingType(criteria.din4150_3, spec.category);
       r.metric = "PPV";
       r.value = m.ppv;
-      r.limit = GuidelineValue(t, criteria.din4150_3.interpolation, m.dominant_frequency_hz);
+      r.limit = GuidelineValue(t, criteria.din4150_3.interpolation, m.dominant_frequency);
       r.pass = r.value <= r.limit;
       char buf[96];
-      std::snprintf(buf, sizeof buf, "PPV %s guideline at %.3g Hz", r.pass ? "<=" : ">", m.dominant_frequency_hz);
+      std::snprintf(buf, sizeof buf, "PPV %s guideline at %.3g Hz", r.pass ? "<=" : ">", m.dominant_frequency);
       r.reason = buf;
       r.source = criteria.din4150_3.source;
       break;

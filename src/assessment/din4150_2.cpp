@@ -37,12 +37,12 @@ DayPeriod ParseDayPeriod(const std::string& name) {
 const char* DayPeriodName(DayPeriod p) { return p == DayPeriod::kDay ? "day" : "night"; }
 
 void Validate(const Din41502Criteria& c, const std::string& where) {
-  CheckPositive(c.cycle_s, where + ": cycle_s", "s");
+  CheckPositive(c.cycle_time, where + ": cycle_s", "s");
   if (!(c.cycle_maximum_floor >= 0.0) || !std::isfinite(c.cycle_maximum_floor))
     throw ConfigError(where + ": cycle_maximum_floor_m_per_s = " + std::to_string(c.cycle_maximum_floor) +
                       ": outside the allowed range [0, inf) m/s");
-  CheckPositive(c.day_assessment_s, where + ": day_assessment_time_s", "s");
-  CheckPositive(c.night_assessment_s, where + ": night_assessment_time_s", "s");
+  CheckPositive(c.day_assessment_time, where + ": day_assessment_time_s", "s");
+  CheckPositive(c.night_assessment_time, where + ": night_assessment_time_s", "s");
   ValidateEntries(c.categories, where, "category", [](const Din41502Category& k, const std::string& key, std::size_t) {
     CheckLimits(k.day, key, "day");
     CheckLimits(k.night, key, "night");
@@ -58,7 +58,7 @@ const Din41502Limits& LimitsOf(const Din41502Category& c, DayPeriod p) {
 }
 
 double AssessmentTime(const Din41502Criteria& c, DayPeriod p) {
-  return p == DayPeriod::kDay ? c.day_assessment_s : c.night_assessment_s;
+  return p == DayPeriod::kDay ? c.day_assessment_time : c.night_assessment_time;
 }
 
 std::vector<double> CycleMaxima(const Vec& kb_f, double dt, double cycle_s, double floor) {

@@ -24,13 +24,13 @@ void Validate(const Din41503Criteria& c, const std::string& where) {
       // Built by appends: GCC 12's -Wrestrict misfires on "[" + std::to_string(k) + ...
       std::string at("[");
       at.append(std::to_string(k)).append("] = ");
-      if (!(p.freq_hz > 0.0) || !std::isfinite(p.freq_hz))
-        throw ConfigError(key + ".freq_hz" + at + std::to_string(p.freq_hz) + ": outside the allowed range (0, inf) Hz");
+      if (!(p.freq > 0.0) || !std::isfinite(p.freq))
+        throw ConfigError(key + ".freq_hz" + at + std::to_string(p.freq) + ": outside the allowed range (0, inf) Hz");
       if (!(p.velocity > 0.0) || !std::isfinite(p.velocity))
         throw ConfigError(key + ".guideline_m_per_s" + at + std::to_string(p.velocity) +
                           ": outside the allowed range (0, inf) m/s");
-      if (k > 0 && !(p.freq_hz > b.line[k - 1].freq_hz))
-        throw ConfigError(key + ".freq_hz" + at + std::to_string(p.freq_hz) + ": frequencies must increase");
+      if (k > 0 && !(p.freq > b.line[k - 1].freq))
+        throw ConfigError(key + ".freq_hz" + at + std::to_string(p.freq) + ": frequencies must increase");
     }
   });
 }
@@ -41,15 +41,15 @@ const Din41503BuildingType& FindBuildingType(const Din41503Criteria& c, const st
 
 double GuidelineValue(const Din41503BuildingType& b, GuidelineInterpolation interpolation, double freq_hz) {
   const auto& l = b.line;
-  if (freq_hz <= l.front().freq_hz) return l.front().velocity;
-  if (freq_hz >= l.back().freq_hz) return l.back().velocity;
+  if (freq_hz <= l.front().freq) return l.front().velocity;
+  if (freq_hz >= l.back().freq) return l.back().velocity;
   std::size_t k = 1;
-  while (l[k].freq_hz < freq_hz) ++k;
+  while (l[k].freq < freq_hz) ++k;
   const auto& a = l[k - 1];
   const auto& c = l[k];
   const double t = interpolation == GuidelineInterpolation::kLinear
-                       ? (freq_hz - a.freq_hz) / (c.freq_hz - a.freq_hz)
-                       : std::log(freq_hz / a.freq_hz) / std::log(c.freq_hz / a.freq_hz);
+                       ? (freq_hz - a.freq) / (c.freq - a.freq)
+                       : std::log(freq_hz / a.freq) / std::log(c.freq / a.freq);
   return a.velocity + t * (c.velocity - a.velocity);
 }
 

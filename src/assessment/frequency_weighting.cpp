@@ -11,10 +11,10 @@ namespace railvib::assessment {
 
 WeightingParams WmWeighting() {
   WeightingParams w;
-  w.f1_hz = 0.7943;  // ISO 2631-2:2003 / ISO 8041, REFERENCE-DATA.md section 5 [M]
-  w.f2_hz = 100.0;
-  w.f3_hz = 5.684;
-  w.f4_hz = 5.684;
+  w.f1 = 0.7943;     // ISO 2631-2:2003 / ISO 8041, REFERENCE-DATA.md section 5 [M]
+  w.f2 = 100.0;
+  w.f3 = 5.684;
+  w.f4 = 5.684;
   w.q4 = 0.50;
   return w;
 }
@@ -24,15 +24,15 @@ std::complex<double> WeightingResponse(const WeightingParams& w, double freq_hz)
   if (freq_hz <= 0.0) return {0.0, 0.0};
   const C s(0.0, units::HzToRadPerS(freq_hz));
   const double q1 = 1.0 / std::sqrt(2.0);
-  const double w1 = units::HzToRadPerS(w.f1_hz), w2 = units::HzToRadPerS(w.f2_hz);
+  const double w1 = units::HzToRadPerS(w.f1), w2 = units::HzToRadPerS(w.f2);
   C h = s * s / (s * s + w1 * s / q1 + w1 * w1);
   h *= w2 * w2 / (s * s + w2 * s / q1 + w2 * w2);
-  if (w.f3_hz > 0.0) {
-    const double w3 = units::HzToRadPerS(w.f3_hz), w4 = units::HzToRadPerS(w.f4_hz);
+  if (w.f3 > 0.0) {
+    const double w3 = units::HzToRadPerS(w.f3), w4 = units::HzToRadPerS(w.f4);
     h *= (1.0 + s / w3) / (1.0 + s / (w.q4 * w4) + s * s / (w4 * w4));
   }
-  if (w.f5_hz > 0.0) {
-    const double w5 = units::HzToRadPerS(w.f5_hz), w6 = units::HzToRadPerS(w.f6_hz);
+  if (w.f5 > 0.0) {
+    const double w5 = units::HzToRadPerS(w.f5), w6 = units::HzToRadPerS(w.f6);
     h *= (1.0 + s / (w.q5 * w5) + s * s / (w5 * w5)) / (1.0 + s / (w.q6 * w6) + s * s / (w6 * w6)) *
          ((w5 / w6) * (w5 / w6));
   }

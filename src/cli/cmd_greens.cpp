@@ -114,10 +114,10 @@ soil::SurfaceTimeResponse TimeResponses(const GreensOptions& o, const soil::Gree
   topt.taper_fraction = o.taper;
   soil::SurfaceTimeResponse resp = soil::SurfaceTimeResponses(g, r, o.time_df, num_freqs, topt);
   for (std::size_t j = 0; j < r.size(); ++j)
-    for (Eigen::Index i = 0; i < resp.time_s.size(); ++i) {
-      std::vector<io::CsvTable::Cell> cells = {resp.time_s[i], r[j]};
-      if (o.impulse) cells.push_back(resp.impulse_m_per_N_s(i, static_cast<Eigen::Index>(j)));
-      if (o.step) cells.push_back(resp.step_m_per_N(i, static_cast<Eigen::Index>(j)));
+    for (Eigen::Index i = 0; i < resp.time.size(); ++i) {
+      std::vector<io::CsvTable::Cell> cells = {resp.time[i], r[j]};
+      if (o.impulse) cells.push_back(resp.impulse(i, static_cast<Eigen::Index>(j)));
+      if (o.step) cells.push_back(resp.step(i, static_cast<Eigen::Index>(j)));
       time_csv.AddRow(cells);
     }
   return resp;
@@ -140,17 +140,17 @@ void PrintGreensJson(const GreensOptions& o, const io::SiteParams& site, const s
     }
   w.EndArray();
   if (o.time()) {
-    w.Key("time").BeginObject().Field("dt_s", resp.time_s[1] - resp.time_s[0]);
+    w.Key("time").BeginObject().Field("dt_s", resp.time[1] - resp.time[0]);
     w.Key("responses").BeginArray();
     for (std::size_t j = 0; j < r.size(); ++j) {
       const auto col = static_cast<Eigen::Index>(j);
       w.BeginObject().Field("distance_m", r[j]);
       if (o.impulse)
-        w.Field("impulse_m_per_N_s", std::vector<double>(resp.impulse_m_per_N_s.col(col).begin(),
-                                                         resp.impulse_m_per_N_s.col(col).end()));
+        w.Field("impulse_m_per_N_s", std::vector<double>(resp.impulse.col(col).begin(),
+                                                         resp.impulse.col(col).end()));
       if (o.step)
         w.Field("step_m_per_N",
-                std::vector<double>(resp.step_m_per_N.col(col).begin(), resp.step_m_per_N.col(col).end()));
+                std::vector<double>(resp.step.col(col).begin(), resp.step.col(col).end()));
       w.EndObject();
     }
     w.EndArray().EndObject();
@@ -167,21 +167,21 @@ void PrintGreensSummary(const GreensOptions& o, const io::SiteParams& site, cons
   if (o.out.empty()) std::cout << csv.ToString();
   else std::cout << "wrote " << csv.num_rows() << " rows of G to " << o.out << "\n";
   if (!o.time()) return;
-  std::printf("time responses: dt = %.6g s, %lld samples, period %.6g s\n", resp.time_s[1] - resp.time_s[0],
-              static_cast<long long>(resp.time_s.size()), 1.0 / o.time_df);
+  std::printf("time responses: dt = %.6g s, %lld samples, period %.6g s\n", resp.time[1] - resp.time[0],
+              static_cast<long long>(resp.time.size()), 1.0 / o.time_df);
   for (std::size_t j = 0; j < r.size(); ++j) {
     const auto col = static_cast<Eigen::Index>(j);
     if (o.step) {
       Eigen::Index i_max = 0;
-      resp.step_m_per_N.col(col).cwiseAbs().maxCoeff(&i_max);
-      std::printf("  r = %8.3f m: step peak %11.4e m/N at t = %.4f s\n", r[j], resp.step_m_per_N(i_max, col),
-                  resp.time_s[i_max]);
+      resp.step.col(col).cwiseAbs().maxCoeff(&i_max);
+      std::printf("  r = %8.3f m: step peak %11.4e m/N at t = %.4f s\n", r[j], resp.step(i_max, col),
+                  resp.time[i_max]);
     }
     if (o.impulse) {
       Eigen::Index i_max = 0;
-      resp.impulse_m_per_N_s.col(col).cwiseAbs().maxCoeff(&i_max);
+      resp.impulse.col(col).cwiseAbs().maxCoeff(&i_max);
       std::printf("  r = %8.3f m: impulse peak %11.4e m/(N s) at t = %.4f s\n", r[j],
-                  resp.impulse_m_per_N_s(i_max, col), resp.time_s[i_max]);
+                  resp.impulse(i_max, col), resp.time[i_max]);
     }
   }
   if (o.time_out.empty()) std::printf("(--time-out FILE.csv writes the time series)\n");

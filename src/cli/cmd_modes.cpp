@@ -55,7 +55,7 @@ void RegisterModes(CLI::App& app) {
       for (const auto& m : modes) {
         j.BeginObject()
             .Field("label", screening::ModeLabelName(m.label))
-            .Field("f0_hz", m.f0_hz)
+            .Field("f0_hz", m.f0)
             .Field("damping_ratio", m.damping_ratio)
             .FieldBool("overdamped", m.overdamped)
             .Field("kind", screening::ModeKindName(m.kind))
@@ -76,7 +76,7 @@ void RegisterModes(CLI::App& app) {
     std::printf("%-24s %10s %14s   %s\n", "mode", "f0 [Hz]", "damping ratio", "kinetic energy share (c/b/pitch/hop+/hop-)");
     for (const auto& m : modes) {
       std::printf("%-24s %10.2f %14.3f   %.2f/%.2f/%.2f/%.2f/%.2f%s\n", screening::ModeLabelName(m.label),
-                  m.f0_hz, m.damping_ratio, m.energy_share[0], m.energy_share[1], m.energy_share[2],
+                  m.f0, m.damping_ratio, m.energy_share[0], m.energy_share[1], m.energy_share[2],
                   m.energy_share[3], m.energy_share[4],
                   m.kind == screening::ModeKind::kOscillatory ? "" : (std::string("  (") + screening::ModeKindName(m.kind) + ")").c_str());
     }

@@ -265,7 +265,7 @@ void WriteProfileFiles(const ProfileCmdOptions& o, const ProfilePlan& pl, const 
   io::CsvTable bt({"band_nominal_wavelength_m", "band_shortest_wavelength_m", "band_longest_wavelength_m", "rms_m",
                    "level_db_re_1e-6_m", "preset_rms_m", "fitted_rms_m", "degrees_of_freedom"});
   for (const auto& r : rows)
-    bt.AddRow({r.band.nominal_m, r.band.shortest_m, r.band.longest_m, r.rms,
+    bt.AddRow({r.band.nominal, r.band.shortest, r.band.longest, r.rms,
                r.rms > 0.0 ? io::CsvTable::Cell{units::Decibel(r.rms, kRoughnessReference)}
                            : io::CsvTable::Cell{std::string()},
                r.preset_rms, r.fitted_rms, r.dof});
@@ -291,9 +291,9 @@ void PrintProfileJson(const ProfilePlan& pl, const ProfileAnalysis& an) {
   j.Key("bands").BeginArray();
   for (const auto& r : an.rows)
     j.BeginObject()
-        .Field("nominal_wavelength_m", r.band.nominal_m)
-        .Field("shortest_wavelength_m", r.band.shortest_m)
-        .Field("longest_wavelength_m", r.band.longest_m)
+        .Field("nominal_wavelength_m", r.band.nominal)
+        .Field("shortest_wavelength_m", r.band.shortest)
+        .Field("longest_wavelength_m", r.band.longest)
         .Field("rms_m", r.rms)
         .Field("preset_rms_m", r.preset_rms)
         .Field("fitted_rms_m", r.fitted_rms)

@@ -51,9 +51,9 @@ void RegisterReceptance(CLI::App& app) {
                       "car_body_phase_rad", "bogie_abs_m_per_N", "bogie_phase_rad",
                       "track_above_sleeper_abs_m_per_N", "track_above_sleeper_phase_rad",
                       "track_midspan_abs_m_per_N", "track_midspan_phase_rad"});
-    for (std::size_t k = 0; k < curves.freq_hz.size(); ++k) {
+    for (std::size_t k = 0; k < curves.freq.size(); ++k) {
       const auto i = static_cast<Eigen::Index>(k);
-      csv.AddRow({curves.freq_hz[k], std::abs(curves.wheel(i)), std::arg(curves.wheel(i)),
+      csv.AddRow({curves.freq[k], std::abs(curves.wheel(i)), std::arg(curves.wheel(i)),
                   std::abs(curves.car_body(i)), std::arg(curves.car_body(i)), std::abs(curves.bogie(i)),
                   std::arg(curves.bogie(i)), std::abs(curves.track_above_sleeper(i)),
                   std::arg(curves.track_above_sleeper(i)), std::abs(curves.track_midspan(i)),
@@ -64,14 +64,14 @@ void RegisterReceptance(CLI::App& app) {
     if (o.out == "-") return;
 
     std::cout << CaseHeader(vehicle, site) << "\n"
-              << "unit force on the front wheel (at midspan) of the first bogie; " << curves.freq_hz.size()
+              << "unit force on the front wheel (at midspan) of the first bogie; " << curves.freq.size()
               << " frequencies " << grid.min_hz << "-" << grid.max_hz << " Hz\n\n";
     auto summary = [&](const char* name, const CVec& h) {
       Eigen::Index k_max = 0;
       h.cwiseAbs().maxCoeff(&k_max);
       std::printf("%-22s |H| at %6.2f Hz = %10.4e m/N;  max |H| = %10.4e m/N at %7.2f Hz\n", name,
-                  curves.freq_hz.front(), std::abs(h(0)), std::abs(h(k_max)),
-                  curves.freq_hz[static_cast<std::size_t>(k_max)]);
+                  curves.freq.front(), std::abs(h(0)), std::abs(h(k_max)),
+                  curves.freq[static_cast<std::size_t>(k_max)]);
     };
     summary("wheel (with track)", curves.wheel);
     summary("car body", curves.car_body);

@@ -178,7 +178,7 @@ RunEstimate EstimateRun(const ScreenOptions& o, const ResolvedCases& rc, const s
     const auto& screen = *rc.screens.at(ResolvedCases::SiteKey(c));
     const auto ce = screen.EstimateCost(rc.vehicles.at(ResolvedCases::VehicleKey(c)), sc);
     if (cached.emplace(ResolvedCases::SiteKey(c), c.speed, ce.num_samples).second) {
-      e.memory_bytes += ce.cache_bytes;
+      e.memory_bytes += ce.cache_memory;
       e.seconds += ce.seconds;
     }
     max_bins = std::max(max_bins, ce.num_bins);
@@ -336,8 +336,8 @@ void Report(const ScreenOptions& o, const ScreenInputs& in, const ResolvedCases&
   rs.seed = in.seed;
   rs.profile = o.profile.file;
   rs.realisations = o.realisations;
-  rs.estimated_memory_bytes = estimate.memory_bytes;
-  rs.estimated_cpu_seconds = estimate.seconds;
+  rs.estimated_memory = estimate.memory_bytes;
+  rs.estimated_cpu_time = estimate.seconds;
   const std::string profile_what =
       o.profile.given() ? "--profile " + o.profile.file + " as conditioned by railvib screen"
                         : "the site's random profile, seed " + std::to_string(in.seed) + " (railvib screen)";

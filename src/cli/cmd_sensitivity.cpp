@@ -62,7 +62,7 @@ std::string IndicatorLabel(screening::Indicator i, bool per_n, const screening::
   if (per_n && screening::IndicatorPerAxleLoad(i)) s += "/N";
   if (i == screening::Indicator::kBandMax) {
     char buf[96];
-    std::snprintf(buf, sizeof buf, " (largest one-third octave band %g-%g Hz)", r.lowest_hz, r.highest_hz);
+    std::snprintf(buf, sizeof buf, " (largest one-third octave band %g-%g Hz)", r.lowest, r.highest);
     s += buf;
   }
   if (i == screening::Indicator::kDynamicShare) s += " (rms ratio of dynamic to axle-load response, all bands)";
@@ -254,7 +254,7 @@ void PrintSensitivityJson(const opt::SensitivityResult& r, const opt::Sensitivit
   j.BeginObject().Field("vehicle", vehicle).Field("site", site);
   j.Field("excitation", screening::ExcitationName(s.excitation)).Field("step_ln_p", s.log_step);
   j.FieldBool("per_axle_load", r.per_axle_load);
-  j.Field("band_lowest_hz", s.band_range.lowest_hz).Field("band_highest_hz", s.band_range.highest_hz);
+  j.Field("band_lowest_hz", s.band_range.lowest).Field("band_highest_hz", s.band_range.highest);
   j.Key("seeds").BeginArray();
   for (auto k : r.seeds) j.Integer(static_cast<long long>(k));
   j.EndArray();

@@ -58,8 +58,8 @@ void RegisterTrack(CLI::App& app) {
         j.BeginObject()
             .Field("where", f.where)
             .Field("kind", f.kind)
-            .Field("freq_hz", f.freq_hz)
-            .Field("abs_m_per_N", f.magnitude_m_per_N)
+            .Field("freq_hz", f.freq)
+            .Field("abs_m_per_N", f.magnitude)
             .EndObject();
       j.EndArray().EndObject();
       std::cout << j.str();
@@ -77,14 +77,14 @@ void RegisterTrack(CLI::App& app) {
     const screening::ReceptanceFeature* pp = nullptr;
     for (const auto& f : features)
       if (f.where == "midspan" && f.kind == "peak" &&
-          (!pp || std::abs(f.freq_hz - f_pp) < std::abs(pp->freq_hz - f_pp)))
+          (!pp || std::abs(f.freq - f_pp) < std::abs(pp->freq - f_pp)))
         pp = &f;
-    if (pp && std::abs(pp->freq_hz - f_pp) < 0.15 * f_pp)
-      std::printf("pinned-pinned frequency (FE)      %10.1f Hz  midspan receptance peak\n\n", pp->freq_hz);
+    if (pp && std::abs(pp->freq - f_pp) < 0.15 * f_pp)
+      std::printf("pinned-pinned frequency (FE)      %10.1f Hz  midspan receptance peak\n\n", pp->freq);
     std::printf("receptance features %g-%g Hz:\n", grid.min_hz, grid.max_hz);
     for (const auto& f : features)
-      std::printf("  %-14s %-7s %9.1f Hz   |H| = %.3e m/N\n", f.where.c_str(), f.kind.c_str(), f.freq_hz,
-                  f.magnitude_m_per_N);
+      std::printf("  %-14s %-7s %9.1f Hz   |H| = %.3e m/N\n", f.where.c_str(), f.kind.c_str(), f.freq,
+                  f.magnitude);
   });
 }
 

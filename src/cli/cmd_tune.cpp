@@ -142,7 +142,7 @@ void PlotSpectra(const std::vector<screening::ScreeningResult>& before,
     p.title = "d = " + io::FormatDouble(s.distances[d]) + " m";
     p.x_axis = {"one-third octave band centre [Hz]", true, {}, {}};
     p.y_axis = {"pass-by band level [dB re 1e-9 m/s]", false, {}, {}};
-    p.markers = {{s.band_range.lowest_hz, "band range"}, {s.band_range.highest_hz, ""}};
+    p.markers = {{s.band_range.lowest, "band range"}, {s.band_range.highest, ""}};
     for (std::size_t k = 0; k < s.speeds.size(); ++k)
       for (int which = 0; which < 2; ++which) {
         const auto& res = which == 0 ? before[k] : after[k];
@@ -156,7 +156,7 @@ void PlotSpectra(const std::vector<screening::ScreeningResult>& before,
           const double rms = levels[d].band_pass_by_rms(static_cast<Eigen::Index>(b));
           // An unresolved band (round-off, screening::BandResolved) is a gap in the line.
           const bool resolved = screening::BandResolved(rms, levels[d].ppv);
-          series.x.push_back(res.bands[b].nominal_hz);
+          series.x.push_back(res.bands[b].nominal);
           series.y.push_back(resolved ? units::Decibel(rms, units::kVelocityRefIso1683)
                                       : std::numeric_limits<double>::quiet_NaN());
         }
@@ -174,11 +174,11 @@ void WritePaired(io::JsonWriter& j, const char* key, const opt::PairedChange& p)
       .Key("num_seeds")
       .Integer(p.num_seeds)
       .Field("confidence", p.confidence)
-      .Field("change_db", p.mean_db)
-      .Field("std_error_db", p.std_error_db)
-      .Field("ci_lower_db", p.ci_lower_db)
-      .Field("ci_upper_db", p.ci_upper_db)
-      .Field("seed_spread_db", p.seed_spread_db)
+      .Field("change_db", p.mean)
+      .Field("std_error_db", p.std_error)
+      .Field("ci_lower_db", p.ci_lower)
+      .Field("ci_upper_db", p.ci_upper)
+      .Field("seed_spread_db", p.seed_spread)
       .FieldBool("significant", p.significant)
       .FieldBool("exceeds_seed_spread", p.exceeds_seed_spread)
       .Field("verdict", p.verdict)
@@ -232,9 +232,9 @@ TunePlan PlanTune(const TuneOptions& o, const io::VehicleParams& vehicle) {
     throw ConfigError("--class '" + o.vehicle_class + "': accepted values are auto, passenger, freight");
   setup.constraints = opt::DefaultRideConstraints(vclass);
   if (!o.car_body_hz.empty())
-    std::tie(setup.constraints.car_body_min_hz, setup.constraints.car_body_max_hz) =
+    std::tie(setup.constraints.car_body_min_freq, setup.constraints.car_body_max_freq) =
         ParseRange("--car-body-hz", o.car_body_hz);
-  if (!std::isnan(o.bogie_max_hz)) setup.constraints.bogie_max_hz = o.bogie_max_hz;
+  if (!std::isnan(o.bogie_max_hz)) setup.constraints.bogie_max_freq = o.bogie_max_hz;
   if (!std::isnan(o.max_secondary_deflection)) setup.constraints.max_secondary_deflection = o.max_secondary_deflection;
   if (!std::isnan(o.penalty_weight)) {
     if (!(o.penalty_weight >= 0.0)) throw ConfigError("--penalty-weight must be >= 0");
@@ -299,12 +299,12 @@ std::vector<TuneRow> TuneRows(const TuneRun& t) {
                     opt::Field(res.initial_vehicle.bogie_types.front(), res.parameters[j]), r.optimum[j]});
   for (std::size_t t = 0; t < res.before.ride.size(); ++t) {
     const auto &b = res.before.ride[t], &a = res.after.ride[t];
-    rows.push_back({"mode", "car body bounce (" + b.type + ")", "Hz", b.car_body_hz, a.car_body_hz});
-    rows.push_back({"mode", "bogie bounce (" + b.type + ")", "Hz", b.bogie_bounce_hz, a.bogie_bounce_hz});
-    rows.push_back({"mode", "bogie pitch (" + b.type + ")", "Hz", b.bogie_pitch_hz, a.bogie_pitch_hz});
+    rows.push_back({"mode", "car body bounce (" + b.type + ")", "Hz", b.car_body_freq, a.car_body_freq});
+    rows.push_back({"mode", "bogie bounce (" + b.type + ")", "Hz", b.bogie_bounce_freq, a.bogie_bounce_freq});
+    rows.push_back({"mode", "bogie pitch (" + b.type + ")", "Hz", b.bogie_pitch_freq, a.bogie_pitch_freq});
     for (std::size_t m = 3; m < b.modes.size(); ++m)
       rows.push_back({"mode", std::string(screening::ModeLabelName(b.modes[m].label)) + " (" + b.type + ")", "Hz",
-                      b.modes[m].f0_hz, a.modes[m].f0_hz});
+                      b.modes[m].f0, a.modes[m].f0});
     rows.push_back({"static", "m_c g / k2 (" + b.type + ")", "m", b.secondary_deflection, a.secondary_deflection});
   }
   for (std::size_t i = 0; i < num_terms; ++i) {
@@ -323,7 +323,7 @@ std::vector<TuneRow> TuneRows(const TuneRun& t) {
       const auto& a = res.after.receivers[i / nd].front()[i % nd];
       rows.push_back({"level", "band of the maximum at " + Term(setup, i) + " (seed " +
                                    std::to_string(setup.seeds.front()) + ")",
-                      "Hz", b.band_max_hz, a.band_max_hz, 0.0, 0.0, false, true});
+                      "Hz", b.band_max_frequency, a.band_max_frequency, 0.0, 0.0, false, true});
     }
   }
   for (std::size_t i = 0; i < num_terms; ++i)
@@ -395,7 +395,7 @@ void PrintTuneJson(const TuneRun& t, const std::optional<Confirmation>& conf, co
   io::JsonWriter j;
   j.BeginObject().Field("vehicle", vehicle.name).Field("site", site.name);
   j.Field("class", opt::VehicleClassName(vclass)).Field("scope", o.scope).Field("indicator", ind);
-  j.Field("band_lowest_hz", setup.band_range.lowest_hz).Field("band_highest_hz", setup.band_range.highest_hz);
+  j.Field("band_lowest_hz", setup.band_range.lowest).Field("band_highest_hz", setup.band_range.highest);
   j.Key("evaluations").Integer(res.num_objective_evaluations).Key("iterations").Integer(r.num_iterations);
   j.FieldBool("converged", res.converged).FieldBool("constraints_met", res.constraints_met);
   j.Field("max_constraint_violation", res.after.max_constraint_violation())
@@ -442,14 +442,14 @@ void PrintTuneHeader(const TuneRun& t) {
               setup.scope == opt::BogieScope::kAll ? "all bogie types (scaled together)" : "the first bogie type",
               opt::VehicleClassName(vclass), ind.c_str(), per.c_str(),
               setup.indicator == screening::Indicator::kBandMax
-                  ? ("largest one-third octave band " + io::FormatDouble(setup.band_range.lowest_hz) + "-" +
-                     io::FormatDouble(setup.band_range.highest_hz) + " Hz")
+                  ? ("largest one-third octave band " + io::FormatDouble(setup.band_range.lowest) + "-" +
+                     io::FormatDouble(setup.band_range.highest) + " Hz")
                         .c_str()
                   : screening::IndicatorReportUnit(setup.indicator));
   for (auto s : setup.seeds) std::printf(" %llu", static_cast<unsigned long long>(s));
   std::printf("\nconstraints: car body %.2f-%.2f Hz, bogie modes <= %s, m_c g/k2 <= %s (tolerance %g%%)\n\n",
-              setup.constraints.car_body_min_hz, setup.constraints.car_body_max_hz,
-              setup.constraints.bogie_max_hz > 0 ? (io::FormatDouble(setup.constraints.bogie_max_hz) + " Hz").c_str()
+              setup.constraints.car_body_min_freq, setup.constraints.car_body_max_freq,
+              setup.constraints.bogie_max_freq > 0 ? (io::FormatDouble(setup.constraints.bogie_max_freq) + " Hz").c_str()
                                                  : "(none)",
               setup.constraints.max_secondary_deflection > 0
                   ? (io::FormatDouble(setup.constraints.max_secondary_deflection) + " m").c_str()

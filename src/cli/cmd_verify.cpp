@@ -123,7 +123,7 @@ bool Given(const CLI::Option* opt) { return opt != nullptr && opt->count() > 0; 
 timedomain::TrainTrackSettings TrainTrackSettingsOf(const VerifyOptions& o, const io::VehicleParams& vehicle,
                                                     screening::Excitation excitation, double max_freq_hz) {
   timedomain::TrainTrackSettings ts;
-  ts.max_freq_hz = max_freq_hz;
+  ts.max_freq = max_freq_hz;
   if (Given(o.flexible_length_opt)) {
     if (!(o.flexible_length > 0.0) || !std::isfinite(o.flexible_length))
       throw ConfigError("--flexible-length " + GeneralNumber(o.flexible_length) + " m is outside the allowed range (0, inf) m");
@@ -154,7 +154,7 @@ timedomain::TrainTrackSettings TrainTrackSettingsOf(const VerifyOptions& o, cons
       throw ConfigError("--record-rate " + GeneralNumber(o.record_rate_hz) + " Hz is outside the allowed range [" + GeneralNumber(lo) +
                         ", " + GeneralNumber(hi) + "] Hz (2.5 x the highest frequency " + GeneralNumber(max_freq_hz) +
                         " Hz; at most one record per time step of " + GeneralNumber(dt) + " s)");
-    ts.record_rate_hz = o.record_rate_hz;
+    ts.record_rate = o.record_rate_hz;
   }
   if (Given(o.max_newton_opt)) {
     if (o.max_newton_iterations < 1 || o.max_newton_iterations > 1000)
@@ -209,15 +209,15 @@ void WriteComparisonFiles(const comparison::VerificationResult& v, const std::st
   for (const auto& rc : v.receivers) {
     double worst_nominal = 0.0;
     for (const auto& b : cmp_bands)
-      if (b.center_hz == rc.worst_band_hz) worst_nominal = b.nominal_hz;
+      if (b.center == rc.worst_band_frequency) worst_nominal = b.nominal;
     cmp += prefix + io::CsvNumber(rc.distance) + "," + io::CsvNumber(rc.ppv_ratio) + "," +
-           io::CsvNumber(rc.section_ppv_ratio) + "," + io::CsvNumber(rc.max_abs_level_difference_db) + "," +
+           io::CsvNumber(rc.section_ppv_ratio) + "," + io::CsvNumber(rc.max_abs_level_difference) + "," +
            (worst_nominal > 0.0 ? io::CsvNumber(worst_nominal) : std::string()) + "\n";
     for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
       const auto i = static_cast<Eigen::Index>(b);
-      const double d = rc.level_difference_db(i);
-      bc += prefix + io::CsvNumber(rc.distance) + "," + io::CsvNumber(cmp_bands[b].nominal_hz) + "," +
-            io::CsvNumber(cmp_bands[b].lower_hz) + "," + io::CsvNumber(cmp_bands[b].upper_hz) + "," +
+      const double d = rc.level_difference(i);
+      bc += prefix + io::CsvNumber(rc.distance) + "," + io::CsvNumber(cmp_bands[b].nominal) + "," +
+            io::CsvNumber(cmp_bands[b].lower) + "," + io::CsvNumber(cmp_bands[b].upper) + "," +
             io::CsvNumber(rc.band_energy(i)) + "," + io::CsvNumber(rc.screening_band_energy(i)) + "," +
             (std::isfinite(d) ? io::CsvNumber(d) : std::string()) + "\n";
     }
@@ -281,14 +281,14 @@ void PlotVerify(const VerifyOptions& o, const comparison::VerificationResult& v,
     q.y_axis.label = "|V(f)| [m/s/Hz]";
     q.y_axis.log_scale = true;
     io::PlotSeries c{"time domain", {}, {}}, d{"screening", {}, {}};
-    for (std::size_t k = 1; k < ground.freq_hz.size(); ++k) {
-      c.x.push_back(ground.freq_hz[k]);
+    for (std::size_t k = 1; k < ground.freq.size(); ++k) {
+      c.x.push_back(ground.freq[k]);
       c.y.push_back(std::abs(ground.receivers[r].spectrum(static_cast<Eigen::Index>(k))));
     }
     q.series = {c};
     if (compare) {
-      for (std::size_t k = 1; k < scr.freq_hz.size(); ++k) {
-        d.x.push_back(scr.freq_hz[k]);
+      for (std::size_t k = 1; k < scr.freq.size(); ++k) {
+        d.x.push_back(scr.freq[k]);
         d.y.push_back(std::abs(scr.receivers[r].spectrum(static_cast<Eigen::Index>(k))));
       }
       q.series.push_back(d);
@@ -335,7 +335,7 @@ VerifyPlan PlanVerify(const VerifyOptions& o) {
   vc.excitation = p.excitation;
   vc.seed = p.seed;
   vc.compare = p.compare;
-  vc.train_track = TrainTrackSettingsOf(o, p.vehicle, p.excitation, p.scr_settings.max_freq_hz);
+  vc.train_track = TrainTrackSettingsOf(o, p.vehicle, p.excitation, p.scr_settings.max_freq);
   screening::ScreeningCase sc;
   sc.speed = speed;
   sc.distances = p.distances;
@@ -408,14 +408,14 @@ void PrintComparison(const comparison::VerificationResult& v, const std::vector<
   for (std::size_t b = 0; b < cmp_bands.size(); ++b) {
     std::printf("%10s", cmp_bands[b].label.c_str());
     for (std::size_t r = 0; r < distances.size(); ++r) {
-      const double d = v.receivers[r].level_difference_db(static_cast<Eigen::Index>(b));
+      const double d = v.receivers[r].level_difference(static_cast<Eigen::Index>(b));
       if (std::isfinite(d)) std::printf(" %9.2f", d);
       else std::printf(" %9s", "-");
     }
     std::printf("\n");
   }
   bool any_floor = false;
-  for (const auto& rc : v.receivers) any_floor = any_floor || !rc.level_difference_db.allFinite();
+  for (const auto& rc : v.receivers) any_floor = any_floor || !rc.level_difference.allFinite();
   if (any_floor) std::printf("(-: the band is at the screening's numerical floor, no level to compare)\n");
 }
 
@@ -435,9 +435,9 @@ void PrintVerifyReport(const VerifyOptions& o, const VerifyPlan& p, const CaseKe
             << FormatNumber("%g", run.record_dt) << " s), flexible section " << FormatNumber("%g", run.flexible_length) << " m (+2 x "
             << FormatNumber("%g", run.transition_length) << " m transitions), " << run.elements_per_bay
             << " elements per bay, Newton iterations/step " << FormatNumber("%.2f", run.mean_newton_iterations) << " (max "
-            << FormatNumber("%g", run.max_newton_iterations_used) << "), " << FormatNumber("%.1f", run.wall_time_s) << " s (+ ground "
-            << FormatNumber("%.1f", v.ground_wall_time_s) << " s)"
-            << (p.compare ? "; screening " + FormatNumber("%.2f", v.screening_wall_time_s) + " s"
+            << FormatNumber("%g", run.max_newton_iterations_used) << "), " << FormatNumber("%.1f", run.wall_time) << " s (+ ground "
+            << FormatNumber("%.1f", v.ground_wall_time) << " s)"
+            << (p.compare ? "; screening " + FormatNumber("%.2f", v.screening_wall_time) + " s"
                           : std::string("; no screening (--no-compare)"))
             << "\n\n";
   std::cout << IndicatorHeader("path") << "\n";
@@ -492,7 +492,7 @@ void RunVerify(const VerifyOptions& o) {
     out_dir.Create();
     WriteVerifyFiles(o, p, key, v, receivers, assessment);
   }
-  if (o.plot) PlotVerify(o, v, p.vehicle.name, p.site.name, p.distances, p.compare, p.scr_settings.max_freq_hz);
+  if (o.plot) PlotVerify(o, v, p.vehicle.name, p.site.name, p.distances, p.compare, p.scr_settings.max_freq);
   WriteRunProfile(o.profile,
                   p.excitation == screening::Excitation::kFull
                       ? unevenness::RunProfile(p.site.unevenness, p.seed, p.vc.profile)

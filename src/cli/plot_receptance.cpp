@@ -28,15 +28,15 @@ void PlotReceptance(const screening::ReceptanceCurves& c, const std::string& veh
   vehicle.x_axis.label = "frequency [Hz]";
   vehicle.y_axis.label = "receptance [m/N]";
   vehicle.y_axis.log_scale = true;
-  vehicle.series = {Magnitude("front wheel, with track", c.freq_hz, c.wheel),
-                    Magnitude("car body", c.freq_hz, c.car_body), Magnitude("bogie", c.freq_hz, c.bogie)};
+  vehicle.series = {Magnitude("front wheel, with track", c.freq, c.wheel),
+                    Magnitude("car body", c.freq, c.car_body), Magnitude("bogie", c.freq, c.bogie)};
   io::PlotPanel track;
   track.title = "track alone: rail point receptance";
   track.x_axis.label = "frequency [Hz]";
   track.y_axis.label = "receptance [m/N]";
   track.y_axis.log_scale = true;
-  track.series = {Magnitude("above a sleeper", c.freq_hz, c.track_above_sleeper),
-                  Magnitude("at midspan", c.freq_hz, c.track_midspan)};
+  track.series = {Magnitude("above a sleeper", c.freq, c.track_above_sleeper),
+                  Magnitude("at midspan", c.freq, c.track_midspan)};
   fig.panels = {vehicle, track};
   io::RenderFigure(fig, path);
 }

@@ -67,7 +67,7 @@ ReceiverComparison CompareReceiver(const VerificationResult& out, std::size_t r,
                                    scr.spectrum, out.screening_section.df);
   rc.band_energy = BandEnergiesOf(rc.spectrum, out.screening_section.df, cb);
   rc.screening_band_energy = BandEnergiesOf(scr.spectrum, out.screening_section.df, cb);
-  rc.level_difference_db.resize(static_cast<Eigen::Index>(cb.size()));
+  rc.level_difference.resize(static_cast<Eigen::Index>(cb.size()));
   // Bands more than 60 dB below the largest hold nothing a comparison can score: there
   // the constant loads' field is evanescent (e^{-2 omega d/v}) and what is left is the
   // screening's kernel truncation and the run's numerical noise.
@@ -76,10 +76,10 @@ ReceiverComparison CompareReceiver(const VerificationResult& out, std::size_t r,
     const auto i = static_cast<Eigen::Index>(b);
     const double a = rc.band_energy(i), s = rc.screening_band_energy(i);
     const double db = (a > floor && s > floor) ? 10.0 * std::log10(a / s) : std::nan("");
-    rc.level_difference_db(i) = db;
-    if (std::isfinite(db) && std::abs(db) > rc.max_abs_level_difference_db) {
-      rc.max_abs_level_difference_db = std::abs(db);
-      rc.worst_band_hz = cb[b].center_hz;
+    rc.level_difference(i) = db;
+    if (std::isfinite(db) && std::abs(db) > rc.max_abs_level_difference) {
+      rc.max_abs_level_difference = std::abs(db);
+      rc.worst_band_frequency = cb[b].center;
     }
   }
   return rc;
@@ -101,7 +101,7 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   sc.profile = c.profile;
   sc.track_spectra = false;
   TrainTrackSettings ts = c.train_track;
-  ts.max_freq_hz = ss.max_freq_hz;
+  ts.max_freq = ss.max_freq;
   // Both paths' inputs are checked before either runs (each takes seconds).
   screening::CheckCase(site, ss, sc);
   CheckTrainTrackSettings(vehicle, c.speed, c.excitation, ts);
@@ -115,7 +115,7 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   for (const auto& w : out.run.warnings) out.warnings.push_back("time domain: " + w);
 
   GroundSettings gs;
-  gs.max_freq_hz = ss.max_freq_hz;
+  gs.max_freq = ss.max_freq;
   gs.ground = ss.ground;
   gs.tables = ss.tables;  // the screening's Green's tables in memory, shared
   if (c.compare) {
@@ -125,16 +125,16 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
     // The like-for-like screening: its dynamic loads over the run's section only.
     sc.dynamic_section = DynamicSection(out.run, gs);
     out.screening_section = screen.Run(vehicle, sc);
-    out.screening_wall_time_s = SecondsSince(t_scr);
+    out.screening_wall_time = SecondsSince(t_scr);
     for (const auto& w : out.screening.warnings) out.warnings.push_back("screening: " + w);
-    gs.df_hz = out.screening.df;
+    gs.df = out.screening.df;
     // Start the ground record where the screening's starts (the quasi-static field of the
     // approaching train is in closed form there): both time histories cover one window.
     gs.lead_time = std::max(0.0, out.run.t_start - out.screening.t0);
   }
   const auto t_ground = std::chrono::steady_clock::now();
   out.ground = ComputeGroundResponse(site, out.run, c.distances, gs);
-  out.ground_wall_time_s = SecondsSince(t_ground);
+  out.ground_wall_time = SecondsSince(t_ground);
   for (const auto& w : out.ground.warnings) out.warnings.push_back("ground: " + w);
 
   if (!c.compare) return out;

@@ -26,15 +26,15 @@ ThirdOctaveBand ThirdOctaveBandOf(int index) {
                       std::to_string(kMaxIndex) + "]");
   ThirdOctaveBand b;
   b.index = index;
-  b.center_hz = 1000.0 * std::pow(10.0, index / 10.0);
-  b.lower_hz = b.center_hz * std::pow(10.0, -1.0 / 20.0);
-  b.upper_hz = b.center_hz * std::pow(10.0, 1.0 / 20.0);
+  b.center = 1000.0 * std::pow(10.0, index / 10.0);
+  b.lower = b.center * std::pow(10.0, -1.0 / 20.0);
+  b.upper = b.center * std::pow(10.0, 1.0 / 20.0);
   const int decade = FloorDiv10(index);
   const int mantissa = index - 10 * decade;
-  b.nominal_hz = kNominalMantissa[static_cast<std::size_t>(mantissa)] * std::pow(10.0, decade + 3);
+  b.nominal = kNominalMantissa[static_cast<std::size_t>(mantissa)] * std::pow(10.0, decade + 3);
   std::ostringstream s;
   s.precision(6);
-  s << b.nominal_hz;
+  s << b.nominal;
   b.label = s.str();
   return b;
 }
@@ -45,7 +45,7 @@ int ThirdOctaveIndexOfNominal(double nominal_hz) {
     const int guess = static_cast<int>(std::lround(10.0 * std::log10(nominal_hz / 1000.0)));
     for (int x = guess - 1; x <= guess + 1; ++x) {
       if (x < kMinIndex || x > kMaxIndex) continue;
-      const double nominal = ThirdOctaveBandOf(x).nominal_hz;
+      const double nominal = ThirdOctaveBandOf(x).nominal;
       if (std::abs(nominal - nominal_hz) <= kLabelMatchTolerance * nominal) return x;
     }
   }
@@ -76,12 +76,12 @@ Vec BandEnergies(const fft::OneSidedSpectrum& spectrum, const std::vector<ThirdO
   Vec energy = Vec::Zero(static_cast<Eigen::Index>(bands.size()));
   for (std::size_t b = 0; b < bands.size(); ++b) {
     // Bins with f_1 <= k df < f_2.
-    const auto k_lo = static_cast<Eigen::Index>(std::ceil(bands[b].lower_hz / df));
+    const auto k_lo = static_cast<Eigen::Index>(std::ceil(bands[b].lower / df));
     double sum = 0.0;
     for (Eigen::Index k = std::max<Eigen::Index>(k_lo - 1, 0); k < num_bins; ++k) {
       const double f = static_cast<double>(k) * df;
-      if (f < bands[b].lower_hz) continue;  // guards ceil() rounding
-      if (f >= bands[b].upper_hz) break;
+      if (f < bands[b].lower) continue;     // guards ceil() rounding
+      if (f >= bands[b].upper) break;
       sum += fft::OneSidedWeight(static_cast<std::size_t>(k), spectrum.num_samples) *
              std::norm(spectrum.values[k]);
     }

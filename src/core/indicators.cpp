@@ -135,13 +135,13 @@ BandMaximum MaxOverBands(const Vec& band_values, const std::vector<bands::ThirdO
   constexpr double kNominalTolerance = 1e-6;  // relative, as bands::ThirdOctaveIndexOfNominal
   BandMaximum m;
   for (std::size_t b = 0; b < bands.size(); ++b) {
-    const double f = bands[b].nominal_hz;
+    const double f = bands[b].nominal;
     if (f < lowest_nominal_hz * (1.0 - kNominalTolerance) || f > highest_nominal_hz * (1.0 + kNominalTolerance))
       continue;
     const double x = band_values(static_cast<Eigen::Index>(b));
     if (m.band < 0 || x > m.value) {
       m.value = x;
-      m.nominal_hz = f;
+      m.nominal = f;
       m.band = static_cast<int>(b);
     }
   }

@@ -42,10 +42,10 @@ void ParseNs8176(const TomlTable& root, Ns8176Criteria& c) {
 void ParseDin41502(const TomlTable& root, Din41502Criteria& c) {
   CheckKeys(root, {"kind", "standard", "source", "cycle_s", "cycle_maximum_floor_m_per_s", "day_assessment_time_s",
                    "night_assessment_time_s", "category"});
-  c.cycle_s = root.Number("cycle_s");
+  c.cycle_time = root.Number("cycle_s");
   c.cycle_maximum_floor = root.Number("cycle_maximum_floor_m_per_s");
-  c.day_assessment_s = root.Number("day_assessment_time_s");
-  c.night_assessment_s = root.Number("night_assessment_time_s");
+  c.day_assessment_time = root.Number("day_assessment_time_s");
+  c.night_assessment_time = root.Number("night_assessment_time_s");
   for (const auto& k : root.TableArray("category")) {
     CheckKeys(k, {"name", "description", "day_lower_m_per_s", "day_upper_m_per_s", "day_mean_m_per_s",
                   "night_lower_m_per_s", "night_upper_m_per_s", "night_mean_m_per_s"});

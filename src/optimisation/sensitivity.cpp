@@ -208,7 +208,7 @@ SensitivitySetup CheckedSetup(const screening::Screening& screen, const vehicle:
   if (setup.seeds.empty()) throw ConfigError("sensitivity: no seeds (SensitivitySetup::seeds is empty)");
   if (!(setup.log_step > 0.0 && setup.log_step <= 0.2))
     throw ConfigError("sensitivity: step h = " + std::to_string(setup.log_step) + " must be in (0, 0.2]");
-  screening::Validate(setup.band_range, screen.settings().max_freq_hz);
+  screening::Validate(setup.band_range, screen.settings().max_freq);
   const bool axle_loads = setup.excitation == screening::Excitation::kAxleLoads;
   if (setup.indicators.empty())
     for (auto i : screening::AllIndicators())

@@ -144,9 +144,9 @@ const char* VehicleClassName(VehicleClass c) { return c == VehicleClass::kFreigh
 RideConstraints DefaultRideConstraints(VehicleClass c) {
   RideConstraints r;
   if (c == VehicleClass::kFreight) {
-    r.car_body_min_hz = 0.8;
-    r.car_body_max_hz = 6.0;
-    r.bogie_max_hz = 0.0;
+    r.car_body_min_freq = 0.8;
+    r.car_body_max_freq = 6.0;
+    r.bogie_max_freq = 0.0;
     r.max_secondary_deflection = 0.10;
   }
   return r;
@@ -166,9 +166,9 @@ std::vector<BogieTypeRide> RideOf(const vehicle::VehicleParams& v, const screeni
     r.type = type.name;
     r.modes = coupled.Modes();
     for (const auto& m : r.modes) {
-      if (m.label == screening::ModeLabel::kCarBodyBounce) r.car_body_hz = m.f0_hz;
-      if (m.label == screening::ModeLabel::kBogieBounce) r.bogie_bounce_hz = m.f0_hz;
-      if (m.label == screening::ModeLabel::kBogiePitch) r.bogie_pitch_hz = m.f0_hz;
+      if (m.label == screening::ModeLabel::kCarBodyBounce) r.car_body_freq = m.f0;
+      if (m.label == screening::ModeLabel::kBogieBounce) r.bogie_bounce_freq = m.f0;
+      if (m.label == screening::ModeLabel::kBogiePitch) r.bogie_pitch_freq = m.f0;
     }
     r.secondary_deflection = type.car_body_mass * units::kGravity / type.secondary_stiffness;
     out.push_back(std::move(r));
@@ -183,7 +183,7 @@ SuspensionObjective::SuspensionObjective(const screening::Screening& screen, con
   if (setup_.speeds.empty()) throw ConfigError("tune: no speeds (TuningSetup::speeds is empty)");
   if (setup_.distances.empty()) throw ConfigError("tune: no distances (TuningSetup::distances is empty)");
   if (setup_.seeds.empty()) throw ConfigError("tune: no seeds (TuningSetup::seeds is empty)");
-  screening::Validate(setup_.band_range, screen_.settings().max_freq_hz);
+  screening::Validate(setup_.band_range, screen_.settings().max_freq);
   if (setup_.indicator == LevelIndicator::kDynamicShare && setup_.excitation == screening::Excitation::kAxleLoads)
     throw ConfigError("tune: the dynamic-share indicator needs dynamic loads (TuningSetup::excitation full or smooth, not axle-loads)");
   if (!(setup_.constraints.penalty_weight >= 0.0) || !std::isfinite(setup_.constraints.penalty_weight))
@@ -395,9 +395,9 @@ std::vector<double> SuspensionObjective::Violations(const std::vector<BogieTypeR
   std::vector<double> g;
   for (int t : constrained_) {
     const auto& r = ride[static_cast<std::size_t>(t)];
-    g.push_back(WindowViolation(r.car_body_hz, rc.car_body_min_hz, rc.car_body_max_hz));
-    g.push_back(rc.bogie_max_hz > 0 ? UpperLimitViolation(r.bogie_bounce_hz, rc.bogie_max_hz) : 0);
-    g.push_back(rc.bogie_max_hz > 0 ? UpperLimitViolation(r.bogie_pitch_hz, rc.bogie_max_hz) : 0);
+    g.push_back(WindowViolation(r.car_body_freq, rc.car_body_min_freq, rc.car_body_max_freq));
+    g.push_back(rc.bogie_max_freq > 0 ? UpperLimitViolation(r.bogie_bounce_freq, rc.bogie_max_freq) : 0);
+    g.push_back(rc.bogie_max_freq > 0 ? UpperLimitViolation(r.bogie_pitch_freq, rc.bogie_max_freq) : 0);
     g.push_back(rc.max_secondary_deflection > 0
                     ? UpperLimitViolation(r.secondary_deflection, rc.max_secondary_deflection)
                     : 0);
@@ -461,40 +461,40 @@ PairedChange ComparePairedLevels(const std::vector<double>& before_db, const std
   c.confidence = confidence;
   std::vector<double> delta;
   for (std::size_t k = 0; k < before_db.size(); ++k) delta.push_back(after_db[k] - before_db[k]);
-  c.mean_db = Mean(delta);
-  c.seed_spread_db = StdDev(before_db);
+  c.mean = Mean(delta);
+  c.seed_spread = StdDev(before_db);
   c.has_interval = c.num_seeds >= 2;
   char buf[320];
   if (!c.has_interval) {
-    c.ci_lower_db = c.ci_upper_db = c.mean_db;
+    c.ci_lower = c.ci_upper = c.mean;
     std::snprintf(buf, sizeof buf,
                   "%+.2f dB on one seed: no confidence interval and no seed-to-seed spread (give two or more seeds)",
-                  c.mean_db);
+                  c.mean);
     c.verdict = buf;
     return c;
   }
-  c.std_error_db = StdDev(delta) / std::sqrt(static_cast<double>(c.num_seeds));
+  c.std_error = StdDev(delta) / std::sqrt(static_cast<double>(c.num_seeds));
   const double t = StudentTQuantile(0.5 + 0.5 * confidence, c.num_seeds - 1.0);
-  c.ci_lower_db = c.mean_db - t * c.std_error_db;
-  c.ci_upper_db = c.mean_db + t * c.std_error_db;
-  c.significant = c.ci_lower_db > 0.0 || c.ci_upper_db < 0.0;
-  c.exceeds_seed_spread = std::abs(c.mean_db) > c.seed_spread_db;
+  c.ci_lower = c.mean - t * c.std_error;
+  c.ci_upper = c.mean + t * c.std_error;
+  c.significant = c.ci_lower > 0.0 || c.ci_upper < 0.0;
+  c.exceeds_seed_spread = std::abs(c.mean) > c.seed_spread;
   const int pct = static_cast<int>(std::lround(100.0 * confidence));
   if (!c.significant)
     std::snprintf(buf, sizeof buf,
                   "%+.2f dB, %d%% interval [%+.2f, %+.2f] dB over %d seeds: NOT significant (the interval includes 0; "
                   "the change is within the seed-to-seed uncertainty)",
-                  c.mean_db, pct, c.ci_lower_db, c.ci_upper_db, c.num_seeds);
+                  c.mean, pct, c.ci_lower, c.ci_upper, c.num_seeds);
   else if (!c.exceeds_seed_spread)
     std::snprintf(buf, sizeof buf,
                   "%+.2f dB, %d%% interval [%+.2f, %+.2f] dB over %d seeds: significant for these seeds, but WITHIN the "
                   "seed-to-seed spread of the level (%.2f dB): another unevenness realisation moves the level more",
-                  c.mean_db, pct, c.ci_lower_db, c.ci_upper_db, c.num_seeds, c.seed_spread_db);
+                  c.mean, pct, c.ci_lower, c.ci_upper, c.num_seeds, c.seed_spread);
   else
     std::snprintf(buf, sizeof buf,
                   "%+.2f dB, %d%% interval [%+.2f, %+.2f] dB over %d seeds: significant, and larger than the "
                   "seed-to-seed spread of the level (%.2f dB)",
-                  c.mean_db, pct, c.ci_lower_db, c.ci_upper_db, c.num_seeds, c.seed_spread_db);
+                  c.mean, pct, c.ci_lower, c.ci_upper, c.num_seeds, c.seed_spread);
   c.verdict = buf;
   return c;
 }

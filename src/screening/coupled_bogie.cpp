@@ -457,7 +457,7 @@ CoupledMode ModeOfSlot(const vehicle::BogieModel& bogie, const Slot& s) {
   if (!s.real_pair) {
     m.kind = ModeKind::kOscillatory;
     m.eigenvalue = s.a.lambda;
-    m.f0_hz = std::abs(s.a.lambda) / units::kTwoPi;
+    m.f0 = std::abs(s.a.lambda) / units::kTwoPi;
     m.damping_ratio = -s.a.lambda.real() / std::abs(s.a.lambda);
     m.energy_share = EnergyShares(bogie, s.a.shape);
     m.converged = s.a.converged;
@@ -466,7 +466,7 @@ CoupledMode ModeOfSlot(const vehicle::BogieModel& bogie, const Slot& s) {
     const bool coalesced = SameRoot(s.a.lambda, s.b.lambda);
     m.kind = coalesced ? ModeKind::kCriticallyDamped : ModeKind::kOverdamped;
     const double w0 = la * lb > 0.0 ? std::sqrt(la * lb) : std::max(std::abs(la), std::abs(lb));
-    m.f0_hz = w0 / units::kTwoPi;
+    m.f0 = w0 / units::kTwoPi;
     m.damping_ratio = coalesced || !(la * lb > 0.0) ? 1.0 : -(la + lb) / (2.0 * w0);
     m.eigenvalue = std::abs(la) < std::abs(lb) ? la : lb;
     m.converged = s.a.converged && s.b.converged;

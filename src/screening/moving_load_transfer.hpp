@@ -72,7 +72,7 @@ struct SpeedTransfer {
   double speed = 0.0;
   int num_samples = 0;           ///< time samples of the record
   double dt = 0.0, df = 0.0;
-  int num_bins = 0;              ///< k = 0 .. num_bins-1 (f <= max_freq_hz)
+  int num_bins = 0;              ///< k = 0 .. num_bins-1 (f <= max_freq)
   int period_bays = 0;           ///< N
   double dphi = 0.0;             ///< 2 pi / L_p [rad/m]
   std::vector<ZoneSamples> zones; ///< [k] -> the track's samples (SampleTrack), which the lines interpolate

@@ -30,10 +30,10 @@ PassageFrequencies ComputePassageFrequencies(double speed, double axle_spacing,
                                              double bogie_distance, double carriage_length,
                                              double sleeper_spacing) {
   PassageFrequencies f;
-  f.axle_hz = PassageFrequencyHz(speed, axle_spacing);
-  f.bogie_hz = PassageFrequencyHz(speed, bogie_distance);
-  f.carriage_hz = PassageFrequencyHz(speed, carriage_length);
-  f.sleeper_hz = PassageFrequencyHz(speed, sleeper_spacing);
+  f.axle = PassageFrequencyHz(speed, axle_spacing);
+  f.bogie = PassageFrequencyHz(speed, bogie_distance);
+  f.carriage = PassageFrequencyHz(speed, carriage_length);
+  f.sleeper = PassageFrequencyHz(speed, sleeper_spacing);
   return f;
 }
 

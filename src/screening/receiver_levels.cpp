@@ -20,7 +20,7 @@ constexpr Indicator kAll[] = {Indicator::kPpv, Indicator::kPNorm,    Indicator::
 constexpr double kNominalTolerance = 1e-6;
 
 bool InRange(double nominal_hz, const BandRange& r) {
-  return nominal_hz >= r.lowest_hz * (1.0 - kNominalTolerance) && nominal_hz <= r.highest_hz * (1.0 + kNominalTolerance);
+  return nominal_hz >= r.lowest * (1.0 - kNominalTolerance) && nominal_hz <= r.highest * (1.0 + kNominalTolerance);
 }
 
 // Band energies E_b [(m/s)^2 s] from the record's band rms values, which the
@@ -33,16 +33,16 @@ Vec BandEnergiesFromRms(const Vec& band_rms, std::size_t num_samples, double dt)
 void FillBandLevels(ReceiverLevels& r, const Vec& band_energy, const std::vector<bands::ThirdOctaveBand>& bands,
                     const BandRange& range) {
   r.band_pass_by_rms = (band_energy / r.passage_time).cwiseMax(0.0).cwiseSqrt();
-  const indicators::BandMaximum m = indicators::MaxOverBands(r.band_pass_by_rms, bands, range.lowest_hz, range.highest_hz);
+  const indicators::BandMaximum m = indicators::MaxOverBands(r.band_pass_by_rms, bands, range.lowest, range.highest);
   r.band_max = m.value;
-  r.band_max_hz = m.nominal_hz;
+  r.band_max_frequency = m.nominal;
   r.band_max_resolved = BandResolved(r.band_max, r.ppv);
-  r.band_max_db = r.band_max_resolved ? units::Decibel(r.band_max, units::kVelocityRefIso1683)
+  r.band_max_level = r.band_max_resolved ? units::Decibel(r.band_max, units::kVelocityRefIso1683)
                                       : std::numeric_limits<double>::quiet_NaN();
   // Smooth maximum, scaled by the largest band (no overflow).
   double sum = 0.0;
   for (std::size_t b = 0; b < bands.size(); ++b)
-    if (InRange(bands[b].nominal_hz, range) && r.band_max > 0.0)
+    if (InRange(bands[b].nominal, range) && r.band_max > 0.0)
       sum += std::pow(r.band_pass_by_rms(static_cast<Eigen::Index>(b)) / r.band_max, kBandPNormExponent);
   r.band_smooth_max = r.band_max > 0.0 ? r.band_max * std::pow(sum, 1.0 / kBandPNormExponent) : 0.0;
 }
@@ -104,16 +104,16 @@ void Validate(const BandRange& r, double max_freq_hz) {
       throw ConfigError(m.str());
     }
   };
-  check("lowest_hz", r.lowest_hz);
-  check("highest_hz", r.highest_hz);
-  if (r.lowest_hz > r.highest_hz) {
+  check("lowest_hz", r.lowest);
+  check("highest_hz", r.highest);
+  if (r.lowest > r.highest) {
     std::ostringstream m;
-    m << "band range: lowest_hz = " << r.lowest_hz << " Hz is above highest_hz = " << r.highest_hz << " Hz";
+    m << "band range: lowest_hz = " << r.lowest << " Hz is above highest_hz = " << r.highest << " Hz";
     throw ConfigError(m.str());
   }
-  if (r.highest_hz > max_freq_hz * (1.0 + kNominalTolerance)) {
+  if (r.highest > max_freq_hz * (1.0 + kNominalTolerance)) {
     std::ostringstream m;
-    m << "band range: highest_hz = " << r.highest_hz << " Hz is above the screening's highest frequency "
+    m << "band range: highest_hz = " << r.highest << " Hz is above the screening's highest frequency "
       << max_freq_hz << " Hz";
     throw ConfigError(m.str());
   }
@@ -149,7 +149,7 @@ std::vector<ReceiverLevels> ComputeReceiverLevels(const ScreeningResult& full, c
   const bool dynamic = axle_loads != nullptr && full.excitation != Excitation::kAxleLoads;
   if (dynamic)
     RAILVIB_DEMAND(axle_loads->receivers.size() == full.receivers.size() &&
-                       axle_loads->freq_hz.size() == full.freq_hz.size() && axle_loads->dt == full.dt,
+                       axle_loads->freq.size() == full.freq.size() && axle_loads->dt == full.dt,
                    "the axle-load reference must be on the full case's grid and receivers");
   std::vector<ReceiverLevels> out;
   for (std::size_t k = 0; k < full.receivers.size(); ++k) {

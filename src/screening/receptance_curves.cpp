@@ -10,7 +10,7 @@ ReceptanceCurves ComputeReceptanceCurves(const CoupledBogie& coupled, const Trac
   using vehicle::Index;
   const auto n = static_cast<Eigen::Index>(freq_hz.size());
   ReceptanceCurves out;
-  out.freq_hz = freq_hz;
+  out.freq = freq_hz;
   out.wheel.resize(n);
   out.car_body.resize(n);
   out.bogie.resize(n);

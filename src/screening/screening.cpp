@@ -78,7 +78,7 @@ struct RecordPlan {
 RecordPlan PlanRecord(double train_length, const ScreeningSettings& st, const ScreeningCase& c) {
   const double v = c.speed;
   const double d_far = *std::max_element(c.distances.begin(), c.distances.end());
-  const double lead = std::max(st.record_lead_m, st.record_lead_per_distance * d_far);
+  const double lead = std::max(st.record_lead, st.record_lead_per_distance * d_far);
   double t_begin = -(lead / v + kRecordMargin), t_end = (train_length + lead) / v + kRecordMargin;
   if (c.record_span) {
     t_begin = std::min(t_begin, c.record_span->first);
@@ -89,8 +89,8 @@ RecordPlan PlanRecord(double train_length, const ScreeningSettings& st, const Sc
   RecordPlan r;
   r.num_samples = static_cast<int>(
       kRecordSizeQuantum *
-      fft::GoodFftSize(static_cast<std::size_t>(std::ceil(record_needed * st.sample_rate_hz / kRecordSizeQuantum))));
-  r.t0 = t_begin - 0.5 * (r.num_samples / st.sample_rate_hz - record_needed);
+      fft::GoodFftSize(static_cast<std::size_t>(std::ceil(record_needed * st.sample_rate / kRecordSizeQuantum))));
+  r.t0 = t_begin - 0.5 * (r.num_samples / st.sample_rate - record_needed);
   return r;
 }
 
@@ -345,7 +345,7 @@ struct Screening::Impl {
     if (settings.progress) opt.progress = [this](double f) { settings.progress("Green's table", f); };
     const soil::TrackFootprint footprint{site.track.support.sleeper_spacing, site.track.track_gauge};
     soil::GroundTransferSettings gs = settings.ground;
-    gs.max_receiver_distance_m = extra;
+    gs.max_receiver_distance = extra;
     auto t = std::make_unique<soil::GroundTransfer>(site.soil, footprint, df, static_cast<std::size_t>(bins), gs, opt);
     return *(ground[std::make_tuple(df, bins, extra)] = std::move(t));
   }
@@ -357,9 +357,9 @@ struct Screening::Impl {
     auto s = std::make_unique<SpeedTransfer>();
     s->speed = v;
     s->num_samples = num_samples;
-    s->dt = 1.0 / settings.sample_rate_hz;
+    s->dt = 1.0 / settings.sample_rate;
     s->df = 1.0 / (num_samples * s->dt);
-    s->num_bins = std::min(num_samples / 2 + 1, static_cast<int>(std::floor(settings.max_freq_hz / s->df)) + 1);
+    s->num_bins = std::min(num_samples / 2 + 1, static_cast<int>(std::floor(settings.max_freq / s->df)) + 1);
     s->period_bays = period_bays;
     s->dphi = units::kTwoPi / (period_bays * site.track.support.sleeper_spacing);
     if (!disk.LoadSpeed(*s)) {
@@ -489,7 +489,7 @@ double ProfilePeriod(const site::SiteParams& site) {
 std::pair<double, double> ProfileSpan(const ScreeningSettings& st, const ScreeningCase& c) {
   if (c.distances.empty()) throw ConfigError("distances: give at least one receiver distance");
   const double d_far = *std::max_element(c.distances.begin(), c.distances.end());
-  const double lead = std::max(st.record_lead_m, st.record_lead_per_distance * d_far);
+  const double lead = std::max(st.record_lead, st.record_lead_per_distance * d_far);
   return {-lead, lead};
 }
 
@@ -632,8 +632,8 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
   res.dt = sp.dt;
   res.df = sp.df;
   res.t0 = record.t0;
-  res.freq_hz.resize(bins);
-  for (int k = 0; k < bins; ++k) res.freq_hz[k] = k * sp.df;
+  res.freq.resize(bins);
+  for (int k = 0; k < bins; ++k) res.freq[k] = k * sp.df;
 
   const StaticLoads loads = StaticLoadsOf(vehicle, train, v, sp.df, bins, im.site.track.support.sleeper_spacing, res);
   const std::vector<WheelSource> sources = c.excitation != Excitation::kAxleLoads
@@ -641,7 +641,7 @@ ScreeningResult Screening::Run(const vehicle::VehicleParams& vehicle, const Scre
                                                : std::vector<WheelSource>{};
   // One-third octave bands from 1 Hz to the last centre within the computed range.
   for (const auto& b : bands::ThirdOctaveBands(1.0, 1000.0))
-    if (b.center_hz <= st.max_freq_hz * (1.0 + 1e-9)) res.bands.push_back(b);
+    if (b.center <= st.max_freq * (1.0 + 1e-9)) res.bands.push_back(b);
   im.ComputeReceivers(c, sp, loads, sources, record.num_samples, res);
   return res;
 }
@@ -671,7 +671,7 @@ std::vector<WheelSource> Screening::Impl::DynamicSources(const vehicle::VehicleP
                                                          const SpeedTransfer& sp, ScreeningResult& res) const {
   const double v = c.speed;
   const double l = site.track.support.sleeper_spacing;
-  const double f_line_max = settings.max_freq_hz * (1.0 + v / (0.9 * SlowestShearSpeed(site.soil))) + v / l;
+  const double f_line_max = settings.max_freq * (1.0 + v / (0.9 * SlowestShearSpeed(site.soil))) + v / l;
   // The rail profile: the given one or the site's realisation of the seed (one concept,
   // unevenness::PeriodicProfile; the time domain reads the same).
   const unevenness::PeriodicProfile profile = c.excitation == Excitation::kFull
@@ -744,9 +744,9 @@ std::pair<WheelSource, WheelSource> Screening::Impl::GroupSources(const vehicle:
     front.lines.Add(n, g_front);
     rear.lines.Add(n, g_rear);
     const double omega = v * (n * sp.dphi);
-    if (first_group && omega <= units::kTwoPi * settings.max_freq_hz) {
-      res.contact_line_freq_hz.push_back(omega / units::kTwoPi);
-      res.contact_line_amplitude_N.push_back(2.0 * std::abs(g_front));
+    if (first_group && omega <= units::kTwoPi * settings.max_freq) {
+      res.contact_line_freq.push_back(omega / units::kTwoPi);
+      res.contact_line_amplitude.push_back(2.0 * std::abs(g_front));
     }
   }
   for (double a0 : g.front_axle_offsets) {
@@ -782,7 +782,7 @@ void Screening::Impl::ComputeReceivers(const ScreeningCase& c, SpeedTransfer& sp
   // the chunks balance the threads when the receivers do not divide evenly.
   // The time-origin shift exp(i omega_k t0), the same for every receiver.
   CVec to_t0(bins);
-  for (int k = 0; k < bins; ++k) to_t0(k) = std::exp(Complex(0.0, units::kTwoPi * res.freq_hz[k] * res.t0));
+  for (int k = 0; k < bins; ++k) to_t0(k) = std::exp(Complex(0.0, units::kTwoPi * res.freq[k] * res.t0));
   if (c.track_spectra && sp.track_spectra_runs++ > 0 && sp.track_lines_rail.empty()) {
     sp.track_lines_rail.resize(bins);
     sp.track_lines_ballast.resize(bins);
@@ -878,7 +878,7 @@ void Screening::Impl::ComputeBatch(const ScreeningCase& c, SpeedTransfer& sp, co
     fft::OneSidedSpectrum rest = spec;
     for (int k = 1; k < bins; ++k)
       rest.values(k) -=
-          Complex(0.0, units::kTwoPi * res.freq_hz[k]) * comb_static(k) * tr.static_spectrum(k) * to_t0(k);
+          Complex(0.0, units::kTwoPi * res.freq[k]) * comb_static(k) * tr.static_spectrum(k) * to_t0(k);
     rr.velocity = fft::InverseFft(rest) + tr.static_shapes * loads.wheel_loads;
     if (!rr.velocity.allFinite()) throw NumericalError("screening produced a non-finite ground velocity");
     rr.indicators = indicators::ComputeVibrationIndicators(rr.velocity, sp.dt);
@@ -896,8 +896,8 @@ CostEstimate Screening::EstimateCost(const vehicle::VehicleParams& vehicle, cons
   for (const auto& a : vehicle::Axles(vehicle)) train_length = std::max(train_length, a.position);
   CostEstimate e;
   e.num_samples = PlanRecord(train_length, st, c).num_samples;
-  const double df = st.sample_rate_hz / e.num_samples;
-  e.num_bins = std::min(e.num_samples / 2 + 1, static_cast<int>(std::floor(st.max_freq_hz / df)) + 1);
+  const double df = st.sample_rate / e.num_samples;
+  e.num_bins = std::min(e.num_samples / 2 + 1, static_cast<int>(std::floor(st.max_freq / df)) + 1);
   e.num_lines = im.period_bays;
   e.num_receivers = c.distances.size();
   const double bins_lines = static_cast<double>(e.num_bins) * e.num_lines;
@@ -911,14 +911,14 @@ CostEstimate Screening::EstimateCost(const vehicle::VehicleParams& vehicle, cons
   constexpr double kTrackBytesPerBin = 2 * 16.0 * (internal::kKappaSamples + 3);
   constexpr double kReceiverBytesPerBinLine = 8.0, kBuildBytesPerBinLine = 16.0;
   constexpr double kGreensSpacing = 0.14;  // [m]
-  const double greens = 16.0 * e.num_bins * (st.ground.remainder_reach_m / kGreensSpacing);
+  const double greens = 16.0 * e.num_bins * (st.ground.remainder_reach / kGreensSpacing);
   // An axle-loads run builds no dynamic lines (its receivers hold a few values per bin).
   const double receiver_lines = c.excitation == Excitation::kAxleLoads ? 0.0 : bins_lines;
   // A run holds at most max_receivers_in_memory receivers' transfers at once.
   const std::size_t held = st.max_receivers_in_memory > 0
                                ? std::min(e.num_receivers, static_cast<std::size_t>(st.max_receivers_in_memory))
                                : e.num_receivers;
-  e.cache_bytes = kTrackBytesPerBin * e.num_bins + kBuildBytesPerBinLine * receiver_lines +
+  e.cache_memory = kTrackBytesPerBin * e.num_bins + kBuildBytesPerBinLine * receiver_lines +
                   kReceiverBytesPerBinLine * receiver_lines * static_cast<double>(held) + greens;
   // CPU seconds, calibrated on the Thalys at 150 km/h (1601 bins x 1024 lines, axle
   // loads, 4 to 160 receivers; measured 1.3 s + 0.13 s per receiver of user time, and

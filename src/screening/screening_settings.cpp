@@ -13,11 +13,11 @@ void Validate(const ScreeningSettings& s) {
   ScreeningSettings copy = s;
   ValidateArchive check("screening");
   Serialize(check, copy);
-  if (!(s.sample_rate_hz > 2.0 * s.max_freq_hz)) {
+  if (!(s.sample_rate > 2.0 * s.max_freq)) {
     std::ostringstream m;
-    m << "key 'screening.sample_rate_Hz' = " << s.sample_rate_hz
-      << ": the sample rate must exceed twice the highest frequency (screening.max_freq_Hz = " << s.max_freq_hz
-      << " Hz), i.e. be above " << 2.0 * s.max_freq_hz << " Hz";
+    m << "key 'screening.sample_rate_Hz' = " << s.sample_rate
+      << ": the sample rate must exceed twice the highest frequency (screening.max_freq_Hz = " << s.max_freq
+      << " Hz), i.e. be above " << 2.0 * s.max_freq << " Hz";
     throw ConfigError(m.str());
   }
   if (s.max_receivers_in_memory < 0)

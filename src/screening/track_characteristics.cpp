@@ -64,9 +64,9 @@ std::vector<ReceptanceFeature> FindReceptanceFeatures(const TrackReceptance& tra
     // this drops the small ripple left by the truncated track near its cut-off.
     constexpr double kProminence = 1.02;  // magnitude ratio [-]
     for (std::size_t i = 0; i < found.size(); ++i) {
-      const double m = found[i].magnitude_m_per_N;
-      const double left = i > 0 ? found[i - 1].magnitude_m_per_N : a.front();
-      const double right = i + 1 < found.size() ? found[i + 1].magnitude_m_per_N : a.back();
+      const double m = found[i].magnitude;
+      const double left = i > 0 ? found[i - 1].magnitude : a.front();
+      const double right = i + 1 < found.size() ? found[i + 1].magnitude : a.back();
       const bool keep = found[i].kind == "peak" ? m > kProminence * std::max(left, right)
                                                 : m * kProminence < std::min(left, right);
       if (keep) out.push_back(found[i]);

@@ -63,8 +63,8 @@ TransferCache::TransferCache(const site::SiteParams& site, const ScreeningSettin
   s.description.clear();
   std::ostringstream k;
   const soil::GroundTransferSettings& g = st.ground;
-  k << std::hexfloat << "railvib-transfer-v" << kTransferCacheVersion << ";max_freq=" << st.max_freq_hz
-    << ";rate=" << st.sample_rate_hz << ";kernel_tol=" << st.kernel_tolerance << ";ground=" << g.remainder_reach_m
+  k << std::hexfloat << "railvib-transfer-v" << kTransferCacheVersion << ";max_freq=" << st.max_freq
+    << ";rate=" << st.sample_rate << ";kernel_tol=" << st.kernel_tolerance << ";ground=" << g.remainder_reach
     << "," << g.remainder_reach_wavelengths << "," << g.taper_fraction << "," << g.points_per_wavelength << ","
     << g.ring_cut_exponent << ";site:" << CanonicalText(s);
   // The soil's wavenumber method's version (greens_function.hpp).

@@ -538,7 +538,7 @@ struct GreensFunction::Impl {
 
   double EffectiveOmega(double omega) const {
     if (omega > 0.0) return omega;
-    return kTwoPi * opt.omega_static_hz;
+    return kTwoPi * opt.static_freq;
   }
 
   struct MixedIntegral;  // GreensFunction::MixedRemainder's wavenumber integral (below)

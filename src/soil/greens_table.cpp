@@ -50,13 +50,13 @@ std::string KeyText(const SoilParams& s, const GreensGridSpec& g, const GreensSe
   // remainder interpolant, the sums by transform; kHalfSpaceMethodVersion: the sums by transform).
   if (!s.layers.empty()) t << ";layered_method=" << kLayeredMethodVersion;
   else t << ";halfspace_method=" << kHalfSpaceMethodVersion;
-  t << ";grid=" << g.df_hz << "," << g.num_freqs << "," << g.r_min_m << "," << g.r_max_m << ","
-    << g.points_per_wavelength << "," << g.max_spacing_m << "," << g.frequency_stride << ",part="
-    << (g.part == GreensPart::kFull ? "full" : "remainder") << "," << g.reach_wavelengths << "," << g.r_cap_m << "," << g.r_extra_m;
+  t << ";grid=" << g.df << "," << g.num_freqs << "," << g.r_min << "," << g.r_max << ","
+    << g.points_per_wavelength << "," << g.max_spacing << "," << g.frequency_stride << ",part="
+    << (g.part == GreensPart::kFull ? "full" : "remainder") << "," << g.reach_wavelengths << "," << g.r_cap << "," << g.r_extra;
   t << ";method=" << o.rel_tol << "," << o.gauss_points << "," << o.periods_per_panel << ","
     << o.min_cutoff_over_ks << "," << o.max_cutoff_over_ks << "," << o.max_bisections << ","
     << o.max_panels << ","
-    << o.omega_static_hz;
+    << o.static_freq;
   return t.str();
 }
 
@@ -66,18 +66,18 @@ void ValidateGrid(const GreensGridSpec& g) {
     s << "Green's table grid '" << key << "' = " << v << " is outside the allowed range " << range;
     throw ConfigError(s.str());
   };
-  if (!(g.df_hz > 0.0) || !std::isfinite(g.df_hz)) fail("df_hz", g.df_hz, "(0, inf)");
+  if (!(g.df > 0.0) || !std::isfinite(g.df)) fail("df_hz", g.df, "(0, inf)");
   if (g.num_freqs < 1) fail("num_freqs", static_cast<double>(g.num_freqs), "[1, inf)");
-  if (!(g.r_min_m > 0.0)) fail("r_min_m", g.r_min_m, "(0, inf)");
-  if (!(g.r_max_m > g.r_min_m) || !std::isfinite(g.r_max_m)) fail("r_max_m", g.r_max_m, "(r_min_m, inf)");
+  if (!(g.r_min > 0.0)) fail("r_min_m", g.r_min, "(0, inf)");
+  if (!(g.r_max > g.r_min) || !std::isfinite(g.r_max)) fail("r_max_m", g.r_max, "(r_min_m, inf)");
   if (!(g.points_per_wavelength >= 4.0)) fail("points_per_wavelength", g.points_per_wavelength, "[4, inf)");
-  if (!(g.max_spacing_m > 0.0)) fail("max_spacing_m", g.max_spacing_m, "(0, inf)");
+  if (!(g.max_spacing > 0.0)) fail("max_spacing_m", g.max_spacing, "(0, inf)");
   if (g.frequency_stride < 1 || g.frequency_stride > 8)
     fail("frequency_stride", static_cast<double>(g.frequency_stride), "[1, 8]");
   if (!(g.reach_wavelengths >= 0.0) || !std::isfinite(g.reach_wavelengths))
     fail("reach_wavelengths", g.reach_wavelengths, "[0, inf)");
-  if (!(g.r_cap_m >= g.r_max_m) || !std::isfinite(g.r_cap_m)) fail("r_cap_m", g.r_cap_m, "[r_max_m, inf)");
-  if (!(g.r_extra_m >= 0.0) || !std::isfinite(g.r_extra_m)) fail("r_extra_m", g.r_extra_m, "[0, inf)");
+  if (!(g.r_cap >= g.r_max) || !std::isfinite(g.r_cap)) fail("r_cap_m", g.r_cap, "[r_max_m, inf)");
+  if (!(g.r_extra >= 0.0) || !std::isfinite(g.r_extra)) fail("r_extra_m", g.r_extra, "[0, inf)");
 }
 
 /// Slowest material: its Rayleigh wavenumber sets the distance step and the phase rate.
@@ -134,7 +134,7 @@ std::shared_ptr<GreensTable::Data> Deserialise(std::span<const char> b, const Gr
   if (!r.ok() || r.pos() + 8 != b.size()) return nullptr;
   for (std::size_t k = 0; k < nf; ++k)
     if (d->count[k] < 4 || d->offset[k] + d->count[k] > ns || !(d->dr[k] > 0.0) ||
-        !(d->r_max[k] >= grid.r_max_m))
+        !(d->r_max[k] >= grid.r_max))
       return nullptr;
   d->grid = grid;
   d->key = key;
@@ -152,7 +152,7 @@ inline void LagrangeWeights(double t, double w[4]) {
 
 /// A(x) of frequency k by cubic interpolation in distance (stencil kept in the table).
 inline Complex InterpolateA(const GreensTable::Data& d, std::size_t k, double x) {
-  const double s = (x - d.grid.r_min_m) / d.dr[k];
+  const double s = (x - d.grid.r_min) / d.dr[k];
   const auto n = static_cast<std::ptrdiff_t>(d.count[k]);
   const auto i = std::clamp<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(s), 1, n - 3);
   double w[4];
@@ -187,13 +187,13 @@ void LayOutRows(const SoilParams& soil, const GreensGridSpec& grid, GreensTable:
   std::uint64_t total = 0;
   for (std::size_t k = 0; k < nf; ++k) {
     const double f = grid.freq_hz(k);
-    double r_max = grid.r_max_m;
+    double r_max = grid.r_max;
     if (grid.reach_wavelengths > 0.0)
-      r_max = f > 0.0 ? std::clamp(grid.reach_wavelengths * c_s_max / f, grid.r_max_m, grid.r_cap_m) : grid.r_max_m;
-    r_max += grid.r_extra_m;
+      r_max = f > 0.0 ? std::clamp(grid.reach_wavelengths * c_s_max / f, grid.r_max, grid.r_cap) : grid.r_max;
+    r_max += grid.r_extra;
     d.r_max[k] = r_max;
-    const double dr = f > 0.0 ? std::min(grid.max_spacing_m, c_r / f / ppw) : grid.max_spacing_m;
-    const auto n = static_cast<std::uint64_t>(std::ceil((r_max - grid.r_min_m) / dr)) + 1;
+    const double dr = f > 0.0 ? std::min(grid.max_spacing, c_r / f / ppw) : grid.max_spacing;
+    const auto n = static_cast<std::uint64_t>(std::ceil((r_max - grid.r_min) / dr)) + 1;
     d.count[k] = std::max<std::uint64_t>(n, 4);
     d.dr[k] = dr;
     d.offset[k] = total;
@@ -226,9 +226,9 @@ std::vector<std::size_t> IntegratedFrequencies(const SoilParams& soil, const Gre
       nf >= 4 * grid.frequency_stride) {
     const double c_p = std::sqrt((ShearModulus(slow) * 2.0 * (1.0 - slow.poisson_ratio) /
                                   (1.0 - 2.0 * slow.poisson_ratio)) / slow.density);
-    const double beat_per_hz = 2.0 * std::numbers::pi * grid.r_max_m * (1.0 / c_r - 1.0 / c_p);
+    const double beat_per_hz = 2.0 * std::numbers::pi * grid.r_max * (1.0 / c_r - 1.0 / c_p);
     while (stride < grid.frequency_stride &&
-           beat_per_hz * static_cast<double>(stride + 1) * grid.df_hz <= kMaxBeatPhase)
+           beat_per_hz * static_cast<double>(stride + 1) * grid.df <= kMaxBeatPhase)
       ++stride;
   }
   for (std::size_t k = 0; k < nf; k += stride) exact.push_back(k);
@@ -250,11 +250,11 @@ void IntegrateRows(const GreensFunction& g, const GreensGridSpec& grid, const st
       counter.Done();
       return;
     }
-    g.EvaluateUniform(omega, grid.r_min_m, d.dr[k], out, grid.part);
+    g.EvaluateUniform(omega, grid.r_min, d.dr[k], out, grid.part);
     // The remainder's samples are G_h itself (phase rate 0: no factor, no sincos per row).
     const bool scaled = grid.part == GreensPart::kFull || d.phase_rate[k] != 0.0;
     for (std::size_t i = 0; i < out.size(); ++i) {
-      const double r = grid.r_min_m + static_cast<double>(i) * d.dr[k];
+      const double r = grid.r_min + static_cast<double>(i) * d.dr[k];
       if (scaled) out[i] *= (grid.part == GreensPart::kFull ? r : 1.0) * std::polar(1.0, d.phase_rate[k] * r);
       if (!std::isfinite(out[i].real()) || !std::isfinite(out[i].imag()))
         throw NumericalError("Green's function is not finite at r = " + std::to_string(r) +
@@ -282,7 +282,7 @@ void InterpolateRows(const GreensGridSpec& grid, const std::vector<std::size_t>&
       }
       Complex* out = d.samples.data() + d.offset[k];
       for (std::size_t i = 0; i < d.count[k]; ++i) {
-        const double r = grid.r_min_m + static_cast<double>(i) * d.dr[k];
+        const double r = grid.r_min + static_cast<double>(i) * d.dr[k];
         Complex v = 0.0;
         for (int j = 0; j < 4; ++j) v += w[j] * InterpolateA(d, nodes[j], r);
         out[i] = v;  // = r G(r, f_k) e^{i phi_k r}: each A_j is referred to its own phase rate
@@ -313,7 +313,7 @@ std::size_t BytesOf(const GreensTable::Data& d) {
 
 [[noreturn]] void ThrowOutOfRange(double r, const GreensGridSpec& g, double r_max) {
   std::ostringstream s;
-  s << "Green's table distance r = " << r << " m is outside the tabulated range [" << g.r_min_m
+  s << "Green's table distance r = " << r << " m is outside the tabulated range [" << g.r_min
     << ", " << r_max << "] m";
   throw ConfigError(s.str());
 }
@@ -433,7 +433,7 @@ void GreensTable::Evaluate(std::size_t freq_index, std::span<const double> r,
     throw ConfigError(s.str());
   }
   RAILVIB_DEMAND(out.size() == r.size(), "GreensTable::Evaluate: out.size() != r.size()");
-  const double r0 = d.grid.r_min_m, dr = d.dr[freq_index], inv_dr = 1.0 / dr;
+  const double r0 = d.grid.r_min, dr = d.dr[freq_index], inv_dr = 1.0 / dr;
   const auto n = static_cast<std::ptrdiff_t>(d.count[freq_index]);
   const Complex* a = d.samples.data() + d.offset[freq_index];
   const double rate = d.phase_rate[freq_index];
@@ -441,7 +441,7 @@ void GreensTable::Evaluate(std::size_t freq_index, std::span<const double> r,
   const bool full = d.grid.part == GreensPart::kFull;
   for (std::size_t m = 0; m < r.size(); ++m) {
     const double x = r[m];
-    if (!(x >= d.grid.r_min_m && x <= r_max)) ThrowOutOfRange(x, d.grid, r_max);
+    if (!(x >= d.grid.r_min && x <= r_max)) ThrowOutOfRange(x, d.grid, r_max);
     const double s = (x - r0) * inv_dr;
     // Stencil i-1 .. i+2 around s, kept inside the table.
     const auto i = std::clamp<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(s), 1, n - 3);

@@ -27,15 +27,15 @@ void CheckSettings(const GroundTransferSettings& s, const TrackFootprint& t, dou
     m << "ground transfer: '" << field << "' = " << v << " is outside the allowed range " << range;
     throw ConfigError(m.str());
   };
-  if (!(s.remainder_reach_m > 0.0) || !std::isfinite(s.remainder_reach_m))
-    fail("remainder_reach_m", s.remainder_reach_m, "(0, inf) m");
+  if (!(s.remainder_reach > 0.0) || !std::isfinite(s.remainder_reach))
+    fail("remainder_reach_m", s.remainder_reach, "(0, inf) m");
   if (!(s.remainder_reach_wavelengths >= 0.0) || !std::isfinite(s.remainder_reach_wavelengths))
     fail("remainder_reach_wavelengths", s.remainder_reach_wavelengths, "[0, inf)");
   if (!(s.taper_fraction >= 0.0 && s.taper_fraction < 1.0)) fail("taper_fraction", s.taper_fraction, "[0, 1)");
   if (!(s.points_per_wavelength >= 4.0)) fail("points_per_wavelength", s.points_per_wavelength, "[4, inf)");
   if (!(s.ring_cut_exponent > 0.0)) fail("ring_cut_exponent", s.ring_cut_exponent, "(0, inf)");
-  if (!(s.max_receiver_distance_m >= 0.0) || !std::isfinite(s.max_receiver_distance_m))
-    fail("max_receiver_distance_m", s.max_receiver_distance_m, "[0, inf) m");
+  if (!(s.max_receiver_distance >= 0.0) || !std::isfinite(s.max_receiver_distance))
+    fail("max_receiver_distance_m", s.max_receiver_distance, "[0, inf) m");
   if (!(t.sleeper_spacing > 0.0)) fail("sleeper_spacing", t.sleeper_spacing, "(0, inf) m");
   if (!(t.track_gauge >= 0.0)) fail("track_gauge", t.track_gauge, "[0, inf) m");
   if (!(df > 0.0) || !std::isfinite(df)) fail("df_hz", df, "(0, inf) Hz");
@@ -70,23 +70,23 @@ struct GroundTransfer::Impl {
   const GreensTable& Table() const {
     std::call_once(table_once, [&] {
       GreensGridSpec grid;
-      grid.df_hz = df;
+      grid.df = df;
       grid.num_freqs = splits.size();
-      grid.r_min_m = kTableMinDistance;
-      grid.r_max_m = settings.remainder_reach_m;
+      grid.r_min = kTableMinDistance;
+      grid.r_max = settings.remainder_reach;
       grid.reach_wavelengths = settings.remainder_reach_wavelengths;
       grid.points_per_wavelength = settings.points_per_wavelength;
-      grid.max_spacing_m = 1e9;  // G_h is smooth on the wavelength scale at every distance
+      grid.max_spacing = 1e9;    // G_h is smooth on the wavelength scale at every distance
       grid.frequency_stride = 1;
       grid.part = GreensPart::kRemainder;
-      grid.r_extra_m = settings.max_receiver_distance_m;
+      grid.r_extra = settings.max_receiver_distance;
       table_ptr = std::make_unique<GreensTable>(soil, grid, GreensSettings{}, table_options);
     });
     return *table_ptr;
   }
 
   double Reach(std::size_t k, double d) const {
-    const double extra = settings.max_receiver_distance_m;
+    const double extra = settings.max_receiver_distance;
     return Table().r_max(k) - extra + std::min(std::max(d, 0.0), extra);
   }
 
@@ -167,7 +167,7 @@ const TrackFootprint& GroundTransfer::track() const { return impl_->track; }
 const GroundTransferSettings& GroundTransfer::settings() const { return impl_->settings; }
 const GreensSplit& GroundTransfer::split(std::size_t k) const { return impl_->splits.at(k); }
 double GroundTransfer::remainder_reach(std::size_t k) const {
-  return impl_->Table().r_max(k) - impl_->settings.max_receiver_distance_m;
+  return impl_->Table().r_max(k) - impl_->settings.max_receiver_distance;
 }
 double GroundTransfer::remainder_reach(std::size_t k, double d) const { return impl_->Reach(k, d); }
 const GreensTable& GroundTransfer::remainder_table() const { return impl_->Table(); }

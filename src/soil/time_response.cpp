@@ -35,22 +35,22 @@ SurfaceTimeResponse TimeResponseFromSpectra(std::span<const double> distances, c
                      : 0.5 * (1.0 + std::cos(std::numbers::pi * (f - f_taper) / (f_max - f_taper)));
   }
   SurfaceTimeResponse out;
-  out.distances_m.assign(distances.begin(), distances.end());
-  out.time_s = Vec::LinSpaced(static_cast<Eigen::Index>(n), 0.0, dt * static_cast<double>(n - 1));
-  out.impulse_m_per_N_s.resize(static_cast<Eigen::Index>(n), spectra.cols());
-  out.step_m_per_N.resize(static_cast<Eigen::Index>(n), spectra.cols());
+  out.distances.assign(distances.begin(), distances.end());
+  out.time = Vec::LinSpaced(static_cast<Eigen::Index>(n), 0.0, dt * static_cast<double>(n - 1));
+  out.impulse.resize(static_cast<Eigen::Index>(n), spectra.cols());
+  out.step.resize(static_cast<Eigen::Index>(n), spectra.cols());
   for (Eigen::Index j = 0; j < spectra.cols(); ++j) {
     fft::OneSidedSpectrum spec;
     spec.values = spectra.col(j).cwiseProduct(weights);
     spec.num_samples = n;
     spec.dt = dt;
     const Vec h = fft::InverseFft(spec);
-    out.impulse_m_per_N_s.col(j) = h;
+    out.impulse.col(j) = h;
     double acc = 0.0;
-    out.step_m_per_N(0, j) = 0.0;
+    out.step(0, j) = 0.0;
     for (std::size_t i = 1; i < n; ++i) {
       acc += 0.5 * (h[static_cast<Eigen::Index>(i - 1)] + h[static_cast<Eigen::Index>(i)]) * dt;
-      out.step_m_per_N(static_cast<Eigen::Index>(i), j) = acc;
+      out.step(static_cast<Eigen::Index>(i), j) = acc;
     }
   }
   return out;
@@ -79,7 +79,7 @@ SurfaceTimeResponse SurfaceTimeResponses(const GreensTable& table, std::span<con
     for (std::size_t j = 0; j < distances.size(); ++j)
       spectra(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(j)) = row[j];
   }
-  return TimeResponseFromSpectra(distances, spectra, table.grid().df_hz, options);
+  return TimeResponseFromSpectra(distances, spectra, table.grid().df, options);
 }
 
 }  // namespace railvib::soil

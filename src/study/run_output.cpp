@@ -40,11 +40,11 @@ std::string LevelCells(const ReceiverOutput& r) {
   if (r.levels == nullptr) return ",,,,,,";
   const auto& lv = *r.levels;
   const auto level = BandMaxLevelDb(lv);
-  std::string s = Cell(r.band_range.lowest_hz, "band_range_lowest_hz") + "," +
-                  Cell(r.band_range.highest_hz, "band_range_highest_hz") + "," +
+  std::string s = Cell(r.band_range.lowest, "band_range_lowest_hz") + "," +
+                  Cell(r.band_range.highest, "band_range_highest_hz") + "," +
                   (level ? Cell(lv.band_max, "band_max_pass_by_rms_m_per_s") : std::string()) + "," +
                   (level ? Cell(*level, "band_max_level_db_re_1e-9_m_per_s") : std::string()) + "," +
-                  (level ? Cell(lv.band_max_hz, "band_max_centre_hz") : std::string()) + ",";
+                  (level ? Cell(lv.band_max_frequency, "band_max_centre_hz") : std::string()) + ",";
   if (lv.has_dynamic_share)
     s += Cell(lv.dynamic_fraction, "dynamic_share_fraction") + "," +
          Cell(lv.dynamic_rms_ratio, "dynamic_to_axle_load_rms_ratio");
@@ -118,8 +118,8 @@ void RunTables::Add(const CaseKey& key, const ReceiverOutput& r, bool records) {
       const auto& band = (*r.bands)[b];
       const double rms = r.band_rms(static_cast<Eigen::Index>(b));
       const auto level = BandLevelDb(rms, in.ppv);
-      bands_ += prefix + Cell(band.nominal_hz, "band_nominal_hz") + "," + Cell(band.lower_hz, "band_lower_hz") + "," +
-                Cell(band.upper_hz, "band_upper_hz") + "," + Cell(rms, "rms_m_per_s") + "," +
+      bands_ += prefix + Cell(band.nominal, "band_nominal_hz") + "," + Cell(band.lower, "band_lower_hz") + "," +
+                Cell(band.upper, "band_upper_hz") + "," + Cell(rms, "rms_m_per_s") + "," +
                 (level ? Cell(*level, "level_db_re_1e-9_m_per_s") : std::string()) + "\n";
     }
   if (!records) return;
@@ -160,12 +160,12 @@ void ReceiverJson(io::JsonWriter& j, const ReceiverOutput& r) {
     j.Field("ppv_mean_m_per_s", r.ppv_mean).Field("ppv_std_m_per_s", r.ppv_std).Field("ppv_p95_m_per_s", r.ppv_p95);
   if (r.levels != nullptr) {
     const auto& lv = *r.levels;
-    j.Field("band_range_lowest_hz", r.band_range.lowest_hz).Field("band_range_highest_hz", r.band_range.highest_hz);
+    j.Field("band_range_lowest_hz", r.band_range.lowest).Field("band_range_highest_hz", r.band_range.highest);
     // Null where the band maximum is below the screening's resolution (receiver_levels.hpp).
     if (const auto level = BandMaxLevelDb(lv))
       j.Field("band_max_pass_by_rms_m_per_s", lv.band_max)
           .Field("band_max_level_db_re_1e-9_m_per_s", *level)
-          .Field("band_max_centre_hz", lv.band_max_hz);
+          .Field("band_max_centre_hz", lv.band_max_frequency);
     else
       j.Key("band_max_pass_by_rms_m_per_s").Null().Key("band_max_level_db_re_1e-9_m_per_s").Null()
           .Key("band_max_centre_hz").Null();
@@ -182,9 +182,9 @@ void ReceiverJson(io::JsonWriter& j, const ReceiverOutput& r) {
       const auto& band = (*r.bands)[b];
       const double rms = r.band_rms(static_cast<Eigen::Index>(b));
       j.BeginObject()
-          .Field("nominal_hz", band.nominal_hz)
-          .Field("lower_hz", band.lower_hz)
-          .Field("upper_hz", band.upper_hz)
+          .Field("nominal_hz", band.nominal)
+          .Field("lower_hz", band.lower)
+          .Field("upper_hz", band.upper)
           .Field("rms_m_per_s", rms);
       if (const auto level = BandLevelDb(rms, r.indicators.ppv)) j.Field("level_db_re_1e-9_m_per_s", *level);
       else j.Key("level_db_re_1e-9_m_per_s").Null();
@@ -237,7 +237,7 @@ std::string IndicatorRow(const std::string& label, const ReceiverOutput& r) {
                 units::MpsToMmps(r.indicators.rms), r.indicators.vdb, units::MpsToMmps(r.indicators.kb_fmax));
   std::string row = line;
   const auto level = r.levels ? BandMaxLevelDb(*r.levels) : std::nullopt;
-  if (level) std::snprintf(line, sizeof line, " %11.1f @%-4g", *level, r.levels->band_max_hz);
+  if (level) std::snprintf(line, sizeof line, " %11.1f @%-4g", *level, r.levels->band_max_frequency);
   else std::snprintf(line, sizeof line, " %17s", "-");
   row += line;
   const std::string share = r.levels && r.levels->has_dynamic_share

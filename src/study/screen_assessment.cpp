@@ -82,10 +82,10 @@ AssessmentPlan PlanAssessment(const AssessSettings& o) {
       if (s.standard != Standard::kDin41502) continue;
       const auto& din = plan.criteria.din4150_2;
       const double t_r = assessment::AssessmentTime(din, s.period);
-      if (o.passages * din.cycle_s > t_r * (1.0 + 1e-12))
+      if (o.passages * din.cycle_time > t_r * (1.0 + 1e-12))
         throw ConfigError("--passages " + io::CsvNumber(o.passages) + " with " + s.text + ": at least one " +
-                          io::CsvNumber(din.cycle_s) + "-s cycle each, more than the assessment time of " +
-                          io::CsvNumber(t_r) + " s; the allowed range is [0, " + io::CsvNumber(t_r / din.cycle_s) +
+                          io::CsvNumber(din.cycle_time) + "-s cycle each, more than the assessment time of " +
+                          io::CsvNumber(t_r) + " s; the allowed range is [0, " + io::CsvNumber(t_r / din.cycle_time) +
                           "]");
     }
   } else if (o.passages >= 0.0) {
@@ -144,7 +144,7 @@ void AddAssessmentRows(io::CsvTable& csv, const CaseKey& key, const ReceiverAsse
                 din2 ? io::CsvTable::Cell{r.kb_ftr} : empty, din2 ? io::CsvTable::Cell{r.din_limits.lower} : empty,
                 din2 ? io::CsvTable::Cell{r.din_limits.upper} : empty,
                 din2 ? io::CsvTable::Cell{r.din_limits.mean} : empty, din2 ? io::CsvTable::Cell{r.passages} : empty,
-                m.ppv, m.dominant_frequency_hz, m.vdb, r.source});
+                m.ppv, m.dominant_frequency, m.vdb, r.source});
     csv.AddRow(std::move(row));
   }
 }
@@ -178,7 +178,7 @@ void AssessmentJson(io::JsonWriter& j, const ReceiverAssessment& a) {
         j.Field("a_r_m_per_s", r.din_limits.mean).Field("passages", r.passages);
         break;
       case Standard::kDin41503:
-        j.Field("ppv_m_per_s", m.ppv).Field("dominant_frequency_hz", m.dominant_frequency_hz);
+        j.Field("ppv_m_per_s", m.ppv).Field("dominant_frequency_hz", m.dominant_frequency);
         break;
       case Standard::kFta: j.Field("vdb", m.vdb); break;
     }

@@ -74,7 +74,7 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
     char buf[256];
     std::snprintf(buf, sizeof buf,
                   "  %-22s N = %6.1f kN   f_a %5.2f Hz  f_b %5.2f Hz  f_c %5.2f Hz  f_s %5.1f Hz\n",
-                  CaseLabel(c).c_str(), c.result.axle_load / 1e3, p.axle_hz, p.bogie_hz, p.carriage_hz, p.sleeper_hz);
+                  CaseLabel(c).c_str(), c.result.axle_load / 1e3, p.axle, p.bogie, p.carriage, p.sleeper);
     out << buf;
   }
   bool any_overrides = false;
@@ -105,7 +105,7 @@ void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSetting
                 "(KB_Fmax: DIN 4150-2; L_v from the 1-s running rms, FTA; band max: the largest one-third "
                 "octave band %g-%g Hz as pass-by rms, dB re 1e-9 m/s; dyn. share: the energy share of the response "
                 "to the dynamic wheel loads against the moving axle loads, all bands)\n",
-                rs.band_range.lowest_hz, rs.band_range.highest_hz);
+                rs.band_range.lowest, rs.band_range.highest);
   out << note;
   bool unresolved = false;
   for (const auto& c : cases)
@@ -143,8 +143,8 @@ std::string ScreenJson(const std::vector<CaseOutcome>& cases, const ReportSettin
   j.Key("realisations").Integer(rs.realisations);
   j.Key("estimate")
       .BeginObject()
-      .Field("memory_bytes_upper_bound", rs.estimated_memory_bytes)
-      .Field("cpu_seconds", rs.estimated_cpu_seconds)
+      .Field("memory_bytes_upper_bound", rs.estimated_memory)
+      .Field("cpu_seconds", rs.estimated_cpu_time)
       .EndObject();
   j.Key("cases").BeginArray();
   for (const auto& c : cases) {
@@ -154,10 +154,10 @@ std::string ScreenJson(const std::vector<CaseOutcome>& cases, const ReportSettin
     j.Field("label", c.label).Field("axle_load_N", c.result.axle_load);
     j.Key("passage_frequencies_hz")
         .BeginObject()
-        .Field("axle", p.axle_hz)
-        .Field("bogie", p.bogie_hz)
-        .Field("carriage", p.carriage_hz)
-        .Field("sleeper", p.sleeper_hz)
+        .Field("axle", p.axle)
+        .Field("bogie", p.bogie)
+        .Field("carriage", p.carriage)
+        .Field("sleeper", p.sleeper)
         .EndObject();
     if (c.attenuation_fit) {
       const auto& n = c.attenuation_fit->Parameter("n");
@@ -237,7 +237,7 @@ void PlotThirdOctaveSpectra(const std::vector<CaseOutcome>& cases, const std::st
         const double rms = c.result.receivers[r].band_rms(static_cast<Eigen::Index>(b));
         // An unresolved band (screening::BandResolved) is a gap in the line, not a level.
         const bool resolved = screening::BandResolved(rms, c.result.receivers[r].indicators.ppv);
-        s.x.push_back(c.result.bands[b].nominal_hz);
+        s.x.push_back(c.result.bands[b].nominal);
         s.y.push_back(resolved ? units::Decibel(rms, units::kVelocityRefIso1683)
                                : std::numeric_limits<double>::quiet_NaN());
       }
@@ -289,17 +289,17 @@ void PlotRailDeflection(const CaseOutcome& c, const std::string& dir) {
   bottom.y_axis = {"|w(f)| [m/Hz]", true, {}, {}};
   io::PlotSeries ps{"passage spectrum", {}, {}, io::PlotStyle::kLines, 1.2};
   io::PlotSeries rd{"rail deflection", {}, {}, io::PlotStyle::kLines, 1.2};
-  for (std::size_t k = 1; k < c.result.freq_hz.size(); ++k) {
+  for (std::size_t k = 1; k < c.result.freq.size(); ++k) {
     const auto i = static_cast<Eigen::Index>(k);
-    ps.x.push_back(c.result.freq_hz[k]);
+    ps.x.push_back(c.result.freq[k]);
     ps.y.push_back(std::abs(c.result.passage_spectrum(i)) / 1e3);
-    rd.x.push_back(c.result.freq_hz[k]);
+    rd.x.push_back(c.result.freq[k]);
     rd.y.push_back(std::abs(c.result.rail_deflection(i)));
   }
   top.series = {ps};
   bottom.series = {rd};
   const auto& p = c.result.passage;
-  top.markers = {{p.axle_hz, "f_a"}, {p.bogie_hz, "f_b"}, {p.carriage_hz, "f_c"}};
+  top.markers = {{p.axle, "f_a"}, {p.bogie, "f_b"}, {p.carriage, "f_c"}};
   bottom.markers = top.markers;
   fig.panels = {top, bottom};
   char name[128];
@@ -336,15 +336,15 @@ std::vector<std::pair<std::string, std::string>> ScreenCsvFiles(const std::vecto
     for (std::size_t r = 0; r < res.receivers.size(); ++r) tables.Add(c.key, Receiver(c, r, rs.band_range));
     for (const auto& a : c.assessment) AddAssessmentRows(assessment, c.key, a);
     const std::string prefix = KeyPrefix(c.key);
-    for (std::size_t k = 0; k < res.freq_hz.size(); ++k) {
+    for (std::size_t k = 0; k < res.freq.size(); ++k) {
       const auto i = static_cast<Eigen::Index>(k);
-      spectra += prefix + io::CsvNumber(res.freq_hz[k]) + "," + io::CsvNumber(std::abs(res.passage_spectrum(i))) + "," +
+      spectra += prefix + io::CsvNumber(res.freq[k]) + "," + io::CsvNumber(std::abs(res.passage_spectrum(i))) + "," +
                  io::CsvNumber(res.rail_deflection.size() ? std::abs(res.rail_deflection(i)) : 0.0) + "," +
                  io::CsvNumber(res.ballast_force.size() ? std::abs(res.ballast_force(i)) : 0.0) + "\n";
     }
-    for (std::size_t k = 0; k < res.contact_line_freq_hz.size(); ++k)
-      contact += prefix + io::CsvNumber(res.contact_line_freq_hz[k]) + "," +
-                 io::CsvNumber(res.contact_line_amplitude_N[k]) + "\n";
+    for (std::size_t k = 0; k < res.contact_line_freq.size(); ++k)
+      contact += prefix + io::CsvNumber(res.contact_line_freq[k]) + "," +
+                 io::CsvNumber(res.contact_line_amplitude[k]) + "\n";
     if (c.attenuation_fit) {
       const auto& f = *c.attenuation_fit;
       const auto& n = f.Parameter("n");

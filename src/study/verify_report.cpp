@@ -61,7 +61,7 @@ namespace {
 void RunJson(io::JsonWriter& j, const comparison::VerificationResult& v, bool compare) {
   const auto& run = v.run;
   const auto& en = run.energy;
-  const double scr_time = v.screening_wall_time_s, ground_time = v.ground_wall_time_s;
+  const double scr_time = v.screening_wall_time, ground_time = v.ground_wall_time;
   auto finite_or_null = [](io::JsonWriter& j, const char* k, double x) -> io::JsonWriter& {
     return std::isfinite(x) ? j.Field(k, x) : j.Key(k).Null();
   };
@@ -82,7 +82,7 @@ void RunJson(io::JsonWriter& j, const comparison::VerificationResult& v, bool co
   finite_or_null(j, "max_contact_force_N", run.max_contact_force);
   finite_or_null(j, "transition_min_contact_force_N", run.transition_min_contact_force);
   finite_or_null(j, "transition_max_contact_force_N", run.transition_max_contact_force);
-  j.Field("time_domain_wall_time_s", run.wall_time_s)
+  j.Field("time_domain_wall_time_s", run.wall_time)
       .Field("ground_wall_time_s", ground_time)
       .Field("screening_wall_time_s", scr_time)
       .Key("energy").BeginObject()
@@ -119,14 +119,14 @@ void ComparisonJson(io::JsonWriter& j, const comparison::VerificationResult& v) 
   const auto& cmp_bands = v.comparison_bands;
   j.Key("comparison").BeginArray();
   for (const auto& rc : v.receivers) {
-    const std::vector<double> bd(rc.level_difference_db.data(), rc.level_difference_db.data() + rc.level_difference_db.size());
+    const std::vector<double> bd(rc.level_difference.data(), rc.level_difference.data() + rc.level_difference.size());
     std::vector<double> nominal;
-    for (const auto& b : cmp_bands) nominal.push_back(b.nominal_hz);
+    for (const auto& b : cmp_bands) nominal.push_back(b.nominal);
     j.BeginObject()
         .Field("distance_m", rc.distance)
         .Field("ppv_ratio", rc.ppv_ratio)
         .Field("section_ppv_ratio", rc.section_ppv_ratio)
-        .Field("max_abs_level_difference_db", rc.max_abs_level_difference_db)
+        .Field("max_abs_level_difference_db", rc.max_abs_level_difference)
         .Field("band_nominal_hz", nominal)
         .FieldOrNull("band_level_difference_db", bd)
         .EndObject();

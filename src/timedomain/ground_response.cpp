@@ -24,11 +24,11 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 std::size_t ChooseSize(const TrainTrackResult& run, const GroundSettings& gs, std::size_t lead_samples, double& df) {
   const std::size_t n_min = lead_samples + run.num_records() +
                             static_cast<std::size_t>(std::ceil(gs.padding_time / run.record_dt));
-  if (gs.df_hz > 0.0) {
-    const double len = 1.0 / (gs.df_hz * run.record_dt);
+  if (gs.df > 0.0) {
+    const double len = 1.0 / (gs.df * run.record_dt);
     const auto nn = static_cast<std::size_t>(std::llround(len));
     if (nn >= n_min && std::abs(len - static_cast<double>(nn)) < 1e-6 * len) {
-      df = gs.df_hz;
+      df = gs.df;
       return nn;
     }
   }
@@ -42,8 +42,8 @@ std::size_t ChooseSize(const TrainTrackResult& run, const GroundSettings& gs, st
 soil::TrackSection DynamicSection(const TrainTrackResult& run, const GroundSettings& gs) {
   soil::TrackSection s;
   s.half_length = 0.5 * run.flexible_length;
-  s.clearance = gs.window_clearance_m;
-  s.taper = gs.window_taper_m;
+  s.clearance = gs.window_clearance;
+  s.taper = gs.window_taper;
   // A short section keeps the window's proportions: clearance and taper take at most
   // kMaxWindowShare of the half length.
   constexpr double kMaxWindowShare = 0.6;
@@ -65,8 +65,8 @@ void CheckGroundInputs(const soil::TrackFootprint& footprint, const TrainTrackRe
     if (!(d >= soil::MinReceiverDistance(footprint)))
       throw ConfigError("ground response: distance " + GeneralNumber(d) + " m is below the smallest allowed, " +
                         GeneralNumber(soil::MinReceiverDistance(footprint)) + " m");
-  if (!(gs.max_freq_hz > 0.0) || !(gs.lead_time >= 0.0) || !(gs.padding_time >= 0.0) || !(gs.window_taper_m > 0.0) ||
-      !(gs.window_clearance_m >= 0.0))
+  if (!(gs.max_freq > 0.0) || !(gs.lead_time >= 0.0) || !(gs.padding_time >= 0.0) || !(gs.window_taper > 0.0) ||
+      !(gs.window_clearance >= 0.0))
     throw ConfigError("ground response: max_freq_hz and window_taper_m must be > 0, lead_time, padding_time and "
                       "window_clearance_m >= 0");
   if (run.num_records() < 2) throw ConfigError("ground response: the run recorded fewer than 2 samples");
@@ -84,7 +84,7 @@ struct GroundSources {
 };
 
 // omega_k = 2 pi f_k of the result's grid [rad/s].
-double Omega(const GroundResult& out, std::size_t k) { return kTwoPi * out.freq_hz[k]; }
+double Omega(const GroundResult& out, std::size_t k) { return kTwoPi * out.freq[k]; }
 
 // The steady quasi-static part: comb of the static wheel loads and Phi(omega/v).
 void QuasiStaticPart(const site::SiteParams& site, const TrainTrackResult& run, const GroundResult& out,
@@ -213,10 +213,10 @@ GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrac
   src.lead_samples = static_cast<std::size_t>(std::ceil(gs.lead_time / run.record_dt));
   out.t0 = run.t_start - static_cast<double>(src.lead_samples) * run.record_dt;
   src.n = ChooseSize(run, gs, src.lead_samples, out.df);
-  src.bins = std::min(fft::NumOneSidedBins(src.n), static_cast<std::size_t>(std::floor(gs.max_freq_hz / out.df)) + 1);
+  src.bins = std::min(fft::NumOneSidedBins(src.n), static_cast<std::size_t>(std::floor(gs.max_freq / out.df)) + 1);
   if (src.bins < 2) throw ConfigError("ground response: max_freq_hz leaves no frequency above 0");
-  out.freq_hz.resize(src.bins);
-  for (std::size_t k = 0; k < src.bins; ++k) out.freq_hz[k] = static_cast<double>(k) * out.df;
+  out.freq.resize(src.bins);
+  for (std::size_t k = 0; k < src.bins; ++k) out.freq[k] = static_cast<double>(k) * out.df;
   out.bands = bands::ThirdOctaveBands(1.0, 100.0);
   src.to_t0.resize(static_cast<Eigen::Index>(src.bins));
   for (std::size_t k = 0; k < src.bins; ++k)
@@ -228,7 +228,7 @@ GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrac
   topt.num_threads = gs.num_threads;
   topt.memory = gs.tables;
   soil::GroundTransferSettings ground_settings = gs.ground;
-  ground_settings.max_receiver_distance_m = *std::max_element(distances.begin(), distances.end());
+  ground_settings.max_receiver_distance = *std::max_element(distances.begin(), distances.end());
   const soil::GroundTransfer ground(site.soil, footprint, out.df, src.bins, ground_settings, topt);
   const soil::StaticMovingLoad qs(site.soil);
   const int threads = static_cast<int>(gs.num_threads ? gs.num_threads : std::max(1u, std::thread::hardware_concurrency()));

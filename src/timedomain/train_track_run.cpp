@@ -163,7 +163,7 @@ void CheckTrainTrackSettings(const vehicle::VehicleParams& vehicle, double speed
   if (!(s.transition_length >= 0.0) || !std::isfinite(s.transition_length))
     fail("transition_length [m]", s.transition_length, "[0, inf)");
   if (!(s.transition_scale >= 1.0) || !std::isfinite(s.transition_scale)) fail("transition_scale", s.transition_scale, "[1, inf)");
-  if (!(s.max_freq_hz > 0.0) || !std::isfinite(s.max_freq_hz)) fail("max_freq_hz [Hz]", s.max_freq_hz, "(0, inf)");
+  if (!(s.max_freq > 0.0) || !std::isfinite(s.max_freq)) fail("max_freq_hz [Hz]", s.max_freq, "(0, inf)");
   if (s.elements_per_bay < 0 || s.elements_per_bay > 32)
     fail("elements_per_bay", s.elements_per_bay, "[1, 32] (0: the site's)");
   if (s.max_newton_iterations < 1) fail("max_newton_iterations", s.max_newton_iterations, "[1, inf)");
@@ -172,23 +172,23 @@ void CheckTrainTrackSettings(const vehicle::VehicleParams& vehicle, double speed
     fail("max_mean_newton_fraction", s.max_mean_newton_fraction, "(0, 1]");
   if (!(s.statistics_clearance >= 0.0)) fail("statistics_clearance [m]", s.statistics_clearance, "[0, inf)");
   if (!(s.statistics_settling_time >= 0.0)) fail("statistics_settling_time [s]", s.statistics_settling_time, "[0, inf)");
-  const double dt_max = MaxTimeStep(vehicle, s.max_freq_hz, excitation);
+  const double dt_max = MaxTimeStep(vehicle, s.max_freq, excitation);
   if (!(s.dt >= 0.0) || !(s.dt <= dt_max)) {
     std::ostringstream m;
     m << "train/track settings: dt = " << s.dt << " s is outside the allowed range (0, " << dt_max
-      << "] s (0: the default, " << DefaultTimeStep(vehicle, s.max_freq_hz) << " s): ten steps per period of the "
-      << (excitation == Excitation::kAxleLoads ? "highest frequency " + GeneralNumber(s.max_freq_hz)
+      << "] s (0: the default, " << DefaultTimeStep(vehicle, s.max_freq) << " s): ten steps per period of the "
+      << (excitation == Excitation::kAxleLoads ? "highest frequency " + GeneralNumber(s.max_freq)
                                                : "wheel-on-contact-spring frequency " + GeneralNumber(WheelContactFrequency(vehicle)))
       << " Hz at least (Newmark's period error and the contact Newton grow beyond it)";
     throw ConfigError(m.str());
   }
-  if (s.record_rate_hz != 0.0) {
-    const double dt = s.dt > 0.0 ? s.dt : DefaultTimeStep(vehicle, s.max_freq_hz);
-    const double lo = 2.5 * s.max_freq_hz, hi = 1.0 / dt;
-    if (!(s.record_rate_hz >= lo) || !(s.record_rate_hz <= hi * (1.0 + 1e-12))) {
+  if (s.record_rate != 0.0) {
+    const double dt = s.dt > 0.0 ? s.dt : DefaultTimeStep(vehicle, s.max_freq);
+    const double lo = 2.5 * s.max_freq, hi = 1.0 / dt;
+    if (!(s.record_rate >= lo) || !(s.record_rate <= hi * (1.0 + 1e-12))) {
       std::ostringstream m;
-      m << "train/track settings: record_rate_hz = " << s.record_rate_hz << " Hz is outside the allowed range ["
-        << lo << ", " << hi << "] Hz (2.5 x the highest frequency " << s.max_freq_hz
+      m << "train/track settings: record_rate_hz = " << s.record_rate << " Hz is outside the allowed range ["
+        << lo << ", " << hi << "] Hz (2.5 x the highest frequency " << s.max_freq
         << " Hz, and at most one record per time step of " << dt << " s; 0: the default)";
       throw ConfigError(m.str());
     }
@@ -333,15 +333,15 @@ void TrainTrackRun::PlanRecording() {
   r_.flexible_length = s_.flexible_length;
   r_.transition_length = s_.transition_length;
 
-  r_.dt = s_.dt > 0.0 ? s_.dt : DefaultTimeStep(vehicle_, s_.max_freq_hz);
+  r_.dt = s_.dt > 0.0 ? s_.dt : DefaultTimeStep(vehicle_, s_.max_freq);
   if (tp_.elements_per_bay < 2)
     r_.warnings.push_back("1 element per sleeper bay misrepresents the rail between sleepers (advised >= 4)");
-  const double record_rate = s_.record_rate_hz > 0.0 ? s_.record_rate_hz : 8.0 * s_.max_freq_hz;
+  const double record_rate = s_.record_rate > 0.0 ? s_.record_rate : 8.0 * s_.max_freq;
   r_.decimation = std::max<std::size_t>(1, static_cast<std::size_t>(std::floor(1.0 / (r_.dt * record_rate) + 1e-9)));
   r_.record_dt = r_.dt * static_cast<double>(r_.decimation);
-  if (r_.record_dt > 1.0 / (2.5 * s_.max_freq_hz))
+  if (r_.record_dt > 1.0 / (2.5 * s_.max_freq))
     r_.warnings.push_back("recording interval " + GeneralNumber(r_.record_dt) + " s is coarse for " +
-                          GeneralNumber(s_.max_freq_hz) + " Hz");
+                          GeneralNumber(s_.max_freq) + " Hz");
   const double clearance = std::max(s_.statistics_clearance, speed_ * s_.statistics_settling_time);
   r_.statistics_half_length = 0.5 * s_.flexible_length - clearance;
   if (r_.statistics_half_length <= 0.0)
@@ -894,7 +894,7 @@ void TrainTrackRun::Summarise() {
   for (std::size_t b = 0; b < bogies_.size(); ++b) r_.bogie_final_state.push_back(veh_int_->q().segment<5>(5 * b));
   r_.mean_newton_iterations = r_.num_steps > 0 ? newton_total_ / static_cast<double>(r_.num_steps) : 0.0;
   r_.max_newton_iterations_used = newton_max_;
-  r_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+  r_.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
 }
 
 }  // namespace

@@ -121,8 +121,8 @@ double BandDegreesOfFreedom(const ProfilePsdEstimate& e, double lo, double hi) {
   return var > 0.0 ? e.degrees_of_freedom * sum * sum / var : 0.0;
 }
 
-double WavelengthBand::min_wavenumber() const { return units::kTwoPi / longest_m; }
-double WavelengthBand::max_wavenumber() const { return units::kTwoPi / shortest_m; }
+double WavelengthBand::min_wavenumber() const { return units::kTwoPi / longest; }
+double WavelengthBand::max_wavenumber() const { return units::kTwoPi / shortest; }
 
 std::vector<WavelengthBand> ThirdOctaveWavelengthBands(double min_wavelength, double max_wavelength) {
   if (!(min_wavelength >= 1e-3) || !(max_wavelength > min_wavelength) || !(max_wavelength <= 1e5)) {
@@ -141,10 +141,10 @@ std::vector<WavelengthBand> ThirdOctaveWavelengthBands(double min_wavelength, do
     const bands::ThirdOctaveBand b = bands::ThirdOctaveBandOf(x - 30);
     WavelengthBand w;
     w.index = x;
-    w.centre_m = b.center_hz;
-    w.shortest_m = b.lower_hz;
-    w.longest_m = b.upper_hz;
-    w.nominal_m = b.nominal_hz;
+    w.centre = b.center;
+    w.shortest = b.lower;
+    w.longest = b.upper;
+    w.nominal = b.nominal;
     w.label = b.label;
     out.push_back(w);
   }

@@ -47,11 +47,11 @@ struct Study {
   std::uint64_t seed = 1;
   explicit Study(CaseContext& c) : site(c.Site(c.String("site", "mevergnies"))) {
     screening::ScreeningSettings s;
-    s.max_freq_hz = c.Number("max_freq_hz", s.max_freq_hz);
+    s.max_freq = c.Number("max_freq_hz", s.max_freq);
     screen = std::make_unique<screening::Screening>(site, s);
     seed = static_cast<std::uint64_t>(c.Number("seed", 1.0));
-    c.Note("Screening settings: max_freq_hz = " + FormatNumber("%g", s.max_freq_hz) + " Hz, sample_rate_hz = " +
-           FormatNumber("%g", s.sample_rate_hz) + " Hz, record lead max(" + FormatNumber("%g", s.record_lead_m) + " m, " +
+    c.Note("Screening settings: max_freq_hz = " + FormatNumber("%g", s.max_freq) + " Hz, sample_rate_hz = " +
+           FormatNumber("%g", s.sample_rate) + " Hz, record lead max(" + FormatNumber("%g", s.record_lead) + " m, " +
            FormatNumber("%g", s.record_lead_per_distance) + " x farthest receiver), ground transfer over the infinite track" +
            ", parametric (sleeper-passage) excitation " + (s.parametric_excitation ? "on" : "off") +
            "; unevenness seed " + std::to_string(seed) + ".");
@@ -75,7 +75,7 @@ std::vector<double> BandEnergy(const CVec& x, double df, const std::vector<bands
   for (Eigen::Index k = 0; k < x.size(); ++k) {
     const double f = static_cast<double>(k) * df;
     for (std::size_t j = 0; j < b.size(); ++j)
-      if (f >= b[j].lower_hz && f < b[j].upper_hz) e[j] += df * (k == 0 ? 1.0 : 2.0) * std::norm(x(k));
+      if (f >= b[j].lower && f < b[j].upper) e[j] += df * (k == 0 ? 1.0 : 2.0) * std::norm(x(k));
   }
   return e;
 }
@@ -86,7 +86,7 @@ double Db(double energy_ratio) { return 10.0 * std::log10(energy_ratio); }
 // (energies in any unit): how far a line at f stands out of a one-third octave plot.
 double BandProminenceDb(const std::vector<double>& e, const std::vector<bands::ThirdOctaveBand>& b, double f) {
   for (std::size_t j = 1; j + 1 < b.size(); ++j)
-    if (f >= b[j].lower_hz && f < b[j].upper_hz)
+    if (f >= b[j].lower && f < b[j].upper)
       return Db(e[j]) - 0.5 * (Db(e[j - 1]) + Db(e[j + 1]));
   return std::nan("");
 }
@@ -113,15 +113,15 @@ void AddDeflectionPeakMetrics(CaseContext& c, const io::VehicleParams& v, const 
   // the side lobes of the finite train's comb, v/L_train apart, are not counted); on a
   // harmonic of f_c or f_b within the comb's resolution v/L_train (or 1.5 df).
   const double resolution = std::max(1.5 * df, ra.speed / TrainLength(v));
-  const double half_window = 0.4 * p.carriage_hz;
+  const double half_window = 0.4 * p.carriage;
   std::vector<std::pair<double, double>> peaks;
-  for (std::size_t k = 1; k + 1 < ra.freq_hz.size(); ++k) {
-    const double f = ra.freq_hz[k];
+  for (std::size_t k = 1; k + 1 < ra.freq.size(); ++k) {
+    const double f = ra.freq[k];
     if (f < 1.0 || f > 30.0) continue;
     const double b = std::abs(ra.rail_deflection(static_cast<Eigen::Index>(k)));
     bool is_max = true;
-    for (std::size_t j = 0; j < ra.freq_hz.size() && is_max; ++j)
-      if (j != k && std::abs(ra.freq_hz[j] - f) <= half_window &&
+    for (std::size_t j = 0; j < ra.freq.size() && is_max; ++j)
+      if (j != k && std::abs(ra.freq[j] - f) <= half_window &&
           std::abs(ra.rail_deflection(static_cast<Eigen::Index>(j))) > b)
         is_max = false;
     if (is_max) peaks.emplace_back(f, b);
@@ -133,7 +133,7 @@ void AddDeflectionPeakMetrics(CaseContext& c, const io::VehicleParams& v, const 
   for (std::size_t j = 0; j < n_top; ++j) {
     const double f = peaks[j].first;
     auto off = [&](double base) { return std::abs(f - base * std::max(1.0, std::round(f / base))); };
-    const bool hit = off(p.carriage_hz) <= resolution || off(p.bogie_hz) <= resolution;
+    const bool hit = off(p.carriage) <= resolution || off(p.bogie) <= resolution;
     on += hit ? 1 : 0;
     list += (list.empty() ? "" : ", ") + FormatNumber("%.2f", f) + (hit ? "" : " (off)");
   }
@@ -152,15 +152,15 @@ void AddDeflectionBandMetrics(CaseContext& c, const io::VehicleParams& v, const 
   double worst_low = 0.0, e_a_low = 0.0, e_f_low = 0.0, e_a_all = 0.0, e_f_all = 0.0;
   for (std::size_t j = 0; j < bands.size(); ++j) {
     const double d = Db(ef[j] / ea[j]);
-    band_csv.AddRow({v.name, bands[j].center_hz, bands[j].label, std::sqrt(ea[j]), std::sqrt(ef[j]),
+    band_csv.AddRow({v.name, bands[j].center, bands[j].label, std::sqrt(ea[j]), std::sqrt(ef[j]),
                      std::isfinite(d) ? io::CsvTable::Cell{d} : io::CsvTable::Cell{std::string("")}});
     if (!std::isfinite(d)) continue;  // a band without a bin of the grid
-    if (bands[j].nominal_hz <= 10.0) {
+    if (bands[j].nominal <= 10.0) {
       worst_low = std::max(worst_low, std::abs(d));
       e_a_low += ea[j];
       e_f_low += ef[j];
     }
-    if (bands[j].nominal_hz <= 31.5) {
+    if (bands[j].nominal <= 31.5) {
       e_a_all += ea[j];
       e_f_all += ef[j];
     }
@@ -207,21 +207,21 @@ void AddDeflectionPanels(io::Figure& fig, io::CsvTable& narrow, const io::Vehicl
   pb.x_axis = {"one-third octave band centre frequency [Hz]", true, 1.0, 80.0};
   pb.y_axis = {"band sqrt(energy) [m s^0.5]", true, {}, {}};
   io::PlotSeries sp{"", {}, {}}, sa{"moving axle loads", {}, {}}, sm{"multibody with unevenness", {}, {}};
-  for (std::size_t k = 1; k < ra.freq_hz.size(); ++k) {
+  for (std::size_t k = 1; k < ra.freq.size(); ++k) {
     const auto i = static_cast<Eigen::Index>(k);
-    narrow.AddRow({v.name, ra.freq_hz[k], std::abs(ra.passage_spectrum(i)) / n_axle, std::abs(ra.rail_deflection(i)),
+    narrow.AddRow({v.name, ra.freq[k], std::abs(ra.passage_spectrum(i)) / n_axle, std::abs(ra.rail_deflection(i)),
                    std::abs(rf.rail_deflection(i))});
-    if (ra.freq_hz[k] > f_plot) continue;
-    sp.x.push_back(ra.freq_hz[k]);
+    if (ra.freq[k] > f_plot) continue;
+    sp.x.push_back(ra.freq[k]);
     sp.y.push_back(std::abs(ra.passage_spectrum(i)) / n_axle);
-    sa.x.push_back(ra.freq_hz[k]);
+    sa.x.push_back(ra.freq[k]);
     sa.y.push_back(std::abs(ra.rail_deflection(i)));
-    sm.x.push_back(ra.freq_hz[k]);
+    sm.x.push_back(ra.freq[k]);
     sm.y.push_back(std::abs(rf.rail_deflection(i)));
   }
   pt.series = {sp};
   pt.legend = false;
-  pt.markers = {{p.carriage_hz, "f_c"}, {p.bogie_hz, "f_b"}, {p.axle_hz, "f_a"}};
+  pt.markers = {{p.carriage, "f_c"}, {p.bogie, "f_b"}, {p.axle, "f_a"}};
   pn.series = {sa, sm};
   {  // clip the deep interference notches: 4 decades below the largest value
     double mx = 0.0;
@@ -231,9 +231,9 @@ void AddDeflectionPanels(io::Figure& fig, io::CsvTable& narrow, const io::Vehicl
   io::PlotSeries ba{"moving axle loads", {}, {}, io::PlotStyle::kLinesPoints},
       bm{"multibody with unevenness", {}, {}, io::PlotStyle::kLinesPoints};
   for (std::size_t j = 0; j < bands.size(); ++j) {
-    ba.x.push_back(bands[j].center_hz);
+    ba.x.push_back(bands[j].center);
     ba.y.push_back(std::sqrt(ea[j]));
-    bm.x.push_back(bands[j].center_hz);
+    bm.x.push_back(bands[j].center);
     bm.y.push_back(std::sqrt(ef[j]));
   }
   pb.series = {ba, bm};
@@ -258,20 +258,20 @@ void RunDeflection(CaseContext& c) {
     const auto ra = st.Run(v, kmh, Excitation::kAxleLoads, {10.0}, true);
     const auto rf = st.Run(v, kmh, Excitation::kFull, {10.0}, true);
     const auto& p = ra.passage;
-    c.AddMetric(v.name + ".f_a_hz", p.axle_hz, "Hz", "axle passage frequency v/L_a, Eq. (6)");
-    c.AddMetric(v.name + ".f_b_hz", p.bogie_hz, "Hz", "bogie passage frequency v/L_b, Eq. (7)");
-    c.AddMetric(v.name + ".f_c_hz", p.carriage_hz, "Hz", "carriage passage frequency v/L_c, Eq. (8)");
-    c.AddMetric(v.name + ".f_s_hz", p.sleeper_hz, "Hz", "sleeper passage frequency v/L, Eq. (9)");
+    c.AddMetric(v.name + ".f_a_hz", p.axle, "Hz", "axle passage frequency v/L_a, Eq. (6)");
+    c.AddMetric(v.name + ".f_b_hz", p.bogie, "Hz", "bogie passage frequency v/L_b, Eq. (7)");
+    c.AddMetric(v.name + ".f_c_hz", p.carriage, "Hz", "carriage passage frequency v/L_c, Eq. (8)");
+    c.AddMetric(v.name + ".f_s_hz", p.sleeper, "Hz", "sleeper passage frequency v/L, Eq. (9)");
     const double df = ra.df;
     AddDeflectionPeakMetrics(c, v, ra);
     const auto ea = BandEnergy(ra.rail_deflection, df, bands), ef = BandEnergy(rf.rail_deflection, df, bands);
     AddDeflectionBandMetrics(c, v, ea, ef, bands, band_csv);
     // Observation (iii): f_s not visible in the rail deflection (axle loads and multibody).
-    c.AddMetric(v.name + ".f_s_prominence_multibody", NarrowbandProminence(ra.freq_hz, rf.rail_deflection, p.sleeper_hz),
+    c.AddMetric(v.name + ".f_s_prominence_multibody", NarrowbandProminence(ra.freq, rf.rail_deflection, p.sleeper),
                 "-", "narrowband: max |U| within 0.5 Hz of f_s / median |U| over f_s +- 10 Hz (multibody)");
-    c.AddMetric(v.name + ".f_s_band_prominence_multibody_db", BandProminenceDb(ef, bands, p.sleeper_hz), "dB",
+    c.AddMetric(v.name + ".f_s_band_prominence_multibody_db", BandProminenceDb(ef, bands, p.sleeper), "dB",
                 "one-third octave band holding f_s minus the geometric mean of its two neighbours (multibody)");
-    c.AddMetric(v.name + ".f_s_band_prominence_axle_loads_db", BandProminenceDb(ea, bands, p.sleeper_hz), "dB",
+    c.AddMetric(v.name + ".f_s_band_prominence_axle_loads_db", BandProminenceDb(ea, bands, p.sleeper), "dB",
                 "the same for the moving axle loads");
     AddDeflectionPanels(fig, narrow, v, ra, rf, ea, ef, bands, f_plot);
   }
@@ -297,7 +297,7 @@ void AddGroundRecords(CaseContext& c, const io::VehicleParams& v, const RunsByEx
     for (std::size_t j = 0; j < bands.size(); ++j)
     {
       const double lv = VdB9(rr.band_rms(static_cast<Eigen::Index>(j)));
-      bt.AddRow({v.name, Key(e), bands[j].center_hz, bands[j].label, rr.band_rms(static_cast<Eigen::Index>(j)),
+      bt.AddRow({v.name, Key(e), bands[j].center, bands[j].label, rr.band_rms(static_cast<Eigen::Index>(j)),
                  std::isfinite(lv) ? io::CsvTable::Cell{lv} : io::CsvTable::Cell{std::string("")}});
     }
     const double t_end = TrainLength(v) / r.at(e).speed + 1.0;
@@ -312,7 +312,7 @@ void AddGroundRecords(CaseContext& c, const io::VehicleParams& v, const RunsByEx
 double BandGapDb(const Vec& a, const Vec& b, const std::vector<bands::ThirdOctaveBand>& bands, double lo, double hi) {
   double ea = 0.0, eb = 0.0;
   for (std::size_t j = 0; j < bands.size(); ++j)
-    if (bands[j].nominal_hz >= lo && bands[j].nominal_hz <= hi) {
+    if (bands[j].nominal >= lo && bands[j].nominal <= hi) {
       ea += a(static_cast<Eigen::Index>(j)) * a(static_cast<Eigen::Index>(j));
       eb += b(static_cast<Eigen::Index>(j)) * b(static_cast<Eigen::Index>(j));
     }
@@ -343,7 +343,7 @@ void AddGroundGapMetrics(CaseContext& c, const io::VehicleParams& v, const RunsB
 // and its one-third octave band vs its neighbours (one train).
 void AddSleeperProminenceMetrics(CaseContext& c, const io::VehicleParams& v, const RunsByExcitation& r) {
   const auto& bands = r.at(Excitation::kFull).bands;
-  const double fs = r.at(Excitation::kFull).passage.sleeper_hz, dfr = r.at(Excitation::kFull).df;
+  const double fs = r.at(Excitation::kFull).passage.sleeper, dfr = r.at(Excitation::kFull).df;
   for (auto e : {Excitation::kFull, Excitation::kSmooth}) {
     const auto& sp = r.at(e).receivers[0].spectrum;
     std::vector<double> win;
@@ -374,7 +374,7 @@ void AddSleeperProminenceMetrics(CaseContext& c, const io::VehicleParams& v, con
 // One train's panels of Fig. 9 (velocity histories) and Fig. 10 (one-third octave levels).
 void AddGroundPanels(io::Figure& f9, io::Figure& f10, const io::VehicleParams& v, const RunsByExcitation& r) {
   const auto& bands = r.at(Excitation::kFull).bands;
-  const double fs = r.at(Excitation::kFull).passage.sleeper_hz;
+  const double fs = r.at(Excitation::kFull).passage.sleeper;
   io::PlotPanel p9;
   p9.title = v.name;
   p9.x_axis = {"time [s] (nose at the receiver's foot point at t = 0)", false, -1.0,
@@ -401,7 +401,7 @@ void AddGroundPanels(io::Figure& f9, io::Figure& f10, const io::VehicleParams& v
     io::PlotSeries s{Legend(e), {}, {}, io::PlotStyle::kLinesPoints};
     const auto& rr = r.at(e).receivers[0];
     for (std::size_t j = 0; j < bands.size(); ++j) {
-      s.x.push_back(bands[j].center_hz);
+      s.x.push_back(bands[j].center);
       s.y.push_back(VdB9(rr.band_rms(static_cast<Eigen::Index>(j))));
     }
     p10.series.push_back(s);
@@ -674,18 +674,18 @@ void AddVerificationReceiver(CaseContext& c, const std::string& vehicle, double 
                              io::CsvTable& bcsv, io::CsvTable& scsv, io::PlotPanel& p) {
   const auto& run = ver.run;
   const auto& rc = ver.receivers[r];
-  const double worst = rc.max_abs_level_difference_db, worst_f = rc.worst_band_hz;
+  const double worst = rc.max_abs_level_difference, worst_f = rc.worst_band_frequency;
   double lo_err = 0.0, hi_err = 0.0;
   io::PlotSeries s{FormatNumber("%g km/h, ", kmh) + FormatNumber("%g m", dist[r]), {}, {}, io::PlotStyle::kLinesPoints};
   const auto& cmp = ver.comparison_bands;
   for (std::size_t b = 0; b < cmp.size(); ++b) {
-    const double db = rc.level_difference_db(static_cast<Eigen::Index>(b));
-    bcsv.AddRow({vehicle, kmh, dist[r], cmp[b].center_hz, cmp[b].label,
+    const double db = rc.level_difference(static_cast<Eigen::Index>(b));
+    bcsv.AddRow({vehicle, kmh, dist[r], cmp[b].center, cmp[b].label,
                  std::isfinite(db) ? io::CsvTable::Cell{db} : io::CsvTable::Cell{std::string("")}});
     if (!std::isfinite(db)) continue;
-    s.x.push_back(cmp[b].center_hz);
+    s.x.push_back(cmp[b].center);
     s.y.push_back(db);
-    if (cmp[b].nominal_hz < 10.0) lo_err = std::max(lo_err, std::abs(db));
+    if (cmp[b].nominal < 10.0) lo_err = std::max(lo_err, std::abs(db));
     else hi_err = std::max(hi_err, std::abs(db));
   }
   p.series.push_back(s);

@@ -88,7 +88,7 @@ void Lamb(CaseContext& c) {
   const soil::GreensFunction g(s);
   const double dist[] = {r};
   const auto resp = soil::SurfaceTimeResponses(g, dist, df, nf);
-  const Eigen::Index n = resp.time_s.size();
+  const Eigen::Index n = resp.time.size();
   const double scale = units::kPi * mu * r;  // W = u pi mu r / P
   const double u_static = pekeris.StepResponse(r, 1.0);
   io::CsvTable csv({"tau", "time_s", "W_railvib", "W_pekeris"});
@@ -96,11 +96,11 @@ void Lamb(CaseContext& c) {
       so{"Pekeris (1955)", {}, {}};
   double worst = 0.0;
   Eigen::Index i_p = 0, i_r = 0;
-  while (i_p < n && std::abs(resp.step_m_per_N(i_p, 0)) < 0.02 * u_static) ++i_p;
+  while (i_p < n && std::abs(resp.step(i_p, 0)) < 0.02 * u_static) ++i_p;
   for (Eigen::Index i = 0; i < n / 2; ++i) {
-    const double t = resp.time_s(i), tau = cs * t / r;
-    if (resp.step_m_per_N(i, 0) < resp.step_m_per_N(i_r, 0)) i_r = i;
-    const double wn = resp.step_m_per_N(i, 0) * scale, wo = pekeris.StepResponse(r, t) * scale;
+    const double t = resp.time(i), tau = cs * t / r;
+    if (resp.step(i, 0) < resp.step(i_r, 0)) i_r = i;
+    const double wn = resp.step(i, 0) * scale, wo = pekeris.StepResponse(r, t) * scale;
     if (tau <= 3.0) {
       csv.AddRow({tau, t, wn, wo});
       sn.x.push_back(tau);
@@ -109,12 +109,12 @@ void Lamb(CaseContext& c) {
       so.y.push_back(std::max(wo, -1.0));
     }
     const bool away = (tau > 0.62 && tau < 0.95) || (tau > 1.2 && tau < 4.0) || tau < 0.5;
-    if (away) worst = std::max(worst, std::abs(resp.step_m_per_N(i, 0) - pekeris.StepResponse(r, t)) / u_static);
+    if (away) worst = std::max(worst, std::abs(resp.step(i, 0) - pekeris.StepResponse(r, t)) / u_static);
   }
-  const double dtau = cs * (resp.time_s(1) - resp.time_s(0)) / r;
-  c.AddMetric("lamb.p_arrival_error_tau", std::abs(cs * resp.time_s(i_p) / r - oracles::LambPekeris::TauP()), "-",
+  const double dtau = cs * (resp.time(1) - resp.time(0)) / r;
+  c.AddMetric("lamb.p_arrival_error_tau", std::abs(cs * resp.time(i_p) / r - oracles::LambPekeris::TauP()), "-",
               "|tau_P(railvib) - 1/sqrt(3)|, onset at 2 % of the static value (d tau = " + FormatNumber("%.4f", dtau) + ")");
-  c.AddMetric("lamb.rayleigh_arrival_error_tau", std::abs(cs * resp.time_s(i_r) / r - oracles::LambPekeris::TauR()),
+  c.AddMetric("lamb.rayleigh_arrival_error_tau", std::abs(cs * resp.time(i_r) / r - oracles::LambPekeris::TauR()),
               "-", "|tau of the deepest trough - tau_R|");
   c.AddMetric("lamb.max_error_over_static", worst, "-",
               "max |u - u_Pekeris| / u_static away from the arrivals (tau < 0.5, 0.62-0.95, 1.2-4)");

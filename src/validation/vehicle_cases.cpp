@@ -71,11 +71,11 @@ void AddModeMetrics(CaseContext& c, const std::string& vehicle, const std::vecto
     }
     converged += m.converged ? 1 : 0;
     const std::string k = vehicle + "." + Key(m.label);
-    c.AddMetric(k + ".f0_hz", m.f0_hz, "Hz", "undamped natural frequency, coupled with the track");
+    c.AddMetric(k + ".f0_hz", m.f0, "Hz", "undamped natural frequency, coupled with the track");
     c.AddMetric(k + ".damping_ratio", m.damping_ratio, "-", m.overdamped ? "overdamped (zeta >= 1)" : "");
     c.AddMetric(k + ".energy_share", m.energy_share[li < 5 ? li : 0], "-",
                 "kinetic energy share of the mode's own label (labelling confidence)");
-    csv.AddRow({vehicle, std::string(screening::ModeLabelName(m.label)), m.f0_hz, m.damping_ratio,
+    csv.AddRow({vehicle, std::string(screening::ModeLabelName(m.label)), m.f0, m.damping_ratio,
                 m.overdamped ? 1.0 : 0.0, m.converged ? 1.0 : 0.0, m.energy_share[0], m.energy_share[1],
                 m.energy_share[2], m.energy_share[3], m.energy_share[4]});
   }
@@ -83,7 +83,7 @@ void AddModeMetrics(CaseContext& c, const std::string& vehicle, const std::vecto
   c.AddMetric(vehicle + ".modes_converged", converged, "-", "modes whose nonlinear iteration converged");
   auto f0 = [&](screening::ModeLabel l) {
     for (const auto& m : modes)
-      if (m.label == l) return m.f0_hz;
+      if (m.label == l) return m.f0;
     return std::nan("");
   };
   using L = screening::ModeLabel;
@@ -113,7 +113,7 @@ std::string Table2Markdown(const std::vector<std::string>& trains,
       const screening::CoupledMode* m = nullptr;
       for (const auto& x : modes)
         if (static_cast<int>(x.label) == l) m = &x;
-      table += m ? std::string(" ") + FormatNumber("%.2f", m->f0_hz) + " | " + FormatNumber("%.3f", m->damping_ratio) + " |" : " - | - |";
+      table += m ? std::string(" ") + FormatNumber("%.2f", m->f0) + " | " + FormatNumber("%.3f", m->damping_ratio) + " |" : " - | - |";
     }
     table += "\n";
   }
@@ -136,7 +136,7 @@ void PlotModes(CaseContext& c, const std::string& site_name, const std::vector<s
     io::PlotSeries sf{trains[t], {}, {}, io::PlotStyle::kLinesPoints}, sz = sf;
     for (const auto& m : all[t]) {
       sf.x.push_back(static_cast<double>(m.label) + 1.0);
-      sf.y.push_back(m.f0_hz);
+      sf.y.push_back(m.f0);
       sz.x.push_back(static_cast<double>(m.label) + 1.0);
       sz.y.push_back(std::max(m.damping_ratio, 1e-4));
     }
@@ -174,7 +174,7 @@ void AddReceptancePeakMetrics(CaseContext& c, const std::string& vehicle,
   const auto pk_c = Peaks(f, r.car_body, 0.3);
   const double fc = pk_c.empty() ? std::nan("") : pk_c.front().first;
   c.AddMetric(vehicle + ".car_body_peak_hz", fc, "Hz", "largest peak of the car body FRF");
-  c.AddMetric(vehicle + ".car_body_peak_over_f0", fc / cbb.f0_hz, "-",
+  c.AddMetric(vehicle + ".car_body_peak_over_f0", fc / cbb.f0, "-",
               "car body FRF peak / car body bounce f0 (expected near 1 for light damping)");
   // Bogie FRF: its largest peak lies at one of the modes; which one.
   const auto pk_b = Peaks(f, r.bogie, 0.3);
@@ -182,7 +182,7 @@ void AddReceptancePeakMetrics(CaseContext& c, const std::string& vehicle,
   std::string which;
   if (!pk_b.empty())
     for (const auto& m : modes) {
-      const double d = std::abs(pk_b.front().first - m.f0_hz) / m.f0_hz;
+      const double d = std::abs(pk_b.front().first - m.f0) / m.f0;
       if (d < best) {
         best = d;
         which = screening::ModeLabelName(m.label);
@@ -202,7 +202,7 @@ void AddReceptancePeakMetrics(CaseContext& c, const std::string& vehicle,
   for (std::size_t k = 1; k + 1 < f.size(); ++k) {
     const auto i = static_cast<Eigen::Index>(k);
     const double a = std::abs(r.wheel(i - 1)), b = std::abs(r.wheel(i)), d = std::abs(r.wheel(i + 1));
-    if ((b > a && b >= d) || (b < a && b <= d)) near = std::min(near, std::abs(f[k] - pitch.f0_hz) / pitch.f0_hz);
+    if ((b > a && b >= d) || (b < a && b <= d)) near = std::min(near, std::abs(f[k] - pitch.f0) / pitch.f0);
   }
   c.AddMetric(vehicle + ".wheel_extremum_near_pitch", near, "-",
               "|f - f0_pitch| / f0_pitch for the wheel receptance's extremum nearest the bogie pitch mode");
@@ -231,7 +231,7 @@ void AddReceptancePanels(io::Figure& fig5, io::PlotPanel& p6, const std::string&
   }
   p5.series = {sc, sb};
   for (const auto& m : modes)
-    if (m.f0_hz < 20.0) p5.markers.push_back({m.f0_hz, Key(m.label)});
+    if (m.f0 < 20.0) p5.markers.push_back({m.f0, Key(m.label)});
   fig5.panels.push_back(p5);
   p6.series.push_back(sw);
 }

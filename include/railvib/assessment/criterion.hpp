@@ -51,7 +51,7 @@ CriterionSpec ParseCriterion(const std::string& text, const CriteriaSet& criteri
 /// What the criteria need of one receiver, computed once.
 struct ReceiverMetrics {
   double ppv{};                    ///< [m/s] (vertical component)
-  double dominant_frequency_hz{};  ///< of the record (din4150_3.hpp) [Hz]
+  double dominant_frequency{};     ///< of the record (din4150_3.hpp) [Hz]
   double kb_fmax{};                ///< [m/s]
   std::vector<double> kb_cycle_maxima;  ///< KB_FTi of one passage [m/s]
   StatisticalMaximum weighted_velocity{};  ///< NS 8176 v_w over the passages [m/s]

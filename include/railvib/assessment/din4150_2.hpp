@@ -57,10 +57,10 @@ struct Din41502Category {
 /// The table of the standard, from a criteria file.
 struct Din41502Criteria {
   std::string source;                        ///< standard, edition, table
-  double cycle_s{30.0};                      ///< T_c [s]
+  double cycle_time{30.0};                   ///< T_c [s]
   double cycle_maximum_floor{1e-4};          ///< KB_FTi at or below it count as 0 [m/s]
-  double day_assessment_s{57600.0};          ///< T_r of the day (06-22 h) [s]
-  double night_assessment_s{28800.0};        ///< T_r of the night (22-06 h) [s]
+  double day_assessment_time{57600.0};       ///< T_r of the day (06-22 h) [s]
+  double night_assessment_time{28800.0};     ///< T_r of the night (22-06 h) [s]
   std::vector<Din41502Category> categories;
 };
 /// @throws ConfigError naming `where` and the key (category[i].day_lower_m_per_s, ...) if

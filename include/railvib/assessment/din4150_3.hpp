@@ -28,7 +28,7 @@ GuidelineInterpolation ParseGuidelineInterpolation(const std::string& name);
 
 /// One point of a guideline line.
 struct GuidelinePoint {
-  double freq_hz{};   ///< [Hz]
+  double freq{};      ///< [Hz]
   double velocity{};  ///< guideline value of the peak component velocity [m/s]
 };
 

@@ -31,14 +31,14 @@ namespace railvib::assessment {
 /// Parameters of one ISO 8041 weighting (REFERENCE-DATA.md section 5). A corner of 0
 /// leaves its factor out (f3 = 0: no H_t; f5 = 0: no H_s).
 struct WeightingParams {
-  double f1_hz{};  ///< high-pass band limit f1 [Hz]
-  double f2_hz{};  ///< low-pass band limit f2 [Hz]
-  double f3_hz{};  ///< transition zero f3 [Hz] (0: no H_t)
-  double f4_hz{};  ///< transition pole f4 [Hz]
+  double f1{};     ///< high-pass band limit f1 [Hz]
+  double f2{};     ///< low-pass band limit f2 [Hz]
+  double f3{};     ///< transition zero f3 [Hz] (0: no H_t)
+  double f4{};     ///< transition pole f4 [Hz]
   double q4{};     ///< transition quality factor Q4 [-]
-  double f5_hz{};  ///< upward step zero f5 [Hz] (0: no H_s)
+  double f5{};     ///< upward step zero f5 [Hz] (0: no H_s)
   double q5{};     ///< [-]
-  double f6_hz{};  ///< upward step pole f6 [Hz]
+  double f6{};     ///< upward step pole f6 [Hz]
   double q6{};     ///< [-]
 };
 

@@ -67,7 +67,7 @@ struct VerificationCase {
   /// The rail profile of both paths instead of the seed's realisation (excitation full;
   /// ScreeningCase::profile): one unevenness::PeriodicProfile, so both see the same h(x).
   std::optional<unevenness::PeriodicProfile> profile{};
-  /// Settings of the time-domain run; its max_freq_hz is replaced by the screening's.
+  /// Settings of the time-domain run; its max_freq is replaced by the screening's.
   timedomain::TrainTrackSettings train_track{};
   /// false: the time domain only (the run and its ground response); no screening and
   /// no comparison (VerificationResult::screening and receivers stay empty).
@@ -87,9 +87,9 @@ struct ReceiverComparison {
   Vec screening_band_energy;           ///< screening, per comparison band [(m/s)^2 s]
   /// 10 log10(band_energy / screening_band_energy) [dB]; NaN where either is below
   /// kComparisonFloor of the largest band energy.
-  Vec level_difference_db;
-  double max_abs_level_difference_db = 0.0;  ///< over the finite bands [dB]
-  double worst_band_hz = 0.0;          ///< centre of the band where it occurs [Hz]; 0 if none
+  Vec level_difference;
+  double max_abs_level_difference = 0.0;     ///< over the finite bands [dB]
+  double worst_band_frequency = 0.0;   ///< centre of the band where it occurs [Hz]; 0 if none
 };
 
 struct VerificationResult {
@@ -99,8 +99,8 @@ struct VerificationResult {
   timedomain::GroundResult ground;
   std::vector<bands::ThirdOctaveBand> comparison_bands;  ///< 2-80 Hz
   std::vector<ReceiverComparison> receivers;             ///< one per distance, in order
-  double screening_wall_time_s = 0.0;
-  double ground_wall_time_s = 0.0;     ///< the ground response (the run's own is run.wall_time_s)
+  double screening_wall_time = 0.0;    ///< wall time of the two screenings [s]
+  double ground_wall_time = 0.0;       ///< wall time of the ground response [s] (the run's own is run.wall_time)
   /// Every warning of the three computations, each prefixed with its source.
   std::vector<std::string> warnings;
 };

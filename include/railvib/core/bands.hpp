@@ -28,10 +28,10 @@ namespace railvib::bands {
 /// One one-third-octave band (IEC 61260-1, base 10).
 struct ThirdOctaveBand {
   int index{};            ///< x, with f_m = 1000 · 10^(x/10) [-]
-  double center_hz{};     ///< exact mid-band frequency f_m [Hz]
-  double lower_hz{};      ///< lower edge f_1 = f_m 10^(-1/20) [Hz]
-  double upper_hz{};      ///< upper edge f_2 = f_m 10^(+1/20) [Hz]
-  double nominal_hz{};    ///< nominal mid-band frequency (label value) [Hz]
+  double center{};        ///< exact mid-band frequency f_m [Hz]
+  double lower{};         ///< lower edge f_1 = f_m 10^(-1/20) [Hz]
+  double upper{};         ///< upper edge f_2 = f_m 10^(+1/20) [Hz]
+  double nominal{};       ///< nominal mid-band frequency (label value) [Hz]
   std::string label{};    ///< nominal label, e.g. "6.3", "31.5", "250"
 };
 

@@ -90,7 +90,7 @@ double PNorm(const Vec& v, double p);
 /// index of that band in `bands`.
 struct BandMaximum {
   double value{};           ///< the largest value [unit of band_values]
-  double nominal_hz{};      ///< nominal centre of its band [Hz]
+  double nominal{};         ///< nominal centre of its band [Hz]
   int band{-1};             ///< index into `bands`
 };
 /// @throws ConfigError if no band lies in the range or the sizes differ.

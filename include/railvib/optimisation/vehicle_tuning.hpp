@@ -26,8 +26,8 @@
 // part of the screening is re-evaluated (screening/screening.hpp, caching).
 //
 // Ride and running constraints (penalties, relative violations, weight w_pen):
-//   car body bounce frequency within [car_body_min_hz, car_body_max_hz],
-//   bogie bounce and bogie pitch frequencies <= bogie_max_hz (if > 0),
+//   car body bounce frequency within [car_body_min_freq, car_body_max_freq],
+//   bogie bounce and bogie pitch frequencies <= bogie_max_freq (if > 0),
 //   static secondary deflection m_c g / k2 <= max_secondary_deflection (if > 0),
 // per constrained bogie type, from CoupledBogie::Modes() (track-coupled, front
 // wheel at midspan, as `railvib modes`). Defaults per vehicle class:
@@ -99,9 +99,9 @@ const char* VehicleClassName(VehicleClass c);  ///< "passenger" | "freight"
 using LevelIndicator = screening::Indicator;
 
 struct RideConstraints {
-  double car_body_min_hz{0.8};              ///< [Hz]
-  double car_body_max_hz{1.6};              ///< [Hz]
-  double bogie_max_hz{15.0};                ///< bogie bounce and pitch limit [Hz] (<= 0: none)
+  double car_body_min_freq{0.8};            ///< [Hz]
+  double car_body_max_freq{1.6};            ///< [Hz]
+  double bogie_max_freq{15.0};              ///< bogie bounce and pitch limit [Hz] (<= 0: none)
   double max_secondary_deflection{0.20};    ///< m_c g / k2 limit [m] (<= 0: none)
   /// First w_pen (relative to the O(1) level terms). The quadratic penalty's optimum
   /// violates by about (level gradient) / w_pen: ~0.5 % at 100, so a second round
@@ -151,7 +151,7 @@ vehicle::VehicleParams ApplySuspensionParameters(const vehicle::VehicleParams& b
 /// Modes and static deflection of one bogie type.
 struct BogieTypeRide {
   std::string type{};
-  double car_body_hz{}, bogie_bounce_hz{}, bogie_pitch_hz{};
+  double car_body_freq{}, bogie_bounce_freq{}, bogie_pitch_freq{};  ///< f0 of the car body and bogie modes [Hz]
   std::vector<screening::CoupledMode> modes{};
   double secondary_deflection{};  ///< m_c g / k2 [m]
 };
@@ -237,13 +237,13 @@ std::vector<BogieTypeRide> RideOf(const vehicle::VehicleParams& v, const screeni
 struct PairedChange {
   int num_seeds{};
   double confidence{0.95};
-  double mean_db{};          ///< mean of Delta_k [dB] (negative: lower after)
-  double std_error_db{};     ///< sd(Delta) / sqrt(S) [dB] (0 for one seed)
-  double ci_lower_db{}, ci_upper_db{};  ///< confidence interval [dB] (= mean for one seed)
-  double seed_spread_db{};   ///< sd over seeds of G_k(before) [dB]
+  double mean{};             ///< mean of Delta_k [dB] (negative: lower after)
+  double std_error{};        ///< sd(Delta) / sqrt(S) [dB] (0 for one seed)
+  double ci_lower{}, ci_upper{};        ///< confidence interval [dB] (= mean for one seed)
+  double seed_spread{};      ///< sd over seeds of G_k(before) [dB]
   bool has_interval{};       ///< S >= 2
   bool significant{};        ///< the interval excludes 0
-  bool exceeds_seed_spread{};  ///< |mean| > seed_spread_db
+  bool exceeds_seed_spread{};  ///< |mean| > seed_spread
   /// One plain sentence: significant or not, and against the seed-to-seed spread.
   std::string verdict{};
 };

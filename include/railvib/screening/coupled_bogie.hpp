@@ -70,7 +70,7 @@ struct CoupledMode {
   ModeLabel label{};
   ModeKind kind{};
   double label_share{};    ///< energy share of the label's DOF group in this mode [-] (1: pure)
-  double f0_hz{};          ///< undamped natural frequency |lambda| / 2pi [Hz]
+  double f0{};             ///< undamped natural frequency |lambda| / 2pi [Hz]
   double damping_ratio{};  ///< zeta = -Re(lambda) / |lambda|, or the overdamped formula
   bool overdamped{};       ///< kind != kOscillatory
   Complex eigenvalue{};    ///< lambda [1/s] (Im >= 0); for overdamped, the slower root

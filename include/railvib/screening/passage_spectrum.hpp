@@ -24,10 +24,10 @@ namespace railvib::screening {
 
 /// The passage frequencies of [Kouroussis2015] Eqs. (6)-(9) at one speed.
 struct PassageFrequencies {
-  double axle_hz{};      ///< f_a = v/L_a [Hz], Eq. (6)
-  double bogie_hz{};     ///< f_b = v/L_b [Hz], Eq. (7)
-  double carriage_hz{};  ///< f_c = v/L_c [Hz], Eq. (8)
-  double sleeper_hz{};   ///< f_s = v/L [Hz], Eq. (9), L the sleeper spacing
+  double axle{};         ///< f_a = v/L_a [Hz], Eq. (6)
+  double bogie{};        ///< f_b = v/L_b [Hz], Eq. (7)
+  double carriage{};     ///< f_c = v/L_c [Hz], Eq. (8)
+  double sleeper{};      ///< f_s = v/L [Hz], Eq. (9), L the sleeper spacing
 };
 
 /// A passage frequency v/length [Hz]. @param speed v [m/s]; @param length [m].

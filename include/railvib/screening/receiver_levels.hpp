@@ -85,8 +85,8 @@ inline constexpr double kTimePNormExponent = 12.0;
 
 /// Band range of band-max: nominal one-third octave centres [Hz].
 struct BandRange {
-  double lowest_hz{8.0};    ///< nominal centre of the lowest band [Hz]
-  double highest_hz{80.0};  ///< nominal centre of the highest band [Hz]
+  double lowest{8.0};    ///< nominal centre of the lowest band [Hz]
+  double highest{80.0};  ///< nominal centre of the highest band [Hz]
 };
 /// @throws ConfigError naming lowest_hz / highest_hz if either is not a nominal
 /// one-third octave centre, lowest > highest, or highest is above `max_freq_hz`
@@ -104,8 +104,8 @@ struct ReceiverLevels {
   double passage_time{};       ///< T_p [s]
   Vec band_pass_by_rms{};      ///< sqrt(E_b / T_p) for every band of the result [m/s]
   double band_max{};           ///< the largest of band_pass_by_rms in the range [m/s]
-  double band_max_hz{};        ///< its nominal centre [Hz]
-  double band_max_db{};        ///< 20 log10(band_max / 1e-9 m/s) [dB]; NaN unless band_max_resolved
+  double band_max_frequency{};  ///< its nominal centre [Hz]
+  double band_max_level{};     ///< 20 log10(band_max / 1e-9 m/s) [dB]; NaN unless band_max_resolved
   /// band_max is at least kBandResolutionFraction x PPV: above the ground transfer's
   /// numerical floor. Below it (e.g. the moving axle loads' field above a few hertz far
   /// from the track, which is evanescent: e^-700 at 300 m) the computed band is round-off

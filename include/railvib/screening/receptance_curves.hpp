@@ -14,7 +14,7 @@
 namespace railvib::screening {
 
 struct ReceptanceCurves {
-  std::vector<double> freq_hz;
+  std::vector<double> freq;  ///< [Hz]
   CVec wheel;                ///< z_w1 / F_1, vehicle and track coupled
   CVec car_body;             ///< z_c / F_1
   CVec bogie;                ///< z_b / F_1

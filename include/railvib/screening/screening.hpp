@@ -86,12 +86,12 @@ using site::ParseExcitation;
 
 /// Numerical settings of the screening (defaults suit 1-100 Hz studies).
 struct ScreeningSettings {
-  double max_freq_hz = 100.0;        ///< highest frequency of the ground response [Hz]
-  double sample_rate_hz = 256.0;     ///< time histories' sampling rate [Hz] (> 2 max_freq_hz)
-  /// The record starts when the nose is record_lead_m, or record_lead_per_distance times
+  double max_freq = 100.0;           ///< highest frequency of the ground response [Hz]
+  double sample_rate = 256.0;        ///< time histories' sampling rate [Hz] (> 2 max_freq)
+  /// The record starts when the nose is record_lead, or record_lead_per_distance times
   /// the farthest receiver's distance, before x = 0 (the larger), and ends as long after
   /// the tail has passed [m].
-  double record_lead_m = 150.0;
+  double record_lead = 150.0;
   double record_lead_per_distance = 6.0;  ///< [-]
   double kernel_tolerance = 1e-5;    ///< |Psi| below this fraction of its maximum is dropped [-]
   bool parametric_excitation = true; ///< include the sleeper-passage excitation (smooth, full)
@@ -124,10 +124,10 @@ struct ScreeningSettings {
 /// either way), max_receivers_in_memory and the progress callback.
 template <class Archive>
 void Serialize(Archive& a, ScreeningSettings& s) {
-  a.Value("max_freq_Hz", s.max_freq_hz, Bound::OpenClosed(0.0, 1000.0), "highest frequency of the ground response");
-  a.Value("sample_rate_Hz", s.sample_rate_hz, Bound::OpenClosed(0.0, 4000.0),
+  a.Value("max_freq_Hz", s.max_freq, Bound::OpenClosed(0.0, 1000.0), "highest frequency of the ground response");
+  a.Value("sample_rate_Hz", s.sample_rate, Bound::OpenClosed(0.0, 4000.0),
           "sampling rate of the time histories (more than twice max_freq_Hz)");
-  a.Value("record_lead_m", s.record_lead_m, Bound::Positive(),
+  a.Value("record_lead_m", s.record_lead, Bound::Positive(),
           "the record starts when the nose is this far before x = 0 (or record_lead_per_distance x the farthest receiver)");
   a.Value("record_lead_per_distance", s.record_lead_per_distance, Bound::NonNegative(),
           "record lead per metre of the farthest receiver's distance");
@@ -139,7 +139,7 @@ void Serialize(Archive& a, ScreeningSettings& s) {
   a.Table("ground", s.ground, "the ground transfer's remainder sum (soil/ground_transfer.hpp)");
 }
 
-/// Bounds (Serialize) and the cross-field rule sample_rate_hz > 2 max_freq_hz.
+/// Bounds (Serialize) and the cross-field rule sample_rate > 2 max_freq.
 /// @throws ConfigError naming the key, its value and the allowed range.
 void Validate(const ScreeningSettings& s);
 
@@ -192,14 +192,14 @@ struct ScreeningResult {
   double dt = 0.0;               ///< [s]
   double t0 = 0.0;               ///< time of the first sample (nose passes x = 0 at t = 0) [s]
   double df = 0.0;               ///< [Hz]
-  std::vector<double> freq_hz;   ///< f_k = k df, k = 0..K (K: highest bin <= max_freq_hz)
+  std::vector<double> freq;      ///< f_k = k df [Hz], k = 0..K (K: highest bin <= max_freq)
   double axle_load = 0.0;        ///< N [N], the largest static axle load of the train
   PassageFrequencies passage{};
-  CVec passage_spectrum;         ///< sum_k N_k exp(-i 2pi f a_k / v) [N], on freq_hz
+  CVec passage_spectrum;         ///< sum_k N_k exp(-i 2pi f a_k / v) [N], on freq
   CVec rail_deflection;          ///< rail deflection at x = 0 (above a sleeper) [m/Hz]
   CVec ballast_force;            ///< ballast force at the sleeper at x = 0 [N/Hz] (one rail seat)
-  std::vector<double> contact_line_freq_hz;  ///< dynamic contact force lines of the first wheel
-  std::vector<double> contact_line_amplitude_N;  ///< their amplitudes [N]
+  std::vector<double> contact_line_freq;     ///< dynamic contact force lines of the first wheel [Hz]
+  std::vector<double> contact_line_amplitude;    ///< their amplitudes [N]
   std::vector<bands::ThirdOctaveBand> bands;
   std::vector<ReceiverResult> receivers;
   std::vector<std::string> warnings;     ///< e.g. speed close to the soil's Rayleigh speed
@@ -214,7 +214,7 @@ double ProfilePeriod(const site::SiteParams& site);
 
 /// The track stretch [m] (x = 0 the receivers' foot point) whose profile the case's
 /// receivers feel: the record lead either side of x = 0 (ScreeningSettings: the larger
-/// of record_lead_m and record_lead_per_distance x the farthest distance). Loads beyond
+/// of record_lead and record_lead_per_distance x the farthest distance). Loads beyond
 /// it reach the receivers only at the record's ends. A measured profile must cover it.
 std::pair<double, double> ProfileSpan(const ScreeningSettings& settings, const ScreeningCase& c);
 
@@ -231,10 +231,10 @@ void CheckCase(const site::SiteParams& site, const ScreeningSettings& settings, 
 /// plus one Green's table per record length; those caches dominate the memory.
 struct CostEstimate {
   int num_samples = 0;         ///< time samples of the record (a power of two)
-  int num_bins = 0;            ///< frequency bins 0 .. max_freq_hz
+  int num_bins = 0;            ///< frequency bins 0 .. max_freq
   int num_lines = 0;           ///< wavenumber lines per bin (the profile period in sleeper bays)
   std::size_t num_receivers = 0;
-  double cache_bytes = 0.0;    ///< the caches this (speed, record length) adds, an upper bound [B]
+  double cache_memory = 0.0;   ///< the caches this (speed, record length) adds, an upper bound [B]
   double seconds = 0.0;        ///< CPU time of a first run, rough (calibrated on a 2024 workstation core) [s]
 };
 

@@ -23,8 +23,8 @@ struct TrackStatics {
 struct ReceptanceFeature {
   std::string where;   ///< "above sleeper" or "midspan"
   std::string kind;    ///< "peak" or "trough"
-  double freq_hz{};
-  double magnitude_m_per_N{};
+  double freq{};       ///< [Hz]
+  double magnitude{};  ///< |H| [m/N]
 };
 
 TrackStatics ComputeTrackStatics(const TrackReceptance& track, double wheel_load);

@@ -64,7 +64,7 @@
 //   rel_tol 1e-10, 12 nodes per half period), and Pekeris' step response is reproduced.
 //
 // Limits: r > 0; omega >= 0 (omega = 0 returns the static solution: Boussinesq for a
-// half-space; for a layered soil G at omega_static_hz, since the P/SV stiffness matrices
+// half-space; for a layered soil G at static_freq, since the P/SV stiffness matrices
 // degenerate as omega -> 0, see layered_kernel.hpp). Large r at high frequency
 // gives values that are exponentially small (material damping); they are accurate in
 // absolute terms (about rel_tol times the remainder scale), not relatively.
@@ -110,7 +110,7 @@ struct GreensSettings {
   double max_cutoff_over_ks = 400.0;  ///< cutoff never raised beyond this [-]
   int max_bisections = 40;         ///< bisection depth limit per initial panel [-]
   int max_panels = 20000;          ///< adaptive panels per frequency; beyond: NumericalError [-]
-  double omega_static_hz = 0.05;   ///< frequency used for omega = 0 in layered soils [Hz]
+  double static_freq = 0.05;       ///< frequency used for omega = 0 in layered soils [Hz]
 };
 
 /// Complex material constants of one layer (or the half-space) at one frequency.
@@ -158,7 +158,7 @@ class GreensFunction {
                        GreensPart part = GreensPart::kFull) const;
 
   /// The closed-form split of the kernel at omega (greens_split.hpp); at omega = 0 for a
-  /// layered soil, the split at omega_static_hz (as the evaluations use).
+  /// layered soil, the split at static_freq (as the evaluations use).
   GreensSplit Split(double omega) const;
 
   /// The remainder's mixed-domain transform G~_h(k_x, y) = (1/pi) int_0^inf h(sqrt(k_x^2 +

@@ -10,7 +10,7 @@
 // phase stays <= 0.3 rad at r_max; layered soils always use stride 1. At each f_k the
 // distances are uniform,
 // r_i = r_min + i dr_k, i = 0 .. n_k-1, r_{n_k-1} >= r_max, with
-// dr_k = min(max_spacing_m, lambda_R(f_k) / points_per_wavelength) (lambda_R of the slowest
+// dr_k = min(max_spacing, lambda_R(f_k) / points_per_wavelength) (lambda_R of the slowest
 // material; doubled density for a layered soil's full G, whose trapped modes do not run
 // at the reference wavenumber; not for its remainder, which holds no modes). The table stores A(r) = r G(r) e^{+i Re(k_R) r}, which is smooth in r
 // (the 1/r near field and the Rayleigh phase are removed), and G is recovered by 4-point
@@ -21,7 +21,7 @@
 // closed-form split (kRemainder, greens_split.hpp: G = GreensSplit::RealSpace + G_h),
 // which is what the ground transfer sums over the sleepers. G_h extends over about a
 // shear wavelength and then decays like the surface body waves (r^-2), so its rows can
-// reach reach_wavelengths lambda_S(f) (beyond r_max_m at low frequency); tables with a
+// reach reach_wavelengths lambda_S(f) (beyond r_max at low frequency); tables with a
 // reach or a remainder integrate every frequency (stride 1). G_h is bounded at r -> 0, so
 // a remainder table stores A(r) = G_h(r) itself (no factor r, and no Rayleigh phase to
 // take out: its far field is the body waves at k_S and k_P). A remainder table's row at
@@ -59,27 +59,27 @@ namespace railvib::soil {
 
 /// Distance and frequency grid of a GreensTable.
 struct GreensGridSpec {
-  double df_hz = 0.05;               ///< df, frequency step [Hz] > 0
+  double df = 0.05;                  ///< df, frequency step [Hz] > 0
   std::size_t num_freqs = 2001;      ///< K + 1, number of frequencies f_k = k df [-] >= 1
-  double r_min_m = 0.5;              ///< smallest tabulated distance [m] > 0
-  double r_max_m = 150.0;            ///< largest tabulated distance [m] > r_min_m
+  double r_min = 0.5;                ///< smallest tabulated distance [m] > 0
+  double r_max = 150.0;              ///< largest tabulated distance [m] > r_min
   double points_per_wavelength = 6;  ///< distance samples per Rayleigh wavelength [-] >= 4
-  double max_spacing_m = 1.0;        ///< largest distance step [m] > 0
+  double max_spacing = 1.0;          ///< largest distance step [m] > 0
   /// Integrate every `frequency_stride`-th frequency (and the last one); the others are
   /// 4-point Lagrange interpolated in frequency of the phase-removed A(r) [-] >= 1.
   std::size_t frequency_stride = 2;
   /// The part of G tabulated: all of it, or the remainder G_h of the closed-form split
   /// (greens_split.hpp), whose reach grows with the wavelength.
   GreensPart part = GreensPart::kFull;
-  /// Row k extends to r_max(f_k) = min(r_cap_m, max(r_max_m, reach_wavelengths lambda_S(f_k))),
-  /// lambda_S = c_S / f of the stiffest material; 0: r_max_m at every frequency [-] >= 0.
+  /// Row k extends to r_max(f_k) = min(r_cap, max(r_max, reach_wavelengths lambda_S(f_k))),
+  /// lambda_S = c_S / f of the stiffest material; 0: r_max at every frequency [-] >= 0.
   double reach_wavelengths = 0.0;
-  double r_cap_m = 20000.0;          ///< largest tabulated distance at any frequency [m]
+  double r_cap = 20000.0;            ///< largest tabulated distance at any frequency [m]
   /// Added to every row's reach above (the ground transfer's sleepers around a receiver
   /// this far from the track lie within its reach plus this) [m] >= 0.
-  double r_extra_m = 0.0;
+  double r_extra = 0.0;
 
-  double freq_hz(std::size_t k) const { return static_cast<double>(k) * df_hz; }
+  double freq_hz(std::size_t k) const { return static_cast<double>(k) * df; }
 };
 
 class GreensTableCache;
@@ -104,7 +104,7 @@ class GreensTable {
   GreensTable(const SoilParams& soil, const GreensGridSpec& grid, const GreensSettings& method = {},
               const GreensTableSettings& options = {});
 
-  /// G(r, f_k) [m/N] (or its remainder, grid().part). @pre r_min_m <= r <= r_max(k),
+  /// G(r, f_k) [m/N] (or its remainder, grid().part). @pre r_min <= r <= r_max(k),
   /// k < num_freqs (else ConfigError).
   Complex operator()(double r, std::size_t freq_index) const;
 

@@ -28,7 +28,7 @@
 //    mille of its terms and keep the table's interpolation error.
 //  - FloquetRing (all n wavenumbers kappa_0 - i 2 pi/(n L) of a ring of n bays, the
 //    screening's profile period; the dynamic loads): G_h summed in real space over the
-//    sleepers within its reach R_h(f) = max(remainder_reach_m, remainder_reach_wavelengths
+//    sleepers within its reach R_h(f) = max(remainder_reach, remainder_reach_wavelengths
 //    lambda_S(f)), with a cosine taper over the outer taper_fraction of R_h, from a table
 //    (greens_table.hpp, part kRemainder), folded modulo n and transformed by one FFT
 //    (exact: e^{-i kappa_i x_j} is n-periodic in j up to e^{-i kappa_0 x_j}). Its error is
@@ -57,7 +57,7 @@ namespace railvib::soil {
 
 /// Numerical controls of the remainder sum (see the file comment).
 struct GroundTransferSettings {
-  double remainder_reach_m = 150.0;          ///< R_0, smallest reach of G_h [m] > 0
+  double remainder_reach = 150.0;            ///< R_0, smallest reach of G_h [m] > 0
   double remainder_reach_wavelengths = 3.0;  ///< reach of G_h in shear wavelengths [-] >= 0
   double taper_fraction = 0.2;               ///< cosine taper over this outer fraction of the reach [-] in [0, 1)
   double points_per_wavelength = 12.0;       ///< G_h table samples per Rayleigh wavelength [-] >= 4
@@ -70,13 +70,13 @@ struct GroundTransferSettings {
   /// distance, so that a far receiver still sums G_h's r^-2 body waves from the track
   /// (with the reach counted from the receiver alone, a receiver beyond R_h would see
   /// none of them) [m] >= 0.
-  double max_receiver_distance_m = 0.0;
+  double max_receiver_distance = 0.0;
 };
 
 /// The keys of the [screening.ground] preset table (the bounds CheckSettings enforces).
 template <class Archive>
 void Serialize(Archive& a, GroundTransferSettings& s) {
-  a.Value("remainder_reach_m", s.remainder_reach_m, Bound::Positive(), "R_0, smallest reach of the remainder G_h");
+  a.Value("remainder_reach_m", s.remainder_reach, Bound::Positive(), "R_0, smallest reach of the remainder G_h");
   a.Value("remainder_reach_wavelengths", s.remainder_reach_wavelengths, Bound::NonNegative(),
           "reach of G_h in shear wavelengths (the larger of the two reaches is used)");
   a.Value("taper_fraction", s.taper_fraction, Bound::ClosedOpen(0.0, 1.0),
@@ -85,7 +85,7 @@ void Serialize(Archive& a, GroundTransferSettings& s) {
           "G_h table samples per Rayleigh wavelength");
   a.Value("ring_cut_exponent", s.ring_cut_exponent, Bound::Positive(),
           "the Floquet ring drops closed-form terms below e^-this of their value at the soil's waves");
-  a.Value("max_receiver_distance_m", s.max_receiver_distance_m, Bound::NonNegative(),
+  a.Value("max_receiver_distance_m", s.max_receiver_distance, Bound::NonNegative(),
           "farthest receiver served (0: set by each run from its receivers)");
 }
 
@@ -151,7 +151,7 @@ class GroundTransfer {
   const GreensSplit& split(std::size_t k) const;
   /// R_h(f_k), the reach of the remainder sum [m].
   double remainder_reach(std::size_t k) const;
-  /// The reach used for a receiver at d: remainder_reach(k) + min(d, max_receiver_distance_m) [m].
+  /// The reach used for a receiver at d: remainder_reach(k) + min(d, max_receiver_distance) [m].
   double remainder_reach(std::size_t k, double d) const;
   const GreensTable& remainder_table() const;
 

@@ -26,10 +26,10 @@ struct TimeResponseSettings {
 };
 
 struct SurfaceTimeResponse {
-  std::vector<double> distances_m;  ///< r_j [m]
-  Vec time_s;                       ///< t_i = i dt [s]
-  Mat impulse_m_per_N_s;            ///< h(t_i, r_j) [m/(N s)], one column per distance
-  Mat step_m_per_N;                 ///< u(t_i, r_j) [m/N], one column per distance
+  std::vector<double> distances;    ///< r_j [m]
+  Vec time;                         ///< t_i = i dt [s]
+  Mat impulse;                      ///< h(t_i, r_j) [m/(N s)], one column per distance
+  Mat step;                         ///< u(t_i, r_j) [m/N], one column per distance
 };
 
 /// From spectra: column j of `spectra` holds G(r_j, f_k), k = 0 .. K (K >= 1).

@@ -44,8 +44,8 @@ struct ReportSettings {
   std::string profile;  ///< --profile FILE, or empty (the site's random profile of `seed`)
   int realisations = 1;
   bool fit = false;  ///< --fit: report the attenuation exponent n per case
-  double estimated_memory_bytes = 0.0;  ///< the run's estimate before it started (upper bound) [B]
-  double estimated_cpu_seconds = 0.0;   ///< [s]
+  double estimated_memory = 0.0;        ///< the run's estimate before it started (upper bound) [B]
+  double estimated_cpu_time = 0.0;      ///< [s]
   screening::BandRange band_range{};  ///< of the band-max columns (--bands)
   const AssessmentPlan* assessment = nullptr;  ///< --assess, or nullptr
 };

@@ -28,7 +28,7 @@ struct Confirmation {
   /// The verification's warnings, each as "verify before|after, <speed> km/h: <text>".
   std::vector<std::string> warnings;
   /// The time domain confirms the tuning: its change is significant and a reduction.
-  bool confirmed() const { return td.significant && td.mean_db < 0.0; }
+  bool confirmed() const { return td.significant && td.mean < 0.0; }
 };
 
 /// Called before each (speed, seed) pair, number `pair` of `num_pairs` (from 0), with its

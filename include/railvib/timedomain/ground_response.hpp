@@ -17,7 +17,7 @@
 //     section (vehicle dynamics, unevenness, sleeper passage, the nonlinear contact and
 //     the mismatch of the time-domain quasi-static response with the Floquet one),
 //     weighted by w_s = 1 inside the section and a cosine taper to 0 ending
-//     window_clearance_m before each end (soil::TrackSection: the entry into the section
+//     window_clearance before each end (soil::TrackSection: the entry into the section
 //     leaves no spike, and the ringing ends are left out), through
 //     GroundTransfer::SleeperGreens.
 // V_j(f) = i 2 pi f { sum_s w_s dF_s(f) [G(r_s+) + G(r_s-)] + S Phi W(omega/v) }.
@@ -27,7 +27,7 @@
 //
 // F_s(f) is the FFT (core/fft.hpp convention) of the recorded series, zero-padded,
 // divided by the transfer function H(f) = (1/D) sum_{m=0}^{D-1} exp(-i 2 pi f m dt) of the
-// boxcar the run records with (D steps of dt per record). Frequencies above max_freq_hz
+// boxcar the run records with (D steps of dt per record). Frequencies above max_freq
 // are dropped (the screening's band limit). As in the screening, the static field of the
 // wheel loads (soil/static_moving_load.hpp) is taken out of the spectrum before the
 // inverse FFT and added back at each sample, so the quasi-static 1/t^2 tail does not
@@ -49,17 +49,17 @@
 namespace railvib::timedomain {
 
 struct GroundSettings {
-  double max_freq_hz = 100.0;      ///< highest frequency kept [Hz]
+  double max_freq = 100.0;         ///< highest frequency kept [Hz]
   double padding_time = 2.0;       ///< zeros appended to the record [s]
   double lead_time = 0.0;          ///< time before the run's first record covered by the output [s] >= 0
-  /// The run's dynamic forces enter with weight 1 up to window_clearance_m + window_taper_m
-  /// before each end of the flexible section, a cosine to 0 over window_taper_m, and 0 in
-  /// the last window_clearance_m (the ends ring when the loads enter) [m].
-  double window_taper_m = 20.0;
-  double window_clearance_m = 10.0;
+  /// The run's dynamic forces enter with weight 1 up to window_clearance + window_taper
+  /// before each end of the flexible section, a cosine to 0 over window_taper, and 0 in
+  /// the last window_clearance (the ends ring when the loads enter) [m].
+  double window_taper = 20.0;
+  double window_clearance = 10.0;  ///< [m]
   /// Frequency step to use [Hz] (e.g. the screening's, to share its tables); 0, or a
   /// record 1/df too short or not a whole number of samples: chosen here.
-  double df_hz = 0.0;
+  double df = 0.0;
   soil::GroundTransferSettings ground{};  ///< the ground transfer's remainder sum
   unsigned num_threads = 0;        ///< 0: hardware concurrency
   /// The Green's tables kept in memory, shared with the caller (e.g. the screening that
@@ -84,7 +84,7 @@ struct GroundResult {
   double dt = 0.0;                       ///< [s]
   double t0 = 0.0;                       ///< time of the first sample [s]
   double df = 0.0;                       ///< [Hz]
-  std::vector<double> freq_hz;           ///< f_k = k df, k = 0..K
+  std::vector<double> freq;              ///< f_k = k df [Hz], k = 0..K
   std::vector<bands::ThirdOctaveBand> bands;  ///< 1-100 Hz
   std::vector<GroundReceiver> receivers;
   std::vector<std::string> warnings;
@@ -92,7 +92,7 @@ struct GroundResult {
 };
 
 /// The section over which the run's dynamic forces enter (for the screening to match);
-/// on a section shorter than 2 (window_clearance_m + window_taper_m) / 0.6 both shrink in
+/// on a section shorter than 2 (window_clearance + window_taper) / 0.6 both shrink in
 /// proportion to 60 % of the half length.
 soil::TrackSection DynamicSection(const TrainTrackResult& run, const GroundSettings& settings);
 

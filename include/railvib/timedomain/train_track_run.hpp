@@ -58,7 +58,7 @@
 //
 // Safeguards. Settings the method cannot support are refused before the run
 // (CheckTrainTrackSettings): a time step coarser than MaxTimeStep, a recording rate
-// below 2.5 max_freq_hz. Divergence: any non-finite contact force or state, or a
+// below 2.5 max_freq. Divergence: any non-finite contact force or state, or a
 // displacement above divergence_displacement, stops the run with a NumericalError, and
 // so does a contact Newton that needs, on average over the steps so far, more than
 // max_mean_newton_fraction of max_newton_iterations (checked with the energy). Energy: the
@@ -99,10 +99,10 @@ struct TrainTrackSettings {
   double transition_scale = 20.0;     ///< S, support factor at the outer end of a transition [-]
   int elements_per_bay = 0;           ///< N_n; 0: the site's
   double dt = 0.0;                    ///< time step [s]; 0: DefaultTimeStep
-  double max_freq_hz = 100.0;         ///< highest frequency of interest [Hz]
-  /// Recording rate [Hz] in [2.5 max_freq_hz, 1/dt]; records every floor(1/(dt rate))
-  /// steps; 0: >= 8 max_freq_hz.
-  double record_rate_hz = 0.0;
+  double max_freq = 100.0;            ///< highest frequency of interest [Hz]
+  /// Recording rate [Hz] in [2.5 max_freq, 1/dt]; records every floor(1/(dt rate))
+  /// steps; 0: >= 8 max_freq.
+  double record_rate = 0.0;
   double lead_in_length = 20.0;       ///< nose this far before the FE section at the start [m]
   /// Each wheel's unevenness is faded in by a half cosine over this much travel from its
   /// start position (on the rigid lead-in), so that the run starts from a consistent
@@ -191,7 +191,7 @@ struct TrainTrackResult {
   std::vector<Vec> bogie_final_state;   ///< the same at the end of the run
   EnergySummary energy{};
   std::vector<std::string> warnings;  ///< e.g. a time step coarser than advised
-  double wall_time_s = 0.0;
+  double wall_time = 0.0;             ///< wall time of the run [s]
 
   std::size_t num_records() const { return static_cast<std::size_t>(rail_deflection.size()); }
   double record_time(std::size_t i) const { return t_start + static_cast<double>(i) * record_dt; }
@@ -216,7 +216,7 @@ double MaxTimeStep(const vehicle::VehicleParams& vehicle, double max_freq_hz, Ex
 
 /// Checks the settings of a run before it starts (RunTrainTrack calls it too): lengths,
 /// scales and tolerances in range, dt in (0, MaxTimeStep] (0: the default), elements per
-/// bay in [1, 32] (0: the site's), the recording rate in [2.5 max_freq_hz, 1/dt] (0: the
+/// bay in [1, 32] (0: the site's), the recording rate in [2.5 max_freq, 1/dt] (0: the
 /// default). @throws ConfigError naming the field, the value and the allowed range.
 void CheckTrainTrackSettings(const vehicle::VehicleParams& vehicle, double speed, Excitation excitation,
                              const TrainTrackSettings& settings);

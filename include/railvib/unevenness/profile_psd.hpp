@@ -62,13 +62,13 @@ double BandDegreesOfFreedom(const ProfilePsdEstimate& psd, double min_wavenumber
 /// λ_m = 10^(x/10) m, edges λ_m 10^(∓1/20), the nominal label the R10 number.
 struct WavelengthBand {
   int index{};                ///< x [-]
-  double centre_m{};          ///< λ_m [m]
-  double shortest_m{};        ///< λ_m 10^(-1/20) [m]
-  double longest_m{};         ///< λ_m 10^(+1/20) [m]
-  double nominal_m{};         ///< the R10 label value [m]
+  double centre{};            ///< λ_m [m]
+  double shortest{};          ///< λ_m 10^(-1/20) [m]
+  double longest{};           ///< λ_m 10^(+1/20) [m]
+  double nominal{};           ///< the R10 label value [m]
   std::string label;          ///< e.g. "6.3"
-  double min_wavenumber() const;  ///< 2π / longest_m [rad/m]
-  double max_wavenumber() const;  ///< 2π / shortest_m [rad/m]
+  double min_wavenumber() const;  ///< 2π / longest [rad/m]
+  double max_wavenumber() const;  ///< 2π / shortest [rad/m]
 };
 
 /// The bands whose centres lie in [min_wavelength, max_wavelength] (ends included up to

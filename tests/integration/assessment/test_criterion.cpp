@@ -20,7 +20,7 @@ constexpr double kRoundOff = 1e-12;
 ReceiverMetrics Metrics() {
   ReceiverMetrics m;
   m.ppv = 6e-3;
-  m.dominant_frequency_hz = 30.0;
+  m.dominant_frequency = 30.0;
   m.kb_fmax = 0.15e-3;
   m.kb_cycle_maxima = {0.15e-3};
   m.weighted_velocity = StatisticalMaximumOf({0.2e-3});

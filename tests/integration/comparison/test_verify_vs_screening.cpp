@@ -132,8 +132,8 @@ TEST_CASE("RunVerification: PPV ratios and band level differences are those of i
   const auto v = RunBoth(site, screening::Excitation::kAxleLoads);
   REQUIRE(v.receivers.size() == kDistances.size());
   REQUIRE(v.comparison_bands.size() == 17);  // 2, 2.5, ..., 80 Hz
-  CHECK(v.comparison_bands.front().nominal_hz == 2.0);
-  CHECK(v.comparison_bands.back().nominal_hz == 80.0);
+  CHECK(v.comparison_bands.front().nominal == 2.0);
+  CHECK(v.comparison_bands.back().nominal == 80.0);
   const double floor_fraction = comparison::kComparisonFloor;
   for (std::size_t r = 0; r < kDistances.size(); ++r) {
     INFO("d = " << kDistances[r] << " m");
@@ -165,24 +165,24 @@ TEST_CASE("RunVerification: PPV ratios and band level differences are those of i
       CHECK(rc.band_energy(b) == et(b));
       CHECK(rc.screening_band_energy(b) == es(b));
       if (et(b) > floor && es(b) > floor) {
-        CHECK(rc.level_difference_db(b) == Db(et(b), es(b)));
+        CHECK(rc.level_difference(b) == Db(et(b), es(b)));
         const bool strong = Db(et(b), et.maxCoeff()) > -kStrongBandDb;
         CHECK_THAT(Db(et(b), e_own(b)),
                    WithinAbs(0.0, strong ? kOwnSpectrumToleranceDb : kWeakOwnSpectrumToleranceDb));
-        worst = std::max(worst, std::abs(rc.level_difference_db(b)));
+        worst = std::max(worst, std::abs(rc.level_difference(b)));
       } else {
-        CHECK(std::isnan(rc.level_difference_db(b)));
+        CHECK(std::isnan(rc.level_difference(b)));
         ++at_floor;
       }
     }
-    CHECK(rc.max_abs_level_difference_db == worst);
+    CHECK(rc.max_abs_level_difference == worst);
     // Moving constant loads put little above ~10 Hz at these distances, but the
     // constant-load line is resolved at every bin (with the sleepers' alias at f_s):
     // every band the comparison scores stays within a few dB, none is at hundreds
     // (measured: at most 0.1 dB at 10 m and 20 m) [dB].
     constexpr double kMaxScoredDifferenceDb = 3.0;
-    CHECK(rc.max_abs_level_difference_db < kMaxScoredDifferenceDb);
+    CHECK(rc.max_abs_level_difference < kMaxScoredDifferenceDb);
     CHECK(at_floor < static_cast<int>(et.size()));
-    CHECK(std::isfinite(rc.level_difference_db(0)));
+    CHECK(std::isfinite(rc.level_difference(0)));
   }
 }

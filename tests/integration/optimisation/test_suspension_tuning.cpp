@@ -214,8 +214,8 @@ TEST_CASE("ride constraints of a real bogie: car body window and secondary defle
 
   const auto before = opt::RideOf(vehicle, track, L);
   REQUIRE(before.size() == vehicle.bogie_types.size());
-  CHECK(opt::WindowViolation(before[0].car_body_hz, rc.car_body_min_hz, rc.car_body_max_hz) == 0.0);  // 1.36 Hz
-  CHECK(opt::UpperLimitViolation(before[0].bogie_bounce_hz, rc.bogie_max_hz) == 0.0);
+  CHECK(opt::WindowViolation(before[0].car_body_freq, rc.car_body_min_freq, rc.car_body_max_freq) == 0.0);  // 1.36 Hz
+  CHECK(opt::UpperLimitViolation(before[0].bogie_bounce_freq, rc.bogie_max_freq) == 0.0);
 
   // The car body rides on k2 in series with the two primary springs, 2 k1: its
   // frequency scales about as sqrt(k_series), k_series = (1/k2 + 1/(2 k1))^-1.
@@ -231,15 +231,15 @@ TEST_CASE("ride constraints of a real bogie: car body window and secondary defle
   // k2 x 4: car body ~1.8 Hz, above the 1.6 Hz window.
   const auto stiff = opt::ApplySuspensionParameters(vehicle, k2, opt::BogieScope::kAll, {4.0 * t.secondary_stiffness});
   const auto after = opt::RideOf(stiff, track, L);
-  CHECK(after[0].car_body_hz == Approx(series_ratio(4.0) * before[0].car_body_hz).epsilon(kSeriesSpringEstimate));
-  CHECK(opt::WindowViolation(after[0].car_body_hz, rc.car_body_min_hz, rc.car_body_max_hz) > 0.05);
+  CHECK(after[0].car_body_freq == Approx(series_ratio(4.0) * before[0].car_body_freq).epsilon(kSeriesSpringEstimate));
+  CHECK(opt::WindowViolation(after[0].car_body_freq, rc.car_body_min_freq, rc.car_body_max_freq) > 0.05);
   // k2 / 8: car body ~0.6 Hz, below the window, and m_c g / k2 x 8 (above 0.2 m).
   const auto soft = opt::ApplySuspensionParameters(vehicle, k2, opt::BogieScope::kAll, {t.secondary_stiffness / 8});
   const auto soft_ride = opt::RideOf(soft, track, L);
-  CHECK(soft_ride[0].car_body_hz ==
-        Approx(series_ratio(1.0 / 8) * before[0].car_body_hz).epsilon(kSeriesSpringEstimate));
+  CHECK(soft_ride[0].car_body_freq ==
+        Approx(series_ratio(1.0 / 8) * before[0].car_body_freq).epsilon(kSeriesSpringEstimate));
   CHECK(soft_ride[0].secondary_deflection == Approx(8.0 * before[0].secondary_deflection).epsilon(1e-12));
-  CHECK(opt::WindowViolation(soft_ride[0].car_body_hz, rc.car_body_min_hz, rc.car_body_max_hz) > 0.1);
+  CHECK(opt::WindowViolation(soft_ride[0].car_body_freq, rc.car_body_min_freq, rc.car_body_max_freq) > 0.1);
   CHECK(opt::UpperLimitViolation(soft_ride[0].secondary_deflection, rc.max_secondary_deflection) > 0.0);
 }
 
@@ -293,13 +293,13 @@ TEST_CASE("the paired change over seeds and its interval", "[optimisation][tune]
   // 4.3027 (tables), so the 95 % interval is -0.9 +- 0.2484 dB.
   const auto c = opt::ComparePairedLevels({0.0, 1.0, 2.0}, {-1.0, 0.1, 1.2});
   constexpr double kStudentT = 4.302652730;
-  CHECK_THAT(c.mean_db, Catch::Matchers::WithinRel(-0.9, 1e-12));
-  CHECK_THAT(c.std_error_db, Catch::Matchers::WithinRel(0.1 / std::sqrt(3.0), 1e-9));
-  CHECK_THAT(c.ci_lower_db, Catch::Matchers::WithinRel(-0.9 - kStudentT * 0.1 / std::sqrt(3.0), 1e-6));
-  CHECK_THAT(c.ci_upper_db, Catch::Matchers::WithinRel(-0.9 + kStudentT * 0.1 / std::sqrt(3.0), 1e-6));
+  CHECK_THAT(c.mean, Catch::Matchers::WithinRel(-0.9, 1e-12));
+  CHECK_THAT(c.std_error, Catch::Matchers::WithinRel(0.1 / std::sqrt(3.0), 1e-9));
+  CHECK_THAT(c.ci_lower, Catch::Matchers::WithinRel(-0.9 - kStudentT * 0.1 / std::sqrt(3.0), 1e-6));
+  CHECK_THAT(c.ci_upper, Catch::Matchers::WithinRel(-0.9 + kStudentT * 0.1 / std::sqrt(3.0), 1e-6));
   CHECK(c.significant);
   // The levels themselves differ by 1 dB between seeds: the change is smaller.
-  CHECK_THAT(c.seed_spread_db, Catch::Matchers::WithinRel(1.0, 1e-12));
+  CHECK_THAT(c.seed_spread, Catch::Matchers::WithinRel(1.0, 1e-12));
   CHECK_FALSE(c.exceeds_seed_spread);
   CHECK_THAT(c.verdict, Contains("WITHIN the seed-to-seed spread"));
 
@@ -349,11 +349,11 @@ TEST_CASE("a ride constraint active at the optimum holds within its tolerance", 
   s.seeds = {1, 2};
   s.constraints = opt::DefaultRideConstraints(opt::VehicleClass::kFreight);
   constexpr double kCarBodyMin = 1.60;  // [Hz]
-  s.constraints.car_body_min_hz = kCarBodyMin;
+  s.constraints.car_body_min_freq = kCarBodyMin;
   const auto res = opt::TuneSuspension(TuneScreening(), TuneTrack(), vehicle, s);
   REQUIRE(res.converged);
   CHECK(res.constraints_met);
-  const double f = res.after.ride.front().car_body_hz;
+  const double f = res.after.ride.front().car_body_freq;
   CHECK(f >= kCarBodyMin * (1.0 - opt::kRideConstraintTolerance));
   // Active: within 0.5 % of the limit (the unconstrained optimum is far below it).
   CHECK(f <= kCarBodyMin * 1.005);
@@ -363,7 +363,7 @@ TEST_CASE("a ride constraint active at the optimum holds within its tolerance", 
   CHECK(res.start_elasticities.size() == 1);
   CHECK(res.start_elasticities[0] > 0.0);  // softer is better
   CHECK(res.significance.num_seeds == 2);
-  CHECK(res.significance.mean_db < 0.0);
+  CHECK(res.significance.mean < 0.0);
 }
 
 TEST_CASE("every preset and every tunable parameter at both ends of its default bounds evaluates",
@@ -393,8 +393,8 @@ TEST_CASE("every preset and every tunable parameter at both ends of its default 
           for (const auto& ride : e.ride) {
             REQUIRE(ride.modes.size() == 5);
             for (int l = 0; l < 5; ++l) CHECK(ride.modes[static_cast<std::size_t>(l)].label == static_cast<ModeLabel>(l));
-            CHECK(std::isfinite(ride.car_body_hz));
-            CHECK(ride.car_body_hz > 0.0);
+            CHECK(std::isfinite(ride.car_body_freq));
+            CHECK(ride.car_body_freq > 0.0);
           }
           CHECK(std::isfinite(e.level.front()));
           CHECK(e.level.front() > 0.0);

@@ -33,8 +33,8 @@ railvib::vehicle::VehicleParams OneBogie() {
 
 scr::ScreeningSettings Coarse() {
   scr::ScreeningSettings s;
-  s.max_freq_hz = 40.0;
-  s.sample_rate_hz = 128.0;
+  s.max_freq = 40.0;
+  s.sample_rate = 128.0;
   return s;
 }
 

@@ -55,12 +55,12 @@ TEST_CASE("band max: the largest pass-by band level in the range", "[screening][
     const double record = static_cast<double>(res.receivers[d].velocity.size()) * res.dt;
     double largest = 0.0;
     for (std::size_t b = 0; b < res.bands.size(); ++b)
-      if (res.bands[b].nominal_hz >= 8.0 - 1e-9 && res.bands[b].nominal_hz <= 80.0 + 1e-9)
+      if (res.bands[b].nominal >= 8.0 - 1e-9 && res.bands[b].nominal <= 80.0 + 1e-9)
         largest = std::max(largest, res.receivers[d].band_rms(static_cast<Eigen::Index>(b)) * std::sqrt(record / tp));
     CHECK_THAT(lv[d].band_max, WithinRel(largest, 1e-12));
-    CHECK(lv[d].band_max_hz >= 8.0);
-    CHECK(lv[d].band_max_hz <= 80.0);
-    CHECK_THAT(lv[d].band_max_db, WithinRel(20.0 * std::log10(largest / 1e-9), 1e-12));
+    CHECK(lv[d].band_max_frequency >= 8.0);
+    CHECK(lv[d].band_max_frequency <= 80.0);
+    CHECK_THAT(lv[d].band_max_level, WithinRel(20.0 * std::log10(largest / 1e-9), 1e-12));
     // The smooth surrogate lies between the maximum and n^(1/12) times it (11 bands).
     CHECK(lv[d].band_smooth_max >= lv[d].band_max);
     CHECK(lv[d].band_smooth_max <= lv[d].band_max * std::pow(11.0, 1.0 / 12.0) * (1 + 1e-12));
@@ -85,7 +85,7 @@ TEST_CASE("band max: the largest pass-by band level in the range", "[screening][
     const auto longer = scr::LevelsOfVelocity(padded, res.dt, 10.0, tp, res.bands, {});
     constexpr double kBandEdgeBin = 0.01;
     CHECK_THAT(longer.band_max, WithinRel(lv[0].band_max, kBandEdgeBin));
-    CHECK(longer.band_max_hz == lv[0].band_max_hz);
+    CHECK(longer.band_max_frequency == lv[0].band_max_frequency);
     // The classic indicators of the time history are the screening's.
     CHECK_THAT(same.ppv, WithinRel(res.receivers[0].indicators.ppv, 1e-12));
     CHECK_THAT(same.kb_fmax, WithinRel(res.receivers[0].indicators.kb_fmax, 1e-12));
@@ -189,10 +189,10 @@ TEST_CASE("band max below the screening's resolution reports no level", "[screen
     CHECK_THAT(lv[0].band_max, WithinRel(pass_by, 1e-12));  // the amplitude itself is kept
     if (factor > 1.0) {
       CHECK(lv[0].band_max_resolved);
-      CHECK_THAT(lv[0].band_max_db, WithinRel(20.0 * std::log10(pass_by / 1e-9), 1e-12));
+      CHECK_THAT(lv[0].band_max_level, WithinRel(20.0 * std::log10(pass_by / 1e-9), 1e-12));
     } else {
       CHECK_FALSE(lv[0].band_max_resolved);
-      CHECK(std::isnan(lv[0].band_max_db));
+      CHECK(std::isnan(lv[0].band_max_level));
     }
   }
 }

@@ -25,8 +25,8 @@ const io::VehicleParams& Thalys() {
 }
 screening::ScreeningSettings Quick() {
   screening::ScreeningSettings s;
-  s.max_freq_hz = 60.0;
-  s.sample_rate_hz = 128.0;
+  s.max_freq = 60.0;
+  s.sample_rate = 128.0;
   return s;
 }
 screening::ScreeningCase Case(double kmh, std::vector<double> d, Excitation e) {
@@ -67,7 +67,7 @@ TEST_CASE("A multibody vehicle on a perfect rail without sleeper excitation load
   const auto b = s.Run(Thalys(), Case(150, {10.0}, Excitation::kSmooth));
   // No unevenness and no parametric excitation: no dynamic load at all.
   CHECK(MaxAbsDiff(a.receivers[0].spectrum, b.receivers[0].spectrum) == 0.0);
-  CHECK(b.contact_line_freq_hz.empty());
+  CHECK(b.contact_line_freq.empty());
 }
 
 TEST_CASE("Dynamic response is linear in the unevenness amplitude", "[screening][invariant]") {
@@ -121,10 +121,10 @@ TEST_CASE("Parseval: the dynamic part's time history and spectrum carry the same
     // a homogeneous half-space).
     const double band_energy = rf.band_rms.squaredNorm() * full.dt * static_cast<double>(rf.velocity.size());
     double in_range = 0.0, all = 0.0;
-    for (std::size_t k = 1; k < full.freq_hz.size(); ++k) {
+    for (std::size_t k = 1; k < full.freq.size(); ++k) {
       const double e = 2.0 * std::norm(rf.spectrum(static_cast<Eigen::Index>(k))) * full.df;
       all += e;
-      if (full.freq_hz[k] >= full.bands.front().lower_hz && full.freq_hz[k] < full.bands.back().upper_hz) in_range += e;
+      if (full.freq[k] >= full.bands.front().lower && full.freq[k] < full.bands.back().upper) in_range += e;
     }
     CHECK_THAT(band_energy, Catch::Matchers::WithinRel(in_range, kParseval));
     CHECK(band_energy <= all * (1.0 + kParseval));
@@ -137,17 +137,17 @@ TEST_CASE("Rail deflection spectrum peaks where the passage spectrum does (carri
   const auto r = s.Run(Thalys(), Case(150, {10.0}, Excitation::kAxleLoads));
   auto argmax = [&](const CVec& x, double lo, double hi) {
     double best = -1, f_best = 0;
-    for (std::size_t k = 0; k < r.freq_hz.size(); ++k)
-      if (r.freq_hz[k] >= lo && r.freq_hz[k] <= hi && std::abs(x(static_cast<Eigen::Index>(k))) > best) {
+    for (std::size_t k = 0; k < r.freq.size(); ++k)
+      if (r.freq[k] >= lo && r.freq[k] <= hi && std::abs(x(static_cast<Eigen::Index>(k))) > best) {
         best = std::abs(x(static_cast<Eigen::Index>(k)));
-        f_best = r.freq_hz[k];
+        f_best = r.freq[k];
       }
     return f_best;
   };
   const double f_pass = argmax(r.passage_spectrum, 1.8, 2.6);
   const double f_rail = argmax(r.rail_deflection, 1.8, 2.6);
   CHECK(std::abs(f_rail - f_pass) <= 2.0 * r.df);
-  CHECK(std::abs(f_pass - r.passage.carriage_hz) < 0.1);  // 2.17 Hz vs f_c = 2.23 Hz (REFERENCE-DATA 1.5)
+  CHECK(std::abs(f_pass - r.passage.carriage) < 0.1);     // 2.17 Hz vs f_c = 2.23 Hz (REFERENCE-DATA 1.5)
 }
 
 TEST_CASE("A very slow moving load gives the quasi-static Green's-function answer", "[screening][limit]") {
@@ -158,8 +158,8 @@ TEST_CASE("A very slow moving load gives the quasi-static Green's-function answe
   one.bogies.resize(1);
   const double v = 5.0, d = 10.0;
   screening::ScreeningSettings st;
-  st.max_freq_hz = 10.0;
-  st.sample_rate_hz = 32.0;
+  st.max_freq = 10.0;
+  st.sample_rate = 32.0;
   const screening::Screening s(Site(), st);
   const auto r = s.Run(one, Case(units::MpsToKmh(v), {d}, Excitation::kAxleLoads));
   // Static sleeper forces for a unit load above the centre sleeper.

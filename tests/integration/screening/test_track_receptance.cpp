@@ -81,7 +81,7 @@ TEST_CASE("Pinned-pinned resonance of the FE rail is near the Euler-Bernoulli fo
   const double f_pp = screening::PinnedPinnedFrequency(Site().track);
   double best = 1e9;
   for (const auto& ft : features)
-    if (ft.where == "midspan" && ft.kind == "peak") best = std::min(best, std::abs(ft.freq_hz - f_pp));
+    if (ft.where == "midspan" && ft.kind == "peak") best = std::min(best, std::abs(ft.freq - f_pp));
   // N_n = 4 elements per bay and the pads' support shift the peak by a few per cent.
   constexpr double kPinnedPinnedTolerance = 0.03;  // relative
   CHECK(best < kPinnedPinnedTolerance * f_pp);

@@ -39,8 +39,8 @@ struct CacheDir {
 
 screening::ScreeningSettings Settings(const CacheDir& dir) {
   screening::ScreeningSettings s;
-  s.max_freq_hz = 40.0;  // a small grid: the test is about the cache, not the physics
-  s.sample_rate_hz = 96.0;
+  s.max_freq = 40.0;     // a small grid: the test is about the cache, not the physics
+  s.sample_rate = 96.0;
   s.store = std::make_shared<const io::DirectoryStore>(dir.path.string());
   return s;
 }

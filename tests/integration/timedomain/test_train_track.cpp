@@ -218,10 +218,10 @@ TEST_CASE("Train/track: a recording rate the ground response cannot use is refus
   const auto site = io::LoadSite("mevergnies");
   const auto veh = OneBogie();
   auto s = ShortSection();
-  s.record_rate_hz = 200.0;  // below 2.5 x 100 Hz
+  s.record_rate = 200.0;     // below 2.5 x 100 Hz
   CHECK_THROWS_WITH(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s),
                     Catch::Contains("record_rate_hz = 200 Hz is outside the allowed range [250, 4000] Hz"));
-  s.record_rate_hz = 8000.0;  // above one record per step of 2.5e-4 s
+  s.record_rate = 8000.0;     // above one record per step of 2.5e-4 s
   CHECK_THROWS_AS(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s), ConfigError);
 }
 

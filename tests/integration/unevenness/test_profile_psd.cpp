@@ -101,7 +101,7 @@ TEST_CASE("wavelength bands: one-third octaves of 0.1-10 m, R10 labels", "[uneve
   CHECK(b[1].label == "8");
   CHECK(b[2].label == "6.3");
   CHECK(b.back().label == "0.1");
-  CHECK(b.front().longest_m == Approx(10.0 * std::pow(10.0, 0.05)).epsilon(1e-12));
+  CHECK(b.front().longest == Approx(10.0 * std::pow(10.0, 0.05)).epsilon(1e-12));
   CHECK(b.front().min_wavenumber() == Approx(kTwoPi / (10.0 * std::pow(10.0, 0.05))).epsilon(1e-12));
-  for (std::size_t i = 1; i < b.size(); ++i) CHECK(b[i].longest_m == Approx(b[i - 1].shortest_m).epsilon(1e-12));
+  for (std::size_t i = 1; i < b.size(); ++i) CHECK(b[i].longest == Approx(b[i - 1].shortest).epsilon(1e-12));
 }

@@ -68,9 +68,9 @@ TEST_CASE("Bogie on a rigid track: modes match the hand formulas", "[vehicle][an
   const screening::CoupledBogie coupled(bogie, 1e18, nullptr, 0.0);
   REQUIRE(coupled.contact_stiffness() > 1e13);
   const auto modes = coupled.Modes();
-  CHECK_THAT(modes[0].f0_hz, WithinRel(f_body, kClampedTolerance));
-  CHECK_THAT(modes[1].f0_hz, WithinRel(f_bogie, kClampedTolerance));
-  CHECK_THAT(modes[2].f0_hz, WithinRel(f_pitch, kClampedTolerance));
+  CHECK_THAT(modes[0].f0, WithinRel(f_body, kClampedTolerance));
+  CHECK_THAT(modes[1].f0, WithinRel(f_bogie, kClampedTolerance));
+  CHECK_THAT(modes[2].f0, WithinRel(f_pitch, kClampedTolerance));
   for (const auto& md : modes) {
     CHECK(md.converged);
     // Undamped; the stiff contact springs (k_H / k1 ~ 1e10) cost about 1e10 * eps

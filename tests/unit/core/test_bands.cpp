@@ -24,19 +24,19 @@ TEST_CASE("band edges match the IEC 61260-1 examples of REFERENCE-DATA section 5
   constexpr double kThreeDecimals = 0.5e-3;  // [Hz]
   const auto b1 = bands::ThirdOctaveBandOf(bands::ThirdOctaveIndexOfNominal(1.0));
   CHECK(b1.index == -30);
-  CHECK(b1.center_hz == Approx(1.0).epsilon(1e-14));
-  CHECK(b1.lower_hz == Approx(0.8913).epsilon(0).margin(kFourDecimals));
-  CHECK(b1.upper_hz == Approx(1.1220).epsilon(0).margin(kFourDecimals));
+  CHECK(b1.center == Approx(1.0).epsilon(1e-14));
+  CHECK(b1.lower == Approx(0.8913).epsilon(0).margin(kFourDecimals));
+  CHECK(b1.upper == Approx(1.1220).epsilon(0).margin(kFourDecimals));
   const auto b8 = bands::ThirdOctaveBandOf(bands::ThirdOctaveIndexOfNominal(8.0));
   CHECK(b8.index == -21);
-  CHECK(b8.center_hz == Approx(7.9433).epsilon(0).margin(kFourDecimals));
-  CHECK(b8.lower_hz == Approx(7.0795).epsilon(0).margin(kFourDecimals));
-  CHECK(b8.upper_hz == Approx(8.9125).epsilon(0).margin(kFourDecimals));
+  CHECK(b8.center == Approx(7.9433).epsilon(0).margin(kFourDecimals));
+  CHECK(b8.lower == Approx(7.0795).epsilon(0).margin(kFourDecimals));
+  CHECK(b8.upper == Approx(8.9125).epsilon(0).margin(kFourDecimals));
   const auto b63 = bands::ThirdOctaveBandOf(bands::ThirdOctaveIndexOfNominal(63.0));
   CHECK(b63.index == -12);
-  CHECK(b63.center_hz == Approx(63.0957).epsilon(0).margin(kFourDecimals));
-  CHECK(b63.lower_hz == Approx(56.234).epsilon(0).margin(kThreeDecimals));
-  CHECK(b63.upper_hz == Approx(70.795).epsilon(0).margin(kThreeDecimals));
+  CHECK(b63.center == Approx(63.0957).epsilon(0).margin(kFourDecimals));
+  CHECK(b63.lower == Approx(56.234).epsilon(0).margin(kThreeDecimals));
+  CHECK(b63.upper == Approx(70.795).epsilon(0).margin(kThreeDecimals));
 }
 
 TEST_CASE("default bands: 25 nominal labels 1 .. 250 Hz, contiguous", "[bands]") {
@@ -49,8 +49,8 @@ TEST_CASE("default bands: 25 nominal labels 1 .. 250 Hz, contiguous", "[bands]")
   for (std::size_t i = 0; i < b.size(); ++i) {
     CHECK(b[i].label == expected[i]);
     // Nominal and exact mid-band frequencies differ by < 3 % (IEC rounding of R10).
-    CHECK(std::abs(b[i].nominal_hz / b[i].center_hz - 1.0) < 0.03);
-    if (i + 1 < b.size()) CHECK(b[i].upper_hz == Approx(b[i + 1].lower_hz).epsilon(1e-13));
+    CHECK(std::abs(b[i].nominal / b[i].center - 1.0) < 0.03);
+    if (i + 1 < b.size()) CHECK(b[i].upper == Approx(b[i + 1].lower).epsilon(1e-13));
   }
   CHECK_THROWS_WITH(bands::ThirdOctaveIndexOfNominal(64.0),
                     Catch::Contains("not a nominal one-third-octave"));
@@ -69,7 +69,7 @@ TEST_CASE("a pure tone lands in its band with rms A/sqrt(2)", "[bands]") {
     const auto b = bands::ThirdOctaveBands();
     const Vec rms = bands::BandRms(fft::ForwardFft(x, dt), b);
     for (std::size_t i = 0; i < b.size(); ++i) {
-      const bool inside = b[i].lower_hz <= tone_hz && tone_hz < b[i].upper_hz;
+      const bool inside = b[i].lower <= tone_hz && tone_hz < b[i].upper;
       if (inside)
         CHECK(rms[static_cast<Eigen::Index>(i)] ==
               Approx(amplitude / std::sqrt(2.0)).epsilon(kToneTolerance));

@@ -157,7 +157,7 @@ TEST_CASE("The default screening settings preset holds ScreeningSettings' defaul
   CHECK(key_text(loaded) == key_text(screening::ScreeningSettings{}));
   CHECK(key_text(io::ParseScreeningSettings(io::ToToml(loaded), "round trip")) == key_text(loaded));
   const auto changed = io::LoadScreeningSettings("default", {"screening.ground.remainder_reach_m=300"});
-  CHECK(changed.ground.remainder_reach_m == 300.0);
+  CHECK(changed.ground.remainder_reach == 300.0);
   CHECK_THROWS_WITH(io::LoadScreeningSettings("default", {"screening.kernel_tolerance=0.5"}),
                     Contains("screening.kernel_tolerance") && Contains("(0, 0.01]"));
   CHECK_THROWS_AS(io::ParseSite(io::ToToml(loaded), "a settings file"), ConfigError);  // its kind is not site

@@ -56,10 +56,10 @@ TEST_CASE("passage frequencies of Eqs. (6)-(9)", "[screening][passage]") {
   const double v = 150.0 / 3.6;
   const auto f = scr::ComputePassageFrequencies(v, 2.5, 17.375, 24.775, 0.6);
   // REFERENCE-DATA.md 1.5, printed to 2-3 decimals.
-  CHECK(f.axle_hz == Approx(16.67).epsilon(0).margin(0.005));
-  CHECK(f.bogie_hz == Approx(2.398).epsilon(0).margin(0.0005));
-  CHECK(f.carriage_hz == Approx(1.682).epsilon(0).margin(0.0005));
-  CHECK(f.sleeper_hz == Approx(69.44).epsilon(0).margin(0.005));
+  CHECK(f.axle == Approx(16.67).epsilon(0).margin(0.005));
+  CHECK(f.bogie == Approx(2.398).epsilon(0).margin(0.0005));
+  CHECK(f.carriage == Approx(1.682).epsilon(0).margin(0.0005));
+  CHECK(f.sleeper == Approx(69.44).epsilon(0).margin(0.005));
   CHECK(scr::WheelbaseZeroHz(v, 2.5) == Approx(8.33).epsilon(0).margin(0.005));
   CHECK(scr::WheelbaseZeroHz(v, 3.0) == Approx(6.94).epsilon(0).margin(0.005));
   CHECK(scr::WheelbaseZeroHz(v, 3.0, 1) == Approx(3 * 6.944).epsilon(1e-3));

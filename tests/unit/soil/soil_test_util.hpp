@@ -48,7 +48,7 @@ inline SoilLayerParams Hysteretic(double mu, double xi, double thickness = 0.0) 
   return l;
 }
 
-/// Ground transfers of `soil` with the remainder's reach (remainder_reach_m and
+/// Ground transfers of `soil` with the remainder's reach (remainder_reach and
 /// remainder_reach_wavelengths) at 1, 2 and 4 times the default: the reach-convergence
 /// tests of the half-space (test_ground_transfer.cpp) and of layers (test_layered_transfer.cpp).
 inline std::vector<GroundTransfer> ReachLadder(const SoilParams& soil, const TrackFootprint& track, double df,
@@ -56,9 +56,9 @@ inline std::vector<GroundTransfer> ReachLadder(const SoilParams& soil, const Tra
   std::vector<GroundTransfer> reaches;
   for (double scale : {1.0, 2.0, 4.0}) {
     GroundTransferSettings s;
-    s.remainder_reach_m *= scale;
+    s.remainder_reach *= scale;
     s.remainder_reach_wavelengths *= scale;
-    s.max_receiver_distance_m = max_receiver_distance_m;
+    s.max_receiver_distance = max_receiver_distance_m;
     reaches.emplace_back(soil, track, df, num_freqs, s);
   }
   return reaches;

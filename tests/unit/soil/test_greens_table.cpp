@@ -38,10 +38,10 @@ class MemoryStore final : public BlobStore {
 };
 GreensGridSpec SmallGrid() {
   GreensGridSpec g;
-  g.df_hz = 2.5;
+  g.df = 2.5;
   g.num_freqs = 41;  // 0 .. 100 Hz
-  g.r_min_m = 0.5;
-  g.r_max_m = 60.0;
+  g.r_min = 0.5;
+  g.r_max = 60.0;
   return g;
 }
 }  // namespace
@@ -136,7 +136,7 @@ TEST_CASE("Table caches: memory, store, corrupt and mismatched blobs", "[soil][t
   GreensSettings tighter;
   tighter.rel_tol = 1e-7;
   GreensGridSpec grid2 = grid;
-  grid2.r_max_m = 61.0;
+  grid2.r_max = 61.0;
   opt.memory->Clear();
   CHECK(GreensTable(other, grid, {}, opt).key() != first.key());
   CHECK(GreensTable(test::Mevergnies(), grid, tighter, opt).key() != first.key());
@@ -165,8 +165,8 @@ TEST_CASE("Table memory cache: owned by the caller, bounded, least recently used
   GreensGridSpec grid = SmallGrid();
   grid.num_freqs = 4;
   GreensGridSpec grid2 = grid, grid3 = grid;
-  grid2.r_max_m = 50.0;
-  grid3.r_max_m = 40.0;
+  grid2.r_max = 50.0;
+  grid3.r_max = 40.0;
   GreensTableSettings probe;
   probe.use_disk_cache = false;
   probe.memory = std::make_shared<GreensTableCache>();
@@ -206,7 +206,7 @@ TEST_CASE("Table range and grid checks", "[soil][table]") {
   const GreensTable t(test::Mevergnies(), grid, {}, opt);
   REQUIRE_THROWS_WITH(t(0.4, 0), Catch::Matchers::Contains("r = 0.4") && Catch::Matchers::Contains("[0.5, 60]"));
   REQUIRE_THROWS_WITH(t(1.0, 3), Catch::Matchers::Contains("frequency index 3"));
-  grid.r_max_m = 0.2;
+  grid.r_max = 0.2;
   REQUIRE_THROWS_WITH(GreensTable(test::Mevergnies(), grid, {}, opt), Catch::Matchers::Contains("r_max_m"));
 }
 
@@ -214,9 +214,9 @@ TEST_CASE("Frequency-interpolated rows match integrated ones", "[soil][table]") 
   // df = 0.05 Hz, r_max = 40 m: the P-wave beat turns by 0.08 rad per stride, so the
   // stride-2 table interpolates every other frequency in f.
   GreensGridSpec grid;
-  grid.df_hz = 0.05;
+  grid.df = 0.05;
   grid.num_freqs = 401;  // 0 .. 20 Hz
-  grid.r_max_m = 40.0;
+  grid.r_max = 40.0;
   GreensGridSpec exact_grid = grid;
   exact_grid.frequency_stride = 1;
   GreensTableSettings opt;

@@ -117,7 +117,7 @@ TEST_CASE("Layered ground transfer: layers of the half-space's material reproduc
   const double df = 2.0;
   const std::size_t n = 41;
   GroundTransferSettings settings;
-  settings.max_receiver_distance_m = 150.0;
+  settings.max_receiver_distance = 150.0;
   const GroundTransfer hom(test::Mevergnies(), track, df, n, settings), lay(EqualLayers(), track, df, n, settings);
   // Same closed-form split (same pole); the remainders by the two kernels' algebra and the
   // layered round-off floor of the quadratures: 1e-5 of the transfer's scale [-].
@@ -304,7 +304,7 @@ TEST_CASE("Layered remainder table: 12 rows per Rayleigh wavelength converge the
   const double df = 2.5;
   const std::size_t n = 41;  // to 100 Hz
   GroundTransferSettings coarse, fine;
-  coarse.max_receiver_distance_m = fine.max_receiver_distance_m = 100.0;
+  coarse.max_receiver_distance = fine.max_receiver_distance = 100.0;
   fine.points_per_wavelength = 4.0 * coarse.points_per_wavelength;
   REQUIRE(coarse.points_per_wavelength == 12.0);
   const GroundTransfer a(soil, track, df, n, coarse), b(soil, track, df, n, fine);

@@ -29,24 +29,24 @@ TEST_CASE("Step response matches Pekeris (1955): arrivals and amplitude", "[soil
   const GreensFunction g(s);
   const double dist[] = {r};
   const SurfaceTimeResponse resp = SurfaceTimeResponses(g, dist, kDf, kNumFreqs);
-  const double dt = resp.time_s[1] - resp.time_s[0];
+  const double dt = resp.time[1] - resp.time[0];
   const double dtau = c_s * dt / r;
   const double u_static = pekeris.StepResponse(r, 1.0);
-  auto tau_of = [&](Eigen::Index i) { return c_s * resp.time_s[i] / r; };
-  const Eigen::Index n = resp.time_s.size();
+  auto tau_of = [&](Eigen::Index i) { return c_s * resp.time[i] / r; };
+  const Eigen::Index n = resp.time.size();
 
   // P arrival: first sample above 2 % of the static value. The 20 % taper smooths the
   // onset over ~1/(0.8 f_max) = 1.25 ms, i.e. 2.5 d tau.
   constexpr double kOnsetFraction = 0.02;  // [-]
   Eigen::Index i_p = 0;
-  while (i_p < n && std::abs(resp.step_m_per_N(i_p, 0)) < kOnsetFraction * u_static) ++i_p;
+  while (i_p < n && std::abs(resp.step(i_p, 0)) < kOnsetFraction * u_static) ++i_p;
   constexpr double kArrivalTolTau = 0.02;  // [-] 4 samples
   CHECK(std::abs(tau_of(i_p) - oracles::LambPekeris::TauP()) < kArrivalTolTau);
 
   // Rayleigh arrival: the most negative displacement (W -> -inf at tau_R).
   Eigen::Index i_r = 0;
   for (Eigen::Index i = 0; i < n / 2; ++i)
-    if (resp.step_m_per_N(i, 0) < resp.step_m_per_N(i_r, 0)) i_r = i;
+    if (resp.step(i, 0) < resp.step(i_r, 0)) i_r = i;
   CHECK(std::abs(tau_of(i_r) - oracles::LambPekeris::TauR()) < 2.0 * dtau);
 
   // Displacement between the arrivals and after them (away from the singularity and the
@@ -59,7 +59,7 @@ TEST_CASE("Step response matches Pekeris (1955): arrivals and amplitude", "[soil
     const bool after_r = tau > 1.2 && tau < 4.0;
     const bool before_p = tau < 0.5;
     if (!(between_p_s || after_r || before_p)) continue;
-    const double e = std::abs(resp.step_m_per_N(i, 0) - pekeris.StepResponse(r, resp.time_s[i])) / u_static;
+    const double e = std::abs(resp.step(i, 0) - pekeris.StepResponse(r, resp.time[i])) / u_static;
     worst = std::max(worst, e);
   }
   INFO("worst step-response error / u_static = " << worst);
@@ -69,11 +69,11 @@ TEST_CASE("Step response matches Pekeris (1955): arrivals and amplitude", "[soil
   // Rayleigh ramp begins there); compare around it with the same tolerance.
   for (double tau : {0.97, 1.0, 1.03}) {
     const auto i = static_cast<Eigen::Index>(std::lround(tau / dtau));
-    CHECK(std::abs(resp.step_m_per_N(i, 0) - pekeris.StepResponse(r, resp.time_s[i])) <
+    CHECK(std::abs(resp.step(i, 0) - pekeris.StepResponse(r, resp.time[i])) <
           2.0 * kAmplitudeTol * u_static);
   }
   // Long-time limit: Boussinesq.
-  CHECK_THAT(resp.step_m_per_N(n / 2, 0), Catch::Matchers::WithinRel(u_static, kAmplitudeTol));
+  CHECK_THAT(resp.step(n / 2, 0), Catch::Matchers::WithinRel(u_static, kAmplitudeTol));
 }
 
 TEST_CASE("Time response input checks", "[soil][time]") {
