@@ -105,7 +105,7 @@ TEST_CASE("Layered ground transfer: its splits are those of the Green's table's 
   constexpr double kDf = 1.0 / 14.0;  // [Hz]
   constexpr std::size_t kBins = 400;  // to 28.5 Hz, past the 21.214 Hz bin of the test above
   GroundTransferSettings settings;
-  settings.max_receiver_distance_m = 20.0;
+  settings.max_receiver_distance = 20.0;
   const GroundTransfer transfer(test::SoftOverStiff(), TrackFootprint{0.6, 1.435}, kDf, kBins, settings);
   const GreensFunction table_side(test::SoftOverStiff());
   GreensGridSpec grid;
