@@ -66,18 +66,18 @@ void ValidateGrid(const GreensGridSpec& g) {
     s << "Green's table grid '" << key << "' = " << v << " is outside the allowed range " << range;
     throw ConfigError(s.str());
   };
-  if (!(g.df > 0.0) || !std::isfinite(g.df)) fail("df_hz", g.df, "(0, inf)");
+  if (!(g.df > 0.0) || !std::isfinite(g.df)) fail("df", g.df, "(0, inf) Hz");
   if (g.num_freqs < 1) fail("num_freqs", static_cast<double>(g.num_freqs), "[1, inf)");
-  if (!(g.r_min > 0.0)) fail("r_min_m", g.r_min, "(0, inf)");
-  if (!(g.r_max > g.r_min) || !std::isfinite(g.r_max)) fail("r_max_m", g.r_max, "(r_min_m, inf)");
+  if (!(g.r_min > 0.0)) fail("r_min", g.r_min, "(0, inf) m");
+  if (!(g.r_max > g.r_min) || !std::isfinite(g.r_max)) fail("r_max", g.r_max, "(r_min, inf) m");
   if (!(g.points_per_wavelength >= 4.0)) fail("points_per_wavelength", g.points_per_wavelength, "[4, inf)");
-  if (!(g.max_spacing > 0.0)) fail("max_spacing_m", g.max_spacing, "(0, inf)");
+  if (!(g.max_spacing > 0.0)) fail("max_spacing", g.max_spacing, "(0, inf) m");
   if (g.frequency_stride < 1 || g.frequency_stride > 8)
     fail("frequency_stride", static_cast<double>(g.frequency_stride), "[1, 8]");
   if (!(g.reach_wavelengths >= 0.0) || !std::isfinite(g.reach_wavelengths))
     fail("reach_wavelengths", g.reach_wavelengths, "[0, inf)");
-  if (!(g.r_cap >= g.r_max) || !std::isfinite(g.r_cap)) fail("r_cap_m", g.r_cap, "[r_max_m, inf)");
-  if (!(g.r_extra >= 0.0) || !std::isfinite(g.r_extra)) fail("r_extra_m", g.r_extra, "[0, inf)");
+  if (!(g.r_cap >= g.r_max) || !std::isfinite(g.r_cap)) fail("r_cap", g.r_cap, "[r_max, inf) m");
+  if (!(g.r_extra >= 0.0) || !std::isfinite(g.r_extra)) fail("r_extra", g.r_extra, "[0, inf) m");
 }
 
 /// Slowest material: its Rayleigh wavenumber sets the distance step and the phase rate.
@@ -86,6 +86,11 @@ const SoilLayerParams& SlowestMaterial(const SoilParams& s) {
   for (const auto& l : s.layers)
     if (ShearModulus(l) / l.density < ShearModulus(*slow) / slow->density) slow = &l;
   return *slow;
+}
+
+/// The elastic Rayleigh speed c_S / (k_R / k_S) of a material [m/s].
+double RayleighSpeed(const SoilLayerParams& m) {
+  return std::sqrt(ShearModulus(m) / m.density) / RayleighSlownessRatio(m.poisson_ratio);
 }
 
 // ---- serialisation ----
@@ -177,8 +182,7 @@ void LayOutRows(const SoilParams& soil, const GreensGridSpec& grid, GreensTable:
   // converged: test_layered_transfer.cpp, docs/ground-transfer.md).
   const bool full_layered = !soil.layers.empty() && grid.part == GreensPart::kFull;
   const double ppw = grid.points_per_wavelength * (full_layered ? 2.0 : 1.0);
-  const double c_r = std::sqrt(ShearModulus(slow) / slow.density) /
-                     RayleighSlownessRatio(slow.poisson_ratio);
+  const double c_r = RayleighSpeed(slow);
   const double c_s_max = [&] {
     double c = std::sqrt(ShearModulus(soil.half_space) / soil.half_space.density);
     for (const auto& l : soil.layers) c = std::max(c, std::sqrt(ShearModulus(l) / l.density));
@@ -213,8 +217,7 @@ void LayOutRows(const SoilParams& soil, const GreensGridSpec& grid, GreensTable:
 std::vector<std::size_t> IntegratedFrequencies(const SoilParams& soil, const GreensGridSpec& grid) {
   const std::size_t nf = grid.num_freqs;
   const SoilLayerParams& slow = SlowestMaterial(soil);
-  const double c_r = std::sqrt(ShearModulus(slow) / slow.density) /
-                     RayleighSlownessRatio(slow.poisson_ratio);
+  const double c_r = RayleighSpeed(slow);
   std::vector<std::size_t> exact;
   // Stride actually used: the P-wave beat left in A(r) may turn by at most kMaxBeatPhase
   // between integrated frequencies at r_max (cubic interpolation error <= (0.3)^4/24 * 9/16

@@ -45,7 +45,7 @@ void RunPair(const Run& run, const std::function<void(double)>& progress) {
   std::array<std::atomic<double>, 2> fraction{};
   std::array<std::exception_ptr, 2> errors{};
   std::atomic<bool> stop{false};
-  std::atomic<int> running{2};
+  int running = 2;  // guarded by m
   std::mutex m;
   std::condition_variable ended;
   auto body = [&](int which) {
@@ -66,7 +66,7 @@ void RunPair(const Run& run, const std::function<void(double)>& progress) {
   std::exception_ptr reported;
   {
     std::unique_lock lock(m);
-    while (!ended.wait_for(lock, kProgressInterval, [&] { return running.load() == 0; })) {
+    while (!ended.wait_for(lock, kProgressInterval, [&] { return running == 0; })) {
       if (!progress || reported) continue;
       lock.unlock();
       try {

@@ -207,7 +207,7 @@ TEST_CASE("Table range and grid checks", "[soil][table]") {
   REQUIRE_THROWS_WITH(t(0.4, 0), Catch::Matchers::Contains("r = 0.4") && Catch::Matchers::Contains("[0.5, 60]"));
   REQUIRE_THROWS_WITH(t(1.0, 3), Catch::Matchers::Contains("frequency index 3"));
   grid.r_max = 0.2;
-  REQUIRE_THROWS_WITH(GreensTable(test::Mevergnies(), grid, {}, opt), Catch::Matchers::Contains("r_max_m"));
+  REQUIRE_THROWS_WITH(GreensTable(test::Mevergnies(), grid, {}, opt), Catch::Matchers::Contains("'r_max' = 0.2"));
 }
 
 TEST_CASE("Frequency-interpolated rows match integrated ones", "[soil][table]") {
