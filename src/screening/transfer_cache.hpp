@@ -29,7 +29,9 @@
 
 namespace railvib::screening::internal {
 
-inline constexpr int kTransferCacheVersion = 3;
+/// 4: a half-space's moving-load remainder at both rail seats in one pass over the q nodes
+/// (GroundTransfer::Floquet), as a layered soil's.
+inline constexpr int kTransferCacheVersion = 4;
 
 class TransferCache {
  public:

@@ -260,10 +260,12 @@ Complex GroundTransfer::Floquet(std::size_t k, double d, double kappa) const {
   im.CheckCall(k, d);
   const double omega = BinAngularFrequency(k, im.df);
   const double y_near = d - 0.5 * im.track.track_gauge, y_far = d + 0.5 * im.track.track_gauge;
-  // A layered soil's remainder at both seats from one pass over the q nodes (its kernel
-  // is the cost); a half-space's seat by seat.
+  // Both seats' remainders from one pass over the q nodes: the kernel once a node, on the
+  // panels of the farther seat, which the nearer seat's integral accepts too (every
+  // distance's integral meets the tolerance). For a half-space this took 14 % of the CPU
+  // time off a cold first run against seat by seat, and moved the PPV by < 1e-10
+  // (docs/ground-transfer.md, "Speed").
   const Complex remainder = im.AliasSum(k, kappa, y_near, [&](double kx) {
-    if (!im.greens->layered()) return im.greens->MixedRemainder(kx, y_near, omega) + im.greens->MixedRemainder(kx, y_far, omega);
     const double y[2] = {y_near, y_far};
     Complex w[2];
     im.greens->MixedRemainder(kx, y, omega, w);
