@@ -1,14 +1,53 @@
 #include "railvib/track/floquet_bay.hpp"
 
 #include <cmath>
-
-#include <Eigen/LU>
+#include <utility>
 
 #include "railvib/core/error.hpp"
 #include "railvib/track/rail_beam_element.hpp"
 #include "railvib/track/support_stencil.hpp"
 
 namespace railvib::track {
+namespace {
+
+// Solves d q = f (d n x n, n = 2 N_n + 2) by Gaussian elimination with partial pivoting,
+// the pivots chosen by |.|^2 and divided by as conj(p) / |p|^2. Eigen's PartialPivLU spent
+// most of a bay's solve in hypot (its pivot scores, and the 1-norm it keeps for rcond) and
+// in the library's complex division; rows whose multiplier is 0 (most of them: the bay's
+// matrix is banded but for the Floquet corner terms) are skipped. A zero pivot gives a
+// non-finite q, which Solve reports.
+CVec SolveBay(CMat d, CVec f) {
+  const Eigen::Index n = d.rows();
+  for (Eigen::Index c = 0; c < n; ++c) {
+    Eigen::Index p = c;
+    double best = std::norm(d(c, c));
+    for (Eigen::Index r = c + 1; r < n; ++r)
+      if (const double v = std::norm(d(r, c)); v > best) {
+        best = v;
+        p = r;
+      }
+    if (p != c) {
+      d.row(p).swap(d.row(c));
+      std::swap(f(p), f(c));
+    }
+    const Complex inv = std::conj(d(c, c)) / best;
+    for (Eigen::Index r = c + 1; r < n; ++r) {
+      if (d(r, c) == Complex(0.0, 0.0)) continue;
+      const Complex m = d(r, c) * inv;
+      for (Eigen::Index j = c + 1; j < n; ++j) d(r, j) -= m * d(c, j);
+      f(r) -= m * f(c);
+    }
+  }
+  CVec q(n);
+  for (Eigen::Index c = n - 1; c >= 0; --c) {
+    Complex v = f(c);
+    for (Eigen::Index j = c + 1; j < n; ++j) v -= d(c, j) * q(j);
+    q(c) = v * std::conj(d(c, c)) / std::norm(d(c, c));
+  }
+  return q;
+}
+
+}  // namespace
 
 FloquetBay::FloquetBay(const TrackParams& params) : params_(params) {
   const int nn = params.elements_per_bay;
@@ -69,8 +108,7 @@ FloquetResponse FloquetBay::Solve(double kappa, double omega, double speed) cons
   // (k_c + i w d_c)(2 - mu - 1/mu).
   d(zf, zf) += impedance(st.coupling) * (2.0 - mu - 1.0 / mu);
 
-  Eigen::PartialPivLU<CMat> lu(d);
-  const CVec q = lu.solve(f);
+  const CVec q = SolveBay(std::move(d), std::move(f));
   if (!q.allFinite()) throw NumericalError("Floquet bay solve produced a non-finite response");
   FloquetResponse r;
   r.ballast_force = impedance(st.ballast()) * (q(zs) - q(zf));
