@@ -30,7 +30,7 @@
 namespace railvib::screening::internal {
 
 /// 4: a half-space's moving-load remainder at both rail seats in one pass over the q nodes
-/// (GroundTransfer::Floquet), as a layered soil's.
+/// (GroundTransfer::Floquet), as a layered soil's; the Floquet bay's written-out solve.
 inline constexpr int kTransferCacheVersion = 4;
 
 class TransferCache {
