@@ -67,6 +67,25 @@ struct GroundSettings {
   std::shared_ptr<soil::GreensTableCache> tables{};
 };
 
+/// The ground response's settings as the [verification.ground] preset table
+/// (presets/verification/default.toml), with the bounds ComputeGroundResponse enforces.
+/// railvib verify takes max_freq, the ground transfer and (compared with the screening)
+/// df and lead_time from the screening (comparison/verification.hpp). Not listed: the
+/// tables in memory (no result changes) and num_threads (identical results).
+template <class Archive>
+void Serialize(Archive& a, GroundSettings& s) {
+  a.Value("max_freq_Hz", s.max_freq, Bound::Positive(), "highest frequency kept (railvib verify: the screening's)");
+  a.Value("padding_time_s", s.padding_time, Bound::NonNegative(), "zeros appended to the record");
+  a.Value("lead_time_s", s.lead_time, Bound::NonNegative(),
+          "time before the run's first record covered by the output (railvib verify: the screening's record start)");
+  a.Value("window_taper_m", s.window_taper, Bound::Positive(),
+          "the run's dynamic forces fade to 0 by a cosine over this length before each clearance");
+  a.Value("window_clearance_m", s.window_clearance, Bound::NonNegative(),
+          "the last part of the flexible section at each end, where the dynamic forces are left out");
+  a.Value("df_Hz", s.df, Bound::NonNegative(), "frequency step (0: chosen from the record; railvib verify: the screening's)");
+  a.Table("ground", s.ground, "the ground transfer's remainder sum (railvib verify: the screening's [screening.ground])");
+}
+
 struct GroundReceiver {
   double distance = 0.0;                 ///< d [m]
   Vec velocity;                          ///< v_z(t_i) [m/s], positive downward

@@ -80,9 +80,11 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
+#include "railvib/core/archive.hpp"
 #include "railvib/core/types.hpp"
 #include "railvib/site/excitation.hpp"
 #include "railvib/site/site_params.hpp"
@@ -130,6 +132,53 @@ struct TrainTrackSettings {
   /// Called with the fraction done (0..1) every few hundred steps; may be empty.
   std::function<void(double)> progress{};
 };
+
+/// The run's numerical settings as the [verification] preset table
+/// (presets/verification/default.toml, `railvib preset dump verification/default`,
+/// `verify --verification` and `--set-verification`): every field that can change a
+/// result, with the bounds CheckTrainTrackSettings enforces on each field alone (the
+/// time step's upper limit and the recording rate's range depend on the vehicle and on
+/// max_freq: CheckTrainTrackSettings). Not listed: the progress callback.
+template <class Archive>
+void Serialize(Archive& a, TrainTrackSettings& s) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  a.Value("flexible_length_m", s.flexible_length, Bound::Positive(),
+          "length of the flexible FE track section, centred on the receivers' foot point");
+  a.Value("transition_length_m", s.transition_length, Bound::NonNegative(), "length of the transition zone at each end");
+  a.Value("transition_scale", s.transition_scale, Bound::Range(1.0, kInf),
+          "support stiffness and damping factor at the outer end of a transition");
+  a.Value("elements_per_bay", s.elements_per_bay, Bound::Range(0.0, 32.0), "rail elements per sleeper bay (0: the site's)");
+  a.Value("dt_s", s.dt, Bound::NonNegative(),
+          "time step (0: the default, 1/(20 f) rounded down; at most 1/(10 f), f the higher of max_freq_Hz and the "
+          "wheel-on-contact-spring frequency)");
+  a.Value("max_freq_Hz", s.max_freq, Bound::Positive(),
+          "highest frequency of interest (railvib verify: the screening's max_freq_Hz)");
+  a.Value("record_rate_Hz", s.record_rate, Bound::NonNegative(),
+          "recording rate of the forces, in [2.5 max_freq_Hz, 1/dt_s] (0: at least 8 max_freq_Hz)");
+  a.Value("lead_in_length_m", s.lead_in_length, Bound::NonNegative(), "the nose starts this far before the FE section");
+  a.Value("unevenness_ramp_length_m", s.unevenness_ramp_length, Bound::NonNegative(),
+          "each wheel's unevenness is faded in over this much travel from its start (0: no fade)");
+  a.Value("run_out_time_s", s.run_out_time, Bound::NonNegative(), "time simulated after the tail leaves the FE section");
+  a.Value("max_duration_s", s.max_duration, Bound::NonNegative(), "stop after this simulated time (0: the whole passage)");
+  a.Value("newton_tolerance", s.newton_tolerance, Bound::Positive(),
+          "the contact Newton stops when every force changes by less than this fraction of the static wheel load");
+  a.Value("max_newton_iterations", s.max_newton_iterations, Bound::Range(1.0, 1000.0),
+          "contact Newton iterations allowed per step");
+  a.Value("max_mean_newton_fraction", s.max_mean_newton_fraction, Bound::OpenClosed(0.0, 1.0),
+          "the run fails when the mean Newton iterations per step exceed this fraction of max_newton_iterations");
+  a.Value("statistics_clearance_m", s.statistics_clearance, Bound::NonNegative(),
+          "contact statistics start this far inside the flexible section's ends ...");
+  a.Value("statistics_settling_time_s", s.statistics_settling_time, Bound::NonNegative(),
+          "... or this long of travel after the wheel enters it, if longer");
+  a.Value("energy_tolerance", s.energy_tolerance, Bound::Positive(), "relative energy-balance residual allowed");
+  a.Value("energy_check_interval", s.energy_check_interval, Bound::Range(1.0, kInf), "steps between energy checks");
+  a.Value("divergence_displacement_m", s.divergence_displacement, Bound::Positive(),
+          "a displacement beyond this is divergence");
+  a.Value("penalty_stiffness_N_per_m", s.penalty_stiffness, Bound::Positive(),
+          "the rail end clamps' penalty springs (N m/rad on the rotation)");
+  a.Value("num_threads", s.num_threads, Bound::Range(0.0, 1024.0),
+          "threads of the track's solves: 1 or 2 (0: 2 on a two-core machine); identical results");
+}
 
 struct EnergySummary {
   double kinetic = 0.0;          ///< T at the end [J]
