@@ -4,7 +4,9 @@
 //   railvib preset check my_train.toml        # exit 0 if valid, else the error and exit 2
 //   railvib preset dump thalys                # every key with unit, range, value, meaning
 //   railvib preset show mevergnies > site.toml  # the preset's text, to copy and edit
+//   railvib preset dump verification/default  # KIND/NAME: a built-in name two kinds share
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -26,11 +28,17 @@ struct Resolved {
   io::PresetSource source;
 };
 
+// A built-in name (the first kind that has it: "default" is the screening's), a built-in
+// KIND/NAME ("verification/default"), or a file.
 Resolved ResolveAnyKind(const std::string& name_or_path) {
-  for (const auto kind : {io::PresetKind::kVehicle, io::PresetKind::kSite, io::PresetKind::kScreening}) {
+  for (const auto kind : io::kPresetKinds) {
     for (const auto& n : io::BuiltinNames(kind))
       if (n == name_or_path) return {kind, io::ResolvePreset(kind, name_or_path)};
   }
+  if (!std::filesystem::exists(name_or_path))
+    for (const auto kind : io::kPresetKinds)
+      for (const auto& n : io::BuiltinNames(kind))
+        if (std::string(io::KindWord(kind)) + "/" + n == name_or_path) return {kind, io::ResolvePreset(kind, n)};
   // A file: its `kind` key says what it is.
   io::PresetSource src = io::ResolvePreset(io::PresetKind::kVehicle, name_or_path);
   return {io::DeclaredKind(src.text, src.display), src};
@@ -89,19 +97,19 @@ void PrintDump(const std::vector<io::KeyInfo>& rows) {
 }  // namespace
 
 void RegisterPreset(CLI::App& app) {
-  auto* cmd = app.add_subcommand("preset", "list, check, dump or show presets (vehicles, sites, screening settings)");
+  auto* cmd = app.add_subcommand("preset", "list, check, dump or show presets (vehicles, sites, screening and verification settings)");
   cmd->require_subcommand(1);
 
   auto* list = cmd->add_subcommand("list", "list the built-in presets");
   list->callback([] {
     for (const auto& b : io::BuiltinPresets())
-      std::cout << std::left << std::setw(10) << b.kind << " " << std::setw(12) << b.name << " " << b.path << "\n";
+      std::cout << std::left << std::setw(12) << b.kind << " " << std::setw(12) << b.name << " " << b.path << "\n";
   });
 
   static std::string check_file;
   auto* check = cmd->add_subcommand(
-      "check", "validate a preset file (its `kind` key says vehicle, site, screening or criteria)");
-  check->add_option("file", check_file, "preset name or .toml path")->required();
+      "check", "validate a preset file (its `kind` key says vehicle, site, screening, verification or criteria)");
+  check->add_option("file", check_file, "preset name, KIND/NAME (verification/default) or .toml path")->required();
   check->callback([] {
     if (io::IsCriteriaFile(check_file)) {  // presets/criteria/*.toml and users' criteria files
       assessment::CriteriaSet set;
@@ -125,15 +133,18 @@ void RegisterPreset(CLI::App& app) {
       const std::string u = CheckUncertaintySection(r);
       std::cout << r.source.display << ": valid site preset '" << s.name << "'" << (u.empty() ? "" : " (" + u.substr(2) + ")")
                 << "\n";
-    } else {
+    } else if (r.kind == io::PresetKind::kScreening) {
       io::ParseScreeningSettings(r.source.text, r.source.display);
       std::cout << r.source.display << ": valid screening settings\n";
+    } else {
+      io::ParseVerificationSettings(r.source.text, r.source.display);
+      std::cout << r.source.display << ": valid verification settings\n";
     }
   });
 
   static std::string dump_name;
   auto* dump = cmd->add_subcommand("dump", "print every key of a preset with its unit, allowed range, value and meaning");
-  dump->add_option("preset", dump_name, "preset name or .toml path")->required();
+  dump->add_option("preset", dump_name, "preset name, KIND/NAME (verification/default) or .toml path")->required();
   dump->callback([] {
     const Resolved r = ResolveAnyKind(dump_name);
     std::cout << "# " << r.source.display << "\n";
@@ -143,13 +154,15 @@ void RegisterPreset(CLI::App& app) {
     } else if (r.kind == io::PresetKind::kSite) {
       PrintDump(Dump(io::ParseSite(r.source.text, r.source.display)));
       PrintUncertaintySection(r);
-    } else
+    } else if (r.kind == io::PresetKind::kScreening)
       PrintDump(io::DumpScreeningSettings(io::ParseScreeningSettings(r.source.text, r.source.display)));
+    else
+      PrintDump(io::DumpVerificationSettings(io::ParseVerificationSettings(r.source.text, r.source.display)));
   });
 
   static std::string show_name;
   auto* show = cmd->add_subcommand("show", "print a preset's TOML text (to copy and edit)");
-  show->add_option("preset", show_name, "preset name or .toml path")->required();
+  show->add_option("preset", show_name, "preset name, KIND/NAME (verification/default) or .toml path")->required();
   show->callback([] { std::cout << ResolveAnyKind(show_name).source.text; });
 }
 

@@ -3,8 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <string>
 
+#include "railvib/core/archive.hpp"
+#include "railvib/core/error.hpp"
 #include "railvib/core/fft.hpp"
+#include "railvib/core/format.hpp"
 #include "railvib/unevenness/profile.hpp"
 
 namespace railvib::comparison {
@@ -87,6 +91,37 @@ ReceiverComparison CompareReceiver(const VerificationResult& out, std::size_t r,
 
 }  // namespace
 
+void CheckTakenFromScreening(const VerificationSettings& s, const screening::ScreeningSettings& ss, bool compare,
+                             const std::string& prefix) {
+  const VerificationSettings defaults{};
+  // A value is refused when it is neither the default nor what the screening gives.
+  const auto check = [&](const std::string& key, double given, double fallback, double used,
+                         const std::string& screening_key) {
+    if (given == fallback || given == used) return;
+    throw ConfigError("key '" + JoinKey(prefix, key) + "' = " + GeneralNumber(given) +
+                      " is not used: railvib verify takes it from the screening (" + screening_key + " = " +
+                      GeneralNumber(used) + "); leave it at its default, " + GeneralNumber(fallback) +
+                      ", and set the screening's instead");
+  };
+  check("max_freq_Hz", s.train_track.max_freq, defaults.train_track.max_freq, ss.max_freq, "screening.max_freq_Hz");
+  check("ground.max_freq_Hz", s.ground.max_freq, defaults.ground.max_freq, ss.max_freq, "screening.max_freq_Hz");
+  const std::string given = CanonicalText(s.ground.ground);
+  if (given != CanonicalText(defaults.ground.ground) && given != CanonicalText(ss.ground))
+    throw ConfigError("table '" + JoinKey(prefix, "ground.ground") +
+                      "' is not used: railvib verify takes the ground transfer from the screening ([screening.ground]); "
+                      "leave it at its defaults and set the screening's instead");
+  if (!compare) return;
+  const auto check_compared = [&](const std::string& key, double given, double fallback, const std::string& what) {
+    if (given == fallback) return;
+    throw ConfigError("key '" + JoinKey(prefix, key) + "' = " + GeneralNumber(given) +
+                      " is not used: compared with the screening, railvib verify takes " + what +
+                      "; leave it at its default, " + GeneralNumber(fallback) + ", or run the time domain alone");
+  };
+  check_compared("ground.df_Hz", s.ground.df, defaults.ground.df, "the screening's frequency step");
+  check_compared("ground.lead_time_s", s.ground.lead_time, defaults.ground.lead_time,
+                 "the lead time from the start of the screening's record");
+}
+
 VerificationResult RunVerification(const screening::Screening& screen, const vehicle::VehicleParams& vehicle,
                                    const VerificationCase& c) {
   const auto& ss = screen.settings();
@@ -114,7 +149,7 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
                           ts);
   for (const auto& w : out.run.warnings) out.warnings.push_back("time domain: " + w);
 
-  GroundSettings gs;
+  GroundSettings gs = c.ground;
   gs.max_freq = ss.max_freq;
   gs.ground = ss.ground;
   gs.tables = ss.tables;  // the screening's Green's tables in memory, shared

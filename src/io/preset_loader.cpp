@@ -24,20 +24,42 @@ KindNames NamesOf(PresetKind k) {
     case PresetKind::kVehicle: return {"vehicle", "vehicles"};
     case PresetKind::kSite: return {"site", "sites"};
     case PresetKind::kScreening: return {"screening", "screening"};
+    case PresetKind::kVerification: return {"verification", "verification"};
   }
   throw InternalError("preset kind " + std::to_string(static_cast<int>(k)) + " has no names");
 }
 const char* KindFolder(PresetKind k) { return NamesOf(k).folder; }
 
-// A screening-settings preset: its one table [screening].
-struct ScreeningPreset {
-  screening::ScreeningSettings screening{};
+// A settings preset (screening, verification): its one table, named as its kind, holds
+// the settings struct S. SettingsKind<S> gives the kind, the table's doc and the check.
+template <class S>
+struct SettingsKind;
+template <>
+struct SettingsKind<screening::ScreeningSettings> {
+  static constexpr PresetKind kKind = PresetKind::kScreening;
+  static constexpr const char* kDoc = "the screening's numerical settings (screening/screening.hpp)";
+  static void Validate(const screening::ScreeningSettings& s) { screening::Validate(s); }
 };
-template <class Archive>
-void Serialize(Archive& a, ScreeningPreset& p) {
-  a.Table("screening", p.screening, "the screening's numerical settings (screening/screening.hpp)");
+template <>
+struct SettingsKind<comparison::VerificationSettings> {
+  static constexpr PresetKind kKind = PresetKind::kVerification;
+  static constexpr const char* kDoc =
+      "the verification's time-domain settings (timedomain/train_track_run.hpp, ground_response.hpp)";
+  static void Validate(const comparison::VerificationSettings& s) { ValidateBounds(s, "verification"); }
+};
+
+template <class S>
+struct SettingsPreset {
+  S settings{};
+};
+template <class Archive, class S>
+void Serialize(Archive& a, SettingsPreset<S>& p) {
+  a.Table(KindWord(SettingsKind<S>::kKind), p.settings, SettingsKind<S>::kDoc);
 }
-void Validate(const ScreeningPreset& p) { screening::Validate(p.screening); }
+template <class S>
+void Validate(const SettingsPreset<S>& p) {
+  SettingsKind<S>::Validate(p.settings);
+}
 
 bool LooksLikePath(const std::string& s) {
   return s.find('/') != std::string::npos || s.ends_with(".toml") || std::filesystem::exists(s);
@@ -81,7 +103,7 @@ T ParseAs(PresetKind kind, const std::string& text, const std::string& display,
   // A site or vehicle preset may carry the uncertain inputs of `railvib assess` in a
   // section [uncertainty] (io/uncertainty_loader.hpp ParsePresetUncertainty, which
   // validates it): not a parameter, so the parameters' reader does not see it.
-  if (kind != PresetKind::kScreening) doc.impl().root.erase("uncertainty");
+  if (!IsSettingsKind(kind)) doc.impl().root.erase("uncertainty");
   for (const auto& o : overrides) {
     try {
       doc.Set(o);
@@ -118,9 +140,50 @@ T ParseAs(PresetKind kind, const std::string& text, const std::string& display,
   return p;
 }
 
+// A settings preset's text: every key lies under the table named as the kind, so the
+// overrides' prefix "<kind>." may be left out; errors name each override as given.
+template <class S>
+S ParseSettings(const std::string& text, const std::string& display, const std::vector<std::string>& overrides) {
+  constexpr PresetKind kind = SettingsKind<S>::kKind;
+  const std::string prefix = std::string(KindWord(kind)) + ".";
+  std::vector<std::string> prefixed;
+  for (const auto& o : overrides) {
+    const auto start = o.find_first_not_of(' ');
+    const bool has = start != std::string::npos && o.compare(start, prefix.size(), prefix) == 0;
+    prefixed.push_back(has ? o : prefix + o.substr(start == std::string::npos ? 0 : start));
+  }
+  try {
+    return ParseAs<SettingsPreset<S>>(kind, text, display, prefixed).settings;
+  } catch (const OverrideError& e) {
+    // Name the override as it was given.
+    for (std::size_t i = 0; i < prefixed.size(); ++i)
+      if (prefixed[i] == e.assignment) throw OverrideError(e.kind, e.preset, overrides[i], e.reason);
+    throw;
+  }
+}
+
+template <class S>
+std::string SettingsToml(const S& p, const std::string& header) {
+  TomlWriter w;
+  std::string kind = KindWord(SettingsKind<S>::kKind);
+  w.Text("kind", kind, "preset kind");
+  SettingsPreset<S> preset{p};
+  Serialize(w, preset);
+  return w.str(header);
+}
+
+template <class S>
+std::vector<KeyInfo> DumpSettings(const S& p) {
+  DumpArchive a;
+  SettingsPreset<S> preset{p};
+  Serialize(a, preset);
+  return a.rows();
+}
+
 }  // namespace
 
 const char* KindWord(PresetKind kind) { return NamesOf(kind).word; }
+bool IsSettingsKind(PresetKind kind) { return kind == PresetKind::kScreening || kind == PresetKind::kVerification; }
 
 OverrideError::OverrideError(PresetKind k, std::string p, std::string a, std::string r)
     : ConfigError(p + ": override '" + a + "': " + r),
@@ -171,22 +234,7 @@ SiteParams LoadSite(const std::string& name_or_path, const std::vector<std::stri
 
 screening::ScreeningSettings ParseScreeningSettings(const std::string& text, const std::string& display,
                                                     const std::vector<std::string>& overrides) {
-  // Every key lies under [screening]: the prefix "screening." may be left out.
-  constexpr std::string_view kPrefix = "screening.";
-  std::vector<std::string> prefixed;
-  for (const auto& o : overrides) {
-    const auto start = o.find_first_not_of(' ');
-    const bool has = start != std::string::npos && o.compare(start, kPrefix.size(), kPrefix) == 0;
-    prefixed.push_back(has ? o : std::string(kPrefix) + o.substr(start == std::string::npos ? 0 : start));
-  }
-  try {
-    return ParseAs<ScreeningPreset>(PresetKind::kScreening, text, display, prefixed).screening;
-  } catch (const OverrideError& e) {
-    // Name the override as it was given.
-    for (std::size_t i = 0; i < prefixed.size(); ++i)
-      if (prefixed[i] == e.assignment) throw OverrideError(e.kind, e.preset, overrides[i], e.reason);
-    throw;
-  }
+  return ParseSettings<screening::ScreeningSettings>(text, display, overrides);
 }
 screening::ScreeningSettings LoadScreeningSettings(const std::string& name_or_path,
                                                    const std::vector<std::string>& overrides) {
@@ -194,17 +242,26 @@ screening::ScreeningSettings LoadScreeningSettings(const std::string& name_or_pa
   return ParseScreeningSettings(src.text, src.display, overrides);
 }
 
+comparison::VerificationSettings ParseVerificationSettings(const std::string& text, const std::string& display,
+                                                           const std::vector<std::string>& overrides) {
+  return ParseSettings<comparison::VerificationSettings>(text, display, overrides);
+}
+comparison::VerificationSettings LoadVerificationSettings(const std::string& name_or_path,
+                                                          const std::vector<std::string>& overrides) {
+  const PresetSource src = ResolvePreset(PresetKind::kVerification, name_or_path);
+  return ParseVerificationSettings(src.text, src.display, overrides);
+}
+
 PresetKind DeclaredKind(const std::string& text, const std::string& display) {
   TomlDocument doc(text, display);
   const toml::node* k = doc.impl().root.get("kind");
-  if (!k || !k->is_string())
-    throw ConfigError(display + ": missing key 'kind' (kind = \"vehicle\", \"site\" or \"screening\")");
+  std::string accepted;
+  for (const PresetKind kind : kPresetKinds) accepted += (accepted.empty() ? "\"" : ", \"") + std::string(KindWord(kind)) + "\"";
+  if (!k || !k->is_string()) throw ConfigError(display + ": missing key 'kind' (kind = one of " + accepted + ")");
   const std::string got = k->as_string()->get();
-  if (got == "vehicle") return PresetKind::kVehicle;
-  if (got == "site") return PresetKind::kSite;
-  if (got == "screening") return PresetKind::kScreening;
-  throw ConfigError(display + ": key 'kind' = \"" + got +
-                    "\" is not one of the accepted values: \"vehicle\", \"site\", \"screening\"");
+  for (const PresetKind kind : kPresetKinds)
+    if (got == KindWord(kind)) return kind;
+  throw ConfigError(display + ": key 'kind' = \"" + got + "\" is not one of the accepted values: " + accepted);
 }
 
 std::string ToToml(const VehicleParams& p, const std::string& header) {
@@ -223,19 +280,13 @@ std::string ToToml(const SiteParams& p, const std::string& header) {
 }
 
 std::string ToToml(const screening::ScreeningSettings& p, const std::string& header) {
-  TomlWriter w;
-  std::string kind = "screening";
-  w.Text("kind", kind, "preset kind");
-  ScreeningPreset preset{p};
-  Serialize(w, preset);
-  return w.str(header);
+  return SettingsToml(p, header);
 }
+std::vector<KeyInfo> DumpScreeningSettings(const screening::ScreeningSettings& p) { return DumpSettings(p); }
 
-std::vector<KeyInfo> DumpScreeningSettings(const screening::ScreeningSettings& p) {
-  DumpArchive a;
-  ScreeningPreset preset{p};
-  Serialize(a, preset);
-  return a.rows();
+std::string ToToml(const comparison::VerificationSettings& p, const std::string& header) {
+  return SettingsToml(p, header);
 }
+std::vector<KeyInfo> DumpVerificationSettings(const comparison::VerificationSettings& p) { return DumpSettings(p); }
 
 }  // namespace railvib::io

@@ -69,10 +69,33 @@ struct VerificationCase {
   std::optional<unevenness::PeriodicProfile> profile{};
   /// Settings of the time-domain run; its max_freq is replaced by the screening's.
   timedomain::TrainTrackSettings train_track{};
+  /// Settings of the run's ground response; its max_freq, ground transfer and tables are
+  /// replaced by the screening's, and so (compare) are its df and lead_time.
+  timedomain::GroundSettings ground{};
   /// false: the time domain only (the run and its ground response); no screening and
   /// no comparison (VerificationResult::screening and receivers stay empty).
   bool compare = true;
 };
+
+/// The verification's own numerical settings, the [verification] preset table
+/// (presets/verification/default.toml): the run's keys, and the ground response's under
+/// [verification.ground].
+struct VerificationSettings {
+  timedomain::TrainTrackSettings train_track{};
+  timedomain::GroundSettings ground{};
+};
+template <class Archive>
+void Serialize(Archive& a, VerificationSettings& s) {
+  Serialize(a, s.train_track);
+  a.Table("ground", s.ground, "the ground response of the run (timedomain/ground_response.hpp)");
+}
+
+/// The keys of `s` that RunVerification takes from the screening's settings `ss` instead
+/// (max_freq, the ground transfer and, compared, df and lead_time) must be at their
+/// defaults or equal to the screening's, so that no value given is silently replaced.
+/// @throws ConfigError naming the key (under `prefix`), its value and the screening's key.
+void CheckTakenFromScreening(const VerificationSettings& s, const screening::ScreeningSettings& ss, bool compare,
+                             const std::string& prefix = "verification");
 
 struct ReceiverComparison {
   double distance = 0.0;               ///< d [m]

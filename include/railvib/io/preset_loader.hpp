@@ -9,6 +9,7 @@
 
 #include "railvib/core/error.hpp"
 
+#include "railvib/comparison/verification.hpp"
 #include "railvib/io/toml_archive.hpp"
 #include "railvib/screening/screening.hpp"
 #include "railvib/site/site_params.hpp"
@@ -19,12 +20,18 @@ namespace railvib::io {
 using site::SiteParams;
 using vehicle::VehicleParams;
 
-/// What a preset describes: a vehicle, a site, or the screening's numerical settings.
-enum class PresetKind { kVehicle, kSite, kScreening };
+/// What a preset describes: a vehicle, a site, or the numerical settings of the screening
+/// or of the verification's time-domain run.
+enum class PresetKind { kVehicle, kSite, kScreening, kVerification };
+/// Every kind, in the order a built-in name is looked up (`railvib preset`).
+inline constexpr PresetKind kPresetKinds[] = {PresetKind::kVehicle, PresetKind::kSite, PresetKind::kScreening,
+                                              PresetKind::kVerification};
 
-/// The kind as its presets' `kind` key spells it: "vehicle", "site" or "screening" (the
-/// word messages and the CLI's --set-<kind> options use).
+/// The kind as its presets' `kind` key spells it: "vehicle", "site", "screening" or
+/// "verification" (the word messages and the CLI's --<kind> and --set-<kind> options use).
 const char* KindWord(PresetKind kind);
+/// Whether the kind is a command's numerical settings (screening, verification), not a case.
+bool IsSettingsKind(PresetKind kind);
 
 /// The text and a display name for a preset name or path.
 struct PresetSource {
@@ -82,5 +89,19 @@ screening::ScreeningSettings LoadScreeningSettings(const std::string& name_or_pa
 std::string ToToml(const screening::ScreeningSettings& p, const std::string& header = {});
 /// Every key of the [screening] table with unit, range, value and doc (`preset dump`).
 std::vector<KeyInfo> DumpScreeningSettings(const screening::ScreeningSettings& p);
+
+/// The verification's own numerical settings from a preset of kind = "verification"
+/// (the table [verification] with the run's keys, timedomain::Serialize(TrainTrackSettings),
+/// and [verification.ground] with the ground response's; presets/verification/default.toml
+/// holds the defaults). Overrides as for the screening, under [verification], the prefix
+/// "verification." optional: "dt_s=5e-4" or "verification.ground.window_taper_m=30".
+/// @throws ConfigError / OverrideError naming the key (the override as given).
+comparison::VerificationSettings ParseVerificationSettings(const std::string& text, const std::string& display,
+                                                           const std::vector<std::string>& overrides = {});
+comparison::VerificationSettings LoadVerificationSettings(const std::string& name_or_path,
+                                                          const std::vector<std::string>& overrides = {});
+std::string ToToml(const comparison::VerificationSettings& p, const std::string& header = {});
+/// Every key of the [verification] table with unit, range, value and doc (`preset dump`).
+std::vector<KeyInfo> DumpVerificationSettings(const comparison::VerificationSettings& p);
 
 }  // namespace railvib::io
