@@ -51,23 +51,42 @@ std::string FailureMessage(const CLI::App* app, const CLI::Error& e) {
 std::string OverrideMessage(const io::OverrideError& e) {
   // "--set-site 'key=value' (site <preset>): ...", "(screening settings <preset>)".
   const std::string word = io::KindWord(e.kind);
-  const std::string what = e.kind == io::PresetKind::kScreening ? word + " settings" : word;
+  const std::string what = io::IsSettingsKind(e.kind) ? word + " settings" : word;
   return "--set-" + word + " '" + e.assignment + "' (" + what + " " + e.preset + "): " + e.reason;
 }
 
-void AddScreeningOptions(CLI::App* cmd, ScreeningOptions& o) {
-  cmd->add_option("--screening", o.preset,
-                  "the screening's numerical settings: a built-in name (" +
-                      BuiltinList(io::PresetKind::kScreening) +
-                      ") or a .toml file of kind = \"screening\" (keys: `railvib preset dump default`)")
+namespace {
+// --<kind> and --set-<kind> of a settings kind: `what` names the settings, `dump` the
+// preset name that `railvib preset dump` lists them under, `examples` two overrides.
+void AddSettingsOptions(CLI::App* cmd, io::PresetKind kind, SettingsOptions& o, const std::string& what,
+                        const std::string& dump, const std::string& examples) {
+  const std::string word = io::KindWord(kind);
+  cmd->add_option("--" + word, o.preset,
+                  what + ": a built-in name (" + BuiltinList(kind) + ") or a .toml file of kind = \"" + word +
+                      "\" (keys: `railvib preset dump " + dump + "`)")
       ->capture_default_str();
-  cmd->add_option("--set-screening", o.set,
-                  "override a screening setting, e.g. record_lead_per_distance=12 or ground.remainder_reach_m=300 "
-                  "(repeatable)");
+  cmd->add_option("--set-" + word, o.set, "override " + examples + " (repeatable)");
+}
+}  // namespace
+
+void AddScreeningOptions(CLI::App* cmd, ScreeningOptions& o) {
+  AddSettingsOptions(cmd, io::PresetKind::kScreening, o, "the screening's numerical settings", "default",
+                     "a screening setting, e.g. record_lead_per_distance=12 or ground.remainder_reach_m=300");
 }
 
 screening::ScreeningSettings LoadScreeningOptions(const ScreeningOptions& o) {
   return io::LoadScreeningSettings(o.preset, o.set);
+}
+
+void AddVerificationOptions(CLI::App* cmd, SettingsOptions& o) {
+  AddSettingsOptions(cmd, io::PresetKind::kVerification, o,
+                     "the time-domain run's numerical settings (the flags below override them)",
+                     "verification/default",
+                     "a verification setting, e.g. max_duration_s=1 or ground.window_taper_m=30");
+}
+
+comparison::VerificationSettings LoadVerificationOptions(const SettingsOptions& o) {
+  return io::LoadVerificationSettings(o.preset, o.set);
 }
 
 std::string SpeedRangeHelp() {

@@ -35,7 +35,7 @@ enum ExitCode : int {
 std::string FailureMessage(const CLI::App* app, const CLI::Error& e);
 
 /// The message of an override error, naming the option that carried it
-/// (--set-vehicle or --set-site), the preset and the reason.
+/// (--set-vehicle, --set-site, --set-screening or --set-verification), the preset and the reason.
 std::string OverrideMessage(const io::OverrideError& e);
 
 /// The allowed ranges that --help states (the screening's; screening.hpp).
@@ -50,15 +50,21 @@ struct CaseOptions {
   std::vector<std::string> set_site;
 };
 
-/// --screening NAME|FILE and --set-screening KEY=VALUE (keys under [screening], the
-/// prefix "screening." optional).
-struct ScreeningOptions {
+/// A settings preset's options, --<kind> NAME|FILE and --set-<kind> KEY=VALUE (keys
+/// under [<kind>], the prefix "<kind>." optional): the screening's and the verification's.
+struct SettingsOptions {
   std::string preset{"default"};
   std::vector<std::string> set;
 };
+using ScreeningOptions = SettingsOptions;
+/// --screening and --set-screening.
 void AddScreeningOptions(CLI::App* cmd, ScreeningOptions& o);
 /// @throws ConfigError / io::OverrideError naming the file, key, value and range.
 screening::ScreeningSettings LoadScreeningOptions(const ScreeningOptions& o);
+/// --verification and --set-verification (railvib verify).
+void AddVerificationOptions(CLI::App* cmd, SettingsOptions& o);
+/// @throws ConfigError / io::OverrideError naming the file, key, value and range.
+comparison::VerificationSettings LoadVerificationOptions(const SettingsOptions& o);
 
 void AddVehicleOption(CLI::App* cmd, CaseOptions& o);
 void AddSiteOption(CLI::App* cmd, CaseOptions& o);

@@ -19,6 +19,10 @@
 // with --plot both paths' time histories and spectra on one figure each. --no-compare
 // runs the time domain alone (no screening rows, no comparison files).
 // A measured rail profile (--profile) replaces the seed's realisation in both paths.
+// The time-domain run's numerical settings are a preset of kind "verification"
+// (--verification, --set-verification; presets/verification/default.toml), which the
+// flags --flexible-length, --dt, --elements-per-bay, --record-rate and
+// --max-newton-iterations override.
 //
 //   railvib verify                                          # Thalys at Mevergnies, 150 km/h, 10 and 20 m
 //   railvib verify --vehicle eurostar --speed 250 --distances 10,20,40 --out ver --plot
@@ -27,6 +31,8 @@
 //   railvib verify --excitation axle-loads                  # moving constant loads only
 //   railvib verify --speed 18 --no-compare --record-rate 400 --out slow   # time domain only
 //   railvib verify --profile measured.csv --out ver_measured          # a measured rail profile
+//   railvib verify --set-verification max_duration_s=1 --set-verification ground.window_taper_m=30
+//   railvib verify --verification my_run.toml                # edited `railvib preset show verification/default`
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -58,11 +64,13 @@ namespace {
 struct VerifyOptions {
   CaseOptions c;
   ScreeningOptions screening_settings;
+  SettingsOptions verification_settings;  // --verification, --set-verification
   double speed_kmh = 150.0;
   std::string distances{"10,20"};
   std::string excitation{"full"};
   std::string seed{"1"};  // text: a sign or an out-of-range value is an error (ParseSeed)
-  // Numerical options: the run's defaults unless given (then checked, never ignored).
+  // Numerical options: the --verification settings' unless given (then checked, never
+  // ignored, and they win over the settings).
   double flexible_length = 0.0;
   double dt = 0.0;
   int elements_per_bay = 0;
@@ -119,10 +127,11 @@ void WriteBallastForces(const timedomain::TrainTrackResult& run, const std::stri
 bool Given(const CLI::Option* opt) { return opt != nullptr && opt->count() > 0; }
 
 // The numerical options, checked against their ranges (a given value is never
-// replaced by a default) and mapped onto the run's settings.
-timedomain::TrainTrackSettings TrainTrackSettingsOf(const VerifyOptions& o, const io::VehicleParams& vehicle,
-                                                    screening::Excitation excitation, double max_freq_hz) {
-  timedomain::TrainTrackSettings ts;
+// replaced by a default) and mapped onto the run's settings `base` (--verification's).
+timedomain::TrainTrackSettings TrainTrackSettingsOf(const VerifyOptions& o, const timedomain::TrainTrackSettings& base,
+                                                    const io::VehicleParams& vehicle, screening::Excitation excitation,
+                                                    double max_freq_hz) {
+  timedomain::TrainTrackSettings ts = base;
   ts.max_freq = max_freq_hz;
   if (Given(o.flexible_length_opt)) {
     if (!(o.flexible_length > 0.0) || !std::isfinite(o.flexible_length))
@@ -329,18 +338,32 @@ VerifyPlan PlanVerify(const VerifyOptions& o) {
   const double speed = units::KmhToMps(o.speed_kmh);
   p.compare = !o.no_compare;
   p.scr_settings = LoadScreeningOptions(o.screening_settings);
+  const comparison::VerificationSettings vs = LoadVerificationOptions(o.verification_settings);
   comparison::VerificationCase& vc = p.vc;
   vc.speed = speed;
   vc.distances = p.distances;
   vc.excitation = p.excitation;
   vc.seed = p.seed;
   vc.compare = p.compare;
-  vc.train_track = TrainTrackSettingsOf(o, p.vehicle, p.excitation, p.scr_settings.max_freq);
+  // What the settings say, and what the checks of the whole run make of them: errors name
+  // the options that gave the settings (the flags' own are checked by TrainTrackSettingsOf).
+  const auto from_settings = [&o](const auto& check) {
+    try {
+      check();
+    } catch (const ConfigError& e) {
+      std::string source = "--verification " + o.verification_settings.preset;
+      for (const auto& a : o.verification_settings.set) source += " --set-verification " + a;
+      throw ConfigError(source + ": " + e.what());
+    }
+  };
+  from_settings([&] { comparison::CheckTakenFromScreening(vs, p.scr_settings, p.compare); });
+  vc.train_track = TrainTrackSettingsOf(o, vs.train_track, p.vehicle, p.excitation, p.scr_settings.max_freq);
+  vc.ground = vs.ground;
   screening::ScreeningCase sc;
   sc.speed = speed;
   sc.distances = p.distances;
   screening::CheckCase(p.site, p.scr_settings, sc);
-  timedomain::CheckTrainTrackSettings(p.vehicle, speed, p.excitation, vc.train_track);
+  from_settings([&] { timedomain::CheckTrainTrackSettings(p.vehicle, speed, p.excitation, vc.train_track); });
   // The rail profile: --profile conditioned over what both paths need, or the seed's.
   p.profile_min_wavelength = p.site.unevenness.min_wavelength;
   if (o.profile.given()) {
@@ -521,6 +544,7 @@ void RegisterVerify(CLI::App& app) {
   AddVehicleOption(cmd, o.c);
   AddSiteOption(cmd, o.c);
   AddScreeningOptions(cmd, o.screening_settings);
+  AddVerificationOptions(cmd, o.verification_settings);
   cmd->add_option("--speed", o.speed_kmh, "train speed [km/h] in " + SpeedRangeHelp())->capture_default_str();
   cmd->add_option("--distances", o.distances,
                   "receiver distances from the track centre line [m] in " + DistanceRangeHelp() + ", comma-separated")
@@ -534,7 +558,7 @@ void RegisterVerify(CLI::App& app) {
       ->capture_default_str();
   o.flexible_length_opt = cmd->add_option("--flexible-length", o.flexible_length,
                                           "length of the flexible FE track section centred on the receivers' foot "
-                                          "point [m] > 0 (default 300: the screening's +-150 m soil sum)");
+                                          "point [m] > 0 (default: --verification's flexible_length_m, 300 in the built-in: the screening's +-150 m soil sum)");
   o.dt_opt = cmd->add_option("--dt", o.dt,
                              "time step [s] in (0, 1/(10 f)], f the higher of 100 Hz and the wheel-on-contact-spring "
                              "frequency (default: 1/(20 f), rounded down)");
@@ -542,9 +566,9 @@ void RegisterVerify(CLI::App& app) {
       cmd->add_option("--elements-per-bay", o.elements_per_bay, "rail elements per sleeper bay in [1, 32] (default: the site's)");
   o.record_rate_opt = cmd->add_option("--record-rate", o.record_rate_hz,
                                       "recording rate of the contact and ballast forces [Hz] in [250, 1/dt] "
-                                      "(default 800; records every floor(1/(dt rate)) steps)");
+                                      "(default: --verification's record_rate_Hz, 0 in the built-in: >= 8 x the highest frequency, i.e. 800; records every floor(1/(dt rate)) steps)");
   o.max_newton_opt = cmd->add_option("--max-newton-iterations", o.max_newton_iterations,
-                                     "contact Newton iterations allowed per step, in [1, 1000] (default 30); the run "
+                                     "contact Newton iterations allowed per step, in [1, 1000] (default: --verification's, 30 in the built-in); the run "
                                      "fails if the mean exceeds half of it");
   cmd->add_flag("--no-compare", o.no_compare,
                 "the time domain only: skip the screening and the comparison (no screening paths in the files, no "
