@@ -509,3 +509,76 @@ TEST_CASE("screening settings: preset dump lists them, --set-screening and --scr
   CHECK(nominal_max(flag.out) <= 50.0);
   CHECK(nominal_max(tmp.RunCli(run).out) > 50.0);
 }
+
+// The verification's time-domain settings are data too (issue 17): a preset of kind
+// "verification", listed by `preset dump verification/default`, read by --verification
+// and changed by --set-verification, which the numerical flags override.
+TEST_CASE("verification settings: --set-verification, --verification FILE and the flag give the same run; bad "
+          "values are input errors",
+          "[cli][fail-fast][settings]") {
+  const TempDir tmp;
+  const Run dump = tmp.RunCli("preset dump verification/default");
+  REQUIRE(dump.exit_code == 0);
+  for (const char* key : {"verification.flexible_length_m", "verification.dt_s", "verification.record_rate_Hz",
+                          "verification.max_duration_s", "verification.ground.window_taper_m",
+                          "verification.ground.ground.remainder_reach_m"})
+    CHECK(Contains(dump.out, key));
+  CHECK(tmp.RunCli("preset check verification/default").exit_code == 0);
+  CHECK(Contains(tmp.RunCli("preset dump default").out, "screening.max_freq_Hz"));  // "default" stays the screening's
+  CHECK(Contains(tmp.RunCli("preset list").out, "presets/verification/default.toml"));
+
+  const Run range = tmp.RunCli("verify --set-verification max_mean_newton_fraction=2");
+  CheckInputError(tmp, range,
+                  "error: --set-verification 'max_mean_newton_fraction=2' (verification settings built-in preset 'default'");
+  CHECK(Contains(range.err, "verification.max_mean_newton_fraction"));
+  CHECK(Contains(range.err, "(0, 1]"));
+  CheckInputError(tmp, tmp.RunCli("verify --set-verification no_such_key=1"),
+                  "error: --set-verification 'no_such_key=1' (verification settings");
+  // A key the screening sets, and a value the vehicle's time step limit refuses.
+  const Run taken = tmp.RunCli("verify --set-verification max_freq_Hz=50");
+  CheckInputError(tmp, taken, "error: --verification default --set-verification max_freq_Hz=50: ");
+  CHECK(Contains(taken.err, "'verification.max_freq_Hz' = 50"));
+  CHECK(Contains(taken.err, "screening.max_freq_Hz = 100"));
+  const Run coarse_dt = tmp.RunCli("verify --set-verification dt_s=0.01");
+  CheckInputError(tmp, coarse_dt, "error: --verification default --set-verification dt_s=0.01: ");
+  CHECK(Contains(coarse_dt.err, "dt = 0.01 s is outside the allowed range (0, "));
+  const fs::path wrong_kind = tmp.path() / "wrong_kind.toml";
+  {
+    std::ofstream f(wrong_kind);
+    f << tmp.RunCli("preset show default").out;  // the screening's
+  }
+  CheckInputError(tmp, tmp.RunCli("verify --verification '" + wrong_kind.string() + "'"),
+                  "error: " + wrong_kind.string() + ": key 'kind' = \"screening\"");
+
+  // One short run (the time domain alone, 30 m of flexible track), its length given three
+  // ways, and a flag that wins over the file: the same JSON but for the wall times.
+  const auto without_wall_times = [](std::string json) {
+    for (std::size_t at = json.find("wall_time_s\": "); at != std::string::npos; at = json.find("wall_time_s\": ", at)) {
+      at += 14;
+      json.erase(at, json.find_first_of(",}\n", at) - at);
+    }
+    return json;
+  };
+  const std::string run = "verify --vehicle '" + kOneBogie + "' --speed 100 --distances 10 --no-compare --quiet --json";
+  const fs::path file = tmp.path() / "short_run.toml";
+  const fs::path longer = tmp.path() / "longer_run.toml";
+  {
+    std::string text = tmp.RunCli("preset show verification/default").out;
+    const std::string key = "flexible_length_m = 300.0";
+    REQUIRE(text.find(key) != std::string::npos);
+    std::ofstream(file) << std::string(text).replace(text.find(key), key.size(), "flexible_length_m = 30.0");
+    std::ofstream(longer) << text.replace(text.find(key), key.size(), "flexible_length_m = 60.0");
+  }
+  const Run flag = tmp.RunCli(run + " --flexible-length 30");
+  const Run set = tmp.RunCli(run + " --set-verification flexible_length_m=30");
+  const Run from_file = tmp.RunCli(run + " --verification '" + file.string() + "'");
+  const Run flag_wins = tmp.RunCli(run + " --verification '" + longer.string() + "' --flexible-length 30");
+  REQUIRE(flag.exit_code == 0);
+  REQUIRE(set.exit_code == 0);
+  REQUIRE(from_file.exit_code == 0);
+  REQUIRE(flag_wins.exit_code == 0);
+  CHECK(Contains(flag.out, "\"flexible_length_m\": 30"));
+  CHECK(without_wall_times(set.out) == without_wall_times(flag.out));
+  CHECK(without_wall_times(from_file.out) == without_wall_times(flag.out));
+  CHECK(without_wall_times(flag_wins.out) == without_wall_times(flag.out));
+}

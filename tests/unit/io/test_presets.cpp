@@ -162,3 +162,54 @@ TEST_CASE("The default screening settings preset holds ScreeningSettings' defaul
                     Contains("screening.kernel_tolerance") && Contains("(0, 0.01]"));
   CHECK_THROWS_AS(io::ParseSite(io::ToToml(loaded), "a settings file"), ConfigError);  // its kind is not site
 }
+
+// presets/verification/default.toml is the time-domain settings' defaults, key for key and
+// bit for bit (TrainTrackSettings{}, GroundSettings{}), and it round-trips through ToToml.
+TEST_CASE("The default verification settings preset holds TrainTrackSettings' and GroundSettings' defaults exactly",
+          "[io][presets][settings]") {
+  const auto key_text = [](const comparison::VerificationSettings& s) { return CanonicalText(s); };
+  const auto loaded = io::LoadVerificationSettings("default");
+  CHECK(key_text(loaded) == key_text(comparison::VerificationSettings{}));
+  CHECK(CanonicalText(loaded.train_track) == CanonicalText(timedomain::TrainTrackSettings{}));
+  CHECK(CanonicalText(loaded.ground) == CanonicalText(timedomain::GroundSettings{}));
+  CHECK(key_text(io::ParseVerificationSettings(io::ToToml(loaded), "round trip")) == key_text(loaded));
+  // With and without the prefix, and in the nested tables.
+  const auto changed = io::LoadVerificationSettings(
+      "default", {"verification.dt_s=5e-4", "max_duration_s=1.5", "ground.window_taper_m=30",
+                  "verification.ground.ground.remainder_reach_m=300"});
+  CHECK(changed.train_track.dt == 5e-4);
+  CHECK(changed.train_track.max_duration == 1.5);
+  CHECK(changed.ground.window_taper == 30.0);
+  CHECK(changed.ground.ground.remainder_reach == 300.0);
+  // A bad value names the override as given, the key, the value and the range.
+  try {
+    io::LoadVerificationSettings("default", {"max_mean_newton_fraction=2"});
+    FAIL("no error");
+  } catch (const io::OverrideError& e) {
+    CHECK(e.assignment == "max_mean_newton_fraction=2");
+    CHECK_THAT(e.what(), Contains("built-in preset 'default'") && Contains("verification.max_mean_newton_fraction") &&
+                             Contains("= 2") && Contains("(0, 1]"));
+  }
+  CHECK_THROWS_WITH(io::LoadVerificationSettings("default", {"ground.window_taper_m=0"}),
+                    Contains("verification.ground.window_taper_m") && Contains("(0, inf)"));
+  CHECK_THROWS_WITH(io::LoadVerificationSettings("default", {"no_such_key=1"}), Contains("no_such_key"));
+  // A file of another kind is refused, and so is a verification file where a screening one is asked for.
+  CHECK_THROWS_WITH(io::ParseVerificationSettings(io::ToToml(screening::ScreeningSettings{}), "a screening file"),
+                    Contains("a screening file") && Contains("kind = \"verification\""));
+  CHECK_THROWS_AS(io::ParseScreeningSettings(io::ToToml(loaded), "a verification file"), ConfigError);
+  CHECK(io::DeclaredKind(io::ToToml(loaded), "x") == io::PresetKind::kVerification);
+
+  // The keys railvib verify takes from the screening: a value neither the default nor the
+  // screening's is refused, naming the key.
+  screening::ScreeningSettings coarse;
+  coarse.max_freq = 50.0;
+  CHECK_NOTHROW(comparison::CheckTakenFromScreening(loaded, coarse, true));
+  comparison::VerificationSettings bad = loaded;
+  bad.train_track.max_freq = 70.0;
+  CHECK_THROWS_WITH(comparison::CheckTakenFromScreening(bad, coarse, true),
+                    Contains("'verification.max_freq_Hz' = 70") && Contains("screening.max_freq_Hz = 50"));
+  bad = loaded;
+  bad.ground.df = 0.1;
+  CHECK_NOTHROW(comparison::CheckTakenFromScreening(bad, coarse, false));  // the time domain alone uses it
+  CHECK_THROWS_WITH(comparison::CheckTakenFromScreening(bad, coarse, true), Contains("'verification.ground.df_Hz'"));
+}
