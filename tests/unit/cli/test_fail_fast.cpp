@@ -513,7 +513,7 @@ TEST_CASE("screening settings: preset dump lists them, --set-screening and --scr
 // The verification's time-domain settings are data too (issue 17): a preset of kind
 // "verification", listed by `preset dump verification/default`, read by --verification
 // and changed by --set-verification, which the numerical flags override.
-TEST_CASE("verification settings: --set-verification, --verification FILE and the flag give the same run; bad "
+TEST_CASE("verification settings: --set-verification, --verification FILE and the flag give the same run, and bad "
           "values are input errors",
           "[cli][fail-fast][settings]") {
   const TempDir tmp;
