@@ -78,10 +78,8 @@ screening::ScreeningSettings LoadScreeningOptions(const ScreeningOptions& o) {
   return io::LoadScreeningSettings(o.preset, o.set);
 }
 
-void AddVerificationOptions(CLI::App* cmd, SettingsOptions& o) {
-  AddSettingsOptions(cmd, io::PresetKind::kVerification, o,
-                     "the time-domain run's numerical settings (the flags below override them)",
-                     "verification/default",
+void AddVerificationOptions(CLI::App* cmd, SettingsOptions& o, const std::string& what) {
+  AddSettingsOptions(cmd, io::PresetKind::kVerification, o, what, "verification/default",
                      "a verification setting, e.g. max_duration_s=1 or ground.window_taper_m=30");
 }
 

@@ -62,7 +62,8 @@ void AddScreeningOptions(CLI::App* cmd, ScreeningOptions& o);
 /// @throws ConfigError / io::OverrideError naming the file, key, value and range.
 screening::ScreeningSettings LoadScreeningOptions(const ScreeningOptions& o);
 /// --verification and --set-verification (railvib verify).
-void AddVerificationOptions(CLI::App* cmd, SettingsOptions& o);
+void AddVerificationOptions(CLI::App* cmd, SettingsOptions& o,
+                            const std::string& what = "the time-domain run's numerical settings (the flags below override them)");
 /// @throws ConfigError / io::OverrideError naming the file, key, value and range.
 comparison::VerificationSettings LoadVerificationOptions(const SettingsOptions& o);
 

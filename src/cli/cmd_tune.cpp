@@ -59,6 +59,7 @@ namespace opt = optimisation;
 struct TuneOptions {
   CaseOptions c;
   ScreeningOptions screening_settings;
+  SettingsOptions verification_settings;  // --verification, --set-verification (with --verify)
   std::string speeds_kmh{"100,150"};
   std::string distances{"10,20"};
   std::string params{"k1,d1,k2,d2"};
@@ -545,6 +546,33 @@ void PrintTuneTable(const TuneRun& t, const std::optional<Confirmation>& conf, c
   PrintTuneOutcome(t, conf);
 }
 
+// --verification and --set-verification: the settings of --verify's time-domain runs,
+// checked before the tuning starts (what the runs take from the screening, and each speed's
+// run with the initial vehicle); refused without --verify.
+comparison::VerificationSettings VerificationSettingsOf(const TuneOptions& o, const io::VehicleParams& vehicle,
+                                                        const opt::TuningSetup& setup,
+                                                        const screening::ScreeningSettings& screening) {
+  const SettingsOptions& vo = o.verification_settings;
+  if (!o.verify) {
+    if (vo.preset != SettingsOptions{}.preset || !vo.set.empty())
+      throw ConfigError("--verification and --set-verification set the time-domain runs of --verify: add --verify, "
+                        "or leave them out");
+    return {};
+  }
+  const comparison::VerificationSettings vs = LoadVerificationOptions(vo);
+  try {
+    comparison::CheckTakenFromScreening(vs, screening, true);
+    timedomain::TrainTrackSettings tt = vs.train_track;
+    tt.max_freq = screening.max_freq;  // as RunVerification runs it
+    for (double speed : setup.speeds) timedomain::CheckTrainTrackSettings(vehicle, speed, setup.excitation, tt);
+  } catch (const ConfigError& e) {
+    std::string source = "--verification " + vo.preset;
+    for (const auto& a : vo.set) source += " --set-verification " + a;
+    throw ConfigError(source + ": " + e.what());
+  }
+  return vs;
+}
+
 void RunTune(const TuneOptions& o) {
   if (!o.out.empty()) PrepareOutputDir(o.out, o.force);
   const auto vehicle = io::LoadVehicle(o.c.vehicle, o.c.set_vehicle);
@@ -553,6 +581,7 @@ void RunTune(const TuneOptions& o) {
 
   TunePlan plan = PlanTune(o, vehicle);
   opt::TuningSetup& setup = plan.setup;
+  const comparison::VerificationSettings verification = VerificationSettingsOf(o, vehicle, setup, screening_settings);
 
   const auto t0 = std::chrono::steady_clock::now();
   WarnIfCacheUnwritable();
@@ -579,7 +608,8 @@ void RunTune(const TuneOptions& o) {
                                              bar_label = label;
                                            }
                                            (*bar)(f);
-                                         });
+                                         },
+                               verification);
     for (const auto& w : conf->warnings) std::cerr << "warning: " << w << "\n";
     for (std::size_t i = 0; i < res.before.reported.size(); ++i)
       rows.push_back({"verify", t.ind + t.per + " time domain at " + Term(setup, i), t.level_unit,
@@ -614,6 +644,7 @@ void RegisterTune(CLI::App& app) {
   AddVehicleOption(cmd, o.c);
   AddSiteOption(cmd, o.c);
   AddScreeningOptions(cmd, o.screening_settings);
+  AddVerificationOptions(cmd, o.verification_settings, "with --verify: the time-domain runs' numerical settings");
   cmd->add_option("--speed", o.speeds_kmh, "train speeds [km/h] in " + SpeedRangeHelp() + ", comma-separated")
       ->capture_default_str();
   cmd->add_option("--speeds", o.speeds_kmh, "old spelling of --speed")->group("");  // hidden alias

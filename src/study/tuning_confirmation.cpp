@@ -89,7 +89,8 @@ void RunPair(const Run& run, const std::function<void(double)>& progress) {
 
 Confirmation ConfirmInTimeDomain(const screening::Screening& screen, const optimisation::TuningResult& res,
                                  const optimisation::TuningSetup& setup, const std::vector<double>& reference,
-                                 const ConfirmationProgress& progress) {
+                                 const ConfirmationProgress& progress,
+                                 const comparison::VerificationSettings& settings) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t nd = setup.distances.size(), nt = setup.speeds.size() * nd, nk = setup.seeds.size();
   Confirmation c;
@@ -114,6 +115,8 @@ Confirmation ConfirmInTimeDomain(const screening::Screening& screen, const optim
             vc.distances = setup.distances;
             vc.excitation = setup.excitation;
             vc.seed = setup.seeds[k];
+            vc.train_track = settings.train_track;
+            vc.ground = settings.ground;
             vc.train_track.progress = on_fraction;
             runs[static_cast<std::size_t>(which)] =
                 comparison::RunVerification(screen, which == 0 ? res.initial_vehicle : res.tuned_vehicle, vc);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "railvib/comparison/verification.hpp"
 #include "railvib/optimisation/vehicle_tuning.hpp"
 #include "railvib/screening/screening.hpp"
 
@@ -43,9 +44,12 @@ using ConfirmationProgress =
 
 /// Runs both vehicles of `result` at every speed and seed of `setup` on `screen`'s site.
 /// `reference`: the per-term reference of the combined level (TuningResult::before.reported).
+/// `settings`: the time-domain runs' numerical settings (`railvib verify`'s; their progress
+/// is the pair's, and what RunVerification takes from the screening it takes).
 /// @throws what comparison::RunVerification throws.
 Confirmation ConfirmInTimeDomain(const screening::Screening& screen, const optimisation::TuningResult& result,
                                  const optimisation::TuningSetup& setup, const std::vector<double>& reference,
-                                 const ConfirmationProgress& progress = {});
+                                 const ConfirmationProgress& progress = {},
+                                 const comparison::VerificationSettings& settings = {});
 
 }  // namespace railvib::study

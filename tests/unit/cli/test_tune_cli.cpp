@@ -130,6 +130,15 @@ TEST_CASE("tune: usage errors exit 2", "[cli][tune]") {
   CHECK(dyn_axle.exit_code == 2);
   CHECK(Contains(dyn_axle.err, "error: --indicator dynamic-share needs dynamic loads: --excitation full or smooth"));
   CHECK_FALSE(Contains(dyn_axle.err, "TuningSetup"));
+  // --verification and --set-verification set --verify's time-domain runs: refused without
+  // it, and checked before the tuning starts (a time step above the runs' bound).
+  const Run no_verify = tmp.RunCli("tune" + kFast + "--set-verification dt_s=1e-5");
+  CHECK(no_verify.exit_code == 2);
+  CHECK(Contains(no_verify.err, "add --verify"));
+  const Run coarse_dt = tmp.RunCli("tune" + kFast + "--verify --set-verification dt_s=0.01");
+  CHECK(coarse_dt.exit_code == 2);
+  CHECK(Contains(coarse_dt.err, "--set-verification dt_s=0.01"));
+  CHECK(Contains(coarse_dt.err, "outside the allowed range"));
 }
 
 TEST_CASE("tune: a running-rms tune of k1,d1,k2,d2,m_w does not freeze", "[cli][tune]") {
