@@ -348,6 +348,7 @@ void Report(const ScreenOptions& o, const ScreenInputs& in, const ResolvedCases&
   };
   rs.band_range = in.band_range;
   if (!in.assessment_plan.empty()) rs.assessment = &in.assessment_plan;
+  if (!resolved.screens.empty()) rs.screening_settings = &resolved.screens.begin()->second->settings();
   if (!out_dir.empty()) {
     out_dir.Create();
     WriteScreenFiles(outcomes, rs, o.out, o.plot);
@@ -363,7 +364,7 @@ void Report(const ScreenOptions& o, const ScreenInputs& in, const ResolvedCases&
   PrintScreenTable(outcomes, rs, std::cout);
   if (!o.out.empty())
     std::cout << "\nwrote " << o.out << "/ (summary.csv, bands.csv, time_histories.csv, ground_spectra.csv, "
-              << "track_spectra.csv, contact_forces.csv, the resolved presets" << (o.fit ? ", attenuation_fit.csv" : "")
+              << "track_spectra.csv, contact_forces.csv, the resolved presets, screening_settings.toml" << (o.fit ? ", attenuation_fit.csv" : "")
               << (o.assess.given() ? ", assessment.csv" : "") << (o.plot ? ", *.png" : "") << ", manifest.json)\n";
   if (!o.profile.out.empty()) std::cout << "wrote " << o.profile.out << " (the rail profile of the run)\n";
 }

@@ -417,6 +417,13 @@ void WriteVerifyFiles(const VerifyOptions& o, const VerifyPlan& p, const CaseKey
   if (o.ballast_forces) WriteBallastForces(v.run, prefix, dir / "ballast_forces.csv");
   std::set<std::string> written;
   WriteResolvedPresets(dir, "verify", key.case_index, p.vehicle, o.c.set_vehicle, p.site, o.c.set_site, written);
+  // The run's settings as run: the keys RunVerification takes from the screening at the
+  // screening's values (what CheckTakenFromScreening accepts when the file is read back).
+  comparison::VerificationSettings vs{p.vc.train_track, p.vc.ground};
+  vs.train_track.max_freq = p.scr_settings.max_freq;
+  vs.ground.max_freq = p.scr_settings.max_freq;
+  vs.ground.ground = p.scr_settings.ground;
+  WriteResolvedSettings(dir, "verify", p.scr_settings, &vs);
 }
 
 // The PPV ratios and the band level differences of the two paths.
@@ -486,7 +493,7 @@ void PrintVerifyReport(const VerifyOptions& o, const VerifyPlan& p, const CaseKe
               << (p.compare ? ", comparison.csv, band_comparison.csv" : "")
               << ", contact_forces.csv, static_state.csv" << (o.ballast_forces ? ", ballast_forces.csv" : "")
               << (assessment.empty() ? "" : ", assessment.csv")
-              << ", the resolved presets" << (o.plot ? ", time_histories.png, spectra.png" : "") << ", manifest.json)\n";
+              << ", the resolved presets and settings" << (o.plot ? ", time_histories.png, spectra.png" : "") << ", manifest.json)\n";
   if (!o.profile.out.empty()) std::cout << "wrote " << o.profile.out << " (the rail profile of the run)\n";
 }
 

@@ -220,6 +220,17 @@ void WriteResolvedPresets(const std::filesystem::path& dir, const std::string& c
   WritePreset(dir, command, "site", case_index, site, set_site, written);
 }
 
+void WriteResolvedSettings(const std::filesystem::path& dir, const std::string& command,
+                           const screening::ScreeningSettings& screening,
+                           const comparison::VerificationSettings* verification) {
+  const std::string run = "numerical settings of this railvib " + command + " run";
+  io::WriteFileAtomic(dir / "screening_settings.toml",
+                      io::ToToml(screening, "The screening's " + run + " (read back with --screening FILE)"));
+  if (verification)
+    io::WriteFileAtomic(dir / "verification_settings.toml",
+                        io::ToToml(*verification, "The time domain's " + run + " (read back with --verification FILE)"));
+}
+
 double PpvPerNPrinted(double m_per_s_per_n) { return m_per_s_per_n * 1e6 * 1e3; }  // (um/s) / kN
 
 std::string IndicatorHeader(const std::string& label) {

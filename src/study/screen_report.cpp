@@ -379,6 +379,7 @@ void WriteScreenFiles(const std::vector<CaseOutcome>& cases, const ReportSetting
   std::set<std::string> written;
   for (const auto& c : cases)
     WriteResolvedPresets(dir, "screen", c.spec.index, c.vehicle, c.spec.set_vehicle, c.site, c.spec.set_site, written);
+  if (rs.screening_settings) WriteResolvedSettings(dir, "screen", *rs.screening_settings);
   if (plot && !cases.empty()) PlotFigures(cases, dir);
 }
 

@@ -122,6 +122,13 @@ void WriteResolvedPresets(const std::filesystem::path& dir, const std::string& c
                           const io::SiteParams& site, const std::vector<std::string>& set_site,
                           std::set<std::string>& written);
 
+/// The run's numerical settings as presets that read back as given: screening_settings.toml
+/// (kind "screening", for --screening) and, for `verify`, verification_settings.toml (kind
+/// "verification", for --verification), each with a header naming the command.
+void WriteResolvedSettings(const std::filesystem::path& dir, const std::string& command,
+                           const screening::ScreeningSettings& screening,
+                           const comparison::VerificationSettings* verification = nullptr);
+
 /// A band's level in dB re 1e-9 m/s, or nullopt for a band that is not resolved: without
 /// energy, or below kBandResolutionFraction of the receiver's PPV (screening::BandResolved).
 std::optional<double> BandLevelDb(double rms, double ppv);

@@ -48,6 +48,9 @@ struct ReportSettings {
   double estimated_cpu_time = 0.0;      ///< [s]
   screening::BandRange band_range{};  ///< of the band-max columns (--bands)
   const AssessmentPlan* assessment = nullptr;  ///< --assess, or nullptr
+  /// The run's numerical settings, written as screening_settings.toml (a preset of kind
+  /// "screening" that --screening reads back); nullptr: not written.
+  const screening::ScreeningSettings* screening_settings = nullptr;
 };
 
 void PrintScreenTable(const std::vector<CaseOutcome>& cases, const ReportSettings& rs, std::ostream& out);

@@ -508,6 +508,15 @@ TEST_CASE("screening settings: preset dump lists them, --set-screening and --scr
   CHECK(bands_of(flag.out).substr(0, 4000) == bands_of(from_file.out).substr(0, 4000));
   CHECK(nominal_max(flag.out) <= 50.0);
   CHECK(nominal_max(tmp.RunCli(run).out) > 50.0);
+  // --out writes the run's settings as a preset that --screening reads back: the same run.
+  const fs::path out = tmp.path() / "coarse_out";
+  REQUIRE(tmp.RunCli(run + kCoarseScreeningFlags + " --out '" + out.string() + "'").exit_code == 0);
+  const fs::path written = out / "screening_settings.toml";
+  REQUIRE(fs::exists(written));
+  CHECK(tmp.RunCli("preset check '" + written.string() + "'").exit_code == 0);
+  const Run read_back = tmp.RunCli(run + " --screening '" + written.string() + "'");
+  REQUIRE(read_back.exit_code == 0);
+  CHECK(bands_of(read_back.out).substr(0, 4000) == bands_of(flag.out).substr(0, 4000));
 }
 
 // The verification's time-domain settings are data too (issue 17): a preset of kind

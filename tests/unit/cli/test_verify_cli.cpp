@@ -65,8 +65,12 @@ TEST_CASE("verify --out writes every output of issue 5, and the sleepers carry t
   // with path screening/screening_section; ballast forces only with --ballast-forces.
   for (const char* f : {"summary.csv", "bands.csv", "time_histories.csv", "ground_spectra.csv", "contact_forces.csv",
                         "ballast_forces.csv", "static_state.csv", "manifest.json", "time_histories.png",
-                        "spectra.png"})
+                        "spectra.png", "screening_settings.toml", "verification_settings.toml"})
     CHECK(fs::exists(dir / f));
+  // The run's settings as run, presets that read back (the flag's section length in them).
+  CHECK(tmp.RunCli("preset check '" + (dir / "screening_settings.toml").string() + "'").exit_code == 0);
+  CHECK(tmp.RunCli("preset check '" + (dir / "verification_settings.toml").string() + "'").exit_code == 0);
+  CHECK(Contains(ReadFile(dir / "verification_settings.toml"), "flexible_length_m = 30"));
 
   const auto ballast = Lines(ReadFile(dir / "ballast_forces.csv"));
   const auto contact = Lines(ReadFile(dir / "contact_forces.csv"));
