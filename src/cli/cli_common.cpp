@@ -87,6 +87,12 @@ comparison::VerificationSettings LoadVerificationOptions(const SettingsOptions& 
   return io::LoadVerificationSettings(o.preset, o.set);
 }
 
+std::string VerificationSource(const SettingsOptions& o) {
+  std::string source = "--verification " + o.preset;
+  for (const auto& a : o.set) source += " --set-verification " + a;
+  return source;
+}
+
 std::string SpeedRangeHelp() {
   return "[" + GeneralNumber(units::MpsToKmh(screening::kMinSpeed)) + ", " + GeneralNumber(units::MpsToKmh(screening::kMaxSpeed)) +
          "] km/h";

@@ -66,6 +66,9 @@ void AddVerificationOptions(CLI::App* cmd, SettingsOptions& o,
                             const std::string& what = "the time-domain run's numerical settings (the flags below override them)");
 /// @throws ConfigError / io::OverrideError naming the file, key, value and range.
 comparison::VerificationSettings LoadVerificationOptions(const SettingsOptions& o);
+/// The options as typed that gave the verification settings, "--verification NAME
+/// [--set-verification KEY=VALUE ...]": the prefix of errors the whole run's checks find in them.
+std::string VerificationSource(const SettingsOptions& o);
 
 void AddVehicleOption(CLI::App* cmd, CaseOptions& o);
 void AddSiteOption(CLI::App* cmd, CaseOptions& o);

@@ -566,9 +566,7 @@ comparison::VerificationSettings VerificationSettingsOf(const TuneOptions& o, co
     tt.max_freq = screening.max_freq;  // as RunVerification runs it
     for (double speed : setup.speeds) timedomain::CheckTrainTrackSettings(vehicle, speed, setup.excitation, tt);
   } catch (const ConfigError& e) {
-    std::string source = "--verification " + vo.preset;
-    for (const auto& a : vo.set) source += " --set-verification " + a;
-    throw ConfigError(source + ": " + e.what());
+    throw ConfigError(VerificationSource(vo) + ": " + e.what());
   }
   return vs;
 }

@@ -351,9 +351,7 @@ VerifyPlan PlanVerify(const VerifyOptions& o) {
     try {
       check();
     } catch (const ConfigError& e) {
-      std::string source = "--verification " + o.verification_settings.preset;
-      for (const auto& a : o.verification_settings.set) source += " --set-verification " + a;
-      throw ConfigError(source + ": " + e.what());
+      throw ConfigError(VerificationSource(o.verification_settings) + ": " + e.what());
     }
   };
   from_settings([&] { comparison::CheckTakenFromScreening(vs, p.scr_settings, p.compare); });
