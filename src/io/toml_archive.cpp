@@ -425,8 +425,8 @@ void TomlReader::OptionalValue(std::string_view key, double& v, const Bound& b, 
   Value(key, v, b, doc);
 }
 
-void TomlReader::PushTable(std::string_view key) {
-  const toml::node& n = s_->Get(key, "a table", "");
+void TomlReader::PushTable(std::string_view key, std::string_view doc) {
+  const toml::node& n = s_->Get(key, "a table", doc);
   auto t = n.as_table();
   if (!t) s_->WrongType(n, key, "a table [" + s_->KeyPath(key) + "]");
   s_->stack.push_back({t, s_->KeyPath(key), {}, {}});

@@ -13,6 +13,7 @@ void Validate(const ScreeningSettings& s) {
   ScreeningSettings copy = s;
   ValidateArchive check("screening");
   Serialize(check, copy);
+  soil::Validate(s.ground.greens, "screening.ground.greens");
   if (!(s.sample_rate > 2.0 * s.max_freq)) {
     std::ostringstream m;
     m << "key 'screening.sample_rate_Hz' = " << s.sample_rate

@@ -66,7 +66,7 @@ TransferCache::TransferCache(const site::SiteParams& site, const ScreeningSettin
   k << std::hexfloat << "railvib-transfer-v" << kTransferCacheVersion << ";max_freq=" << st.max_freq
     << ";rate=" << st.sample_rate << ";kernel_tol=" << st.kernel_tolerance << ";ground=" << g.remainder_reach
     << "," << g.remainder_reach_wavelengths << "," << g.taper_fraction << "," << g.points_per_wavelength << ","
-    << g.ring_cut_exponent << ";site:" << CanonicalText(s);
+    << g.ring_cut_exponent << ";greens:" << CanonicalText(g.greens) << ";site:" << CanonicalText(s);
   // The soil's wavenumber method's version (greens_function.hpp).
   if (!site.soil.layers.empty()) k << ";layered_method=" << soil::kLayeredMethodVersion;
   else k << ";halfspace_method=" << soil::kHalfSpaceMethodVersion;

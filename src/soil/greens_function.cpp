@@ -564,6 +564,17 @@ void CheckOmega(double omega) {
 
 }  // namespace
 
+void Validate(const GreensSettings& s, const std::string& prefix) {
+  ValidateBounds(s, prefix);
+  if (!(s.max_cutoff_over_ks >= s.min_cutoff_over_ks)) {
+    std::ostringstream m;
+    m << "key '" << JoinKey(prefix, "max_cutoff_over_ks") << "' = " << s.max_cutoff_over_ks
+      << " is below '" << JoinKey(prefix, "min_cutoff_over_ks") << "' = " << s.min_cutoff_over_ks
+      << ": the cutoff starts at the minimum and is raised up to the maximum";
+    throw ConfigError(m.str());
+  }
+}
+
 GreensFunction::GreensFunction(const SoilParams& soil, GreensSettings options)
     : impl_(std::make_unique<Impl>()) {
   Validate(soil);
@@ -582,13 +593,7 @@ GreensFunction::GreensFunction(const SoilParams& soil, GreensSettings options)
                                                 : "viscous_damping_s") +
           "'): its dispersive poles are integrated on the real wavenumber axis");
   }
-  if (!(options.rel_tol > 0.0 && options.rel_tol < 1.0) || options.gauss_points < 2 ||
-      options.gauss_points > 64 || !(options.periods_per_panel > 0.0) ||
-      !(options.min_cutoff_over_ks > 1.0) ||
-      !(options.max_cutoff_over_ks >= options.min_cutoff_over_ks) || options.max_bisections < 0 ||
-      options.max_panels < 1)
-    throw ConfigError("GreensSettings: rel_tol in (0, 1), gauss_points in [2, 64], "
-                      "periods_per_panel > 0, 1 < min_cutoff_over_ks <= max_cutoff_over_ks");
+  Validate(options);
   impl_->soil = soil;
   impl_->opt = options;
   impl_->gauss = MakeGaussRule(options.gauss_points);

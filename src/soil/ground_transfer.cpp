@@ -27,15 +27,8 @@ void CheckSettings(const GroundTransferSettings& s, const TrackFootprint& t, dou
     m << "ground transfer: '" << field << "' = " << v << " is outside the allowed range " << range;
     throw ConfigError(m.str());
   };
-  if (!(s.remainder_reach > 0.0) || !std::isfinite(s.remainder_reach))
-    fail("remainder_reach_m", s.remainder_reach, "(0, inf) m");
-  if (!(s.remainder_reach_wavelengths >= 0.0) || !std::isfinite(s.remainder_reach_wavelengths))
-    fail("remainder_reach_wavelengths", s.remainder_reach_wavelengths, "[0, inf)");
-  if (!(s.taper_fraction >= 0.0 && s.taper_fraction < 1.0)) fail("taper_fraction", s.taper_fraction, "[0, 1)");
-  if (!(s.points_per_wavelength >= 4.0)) fail("points_per_wavelength", s.points_per_wavelength, "[4, inf)");
-  if (!(s.ring_cut_exponent > 0.0)) fail("ring_cut_exponent", s.ring_cut_exponent, "(0, inf)");
-  if (!(s.max_receiver_distance >= 0.0) || !std::isfinite(s.max_receiver_distance))
-    fail("max_receiver_distance_m", s.max_receiver_distance, "[0, inf) m");
+  ValidateBounds(s, "ground");
+  Validate(s.greens, "ground.greens");
   if (!(t.sleeper_spacing > 0.0)) fail("sleeper_spacing", t.sleeper_spacing, "(0, inf) m");
   if (!(t.track_gauge >= 0.0)) fail("track_gauge", t.track_gauge, "[0, inf) m");
   if (!(df > 0.0) || !std::isfinite(df)) fail("df_hz", df, "(0, inf) Hz");
@@ -80,7 +73,7 @@ struct GroundTransfer::Impl {
       grid.frequency_stride = 1;
       grid.part = GreensPart::kRemainder;
       grid.r_extra = settings.max_receiver_distance;
-      table_ptr = std::make_unique<GreensTable>(soil, grid, GreensSettings{}, table_options);
+      table_ptr = std::make_unique<GreensTable>(soil, grid, settings.greens, table_options);
     });
     return *table_ptr;
   }
@@ -143,7 +136,7 @@ GroundTransfer::GroundTransfer(const SoilParams& soil, const TrackFootprint& tra
   im.track = track;
   im.settings = settings;
   im.df = df_hz;
-  im.greens = std::make_unique<GreensFunction>(soil);
+  im.greens = std::make_unique<GreensFunction>(soil, settings.greens);
   const GreensFunction& g = *im.greens;
   im.splits.resize(num_freqs);
   im.wave_re.resize(num_freqs);

@@ -60,8 +60,8 @@ class TomlReader {
                      double default_value);
 
   template <class T>
-  void Table(std::string_view key, T& sub, std::string_view /*doc*/) {
-    PushTable(key);
+  void Table(std::string_view key, T& sub, std::string_view doc) {
+    PushTable(key, doc);
     Serialize(*this, sub);
     PopTable();
   }
@@ -80,7 +80,7 @@ class TomlReader {
   void Finish();
 
  private:
-  void PushTable(std::string_view key);
+  void PushTable(std::string_view key, std::string_view doc);
   void PushArrayElement(std::string_view key, std::size_t index);
   void PopTable();
   std::size_t BeginArray(std::string_view key);

@@ -75,6 +75,7 @@
 #include <span>
 #include <vector>
 
+#include "railvib/core/archive.hpp"
 #include "railvib/core/types.hpp"
 #include "railvib/soil/greens_split.hpp"
 #include "railvib/soil/soil_params.hpp"
@@ -117,6 +118,31 @@ struct GreensSettings {
   int max_panels = 20000;          ///< adaptive panels per frequency; beyond: NumericalError [-]
   double static_freq = 0.05;       ///< frequency used for omega = 0 in layered soils [Hz]
 };
+
+/// The keys of the [screening.ground.greens] preset table: the wavenumber quadrature's
+/// accuracy, e.g. a tighter rel_tol for a convergence check. Every key is in the Green's
+/// table's and the transfers' cache keys.
+template <class Archive>
+void Serialize(Archive& a, GreensSettings& s) {
+  a.Value("rel_tol", s.rel_tol, Bound{0.0, 1.0, false, false},
+          "relative tolerance of the adaptive panels and the tail of the wavenumber integral");
+  a.Value("gauss_points", s.gauss_points, Bound::Range(2.0, 64.0), "Gauss-Legendre nodes per panel");
+  a.Value("periods_per_panel", s.periods_per_panel, Bound::Positive(),
+          "largest panel width, in periods 2 pi / r_max of J0");
+  a.Value("min_cutoff_over_ks", s.min_cutoff_over_ks, Bound::Above(1.0),
+          "first cutoff of the integral, in units of the largest Re k_S");
+  a.Value("max_cutoff_over_ks", s.max_cutoff_over_ks, Bound::Above(1.0),
+          "the cutoff is never raised beyond this (at least min_cutoff_over_ks)");
+  a.Value("max_bisections", s.max_bisections, Bound::Range(0.0, 1000.0), "bisection depth limit per initial panel");
+  a.Value("max_panels", s.max_panels, Bound::Range(1.0, 1e9),
+          "adaptive panels per frequency; beyond them the evaluation fails (NumericalError)");
+  a.Value("static_freq_Hz", s.static_freq, Bound::OpenClosed(0.0, 1.0),
+          "a layered soil's response at f = 0 is taken at this frequency");
+}
+
+/// Bounds (Serialize) and max_cutoff_over_ks >= min_cutoff_over_ks.
+/// @throws ConfigError naming the key (under `prefix`), its value and the allowed range.
+void Validate(const GreensSettings& s, const std::string& prefix = "greens");
 
 /// Complex material constants of one layer (or the half-space) at one frequency.
 struct ComplexMaterial {

@@ -49,6 +49,7 @@
 
 #include "railvib/core/archive.hpp"
 #include "railvib/core/types.hpp"
+#include "railvib/soil/greens_function.hpp"
 #include "railvib/soil/greens_split.hpp"
 #include "railvib/soil/greens_table.hpp"
 #include "railvib/soil/soil_params.hpp"
@@ -71,9 +72,11 @@ struct GroundTransferSettings {
   /// (with the reach counted from the receiver alone, a receiver beyond R_h would see
   /// none of them) [m] >= 0.
   double max_receiver_distance = 0.0;
+  /// The wavenumber quadrature of the splits and the remainder table.
+  GreensSettings greens{};
 };
 
-/// The keys of the [screening.ground] preset table (the bounds CheckSettings enforces).
+/// The keys of the [screening.ground] preset table (the bounds the constructor enforces).
 template <class Archive>
 void Serialize(Archive& a, GroundTransferSettings& s) {
   a.Value("remainder_reach_m", s.remainder_reach, Bound::Positive(), "R_0, smallest reach of the remainder G_h");
@@ -87,6 +90,7 @@ void Serialize(Archive& a, GroundTransferSettings& s) {
           "the Floquet ring drops closed-form terms below e^-this of their value at the soil's waves");
   a.Value("max_receiver_distance_m", s.max_receiver_distance, Bound::NonNegative(),
           "farthest receiver served (0: set by each run from its receivers)");
+  a.Table("greens", s.greens, "the wavenumber quadrature (soil/greens_function.hpp GreensSettings)");
 }
 
 /// Where the track loads the soil: sleeper spacing and the rail seats' distance.

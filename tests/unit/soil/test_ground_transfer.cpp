@@ -325,5 +325,53 @@ TEST_CASE("Ground transfer refuses receivers inside the track and bad settings",
   CHECK_THROWS_WITH(gt.Floquet(3, 1.0, 0.1), Catch::Contains("below the smallest allowed"));
   GroundTransferSettings bad;
   bad.taper_fraction = 1.0;
-  CHECK_THROWS_WITH(GroundTransfer(soil, track, 0.5, 11, bad), Catch::Contains("'taper_fraction' = 1"));
+  CHECK_THROWS_WITH(GroundTransfer(soil, track, 0.5, 11, bad), Catch::Contains("key 'ground.taper_fraction' = 1"));
+  GroundTransferSettings bad_cutoff;
+  bad_cutoff.greens.max_cutoff_over_ks = 2.0;  // below min_cutoff_over_ks = 3
+  CHECK_THROWS_WITH(GroundTransfer(soil, track, 0.5, 11, bad_cutoff),
+                    Catch::Contains("'ground.greens.max_cutoff_over_ks' = 2 is below 'ground.greens.min_cutoff_over_ks' = 3"));
+  GroundTransferSettings bad_points;
+  bad_points.greens.gauss_points = 1;
+  CHECK_THROWS_WITH(GroundTransfer(soil, track, 0.5, 11, bad_points),
+                    Catch::Contains("key 'ground.greens.gauss_points' = 1 is outside the allowed range [2, 64]"));
+}
+
+TEST_CASE("The ground transfer's quadrature settings reach its wavenumber integrals",
+          "[soil][transfer][settings]") {
+  // GroundTransferSettings::greens ([screening.ground.greens]) sets the quadrature of the
+  // remainder table behind SleeperGreens (G at the rail seats): tightened, the result
+  // moves by less than the default tolerance allows; coarsened far below the default, it
+  // moves by more. So the setting reaches the integral rather than being dropped on the way.
+  const SoilParams soil = test::Mevergnies();
+  const TrackFootprint track{0.6, 1.435};
+  const double df = 0.5;
+  GroundTransferSettings tight, coarse;
+  tight.greens.rel_tol = 1e-9;
+  coarse.greens.rel_tol = 0.3;
+  coarse.greens.gauss_points = 2;
+  coarse.greens.max_bisections = 0;
+  const GroundTransfer gt_default(soil, track, df, 81), gt_tight(soil, track, df, 81, tight),
+      gt_coarse(soil, track, df, 81, coarse);
+  const std::vector<double> x{0.0, 1.8, 6.0, 30.0};
+  double largest = 0.0, moved_default = 0.0, moved_coarse = 0.0;
+  for (double d : {3.0, 10.0})
+    for (std::size_t k : {2, 20, 80}) {
+      std::vector<Complex> a(x.size()), b(x.size()), c(x.size());
+      gt_tight.SleeperGreens(k, d, x, a);
+      gt_default.SleeperGreens(k, d, x, b);
+      gt_coarse.SleeperGreens(k, d, x, c);
+      for (std::size_t s = 0; s < x.size(); ++s) {
+        largest = std::max(largest, std::abs(a[s]));
+        moved_default = std::max(moved_default, std::abs(b[s] - a[s]));
+        moved_coarse = std::max(moved_coarse, std::abs(c[s] - a[s]));
+      }
+    }
+  moved_default /= largest;
+  moved_coarse /= largest;
+  INFO("largest change from the tight quadrature, relative to the largest |G|: default " << moved_default
+                                                                                        << ", coarse " << moved_coarse);
+  constexpr double kDefaultTol = 1e-5;  // [-] ten times the default rel_tol 1e-6
+  constexpr double kCoarseMin = 1e-4;   // [-] two Gauss points, no bisection: far from converged
+  CHECK(moved_default < kDefaultTol);
+  CHECK(moved_coarse > kCoarseMin);
 }
