@@ -29,6 +29,7 @@ from ._core import (  # noqa: F401  (the public API)
     AssessResult,
     ConfigError,
     Error,
+    GreensSettings,
     GroundTransferSettings,
     InternalError,
     NumericalError,
@@ -63,7 +64,7 @@ from ._core import (  # noqa: F401  (the public API)
 )
 
 __all__ = [
-    "AssessResult", "assess", "ConfigError", "Error", "GroundTransferSettings", "InternalError", "NumericalError", "Preset",
+    "AssessResult", "assess", "ConfigError", "Error", "GreensSettings", "GroundTransferSettings", "InternalError", "NumericalError", "Preset",
     "PresetError", "PresetTable", "PresetTableArray", "Screening", "ScreeningSettings", "ScreenResult", "SensitivityResult",
     "Site", "TrainTrackSettings", "TuneResult", "Vehicle", "VerifyResult", "builtin_presets", "clear_table_cache", "fit",
     "fit_attenuation", "greens", "load_site", "load_vehicle", "modes", "preset_text", "receptance",

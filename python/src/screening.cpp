@@ -368,6 +368,29 @@ py::dict SettingsDict(const T& v) {
 }
 
 void BindSettings(py::module_& m) {
+  using soil::GreensSettings;
+  auto q = py::class_<GreensSettings>(
+      m, "GreensSettings",
+      "The wavenumber quadrature of the soil's Green's functions (soil/greens_function.hpp; the table "
+      "[screening.ground.greens]). Tighten rel_tol to check convergence.");
+  KwargsInit<GreensSettings>(q, "Defaults, then the given fields (keyword arguments).");
+  q.def_readwrite("rel_tol", &GreensSettings::rel_tol, "adaptive panel and tail tolerance [-] in (0, 1)")
+      .def_readwrite("gauss_points", &GreensSettings::gauss_points, "Gauss-Legendre nodes per panel [-] in [2, 64]")
+      .def_readwrite("periods_per_panel", &GreensSettings::periods_per_panel,
+                     "largest panel width in periods 2 pi / r_max of J0 [-] > 0")
+      .def_readwrite("min_cutoff_over_ks", &GreensSettings::min_cutoff_over_ks,
+                     "first cutoff, in units of the largest Re k_S [-] > 1")
+      .def_readwrite("max_cutoff_over_ks", &GreensSettings::max_cutoff_over_ks,
+                     "the cutoff is never raised beyond this [-] >= min_cutoff_over_ks")
+      .def_readwrite("max_bisections", &GreensSettings::max_bisections, "bisection depth limit per panel [-] >= 0")
+      .def_readwrite("max_panels", &GreensSettings::max_panels, "adaptive panels per frequency [-] >= 1")
+      .def_readwrite("static_freq_hz", &GreensSettings::static_freq,
+                     "a layered soil's f = 0 is taken at this frequency [Hz] in (0, 1]")
+      .def("to_dict", &SettingsDict<GreensSettings>)
+      .def("__repr__", [](const GreensSettings& s) {
+        return "railvib.GreensSettings(" + std::string(py::str(SettingsDict(s))) + ")";
+      });
+
   using soil::GroundTransferSettings;
   auto g = py::class_<GroundTransferSettings>(
       m, "GroundTransferSettings",
@@ -383,6 +406,7 @@ void BindSettings(py::module_& m) {
                      "G_h table samples per Rayleigh wavelength [-] >= 4")
       .def_readwrite("ring_cut_exponent", &GroundTransferSettings::ring_cut_exponent,
                      "closed-form terms dropped below e^-ring_cut_exponent of their value [-] > 0")
+      .def_readwrite("greens", &GroundTransferSettings::greens, "the wavenumber quadrature (railvib.GreensSettings)")
       .def("to_dict", &SettingsDict<GroundTransferSettings>)
       .def("__repr__", [](const GroundTransferSettings& s) {
         return "railvib.GroundTransferSettings(" + std::string(py::str(SettingsDict(s))) + ")";

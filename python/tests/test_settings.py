@@ -97,3 +97,18 @@ def test_bad_settings_are_input_errors_naming_the_override(cli):
                             seeds=[1], params="k1", indicators=["ppv"], screening_overrides=COARSE)
     with pytest.raises(railvib.ConfigError, match="keeps its own settings"):
         railvib.verify(ONE_BOGIE, railvib.Screening("mevergnies"), speed_m_per_s=SPEED, screening="default")
+
+
+def test_the_wavenumber_quadrature_is_a_setting():
+    # [screening.ground.greens] as the CLI's --set-screening ground.greens.KEY=VALUE, as a
+    # nested railvib.GreensSettings, and its bounds checked with the key's path.
+    s = railvib.Screening("mevergnies", screening_overrides=["ground.greens.rel_tol=1e-7"]).settings
+    assert s.ground.greens.rel_tol == 1e-7
+    assert s.ground.greens.gauss_points == railvib.GreensSettings().gauss_points
+    by_field = railvib.ScreeningSettings()
+    by_field.ground.greens.rel_tol = 1e-7
+    assert by_field.to_dict() == s.to_dict()
+    bad = railvib.ScreeningSettings()
+    bad.ground.greens.max_cutoff_over_ks = 2.0
+    with pytest.raises(railvib.ConfigError, match="screening.ground.greens.max_cutoff_over_ks"):
+        railvib.Screening("mevergnies", bad)
