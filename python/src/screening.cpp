@@ -524,7 +524,7 @@ void BindResultCase(ScreenResultClass& r) {
             const auto& res = s.outcome.result;
             const std::size_t n = res.receivers.empty() ? 0 : static_cast<std::size_t>(res.receivers[0].velocity.size());
             std::vector<double> t(n);
-            for (std::size_t i = 0; i < n; ++i) t[i] = res.time_s(i);
+            for (std::size_t i = 0; i < n; ++i) t[i] = res.time(i);
             return Array(t);
           },
           "t_i = t0 + i dt [s], the samples of velocity_m_per_s")

@@ -188,7 +188,7 @@ py::dict ScreeningArrays(const screening::ScreeningResult& s) {
   py::dict d;
   std::vector<double> t;
   const std::size_t n = s.receivers.empty() ? 0 : static_cast<std::size_t>(s.receivers[0].velocity.size());
-  for (std::size_t i = 0; i < n; ++i) t.push_back(s.time_s(i));
+  for (std::size_t i = 0; i < n; ++i) t.push_back(s.time(i));
   d["time_s"] = Array(t);
   d["velocity_m_per_s"] = Rows(s.receivers, [](const auto& r) -> const Vec& { return r.velocity; });
   d["freq_hz"] = Array(s.freq);
@@ -267,7 +267,7 @@ void BindVerifyGround(VerifyResultClass& c) {
                                std::vector<double> t;
                                const auto& g = r.v.ground;
                                const std::size_t n = g.receivers.empty() ? 0 : static_cast<std::size_t>(g.receivers[0].velocity.size());
-                               for (std::size_t i = 0; i < n; ++i) t.push_back(g.time_s(i));
+                               for (std::size_t i = 0; i < n; ++i) t.push_back(g.time(i));
                                return Array(t);
                              },
                              "time of the ground response's samples [s] (the nose passes x = 0 at t = 0)")

@@ -61,14 +61,14 @@ double AssessmentTime(const Din41502Criteria& c, DayPeriod p) {
   return p == DayPeriod::kDay ? c.day_assessment_time : c.night_assessment_time;
 }
 
-std::vector<double> CycleMaxima(const Vec& kb_f, double dt, double cycle_s, double floor) {
+std::vector<double> CycleMaxima(const Vec& kb_f, double dt, double cycle_length, double floor) {
   if (kb_f.size() == 0) throw ConfigError("CycleMaxima: empty KB_F history");
   CheckPositive(dt, "CycleMaxima: dt", "s");
-  CheckPositive(cycle_s, "CycleMaxima: cycle", "s");
+  CheckPositive(cycle_length, "CycleMaxima: cycle", "s");
   std::vector<double> maxima;
   for (Eigen::Index j = 0; j < kb_f.size(); ++j) {
     // The cycle of t_j = j dt; a small tolerance keeps t_j = k T_c in cycle k.
-    const auto cycle = static_cast<std::size_t>(std::floor(static_cast<double>(j) * dt / cycle_s + 1e-9));
+    const auto cycle = static_cast<std::size_t>(std::floor(static_cast<double>(j) * dt / cycle_length + 1e-9));
     if (cycle >= maxima.size()) maxima.resize(cycle + 1, 0.0);
     maxima[cycle] = std::max(maxima[cycle], kb_f[j]);
   }
@@ -77,19 +77,19 @@ std::vector<double> CycleMaxima(const Vec& kb_f, double dt, double cycle_s, doub
   return maxima;
 }
 
-double KbFTr(const std::vector<double>& cycle_maxima, double num_passages, double cycle_s, double assessment_s) {
+double KbFTr(const std::vector<double>& cycle_maxima, double num_passages, double cycle_length, double assessment_time) {
   if (!(num_passages >= 0.0) || !std::isfinite(num_passages))
     throw ConfigError("KB_FTr: number of passages " + std::to_string(num_passages) + " must be >= 0");
-  CheckPositive(cycle_s, "KB_FTr: cycle", "s");
-  CheckPositive(assessment_s, "KB_FTr: assessment time", "s");
-  const double exposure = num_passages * static_cast<double>(cycle_maxima.size()) * cycle_s;
-  if (exposure > assessment_s * (1.0 + 1e-12))
+  CheckPositive(cycle_length, "KB_FTr: cycle", "s");
+  CheckPositive(assessment_time, "KB_FTr: assessment time", "s");
+  const double exposure = num_passages * static_cast<double>(cycle_maxima.size()) * cycle_length;
+  if (exposure > assessment_time * (1.0 + 1e-12))
     throw ConfigError("KB_FTr: " + std::to_string(num_passages) + " passages of " +
-                      std::to_string(cycle_maxima.size()) + " cycles of " + std::to_string(cycle_s) +
-                      " s do not fit in the assessment time of " + std::to_string(assessment_s) + " s");
+                      std::to_string(cycle_maxima.size()) + " cycles of " + std::to_string(cycle_length) +
+                      " s do not fit in the assessment time of " + std::to_string(assessment_time) + " s");
   double sum = 0.0;
   for (double m : cycle_maxima) sum += m * m;
-  return std::sqrt(num_passages * cycle_s / assessment_s * sum);
+  return std::sqrt(num_passages * cycle_length / assessment_time * sum);
 }
 
 Din41502Assessment AssessDin41502(double kb_fmax, double kb_ftr, const Din41502Limits& limits) {

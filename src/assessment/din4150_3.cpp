@@ -39,17 +39,17 @@ const Din41503BuildingType& FindBuildingType(const Din41503Criteria& c, const st
   return FindEntry(c.building_types, name, "DIN 4150-3: unknown building type", "types");
 }
 
-double GuidelineValue(const Din41503BuildingType& b, GuidelineInterpolation interpolation, double freq_hz) {
+double GuidelineValue(const Din41503BuildingType& b, GuidelineInterpolation interpolation, double freq) {
   const auto& l = b.line;
-  if (freq_hz <= l.front().freq) return l.front().velocity;
-  if (freq_hz >= l.back().freq) return l.back().velocity;
+  if (freq <= l.front().freq) return l.front().velocity;
+  if (freq >= l.back().freq) return l.back().velocity;
   std::size_t k = 1;
-  while (l[k].freq < freq_hz) ++k;
+  while (l[k].freq < freq) ++k;
   const auto& a = l[k - 1];
   const auto& c = l[k];
   const double t = interpolation == GuidelineInterpolation::kLinear
-                       ? (freq_hz - a.freq) / (c.freq - a.freq)
-                       : std::log(freq_hz / a.freq) / std::log(c.freq / a.freq);
+                       ? (freq - a.freq) / (c.freq - a.freq)
+                       : std::log(freq / a.freq) / std::log(c.freq / a.freq);
   return a.velocity + t * (c.velocity - a.velocity);
 }
 
@@ -69,7 +69,7 @@ double DominantFrequency(const Vec& v, double dt) {
   const fft::OneSidedSpectrum s = fft::ForwardFft(x, dt);
   double best = -1.0, best_hz = kMinDominantHz;
   for (Eigen::Index k = 0; k < s.values.size(); ++k) {
-    const double f = s.freq_hz(static_cast<std::size_t>(k));
+    const double f = s.frequency(static_cast<std::size_t>(k));
     if (f < kMinDominantHz * (1.0 - 1e-12)) continue;
     const double a = std::abs(s.values(k));
     if (a > best) {

@@ -19,10 +19,10 @@ WeightingParams WmWeighting() {
   return w;
 }
 
-std::complex<double> WeightingResponse(const WeightingParams& w, double freq_hz) {
+std::complex<double> WeightingResponse(const WeightingParams& w, double freq) {
   using C = std::complex<double>;
-  if (freq_hz <= 0.0) return {0.0, 0.0};
-  const C s(0.0, units::HzToRadPerS(freq_hz));
+  if (freq <= 0.0) return {0.0, 0.0};
+  const C s(0.0, units::HzToRadPerS(freq));
   const double q1 = 1.0 / std::sqrt(2.0);
   const double w1 = units::HzToRadPerS(w.f1), w2 = units::HzToRadPerS(w.f2);
   C h = s * s / (s * s + w1 * s / q1 + w1 * w1);
@@ -39,8 +39,8 @@ std::complex<double> WeightingResponse(const WeightingParams& w, double freq_hz)
   return h;
 }
 
-double WeightingMagnitude(const WeightingParams& w, double freq_hz) {
-  return std::abs(WeightingResponse(w, freq_hz));
+double WeightingMagnitude(const WeightingParams& w, double freq) {
+  return std::abs(WeightingResponse(w, freq));
 }
 
 Vec WeightVelocity(const Vec& v, double dt, const WeightingParams& w) {
@@ -53,7 +53,7 @@ Vec WeightVelocity(const Vec& v, double dt, const WeightingParams& w) {
   x.head(v.size()) = v;
   fft::OneSidedSpectrum spec = fft::ForwardFft(x, dt);
   for (Eigen::Index k = 0; k < spec.values.size(); ++k)
-    spec.values(k) *= WeightingResponse(w, spec.freq_hz(static_cast<std::size_t>(k)));
+    spec.values(k) *= WeightingResponse(w, spec.frequency(static_cast<std::size_t>(k)));
   return fft::InverseFft(spec);
 }
 

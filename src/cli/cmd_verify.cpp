@@ -269,13 +269,13 @@ void PlotVerify(const VerifyOptions& o, const comparison::VerificationResult& v,
     p.y_axis.label = "vertical velocity [mm/s]";
     io::PlotSeries a{"time domain", {}, {}}, b{"screening", {}, {}};
     for (Eigen::Index i = 0; i < ground.receivers[r].velocity.size(); ++i) {
-      a.x.push_back(ground.time_s(static_cast<std::size_t>(i)));
+      a.x.push_back(ground.time(static_cast<std::size_t>(i)));
       a.y.push_back(units::MpsToMmps(ground.receivers[r].velocity(i)));
     }
     p.series = {a};
     if (compare) {
       for (Eigen::Index i = 0; i < scr.receivers[r].velocity.size(); ++i) {
-        b.x.push_back(scr.time_s(static_cast<std::size_t>(i)));
+        b.x.push_back(scr.time(static_cast<std::size_t>(i)));
         b.y.push_back(units::MpsToMmps(scr.receivers[r].velocity(i)));
       }
       p.series.push_back(b);

@@ -39,30 +39,30 @@ ThirdOctaveBand ThirdOctaveBandOf(int index) {
   return b;
 }
 
-int ThirdOctaveIndexOfNominal(double nominal_hz) {
+int ThirdOctaveIndexOfNominal(double nominal_freq) {
   constexpr double kLabelMatchTolerance = 1e-6;  // relative; labels have <= 3 digits
-  if (nominal_hz > 0.0 && std::isfinite(nominal_hz)) {
-    const int guess = static_cast<int>(std::lround(10.0 * std::log10(nominal_hz / 1000.0)));
+  if (nominal_freq > 0.0 && std::isfinite(nominal_freq)) {
+    const int guess = static_cast<int>(std::lround(10.0 * std::log10(nominal_freq / 1000.0)));
     for (int x = guess - 1; x <= guess + 1; ++x) {
       if (x < kMinIndex || x > kMaxIndex) continue;
       const double nominal = ThirdOctaveBandOf(x).nominal;
-      if (std::abs(nominal - nominal_hz) <= kLabelMatchTolerance * nominal) return x;
+      if (std::abs(nominal - nominal_freq) <= kLabelMatchTolerance * nominal) return x;
     }
   }
   std::ostringstream s;
-  s << "frequency " << nominal_hz
+  s << "frequency " << nominal_freq
     << " Hz is not a nominal one-third-octave mid-band frequency (1, 1.25, 1.6, 2, 2.5, "
        "3.15, 4, 5, 6.3, 8 times a power of ten)";
   throw ConfigError(s.str());
 }
 
-std::vector<ThirdOctaveBand> ThirdOctaveBands(double min_nominal_hz, double max_nominal_hz) {
-  const int lo = ThirdOctaveIndexOfNominal(min_nominal_hz);
-  const int hi = ThirdOctaveIndexOfNominal(max_nominal_hz);
+std::vector<ThirdOctaveBand> ThirdOctaveBands(double min_nominal, double max_nominal) {
+  const int lo = ThirdOctaveIndexOfNominal(min_nominal);
+  const int hi = ThirdOctaveIndexOfNominal(max_nominal);
   if (lo > hi) {
     std::ostringstream s;
-    s << "one-third-octave range: lower band " << min_nominal_hz << " Hz is above upper band "
-      << max_nominal_hz << " Hz";
+    s << "one-third-octave range: lower band " << min_nominal << " Hz is above upper band "
+      << max_nominal << " Hz";
     throw ConfigError(s.str());
   }
   std::vector<ThirdOctaveBand> bands;

@@ -60,9 +60,9 @@ double VelocityLevelDbIso1683(double v_rms) {
   return units::Decibel(v_rms, units::kVelocityRefIso1683);
 }
 
-double KbWeightingMagnitude(double freq_hz) {
-  if (freq_hz <= 0.0) return 0.0;
-  const double r = kKbCornerHz / freq_hz;
+double KbWeightingMagnitude(double freq) {
+  if (freq <= 0.0) return 0.0;
+  const double r = kKbCornerHz / freq;
   return 1.0 / std::sqrt(1.0 + r * r);
 }
 
@@ -128,7 +128,7 @@ double PNorm(const Vec& v, double p) {
 }
 
 BandMaximum MaxOverBands(const Vec& band_values, const std::vector<bands::ThirdOctaveBand>& bands,
-                         double lowest_nominal_hz, double highest_nominal_hz) {
+                         double lowest_nominal, double highest_nominal) {
   if (static_cast<std::size_t>(band_values.size()) != bands.size())
     throw ConfigError("MaxOverBands: " + std::to_string(band_values.size()) + " values for " +
                       std::to_string(bands.size()) + " bands");
@@ -136,7 +136,7 @@ BandMaximum MaxOverBands(const Vec& band_values, const std::vector<bands::ThirdO
   BandMaximum m;
   for (std::size_t b = 0; b < bands.size(); ++b) {
     const double f = bands[b].nominal;
-    if (f < lowest_nominal_hz * (1.0 - kNominalTolerance) || f > highest_nominal_hz * (1.0 + kNominalTolerance))
+    if (f < lowest_nominal * (1.0 - kNominalTolerance) || f > highest_nominal * (1.0 + kNominalTolerance))
       continue;
     const double x = band_values(static_cast<Eigen::Index>(b));
     if (m.band < 0 || x > m.value) {
@@ -146,8 +146,8 @@ BandMaximum MaxOverBands(const Vec& band_values, const std::vector<bands::ThirdO
     }
   }
   if (m.band < 0)
-    throw ConfigError("no one-third octave band with its centre in [" + std::to_string(lowest_nominal_hz) + ", " +
-                      std::to_string(highest_nominal_hz) + "] Hz");
+    throw ConfigError("no one-third octave band with its centre in [" + std::to_string(lowest_nominal) + ", " +
+                      std::to_string(highest_nominal) + "] Hz");
   return m;
 }
 

@@ -43,25 +43,25 @@ double WheelbaseZeroHz(double speed, double axle_spacing, int order) {
 }
 
 CVec AxleCombSpectrum(const std::vector<double>& axle_positions,
-                      const std::vector<double>& axle_loads, double speed, const Vec& freq_hz) {
+                      const std::vector<double>& axle_loads, double speed, const Vec& freq) {
   if (axle_positions.empty()) throw ConfigError("passage spectrum: the train has no axles");
   if (axle_positions.size() != axle_loads.size())
     throw ConfigError("passage spectrum: " + std::to_string(axle_positions.size()) +
                       " axle positions but " + std::to_string(axle_loads.size()) + " loads");
   CheckPositive(speed, "speed [m/s]");
-  CVec s = CVec::Zero(freq_hz.size());
+  CVec s = CVec::Zero(freq.size());
   for (std::size_t k = 0; k < axle_positions.size(); ++k) {
     const double delay = axle_positions[k] / speed;  // t_k [s]
-    for (Eigen::Index j = 0; j < freq_hz.size(); ++j)
-      s[j] += axle_loads[k] * std::polar(1.0, -units::kTwoPi * freq_hz[j] * delay);
+    for (Eigen::Index j = 0; j < freq.size(); ++j)
+      s[j] += axle_loads[k] * std::polar(1.0, -units::kTwoPi * freq[j] * delay);
   }
   return s;
 }
 
 CVec AxleSequenceSpectrum(const std::vector<double>& axle_positions, double speed,
-                          const Vec& freq_hz) {
+                          const Vec& freq) {
   return AxleCombSpectrum(axle_positions, std::vector<double>(axle_positions.size(), 1.0), speed,
-                          freq_hz);
+                          freq);
 }
 
 }  // namespace railvib::screening

@@ -93,7 +93,7 @@ const char* IndicatorReportUnit(Indicator i) {
   }
 }
 
-void Validate(const BandRange& r, double max_freq_hz) {
+void Validate(const BandRange& r, double max_freq) {
   auto check = [](const char* field, double f) {
     try {
       bands::ThirdOctaveIndexOfNominal(f);
@@ -111,10 +111,10 @@ void Validate(const BandRange& r, double max_freq_hz) {
     m << "band range: lowest_hz = " << r.lowest << " Hz is above highest_hz = " << r.highest << " Hz";
     throw ConfigError(m.str());
   }
-  if (r.highest > max_freq_hz * (1.0 + kNominalTolerance)) {
+  if (r.highest > max_freq * (1.0 + kNominalTolerance)) {
     std::ostringstream m;
     m << "band range: highest_hz = " << r.highest << " Hz is above the screening's highest frequency "
-      << max_freq_hz << " Hz";
+      << max_freq << " Hz";
     throw ConfigError(m.str());
   }
 }

@@ -35,12 +35,12 @@ double PinnedPinnedFrequency(const track::TrackParams& p) {
 }
 
 std::vector<ReceptanceFeature> FindReceptanceFeatures(const TrackReceptance& track,
-                                                      const std::vector<double>& freq_hz) {
+                                                      const std::vector<double>& freq) {
   const double x_sleeper = track.centre();
   const double x_mid = x_sleeper + 0.5 * track.model().params().support.sleeper_spacing;
-  std::vector<double> a_sl(freq_hz.size()), a_mid(freq_hz.size());
-  for (std::size_t k = 0; k < freq_hz.size(); ++k) {
-    const CMat h = track.Evaluate(Complex(0.0, units::HzToRadPerS(freq_hz[k])), {x_sleeper, x_mid});
+  std::vector<double> a_sl(freq.size()), a_mid(freq.size());
+  for (std::size_t k = 0; k < freq.size(); ++k) {
+    const CMat h = track.Evaluate(Complex(0.0, units::HzToRadPerS(freq[k])), {x_sleeper, x_mid});
     a_sl[k] = std::abs(h(0, 0));
     a_mid[k] = std::abs(h(1, 1));
   }
@@ -55,8 +55,8 @@ std::vector<ReceptanceFeature> FindReceptanceFeatures(const TrackReceptance& tra
       const double y0 = std::log(a[k - 1]), y1 = std::log(a[k]), y2 = std::log(a[k + 1]);
       const double denom = y0 - 2.0 * y1 + y2;
       const double shift = std::abs(denom) > 0.0 ? 0.5 * (y0 - y2) / denom : 0.0;
-      const double df = freq_hz[k + 1] - freq_hz[k];
-      found.push_back({where, peak ? "peak" : "trough", freq_hz[k] + shift * df,
+      const double df = freq[k + 1] - freq[k];
+      found.push_back({where, peak ? "peak" : "trough", freq[k] + shift * df,
                        std::exp(y1 - 0.25 * (y0 - y2) * shift)});
     }
     // Keep the features that stand out from their neighbours: a peak at least

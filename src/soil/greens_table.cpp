@@ -190,7 +190,7 @@ void LayOutRows(const SoilParams& soil, const GreensGridSpec& grid, GreensTable:
   }();
   std::uint64_t total = 0;
   for (std::size_t k = 0; k < nf; ++k) {
-    const double f = grid.freq_hz(k);
+    const double f = grid.frequency(k);
     double r_max = grid.r_max;
     if (grid.reach_wavelengths > 0.0)
       r_max = f > 0.0 ? std::clamp(grid.reach_wavelengths * c_s_max / f, grid.r_max, grid.r_cap) : grid.r_max;
@@ -261,7 +261,7 @@ void IntegrateRows(const GreensFunction& g, const GreensGridSpec& grid, const st
       if (scaled) out[i] *= (grid.part == GreensPart::kFull ? r : 1.0) * std::polar(1.0, d.phase_rate[k] * r);
       if (!std::isfinite(out[i].real()) || !std::isfinite(out[i].imag()))
         throw NumericalError("Green's function is not finite at r = " + std::to_string(r) +
-                             " m, f = " + std::to_string(grid.freq_hz(k)) + " Hz");
+                             " m, f = " + std::to_string(grid.frequency(k)) + " Hz");
     }
     counter.Done();
   });
@@ -415,7 +415,7 @@ GreensTable::GreensTable(const SoilParams& soil, const GreensGridSpec& grid,
 
 std::size_t GreensTable::num_freqs() const { return data_->grid.num_freqs; }
 double GreensTable::r_max(std::size_t k) const { return data_->r_max.at(k); }
-double GreensTable::freq_hz(std::size_t k) const { return data_->grid.freq_hz(k); }
+double GreensTable::frequency(std::size_t k) const { return data_->grid.frequency(k); }
 const GreensGridSpec& GreensTable::grid() const { return data_->grid; }
 std::uint64_t GreensTable::key() const { return data_->key; }
 std::size_t GreensTable::num_samples() const { return data_->samples.size(); }

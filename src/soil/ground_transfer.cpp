@@ -155,7 +155,7 @@ GroundTransfer::GroundTransfer(GroundTransfer&&) noexcept = default;
 GroundTransfer& GroundTransfer::operator=(GroundTransfer&&) noexcept = default;
 
 std::size_t GroundTransfer::num_freqs() const { return impl_->splits.size(); }
-double GroundTransfer::df_hz() const { return impl_->df; }
+double GroundTransfer::df() const { return impl_->df; }
 const TrackFootprint& GroundTransfer::track() const { return impl_->track; }
 const GroundTransferSettings& GroundTransfer::settings() const { return impl_->settings; }
 const GreensSplit& GroundTransfer::split(std::size_t k) const { return impl_->splits.at(k); }

@@ -11,11 +11,11 @@
 namespace railvib::soil {
 
 SurfaceTimeResponse TimeResponseFromSpectra(std::span<const double> distances, const CMat& spectra,
-                                            double df_hz, const TimeResponseSettings& options) {
+                                            double df, const TimeResponseSettings& options) {
   const Eigen::Index nk = spectra.rows();
   if (nk < 2 || spectra.cols() != static_cast<Eigen::Index>(distances.size()))
     throw ConfigError("time response: need >= 2 frequencies and one spectrum column per distance");
-  if (!(df_hz > 0.0)) throw ConfigError("time response: df must be > 0 Hz");
+  if (!(df > 0.0)) throw ConfigError("time response: df must be > 0 Hz");
   if (!(options.taper_fraction >= 0.0 && options.taper_fraction <= 1.0)) {
     std::ostringstream s;
     s << "time response: taper_fraction = " << options.taper_fraction
@@ -24,12 +24,12 @@ SurfaceTimeResponse TimeResponseFromSpectra(std::span<const double> distances, c
   }
   const std::size_t k_max = static_cast<std::size_t>(nk - 1);
   const std::size_t n = 2 * k_max;
-  const double dt = 1.0 / (static_cast<double>(n) * df_hz);
-  const double f_max = static_cast<double>(k_max) * df_hz;
+  const double dt = 1.0 / (static_cast<double>(n) * df);
+  const double f_max = static_cast<double>(k_max) * df;
   const double f_taper = (1.0 - options.taper_fraction) * f_max;
   CVec weights(nk);
   for (Eigen::Index k = 0; k < nk; ++k) {
-    const double f = static_cast<double>(k) * df_hz;
+    const double f = static_cast<double>(k) * df;
     weights[k] = (f <= f_taper || options.taper_fraction == 0.0)
                      ? 1.0
                      : 0.5 * (1.0 + std::cos(std::numbers::pi * (f - f_taper) / (f_max - f_taper)));
@@ -57,16 +57,16 @@ SurfaceTimeResponse TimeResponseFromSpectra(std::span<const double> distances, c
 }
 
 SurfaceTimeResponse SurfaceTimeResponses(const GreensFunction& g, std::span<const double> distances,
-                                         double df_hz, std::size_t num_freqs,
+                                         double df, std::size_t num_freqs,
                                          const TimeResponseSettings& options) {
   CMat spectra(static_cast<Eigen::Index>(num_freqs), static_cast<Eigen::Index>(distances.size()));
   std::vector<Complex> row(distances.size());
   for (std::size_t k = 0; k < num_freqs; ++k) {
-    g.Evaluate(2.0 * std::numbers::pi * df_hz * static_cast<double>(k), distances, row);
+    g.Evaluate(2.0 * std::numbers::pi * df * static_cast<double>(k), distances, row);
     for (std::size_t j = 0; j < distances.size(); ++j)
       spectra(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(j)) = row[j];
   }
-  return TimeResponseFromSpectra(distances, spectra, df_hz, options);
+  return TimeResponseFromSpectra(distances, spectra, df, options);
 }
 
 SurfaceTimeResponse SurfaceTimeResponses(const GreensTable& table, std::span<const double> distances,

@@ -8,12 +8,12 @@
 namespace railvib::study {
 
 std::vector<CaseSpec> CrossCases(const std::vector<std::string>& vehicles, const std::string& site,
-                                 const std::vector<double>& speeds_m_per_s, const std::vector<std::string>& set_vehicle,
+                                 const std::vector<double>& speeds, const std::vector<std::string>& set_vehicle,
                                  const std::vector<std::string>& set_site) {
   std::vector<CaseSpec> cases;
   int index = 0;
   for (const auto& v : vehicles)
-    for (double speed : speeds_m_per_s) {
+    for (double speed : speeds) {
       CaseSpec c;
       c.index = index++;
       c.vehicle = v;

@@ -262,7 +262,7 @@ void PlotTimeHistories(const CaseOutcome& c, const std::string& dir) {
     p.legend = false;
     io::PlotSeries s{"", {}, {}, io::PlotStyle::kLines, 1.0};
     for (Eigen::Index i = 0; i < r.velocity.size(); ++i) {
-      s.x.push_back(c.result.time_s(static_cast<std::size_t>(i)));
+      s.x.push_back(c.result.time(static_cast<std::size_t>(i)));
       s.y.push_back(units::MpsToMmps(r.velocity(i)));
     }
     p.series.push_back(s);

@@ -179,7 +179,7 @@ GroundReceiver ReceiverResponse(double d, const TrainTrackResult& run, const soi
   rec.distance = d;
   rec.velocity = fft::InverseFft(v_spec);
   for (std::size_t i = 0; i < static_cast<std::size_t>(rec.velocity.size()); ++i) {
-    const double t = out.time_s(i);
+    const double t = out.time(i);
     for (std::size_t w = 0; w < run.wheel_offset.size(); ++w) {
       const double tau = t - run.wheel_offset[w] / v;
       rec.velocity(static_cast<Eigen::Index>(i)) +=

@@ -142,14 +142,14 @@ double WheelContactFrequency(const vehicle::VehicleParams& vehicle) {
   return f_max;
 }
 
-double DefaultTimeStep(const vehicle::VehicleParams& vehicle, double max_freq_hz) {
-  const double f = std::max(max_freq_hz, WheelContactFrequency(vehicle));
+double DefaultTimeStep(const vehicle::VehicleParams& vehicle, double max_freq) {
+  const double f = std::max(max_freq, WheelContactFrequency(vehicle));
   return RoundDownNice(1.0 / (20.0 * f));
 }
 
-double MaxTimeStep(const vehicle::VehicleParams& vehicle, double max_freq_hz, Excitation excitation) {
-  const double f = excitation == Excitation::kAxleLoads ? max_freq_hz
-                                                        : std::max(max_freq_hz, WheelContactFrequency(vehicle));
+double MaxTimeStep(const vehicle::VehicleParams& vehicle, double max_freq, Excitation excitation) {
+  const double f = excitation == Excitation::kAxleLoads ? max_freq
+                                                        : std::max(max_freq, WheelContactFrequency(vehicle));
   return 1.0 / (10.0 * f);
 }
 

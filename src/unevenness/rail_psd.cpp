@@ -43,10 +43,10 @@ double RailPsd(const UnevennessParams& p, double wavenumber) {
                     "\" is not one of the accepted values: \"garg_dukkipati\", \"fra\", \"none\"");
 }
 
-double WheelUnevennessPsd(const UnevennessParams& p, double speed, double freq_hz) {
+double WheelUnevennessPsd(const UnevennessParams& p, double speed, double freq) {
   if (!(speed > 0.0)) throw ConfigError("WheelUnevennessPsd: speed must be positive");
   if (p.psd_model == "none") return 0.0;
-  const double wavenumber = units::kTwoPi * freq_hz / speed;
+  const double wavenumber = units::kTwoPi * freq / speed;
   if (wavenumber < MinWavenumber(p) || wavenumber > MaxWavenumber(p)) return 0.0;
   return units::kTwoPi / speed * RailPsd(p, wavenumber);
 }

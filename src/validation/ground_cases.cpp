@@ -302,7 +302,7 @@ void AddGroundRecords(CaseContext& c, const io::VehicleParams& v, const RunsByEx
     }
     const double t_end = TrainLength(v) / r.at(e).speed + 1.0;
     for (Eigen::Index i = 0; i < rr.velocity.size(); ++i) {
-      const double t = r.at(e).time_s(static_cast<std::size_t>(i));
+      const double t = r.at(e).time(static_cast<std::size_t>(i));
       if (t >= -1.0 && t <= t_end) th.AddRow({v.name, Key(e), t, rr.velocity(i)});
     }
   }
@@ -384,7 +384,7 @@ void AddGroundPanels(io::Figure& f9, io::Figure& f10, const io::VehicleParams& v
     io::PlotSeries s{Legend(e), {}, {}, io::PlotStyle::kLines, 1.0};
     const auto& rr = r.at(e).receivers[0];
     for (Eigen::Index i = 0; i < rr.velocity.size(); ++i) {
-      const double t = r.at(e).time_s(static_cast<std::size_t>(i));
+      const double t = r.at(e).time(static_cast<std::size_t>(i));
       if (t < p9.x_axis.min.value() || t > p9.x_axis.max.value()) continue;
       s.x.push_back(t);
       s.y.push_back(units::MpsToMmps(rr.velocity(i)));

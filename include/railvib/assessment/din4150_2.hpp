@@ -73,13 +73,13 @@ double AssessmentTime(const Din41502Criteria& c, DayPeriod p);
 
 /// KB_FTi: the maximum of kb_f (KB_F(t_j), t_j = j dt) in each cycle [j T_c, (j+1) T_c),
 /// values <= floor set to 0 [m/s]. @throws ConfigError on empty kb_f, dt or cycle <= 0.
-std::vector<double> CycleMaxima(const Vec& kb_f, double dt, double cycle_s, double floor);
+std::vector<double> CycleMaxima(const Vec& kb_f, double dt, double cycle_length, double floor);
 
 /// KB_FTr = sqrt(n (T_c / T_r) Σ KB_FTi²) (file comment) [m/s].
 /// @param cycle_maxima of one passage [m/s]; @param num_passages n >= 0 in the period.
-/// @throws ConfigError if n < 0, cycle_s or assessment_s <= 0, or the passages'
+/// @throws ConfigError if n < 0, cycle_length or assessment_time <= 0, or the passages'
 /// cycles do not fit in the assessment time.
-double KbFTr(const std::vector<double>& cycle_maxima, double num_passages, double cycle_s, double assessment_s);
+double KbFTr(const std::vector<double>& cycle_maxima, double num_passages, double cycle_length, double assessment_time);
 
 /// Outcome of the assessment.
 struct Din41502Assessment {

@@ -51,8 +51,8 @@ void Validate(const Din41503Criteria& c, const std::string& where);
 /// @throws ConfigError listing the building types.
 const Din41503BuildingType& FindBuildingType(const Din41503Criteria& c, const std::string& name);
 
-/// The guideline value at `freq_hz` (file comment) [m/s]. @pre freq_hz > 0.
-double GuidelineValue(const Din41503BuildingType& b, GuidelineInterpolation interpolation, double freq_hz);
+/// The guideline value at `freq` [Hz] (file comment) [m/s]. @pre freq > 0.
+double GuidelineValue(const Din41503BuildingType& b, GuidelineInterpolation interpolation, double freq);
 
 /// Lowest frequency of the dominant-frequency search [Hz] (the lower end of the
 /// standard's frequency range; below it the mean of a finite record dominates).

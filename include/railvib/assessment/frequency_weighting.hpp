@@ -51,10 +51,10 @@ WeightingParams WmWeighting();
 inline constexpr double kWeightingPadSeconds = 8.0;
 
 /// W(f) = H_h H_l H_t H_s at s = i 2π f [-]. W(0) = 0.
-std::complex<double> WeightingResponse(const WeightingParams& w, double freq_hz);
+std::complex<double> WeightingResponse(const WeightingParams& w, double freq);
 
 /// |W(f)| [-].
-double WeightingMagnitude(const WeightingParams& w, double freq_hz);
+double WeightingMagnitude(const WeightingParams& w, double freq);
 
 /// The weighted velocity v_W(t_j) of v(t_j), t_j = j dt (file comment), on the
 /// record plus the padding (size >= v.size()); the filter starts at rest.

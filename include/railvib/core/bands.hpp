@@ -39,15 +39,15 @@ struct ThirdOctaveBand {
 /// (1 mHz to 100 kHz). @throws ConfigError outside that range.
 ThirdOctaveBand ThirdOctaveBandOf(int index);
 
-/// Index x of the band whose nominal label is `nominal_hz` (e.g. 6.3 -> -22).
+/// Index x of the band whose nominal label is `nominal_freq` [Hz] (e.g. 6.3 -> -22).
 /// @throws ConfigError if no band has that nominal label (relative tolerance 1e-6).
-int ThirdOctaveIndexOfNominal(double nominal_hz);
+int ThirdOctaveIndexOfNominal(double nominal_freq);
 
-/// Consecutive bands from nominal `min_nominal_hz` to `max_nominal_hz`, inclusive;
+/// Consecutive bands from nominal `min_nominal` to `max_nominal` [Hz], inclusive;
 /// the default is railvib's reporting range 1-250 Hz (25 bands).
 /// @throws ConfigError if a limit is not a nominal label or min > max.
-std::vector<ThirdOctaveBand> ThirdOctaveBands(double min_nominal_hz = 1.0,
-                                              double max_nominal_hz = 250.0);
+std::vector<ThirdOctaveBand> ThirdOctaveBands(double min_nominal = 1.0,
+                                              double max_nominal = 250.0);
 
 /// Band energies E_b = df Σ_{f_1 <= f_k < f_2} w_k |X_k|² [unit² · s] of a
 /// one-sided spectrum in the fft.hpp convention (ideal rectangular filters).

@@ -39,7 +39,7 @@ struct OneSidedSpectrum {
   /// Frequency step df = 1 / (n dt) [Hz].
   double df() const { return 1.0 / (static_cast<double>(num_samples) * dt); }
   /// Bin frequency f_k = k df [Hz].
-  double freq_hz(std::size_t k) const { return static_cast<double>(k) * df(); }
+  double frequency(std::size_t k) const { return static_cast<double>(k) * df(); }
 };
 
 /// Number of one-sided bins n/2 + 1 for a real series of n samples.

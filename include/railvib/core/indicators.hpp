@@ -64,7 +64,7 @@ double VelocityLevelVdB(double v_rms);
 double VelocityLevelDbIso1683(double v_rms);
 
 /// |H_KB(f)| = 1 / sqrt(1 + (f0/f)²), f0 = 5.6 Hz [-], the KB weighting magnitude.
-double KbWeightingMagnitude(double freq_hz);
+double KbWeightingMagnitude(double freq);
 
 /// KB(t) = (H_KB * v)(t), H_KB(s) = s/(s + 2π·5.6 Hz), exact first-order-hold
 /// discretisation (file comment) [m/s].
@@ -86,7 +86,7 @@ VibrationIndicators ComputeVibrationIndicators(const Vec& v, double dt);
 double PNorm(const Vec& v, double p);
 
 /// The largest of `band_values` over the bands whose nominal centre lies in
-/// [lowest_nominal_hz, highest_nominal_hz] (relative tolerance 1e-6), with the
+/// [lowest_nominal, highest_nominal] [Hz] (relative tolerance 1e-6), with the
 /// index of that band in `bands`.
 struct BandMaximum {
   double value{};           ///< the largest value [unit of band_values]
@@ -95,7 +95,7 @@ struct BandMaximum {
 };
 /// @throws ConfigError if no band lies in the range or the sizes differ.
 BandMaximum MaxOverBands(const Vec& band_values, const std::vector<bands::ThirdOctaveBand>& bands,
-                         double lowest_nominal_hz, double highest_nominal_hz);
+                         double lowest_nominal, double highest_nominal);
 
 /// Exact first-order-hold discretisation of y' = (u - y)/T, y(0) = y0 (file comment).
 /// @param u input samples at interval dt; @param time_constant T [s].

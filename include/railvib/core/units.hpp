@@ -14,7 +14,7 @@ inline constexpr double kGravity = 9.80665;
 
 inline constexpr double KmhToMps(double kmh) { return kmh / 3.6; }
 inline constexpr double MpsToKmh(double mps) { return mps * 3.6; }
-inline constexpr double HzToRadPerS(double freq_hz) { return kTwoPi * freq_hz; }
+inline constexpr double HzToRadPerS(double freq) { return kTwoPi * freq; }
 inline constexpr double RadPerSToHz(double omega) { return omega / kTwoPi; }
 inline constexpr double MpsToMmps(double v) { return v * 1e3; }
 inline constexpr double MToMm(double x) { return x * 1e3; }

@@ -43,17 +43,17 @@ PassageFrequencies ComputePassageFrequencies(double speed, double axle_spacing,
 /// Zeros of the wheelbase factor |cos(π f L_a/v)|: (2 m + 1) v / (2 L_a) [Hz], m = order >= 0.
 double WheelbaseZeroHz(double speed, double axle_spacing, int order = 0);
 
-/// S(f_j) = Σ_k N_k exp(-i 2π f_j x_k / v) [N] on the frequencies `freq_hz` [Hz].
+/// S(f_j) = Σ_k N_k exp(-i 2π f_j x_k / v) [N] on the frequencies `freq` [Hz].
 /// @param axle_positions x_k [m] from the nose backwards;
 /// @param axle_loads N_k [N], same length;
 /// @param speed v [m/s] > 0.
 /// @throws ConfigError on mismatched lengths, no axles, or v <= 0.
 CVec AxleCombSpectrum(const std::vector<double>& axle_positions,
-                      const std::vector<double>& axle_loads, double speed, const Vec& freq_hz);
+                      const std::vector<double>& axle_loads, double speed, const Vec& freq);
 
 /// The unit-load axle sequence spectrum Σ_k exp(-i 2π f x_k / v) [-] (all N_k = 1),
 /// the "train passage excitation" curve of the paper's Fig. 8.
 CVec AxleSequenceSpectrum(const std::vector<double>& axle_positions, double speed,
-                          const Vec& freq_hz);
+                          const Vec& freq);
 
 }  // namespace railvib::screening

@@ -89,9 +89,9 @@ struct BandRange {
   double highest{80.0};  ///< nominal centre of the highest band [Hz]
 };
 /// @throws ConfigError naming lowest_hz / highest_hz if either is not a nominal
-/// one-third octave centre, lowest > highest, or highest is above `max_freq_hz`
+/// one-third octave centre, lowest > highest, or highest is above `max_freq` [Hz]
 /// (the screening's band limit).
-void Validate(const BandRange& r, double max_freq_hz);
+void Validate(const BandRange& r, double max_freq);
 
 /// Indicators of one receiver (file comment).
 struct ReceiverLevels {

@@ -25,6 +25,6 @@ struct ReceptanceCurves {
 /// @pre the coupled bogie's front wheel sits at midspan of `track`'s centre bay,
 /// and `sleeper_x` is a sleeper near it.
 ReceptanceCurves ComputeReceptanceCurves(const CoupledBogie& coupled, const TrackReceptance& track,
-                                         double sleeper_x, const std::vector<double>& freq_hz);
+                                         double sleeper_x, const std::vector<double>& freq);
 
 }  // namespace railvib::screening

@@ -204,7 +204,7 @@ struct ScreeningResult {
   std::vector<ReceiverResult> receivers;
   std::vector<std::string> warnings;     ///< e.g. speed close to the soil's Rayleigh speed
 
-  double time_s(std::size_t i) const { return t0 + static_cast<double>(i) * dt; }
+  double time(std::size_t i) const { return t0 + static_cast<double>(i) * dt; }
 };
 
 /// The period L_p [m] of the profile lines the screening takes on the site: the site's

@@ -33,9 +33,9 @@ TrackStatics ComputeTrackStatics(const TrackReceptance& track, double wheel_load
 /// f = (pi / L)^2 sqrt(E I / (rho A)) / (2 pi) [Hz].
 double PinnedPinnedFrequency(const track::TrackParams& p);
 
-/// Peaks and troughs of |H| above a sleeper and at midspan on the grid freq_hz
+/// Peaks and troughs of |H| above a sleeper and at midspan on the grid freq [Hz]
 /// (refined by a parabola through the three grid points around each extremum).
 std::vector<ReceptanceFeature> FindReceptanceFeatures(const TrackReceptance& track,
-                                                      const std::vector<double>& freq_hz);
+                                                      const std::vector<double>& freq);
 
 }  // namespace railvib::screening

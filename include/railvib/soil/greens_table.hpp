@@ -89,7 +89,7 @@ struct GreensGridSpec {
   /// this far from the track lie within its reach plus this) [m] >= 0.
   double r_extra = 0.0;
 
-  double freq_hz(std::size_t k) const { return static_cast<double>(k) * df; }
+  double frequency(std::size_t k) const { return static_cast<double>(k) * df; }
   double omega(std::size_t k) const { return BinAngularFrequency(k, df); }  ///< [rad/s]
 };
 
@@ -125,7 +125,7 @@ class GreensTable {
   std::size_t num_freqs() const;
   /// Largest tabulated distance at frequency index k [m].
   double r_max(std::size_t k) const;
-  double freq_hz(std::size_t k) const;
+  double frequency(std::size_t k) const;
   const GreensGridSpec& grid() const;
   /// 64-bit key of (soil, grid, method tolerances, format version) used by the caches.
   std::uint64_t key() const;

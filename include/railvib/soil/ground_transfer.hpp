@@ -117,7 +117,7 @@ class GroundTransfer {
  public:
   /// Builds the splits and the remainder table (or takes it from the caches) for
   /// f_k = k df, k < num_freqs. @throws ConfigError on bad settings or soil.
-  GroundTransfer(const SoilParams& soil, const TrackFootprint& track, double df_hz, std::size_t num_freqs,
+  GroundTransfer(const SoilParams& soil, const TrackFootprint& track, double df, std::size_t num_freqs,
                  const GroundTransferSettings& settings = {}, const GreensTableSettings& table_options = {});
   ~GroundTransfer();
   GroundTransfer(GroundTransfer&&) noexcept;
@@ -149,7 +149,7 @@ class GroundTransfer {
   void SleeperGreens(std::size_t k, double d, std::span<const double> x, std::span<Complex> out) const;
 
   std::size_t num_freqs() const;
-  double df_hz() const;
+  double df() const;
   const TrackFootprint& track() const;
   const GroundTransferSettings& settings() const;
   const GreensSplit& split(std::size_t k) const;

@@ -35,11 +35,11 @@ struct SurfaceTimeResponse {
 /// From spectra: column j of `spectra` holds G(r_j, f_k), k = 0 .. K (K >= 1).
 /// @throws ConfigError if sizes disagree, df <= 0 or taper_fraction is outside [0, 1].
 SurfaceTimeResponse TimeResponseFromSpectra(std::span<const double> distances, const CMat& spectra,
-                                            double df_hz, const TimeResponseSettings& options = {});
+                                            double df, const TimeResponseSettings& options = {});
 
 /// Evaluates G(r_j, k df), k = 0 .. num_freqs-1, with `g` and inverts it.
 SurfaceTimeResponse SurfaceTimeResponses(const GreensFunction& g, std::span<const double> distances,
-                                         double df_hz, std::size_t num_freqs,
+                                         double df, std::size_t num_freqs,
                                          const TimeResponseSettings& options = {});
 
 /// Same from a table (its own frequency grid).

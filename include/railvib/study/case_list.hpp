@@ -22,7 +22,7 @@ struct CaseSpec {
 
 /// Every vehicle at every speed, on `site` with the same overrides; index in that order.
 std::vector<CaseSpec> CrossCases(const std::vector<std::string>& vehicles, const std::string& site,
-                                 const std::vector<double>& speeds_m_per_s, const std::vector<std::string>& set_vehicle,
+                                 const std::vector<double>& speeds, const std::vector<std::string>& set_vehicle,
                                  const std::vector<std::string>& set_site);
 
 /// The case list `path` (file comment), index = data row - 1. @throws ConfigError naming

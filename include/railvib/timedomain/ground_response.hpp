@@ -107,7 +107,7 @@ struct GroundResult {
   std::vector<bands::ThirdOctaveBand> bands;  ///< 1-100 Hz
   std::vector<GroundReceiver> receivers;
   std::vector<std::string> warnings;
-  double time_s(std::size_t i) const { return t0 + static_cast<double>(i) * dt; }
+  double time(std::size_t i) const { return t0 + static_cast<double>(i) * dt; }
 };
 
 /// The section over which the run's dynamic forces enter (for the screening to match);

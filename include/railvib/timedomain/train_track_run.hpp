@@ -253,15 +253,15 @@ double WheelContactFrequency(const vehicle::VehicleParams& vehicle);
 
 /// Default time step: min(1/(20 max_freq), 1/(20 f_c)) rounded down to 1, 2 or 5 x 10^n
 /// (2.5 x 10^n also allowed) [s].
-double DefaultTimeStep(const vehicle::VehicleParams& vehicle, double max_freq_hz);
+double DefaultTimeStep(const vehicle::VehicleParams& vehicle, double max_freq);
 
-/// The coarsest time step a run accepts [s]: 1 / (10 f), f the higher of max_freq_hz and
+/// The coarsest time step a run accepts [s]: 1 / (10 f), f the higher of max_freq and
 /// (unless the excitation is axle loads, which have no contact spring) the
 /// wheel-on-contact-spring frequency: ten steps per period of the stiffest mode the run
 /// must resolve. There Newmark's average acceleration lengthens periods by
 /// (omega dt)^2 / 12 = 3 %, and the contact Newton needs several times its usual two
 /// iterations; DefaultTimeStep takes twenty steps per period.
-double MaxTimeStep(const vehicle::VehicleParams& vehicle, double max_freq_hz, Excitation excitation);
+double MaxTimeStep(const vehicle::VehicleParams& vehicle, double max_freq, Excitation excitation);
 
 /// Checks the settings of a run before it starts (RunTrainTrack calls it too): lengths,
 /// scales and tolerances in range, dt in (0, MaxTimeStep] (0: the default), elements per

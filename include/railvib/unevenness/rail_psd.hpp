@@ -43,8 +43,8 @@ double RailPsd(const UnevennessParams& p, double wavenumber);
 
 /// Band-limited temporal PSD seen by a wheel at speed v:
 ///   S(f) = (2π/v) H(2π f/v) for 2π/λ_max <= 2π f/v <= 2π/λ_min, else 0   [m²/Hz]
-/// @param speed v > 0 [m/s]; @param freq_hz f [Hz].
-double WheelUnevennessPsd(const UnevennessParams& p, double speed, double freq_hz);
+/// @param speed v > 0 [m/s]; @param freq f [Hz].
+double WheelUnevennessPsd(const UnevennessParams& p, double speed, double freq);
 
 /// ∫_{min_wavenumber}^{max_wavenumber} H(φ) dφ [m²], by composite 8-point
 /// Gauss-Legendre quadrature in ln φ, panels doubled until two successive results

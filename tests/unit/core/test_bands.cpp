@@ -92,7 +92,7 @@ TEST_CASE("band energies sum to the signal energy when the bands cover the spect
   s.values = CVec::Zero(static_cast<Eigen::Index>(fft::NumOneSidedBins(n)));
   std::mt19937_64 rng(2015);
   for (Eigen::Index k = 0; k < s.values.size(); ++k) {
-    const double f = s.freq_hz(static_cast<std::size_t>(k));
+    const double f = s.frequency(static_cast<std::size_t>(k));
     if (f >= 0.9 && f < 281.0)
       s.values[k] = {static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5,
                      static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5};

@@ -73,7 +73,7 @@ TEST_CASE("Gaussian pulse: X_k equals the continuous transform", "[fft][analytic
   REQUIRE(X.values.size() == 1001);
   double max_err = 0.0;
   for (Eigen::Index k = 0; k < X.values.size(); ++k) {
-    const double f = X.freq_hz(static_cast<std::size_t>(k));
+    const double f = X.frequency(static_cast<std::size_t>(k));
     const Complex exact = s * std::sqrt(2 * kPi) * std::exp(-2 * kPi * kPi * s * s * f * f) *
                           std::exp(Complex(0.0, -2 * kPi * f * t_c));
     max_err = std::max(max_err, std::abs(X.values[k] - exact));
@@ -96,7 +96,7 @@ TEST_CASE("one-sided exponential: exact DFT sum and continuous limit", "[fft][an
   const fft::OneSidedSpectrum X = fft::ForwardFft(x, dt);
   const double T = n * dt;
   for (std::size_t k : {0u, 1u, 7u, 100u, 1000u}) {
-    const double omega = 2 * kPi * X.freq_hz(k);
+    const double omega = 2 * kPi * X.frequency(k);
     const Complex exact_sum =
         dt * (1.0 - std::exp(-a * T)) / (1.0 - std::exp(-Complex(a, omega) * dt));
     CHECK(std::abs(X.values[static_cast<Eigen::Index>(k)] - exact_sum) <= kExactSumTolerance);

@@ -66,7 +66,7 @@ TEST_CASE("Table interpolation matches direct evaluation", "[soil][table]") {
   for (int n = 0; n < 80; ++n) {
     const double r = ur(rng);
     const std::size_t k = uk(rng);
-    const Complex direct = g(r, 2.0 * std::numbers::pi * table.freq_hz(k));
+    const Complex direct = g(r, 2.0 * std::numbers::pi * table.frequency(k));
     const double st = b.SurfaceFlexibility(r);
     const double err = std::abs(table(r, k) - direct);
     if (std::abs(direct) > 0.1 * st) worst_large = std::max(worst_large, err / std::abs(direct));

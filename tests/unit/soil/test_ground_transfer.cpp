@@ -52,15 +52,15 @@ std::vector<double> TransferVelocity(const GroundTransfer& g, const StaticMoving
                                      std::size_t num_bins, const std::vector<double>& t) {
   std::vector<Complex> rest(num_bins);
   for (std::size_t k = 1; k < num_bins; ++k) {
-    const double w = kTwoPi * g.df_hz() * static_cast<double>(k);
+    const double w = kTwoPi * g.df() * static_cast<double>(k);
     const Complex u = 0.5 * kDenseLine.sleeper_spacing / v * g.Floquet(k, y, w / v);
     rest[k] = Complex(0.0, w) * (u - qs.DisplacementSpectrum(v, y, w));
   }
   std::vector<double> out(t.size());
   for (std::size_t i = 0; i < t.size(); ++i) {
     Complex s = 0.0;
-    for (std::size_t k = 1; k < num_bins; ++k) s += rest[k] * std::polar(1.0, kTwoPi * g.df_hz() * k * t[i]);
-    out[i] = 2.0 * g.df_hz() * s.real() + qs.Velocity(v, y, t[i]);
+    for (std::size_t k = 1; k < num_bins; ++k) s += rest[k] * std::polar(1.0, kTwoPi * g.df() * k * t[i]);
+    out[i] = 2.0 * g.df() * s.real() + qs.Velocity(v, y, t[i]);
   }
   return out;
 }

@@ -118,7 +118,7 @@ TEST_CASE("Layered ground transfer: its splits are those of the Green's table's 
       same = a.poles[i].wavenumber == b.poles[i].wavenumber && a.poles[i].residue == b.poles[i].residue;
     if (!same) {
       ++mismatches;
-      UNSCOPED_INFO("bin " << k << " (" << grid.freq_hz(k) << " Hz): the splits differ");
+      UNSCOPED_INFO("bin " << k << " (" << grid.frequency(k) << " Hz): the splits differ");
     }
   }
   CHECK(mismatches == 0);
