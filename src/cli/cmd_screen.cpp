@@ -238,6 +238,13 @@ ScreenInputs CheckOptions(const ScreenOptions& o) {
     throw ConfigError("--fit needs at least 3 --distances (2 parameters and 1 degree of freedom), got " +
                       std::to_string(in.distances.size()));
   in.band_range = ParseBandRange("--bands", o.bands);
+  // Nominal centres in order, as tune and sensitivity require (a range beyond max_freq is
+  // allowed here: its upper bands are empty, and the default 8:80 stays valid at 50 Hz).
+  try {
+    screening::Validate(in.band_range, std::numeric_limits<double>::infinity());
+  } catch (const ConfigError& e) {
+    throw ConfigError("--bands '" + o.bands + "': " + e.what());
+  }
   in.assessment_plan = PlanAssessment(o.assess);
   return in;
 }

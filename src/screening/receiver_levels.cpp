@@ -104,16 +104,16 @@ void Validate(const BandRange& r, double max_freq) {
       throw ConfigError(m.str());
     }
   };
-  check("lowest_hz", r.lowest);
-  check("highest_hz", r.highest);
+  check("lowest", r.lowest);
+  check("highest", r.highest);
   if (r.lowest > r.highest) {
     std::ostringstream m;
-    m << "band range: lowest_hz = " << r.lowest << " Hz is above highest_hz = " << r.highest << " Hz";
+    m << "band range: lowest = " << r.lowest << " Hz is above highest = " << r.highest << " Hz";
     throw ConfigError(m.str());
   }
   if (r.highest > max_freq * (1.0 + kNominalTolerance)) {
     std::ostringstream m;
-    m << "band range: highest_hz = " << r.highest << " Hz is above the screening's highest frequency "
+    m << "band range: highest = " << r.highest << " Hz is above the screening's highest frequency "
       << max_freq << " Hz";
     throw ConfigError(m.str());
   }

@@ -31,7 +31,7 @@ void CheckSettings(const GroundTransferSettings& s, const TrackFootprint& t, dou
   Validate(s.greens, "ground.greens");
   if (!(t.sleeper_spacing > 0.0)) fail("sleeper_spacing", t.sleeper_spacing, "(0, inf) m");
   if (!(t.track_gauge >= 0.0)) fail("track_gauge", t.track_gauge, "[0, inf) m");
-  if (!(df > 0.0) || !std::isfinite(df)) fail("df_hz", df, "(0, inf) Hz");
+  if (!(df > 0.0) || !std::isfinite(df)) fail("df", df, "(0, inf) Hz");
   if (n < 2) fail("num_freqs", static_cast<double>(n), "[2, inf)");
 }
 

@@ -67,8 +67,8 @@ void CheckGroundInputs(const soil::TrackFootprint& footprint, const TrainTrackRe
                         GeneralNumber(soil::MinReceiverDistance(footprint)) + " m");
   if (!(gs.max_freq > 0.0) || !(gs.lead_time >= 0.0) || !(gs.padding_time >= 0.0) || !(gs.window_taper > 0.0) ||
       !(gs.window_clearance >= 0.0))
-    throw ConfigError("ground response: max_freq_hz and window_taper_m must be > 0, lead_time, padding_time and "
-                      "window_clearance_m >= 0");
+    throw ConfigError("ground response: max_freq and window_taper must be > 0, lead_time, padding_time and "
+                      "window_clearance >= 0");
   if (run.num_records() < 2) throw ConfigError("ground response: the run recorded fewer than 2 samples");
 }
 
@@ -214,7 +214,7 @@ GroundResult ComputeGroundResponse(const site::SiteParams& site, const TrainTrac
   out.t0 = run.t_start - static_cast<double>(src.lead_samples) * run.record_dt;
   src.n = ChooseSize(run, gs, src.lead_samples, out.df);
   src.bins = std::min(fft::NumOneSidedBins(src.n), static_cast<std::size_t>(std::floor(gs.max_freq / out.df)) + 1);
-  if (src.bins < 2) throw ConfigError("ground response: max_freq_hz leaves no frequency above 0");
+  if (src.bins < 2) throw ConfigError("ground response: max_freq leaves no frequency above 0");
   out.freq.resize(src.bins);
   for (std::size_t k = 0; k < src.bins; ++k) out.freq[k] = static_cast<double>(k) * out.df;
   out.bands = bands::ThirdOctaveBands(1.0, 100.0);

@@ -163,7 +163,7 @@ void CheckTrainTrackSettings(const vehicle::VehicleParams& vehicle, double speed
   if (!(s.transition_length >= 0.0) || !std::isfinite(s.transition_length))
     fail("transition_length [m]", s.transition_length, "[0, inf)");
   if (!(s.transition_scale >= 1.0) || !std::isfinite(s.transition_scale)) fail("transition_scale", s.transition_scale, "[1, inf)");
-  if (!(s.max_freq > 0.0) || !std::isfinite(s.max_freq)) fail("max_freq_hz [Hz]", s.max_freq, "(0, inf)");
+  if (!(s.max_freq > 0.0) || !std::isfinite(s.max_freq)) fail("max_freq [Hz]", s.max_freq, "(0, inf)");
   if (s.elements_per_bay < 0 || s.elements_per_bay > 32)
     fail("elements_per_bay", s.elements_per_bay, "[1, 32] (0: the site's)");
   if (s.max_newton_iterations < 1) fail("max_newton_iterations", s.max_newton_iterations, "[1, inf)");
@@ -187,7 +187,7 @@ void CheckTrainTrackSettings(const vehicle::VehicleParams& vehicle, double speed
     const double lo = 2.5 * s.max_freq, hi = 1.0 / dt;
     if (!(s.record_rate >= lo) || !(s.record_rate <= hi * (1.0 + 1e-12))) {
       std::ostringstream m;
-      m << "train/track settings: record_rate_hz = " << s.record_rate << " Hz is outside the allowed range ["
+      m << "train/track settings: record_rate = " << s.record_rate << " Hz is outside the allowed range ["
         << lo << ", " << hi << "] Hz (2.5 x the highest frequency " << s.max_freq
         << " Hz, and at most one record per time step of " << dt << " s; 0: the default)";
       throw ConfigError(m.str());

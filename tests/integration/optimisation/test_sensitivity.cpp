@@ -208,7 +208,7 @@ TEST_CASE("bad sensitivity setups name the problem", "[optimisation][sensitivity
   }
   SECTION("a band range that is not made of one-third octave centres") {
     s.band_range = {7.0, 80.0};
-    CHECK_THROWS_WITH(opt::ComputeSensitivities(SharedScreening(), v, s), Contains("lowest_hz") && Contains("7"));
+    CHECK_THROWS_WITH(opt::ComputeSensitivities(SharedScreening(), v, s), Contains("lowest = 7"));
   }
   SECTION("the step") {
     s.log_step = 0.0;

@@ -146,9 +146,9 @@ TEST_CASE("indicator names, amplitudes and report values", "[screening][levels]"
 TEST_CASE("band ranges are checked by name", "[screening][levels]") {
   CHECK_NOTHROW(scr::Validate(scr::BandRange{8.0, 80.0}, 100.0));
   CHECK_NOTHROW(scr::Validate(scr::BandRange{31.5, 31.5}, 100.0));
-  CHECK_THROWS_WITH(scr::Validate(scr::BandRange{7.0, 80.0}, 100.0), Contains("lowest_hz = 7"));
-  CHECK_THROWS_WITH(scr::Validate(scr::BandRange{8.0, 90.0}, 100.0), Contains("highest_hz = 90"));
-  CHECK_THROWS_WITH(scr::Validate(scr::BandRange{80.0, 8.0}, 100.0), Contains("above highest_hz"));
+  CHECK_THROWS_WITH(scr::Validate(scr::BandRange{7.0, 80.0}, 100.0), Contains("lowest = 7"));
+  CHECK_THROWS_WITH(scr::Validate(scr::BandRange{8.0, 90.0}, 100.0), Contains("highest = 90"));
+  CHECK_THROWS_WITH(scr::Validate(scr::BandRange{80.0, 8.0}, 100.0), Contains("above highest"));
   CHECK_THROWS_WITH(scr::Validate(scr::BandRange{8.0, 125.0}, 100.0), Contains("screening's highest frequency"));
 }
 

@@ -220,7 +220,7 @@ TEST_CASE("Train/track: a recording rate the ground response cannot use is refus
   auto s = ShortSection();
   s.record_rate = 200.0;     // below 2.5 x 100 Hz
   CHECK_THROWS_WITH(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s),
-                    Catch::Contains("record_rate_hz = 200 Hz is outside the allowed range [250, 4000] Hz"));
+                    Catch::Contains("record_rate = 200 Hz is outside the allowed range [250, 4000] Hz"));
   s.record_rate = 8000.0;     // above one record per step of 2.5e-4 s
   CHECK_THROWS_AS(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s), ConfigError);
 }

@@ -89,6 +89,14 @@ TEST_CASE("screen --shard without --cases, and case options beside --cases, are 
   }
 }
 
+TEST_CASE("screen --bands takes nominal band centres in order, as tune and sensitivity", "[cli][fail-fast]") {
+  const TempDir tmp;
+  CheckInputError(tmp, tmp.RunCli("screen --bands 7:80"),
+                  "error: --bands '7:80': band range: lowest = 7 Hz is not a nominal one-third octave centre");
+  CheckInputError(tmp, tmp.RunCli("screen --bands 80:8"),
+                  "error: --bands '80:8': band range: lowest = 80 Hz is above highest = 8 Hz");
+}
+
 // ---- failures that exited 0 ----
 
 TEST_CASE("modes whose eigen-solution does not converge exits 1", "[cli][fail-fast]") {

@@ -114,7 +114,7 @@ TEST_CASE("tune: usage errors exit 2", "[cli][tune]") {
   CHECK(Contains(bad_indicator.err, "accepted values are ppv, pnorm, running-rms, vdb, kbf, band-max"));
   const Run bad_bands = tmp.RunCli("tune" + kFast + "--bands 7:80");
   CHECK(bad_bands.exit_code == 2);
-  CHECK(Contains(bad_bands.err, "lowest_hz = 7"));
+  CHECK(Contains(bad_bands.err, "lowest = 7"));
   const Run bad_param = tmp.RunCli("tune" + kFast + "--params k1,z9");
   CHECK(bad_param.exit_code == 2);
   CHECK(Contains(bad_param.err, "R_w"));
