@@ -38,6 +38,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "railvib/study/run_output.hpp"
+#include "railvib/study/tune_report.hpp"
 #include "railvib/study/tuning_confirmation.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/parallel.hpp"
@@ -55,6 +56,8 @@ namespace railvib::cli {
 namespace {
 
 namespace opt = optimisation;
+using study::TuneFailures;
+using study::TuneRow;
 
 struct TuneOptions {
   CaseOptions c;
@@ -105,13 +108,6 @@ std::string Change(double before, double after, bool db) {
   else if (before != 0.0) std::snprintf(buf, sizeof buf, "%+.1f%%", 100.0 * (after - before) / before);
   else buf[0] = '\0';
   return buf;
-}
-
-std::string Term(const opt::TuningSetup& s, std::size_t i) {
-  const std::size_t nd = s.distances.size();
-  char q[64];
-  std::snprintf(q, sizeof q, "%.0f km/h, %g m", units::MpsToKmh(s.speeds[i / nd]), s.distances[i % nd]);
-  return q;
 }
 
 // One run per speed at the first seed, for the before/after spectra plots.
@@ -276,94 +272,6 @@ struct TuneRun {
   bool per_n;
   const char* level_unit;  ///< of the objective's levels: "m/s/N" or "-"
 };
-
-// Before/after table rows: (section, quantity, unit, before, after, std errors, in dB?).
-struct TuneRow {
-  std::string section, quantity, unit;
-  double before, after;
-  double before_se = 0.0, after_se = 0.0;
-  bool db = false;  // before/after are levels in dB: the change is their difference
-  bool no_change = false;  // a label-like value (a band centre): no change column
-};
-
-// The rows of the before/after table (without those of --verify).
-std::vector<TuneRow> TuneRows(const TuneRun& t) {
-  const auto& [o, vehicle, site, setup, vclass, res, seconds, ind, per, per_n, level_unit] = t;
-  const auto& r = res.optimiser;
-  const std::size_t num_terms = res.before.reported.size();
-  std::vector<TuneRow> rows;
-  for (std::size_t j = 0; j < res.parameters.size(); ++j)
-    rows.push_back({"parameter",
-                    std::string(opt::SuspensionParameterName(res.parameters[j])) + " (" +
-                        vehicle.bogie_types.front().name + ")",
-                    opt::SuspensionParameterUnit(res.parameters[j]),
-                    opt::Field(res.initial_vehicle.bogie_types.front(), res.parameters[j]), r.optimum[j]});
-  for (std::size_t t = 0; t < res.before.ride.size(); ++t) {
-    const auto &b = res.before.ride[t], &a = res.after.ride[t];
-    rows.push_back({"mode", "car body bounce (" + b.type + ")", "Hz", b.car_body_freq, a.car_body_freq});
-    rows.push_back({"mode", "bogie bounce (" + b.type + ")", "Hz", b.bogie_bounce_freq, a.bogie_bounce_freq});
-    rows.push_back({"mode", "bogie pitch (" + b.type + ")", "Hz", b.bogie_pitch_freq, a.bogie_pitch_freq});
-    for (std::size_t m = 3; m < b.modes.size(); ++m)
-      rows.push_back({"mode", std::string(screening::ModeLabelName(b.modes[m].label)) + " (" + b.type + ")", "Hz",
-                      b.modes[m].f0, a.modes[m].f0});
-    rows.push_back({"static", "m_c g / k2 (" + b.type + ")", "m", b.secondary_deflection, a.secondary_deflection});
-  }
-  for (std::size_t i = 0; i < num_terms; ++i) {
-    // The reported indicator in report units (mean over seeds of the amplitude).
-    const double ab = res.before.reported[i] * (per_n ? res.before.axle_load : 1.0);
-    const double aa = res.after.reported[i] * (per_n ? res.after.axle_load : 1.0);
-    const bool db = std::string(screening::IndicatorReportUnit(setup.indicator)) != "mm/s";
-    rows.push_back({"level", ind + " at " + Term(setup, i), screening::IndicatorReportUnit(setup.indicator),
-                    screening::IndicatorReportValue(setup.indicator, ab),
-                    screening::IndicatorReportValue(setup.indicator, aa), 0.0, 0.0, db});
-  }
-  if (setup.indicator == screening::Indicator::kBandMax) {
-    const std::size_t nd = setup.distances.size();
-    for (std::size_t i = 0; i < num_terms; ++i) {
-      const auto& b = res.before.receivers[i / nd].front()[i % nd];
-      const auto& a = res.after.receivers[i / nd].front()[i % nd];
-      rows.push_back({"level", "band of the maximum at " + Term(setup, i) + " (seed " +
-                                   std::to_string(setup.seeds.front()) + ")",
-                      "Hz", b.band_max_frequency, a.band_max_frequency, 0.0, 0.0, false, true});
-    }
-  }
-  for (std::size_t i = 0; i < num_terms; ++i)
-    rows.push_back({"objective", ind + per + " at " + Term(setup, i), level_unit, res.before.reported[i],
-                    res.after.reported[i], res.before.reported_std_error[i], res.after.reported_std_error[i]});
-  for (std::size_t i = 0; i < num_terms; ++i)
-    rows.push_back({"objective", "PPV/N at " + Term(setup, i), "m/s/N", res.before.ppv_per_axle_load[i],
-                    res.after.ppv_per_axle_load[i]});
-  rows.push_back({"objective", "cost 1/2 sum r^2 (with penalties)", "-", r.initial_cost, r.final_cost});
-  return rows;
-}
-
-// Why the run fails, if it does (exit 1 after the report).
-std::vector<std::string> TuneFailures(const opt::TuningResult& res) {
-  const auto& r = res.optimiser;
-  std::vector<std::string> failures;
-  if (!res.converged)
-    failures.push_back("the optimisation did not converge (Ceres: " +
-                       (r.termination.empty() ? std::string("?") : r.termination.back()) + " after " +
-                       std::to_string(r.num_iterations) + " iterations; raise --max-iterations)");
-  std::vector<std::string> violated;
-  const auto& types = res.after.ride;
-  for (std::size_t g = 0; g < res.after.constraint_violations.size(); ++g) {
-    const double v = res.after.constraint_violations[g];
-    if (v <= opt::kRideConstraintTolerance) continue;
-    const std::size_t t = g / opt::kNumConstraintsPerType;
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%s (%s) violated by %.2f%%", opt::ConstraintName(static_cast<int>(g % 4)),
-                  t < types.size() ? types[t].type.c_str() : "?", 100.0 * v);
-    violated.push_back(buf);
-  }
-  if (!violated.empty()) {
-    std::string m = "ride constraints not met at the optimum within " +
-                    io::FormatDouble(100.0 * opt::kRideConstraintTolerance) + "%: ";
-    for (std::size_t k = 0; k < violated.size(); ++k) m += (k ? "; " : "") + violated[k];
-    failures.push_back(m);
-  }
-  return failures;
-}
 
 // --out: the tuned preset, before_after.csv, the Ceres report and the spectra plot.
 void WriteTuneFiles(const TuneRun& t, const screening::Screening& screen, const std::vector<TuneRow>& rows) {
@@ -591,8 +499,6 @@ void RunTune(const TuneOptions& o) {
   const bool per_n = screening::IndicatorPerAxleLoad(setup.indicator);
   const TuneRun t{o, vehicle, site, setup, plan.vclass, res, seconds, screening::IndicatorName(setup.indicator),
                   per_n ? "/N" : "", per_n, per_n ? "m/s/N" : "-"};
-  std::vector<TuneRow> rows = TuneRows(t);
-
   std::optional<Confirmation> conf;
   if (o.verify) {
     // One bar per (speed, seed) pair, labelled by the study.
@@ -609,12 +515,8 @@ void RunTune(const TuneOptions& o) {
                                          },
                                verification);
     for (const auto& w : conf->warnings) std::cerr << "warning: " << w << "\n";
-    for (std::size_t i = 0; i < res.before.reported.size(); ++i)
-      rows.push_back({"verify", t.ind + t.per + " time domain at " + Term(setup, i), t.level_unit,
-                      conf->td_before_mean[i], conf->td_after_mean[i]});
-    rows.push_back({"verify", "loss-of-contact events (time domain)", "-",
-                    static_cast<double>(conf->loss_of_contact_before), static_cast<double>(conf->loss_of_contact_after)});
   }
+  const std::vector<TuneRow> rows = study::TuneRows(setup, res, conf ? &*conf : nullptr);
 
   const std::vector<std::string> failures = TuneFailures(res);
   if (!o.out.empty()) WriteTuneFiles(t, screen, rows);
