@@ -155,6 +155,15 @@ void WriteScreen(const std::vector<std::shared_ptr<ScreenResult>>& results, cons
     if (!fs::is_empty(dir, ec) && !force)
       throw ConfigError("out '" + dir + "' already holds files; pass force=True to overwrite them");
   }
+  // The run's numerical settings, as screen --out writes them (screening_settings.toml,
+  // read back by --screening): one file, so the results must share them.
+  const screening::ScreeningSettings& settings = results.front()->screen->settings();
+  for (const auto& r : results)
+    if (CanonicalText(r->screen->settings()) != CanonicalText(settings))
+      throw ConfigError("results: the CLI's report files hold one set of screening settings "
+                        "(screening_settings.toml); these results were run with different ones (write them into "
+                        "separate directories)");
+  rs.screening_settings = &settings;
   py::gil_scoped_release release;
   study::WriteScreenFiles(outcomes, rs, dir, plot);
 }
@@ -913,8 +922,8 @@ void BindScreenFiles(py::module_& m) {
         py::arg("force") = false,
         "Writes the files of `railvib screen --out DIR` for a list of railvib.ScreenResult (the CLI's own report "
         "code): summary.csv, bands.csv, time_histories.csv, ground_spectra.csv, track_spectra.csv, contact_forces.csv, "
-        "attenuation_fit.csv (fit=True), the resolved presets, "
-        "and with plot=True the PNG figures (needs gnuplot). The results must share excitation, seed, "
+        "attenuation_fit.csv (fit=True), the resolved presets, the screening settings (screening_settings.toml, "
+        "for --screening), and with plot=True the PNG figures (needs gnuplot). The results must share excitation, seed, "
         "realisations and fit. An existing non-empty directory needs force=True.");
   m.def(
       "screen_json",

@@ -142,6 +142,20 @@ def test_to_dataframe_holds_the_records(ice_outputs, table):
     assert len(both) == 2 * len(df) and list(both.columns) == list(df.columns)
 
 
+def test_write_screen_writes_the_screening_settings_as_screen_out(ice_outputs, tmp_path):
+    # screening_settings.toml: the run's numerical settings, byte-identical to the CLI's
+    # (a preset of kind "screening" that --screening reads back).
+    out, res, mine_dir = ice_outputs
+    assert (mine_dir / "screening_settings.toml").read_bytes() == (out / "screening_settings.toml").read_bytes()
+    assert railvib.Screening("mevergnies", screening=mine_dir / "screening_settings.toml").settings.to_dict() == \
+        railvib.Screening("mevergnies").settings.to_dict()
+    # Results of different settings do not share one file.
+    other = railvib.Screening("mevergnies", screening_overrides=["record_lead_m=300"]).run(
+        "ice", speed_m_per_s=200 / 3.6, distances_m=[10], seed=2)
+    with pytest.raises(railvib.ConfigError, match="different ones"):
+        railvib.write_screen([res, other], str(tmp_path / "mixed"))
+
+
 def test_write_screen_refuses_a_directory_with_files(ice_outputs):
     _, res, mine_dir = ice_outputs
     with pytest.raises(railvib.ConfigError, match="force=True"):
