@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -12,37 +14,56 @@ namespace railvib {
 
 namespace {
 
-/// Busy-wait polls before sleeping on the futex: a half solve takes about 100 us, the
-/// hand-over a few; spinning a little avoids a sleep/wake round trip when both cores
-/// are free, and the sleep keeps a loaded machine's other core usable.
-constexpr int kSpinPolls = 4000;
+/// Busy-wait polls before sleeping: a half solve takes about 100 us, the hand-over a few,
+/// and the Newmark step around the solves some tens of us. Spinning through that avoids a
+/// sleep/wake round trip per hand-over, whose system calls cost more than the solve on a
+/// virtual machine (measured on `verify`: 2.5 s of system time at 4000 polls, 0.4 s at
+/// 200000, and 12 % less wall time); past the polls the waiter sleeps, so a loaded
+/// machine's other core stays usable.
+constexpr int kSpinPolls = 200000;
 
-/// Waits until a != old; returns the new value.
-unsigned WaitChange(const std::atomic<unsigned>& a, unsigned old) {
-  for (int i = 0; i < kSpinPolls; ++i) {
-    const unsigned v = a.load(std::memory_order_acquire);
-    if (v != old) return v;
-  }
-  for (;;) {
-    a.wait(old, std::memory_order_acquire);
-    const unsigned v = a.load(std::memory_order_acquire);
-    if (v != old) return v;
-  }
-}
+/// A counter one thread posts and the other waits on: spinning first, then sleeping on a
+/// condition variable. (Not std::atomic::wait/notify_one, as before: one `verify` hung
+/// with both threads asleep in it. GCC 12's notify_one skips the wake when it reads no
+/// waiter count, and that read may pass our release store of the value (a store-load
+/// reordering) while the waiter reads the old value and sleeps.) The poster takes the
+/// mutex between its store and its notify, so a waiter that found the old value under
+/// the mutex is already waiting when the notify comes.
+struct Signal {
+  std::atomic<unsigned> value{0};
+  std::mutex mutex;
+  std::condition_variable cv;
 
-/// Waits until a == target (a only grows towards it).
-void WaitFor(const std::atomic<unsigned>& a, unsigned target) {
-  unsigned v = a.load(std::memory_order_acquire);
-  while (v != target) v = WaitChange(a, v);
-}
+  void Post(unsigned v) {
+    value.store(v, std::memory_order_release);
+    { const std::lock_guard<std::mutex> lock(mutex); }
+    cv.notify_one();
+  }
+  /// Waits until value != old; returns the new value.
+  unsigned WaitChange(unsigned old) {
+    for (int i = 0; i < kSpinPolls; ++i) {
+      const unsigned v = value.load(std::memory_order_acquire);
+      if (v != old) return v;
+    }
+    std::unique_lock<std::mutex> lock(mutex);
+    unsigned v;
+    cv.wait(lock, [&] { return (v = value.load(std::memory_order_acquire)) != old; });
+    return v;
+  }
+  /// Waits until value == target (value only grows towards it).
+  void WaitFor(unsigned target) {
+    unsigned v = value.load(std::memory_order_acquire);
+    while (v != target) v = WaitChange(v);
+  }
+};
 
 }  // namespace
 
 /// The helper thread: on an odd job number it runs the bottom half's forward sweep, on
 /// an even one its backward sweep, then posts the job number to `done`.
 struct SplitBandedLU::Worker {
-  std::atomic<unsigned> go{0};
-  std::atomic<unsigned> done{0};
+  Signal go;
+  Signal done;
   const SplitBandedLU* lu = nullptr;  // set with each job (the solver may have moved)
   double* x = nullptr;
   double* c_bottom = nullptr;
@@ -52,21 +73,19 @@ struct SplitBandedLU::Worker {
   Worker() : thread([this] { Run(); }) {}
   ~Worker() {
     stop = true;
-    go.fetch_add(1, std::memory_order_release);
-    go.notify_one();
+    go.Post(go.value.load(std::memory_order_relaxed) + 1);
     thread.join();
   }
   void Run() {
     unsigned seen = 0;
     for (;;) {
-      seen = WaitChange(go, seen);
+      seen = go.WaitChange(seen);
       if (stop) return;
       if (seen % 2 == 1)
         lu->ForwardBottom(x, c_bottom);
       else
         lu->BackwardBottom(x);
-      done.store(seen, std::memory_order_release);
-      done.notify_one();
+      done.Post(seen);
     }
   }
 };
@@ -279,19 +298,17 @@ void SplitBandedLU::Solve(double* b) const {
     return;
   }
   Worker& w = *worker_;
-  const unsigned job = w.go.load(std::memory_order_relaxed);
+  const unsigned job = w.go.value.load(std::memory_order_relaxed);
   w.lu = this;
   w.x = b;
   w.c_bottom = c_bottom;
-  w.go.store(job + 1, std::memory_order_release);
-  w.go.notify_one();
+  w.go.Post(job + 1);
   ForwardTop(b, c_top);
-  WaitFor(w.done, job + 1);
+  w.done.WaitFor(job + 1);
   SolveSeparator(b, c_top, c_bottom);
-  w.go.store(job + 2, std::memory_order_release);
-  w.go.notify_one();
+  w.go.Post(job + 2);
   BackwardTop(b);
-  WaitFor(w.done, job + 2);
+  w.done.WaitFor(job + 2);
 }
 
 }  // namespace railvib

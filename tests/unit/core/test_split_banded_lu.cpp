@@ -4,7 +4,11 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <thread>
 #include <vector>
@@ -121,6 +125,42 @@ TEST_CASE("SplitBandedLU: two threads give the serial solve bit for bit, also un
   Vec x = RandomVector(n, 100u);
   moved.Solve(x);
   CHECK(BitEqual(x, expected[0]));
+}
+
+TEST_CASE("SplitBandedLU: the hand-over never loses a wake-up, spinning or asleep", "[core][banded][threads]") {
+  // Solves with pauses between them of none (the helper still spinning), 50 us and 2 ms
+  // (the helper asleep on its condition variable): each hand-over's wake-up must arrive.
+  // A lost one leaves both threads asleep for good (seen in `verify` with
+  // std::atomic::wait); the watchdog turns that into a failure instead of a hung test.
+  constexpr auto kWatchdog = std::chrono::seconds(120);  // the loop takes about 1 s
+  const int n = 2000, bw = 10;
+  const Mat a = RandomBand(n, bw, 5u);
+  SplitBandedLU serial(n, bw, 1), parallel(n, bw, 2);
+  Fill(serial, a, bw);
+  Fill(parallel, a, bw);
+  Vec expected = RandomVector(n, 7u);
+  serial.Solve(expected);
+  std::atomic<bool> finished{false};
+  std::thread watchdog([&] {
+    const auto end = std::chrono::steady_clock::now() + kWatchdog;
+    while (!finished.load() && std::chrono::steady_clock::now() < end)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (!finished.load()) {
+      std::fprintf(stderr, "SplitBandedLU hand-over: no progress for 120 s (a lost wake-up)\n");
+      std::abort();
+    }
+  });
+  bool all_equal = true;
+  for (int k = 0; k < 1500; ++k) {
+    Vec x = RandomVector(n, 7u);
+    parallel.Solve(x);
+    all_equal = all_equal && BitEqual(x, expected);
+    if (k % 3 == 1) std::this_thread::sleep_for(std::chrono::microseconds(50));
+    if (k % 10 == 9) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  finished.store(true);
+  watchdog.join();
+  CHECK(all_equal);
 }
 
 TEST_CASE("SplitBandedLU below its split size is BasicBandedLU exactly", "[core][banded]") {
