@@ -116,6 +116,9 @@ Confirmation ConfirmInTimeDomain(const screening::Screening& screen, const optim
             vc.excitation = setup.excitation;
             vc.seed = setup.seeds[k];
             vc.train_track = settings.train_track;
+            // The pair already fills both cores: each run's track solves on its own thread
+            // (bit-identical to the split solve; its helper would spin against the other run).
+            if (vc.train_track.num_threads == 0) vc.train_track.num_threads = 1;
             vc.ground = settings.ground;
             vc.train_track.progress = on_fraction;
             runs[static_cast<std::size_t>(which)] =

@@ -177,7 +177,7 @@ void Serialize(Archive& a, TrainTrackSettings& s) {
   a.Value("penalty_stiffness_N_per_m", s.penalty_stiffness, Bound::Positive(),
           "the rail end clamps' penalty springs (N m/rad on the rotation)");
   a.Value("num_threads", s.num_threads, Bound::Range(0.0, 1024.0),
-          "threads of the track's solves: 1 or 2 (0: 2 on a two-core machine); identical results");
+          "threads of the track's solves: 1 or 2 (0: 2 on a two-core machine, 1 in tune --verify, whose two runs share the cores); identical results");
 }
 
 struct EnergySummary {
