@@ -356,6 +356,7 @@ void WarnIfCacheUnwritable() {
   static bool checked = false;
   if (checked) return;
   checked = true;
+  (void)io::CacheSizeLimit();  // a bad RAILVIB_CACHE_MAX_GB is an input error, before the run
   const std::string dir = io::DefaultCacheDir();
   if (dir.empty()) {
     std::cerr << "warning: no Green's function cache directory (none of RAILVIB_CACHE_DIR, XDG_CACHE_HOME, HOME is "

@@ -160,6 +160,7 @@ inline constexpr const char* kManifestFile = "manifest.json";
 /// Warns once per process on stderr if the Green's function cache directory
 /// (soil/greens_cache.hpp) cannot be written: every run then rebuilds its tables
 /// (seconds instead of milliseconds). Names the directory and RAILVIB_CACHE_DIR.
+/// @throws ConfigError for a bad RAILVIB_CACHE_MAX_GB (io/directory_store.hpp CacheSizeLimit).
 void WarnIfCacheUnwritable();
 
 /// Parses "i/N" (0 <= i < N). @throws ConfigError.

@@ -97,6 +97,16 @@ TEST_CASE("screen --bands takes nominal band centres in order, as tune and sensi
                   "error: --bands '80:8': band range: lowest = 80 Hz is above highest = 8 Hz");
 }
 
+TEST_CASE("a bad RAILVIB_CACHE_MAX_GB is an input error before the run", "[cli][fail-fast]") {
+  const TempDir tmp;
+  const Run r = tmp.RunCliWithEnv("RAILVIB_CACHE_MAX_GB='ten'", "screen --excitation axle-loads --distances 10");
+  INFO(r.err);
+  CHECK(r.exit_code == kUsage);
+  CHECK(StartsWith(FirstLine(r.err), "error: environment variable RAILVIB_CACHE_MAX_GB = 'ten': expected the "
+                                     "cache's size limit in GiB"));
+  CHECK(r.out.empty());
+}
+
 // ---- failures that exited 0 ----
 
 TEST_CASE("modes whose eigen-solution does not converge exits 1", "[cli][fail-fast]") {

@@ -3,6 +3,8 @@
 // errors, and the cache directory from the environment.
 #include <catch2/catch.hpp>
 
+#include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -86,4 +88,64 @@ TEST_CASE("The default store: installed by the program, absent until then", "[io
   REQUIRE(DefaultBlobStore());
   CHECK(DefaultBlobStore()->Where() == io::DefaultCacheDir());
   SetDefaultBlobStore(before);
+}
+
+TEST_CASE("Directory store: past its size limit the least recently used files go", "[io][store][limit]") {
+  const fs::path dir = FreshDir("store_limit");
+  constexpr std::uint64_t kLimit = 3000;  // [bytes]: three of the 1000-byte blobs below
+  const io::DirectoryStore store(dir.string(), kLimit);
+  const std::vector<char> blob(1000, 'b');
+  const std::string a = "greens-000000000000000a.bin", b = "transfer-000000000000000b.bin",
+                    c = "greens-000000000000000c.bin", d = "transfer-000000000000000d.bin";
+  // a, b, c written an hour, 50 and 40 minutes ago; then a is read (a use: it is the newest).
+  const auto now = fs::file_time_type::clock::now();
+  REQUIRE(store.Save(a, blob));
+  REQUIRE(store.Save(b, blob));
+  REQUIRE(store.Save(c, blob));
+  fs::last_write_time(dir / a, now - std::chrono::minutes(60));
+  fs::last_write_time(dir / b, now - std::chrono::minutes(50));
+  fs::last_write_time(dir / c, now - std::chrono::minutes(40));
+  // Not the store's files: neither counted nor removed, however large or old.
+  std::ofstream(dir / "notes.txt") << std::string(5000, 'n');
+  std::ofstream(dir / "greens-XYZ.bin") << std::string(5000, 'x');
+  fs::last_write_time(dir / "notes.txt", now - std::chrono::hours(100));
+  CHECK(store.Load(a));
+  CHECK(fs::exists(dir / b));  // 3000 bytes: at the limit, nothing removed yet
+  // d takes the store to 4000 bytes: the least recently used go down to 80 % (2400): b, c.
+  REQUIRE(store.Save(d, blob));
+  CHECK(fs::exists(dir / a));
+  CHECK_FALSE(fs::exists(dir / b));
+  CHECK_FALSE(fs::exists(dir / c));
+  CHECK(fs::exists(dir / d));
+  CHECK(fs::exists(dir / "notes.txt"));
+  CHECK(fs::exists(dir / "greens-XYZ.bin"));
+  // The file just written stays even when it alone is above the limit.
+  REQUIRE(store.Save(c, std::vector<char>(4000, 'c')));
+  CHECK(fs::exists(dir / c));
+  CHECK_FALSE(fs::exists(dir / a));
+  CHECK_FALSE(fs::exists(dir / d));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("Directory store: the store's file names and the cache limit from the environment", "[io][store][limit]") {
+  CHECK(io::IsStoreFile("greens-0123456789abcdef.bin"));
+  CHECK(io::IsStoreFile("transfer-0000000000000000.bin"));
+  CHECK_FALSE(io::IsStoreFile("greens-0123456789ABCDEF.bin"));
+  CHECK_FALSE(io::IsStoreFile("greens-0123456789abcde.bin"));
+  CHECK_FALSE(io::IsStoreFile(".greens-0123456789abcdef.bin.tmp.1.0"));
+  CHECK_FALSE(io::IsStoreFile("-0123456789abcdef.bin"));
+  CHECK_FALSE(io::IsStoreFile("notes.txt"));
+  constexpr double kGiB = 1024.0 * 1024.0 * 1024.0;
+  ::unsetenv("RAILVIB_CACHE_MAX_GB");
+  CHECK(io::CacheSizeLimit() == static_cast<std::uint64_t>(io::kDefaultCacheLimitGiB * kGiB));
+  ::setenv("RAILVIB_CACHE_MAX_GB", "0.5", 1);
+  CHECK(io::CacheSizeLimit() == static_cast<std::uint64_t>(0.5 * kGiB));
+  ::setenv("RAILVIB_CACHE_MAX_GB", "0", 1);
+  CHECK(io::CacheSizeLimit() == 0);  // no limit
+  for (const char* bad : {"-1", "ten", "5GB", "nan"}) {
+    ::setenv("RAILVIB_CACHE_MAX_GB", bad, 1);
+    CHECK_THROWS_WITH(io::CacheSizeLimit(), Catch::Contains("RAILVIB_CACHE_MAX_GB = '" + std::string(bad) + "'") &&
+                                                Catch::Contains("[0, 1e6]"));
+  }
+  ::unsetenv("RAILVIB_CACHE_MAX_GB");
 }
