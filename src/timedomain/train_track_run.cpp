@@ -193,6 +193,13 @@ void CheckTrainTrackSettings(const vehicle::VehicleParams& vehicle, double speed
       throw ConfigError(m.str());
     }
   }
+  // Every other field against its bound in Serialize (the preset's; a struct built in code,
+  // e.g. from Python, has not been through a preset). Except the lead-in: in code it may
+  // be negative, the nose starting inside the section (a static state's tests), if finite.
+  if (!std::isfinite(s.lead_in_length)) fail("lead_in_length [m]", s.lead_in_length, "(-inf, inf)");
+  TrainTrackSettings bounded = s;
+  bounded.lead_in_length = std::max(bounded.lead_in_length, 0.0);
+  ValidateBounds(bounded, "train_track");
 }
 
 namespace {

@@ -225,6 +225,24 @@ TEST_CASE("Train/track: a recording rate the ground response cannot use is refus
   CHECK_THROWS_AS(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s), ConfigError);
 }
 
+TEST_CASE("Train/track: every setting is checked against its bound, also when built in code", "[timedomain][settings]") {
+  // A struct set in code (e.g. from Python) has not been through the preset's bounds:
+  // the run checks every field itself, naming it, before anything runs.
+  const auto site = io::LoadSite("mevergnies");
+  const auto veh = OneBogie();
+  const auto check = [&](auto set, const std::string& key) {
+    auto s = ShortSection();
+    set(s);
+    CHECK_THROWS_WITH(timedomain::RunTrainTrack(site, veh, 41.67, timedomain::Excitation::kSmooth, 1, s),
+                      Catch::Contains("key 'train_track." + key + "' = "));
+  };
+  check([](timedomain::TrainTrackSettings& s) { s.newton_tolerance = -1e-9; }, "newton_tolerance");
+  check([](timedomain::TrainTrackSettings& s) { s.run_out_time = -1.0; }, "run_out_time_s");
+  check([](timedomain::TrainTrackSettings& s) { s.max_duration = std::nan(""); }, "max_duration_s");
+  check([](timedomain::TrainTrackSettings& s) { s.energy_check_interval = 0; }, "energy_check_interval");
+  check([](timedomain::TrainTrackSettings& s) { s.penalty_stiffness = 0.0; }, "penalty_stiffness_N_per_m");
+}
+
 TEST_CASE("Train/track: a contact Newton near its iteration limit stops the run", "[timedomain][safeguard]") {
   const auto site = io::LoadSite("mevergnies");
   const auto veh = OneBogie();
