@@ -140,6 +140,10 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   // Both paths' inputs are checked before either runs (each takes seconds).
   screening::CheckCase(site, ss, sc);
   CheckTrainTrackSettings(vehicle, c.speed, c.excitation, ts);
+  GroundSettings ground_checked = c.ground;  // as the ground response will take it (below)
+  ground_checked.max_freq = ss.max_freq;
+  ground_checked.ground = ss.ground;
+  ValidateBounds(ground_checked, "ground");
 
   // The time domain first: the screenings' records then cover its span (and the ground
   // response uses their frequency step, so that the two paths share one grid).

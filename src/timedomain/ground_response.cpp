@@ -65,10 +65,7 @@ void CheckGroundInputs(const soil::TrackFootprint& footprint, const TrainTrackRe
     if (!(d >= soil::MinReceiverDistance(footprint)))
       throw ConfigError("ground response: distance " + GeneralNumber(d) + " m is below the smallest allowed, " +
                         GeneralNumber(soil::MinReceiverDistance(footprint)) + " m");
-  if (!(gs.max_freq > 0.0) || !(gs.lead_time >= 0.0) || !(gs.padding_time >= 0.0) || !(gs.window_taper > 0.0) ||
-      !(gs.window_clearance >= 0.0))
-    throw ConfigError("ground response: max_freq and window_taper must be > 0, lead_time, padding_time and "
-                      "window_clearance >= 0");
+  ValidateBounds(gs, "ground");  // each field against its bound in Serialize, naming its key
   if (run.num_records() < 2) throw ConfigError("ground response: the run recorded fewer than 2 samples");
 }
 

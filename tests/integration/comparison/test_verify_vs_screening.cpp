@@ -186,3 +186,21 @@ TEST_CASE("RunVerification: PPV ratios and band level differences are those of i
     CHECK(std::isfinite(rc.level_difference(0)));
   }
 }
+
+TEST_CASE("RunVerification checks the ground response's settings before the time-domain run",
+          "[timedomain][verification][settings]") {
+  // A struct set in code (e.g. from Python) has not been through the preset's bounds:
+  // refused at once, naming the key, not after the run's seconds.
+  const auto site = io::LoadSite("mevergnies");
+  const screening::Screening screen(site, ScreenSettings());
+  comparison::VerificationCase c;
+  c.speed = 40.0;
+  c.distances = {10.0};
+  c.excitation = screening::Excitation::kAxleLoads;
+  c.ground.window_taper = 0.0;
+  bool run_started = false;
+  c.train_track.progress = [&](double) { run_started = true; };
+  CHECK_THROWS_WITH(comparison::RunVerification(screen, OneBogie(), c),
+                    Catch::Contains("key 'ground.window_taper_m' = 0 is outside the allowed range (0, inf)"));
+  CHECK_FALSE(run_started);
+}
