@@ -10,7 +10,8 @@
 
 namespace railvib {
 
-void WriteFileAtomicWith(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write) {
+void ProduceFileAtomic(const std::filesystem::path& path,
+                       const std::function<void(const std::filesystem::path& tmp)>& produce) {
   namespace fs = std::filesystem;
   const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::error_code ec;
@@ -24,23 +25,13 @@ void WriteFileAtomicWith(const std::filesystem::path& path, const std::function<
   tmp_name += std::to_string(::getpid());
   tmp_name += '.';
   tmp_name += std::to_string(counter++);
+  tmp_name += path.extension().string();
   const fs::path tmp = parent / tmp_name;
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");
-    try {
-      write(out);
-    } catch (...) {
-      out.close();
-      fs::remove(tmp, ec);
-      throw;
-    }
-    out.flush();
-    if (!out) {
-      out.close();
-      fs::remove(tmp, ec);
-      throw std::runtime_error("write failed for '" + path.string() + "' (disk full?)");
-    }
+  try {
+    produce(tmp);
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
   }
   fs::rename(tmp, path, ec);
   if (ec) {
@@ -48,6 +39,16 @@ void WriteFileAtomicWith(const std::filesystem::path& path, const std::function<
     fs::remove(tmp, ec2);
     throw std::runtime_error("cannot rename '" + tmp.string() + "' to '" + path.string() + "': " + ec.message());
   }
+}
+
+void WriteFileAtomicWith(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write) {
+  ProduceFileAtomic(path, [&](const std::filesystem::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");
+    write(out);  // its exception propagates; ProduceFileAtomic removes the file
+    out.flush();
+    if (!out) throw std::runtime_error("write failed for '" + path.string() + "' (disk full?)");
+  });
 }
 
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view content) {

@@ -1,7 +1,6 @@
 #include "railvib/io/plot.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -18,6 +17,7 @@
 
 #include "railvib/core/error.hpp"
 #include "railvib/core/format.hpp"
+#include "railvib/core/atomic_file.hpp"
 #include "railvib/io/atomic_file.hpp"
 
 extern char** environ;
@@ -253,20 +253,6 @@ std::string GnuplotScript(const Figure& figure, ImageFormat format, const fs::pa
 void RenderFigure(const Figure& figure, const fs::path& output, const PlotSettings& options) {
   const ImageFormat format = ImageFormatOf(output);
   CheckFigure(figure);
-  const fs::path parent = output.has_parent_path() ? output.parent_path() : fs::path(".");
-  std::error_code ec;
-  fs::create_directories(parent, ec);
-  if (ec) throw std::runtime_error("plot: cannot create directory '" + parent.string() + "': " + ec.message());
-
-  static std::atomic<unsigned> counter{0};
-  std::string tmp_name = ".";
-  tmp_name += output.filename().string();
-  tmp_name += ".tmp-";
-  tmp_name += std::to_string(::getpid());
-  tmp_name += "-";
-  tmp_name += std::to_string(counter++);
-  tmp_name += output.extension().string();
-  const fs::path tmp_image = parent / tmp_name;
   const TempDir dir = MakeTempDir();
   for (std::size_t p = 0; p < figure.panels.size(); ++p)
     for (std::size_t s = 0; s < figure.panels[p].series.size(); ++s) {
@@ -283,12 +269,8 @@ void RenderFigure(const Figure& figure, const fs::path& output, const PlotSettin
       WriteFileAtomic(DataFile(dir.path, p, s), data);
     }
   const fs::path script = dir.path / "figure.gp";
-  WriteFileAtomic(script, GnuplotScript(figure, format, tmp_image, dir.path));
   const fs::path err = dir.path / "gnuplot.stderr";
-
   auto fail = [&](const std::string& what) {
-    std::error_code rm;
-    fs::remove(tmp_image, rm);
     std::string stderr_text = ReadAll(err);
     while (!stderr_text.empty() && std::isspace(static_cast<unsigned char>(stderr_text.back())))
       stderr_text.pop_back();
@@ -296,22 +278,17 @@ void RenderFigure(const Figure& figure, const fs::path& output, const PlotSettin
                              (stderr_text.empty() ? std::string(" (no stderr output)")
                                                   : "; gnuplot stderr:\n" + stderr_text));
   };
-
-  int status = 0;
-  try {
-    status = RunGnuplot(options.gnuplot_executable, script, err);
-  } catch (...) {
-    std::error_code rm;
-    fs::remove(tmp_image, rm);
-    throw;
-  }
-  if (WIFSIGNALED(status)) fail("gnuplot was killed by signal " + std::to_string(WTERMSIG(status)));
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    fail("gnuplot failed with exit status " + std::to_string(WEXITSTATUS(status)));
-  if (!fs::exists(tmp_image, ec) || fs::file_size(tmp_image, ec) == 0)
-    fail("gnuplot produced no image");
-  fs::rename(tmp_image, output, ec);
-  if (ec) fail("cannot rename the image to its final name: " + ec.message());
+  // gnuplot writes the image to a temporary file beside the target, renamed over it when
+  // complete (core/atomic_file.hpp): a failed plot leaves no partial image.
+  railvib::ProduceFileAtomic(output, [&](const fs::path& tmp_image) {
+    WriteFileAtomic(script, GnuplotScript(figure, format, tmp_image, dir.path));
+    const int status = RunGnuplot(options.gnuplot_executable, script, err);
+    if (WIFSIGNALED(status)) fail("gnuplot was killed by signal " + std::to_string(WTERMSIG(status)));
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+      fail("gnuplot failed with exit status " + std::to_string(WEXITSTATUS(status)));
+    std::error_code ec;
+    if (!fs::exists(tmp_image, ec) || fs::file_size(tmp_image, ec) == 0) fail("gnuplot produced no image");
+  });
 }
 
 }  // namespace railvib::io

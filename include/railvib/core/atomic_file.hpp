@@ -12,9 +12,18 @@
 
 namespace railvib {
 
-/// Writes what `write` puts on the stream to `path` atomically: into a temporary file
-/// `.<name>.tmp.<pid>.<n>` in the target's directory (created if missing), flushed and
-/// renamed over `path`. If `write` throws, or the stream fails, or the rename fails, the
+/// Produces `path` atomically with a writer given a path rather than a stream (e.g.
+/// another program): `produce(tmp)` writes the temporary file
+/// `.<name>.tmp.<pid>.<n><extension>` in the target's directory (created if missing; the
+/// target's extension kept, for writers that choose a format by it), which is then renamed
+/// over `path`. If `produce` throws, or the rename fails, the temporary file is removed and
+/// `path` is left as it was: `produce`'s exception propagates; a failed rename throws
+/// std::runtime_error naming both paths.
+void ProduceFileAtomic(const std::filesystem::path& path,
+                       const std::function<void(const std::filesystem::path& tmp)>& produce);
+
+/// Writes what `write` puts on the stream to `path` atomically (ProduceFileAtomic): into
+/// the temporary file, flushed and renamed over `path`. If `write` throws, or the stream fails, or the rename fails, the
 /// temporary file is removed and `path` is left as it was: `write`'s exception
 /// propagates; the others throw std::runtime_error naming the path.
 void WriteFileAtomicWith(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);

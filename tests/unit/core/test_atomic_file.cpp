@@ -74,3 +74,30 @@ TEST_CASE("atomic write: a target that cannot be renamed over throws and leaves 
   CHECK(d.Count() == 1);
   CHECK(fs::is_directory(target / "inside"));
 }
+
+TEST_CASE("atomic produce: a writer given a path gets a temporary with the target's extension",
+          "[core][atomic_file]") {
+  // As a plot's gnuplot writes its image (io/plot.cpp): the temporary keeps .png, it is
+  // renamed over the target when the writer returns, and removed if the writer throws.
+  const Dir d;
+  const fs::path target = d.path / "figure.png";
+  fs::path seen;
+  railvib::ProduceFileAtomic(target, [&](const fs::path& tmp) {
+    seen = tmp;
+    CHECK(tmp.parent_path() == target.parent_path());
+    CHECK(tmp.extension() == ".png");
+    CHECK(tmp.filename().string().rfind(".figure.png.tmp.", 0) == 0);
+    std::ofstream(tmp) << "image";
+  });
+  CHECK(Read(target) == "image");
+  CHECK_FALSE(fs::exists(seen));
+  CHECK(d.Count() == 1);
+  CHECK_THROWS_WITH(railvib::ProduceFileAtomic(target,
+                                               [&](const fs::path& tmp) {
+                                                 std::ofstream(tmp) << "half";
+                                                 throw std::runtime_error("writer failed");
+                                               }),
+                    "writer failed");
+  CHECK(Read(target) == "image");
+  CHECK(d.Count() == 1);
+}
