@@ -564,17 +564,6 @@ void CheckOmega(double omega) {
 
 }  // namespace
 
-void Validate(const GreensSettings& s, const std::string& prefix) {
-  ValidateBounds(s, prefix);
-  if (!(s.max_cutoff_over_ks >= s.min_cutoff_over_ks)) {
-    std::ostringstream m;
-    m << "key '" << JoinKey(prefix, "max_cutoff_over_ks") << "' = " << s.max_cutoff_over_ks
-      << " is below '" << JoinKey(prefix, "min_cutoff_over_ks") << "' = " << s.min_cutoff_over_ks
-      << ": the cutoff starts at the minimum and is raised up to the maximum";
-    throw ConfigError(m.str());
-  }
-}
-
 GreensFunction::GreensFunction(const SoilParams& soil, GreensSettings options)
     : impl_(std::make_unique<Impl>()) {
   Validate(soil);

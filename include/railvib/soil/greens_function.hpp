@@ -73,6 +73,8 @@
 #include <cstddef>
 #include <memory>
 #include <span>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "railvib/core/archive.hpp"
@@ -142,7 +144,18 @@ void Serialize(Archive& a, GreensSettings& s) {
 
 /// Bounds (Serialize) and max_cutoff_over_ks >= min_cutoff_over_ks.
 /// @throws ConfigError naming the key (under `prefix`), its value and the allowed range.
-void Validate(const GreensSettings& s, const std::string& prefix = "greens");
+/// (Inline: the preset loader's fuzz target links the settings' checks without the soil's
+/// numerics.)
+inline void Validate(const GreensSettings& s, const std::string& prefix = "greens") {
+  ValidateBounds(s, prefix);
+  if (!(s.max_cutoff_over_ks >= s.min_cutoff_over_ks)) {
+    std::ostringstream m;
+    m << "key '" << JoinKey(prefix, "max_cutoff_over_ks") << "' = " << s.max_cutoff_over_ks
+      << " is below '" << JoinKey(prefix, "min_cutoff_over_ks") << "' = " << s.min_cutoff_over_ks
+      << ": the cutoff starts at the minimum and is raised up to the maximum";
+    throw ConfigError(m.str());
+  }
+}
 
 /// Complex material constants of one layer (or the half-space) at one frequency.
 struct ComplexMaterial {
