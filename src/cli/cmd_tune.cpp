@@ -470,9 +470,9 @@ comparison::VerificationSettings VerificationSettingsOf(const TuneOptions& o, co
   const comparison::VerificationSettings vs = LoadVerificationOptions(vo);
   try {
     comparison::CheckTakenFromScreening(vs, screening, true);
-    timedomain::TrainTrackSettings tt = vs.train_track;
-    tt.max_freq = screening.max_freq;  // as RunVerification runs it
-    for (double speed : setup.speeds) timedomain::CheckTrainTrackSettings(vehicle, speed, setup.excitation, tt);
+    const auto as_run = comparison::AsRunWith(vs, screening);
+    for (double speed : setup.speeds)
+      timedomain::CheckTrainTrackSettings(vehicle, speed, setup.excitation, as_run.train_track);
   } catch (const ConfigError& e) {
     throw ConfigError(VerificationSource(vo) + ": " + e.what());
   }

@@ -417,10 +417,7 @@ void WriteVerifyFiles(const VerifyOptions& o, const VerifyPlan& p, const CaseKey
   WriteResolvedPresets(dir, "verify", key.case_index, p.vehicle, o.c.set_vehicle, p.site, o.c.set_site, written);
   // The run's settings as run: the keys RunVerification takes from the screening at the
   // screening's values (what CheckTakenFromScreening accepts when the file is read back).
-  comparison::VerificationSettings vs{p.vc.train_track, p.vc.ground};
-  vs.train_track.max_freq = p.scr_settings.max_freq;
-  vs.ground.max_freq = p.scr_settings.max_freq;
-  vs.ground.ground = p.scr_settings.ground;
+  const comparison::VerificationSettings vs = comparison::AsRunWith({p.vc.train_track, p.vc.ground}, p.scr_settings);
   WriteResolvedSettings(dir, "verify", p.scr_settings, &vs);
 }
 

@@ -122,6 +122,13 @@ void CheckTakenFromScreening(const VerificationSettings& s, const screening::Scr
                  "the lead time from the start of the screening's record");
 }
 
+VerificationSettings AsRunWith(VerificationSettings s, const screening::ScreeningSettings& ss) {
+  s.train_track.max_freq = ss.max_freq;
+  s.ground.max_freq = ss.max_freq;
+  s.ground.ground = ss.ground;
+  return s;
+}
+
 VerificationResult RunVerification(const screening::Screening& screen, const vehicle::VehicleParams& vehicle,
                                    const VerificationCase& c) {
   const auto& ss = screen.settings();
@@ -135,15 +142,11 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
   sc.seed = c.seed;
   sc.profile = c.profile;
   sc.track_spectra = false;
-  TrainTrackSettings ts = c.train_track;
-  ts.max_freq = ss.max_freq;
+  auto [ts, gs] = AsRunWith({c.train_track, c.ground}, ss);
   // Both paths' inputs are checked before either runs (each takes seconds).
   screening::CheckCase(site, ss, sc);
   CheckTrainTrackSettings(vehicle, c.speed, c.excitation, ts);
-  GroundSettings ground_checked = c.ground;  // as the ground response will take it (below)
-  ground_checked.max_freq = ss.max_freq;
-  ground_checked.ground = ss.ground;
-  ValidateBounds(ground_checked, "ground");
+  ValidateBounds(gs, "ground");
 
   // The time domain first: the screenings' records then cover its span (and the ground
   // response uses their frequency step, so that the two paths share one grid).
@@ -153,9 +156,6 @@ VerificationResult RunVerification(const screening::Screening& screen, const veh
                           ts);
   for (const auto& w : out.run.warnings) out.warnings.push_back("time domain: " + w);
 
-  GroundSettings gs = c.ground;
-  gs.max_freq = ss.max_freq;
-  gs.ground = ss.ground;
   gs.tables = ss.tables;  // the screening's Green's tables in memory, shared
   if (c.compare) {
     sc.record_span = std::make_pair(out.run.t_start, out.run.record_time(out.run.num_records() - 1) + gs.padding_time);

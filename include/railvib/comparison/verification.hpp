@@ -90,6 +90,11 @@ void Serialize(Archive& a, VerificationSettings& s) {
   a.Table("ground", s.ground, "the ground response of the run (timedomain/ground_response.hpp)");
 }
 
+/// `s` as RunVerification runs it: max_freq (of the run and of its ground response) and
+/// the ground transfer taken from the screening's settings `ss` (df and lead_time, when
+/// compared, come from the screening's run).
+VerificationSettings AsRunWith(VerificationSettings s, const screening::ScreeningSettings& ss);
+
 /// The keys of `s` that RunVerification takes from the screening's settings `ss` instead
 /// (max_freq, the ground transfer and, compared, df and lead_time) must be at their
 /// defaults or equal to the screening's, so that no value given is silently replaced.

@@ -23,9 +23,9 @@ void ProduceFileAtomic(const std::filesystem::path& path,
                        const std::function<void(const std::filesystem::path& tmp)>& produce);
 
 /// Writes what `write` puts on the stream to `path` atomically (ProduceFileAtomic): into
-/// the temporary file, flushed and renamed over `path`. If `write` throws, or the stream fails, or the rename fails, the
-/// temporary file is removed and `path` is left as it was: `write`'s exception
-/// propagates; the others throw std::runtime_error naming the path.
+/// the temporary file, flushed and renamed over `path`. If `write` throws, or the stream
+/// fails, or the rename fails, the temporary file is removed and `path` is left as it was:
+/// `write`'s exception propagates; the others throw std::runtime_error naming the path.
 void WriteFileAtomicWith(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
 
 /// WriteFileAtomicWith for content already in memory.
