@@ -72,7 +72,7 @@ std::shared_ptr<AssessRun> Assess(py::handle vehicle, py::handle site, py::handl
                                   py::handle passages, const std::string& excitation, py::handle seed,
                                   py::handle set_vehicle, py::handle set_site, py::handle screening_preset,
                                   py::handle screening_overrides, int threads, bool elasticities,
-                                  bool preset_uncertainty, bool cache_every_site) {
+                                  bool preset_uncertainty, bool cache_every_site, bool soil_similarity) {
   if (samples < 1) throw ConfigError("samples " + std::to_string(samples) + ": give at least 1 sample");
   if (threads < 0) throw ConfigError("threads " + std::to_string(threads) + ": give 0 (the hardware's) or more");
   study::StudyRequest q;
@@ -104,6 +104,7 @@ std::shared_ptr<AssessRun> Assess(py::handle vehicle, py::handle site, py::handl
   q.samples = static_cast<std::size_t>(samples);
   q.threads = threads;
   q.cache_every_site = cache_every_site;
+  q.soil_similarity = soil_similarity;
   q.elasticities = elasticities;
 
   auto out = std::make_shared<AssessRun>();
@@ -228,6 +229,7 @@ void RegisterAssess(py::module_& m) {
         py::arg("seed") = 1, py::arg("set_vehicle") = py::none(), py::arg("set_site") = py::none(),
         py::arg("screening") = py::none(), py::arg("screening_overrides") = py::none(), py::arg("threads") = 0,
         py::arg("elasticities") = true, py::arg("preset_uncertainty") = true, py::arg("cache_every_site") = false,
+        py::arg("soil_similarity") = true,
         "`railvib assess`: a Monte Carlo ('mc') or Latin-hypercube ('lhs') study of the screening over uncertain "
         "inputs, with the CLI's code and numbers (study/assess_study.hpp).\n\n"
         "vehicle, site: preset names or paths (their [uncertainty] sections are inputs unless "
@@ -242,7 +244,7 @@ void RegisterAssess(py::module_& m) {
         "set_vehicle, set_site: overrides (a dict or 'key=value' strings); screening, screening_overrides: the "
         "numerical settings (--screening, --set-screening).\n"
         "threads: workers (0: the hardware's); elasticities: run the first-order probes (1 + 2k runs); "
-        "cache_every_site: as --cache-every-site.\n"
+        "cache_every_site: as --cache-every-site; soil_similarity=False: as --no-soil-similarity.\n"
         "Releases the GIL; Ctrl-C is polled before every sample. Returns a railvib.AssessResult.");
 }
 

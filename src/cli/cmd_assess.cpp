@@ -54,6 +54,7 @@ struct AssessCliOptions {
   std::string combine;
   int threads{0};
   bool cache_every_site{false};
+  bool no_soil_similarity{false};
   bool no_elasticities{false};
   bool no_preset_uncertainty{false};
   std::string out;
@@ -94,8 +95,9 @@ void PrintStudyHeader(const StudyInfo& info, const RunInfo& run, std::ostream& o
   if (run.ran) {
     std::snprintf(line, sizeof line,
                   "%.1f s: %zu distinct sites (%zu Screening objects), %zu samples on a soil scaled exactly "
-                  "(E, rho x s)\n",
-                  run.seconds, run.stats.num_sites, run.stats.num_screenings, run.stats.num_soil_scaled);
+                  "(E, rho x s), %zu on the base soil's Green's table (similar soils)\n",
+                  run.seconds, run.stats.num_sites, run.stats.num_screenings, run.stats.num_soil_scaled,
+                  run.stats.num_similar_soil);
     out << line;
   }
 }
@@ -389,6 +391,7 @@ void RunAssess(const AssessCliOptions& o) {
   q.samples = static_cast<std::size_t>(o.samples);
   q.threads = o.threads;
   q.cache_every_site = o.cache_every_site;
+  q.soil_similarity = !o.no_soil_similarity;
   q.elasticities = !o.no_elasticities;
   ProgressBar bar("assess: " + std::to_string(q.samples) + " samples" + (o.shard.empty() ? "" : " (shard " + o.shard + ")"),
                   !o.quiet);
@@ -447,6 +450,10 @@ void RegisterAssess(CLI::App& app) {
   cmd->add_flag("--cache-every-site", o.cache_every_site,
                 "also keep the disk cache for sites that only one sample uses (tens of MB each; off: they "
                 "are built without reading or writing it)");
+  cmd->add_flag("--no-soil-similarity", o.no_soil_similarity,
+                "build every sample soil's own Green's table (slower). By default a homogeneous site's sample "
+                "soils within a factor 2 of its shear speed share one table of the site's soil, scaled exactly "
+                "(G(r) = mu0/(mu s) G0(r/s)); results move by the table's interpolation error, about 1e-5");
   cmd->add_flag("--no-elasticities", o.no_elasticities,
                 "skip the first-order probes (1 + 2 k extra runs for k continuous inputs, each a new Screening for "
                 "a site input): no first-order estimate or ranking");

@@ -148,7 +148,21 @@ UncertaintyRunStats EvaluateSamples(
   screening::ScreeningSettings settings = setup.settings;
   // One memory cache of Green's tables for the whole study: samples that share a soil
   // (e.g. those that vary the track only) share its table.
-  if (!settings.tables) settings.tables = std::make_shared<soil::GreensTableCache>();
+  // With similar soils, a cache of the study's own: the caller's cache (e.g. the Python
+  // module's) would serve its later runs views too.
+  const bool similar = setup.similarity_reference && setup.similarity_reference->layers.empty();
+  if (!settings.tables || similar) settings.tables = std::make_shared<soil::GreensTableCache>();
+  if (similar) {
+    soil::GreensSimilarity sim;
+    sim.reference = *setup.similarity_reference;
+    sim.min_scale = kSimilarSoilMinScale;
+    sim.max_scale = kSimilarSoilMaxScale;
+    sim.use_disk_cache = settings.use_disk_cache;
+    sim.store = settings.store;
+    settings.tables->SetSimilarity(sim);
+    for (const Group& g : groups)
+      if (soil::SimilarScale(sim, g.site.soil) > 0.0) stats.num_similar_soil += g.samples.size();
+  }
   settings.num_threads = 1;
   settings.progress = {};
   ProgressCounter progress(setup.progress, samples.size());

@@ -67,6 +67,11 @@ TransferCache::TransferCache(const site::SiteParams& site, const ScreeningSettin
     << ";rate=" << st.sample_rate << ";kernel_tol=" << st.kernel_tolerance << ";ground=" << g.remainder_reach
     << "," << g.remainder_reach_wavelengths << "," << g.taper_fraction << "," << g.points_per_wavelength << ","
     << g.ring_cut_exponent << ";greens:" << CanonicalText(g.greens) << ";site:" << CanonicalText(s);
+  // Transfers built on a similar soil's Green's table (soil/greens_table.hpp
+  // GreensSimilarity) are not those built on the soil's own: they key on the reference.
+  if (st.tables)
+    if (const auto sim = st.tables->similarity())
+      k << ";greens_similar:" << sim->min_scale << "," << sim->max_scale << "," << CanonicalText(sim->reference);
   // The soil's wavenumber method's version (greens_function.hpp).
   if (!site.soil.layers.empty()) k << ";layered_method=" << soil::kLayeredMethodVersion;
   else k << ";halfspace_method=" << soil::kHalfSpaceMethodVersion;

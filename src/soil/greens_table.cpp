@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <list>
+#include <map>
 #include <mutex>
 #include <numbers>
 #include <sstream>
@@ -27,6 +28,10 @@ struct GreensTable::Data {
   std::vector<std::uint64_t> count, offset;
   std::vector<double> phase_rate;
   std::vector<Complex> samples;  ///< A(r_i) = r_i G(r_i) e^{+i phase_rate r_i} (remainder: G_h(r_i) e^{...})
+  // A view of a similar soil's table (GreensSimilarity): G(r) = amplitude G_ref(r / length_scale);
+  // grid, r_max and the key are the view's own, the rows above are empty.
+  std::shared_ptr<const Data> reference;
+  double length_scale = 1.0, amplitude = 1.0;
 };
 
 namespace {
@@ -166,6 +171,22 @@ inline Complex InterpolateA(const GreensTable::Data& d, std::size_t k, double x)
   return w[0] * a[i - 1] + w[1] * a[i] + w[2] * a[i + 1] + w[3] * a[i + 2];
 }
 
+/// Row k's largest distance on `grid` (greens_table.hpp "Parts and reach"), c_s_max the
+/// stiffest material's shear speed [m].
+double RowReach(const GreensGridSpec& grid, double c_s_max, std::size_t k) {
+  const double f = grid.frequency(k);
+  double r_max = grid.r_max;
+  if (grid.reach_wavelengths > 0.0)
+    r_max = f > 0.0 ? std::clamp(grid.reach_wavelengths * c_s_max / f, grid.r_max, grid.r_cap) : grid.r_max;
+  return r_max + grid.r_extra;
+}
+
+double StiffestShearSpeed(const SoilParams& soil) {
+  double c = std::sqrt(ShearModulus(soil.half_space) / soil.half_space.density);
+  for (const auto& l : soil.layers) c = std::max(c, std::sqrt(ShearModulus(l) / l.density));
+  return c;
+}
+
 // The rows' layout: per frequency its reach, distance step, sample count and offset, and
 // the phase rate taken out of the samples (greens_table.hpp, "Grid").
 void LayOutRows(const SoilParams& soil, const GreensGridSpec& grid, GreensTable::Data& d) {
@@ -183,18 +204,11 @@ void LayOutRows(const SoilParams& soil, const GreensGridSpec& grid, GreensTable:
   const bool full_layered = !soil.layers.empty() && grid.part == GreensPart::kFull;
   const double ppw = grid.points_per_wavelength * (full_layered ? 2.0 : 1.0);
   const double c_r = RayleighSpeed(slow);
-  const double c_s_max = [&] {
-    double c = std::sqrt(ShearModulus(soil.half_space) / soil.half_space.density);
-    for (const auto& l : soil.layers) c = std::max(c, std::sqrt(ShearModulus(l) / l.density));
-    return c;
-  }();
+  const double c_s_max = StiffestShearSpeed(soil);
   std::uint64_t total = 0;
   for (std::size_t k = 0; k < nf; ++k) {
     const double f = grid.frequency(k);
-    double r_max = grid.r_max;
-    if (grid.reach_wavelengths > 0.0)
-      r_max = f > 0.0 ? std::clamp(grid.reach_wavelengths * c_s_max / f, grid.r_max, grid.r_cap) : grid.r_max;
-    r_max += grid.r_extra;
+    const double r_max = RowReach(grid, c_s_max, k);
     d.r_max[k] = r_max;
     const double dr = f > 0.0 ? std::min(grid.max_spacing, c_r / f / ppw) : grid.max_spacing;
     const auto n = static_cast<std::uint64_t>(std::ceil((r_max - grid.r_min) / dr)) + 1;
@@ -308,18 +322,63 @@ std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGri
   return d;
 }
 
-std::size_t BytesOf(const GreensTable::Data& d) {
-  return d.samples.size() * sizeof(Complex) +
-         (d.dr.size() + d.r_max.size() + d.phase_rate.size()) * sizeof(double) +
-         (d.count.size() + d.offset.size()) * sizeof(std::uint64_t) + d.key_text.size();
-}
-
 [[noreturn]] void ThrowOutOfRange(double r, const GreensGridSpec& g, double r_max) {
   std::ostringstream s;
   s << "Green's table distance r = " << r << " m is outside the tabulated range [" << g.r_min
     << ", " << r_max << "] m";
   throw ConfigError(s.str());
 }
+
+// Rows of `d` (not a view) at distances r into out; out-of-range distances throw.
+void EvaluateRows(const GreensTable::Data& d, std::size_t freq_index, std::span<const double> r, std::span<Complex> out) {
+  const double r0 = d.grid.r_min, dr = d.dr[freq_index], inv_dr = 1.0 / dr;
+  const auto n = static_cast<std::ptrdiff_t>(d.count[freq_index]);
+  const Complex* a = d.samples.data() + d.offset[freq_index];
+  const double rate = d.phase_rate[freq_index];
+  const double r_max = d.r_max[freq_index];
+  const bool full = d.grid.part == GreensPart::kFull;
+  for (std::size_t m = 0; m < r.size(); ++m) {
+    const double x = r[m];
+    if (!(x >= d.grid.r_min && x <= r_max)) ThrowOutOfRange(x, d.grid, r_max);
+    const double s = (x - r0) * inv_dr;
+    // Stencil i-1 .. i+2 around s, kept inside the table.
+    const auto i = std::clamp<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(s), 1, n - 3);
+    const double t = s - static_cast<double>(i);  // in [-1, 2] at the ends, [0, 1) inside
+    double w[4];
+    LagrangeWeights(t, w);
+    const Complex av = w[0] * a[i - 1] + w[1] * a[i] + w[2] * a[i + 1] + w[3] * a[i + 2];
+    out[m] = full ? av * std::polar(1.0 / x, -rate * x) : av;
+  }
+}
+
+// A view `d` at distances r: each checked against the view's own range, scaled into the
+// reference's (kept inside it against round-off: the range covers it, GreensSimilarity),
+// evaluated there in chunks on the stack and multiplied by the amplitude.
+void EvaluateView(const GreensTable::Data& d, std::size_t freq_index, std::span<const double> r,
+                  std::span<Complex> out) {
+  const GreensTable::Data& ref = *d.reference;
+  const double inv_s = 1.0 / d.length_scale, lo = ref.grid.r_min, hi = ref.r_max[freq_index];
+  constexpr std::size_t kChunk = 64;
+  double scaled[kChunk];
+  for (std::size_t m0 = 0; m0 < r.size(); m0 += kChunk) {
+    const std::size_t n = std::min(kChunk, r.size() - m0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = r[m0 + i];
+      if (!(x >= d.grid.r_min && x <= d.r_max[freq_index])) ThrowOutOfRange(x, d.grid, d.r_max[freq_index]);
+      scaled[i] = std::clamp(x * inv_s, lo, hi);
+    }
+    const std::span<Complex> o = out.subspan(m0, n);
+    EvaluateRows(ref, freq_index, std::span<const double>(scaled, n), o);
+    for (Complex& v : o) v *= d.amplitude;
+  }
+}
+
+std::size_t BytesOf(const GreensTable::Data& d) {
+  return d.samples.size() * sizeof(Complex) +
+         (d.dr.size() + d.r_max.size() + d.phase_rate.size()) * sizeof(double) +
+         (d.count.size() + d.offset.size()) * sizeof(std::uint64_t) + d.key_text.size();
+}
+
 
 }  // namespace
 
@@ -331,6 +390,11 @@ struct GreensTableCache::Impl {
   std::list<Entry> order;
   std::unordered_map<std::string, std::list<Entry>::iterator> index;
   std::size_t bytes = 0;
+  std::optional<GreensSimilarity> similarity;
+  // The similarity's reference tables by key text, kept for the cache's life (apart from
+  // max_bytes: a study has one or a few), and the lock that makes one thread build each.
+  std::map<std::string, std::shared_ptr<const GreensTable::Data>> references;
+  std::mutex reference_mutex;
 
   std::shared_ptr<const GreensTable::Data> Find(const std::string& key) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -368,6 +432,28 @@ std::size_t GreensTableCache::bytes() const {
   return impl_->bytes;
 }
 std::size_t GreensTableCache::max_bytes() const { return impl_->max_bytes; }
+void GreensTableCache::SetSimilarity(std::optional<GreensSimilarity> similarity) {
+  if (similarity) {
+    Validate(similarity->reference, "similarity reference soil");
+    if (!similarity->reference.layers.empty())
+      throw ConfigError("Green's table similarity: the reference soil has layers (only a homogeneous half-space scales)");
+    if (!(similarity->min_scale > 0.0) || !(similarity->max_scale >= similarity->min_scale) ||
+        !std::isfinite(similarity->max_scale)) {
+      std::ostringstream m;
+      m << "Green's table similarity: scale range [" << similarity->min_scale << ", " << similarity->max_scale
+        << "] is not 0 < min_scale <= max_scale < inf";
+      throw ConfigError(m.str());
+    }
+  }
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->similarity = std::move(similarity);
+}
+
+std::optional<GreensSimilarity> GreensTableCache::similarity() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->similarity;
+}
+
 void GreensTableCache::Clear() {
   std::lock_guard<std::mutex> lock(impl_->mutex);
   impl_->order.clear();
@@ -385,6 +471,13 @@ GreensTable::GreensTable(const SoilParams& soil, const GreensGridSpec& grid,
     if (auto found = options.memory->impl_->Find(key_text)) {
       data_ = std::move(found);
       source_ = GreensTableSource::kMemoryCache;
+      return;
+    }
+    // Before the disk: with a similarity set, a soil in its range always gets the view,
+    // whatever else the disk holds, so that a study's results do not depend on it.
+    if (auto view = SimilarView(soil, grid, method, options, key_text)) {
+      data_ = std::move(view);
+      source_ = GreensTableSource::kSimilarSoil;
       return;
     }
   }
@@ -413,12 +506,79 @@ GreensTable::GreensTable(const SoilParams& soil, const GreensGridSpec& grid,
   data_ = std::move(data);
 }
 
+std::shared_ptr<const GreensTable::Data> GreensTable::SimilarView(const SoilParams& soil, const GreensGridSpec& grid,
+                                                                  const GreensSettings& method,
+                                                                  const GreensTableSettings& options,
+                                                                  const std::string& key_text) {
+  GreensTableCache::Impl& cache = *options.memory->impl_;
+  const std::optional<GreensSimilarity> sim = options.memory->similarity();
+  if (!sim || grid.part != GreensPart::kRemainder) return nullptr;
+  const double s = SimilarScale(*sim, soil);
+  if (s == 0.0) return nullptr;
+  // The reference's grid covers every scale of the range (GreensSimilarity): at scale s a
+  // view needs distances [r_min / s, r_max(k) / s] of it and a step at most dr_k / s.
+  GreensGridSpec ref_grid = grid;
+  ref_grid.r_min = grid.r_min / sim->max_scale;
+  ref_grid.r_max = grid.r_max / sim->min_scale;
+  ref_grid.r_cap = grid.r_cap / sim->min_scale;
+  ref_grid.r_extra = grid.r_extra / sim->min_scale;
+  ref_grid.max_spacing = grid.max_spacing / sim->max_scale;
+  std::shared_ptr<const Data> ref;
+  {
+    const std::lock_guard<std::mutex> lock(cache.reference_mutex);  // the other workers wait for it
+    const std::string ref_text = KeyText(sim->reference, ref_grid, method);
+    auto it = cache.references.find(ref_text);
+    if (it == cache.references.end()) {
+      GreensTableSettings ref_options = options;
+      ref_options.memory = nullptr;  // kept in `references` (and the disk cache, if on)
+      ref_options.use_disk_cache = sim->use_disk_cache;
+      ref_options.store = sim->store;
+      ref_options.num_threads = 0;   // every core: the study's workers are waiting
+      it = cache.references.emplace(ref_text, GreensTable(sim->reference, ref_grid, method, ref_options).data_).first;
+    }
+    ref = it->second;
+  }
+  auto v = std::make_shared<Data>();
+  v->grid = grid;
+  v->reference = ref;
+  v->length_scale = s;
+  v->amplitude = ShearModulus(sim->reference.half_space) / (ShearModulus(soil.half_space) * s);
+  const double c_s = StiffestShearSpeed(soil);
+  // Covered by construction; a row that is not (round-off at the range's ends) falls back
+  // to the soil's own table.
+  constexpr double kSlack = 1e-12;
+  if (s * ref->grid.r_min > grid.r_min * (1.0 + kSlack)) return nullptr;
+  v->r_max.resize(grid.num_freqs);
+  for (std::size_t k = 0; k < grid.num_freqs; ++k) {
+    v->r_max[k] = RowReach(grid, c_s, k);
+    if (v->r_max[k] > s * ref->r_max[k] * (1.0 + kSlack)) return nullptr;
+  }
+  std::ostringstream t;
+  t << std::hexfloat << key_text << ";similar_to:" << ref->key_text << ";scale=" << s;
+  v->key_text = t.str();
+  v->key = Fnv1a(v->key_text.data(), v->key_text.size());
+  return v;
+}
+
+double SimilarScale(const GreensSimilarity& similarity, const SoilParams& soil) {
+  const SoilLayerParams& a = soil.half_space;
+  const SoilLayerParams& b = similarity.reference.half_space;
+  if (!soil.layers.empty() || !similarity.reference.layers.empty() ||
+      soil.damping_model != similarity.reference.damping_model || a.poisson_ratio != b.poisson_ratio ||
+      a.viscous_damping != b.viscous_damping || a.hysteretic_damping_ratio != b.hysteretic_damping_ratio)
+    return 0.0;
+  const double s = std::sqrt((ShearModulus(a) / a.density) / (ShearModulus(b) / b.density));
+  return s >= similarity.min_scale && s <= similarity.max_scale ? s : 0.0;
+}
+
 std::size_t GreensTable::num_freqs() const { return data_->grid.num_freqs; }
 double GreensTable::r_max(std::size_t k) const { return data_->r_max.at(k); }
 double GreensTable::frequency(std::size_t k) const { return data_->grid.frequency(k); }
 const GreensGridSpec& GreensTable::grid() const { return data_->grid; }
 std::uint64_t GreensTable::key() const { return data_->key; }
-std::size_t GreensTable::num_samples() const { return data_->samples.size(); }
+std::size_t GreensTable::num_samples() const {
+  return data_->reference ? data_->reference->samples.size() : data_->samples.size();
+}
 
 Complex GreensTable::operator()(double r, std::size_t freq_index) const {
   Complex out;
@@ -436,24 +596,8 @@ void GreensTable::Evaluate(std::size_t freq_index, std::span<const double> r,
     throw ConfigError(s.str());
   }
   RAILVIB_DEMAND(out.size() == r.size(), "GreensTable::Evaluate: out.size() != r.size()");
-  const double r0 = d.grid.r_min, dr = d.dr[freq_index], inv_dr = 1.0 / dr;
-  const auto n = static_cast<std::ptrdiff_t>(d.count[freq_index]);
-  const Complex* a = d.samples.data() + d.offset[freq_index];
-  const double rate = d.phase_rate[freq_index];
-  const double r_max = d.r_max[freq_index];
-  const bool full = d.grid.part == GreensPart::kFull;
-  for (std::size_t m = 0; m < r.size(); ++m) {
-    const double x = r[m];
-    if (!(x >= d.grid.r_min && x <= r_max)) ThrowOutOfRange(x, d.grid, r_max);
-    const double s = (x - r0) * inv_dr;
-    // Stencil i-1 .. i+2 around s, kept inside the table.
-    const auto i = std::clamp<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(s), 1, n - 3);
-    const double t = s - static_cast<double>(i);  // in [-1, 2] at the ends, [0, 1) inside
-    double w[4];
-    LagrangeWeights(t, w);
-    const Complex av = w[0] * a[i - 1] + w[1] * a[i] + w[2] * a[i + 1] + w[3] * a[i + 2];
-    out[m] = full ? av * std::polar(1.0 / x, -rate * x) : av;
-  }
+  if (data_->reference) EvaluateView(*data_, freq_index, r, out);
+  else EvaluateRows(*data_, freq_index, r, out);
 }
 
 }  // namespace railvib::soil

@@ -237,7 +237,9 @@ StudyInfo DescribeStudy(const StudyRequest& q, const std::string& vehicle, const
   info.vehicle = vehicle;
   info.site = site;
   info.overrides = OverridesText(q.base.set_vehicle, q.base.set_site);
-  info.screening = q.screening_text;
+  // The similar-soils shortcut moves results by the table's interpolation: a study run
+  // without it is another study (--combine refuses to mix them).
+  info.screening = q.screening_text + (q.soil_similarity ? "" : ";no-soil-similarity");
   info.excitation = q.excitation_name;
   info.method = assessment::SamplingMethodName(q.method);
   info.samples_total = q.samples;
@@ -267,6 +269,7 @@ optimisation::UncertaintyRunSetup RunSetupOf(const StudyRequest& q, const site::
   setup.num_workers = q.threads;
   setup.cache_single_sample_sites = q.cache_every_site;
   setup.reference_density = base_site.soil.half_space.density;
+  if (q.soil_similarity && base_site.soil.layers.empty()) setup.similarity_reference = base_site.soil;
   setup.progress = q.progress;
   setup.cancel = q.cancel;
   {
@@ -911,6 +914,7 @@ std::string StudyJson(const StudyInfo& info, const StudyReport& r, const StudyRu
     j.Field("seconds", run->seconds).Key("distinct_sites").Integer(static_cast<long long>(run->stats.num_sites));
     j.Key("screenings").Integer(static_cast<long long>(run->stats.num_screenings));
     j.Key("soil_scaled_samples").Integer(static_cast<long long>(run->stats.num_soil_scaled));
+    j.Key("similar_soil_samples").Integer(static_cast<long long>(run->stats.num_similar_soil));
   }
   j.EndObject();
   return j.str();

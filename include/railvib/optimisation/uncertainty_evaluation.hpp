@@ -28,6 +28,16 @@
 //    spectra, band rms) are divided by s and their indicators recomputed from the
 //    scaled record. s = 1 exactly when the half-space density is the reference's: then
 //    nothing is scaled.
+// Similar soils (exact but for the Green's table's interpolation): on a homogeneous
+// site, every sample soil whose shear speed is within a factor 2 of the reference's (the
+// base site's soil) takes its Green's remainder table as a view of one table of the
+// reference (soil/greens_table.hpp GreensSimilarity: G(r) = mu0/(mu s) G0(r/s) at the same
+// frequency, s = c_S/c_S0). Each sample's ground transfer is otherwise its own (the
+// closed-form split, the moving loads' wavenumber integrals, the sums over its
+// sleepers). The view samples the reference's rows, as densely per wavelength as the
+// soil's own table, at other points: results move by the table's interpolation error
+// (measured in test_uncertainty_evaluation.cpp), not by round-off only. Deterministic:
+// the reference is the base site's, whatever the samples, the shard or the disk cache.
 // Not used (not exact): interpolation between sites; a study that varies E, rho or the
 // pad stiffness continuously builds one Screening per sample.
 //
@@ -44,6 +54,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "railvib/core/progress.hpp"
@@ -73,6 +84,10 @@ struct UncertaintyRunSetup {
   /// half-space density, a constant of the study (not of the samples drawn).
   double reference_density{};
   bool soil_scaling{true};                  ///< use the soil-scale shortcut
+  /// The similar-soils shortcut's reference (file comment): the base site's soil,
+  /// normalised to reference_density; nullopt (or a layered soil): every sample soil
+  /// gets its own Green's table.
+  std::optional<soil::SoilParams> similarity_reference{};
   /// Keep the disk cache (settings.use_disk_cache) for sites that only one sample uses
   /// too. Off by default: such a site's Green's table and transfers (tens of MB) would be
   /// written once and never read, and a study of 1000 soils would leave tens of GB.
@@ -89,7 +104,14 @@ struct UncertaintyRunStats {
   std::size_t num_sites{};         ///< distinct (normalised) sites
   std::size_t num_screenings{};    ///< Screening objects built (a site on several workers counts each)
   std::size_t num_soil_scaled{};   ///< samples whose response was scaled by 1/s, s != 1
+  std::size_t num_similar_soil{};  ///< samples on a view of the reference soil's Green's table
 };
+
+/// The similar-soils shortcut's range of c_S / c_S0 (file comment): beyond it a sample
+/// soil gets its own table (the reference's grid grows with the range: a factor 2 each
+/// way costs about twice a table of the reference alone, once per study).
+inline constexpr double kSimilarSoilMinScale = 0.5;
+inline constexpr double kSimilarSoilMaxScale = 2.0;
 
 /// Divides every E and rho of `site`'s soil by s = half-space density / reference and
 /// returns s (file comment). @pre reference > 0.

@@ -46,6 +46,7 @@
 #include <cstdint>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -105,8 +106,43 @@ struct GreensTableSettings {
   ProgressFn progress{};         ///< called with the fraction of a build's frequencies done
 };
 
-/// Where a table came from (for reports and benchmarks).
-enum class GreensTableSource { kBuilt, kMemoryCache, kDiskCache };
+/// Where a table came from (for reports and benchmarks): built, found in the memory or
+/// disk cache, or a view of a similar soil's table (GreensSimilarity).
+enum class GreensTableSource { kBuilt, kMemoryCache, kDiskCache, kSimilarSoil };
+
+/// The similarity of homogeneous soils. The surface Green's function of a homogeneous
+/// viscoelastic half-space is G(r, omega) = F(omega r / c*_S, nu) / (mu* r), with the
+/// complex shear modulus mu* = mu (1 + i omega beta) (viscous) or mu (1 + 2 i xi)
+/// (hysteretic) and c*_S = sqrt(mu*/rho). Two half-spaces with the same nu and damping
+/// constants, shear moduli mu, mu0 and shear speeds c_S = s c_S0, therefore have, at the
+/// same frequency,
+///   G(r, omega) = mu0 / (mu s) G0(r / s, omega)
+/// (distances scaled, the frequency kept: exact for the frequency-dependent viscous
+/// damping too, whose factor 1 + i omega beta is the same at the same omega). The
+/// closed-form split (greens_split.hpp) is built from k_S, k_P, mu* and the Rayleigh pole,
+/// which all follow this scaling, so the remainder G_h obeys it too.
+///
+/// A memory cache with a similarity set (GreensTableCache::SetSimilarity) serves a
+/// remainder table for such a soil with 0 < min_scale <= s <= max_scale as a view of one
+/// table of the reference soil on a grid that covers every s in the range (distances and
+/// reach over min_scale, the smallest distance and largest step under max_scale). The
+/// view reports the requested grid's reach at each frequency, so a ground transfer's
+/// sums are the same as with its own table but for the table's interpolation: the
+/// reference is sampled as densely per wavelength of its soil, at other points. For
+/// studies over many soils (an uncertainty study): one table for all of them.
+struct GreensSimilarity {
+  SoilParams reference;    ///< homogeneous (no layers)
+  double min_scale = 0.5;  ///< smallest c_S / c_S0 served [-] > 0
+  double max_scale = 2.0;  ///< largest [-] >= min_scale
+  /// Where the reference table is read and kept (it serves later studies too): the
+  /// program's store of reusable tables, or `store` if given; false: built in memory only.
+  bool use_disk_cache = true;
+  std::shared_ptr<const BlobStore> store{};
+};
+
+/// s = c_S / c_S0 if `soil` is similar to the reference (homogeneous, same damping model,
+/// nu and damping constants) and s is in the range; else 0.
+double SimilarScale(const GreensSimilarity& similarity, const SoilParams& soil);
 
 class GreensTable {
  public:
@@ -136,6 +172,11 @@ class GreensTable {
   struct Data;
 
  private:
+  // The view of a similar soil's table (GreensSimilarity) if options.memory has a
+  // similarity that serves this request; nullptr otherwise.
+  static std::shared_ptr<const Data> SimilarView(const SoilParams& soil, const GreensGridSpec& grid,
+                                                 const GreensSettings& method, const GreensTableSettings& options,
+                                                 const std::string& key_text);
   std::shared_ptr<const Data> data_;  // shared: the memory cache hands out the same table
   GreensTableSource source_ = GreensTableSource::kBuilt;
 };
@@ -152,6 +193,14 @@ class GreensTableCache {
   ~GreensTableCache();
   GreensTableCache(const GreensTableCache&) = delete;
   GreensTableCache& operator=(const GreensTableCache&) = delete;
+
+  /// Serve similar soils' remainder tables as views of a reference's (GreensSimilarity);
+  /// nullopt: none (the default). @throws ConfigError if the reference has layers or the
+  /// range is not 0 < min_scale <= max_scale.
+  void SetSimilarity(std::optional<GreensSimilarity> similarity);
+  /// The similarity set, if any (a transfer built with a view is not the one built with
+  /// the soil's own table: caches of such transfers key on it).
+  std::optional<GreensSimilarity> similarity() const;
 
   std::size_t size() const;       ///< number of tables held [-]
   std::size_t bytes() const;      ///< their samples' memory [B]

@@ -146,6 +146,9 @@ struct StudyRequest {
   std::string shard_text;                    ///< "i/N", empty for a whole study
   int threads{0};                            ///< 0: the hardware's
   bool cache_every_site{false};
+  /// The similar-soils shortcut (optimisation/uncertainty_evaluation.hpp): one Green's
+  /// table for every homogeneous sample soil within a factor 2 of the base's shear speed.
+  bool soil_similarity{true};
   bool elasticities{true};                   ///< the first-order probes (shard 0 only)
   ProgressFn progress{};
   std::function<bool()> cancel{};            ///< optimisation::UncertaintyRunSetup::cancel

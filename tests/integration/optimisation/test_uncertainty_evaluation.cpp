@@ -4,6 +4,8 @@
 //    the plain run, bit for bit);
 //  - results independent of the number of workers, bit for bit, and one Screening per
 //    distinct site;
+//  - similar soils: one reference Green's table for every sample soil, against each
+//    soil's own table, and bit for bit across worker counts;
 //  - for 2 % spreads on four inputs that share a Screening, the sample mean and variance
 //    of PPV against the first-order estimate from central-difference elasticities.
 // One Thalys bogie at 300 km/h on a coarse screening (40 Hz, 128 Hz sampling), 10 m.
@@ -100,6 +102,47 @@ TEST_CASE("Soil scale: E and rho times s give 1/s times the velocity of the unsc
   // And 1/s of the unscaled soil's (the shortcut itself, round-off only).
   constexpr double kRoundOff = 1e-14;
   CHECK(MaxAbsDiff(via[1].velocity * kS, via[0].velocity) <= kRoundOff * via[0].indicators.ppv);
+}
+
+TEST_CASE("Similar soils: sample soils on the base soil's table match their own tables", "[optimisation][uncertainty]") {
+  // The view and the soil's own remainder table are two interpolations of one G_h, as
+  // accurate as each other (test_greens_table.cpp); through the ground transfer their
+  // difference moves the records by about 1e-5 of the PPV (1.3e-5 measured in `assess`
+  // on 8 samples; doubling the table's points per wavelength moves PPV by 2e-5).
+  constexpr double kSimilarTol = 1e-4;
+  const auto base = railvib::io::LoadSite("mevergnies");
+  const auto vehicle = OneBogie();
+  std::vector<opt::UncertainSample> samples;
+  for (const auto [e, rho] : {std::pair{1.0, 1.0}, std::pair{1.3, 1.0}, std::pair{0.8, 1.05}}) {
+    auto site = base;
+    site.soil.half_space.young_modulus *= e;
+    site.soil.half_space.density *= rho;
+    samples.push_back({site, vehicle, 1.0, 5});
+  }
+  auto own = Setup(base);
+  own.settings.use_disk_cache = false;
+  auto similar = own;
+  similar.similarity_reference = base.soil;
+  opt::UncertaintyRunStats stats;
+  const auto a = Evaluate(samples, own);
+  const auto b = Evaluate(samples, similar, &stats);
+  CHECK(stats.num_similar_soil == samples.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    INFO("sample " << i);
+    CHECK(MaxAbsDiff(a[i].velocity, b[i].velocity) <= kSimilarTol * a[i].indicators.ppv);
+    CHECK(std::abs(b[i].indicators.ppv / a[i].indicators.ppv - 1.0) <= kSimilarTol);
+  }
+  // Deterministic: one worker gives the same records bit for bit.
+  auto one = similar;
+  one.num_workers = 1;
+  const auto c = Evaluate(samples, one);
+  for (std::size_t i = 0; i < samples.size(); ++i) CHECK(MaxAbsDiff(b[i].velocity, c[i].velocity) == 0.0);
+  // A layered reference is not similar to anything: every soil its own table.
+  auto layered = similar;
+  layered.similarity_reference = railvib::io::LoadSite("mevergnies_layered").soil;
+  opt::UncertaintyRunStats none;
+  Evaluate({samples[1]}, layered, &none);
+  CHECK(none.num_similar_soil == 0);
 }
 
 TEST_CASE("Level factor: the PSD times a^2 and the response affine in a, and a = 1 is the plain run",

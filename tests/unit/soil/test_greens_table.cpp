@@ -235,3 +235,155 @@ TEST_CASE("Frequency-interpolated rows match integrated ones", "[soil][table]") 
   // Integrated frequencies are identical.
   CHECK(strided(12.0, 100) == exact(12.0, 100));
 }
+
+namespace {
+// The Mevergnies soil with E times e and rho times p (nu and damping kept).
+SoilParams Stiffer(double e, double p) {
+  SoilParams s = test::Mevergnies();
+  s.half_space.young_modulus *= e;
+  s.half_space.density *= p;
+  return s;
+}
+GreensGridSpec RemainderGrid() {
+  GreensGridSpec g;
+  g.df = 2.5;
+  g.num_freqs = 41;  // 0 .. 100 Hz
+  g.r_min = 0.5;
+  g.r_max = 40.0;
+  g.points_per_wavelength = 12.0;
+  g.max_spacing = 1e9;
+  g.frequency_stride = 1;
+  g.part = GreensPart::kRemainder;
+  g.reach_wavelengths = 3.0;
+  g.r_extra = 20.0;
+  return g;
+}
+}  // namespace
+
+// The similarity itself, from the wavenumber integrals of the two soils (no table):
+// G(r, omega) = mu0/(mu s) G0(r/s, omega), s = c_S/c_S0, for the full G and the remainder,
+// with the frequency-dependent viscous damping of the Mevergnies soil.
+TEST_CASE("Similar homogeneous soils: G scales with mu and c_S at the same frequency", "[soil][table][similarity]") {
+  // Both sides are integrals to the quadrature's rel_tol 1e-6 of their own scale; the
+  // remainder is compared against its row's largest value (it has zeros).
+  constexpr double kIntegralTol = 1e-5;
+  const SoilParams s0 = test::Mevergnies();
+  const GreensFunction g0(s0);
+  for (const auto [e, p] : {std::pair{1.44, 1.0}, std::pair{0.7, 1.1}}) {
+    const SoilParams s1 = Stiffer(e, p);
+    const GreensFunction g1(s1);
+    const double mu_ratio = ShearModulus(s0.half_space) / ShearModulus(s1.half_space);
+    const double s = std::sqrt(e / p);
+    for (double f : {5.0, 40.0, 90.0}) {
+      const double omega = 2.0 * std::numbers::pi * f;
+      const std::vector<double> r{1.0, 3.7, 12.0, 35.0};
+      std::vector<double> r0;
+      for (double x : r) r0.push_back(x / s);
+      for (GreensPart part : {GreensPart::kFull, GreensPart::kRemainder}) {
+        std::vector<Complex> a(r.size()), b(r.size());
+        g1.Evaluate(omega, r, a, part);
+        g0.Evaluate(omega, r0, b, part);
+        double scale = 0.0;
+        for (const Complex& v : a) scale = std::max(scale, std::abs(v));
+        for (std::size_t i = 0; i < r.size(); ++i) {
+          const Complex expected = mu_ratio / s * b[i];
+          INFO("e " << e << " p " << p << " f " << f << " r " << r[i] << " part " << static_cast<int>(part));
+          CHECK(std::abs(a[i] - expected) <= kIntegralTol * (part == GreensPart::kFull ? std::abs(a[i]) : scale));
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("Similar soils' remainder tables: one reference, views as accurate as the soil's own", "[soil][table][similarity]") {
+  // A view and the soil's own table are two cubic interpolations of the same G_h, each at
+  // 12 points per Rayleigh wavelength of its soil, at different points. Against the
+  // wavenumber integral, the view's largest error over the rows may exceed the own
+  // table's by this factor (measured: about 1; the errors' size depends on where the
+  // points fall) ...
+  constexpr double kErrorRatio = 2.0;
+  // ... and both stay below this fraction of the row's largest |G_h| (cubic interpolation
+  // of G_h near r = r_min, where it varies fastest on the wavelength scale).
+  constexpr double kTableTol = 5e-3;
+  const SoilParams s0 = test::Mevergnies();
+  auto cache = std::make_shared<GreensTableCache>();
+  GreensSimilarity sim;
+  sim.reference = s0;
+  sim.use_disk_cache = false;
+  cache->SetSimilarity(sim);
+  GreensTableSettings with_view;
+  with_view.use_disk_cache = false;
+  with_view.memory = cache;
+  GreensTableSettings own;
+  own.use_disk_cache = false;
+  for (const auto [e, p] : {std::pair{1.44, 1.0}, std::pair{0.6, 1.05}, std::pair{1.0, 1.0}}) {
+    const SoilParams s1 = Stiffer(e, p);
+    const GreensTable view(s1, RemainderGrid(), {}, with_view);
+    const GreensTable direct(s1, RemainderGrid(), {}, own);
+    const GreensFunction g(s1);
+    REQUIRE(view.source() == GreensTableSource::kSimilarSoil);
+    REQUIRE(direct.source() == GreensTableSource::kBuilt);
+    CHECK(view.key() != direct.key());
+    double err_view = 0.0, err_direct = 0.0;
+    for (std::size_t k = 1; k < RemainderGrid().num_freqs; k += 3) {
+      // The view reports the soil's own reach: a ground transfer sums the same sleepers.
+      REQUIRE(view.r_max(k) == direct.r_max(k));
+      std::vector<double> r;
+      for (double x = 0.5; x <= direct.r_max(k); x += 0.37) r.push_back(x);
+      std::vector<Complex> a(r.size()), b(r.size()), exact(r.size());
+      view.Evaluate(k, r, a);
+      direct.Evaluate(k, r, b);
+      g.Evaluate(BinAngularFrequency(k, RemainderGrid().df), r, exact, GreensPart::kRemainder);
+      double scale = 0.0;
+      for (const Complex& v : exact) scale = std::max(scale, std::abs(v));
+      for (std::size_t i = 0; i < r.size(); ++i) {
+        err_view = std::max(err_view, std::abs(a[i] - exact[i]) / scale);
+        err_direct = std::max(err_direct, std::abs(b[i] - exact[i]) / scale);
+      }
+      CHECK_THROWS_AS(view(view.r_max(k) * 1.01, k), ConfigError);
+    }
+    INFO("e " << e << " p " << p << " view " << err_view << " own " << err_direct);
+    CHECK(err_view <= kErrorRatio * err_direct);
+    CHECK(err_view <= kTableTol);
+    CHECK(err_direct <= kTableTol);
+  }
+  CHECK(cache->size() == 0);  // views and the reference are not among the cached tables
+}
+
+TEST_CASE("Similar soils: only homogeneous soils with the same nu and damping, within the range", "[soil][table][similarity]") {
+  auto cache = std::make_shared<GreensTableCache>();
+  GreensSimilarity sim;
+  sim.reference = test::Mevergnies();
+  sim.use_disk_cache = false;
+  cache->SetSimilarity(sim);
+  GreensTableSettings opt;
+  opt.use_disk_cache = false;
+  opt.memory = cache;
+  GreensGridSpec grid = RemainderGrid();
+  grid.num_freqs = 5;
+  auto source = [&](const SoilParams& s, const GreensGridSpec& g) { return GreensTable(s, g, {}, opt).source(); };
+  CHECK(source(Stiffer(1.2, 1.0), grid) == GreensTableSource::kSimilarSoil);
+  SoilParams nu = Stiffer(1.2, 1.0);
+  nu.half_space.poisson_ratio = 0.31;
+  CHECK(source(nu, grid) == GreensTableSource::kBuilt);
+  SoilParams beta = Stiffer(1.2, 1.0);
+  beta.half_space.viscous_damping *= 2.0;
+  CHECK(source(beta, grid) == GreensTableSource::kBuilt);
+  CHECK(source(Stiffer(5.0, 1.0), grid) == GreensTableSource::kBuilt);   // s = 2.24 > 2
+  CHECK(source(Stiffer(0.2, 1.0), grid) == GreensTableSource::kBuilt);   // s = 0.45 < 0.5
+  GreensGridSpec full = grid;
+  full.part = GreensPart::kFull;
+  full.reach_wavelengths = 0.0;
+  CHECK(source(Stiffer(1.2, 1.0), full) == GreensTableSource::kBuilt);  // views serve remainders only
+  // The similarity's own checks.
+  GreensSimilarity layered = sim;
+  layered.reference.layers.push_back(layered.reference.half_space);
+  layered.reference.layers.back().thickness = 2.0;
+  CHECK_THROWS_AS(cache->SetSimilarity(layered), ConfigError);
+  GreensSimilarity bad_range = sim;
+  bad_range.min_scale = 1.5;
+  bad_range.max_scale = 1.2;
+  CHECK_THROWS_AS(cache->SetSimilarity(bad_range), ConfigError);
+  cache->SetSimilarity(std::nullopt);
+  CHECK(source(Stiffer(1.2, 1.0), grid) == GreensTableSource::kBuilt);
+}
