@@ -13,7 +13,8 @@ cold: every receiver is built); --no-warm skips the warm commands. --assess time
 (issue 19): 1000 samples of the vehicle keys, unevenness level and seed (one site, warm cache),
 and the issue's target study on the homogeneous site varying E, rho, pad stiffness, m_w and the
 level (presets/uncertainty/soil_track_vehicle.toml: every sample a new site) with
---assess-samples samples (default 1000), its time scaled to 1000 samples when fewer are run. CPU time (user + system, all threads) is reported beside
+--assess-samples samples (default 1000), its time scaled to 1000 samples when fewer are run
+(after one untimed sample, which puts the similar soils' reference Green's table on disk). CPU time (user + system, all threads) is reported beside
 the wall time: on a shared machine it varies less. Nothing here is a
 test: the targets are reported, not asserted (timed tests would fail on a busy machine).
 """
@@ -92,8 +93,12 @@ def main():
             n = max(1, a.assess_samples)
             # --no-elasticities: the first-order probes are a fixed cost per study (7 sites here),
             # not a per-sample one, so they must not be scaled by 1000 / n.
-            wall, rss, cpu = run([exe, "assess", "--uncertainty", "soil_track_vehicle", "--quiet",
-                                  "--no-elasticities", "--samples", str(n)], env)
+            # One untimed sample first: it builds the similar soils' reference Green's table
+            # (once per site, speed and receivers, then on disk), a fixed cost of the study
+            # that must not be scaled by 1000 / n either.
+            soil_study = [exe, "assess", "--uncertainty", "soil_track_vehicle", "--quiet", "--no-elasticities"]
+            run(soil_study + ["--samples", "1"], env)
+            wall, rss, cpu = run(soil_study + ["--samples", str(n), "--sample-seed", "2"], env)
             scale = 1000.0 / n
             label = "assess 1000 (E,rho,k_p,m_w,level)" + ("" if n == 1000 else f" x{scale:g}")
             rows.append((label, wall * scale, rss, 60.0, "s", cpu * scale))
