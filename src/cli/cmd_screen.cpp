@@ -376,6 +376,21 @@ void Report(const ScreenOptions& o, const ScreenInputs& in, const ResolvedCases&
   if (!o.profile.out.empty()) std::cout << "wrote " << o.profile.out << " (the rail profile of the run)\n";
 }
 
+// A --bands range other than the default must lie within the screening's max_freq, as
+// tune and sensitivity require: bands above it hold no response, and the summary would
+// speak of a band range that was not computed. (The default 8:80 stays valid at a lower
+// max_freq: its upper bands are then empty, as the footnote's range says.)
+void CheckBandsWithin(const ScreenOptions& o, const ScreenInputs& in, const ResolvedCases& resolved) {
+  if (o.bands == ScreenOptions{}.bands || resolved.screens.empty()) return;
+  const double max_freq = resolved.screens.begin()->second->settings().max_freq;
+  try {
+    screening::Validate(in.band_range, max_freq);
+  } catch (const ConfigError& e) {
+    throw ConfigError("--bands '" + o.bands + "': " + e.what() +
+                      "; lower --bands, or raise the screening's band limit with --set-screening max_freq_Hz=...");
+  }
+}
+
 void RunScreen(const ScreenOptions& o) {
   // Every option, preset and case is checked here, before any computation.
   const ScreenInputs in = CheckOptions(o);
@@ -383,6 +398,7 @@ void RunScreen(const ScreenOptions& o) {
   // Every case of a list, not only this shard's: a bad row fails every task at once
   // rather than one task hours later.
   ResolvedCases resolved = ResolveCases(o, cases, in.distances, in.excitation);
+  CheckBandsWithin(o, in, resolved);
   if (!o.shard.empty()) {
     const auto [i, n] = ParseShard(o.shard);
     cases = ShardCases(cases, i, n);

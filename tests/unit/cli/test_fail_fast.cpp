@@ -95,6 +95,10 @@ TEST_CASE("screen --bands takes nominal band centres in order, as tune and sensi
                   "error: --bands '7:80': band range: lowest = 7 Hz is not a nominal one-third octave centre");
   CheckInputError(tmp, tmp.RunCli("screen --bands 80:8"),
                   "error: --bands '80:8': band range: lowest = 80 Hz is above highest = 8 Hz");
+  // Beyond the screening's band limit, as tune refuses it: those bands would be empty.
+  CheckInputError(tmp, tmp.RunCli("screen --bands 8:200"),
+                  "error: --bands '8:200': band range: highest = 200 Hz is above the screening's highest frequency "
+                  "100 Hz; lower --bands, or raise the screening's band limit with --set-screening max_freq_Hz=...");
 }
 
 TEST_CASE("a bad RAILVIB_CACHE_MAX_GB is an input error before the run", "[cli][fail-fast]") {
