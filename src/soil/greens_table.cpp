@@ -12,6 +12,7 @@
 #include <thread>
 #include <unordered_map>
 
+#include "railvib/core/archive.hpp"
 #include "railvib/core/error.hpp"
 #include "railvib/core/parallel.hpp"
 #include "railvib/soil/greens_cache.hpp"
@@ -310,9 +311,14 @@ void InterpolateRows(const GreensGridSpec& grid, const std::vector<std::size_t>&
 
 // A table built: its layout, the integrated rows, the interpolated ones.
 std::shared_ptr<GreensTable::Data> Build(const SoilParams& soil, const GreensGridSpec& grid,
-                                         const GreensSettings& method, unsigned num_threads,
-                                         const ProgressFn& progress) {
-  const GreensFunction g(soil, method);
+                                         const GreensSettings& method, const GreensTableSettings& options) {
+  const std::shared_ptr<const GreensFunction> own =
+      options.function ? nullptr : std::make_shared<const GreensFunction>(soil, method);
+  const GreensFunction& g = options.function ? *options.function : *own;
+  RAILVIB_DEMAND(!options.function || CanonicalText(options.function->soil()) == CanonicalText(soil),
+                 "GreensTable: GreensTableSettings::function is of another soil");
+  const unsigned num_threads = options.num_threads;
+  const ProgressFn& progress = options.progress;
   auto d = std::make_shared<GreensTable::Data>();
   d->grid = grid;
   LayOutRows(soil, grid, *d);
@@ -492,7 +498,7 @@ GreensTable::GreensTable(const SoilParams& soil, const GreensGridSpec& grid,
     }
   }
   if (!data) {
-    auto built = Build(soil, grid, method, options.num_threads, options.progress);
+    auto built = Build(soil, grid, method, options);
     built->key = key;
     built->key_text = key_text;
     if (store) {
@@ -531,6 +537,7 @@ std::shared_ptr<const GreensTable::Data> GreensTable::SimilarView(const SoilPara
     if (it == cache.references.end()) {
       GreensTableSettings ref_options = options;
       ref_options.memory = nullptr;  // kept in `references` (and the disk cache, if on)
+      ref_options.function = nullptr;  // the caller's is of the sample's soil
       ref_options.use_disk_cache = sim->use_disk_cache;
       ref_options.store = sim->store;
       ref_options.num_threads = 0;   // every core: the study's workers are waiting

@@ -58,7 +58,7 @@ struct GroundTransfer::Impl {
   GreensTableSettings table_options;
   mutable std::once_flag table_once;
   mutable std::unique_ptr<GreensTable> table_ptr;
-  std::unique_ptr<GreensFunction> greens;
+  std::shared_ptr<const GreensFunction> greens;  // shared with the table's build (its memo)
 
   const GreensTable& Table() const {
     std::call_once(table_once, [&] {
@@ -73,7 +73,9 @@ struct GroundTransfer::Impl {
       grid.frequency_stride = 1;
       grid.part = GreensPart::kRemainder;
       grid.r_extra = settings.max_receiver_distance;
-      table_ptr = std::make_unique<GreensTable>(soil, grid, settings.greens, table_options);
+      GreensTableSettings options = table_options;
+      options.function = greens;
+      table_ptr = std::make_unique<GreensTable>(soil, grid, settings.greens, options);
     });
     return *table_ptr;
   }
@@ -136,7 +138,7 @@ GroundTransfer::GroundTransfer(const SoilParams& soil, const TrackFootprint& tra
   im.track = track;
   im.settings = settings;
   im.df = df_hz;
-  im.greens = std::make_unique<GreensFunction>(soil, settings.greens);
+  im.greens = std::make_shared<const GreensFunction>(soil, settings.greens);
   const GreensFunction& g = *im.greens;
   im.splits.resize(num_freqs);
   im.wave_re.resize(num_freqs);

@@ -104,6 +104,11 @@ struct GreensTableSettings {
   bool use_disk_cache = true;    ///< read/write the store of reusable tables (core/blob_store.hpp)
   std::shared_ptr<const BlobStore> store{};  ///< that store; nullptr: the program's DefaultBlobStore()
   ProgressFn progress{};         ///< called with the fraction of a build's frequencies done
+  /// A build evaluates with this GreensFunction, which must be of the table's soil and
+  /// method (nullptr: a new one). Changes no value: it shares the function's memo per
+  /// frequency (a layered soil's remainder interpolants, greens_function.hpp) with its
+  /// other users, e.g. the ground transfer's moving-load integrals at the same frequencies.
+  std::shared_ptr<const GreensFunction> function{};
 };
 
 /// Where a table came from (for reports and benchmarks): built, found in the memory or
