@@ -1,6 +1,7 @@
 #include "moving_load_transfer.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "railvib/core/complex_fft.hpp"
@@ -20,11 +21,13 @@ ZoneSamples SampleZone(const track::FloquetBay& bay, double omega, double speed)
   const double l = bay.params().support.sleeper_spacing;
   const double dk = ZoneStep(l);
   ZoneSamples out{CVec(kKappaSamples + 3), CVec(kKappaSamples + 3)};
+  std::array<double, kKappaSamples + 3> kappas;
+  for (int m = 0; m < kKappaSamples + 3; ++m) kappas[m] = -units::kPi / l + (m - 1) * dk;
+  std::array<track::FloquetResponse, kKappaSamples + 3> r;
+  bay.SolveMany(omega, speed, kappas, r);  // the frequency's part of the bay assembled once
   for (int m = 0; m < kKappaSamples + 3; ++m) {
-    const double kappa = -units::kPi / l + (m - 1) * dk;
-    const track::FloquetResponse r = bay.Solve(kappa, omega, speed);
-    out.ballast(m) = r.ballast_force;
-    out.rail(m) = r.rail_at_sleeper;
+    out.ballast(m) = r[m].ballast_force;
+    out.rail(m) = r[m].rail_at_sleeper;
   }
   return out;
 }

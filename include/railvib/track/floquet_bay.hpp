@@ -18,6 +18,8 @@
 // Conventions of track/track_model.hpp (z downward, one rail, per rail seat).
 #pragma once
 
+#include <span>
+
 #include "railvib/core/types.hpp"
 #include "railvib/track/track_params.hpp"
 
@@ -36,6 +38,10 @@ class FloquetBay {
   /// Response at frequency omega [rad/s] to the moving unit load with
   /// wavenumber kappa [rad/m] at speed v [m/s]. @throws NumericalError if singular.
   FloquetResponse Solve(double kappa, double omega, double speed) const;
+  /// out[m] = Solve(kappas[m], omega, speed) for every m, the same values, with what does
+  /// not depend on kappa (the bay's elements but its last, the supports) assembled once.
+  /// @pre out.size() == kappas.size().
+  void SolveMany(double omega, double speed, std::span<const double> kappas, std::span<FloquetResponse> out) const;
 
   const TrackParams& params() const { return params_; }
 
