@@ -7,8 +7,8 @@ median of repeats, and peak memory, against the targets.
 
 Warm runs share one cache directory, filled by a first untimed run of each command; --cold
 also times first runs in a fresh cache directory (homogeneous site), --layered the first
-run on the layered test site (mevergnies_layered, 10/40/100 m, fresh cache each repeat:
-issue 12's layered speed item), and --receivers the 200-receiver memory case (long when
+run on the layered test site (mevergnies_layered, the default receivers and 10/40/100 m, fresh
+cache each repeat: issue 12's and 18's layered speed item), and --receivers the 200-receiver memory case (long when
 cold: every receiver is built); --no-warm skips the warm commands. --assess times `railvib assess`
 (issue 19): 1000 samples of the vehicle keys, unevenness level and seed (one site, warm cache),
 and the issue's target study on the homogeneous site varying E, rho, pad stiffness, m_w and the
@@ -72,14 +72,21 @@ def main():
             shutil.rmtree(cold_dir, ignore_errors=True)
             rows.append(("cold first run (homogeneous)", wall, rss, 3.0, "s", cpu))
         if a.layered:
-            layered = [exe, "screen", "--site", "mevergnies_layered", "--distances", "10,40,100"]
-            samples = []
-            for _ in range(a.repeat):
-                cold_dir = tempfile.mkdtemp(prefix="railvib_bench_cold_")
-                samples.append(run(layered, dict(os.environ, RAILVIB_CACHE_DIR=cold_dir)))
-                shutil.rmtree(cold_dir, ignore_errors=True)
-            rows.append(("cold first run (layered, 3 recv.)", statistics.median(s[0] for s in samples),
-                         max(s[1] for s in samples), 5.0, "s", statistics.median(s[2] for s in samples)))
+            # The default receivers (5, 10, 20, 40 m), and 10/40/100 m: a receiver at 100 m
+            # sums the remainder over 100 m more track on each side, and its row of the
+            # Green's table reaches 100 m further.
+            for label, distances in (("cold first run (layered)", None),
+                                     ("cold first run (layered, 10/40/100 m)", "10,40,100")):
+                layered = [exe, "screen", "--site", "mevergnies_layered"]
+                if distances:
+                    layered += ["--distances", distances]
+                samples = []
+                for _ in range(a.repeat):
+                    cold_dir = tempfile.mkdtemp(prefix="railvib_bench_cold_")
+                    samples.append(run(layered, dict(os.environ, RAILVIB_CACHE_DIR=cold_dir)))
+                    shutil.rmtree(cold_dir, ignore_errors=True)
+                rows.append((label, statistics.median(s[0] for s in samples),
+                             max(s[1] for s in samples), 5.0, "s", statistics.median(s[2] for s in samples)))
         for name, args, target in ([] if a.no_warm else warm):
             run([exe] + args, env)  # fills the cache
             samples = [run([exe] + args, env) for _ in range(a.repeat)]
