@@ -170,6 +170,42 @@ void WriteScreen(const std::vector<std::shared_ptr<ScreenResult>>& results, cons
 
 // ------------------------------------------------------------------ Screening
 
+}  // namespace
+
+ScreeningProgress::~ScreeningProgress() {
+  if (!Py_IsInitialized()) return;  // at exit: the objects go with the interpreter
+  py::gil_scoped_acquire gil;
+  error.reset();
+  callable = py::object();
+}
+
+void ScreeningProgress::operator()(const std::string& stage, double fraction) {
+  if (PyThread_get_thread_ident() != caller.load()) return;
+  py::gil_scoped_acquire gil;
+  if (error || callable.is_none()) return;
+  try {
+    callable(stage, fraction);
+  } catch (py::error_already_set& e) {
+    error.emplace(std::move(e));
+  }
+}
+
+void ScreeningProgress::Begin() {
+  error.reset();
+  caller = PyThread_get_thread_ident();
+}
+
+void ScreeningProgress::End() {
+  caller = 0;
+  if (error) {
+    py::error_already_set e = std::move(*error);
+    error.reset();
+    throw e;
+  }
+}
+
+namespace {
+
 screening::ScreeningCase CaseOf(const PyScreening& s, py::handle speed, py::handle distances,
                                 const std::string& excitation) {
   screening::ScreeningCase c;
@@ -324,6 +360,7 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
   {
     // No cancel hook in the screening: Ctrl-C takes effect when the run returns (a first
     // run of a speed takes about a second, a what-if milliseconds).
+    if (s.progress) s.progress->Begin();
     py::gil_scoped_release release;
     o.result = s.screen->Run(o.vehicle, sc);
     study::CompleteRealisations(*s.screen, sc, realisations, out->plan.get(), o);
@@ -335,6 +372,7 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
       o.attenuation_fit = optimisation::FitAttenuation(sc.distances, ppv, fo);
     }
   }
+  if (s.progress) s.progress->End();
   if (PyErr_CheckSignals() != 0) throw py::error_already_set();
   if (!o.result.warnings.empty()) {
     py::module_ warnings = py::module_::import("warnings");
@@ -805,7 +843,7 @@ using ScreeningClass = py::class_<PyScreening>;
 void BindScreeningInit(ScreeningClass& c) {
   c
       .def(py::init([](py::object site, py::object settings, py::object preset, py::object overrides,
-                       py::kwargs kw) {
+                       py::object progress, py::kwargs kw) {
              ScreeningSettings st = SettingsOf(settings, preset, overrides);
              if (kw.size() > 0) {
                py::object obj = py::cast(st);
@@ -819,6 +857,15 @@ void BindScreeningInit(ScreeningClass& c) {
              }
              if (!st.tables) st.tables = ModuleTables();
              auto s = std::make_unique<PyScreening>();
+             // Never a copied settings object's callback: only this Screening's own.
+             st.progress = {};
+             if (!progress.is_none()) {
+               if (!PyCallable_Check(progress.ptr()))
+                 throw py::type_error("Screening: progress must be a callable(stage, fraction) or None");
+               s->progress = std::make_shared<ScreeningProgress>();
+               s->progress->callable = progress;
+               st.progress = [p = s->progress](const std::string& stage, double f) { (*p)(stage, f); };
+             }
              s->site = SiteObject(site);
              s->site->Validate();
              s->site = std::static_pointer_cast<SitePreset>(s->site->Clone());
@@ -827,13 +874,17 @@ void BindScreeningInit(ScreeningClass& c) {
            }),
            py::arg("site") = "mevergnies", py::arg("settings") = py::none(), py::kw_only(),
            py::arg("screening") = py::none(), py::arg("screening_overrides") = py::none(),
+           py::arg("progress") = py::none(),
            "site: a railvib.Site or a preset name or path. settings: railvib.ScreeningSettings, or its fields as "
            "keyword arguments (Screening('mevergnies', max_freq_hz=80)). Or the settings as data, as the CLI's "
            "--screening and --set-screening: screening, a settings preset (a built-in name such as 'default', or a "
            "path to a .toml file of kind = \"screening\"; `railvib preset dump default` lists its keys), and "
            "screening_overrides, a dict {key: value} or a list of 'key=value' (keys under [screening], e.g. "
            "'record_lead_m=300' or 'ground.remainder_reach_m=300'); keyword fields apply on top. settings and "
-           "screening/screening_overrides exclude each other (railvib.ConfigError).")
+           "screening/screening_overrides exclude each other (railvib.ConfigError). progress: an optional "
+           "callable(stage, fraction) called during run()'s first runs on a speed (the CLI's progress bars: "
+           "\"Green's table\", \"receiver at 10 m\", fraction in [0, 1]), on the calling thread; an exception "
+           "it raises is re-raised when run() returns.")
       .def_property_readonly(
           "site", [](const PyScreening& s) { return std::static_pointer_cast<SitePreset>(s.site->Clone()); },
           "a copy of the site it screens")

@@ -2,7 +2,10 @@
 // (tune, verify): a Screening argument shares its caches with them.
 #pragma once
 
+#include <atomic>
 #include <memory>
+#include <optional>
+#include <string>
 
 #include <pybind11/pybind11.h>
 
@@ -14,10 +17,28 @@ namespace railvib::python {
 
 namespace py = pybind11;
 
+/// railvib.Screening's progress callback (its `progress` argument): the Python
+/// callable(stage, fraction), called during first runs (the Green's table, each receiver's
+/// transfers) on the thread that called run() only, with the GIL taken (the worker threads'
+/// calls are skipped). An exception it raises is kept and the callable not called again
+/// until run() re-raises it after the run (the screening has no cancel hook).
+struct ScreeningProgress {
+  py::object callable;
+  std::atomic<unsigned long> caller{0};  ///< PyThread_get_thread_ident() of the running call
+  std::optional<py::error_already_set> error;  ///< guarded by the GIL
+  ~ScreeningProgress();
+  void operator()(const std::string& stage, double fraction);
+  /// Before a run: the caller's thread, no kept error.
+  void Begin();
+  /// After a run: re-raises the kept error, if any.
+  void End();
+};
+
 /// What railvib.Screening holds.
 struct PyScreening {
   std::unique_ptr<screening::Screening> screen;
   std::shared_ptr<SitePreset> site;  ///< the copy it was built from (validated)
+  std::shared_ptr<ScreeningProgress> progress;  ///< nullptr: none
 };
 
 /// The numerical settings of a new Screening: `settings` (a railvib.ScreeningSettings),

@@ -282,3 +282,33 @@ def test_a_run_releases_the_gil():
     inside = [x for x in ticks if span["start"] + margin < x < span["end"] - margin]
     assert span["end"] - span["start"] > 3 * margin, "the run was too short to tell"
     assert len(inside) > 10
+
+
+def test_progress_reports_a_first_run_and_keeps_its_exceptions():
+    # A speed no other test runs: its first run builds the track and receiver transfers
+    # (and the Green's table of its record length), reported stage by stage.
+    calls = []
+    scr = railvib.Screening("mevergnies", progress=lambda stage, f: calls.append((stage, f)))
+    res = scr.run("thalys", speed_m_per_s=33.0, distances_m=[10.0, 20.0])
+    stages = {s for s, _ in calls}
+    assert "receiver at 10 m" in stages and "receiver at 20 m" in stages, stages
+    assert all(0.0 <= f <= 1.0 for _, f in calls)
+    for stage in stages:  # each stage's fractions only grow
+        fractions = [f for s, f in calls if s == stage]
+        assert fractions == sorted(fractions), stage
+    # A warm run builds nothing: no call, the same answer.
+    calls.clear()
+    again = scr.run("thalys", speed_m_per_s=33.0, distances_m=[10.0, 20.0])
+    assert calls == []
+    assert np.array_equal(again.velocity_m_per_s, res.velocity_m_per_s)
+
+    # An exception in the callback: the run completes, then it is raised, once.
+    def fails(stage, fraction):
+        raise ValueError("stop: " + stage)
+
+    bad = railvib.Screening("mevergnies", progress=fails)
+    with pytest.raises(ValueError, match="stop: "):
+        bad.run("thalys", speed_m_per_s=34.0, distances_m=[10.0])
+    bad.run("thalys", speed_m_per_s=34.0, distances_m=[10.0])  # warm now: nothing is raised
+    with pytest.raises(TypeError, match="progress must be a callable"):
+        railvib.Screening("mevergnies", progress=3)
