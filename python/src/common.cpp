@@ -9,6 +9,7 @@
 #include <pybind11/stl.h>
 
 #include "railvib/core/error.hpp"
+#include "railvib/io/directory_store.hpp"
 #include "railvib/io/toml_archive.hpp"
 
 namespace railvib::python {
@@ -299,6 +300,16 @@ void Interrupt::Rethrow() {
     py::error_already_set e = std::move(*error_);
     error_.reset();
     throw e;
+  }
+}
+
+void WarnIfCacheLimitBad() {
+  try {
+    (void)io::CacheSizeLimit();
+  } catch (const ConfigError& e) {
+    const std::string text = std::string(e.what()) + "; the cache keeps its default limit of " +
+                             GeneralNumber(io::kDefaultCacheLimitGiB) + " GiB";
+    py::module_::import("warnings").attr("warn")(text, py::handle(PyExc_RuntimeWarning), 2);
   }
 }
 

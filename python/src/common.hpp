@@ -105,4 +105,10 @@ class Interrupt {
 /// Screening it makes (railvib.clear_table_cache() empties it).
 std::shared_ptr<soil::GreensTableCache> ModuleTables();
 
+/// A RuntimeWarning if RAILVIB_CACHE_MAX_GB is set but not a size (io/directory_store.hpp
+/// CacheSizeLimit: the store then keeps the default limit, where the CLI refuses to run).
+/// The variable is read again at every cache write, so the module checks it at import and
+/// at each new Screening.
+void WarnIfCacheLimitBad();
+
 }  // namespace railvib::python

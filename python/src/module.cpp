@@ -25,6 +25,7 @@ PYBIND11_MODULE(_core, m) {
   // The physics' reusable tables go to the cache directory ($RAILVIB_CACHE_DIR, ...), as
   // in the CLI.
   railvib::io::InstallDefaultStore();
+  rp::WarnIfCacheLimitBad();
   rp::RegisterErrors(m);
   rp::RegisterPresets(m);
   rp::RegisterScreening(m);

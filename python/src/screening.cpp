@@ -856,6 +856,7 @@ void BindScreeningInit(ScreeningClass& c) {
                st = obj.cast<ScreeningSettings>();
              }
              if (!st.tables) st.tables = ModuleTables();
+             WarnIfCacheLimitBad();
              auto s = std::make_unique<PyScreening>();
              // Never a copied settings object's callback: only this Screening's own.
              st.progress = {};

@@ -312,3 +312,11 @@ def test_progress_reports_a_first_run_and_keeps_its_exceptions():
     bad.run("thalys", speed_m_per_s=34.0, distances_m=[10.0])  # warm now: nothing is raised
     with pytest.raises(TypeError, match="progress must be a callable"):
         railvib.Screening("mevergnies", progress=3)
+
+
+def test_a_bad_cache_limit_is_a_warning(monkeypatch):
+    # The CLI refuses a bad RAILVIB_CACHE_MAX_GB (exit 2); the module keeps the default
+    # limit and says so, at each new Screening (the variable is read at every cache write).
+    monkeypatch.setenv("RAILVIB_CACHE_MAX_GB", "ten")
+    with pytest.warns(RuntimeWarning, match="RAILVIB_CACHE_MAX_GB = 'ten'.*default limit of 10 GiB"):
+        railvib.Screening("mevergnies")
