@@ -451,9 +451,10 @@ void RegisterAssess(CLI::App& app) {
                 "also keep the disk cache for sites that only one sample uses (tens of MB each; off: they "
                 "are built without reading or writing it)");
   cmd->add_flag("--no-soil-similarity", o.no_soil_similarity,
-                "build every sample soil's own Green's table (slower). By default a homogeneous site's sample "
-                "soils within a factor 2 of its shear speed share one table of the site's soil, scaled exactly "
-                "(G(r) = mu0/(mu s) G0(r/s)); results move by the table's interpolation error, about 1e-5");
+                "build every sample soil's own Green's table (slower). By default, when a study varies soil keys "
+                "of a homogeneous site, the sample soils within a factor 2 of its shear speed share one table of "
+                "the site's soil, scaled exactly (G(r) = mu0/(mu s) G0(r/s)); results move by the table's "
+                "interpolation error, about 1e-5");
   cmd->add_flag("--no-elasticities", o.no_elasticities,
                 "skip the first-order probes (1 + 2 k extra runs for k continuous inputs, each a new Screening for "
                 "a site input): no first-order estimate or ranking");

@@ -269,7 +269,13 @@ optimisation::UncertaintyRunSetup RunSetupOf(const StudyRequest& q, const site::
   setup.num_workers = q.threads;
   setup.cache_single_sample_sites = q.cache_every_site;
   setup.reference_density = base_site.soil.half_space.density;
-  if (q.soil_similarity && base_site.soil.layers.empty()) setup.similarity_reference = base_site.soil;
+  // Similar soils only where the study varies the soil (decided by its inputs, not by the
+  // samples a shard draws): a study of the vehicle or the track keeps the soil's own table,
+  // and shares its transfers with `screen`'s on disk.
+  const bool soil_varies = std::any_of(q.spec.inputs.begin(), q.spec.inputs.end(), [](const io::UncertainInput& in) {
+    return in.target == io::InputTarget::kSite && in.preset_key.rfind("soil.", 0) == 0;
+  });
+  if (q.soil_similarity && soil_varies && base_site.soil.layers.empty()) setup.similarity_reference = base_site.soil;
   setup.progress = q.progress;
   setup.cancel = q.cancel;
   {

@@ -28,8 +28,8 @@
 //    spectra, band rms) are divided by s and their indicators recomputed from the
 //    scaled record. s = 1 exactly when the half-space density is the reference's: then
 //    nothing is scaled.
-// Similar soils (exact but for the Green's table's interpolation): on a homogeneous
-// site, every sample soil whose shear speed is within a factor 2 of the reference's (the
+// Similar soils (exact but for the Green's table's interpolation; set by `assess` when
+// its inputs vary soil keys): on a homogeneous site, every sample soil whose shear speed is within a factor 2 of the reference's (the
 // base site's soil) takes its Green's remainder table as a view of one table of the
 // reference (soil/greens_table.hpp GreensSimilarity: G(r) = mu0/(mu s) G0(r/s) at the same
 // frequency, s = c_S/c_S0). Each sample's ground transfer is otherwise its own (the
