@@ -357,10 +357,17 @@ std::shared_ptr<ScreenResult> Run(py::object self, py::handle vehicle_arg, py::h
 
   const screening::CostEstimate cost = s.screen->EstimateCost(o.vehicle, sc);
   CheckCost(cost, max_memory_gb, *out);
+  // The progress callback answers this thread for this run only, whatever the run throws.
+  struct ProgressScope {
+    ScreeningProgress* p;
+    ~ProgressScope() {
+      if (p) p->caller = 0;
+    }
+  } progress_scope{s.progress.get()};
+  if (s.progress) s.progress->Begin();
   {
     // No cancel hook in the screening: Ctrl-C takes effect when the run returns (a first
     // run of a speed takes about a second, a what-if milliseconds).
-    if (s.progress) s.progress->Begin();
     py::gil_scoped_release release;
     o.result = s.screen->Run(o.vehicle, sc);
     study::CompleteRealisations(*s.screen, sc, realisations, out->plan.get(), o);
