@@ -7,6 +7,8 @@
 #include <memory>
 #include <numbers>
 #include <random>
+#include <string>
+#include <tuple>
 
 #include "oracles/boussinesq.hpp"
 #include "railvib/core/blob_store.hpp"
@@ -267,11 +269,17 @@ TEST_CASE("Similar homogeneous soils: G scales with mu and c_S at the same frequ
   // Both sides are integrals to the quadrature's rel_tol 1e-6 of their own scale; the
   // remainder is compared against its row's largest value (it has zeros).
   constexpr double kIntegralTol = 1e-5;
-  const SoilParams s0 = test::Mevergnies();
-  const GreensFunction g0(s0);
-  for (const auto [e, p] : {std::pair{1.44, 1.0}, std::pair{0.7, 1.1}}) {
-    const SoilParams s1 = Stiffer(e, p);
-    const GreensFunction g1(s1);
+  SoilParams hysteretic = test::Mevergnies();
+  hysteretic.damping_model = "hysteretic";
+  hysteretic.half_space.hysteretic_damping_ratio = 0.03;
+  hysteretic.half_space.viscous_damping = 0.0;
+  for (const auto& [damping, e, p] : {std::tuple{"viscous", 1.44, 1.0}, std::tuple{"viscous", 0.7, 1.1},
+                                      std::tuple{"hysteretic", 1.44, 1.0}}) {
+    const SoilParams s0 = std::string(damping) == "viscous" ? test::Mevergnies() : hysteretic;
+    SoilParams s1 = s0;
+    s1.half_space.young_modulus *= e;
+    s1.half_space.density *= p;
+    const GreensFunction g0(s0), g1(s1);
     const double mu_ratio = ShearModulus(s0.half_space) / ShearModulus(s1.half_space);
     const double s = std::sqrt(e / p);
     for (double f : {5.0, 40.0, 90.0}) {
@@ -287,7 +295,7 @@ TEST_CASE("Similar homogeneous soils: G scales with mu and c_S at the same frequ
         for (const Complex& v : a) scale = std::max(scale, std::abs(v));
         for (std::size_t i = 0; i < r.size(); ++i) {
           const Complex expected = mu_ratio / s * b[i];
-          INFO("e " << e << " p " << p << " f " << f << " r " << r[i] << " part " << static_cast<int>(part));
+          INFO(damping << " e " << e << " p " << p << " f " << f << " r " << r[i] << " part " << static_cast<int>(part));
           CHECK(std::abs(a[i] - expected) <= kIntegralTol * (part == GreensPart::kFull ? std::abs(a[i]) : scale));
         }
       }
