@@ -360,6 +360,8 @@ StudyRun RunStudy(const StudyRequest& q) {
   // ---- the screening runs: each sample's rows, each probe's metrics
   StudyRun out;
   out.info = DescribeStudy(q, base_vehicle.name, base_site.name);
+  // Named too when it applies: shards run before it existed must not combine with these.
+  if (setup.similarity_reference) out.info.screening += ";soil-similarity";
   std::vector<SampleRow>& rows = out.rows;
   rows.resize(indices.size() * distances.size());
   std::vector<std::vector<std::vector<double>>> probe_metrics(samples.size() - indices.size());  // [probe][distance]
