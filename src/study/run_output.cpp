@@ -30,7 +30,8 @@ const std::vector<std::string> kSummaryColumns{
     "band_max_level_db_re_1e-9_m_per_s", "band_max_centre_hz", "dynamic_share_fraction",
     "dynamic_to_axle_load_rms_ratio"};
 const std::vector<std::string> kBandColumns{"path", "distance_m", "band_nominal_hz", "band_lower_hz", "band_upper_hz",
-                                            "rms_m_per_s", "level_db_re_1e-9_m_per_s"};
+                                            "rms_m_per_s", "level_db_re_1e-9_m_per_s", "pass_by_rms_m_per_s",
+                                            "pass_by_level_db_re_1e-9_m_per_s"};
 const std::vector<std::string> kHistoryColumns{"path", "distance_m", "time_s", "velocity_m_per_s"};
 const std::vector<std::string> kSpectrumColumns{"path", "distance_m", "freq_hz", "velocity_spectrum_abs_m_per_s_per_hz"};
 
@@ -99,6 +100,15 @@ std::optional<double> BandMaxLevelDb(const screening::ReceiverLevels& lv) {
   return units::Decibel(lv.band_max, units::kVelocityRefIso1683);
 }
 
+namespace {
+// Band b's pass-by rms sqrt(E_b / T_p) (screening/receiver_levels.hpp: independent of the
+// record's length, unlike the record rms), where the receiver has levels (screen).
+std::optional<double> PassByRms(const ReceiverOutput& r, std::size_t band) {
+  if (r.levels == nullptr || static_cast<Eigen::Index>(band) >= r.levels->band_pass_by_rms.size()) return std::nullopt;
+  return r.levels->band_pass_by_rms(static_cast<Eigen::Index>(band));
+}
+}  // namespace
+
 std::optional<double> BandLevelDb(double rms, double ppv) {
   if (!screening::BandResolved(rms, ppv)) return std::nullopt;
   return units::Decibel(rms, units::kVelocityRefIso1683);
@@ -118,9 +128,15 @@ void RunTables::Add(const CaseKey& key, const ReceiverOutput& r, bool records) {
       const auto& band = (*r.bands)[b];
       const double rms = r.band_rms(static_cast<Eigen::Index>(b));
       const auto level = BandLevelDb(rms, in.ppv);
+      const auto pass_by = PassByRms(r, b);
       bands_ += prefix + Cell(band.nominal, "band_nominal_hz") + "," + Cell(band.lower, "band_lower_hz") + "," +
                 Cell(band.upper, "band_upper_hz") + "," + Cell(rms, "rms_m_per_s") + "," +
-                (level ? Cell(*level, "level_db_re_1e-9_m_per_s") : std::string()) + "\n";
+                (level ? Cell(*level, "level_db_re_1e-9_m_per_s") : std::string()) + "," +
+                (pass_by ? Cell(*pass_by, "pass_by_rms_m_per_s") : std::string()) + "," +
+                (pass_by && level ? Cell(units::Decibel(*pass_by, units::kVelocityRefIso1683),
+                                         "pass_by_level_db_re_1e-9_m_per_s")
+                                  : std::string()) +
+                "\n";
     }
   if (!records) return;
   if (r.velocity != nullptr)
@@ -186,8 +202,14 @@ void ReceiverJson(io::JsonWriter& j, const ReceiverOutput& r) {
           .Field("lower_hz", band.lower)
           .Field("upper_hz", band.upper)
           .Field("rms_m_per_s", rms);
-      if (const auto level = BandLevelDb(rms, r.indicators.ppv)) j.Field("level_db_re_1e-9_m_per_s", *level);
+      const auto level = BandLevelDb(rms, r.indicators.ppv);
+      if (level) j.Field("level_db_re_1e-9_m_per_s", *level);
       else j.Key("level_db_re_1e-9_m_per_s").Null();
+      const auto pass_by = PassByRms(r, b);
+      if (pass_by) j.Field("pass_by_rms_m_per_s", *pass_by);
+      else j.Key("pass_by_rms_m_per_s").Null();
+      if (pass_by && level) j.Field("pass_by_level_db_re_1e-9_m_per_s", units::Decibel(*pass_by, units::kVelocityRefIso1683));
+      else j.Key("pass_by_level_db_re_1e-9_m_per_s").Null();
       j.EndObject();
     }
   j.EndArray().EndObject();

@@ -9,9 +9,15 @@
 // The binary runs through cli_runner.hpp (a private directory and cache per test).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "support/cli_runner.hpp"
 
@@ -176,4 +182,71 @@ TEST_CASE("a warning that several cases share is printed once", "[cli]") {
   std::size_t count = 0;
   for (std::size_t at = r.err.find(warning); at != std::string::npos; at = r.err.find(warning, at + 1)) ++count;
   CHECK(count == 1);
+}
+
+namespace {
+// bands.csv's rows at one distance: nominal centre -> (record level, pass-by level) [dB],
+// NaN for an empty cell (no unquoted commas in these files' cells).
+std::map<double, std::pair<double, double>> BandLevelsAt(const fs::path& file, double distance) {
+  std::stringstream ss(ReadFile(file));
+  std::string line;
+  std::getline(ss, line);
+  auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream s(l);
+    std::string c;
+    while (std::getline(s, c, ',')) cells.push_back(c);
+    if (!l.empty() && l.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  const auto header = split(line);
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    REQUIRE(it != header.end());
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t c_d = column("distance_m"), c_f = column("band_nominal_hz"),
+                    c_rec = column("level_db_re_1e-9_m_per_s"), c_pass = column("pass_by_level_db_re_1e-9_m_per_s");
+  auto num = [](const std::string& s) { return s.empty() ? std::nan("") : std::stod(s); };
+  std::map<double, std::pair<double, double>> out;
+  while (std::getline(ss, line)) {
+    const auto cells = split(line);
+    REQUIRE(cells.size() == header.size());
+    if (std::stod(cells[c_d]) == distance) out[std::stod(cells[c_f])] = {num(cells[c_rec]), num(cells[c_pass])};
+  }
+  return out;
+}
+}  // namespace
+
+TEST_CASE("bands.csv: a receiver's pass-by band levels do not depend on the other receivers", "[cli][determinism]") {
+  // A farther receiver lengthens the record (its lead is 6 x the farthest distance), so
+  // the record rms of a band at 10 m falls (4 dB at 40 Hz with a receiver at 100 m); the
+  // pass-by rms sqrt(E_b / T_p) does not, in the bands whose energy comes from the
+  // train's passage. Measured at 25-100 Hz: within 0.02 dB (the two frequency grids cut
+  // the band edges differently). Below 25 Hz the longer record also holds more of the
+  // approach and departure, which reach 10 m at these frequencies (up to 0.9 dB at
+  // 10-20 Hz, 1.4 dB at 2.5 Hz, where a band holds few frequency bins): not compared.
+  constexpr double kGridTolDb = 0.05;
+  constexpr double kLowestComparedHz = 25.0;
+  const TempDir tmp;
+  for (const auto& [d, dir] : {std::pair{"10", "alone"}, std::pair{"10,100", "with_far"}}) {
+    const Run r =
+        tmp.RunCli(std::string("screen --distances ") + d + " --out '" + (tmp.path() / dir).string() + "'");
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+  }
+  const auto alone = BandLevelsAt(tmp.path() / "alone" / "bands.csv", 10.0);
+  const auto with_far = BandLevelsAt(tmp.path() / "with_far" / "bands.csv", 10.0);
+  REQUIRE(alone.size() == with_far.size());
+  int compared = 0;
+  for (const auto& [f, levels] : alone) {
+    const double a = levels.second, b = with_far.at(f).second;
+    if (f < kLowestComparedHz || std::isnan(a) || std::isnan(b)) continue;
+    INFO("band " << f << " Hz: " << a << " dB alone, " << b << " dB with a receiver at 100 m");
+    CHECK(std::abs(a - b) <= kGridTolDb);
+    ++compared;
+  }
+  CHECK(compared >= 6);
+  // The record levels do differ: why the pass-by columns are there.
+  CHECK(alone.at(40.0).first - with_far.at(40.0).first > 1.0);
 }
