@@ -196,7 +196,6 @@ void ScreeningProgress::Begin() {
 }
 
 void ScreeningProgress::End() {
-  caller = 0;
   if (error) {
     py::error_already_set e = std::move(*error);
     error.reset();

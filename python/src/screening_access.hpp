@@ -30,7 +30,7 @@ struct ScreeningProgress {
   void operator()(const std::string& stage, double fraction);
   /// Before a run: the caller's thread, no kept error.
   void Begin();
-  /// After a run: re-raises the kept error, if any.
+  /// After a run: re-raises the kept error, if any (the run's scope guard resets `caller`).
   void End();
 };
 

@@ -237,9 +237,7 @@ StudyInfo DescribeStudy(const StudyRequest& q, const std::string& vehicle, const
   info.vehicle = vehicle;
   info.site = site;
   info.overrides = OverridesText(q.base.set_vehicle, q.base.set_site);
-  // The similar-soils shortcut moves results by the table's interpolation: a study run
-  // without it is another study (--combine refuses to mix them).
-  info.screening = q.screening_text + (q.soil_similarity ? "" : ";no-soil-similarity");
+  info.screening = q.screening_text;
   info.excitation = q.excitation_name;
   info.method = assessment::SamplingMethodName(q.method);
   info.samples_total = q.samples;
@@ -360,8 +358,11 @@ StudyRun RunStudy(const StudyRequest& q) {
   // ---- the screening runs: each sample's rows, each probe's metrics
   StudyRun out;
   out.info = DescribeStudy(q, base_vehicle.name, base_site.name);
-  // Named too when it applies: shards run before it existed must not combine with these.
+  // The similar-soils shortcut moves results by the table's interpolation: a study with
+  // it, or with it turned off, is another study than one run before it existed
+  // (--combine refuses to mix them).
   if (setup.similarity_reference) out.info.screening += ";soil-similarity";
+  else if (!q.soil_similarity) out.info.screening += ";no-soil-similarity";
   std::vector<SampleRow>& rows = out.rows;
   rows.resize(indices.size() * distances.size());
   std::vector<std::vector<std::vector<double>>> probe_metrics(samples.size() - indices.size());  // [probe][distance]

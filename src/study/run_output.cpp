@@ -101,11 +101,19 @@ std::optional<double> BandMaxLevelDb(const screening::ReceiverLevels& lv) {
 }
 
 namespace {
-// Band b's pass-by rms sqrt(E_b / T_p) (screening/receiver_levels.hpp: independent of the
-// record's length, unlike the record rms), where the receiver has levels (screen).
+// Band b's pass-by rms sqrt(E_b / T_p) (screening/receiver_levels.hpp), where the receiver
+// has levels (screen). Unlike the record rms it does not fall as a farther receiver
+// lengthens the record, but for the approach and departure the longer record also holds
+// (docs/output-formats.md, bands.csv).
 std::optional<double> PassByRms(const ReceiverOutput& r, std::size_t band) {
   if (r.levels == nullptr || static_cast<Eigen::Index>(band) >= r.levels->band_pass_by_rms.size()) return std::nullopt;
   return r.levels->band_pass_by_rms(static_cast<Eigen::Index>(band));
+}
+
+// Its level [dB re 1e-9 m/s], where the band is resolved (`level`, the record's, is given).
+std::optional<double> PassByLevelDb(const std::optional<double>& pass_by, const std::optional<double>& level) {
+  if (!pass_by || !level) return std::nullopt;
+  return units::Decibel(*pass_by, units::kVelocityRefIso1683);
 }
 }  // namespace
 
@@ -129,14 +137,12 @@ void RunTables::Add(const CaseKey& key, const ReceiverOutput& r, bool records) {
       const double rms = r.band_rms(static_cast<Eigen::Index>(b));
       const auto level = BandLevelDb(rms, in.ppv);
       const auto pass_by = PassByRms(r, b);
+      const auto pass_by_level = PassByLevelDb(pass_by, level);
       bands_ += prefix + Cell(band.nominal, "band_nominal_hz") + "," + Cell(band.lower, "band_lower_hz") + "," +
                 Cell(band.upper, "band_upper_hz") + "," + Cell(rms, "rms_m_per_s") + "," +
                 (level ? Cell(*level, "level_db_re_1e-9_m_per_s") : std::string()) + "," +
                 (pass_by ? Cell(*pass_by, "pass_by_rms_m_per_s") : std::string()) + "," +
-                (pass_by && level ? Cell(units::Decibel(*pass_by, units::kVelocityRefIso1683),
-                                         "pass_by_level_db_re_1e-9_m_per_s")
-                                  : std::string()) +
-                "\n";
+                (pass_by_level ? Cell(*pass_by_level, "pass_by_level_db_re_1e-9_m_per_s") : std::string()) + "\n";
     }
   if (!records) return;
   if (r.velocity != nullptr)
@@ -208,7 +214,8 @@ void ReceiverJson(io::JsonWriter& j, const ReceiverOutput& r) {
       const auto pass_by = PassByRms(r, b);
       if (pass_by) j.Field("pass_by_rms_m_per_s", *pass_by);
       else j.Key("pass_by_rms_m_per_s").Null();
-      if (pass_by && level) j.Field("pass_by_level_db_re_1e-9_m_per_s", units::Decibel(*pass_by, units::kVelocityRefIso1683));
+      if (const auto pass_by_level = PassByLevelDb(pass_by, level))
+        j.Field("pass_by_level_db_re_1e-9_m_per_s", *pass_by_level);
       else j.Key("pass_by_level_db_re_1e-9_m_per_s").Null();
       j.EndObject();
     }

@@ -9,17 +9,15 @@
 // The binary runs through cli_runner.hpp (a private directory and cache per test).
 #include <catch2/catch.hpp>
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <utility>
-#include <vector>
 
 #include "support/cli_runner.hpp"
+#include "support/csv_rows.hpp"
 
 namespace fs = std::filesystem;
 using namespace railvib::test;  // TempDir, Run, ReadFile, Contains, HasNonFinite
@@ -186,34 +184,14 @@ TEST_CASE("a warning that several cases share is printed once", "[cli]") {
 
 namespace {
 // bands.csv's rows at one distance: nominal centre -> (record level, pass-by level) [dB],
-// NaN for an empty cell (no unquoted commas in these files' cells).
+// NaN for an empty cell.
 std::map<double, std::pair<double, double>> BandLevelsAt(const fs::path& file, double distance) {
-  std::stringstream ss(ReadFile(file));
-  std::string line;
-  std::getline(ss, line);
-  auto split = [](const std::string& l) {
-    std::vector<std::string> cells;
-    std::stringstream s(l);
-    std::string c;
-    while (std::getline(s, c, ',')) cells.push_back(c);
-    if (!l.empty() && l.back() == ',') cells.emplace_back();
-    return cells;
-  };
-  const auto header = split(line);
-  auto column = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    REQUIRE(it != header.end());
-    return static_cast<std::size_t>(it - header.begin());
-  };
-  const std::size_t c_d = column("distance_m"), c_f = column("band_nominal_hz"),
-                    c_rec = column("level_db_re_1e-9_m_per_s"), c_pass = column("pass_by_level_db_re_1e-9_m_per_s");
   auto num = [](const std::string& s) { return s.empty() ? std::nan("") : std::stod(s); };
   std::map<double, std::pair<double, double>> out;
-  while (std::getline(ss, line)) {
-    const auto cells = split(line);
-    REQUIRE(cells.size() == header.size());
-    if (std::stod(cells[c_d]) == distance) out[std::stod(cells[c_f])] = {num(cells[c_rec]), num(cells[c_pass])};
-  }
+  for (const auto& row : Rows(ReadFile(file)))
+    if (std::stod(row.at("distance_m")) == distance)
+      out[std::stod(row.at("band_nominal_hz"))] = {num(row.at("level_db_re_1e-9_m_per_s")),
+                                                   num(row.at("pass_by_level_db_re_1e-9_m_per_s"))};
   return out;
 }
 }  // namespace
